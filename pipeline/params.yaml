@@ -1,0 +1,89 @@
+# SparsePilot: every parameter of the pipeline, one section per stage.
+# Numbers from the paper (../shared/SPEC.md) are marked "paper"; the rest are our own
+# documented choices ("ours"). Loaded once into frozen dataclasses by sparsepilot.config.
+
+scene:
+  region_half_size_m: 1000.0        # paper: service region x, y in [-1000, 1000] m, local ENU
+  fetch_margin_m: 150.0             # ours: extra radius fetched so that edge buildings are whole
+  overpass_date: null               # ours: ISO date to pin Overpass queries ("2025-05-28T00:00:00Z"), null = today
+  level_height_m: 3.0               # paper/ours: building:levels x 3 m
+  min_footprint_area_m2: 4.0        # ours: smaller footprints are slivers and dropped
+  min_footprint_width_m: 1.0        # ours: thinner footprints are slivers and dropped
+  min_building_height_m: 2.0        # ours: flatter parts (patches, kerbs) are not buildings
+  max_building_height_m: 600.0      # ours: above this a height tag or mesh is absurd (tallest US building: 541 m)
+  min_osm_coverage: 0.1             # ours: share of the region an OSM file must cover, else an error
+  building_material: itu_concrete   # ours: ITU-R P.2040 concrete for every building
+  ground_material: itu_medium_dry_ground  # ours: ITU-R P.2040 medium-dry ground
+  bs_mast_height_m: 5.0             # ours: base-station antenna height above the roof it stands on
+  bs_ground_mast_height_m: 25.0     # ours: antenna height where a BS site has no building
+
+radio:
+  carrier_frequency_hz: 3.5e9       # paper
+  tx_power_dbm: 44.0                # paper: BS and UAV alike
+  antenna_pattern: tr38901          # paper: 3GPP TR 38.901 element, vertical polarisation
+  polarization: V                   # paper
+  cell_size_m: 5.0                  # paper: 5 m x 5 m radio-map cells
+  rx_height_m: 1.5                  # paper: ground-user height
+  rss_clip_dbm: [-140.0, -20.0]     # paper
+  max_depth: 2                      # paper
+  samples_per_tx: 100000            # paper (Sionna RT)
+  los: true                         # paper
+  specular_reflection: true         # paper
+  refraction: true                  # paper
+  fidelity: paper                   # ours: paper (Sionna's Monte-Carlo estimator) | converged
+
+coverage:
+  threshold_dbm: -90.0              # paper: tau
+  target_rss_dbm: -80.0             # paper: r_tar
+
+episode:
+  n_users: 150                      # paper
+  n_uavs: 5                         # paper
+  horizon: 5                        # paper: T
+  max_dxy_m: 250.0                  # paper
+  max_dz_m: 40.0                    # paper
+  uav_z_range_m: [50.0, 220.0]      # paper
+  safety_margin_m: 1.0              # paper: invalid below roof + 1 m
+  hotspot_share: 0.6                # ours: share of users in hotspots, the rest uniform
+  n_hotspots: 3                     # ours
+  hotspot_std_m: 120.0              # ours
+
+probing:
+  grid_size: 10                     # paper: N_g
+  cells_per_step: 3                 # paper: K_c
+  users_per_cell: 2                 # paper: K_u
+  ucb_beta: 1.0                     # paper
+  alpha: 0.7                        # paper: outage vs deficiency weight
+  deficiency_max_db: 60.0           # paper: D_max
+  epsilon: 0.1                      # ours: epsilon-greedy probing at test time
+
+belief:
+  init: [0.5, 0.0, 1.0]             # paper: outage, deficiency, uncertainty
+  eta: 1.0                          # paper: replacement update
+
+reward:
+  percentile: 10                    # paper: k
+  w_coverage_gain: 20.0             # paper: w_c
+  w_percentile_gain: 0.20           # paper: w_p
+  w_mean_gain: 0.05                 # paper: w_mu
+  w_coverage: 2.0                   # paper: w_C
+  w_percentile: 0.03                # paper: w_P
+  w_load: 0.02                      # paper: w_L
+  w_movement: 0.01                  # paper: w_M
+  w_invalid: 30.0                   # paper: w_I
+
+sac:
+  total_steps: 20000                # paper
+  net_arch: [256, 256]              # paper
+  learning_rate: 3.0e-4             # paper
+  batch_size: 256                   # paper
+  buffer_size: 1000000              # paper
+  gamma: 0.95                       # paper
+  tau: 0.005                        # paper
+  ent_coef: auto                    # paper
+  train_city: raleigh               # paper
+  seed: 0                           # ours
+
+eval:
+  episodes: 20                      # paper
+  seed: 1000                        # ours: episode e uses seed + e

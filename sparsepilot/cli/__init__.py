@@ -1,0 +1,27 @@
+"""The ``sparsepilot`` command line: a thin typer layer over the library.
+
+Only this package reads files given by the user, environment variables, and exits.
+"""
+
+from __future__ import annotations
+
+import typer
+
+from .scenes import app as scenes_app
+
+app = typer.Typer(name="sparsepilot", no_args_is_help=True, add_completion=False,
+                  help="SparsePilot reproduction toolkit: scenes, radio maps, training, "
+                       "evaluation and the paper's figures.")
+app.add_typer(scenes_app, name="scenes")
+
+
+@app.callback()
+def _root() -> None:
+    """SparsePilot reproduction toolkit."""
+
+
+def main() -> None:
+    app(prog_name="sparsepilot")
+
+
+__all__ = ["app", "main"]

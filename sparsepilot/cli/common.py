@@ -1,0 +1,73 @@
+"""What every command shares: parameters, the artifact root, errors, the console."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+import typer
+from rich.console import Console
+
+from ..cities import Place, custom_place, load_registry, place_from_registry
+from ..config import Params, apply_overrides, load_params
+from ..errors import CityError, SparsePilotError
+
+console = Console(stderr=False, highlight=False)
+err_console = Console(stderr=True, highlight=False)
+
+PARAMS_OPTION = typer.Option(None, "--params", help="params.yaml to read "
+                             "[default: pipeline/params.yaml]", dir_okay=False)
+SET_OPTION = typer.Option([], "--set", help="Override a parameter: section.name=value "
+                          "(repeatable), e.g. --set scene.fetch_margin_m=200.")
+ARTIFACTS_OPTION = typer.Option(Path("artifacts"), "--artifacts",
+                                help="Root folder of the artifacts.", file_okay=False)
+
+
+def params_from_options(path: Optional[Path], overrides: list[str]) -> Params:
+    return apply_overrides(load_params(path), overrides)
+
+
+def parse_floats(text: str, n: int, option: str, example: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != n:
+        raise CityError(f"{option} {text!r} must be {n} comma-separated numbers, e.g. "
+                        f"{option} {example}.")
+    return values
+
+
+def place_from_options(city: Optional[str], name: Optional[str], center: Optional[str],
+                       bbox: Optional[str], default_height: float = 12.0) -> Place:
+    """``--city`` picks a registry city; ``--name`` with ``--center``/``--bbox`` a new place."""
+    if city and (name or center or bbox):
+        raise CityError("give either --city NAME or --name NAME with --center/--bbox, "
+                        "not both.")
+    if city:
+        return place_from_registry(city, load_registry())
+    if not name:
+        raise CityError(f"no place given: use --city NAME (one of "
+                        f"{', '.join(load_registry())}) or --name NAME with --center "
+                        f"LAT,LON or --bbox SOUTH,WEST,NORTH,EAST.")
+    return custom_place(
+        name,
+        center=parse_floats(center, 2, "--center", "42.3543,-71.0525") if center else None,
+        bbox=parse_floats(bbox, 4, "--bbox", "42.345,-71.06,42.36,-71.04") if bbox else None,
+        default_building_height_m=default_height)
+
+
+def env_path(variable: str) -> Path | None:
+    value = os.environ.get(variable)
+    return Path(value) if value else None
+
+
+def guarded(fn: Callable[[], Any]) -> Any:
+    """Run a command body; a user error prints one line and exits 1."""
+    try:
+        return fn()
+    except SparsePilotError as exc:
+        err_console.print(f"[bold red]error:[/] {exc}", soft_wrap=True)
+        raise typer.Exit(code=1) from None
+

@@ -1,0 +1,162 @@
+"""``sparsepilot scenes``: list, fetch, build, import and show city scenes."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.table import Table
+
+from ..cities import load_registry
+from ..errors import SceneImportError
+from ..scene.export import read_scene
+from ..scene.osm import OSM_DIR_ENV
+from ..scene.stage import ArtifactLayout, build_scene, fetch_osm, import_scene
+from .common import (ARTIFACTS_OPTION, PARAMS_OPTION, SET_OPTION, console, env_path, guarded,
+                     params_from_options, place_from_options)
+
+app = typer.Typer(no_args_is_help=True, help="City scenes: OSM buildings or existing "
+                                             "Sionna scenes to versioned scene artifacts.")
+
+SCENE_DIR_ENV = "SPARSEPILOT_SCENE_DIR"
+
+CITY = typer.Option(None, "--city", help="A city of the registry (see 'scenes list').")
+NAME = typer.Option(None, "--name", help="Name of a place outside the registry.")
+CENTER = typer.Option(None, "--center", help="LAT,LON of a new place's centre [deg].")
+BBOX = typer.Option(None, "--bbox", help="SOUTH,WEST,NORTH,EAST of a new place [deg].")
+DEFAULT_HEIGHT = typer.Option(12.0, "--default-height",
+                              help="Default building height of a new place [m].")
+OSM_FILE = typer.Option(None, "--osm-file", exists=True, dir_okay=False,
+                        help="Local OSM extract (.osm, .osm.bz2, .osm.pbf) instead of a "
+                             f"download; else ${OSM_DIR_ENV}/<city>.<ext> if set.")
+
+
+def _progress(message: str) -> None:
+    console.print(f"[dim]·[/] {message}")
+
+
+@app.command("list")
+def list_cities() -> None:
+    """Print the city registry."""
+    def body() -> None:
+        table = Table(title="SparsePilot cities", show_lines=False)
+        for column in ("city", "area", "centre (lat, lon)", "default h [m]",
+                       "base stations (x, y) [m]", "shared scene"):
+            table.add_column(column)
+        for name, place in load_registry().items():
+            sites = "; ".join(f"{s.name} ({s.x_m:.0f}, {s.y_m:.0f})" for s in place.base_stations)
+            table.add_row(name, place.area, f"{place.center[0]:.4f}, {place.center[1]:.4f}",
+                          f"{place.default_building_height_m:g}", sites,
+                          place.scene.folder if place.scene else "-")
+        console.print(table)
+    guarded(body)
+
+
+@app.command("fetch")
+def fetch(city: Optional[str] = CITY, name: Optional[str] = NAME,
+          center: Optional[str] = CENTER, bbox: Optional[str] = BBOX,
+          default_height: float = DEFAULT_HEIGHT, osm_file: Optional[Path] = OSM_FILE,
+          params: Optional[Path] = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+          artifacts: Path = ARTIFACTS_OPTION) -> None:
+    """Get a place's OSM buildings (download, --osm-file or $SPARSEPILOT_OSM_DIR) and cache them."""
+    def body() -> None:
+        place = place_from_options(city, name, center, bbox, default_height)
+        p = params_from_options(params, set_)
+        manifest = fetch_osm(place, p.scene, ArtifactLayout(artifacts), osm_file=osm_file,
+                             osm_dir=env_path(OSM_DIR_ENV), report=_progress)
+        console.print(f"[green]fetched[/] {manifest['summary']['elements']} OSM elements "
+                      f"into {ArtifactLayout(artifacts).osm(place.name)}")
+    guarded(body)
+
+
+@app.command("build")
+def build(city: Optional[str] = CITY, name: Optional[str] = NAME,
+          center: Optional[str] = CENTER, bbox: Optional[str] = BBOX,
+          default_height: float = DEFAULT_HEIGHT, osm_file: Optional[Path] = OSM_FILE,
+          refetch: bool = typer.Option(False, "--refetch", help="Fetch again even if cached."),
+          params: Optional[Path] = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+          artifacts: Path = ARTIFACTS_OPTION) -> None:
+    """Build a scene from OSM buildings: footprints, heights, mesh, XML, features, preview."""
+    def body() -> None:
+        place = place_from_options(city, name, center, bbox, default_height)
+        p = params_from_options(params, set_)
+        with console.status(f"building {place.name}"):
+            scene, _ = build_scene(place, p.scene, ArtifactLayout(artifacts), osm_file=osm_file,
+                                   osm_dir=env_path(OSM_DIR_ENV), refetch=refetch,
+                                   report=_progress)
+        _print_summary(ArtifactLayout(artifacts).scene(place.name))
+    guarded(body)
+
+
+@app.command("import")
+def import_(city: Optional[str] = CITY, name: Optional[str] = NAME,
+            center: Optional[str] = CENTER, default_height: float = DEFAULT_HEIGHT,
+            scene_xml: Optional[Path] = typer.Option(
+                None, "--scene-xml", exists=True, dir_okay=False,
+                help=f"Scene XML; default: the registry's scene under ${SCENE_DIR_ENV}."),
+            params: Optional[Path] = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+            artifacts: Path = ARTIFACTS_OPTION) -> None:
+    """Import an existing Sionna/Mitsuba scene (XML + PLY) as a scene artifact."""
+    def body() -> None:
+        place = place_from_options(city, name, center, None, default_height)
+        xml = scene_xml or _registry_scene_xml(place)
+        p = params_from_options(params, set_)
+        with console.status(f"importing {place.name}"):
+            import_scene(place, p.scene, ArtifactLayout(artifacts), xml, report=_progress)
+        _print_summary(ArtifactLayout(artifacts).scene(place.name))
+    guarded(body)
+
+
+def _registry_scene_xml(place) -> Path:
+    directory = env_path(SCENE_DIR_ENV)
+    if place.scene is None or directory is None:
+        raise SceneImportError(f"no scene XML for {place.name!r}: pass --scene-xml PATH, or "
+                               f"set ${SCENE_DIR_ENV} to a folder of scenes "
+                               f"(<folder>/<xml> as in the registry).")
+    path = directory / place.scene.folder / place.scene.xml
+    if not path.is_file():
+        raise SceneImportError(f"{str(path)!r} does not exist (${SCENE_DIR_ENV}={directory}); "
+                               f"pass --scene-xml PATH.")
+    return path
+
+
+@app.command("show")
+def show(city: str = typer.Option(..., "--city", help="Scene name (a city or a --name)."),
+         artifacts: Path = ARTIFACTS_OPTION,
+         as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON.")
+         ) -> None:
+    """Print a built scene's summary and the path of its preview."""
+    def body() -> None:
+        directory = ArtifactLayout(artifacts).scene(city)
+        if as_json:
+            manifest = read_scene(directory).manifest
+            console.print_json(json.dumps(manifest["summary"]))
+        else:
+            _print_summary(directory)
+    guarded(body)
+
+
+def _print_summary(directory: Path) -> None:
+    scene = read_scene(directory)
+    summary = scene.manifest["summary"]
+    source = scene.manifest["inputs"]["source"]
+    table = Table(title=f"scene {scene.name}", show_header=False)
+    table.add_column(style="bold")
+    table.add_column()
+    table.add_row("source", f"{source['kind']}: {source.get('path') or source.get('xml') or source.get('query')}")
+    table.add_row("buildings / parts", f"{summary['buildings']} / {summary['parts']}")
+    table.add_row("height sources", ", ".join(f"{k} {v}" for k, v in
+                                               summary["height_sources"].items()))
+    table.add_row("built-up ratio", f"{summary['built_up_ratio']:.1%}")
+    table.add_row("height mean / p90 / max [m]",
+                  f"{scene.features['height_mean_m']:.1f} / {scene.features['height_p90_m']:.1f}"
+                  f" / {scene.features['height_max_m']:.1f}")
+    table.add_row("triangles", f"{summary['triangles']:,}")
+    table.add_row("base stations", "; ".join(f"{b.name} ({b.x_m:.0f}, {b.y_m:.0f}, {b.z_m:.0f})"
+                                              for b in scene.base_stations))
+    table.add_row("repairs and drops", ", ".join(f"{k} {v}" for k, v in
+                                                  summary["counts"].items() if v) or "none")
+    table.add_row("preview", str(directory / "preview.png"))
+    console.print(table)

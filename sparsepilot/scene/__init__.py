@@ -1,0 +1,1 @@
+"""The scene stage: OSM buildings or existing scenes to ray-traceable city scenes."""

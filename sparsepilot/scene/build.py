@@ -1,0 +1,149 @@
+"""The scene stage: a place and its buildings (from OSM or an existing scene) to a Scene."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+
+from ..cities import Place
+from ..config import SceneParams
+from ..errors import OSMFileError
+from .features import scene_features
+from .footprints import Footprints, footprints_from_raw
+from .frame import LocalFrame
+from .importer import footprints_from_scene_xml
+from .mesh import SceneMesh, mesh_from_parts
+from .osm import RawBuildings
+from .sites import BaseStation, auto_bs_sites, resolve_bs_sites
+
+__all__ = ["Scene", "scene_params_for", "clip_raw_to_fetch_area", "scene_from_raw",
+           "scene_from_scene_xml"]
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A city scene in the local ENU frame [m], ready to be written as artifacts.
+
+    Attributes
+    ----------
+    place
+        The place it shows.
+    params
+        The scene parameters it was built with (region size included).
+    footprints
+        Building parts with heights and their sources.
+    base_stations
+        Resolved BS antennas.
+    source
+        Provenance: ``{"kind": "osm" | "import", ...}`` with the inputs' details.
+    counts
+        Repairs and drops, from every step.
+    """
+
+    place: Place
+    params: SceneParams
+    footprints: Footprints
+    base_stations: tuple[BaseStation, ...]
+    source: dict[str, Any] = field(default_factory=dict)
+    counts: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def half_size_m(self) -> float:
+        return self.params.region_half_size_m
+
+    @cached_property
+    def mesh(self) -> SceneMesh:
+        parts = self.footprints.parts
+        return mesh_from_parts(self.footprints.polygons(), parts["base_m"].to_numpy(),
+                               parts["height_m"].to_numpy(), self.params.region_bounds)
+
+    @cached_property
+    def features(self) -> dict[str, Any]:
+        return scene_features(self.footprints, self.half_size_m)
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """Counts for the manifest and ``scenes show``."""
+        return {
+            "buildings": self.footprints.n_buildings,
+            "parts": len(self.footprints.parts),
+            "height_sources": self.footprints.height_sources,
+            "built_up_ratio": self.features["built_up_ratio"],
+            "triangles": self.mesh.n_triangles,
+            "base_stations": len(self.base_stations),
+            "counts": self.counts,
+        }
+
+
+def scene_params_for(place: Place, params: SceneParams) -> SceneParams:
+    """The scene parameters with the place's own region size, where it has one (``--bbox``)."""
+    if place.region_half_size_m is None:
+        return params
+    return replace(params, region_half_size_m=place.region_half_size_m)
+
+
+def _with_sites(place: Place, params: SceneParams, footprints: Footprints
+                ) -> tuple[BaseStation, ...]:
+    sites = place.base_stations or auto_bs_sites(footprints, params.region_half_size_m)
+    return resolve_bs_sites(sites, footprints, params)
+
+
+def clip_raw_to_fetch_area(raw: RawBuildings, place: Place, params: SceneParams
+                           ) -> RawBuildings:
+    """Keep the elements that reach into the region plus the fetch margin.
+
+    Raises
+    ------
+    OSMFileError
+        If the data covers less than ``scene.min_osm_coverage`` of the region; the
+        message shows the data's own extent and how to build the place it does cover.
+    """
+    frame = LocalFrame(*place.center)
+    coverage = raw.coverage_of(frame, params.region_half_size_m)
+    if coverage < params.min_osm_coverage:
+        extent = raw.extent
+        shown = "no building geometry" if extent is None else (
+            f"lat {extent[1]:.5f}..{extent[3]:.5f}, lon {extent[0]:.5f}..{extent[2]:.5f}")
+        centre = "" if extent is None else (
+            f" To build the area it does cover: --name NAME --center "
+            f"{(extent[1] + extent[3]) / 2:.4f},{(extent[0] + extent[2]) / 2:.4f}.")
+        raise OSMFileError(
+            f"the OSM data ({raw.source.get('path', raw.source.get('kind'))}) covers "
+            f"{coverage:.0%} of the {2 * params.region_half_size_m:.0f} m region around "
+            f"{place.center} of '{place.name}' (at least {params.min_osm_coverage:.0%} "
+            f"needed); its buildings span {shown}.{centre}")
+    reach = params.region_half_size_m + params.fetch_margin_m
+    box = shapely.box(*frame.bounds_to_lonlat((-reach, -reach, reach, reach)))
+    keep = [i for i, g in enumerate(raw.geometry) if g is None or g.intersects(box)]
+    counts = {**raw.counts, "outside_fetch_area": len(raw) - len(keep),
+              "region_coverage_permille": int(round(coverage * 1000))}
+    return RawBuildings(tuple(raw.osm_type[i] for i in keep), tuple(raw.osm_id[i] for i in keep),
+                        tuple(raw.tags[i] for i in keep), tuple(raw.geometry[i] for i in keep),
+                        raw.source, counts)
+
+
+def scene_from_raw(raw: RawBuildings, place: Place, params: SceneParams) -> Scene:
+    """Build a scene from OSM buildings: project, clean, resolve heights, place BSs."""
+    params = scene_params_for(place, params)
+    footprints = footprints_from_raw(raw, LocalFrame(*place.center), params,
+                                     place.default_building_height_m)
+    return Scene(place, params, footprints, _with_sites(place, params, footprints),
+                 {"kind": "osm", **raw.source}, footprints.counts)
+
+
+def scene_from_scene_xml(xml_path: str | Path, place: Place, params: SceneParams) -> Scene:
+    """Import an existing Sionna/Mitsuba scene of the place (see :mod:`.importer`)."""
+    params = scene_params_for(place, params)
+    imported = footprints_from_scene_xml(xml_path, params, place.default_building_height_m)
+    source = {"kind": "import", "xml": str(Path(xml_path).resolve()),
+              "origin": place.scene.origin if place.scene else "user-supplied scene",
+              "shift_m": [round(v, 3) for v in imported.shift_m],
+              "had_ground_plane": imported.has_ground, "inputs_sha256": imported.inputs}
+    footprints = imported.footprints
+    return Scene(place, params, footprints, _with_sites(place, params, footprints), source,
+                 imported.counts)

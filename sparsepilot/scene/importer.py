@@ -1,0 +1,318 @@
+"""Import Mitsuba/Sionna RT scenes (XML + PLY, e.g. Blender/Blosm exports) as footprints.
+
+The importer reads a scene's meshes, classifies each by its material and name, and
+derives building parts from the roofs: each connected set of roof triangles, projected
+to the ground, is one part whose height is the roof's top. The scene is then rebuilt by
+the same extrusion as an OSM city, so the mesh is watertight and the invalid-placement
+checks and scene features treat imported and OSM cities alike.
+
+Choices (documented in the README):
+
+- vegetation and forest meshes are dropped (the radio twin models no foliage), as are
+  water surfaces; ground meshes are replaced by our ground plane over the region;
+- every other mesh is a building; its material is recorded, unknown kinds counted, and
+  the rebuilt scene uses ``scene.building_material`` (ITU concrete) throughout;
+- parts that coincide with an earlier part (footprint IoU above 0.9, e.g. Boston's
+  ``None_buildings_001-*`` twins of ``None_buildings-*``) are dropped, the first kept;
+- geometry above ``scene.max_building_height_m`` (Atlanta's 2,320 m artefact) keeps its
+  footprint (the hull of its faces) at the city's default height; parts lower than ``scene.min_building_height_m`` (the
+  concrete patch on Raleigh's ground plane) are dropped, both counted;
+- heights are measured from each building's own base (its lowest wall vertex), so that
+  scenes whose buildings sit at terrain elevation stand on our flat ground at z = 0;
+  everything is re-centred on the centre of the scene's extent (its ground mesh, if any).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import xml.etree.ElementTree as ET
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+from shapely.strtree import STRtree
+
+from ..artifacts import sha256_file
+from ..config import SceneParams
+from ..errors import SceneImportError
+from .footprints import Footprints, clean_parts
+from .mesh import SceneMesh, read_ply
+
+__all__ = ["ITU_MATERIALS", "ImportedScene", "footprints_from_scene_xml", "material_kind"]
+
+#: ITU-R P.2040 material names as Sionna RT spells them (without the ``itu_`` prefix).
+ITU_MATERIALS = ("concrete", "brick", "plasterboard", "wood", "glass", "ceiling_board",
+                 "chipboard", "floorboard", "metal", "marble", "very_dry_ground",
+                 "medium_dry_ground", "wet_ground")
+_VEGETATION = re.compile(r"forest|vegetation|tree|grass|park|foliage", re.IGNORECASE)
+_WATER = re.compile(r"water", re.IGNORECASE)
+_GROUND_NAME = re.compile(r"(^|[^a-z])(plane|ground|terrain)([^a-z]|$)", re.IGNORECASE)
+_DUPLICATE_IOU = 0.9
+_ROOF_NORMAL_Z = 0.5
+_GROUND_RADIUS_M = 25.0
+
+
+def _normalise_material(material_id: str) -> str:
+    """``mat-itu_concrete`` / ``itu_concrete`` / ``concrete`` -> ``concrete``."""
+    name = material_id.lower()
+    for prefix in ("mat-", "mat_", "itu_", "itu-"):
+        if name.startswith(prefix):
+            name = name[len(prefix):]
+    return name
+
+
+def material_kind(material_id: str, shape_name: str) -> tuple[str, str]:
+    """Classify a shape: ``(kind, material)``, kind in building/ground/vegetation/water.
+
+    The name decides vegetation and water (Blosm gives forests a ground material); a
+    ground material or a ground-like name makes ground; everything else is a building.
+    Unknown building materials are reported as ``"unknown"``.
+    """
+    material = _normalise_material(material_id)
+    if _VEGETATION.search(shape_name):
+        return "vegetation", material
+    if _WATER.search(shape_name) or _WATER.search(material):
+        return "water", material
+    if material.endswith("ground") or _GROUND_NAME.search(Path(shape_name).stem):
+        return "ground", material
+    return "building", material if material in ITU_MATERIALS else "unknown"
+
+
+@dataclass(frozen=True)
+class ImportedScene:
+    """What the importer found, besides the footprints.
+
+    Attributes
+    ----------
+    footprints
+        The cleaned building parts, local ENU [m].
+    shift_m
+        ``(dx, dy)`` [m] added to the scene's coordinates to re-centre it.
+    has_ground
+        Whether the scene had a ground mesh of its own.
+    counts
+        Meshes per kind and material, triangles, repairs and drops.
+    """
+
+    footprints: Footprints
+    shift_m: tuple[float, float]
+    has_ground: bool
+    counts: dict[str, int] = field(default_factory=dict)
+    inputs: dict[str, str] = field(default_factory=dict)
+
+
+def _shapes(xml_path: Path) -> list[tuple[str, Path, str]]:
+    """``(shape name, mesh path, material id)`` for every mesh the XML references."""
+    try:
+        root = ET.parse(xml_path).getroot()
+    except ET.ParseError as exc:
+        raise SceneImportError(f"scene XML {str(xml_path)!r} is not well-formed XML ({exc}); "
+                               f"export the scene again.") from exc
+    if root.tag != "scene":
+        raise SceneImportError(f"{str(xml_path)!r} is not a Mitsuba scene (root element "
+                               f"<{root.tag}>, expected <scene>).")
+    shapes = []
+    for shape in root.iter("shape"):
+        kind = shape.get("type")
+        filename = shape.find("string[@name='filename']")
+        if kind not in ("ply", "obj") or filename is None:
+            raise SceneImportError(f"scene XML {str(xml_path)!r}: shape {shape.get('id')!r} of "
+                                   f"type {kind!r} is not supported; only ply and obj meshes are.")
+        ref = shape.find("ref")
+        nested = shape.find("bsdf")
+        material = ref.get("id") if ref is not None else (
+            nested.get("id") or nested.get("type") if nested is not None else "unknown")
+        path = (xml_path.parent / filename.get("value")).resolve()
+        if not path.is_file():
+            raise SceneImportError(f"scene XML {str(xml_path)!r} references the mesh "
+                                   f"{filename.get('value')!r}, which does not exist at "
+                                   f"{str(path)!r}.")
+        shapes.append((shape.get("id") or path.stem, path, material))
+    if not shapes:
+        raise SceneImportError(f"scene XML {str(xml_path)!r} references no mesh.")
+    return shapes
+
+
+def _components(mesh: SceneMesh, owner: np.ndarray, faces: np.ndarray
+                ) -> list[tuple[np.ndarray, int]]:
+    """Connected components of some faces: ``(face indices, owning shape index)`` each.
+
+    Vertices are welded at 1 cm so that the triangles of one roof connect, but faces of
+    different shapes never do, so a roof and its coincident twin stay apart.
+    """
+    import trimesh
+
+    if len(faces) == 0:
+        return []
+    key = np.column_stack([np.round(mesh.vertices * 100).astype(np.int64)[mesh.faces[faces]]
+                           .reshape(-1, 3), np.repeat(owner[faces], 3)])
+    _, welded = np.unique(key, axis=0, return_inverse=True)
+    welded = welded.reshape(-1, 3)
+    edges = np.concatenate([welded[:, [0, 1]], welded[:, [1, 2]], welded[:, [2, 0]]])
+    labels = trimesh.graph.connected_component_labels(edges, node_count=int(welded.max()) + 1)
+    face_label = labels[welded[:, 0]]
+    order = np.argsort(face_label, kind="stable")
+    splits = np.flatnonzero(np.diff(face_label[order])) + 1
+    return [(faces[idx], int(owner[faces[idx[0]]])) for idx in np.split(order, splits)]
+
+
+def _roof_parts(mesh: SceneMesh, owner: np.ndarray, candidates: np.ndarray
+                ) -> list[tuple[np.ndarray, int]]:
+    """Connected components of the roof faces (normal within 60 degrees of vertical)."""
+    v = mesh.vertices[mesh.faces]  # [n_f, 3, 3]
+    normal = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+    norm = np.linalg.norm(normal, axis=1)
+    roof = candidates & (norm > 1e-9) & (np.abs(normal[:, 2]) > _ROOF_NORMAL_Z * norm)
+    return _components(mesh, owner, np.flatnonzero(roof))
+
+
+def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
+                              default_height_m: float) -> ImportedScene:
+    """Derive building parts from a Mitsuba/Sionna scene.
+
+    Parameters
+    ----------
+    xml_path
+        The scene XML; meshes are resolved relative to it.
+    params
+        The scene section (region, height limits, sliver thresholds).
+    default_height_m
+        The city's default height [m], used to repair absurd roofs.
+
+    Raises
+    ------
+    SceneImportError
+        On a malformed XML, a missing or unreadable mesh, or a scene without buildings.
+    """
+    xml_path = Path(xml_path)
+    if not xml_path.is_file():
+        raise SceneImportError(f"scene XML {str(xml_path)!r} does not exist; check the path.")
+    counts: Counter[str] = Counter()
+    shapes = _shapes(xml_path)
+    inputs = {xml_path.name: sha256_file(xml_path)}
+    inputs.update({Path(os.path.relpath(p, xml_path.parent.resolve())).as_posix(): sha256_file(p)
+                   for p in sorted({p for _, p, _ in shapes})})
+    building_meshes: list[SceneMesh] = []
+    names: list[str] = []
+    materials: list[str] = []
+    ground_vertices: list[np.ndarray] = []
+    for name, path, material_id in shapes:
+        kind, material = material_kind(material_id, f"{name} {path.name}")
+        counts[f"meshes_{kind}"] += 1
+        if kind in ("vegetation", "water"):
+            continue
+        try:
+            mesh = read_ply(path) if path.suffix == ".ply" else _read_other(path)
+        except (ValueError, OSError, KeyError, IndexError) as exc:
+            raise SceneImportError(f"mesh {str(path)!r} cannot be read ({exc}).") from exc
+        if kind == "ground":
+            ground_vertices.append(mesh.vertices)
+            continue
+        counts[f"material_{material}"] += 1
+        counts["triangles_buildings"] += mesh.n_triangles
+        building_meshes.append(mesh)
+        names.append(path.stem)
+        materials.append(material)
+    if not building_meshes:
+        raise SceneImportError(f"scene {str(xml_path)!r} has no building mesh.")
+
+    owner = np.concatenate([np.full(m.n_triangles, i) for i, m in enumerate(building_meshes)])
+    mesh = SceneMesh.concatenate(building_meshes)
+    has_ground = bool(ground_vertices)
+    extent_vertices = np.concatenate(ground_vertices) if has_ground else mesh.vertices
+    lo, hi = extent_vertices[:, :2].min(0), extent_vertices[:, :2].max(0)
+    shift = (-float(lo[0] + hi[0]) / 2, -float(lo[1] + hi[1]) / 2)
+    mesh = SceneMesh(mesh.vertices + np.array([*shift, 0.0]), mesh.faces, mesh.material)
+
+    face_z = mesh.vertices[mesh.faces][:, :, 2]  # [n_f, 3]
+    absurd = face_z.max(axis=1) - float(mesh.vertices[:, 2].min()) > params.max_building_height_m
+    records = [_record(mesh, faces, f"{names[shape]}#{k}", materials[shape])
+               for k, (faces, shape) in enumerate(_roof_parts(mesh, owner, ~absurd))]
+    records = [r for r in records if r is not None]
+    counts["roof_components"] = len(records)
+    # Absurd geometry (a roof kilometres high) keeps its footprint, at the default height.
+    for k, (faces, shape) in enumerate(_components(mesh, owner, np.flatnonzero(absurd))):
+        hull = shapely.convex_hull(shapely.multipoints(mesh.vertices[mesh.faces[faces]]
+                                                       .reshape(-1, 3)[:, :2]))
+        records.append({"ref": f"{names[shape]}#absurd{k}", "geometry": hull, "top_z": None,
+                        "height_source": "default", "source_material": materials[shape]})
+        counts["repaired_absurd_geometry"] += 1
+
+    records = _drop_duplicates(records, counts)
+    for k, rec in enumerate(records):
+        # One roof component is one building: Blosm draws each OSM building (or part) as
+        # its own roof, and row houses that merely touch are separate buildings.
+        rec["building_key"] = f"{k:08d}"
+        rec["is_part"] = False
+    _set_heights(records, mesh, ~absurd, default_height_m)
+    low = [r for r in records if r["height_m"] < params.min_building_height_m]
+    counts["dropped_too_low"] += len(low)
+    records = [r for r in records if r["height_m"] >= params.min_building_height_m]
+    cleaned = clean_parts(records, params)
+    counts.update(cleaned.counts)
+    return ImportedScene(Footprints(cleaned.parts, dict(sorted(counts.items()))), shift,
+                         has_ground, dict(sorted(counts.items())), inputs)
+
+
+def _record(mesh: SceneMesh, faces: np.ndarray, ref: str, material: str
+            ) -> dict[str, Any] | None:
+    """A part from roof faces: the union of their ground projections, and the roof's top."""
+    tri = mesh.vertices[mesh.faces[faces]]  # [n, 3, 3]
+    polygons = shapely.polygons(np.concatenate([tri, tri[:, :1]], axis=1)[:, :, :2])
+    polygons = polygons[shapely.area(polygons) > 1e-6]
+    if len(polygons) == 0:
+        return None
+    return {"ref": ref, "geometry": shapely.union_all(polygons, grid_size=0.001),
+            "top_z": float(tri[:, :, 2].max()), "height_source": "mesh",
+            "source_material": material}
+
+
+def _set_heights(records: list[dict[str, Any]], mesh: SceneMesh, sane: np.ndarray,
+                 default_height_m: float) -> None:
+    """Heights above the local ground: the lowest wall vertex near each part.
+
+    Blosm scenes without terrain leave buildings at their terrain elevation (Atlanta's
+    bases span tens of metres). On our flat ground each building stands on z = 0 with
+    its height above the lowest building vertex within ``_GROUND_RADIUS_M`` of it: that
+    radius reaches from a tower on a podium to the podium's walls, which go down to the
+    ground, while the terrain changes little over it.
+    """
+    points = mesh.vertices[mesh.faces[sane]].reshape(-1, 3)
+    points = points[np.unique(np.round(points * 100), axis=0, return_index=True)[1]]
+    geoms = np.array([r["geometry"] for r in records], dtype=object)
+    near_point, near_part = STRtree(geoms).query(shapely.points(points[:, :2]),
+                                                 predicate="dwithin",
+                                                 distance=_GROUND_RADIUS_M)
+    ground = np.full(len(records), float(mesh.vertices[:, 2].min()))
+    found = np.full(len(records), np.inf)
+    np.minimum.at(found, near_part, points[near_point, 2])
+    ground = np.where(np.isfinite(found), found, ground)
+    for rec, z in zip(records, ground):
+        rec["base_m"] = 0.0
+        rec["height_m"] = default_height_m if rec["top_z"] is None else rec["top_z"] - z
+
+
+def _read_other(path: Path) -> SceneMesh:
+    import trimesh
+
+    loaded = trimesh.load(str(path), process=False, force="mesh")
+    return SceneMesh(np.asarray(loaded.vertices, float), np.asarray(loaded.faces, np.int64),
+                     np.ones(len(loaded.faces), np.uint8))
+
+
+def _drop_duplicates(records: list[dict[str, Any]], counts: Counter[str]) -> list[dict[str, Any]]:
+    """Drop parts whose footprint coincides (IoU > 0.9) with an earlier part's."""
+    geoms = np.array([shapely.make_valid(r["geometry"]) for r in records], dtype=object)
+    tree = STRtree(geoms)
+    left, right = tree.query(geoms, predicate="intersects")
+    later = right > left
+    left, right = left[later], right[later]
+    inter = shapely.area(shapely.intersection(geoms[left], geoms[right]))
+    union = shapely.area(geoms[left]) + shapely.area(geoms[right]) - inter
+    duplicate = set(right[inter > _DUPLICATE_IOU * union].tolist())
+    counts["dropped_duplicate_parts"] += len(duplicate)
+    return [r for i, r in enumerate(records) if i not in duplicate]
