@@ -8,9 +8,10 @@ are places; ``--center`` / ``--bbox`` with ``--name`` make new ones.
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import yaml
 

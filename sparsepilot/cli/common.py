@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any
 
 import typer
 from rich.console import Console
@@ -24,7 +25,7 @@ ARTIFACTS_OPTION = typer.Option(Path("artifacts"), "--artifacts",
                                 help="Root folder of the artifacts.", file_okay=False)
 
 
-def params_from_options(path: Optional[Path], overrides: list[str]) -> Params:
+def params_from_options(path: Path | None, overrides: list[str]) -> Params:
     return apply_overrides(load_params(path), overrides)
 
 
@@ -39,8 +40,8 @@ def parse_floats(text: str, n: int, option: str, example: str) -> tuple[float, .
     return values
 
 
-def place_from_options(city: Optional[str], name: Optional[str], center: Optional[str],
-                       bbox: Optional[str], default_height: float = 12.0) -> Place:
+def place_from_options(city: str | None, name: str | None, center: str | None,
+                       bbox: str | None, default_height: float = 12.0) -> Place:
     """``--city`` picks a registry city; ``--name`` with ``--center``/``--bbox`` a new place."""
     if city and (name or center or bbox):
         raise CityError("give either --city NAME or --name NAME with --center/--bbox, "

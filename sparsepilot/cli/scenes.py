@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Optional
 
 import typer
 from rich.table import Table
@@ -12,10 +11,19 @@ from rich.table import Table
 from ..cities import load_registry
 from ..errors import SceneImportError
 from ..scene.export import read_scene
+from ..scene.footprints import REPAIR_PREFIXES
 from ..scene.osm import OSM_DIR_ENV
 from ..scene.stage import ArtifactLayout, build_scene, fetch_osm, import_scene
-from .common import (ARTIFACTS_OPTION, PARAMS_OPTION, SET_OPTION, console, env_path, guarded,
-                     params_from_options, place_from_options)
+from .common import (
+    ARTIFACTS_OPTION,
+    PARAMS_OPTION,
+    SET_OPTION,
+    console,
+    env_path,
+    guarded,
+    params_from_options,
+    place_from_options,
+)
 
 app = typer.Typer(no_args_is_help=True, help="City scenes: OSM buildings or existing "
                                              "Sionna scenes to versioned scene artifacts.")
@@ -55,10 +63,10 @@ def list_cities() -> None:
 
 
 @app.command("fetch")
-def fetch(city: Optional[str] = CITY, name: Optional[str] = NAME,
-          center: Optional[str] = CENTER, bbox: Optional[str] = BBOX,
-          default_height: float = DEFAULT_HEIGHT, osm_file: Optional[Path] = OSM_FILE,
-          params: Optional[Path] = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+def fetch(city: str | None = CITY, name: str | None = NAME,
+          center: str | None = CENTER, bbox: str | None = BBOX,
+          default_height: float = DEFAULT_HEIGHT, osm_file: Path | None = OSM_FILE,
+          params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
           artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Get a place's OSM buildings (download, --osm-file or $SPARSEPILOT_OSM_DIR) and cache them."""
     def body() -> None:
@@ -72,11 +80,11 @@ def fetch(city: Optional[str] = CITY, name: Optional[str] = NAME,
 
 
 @app.command("build")
-def build(city: Optional[str] = CITY, name: Optional[str] = NAME,
-          center: Optional[str] = CENTER, bbox: Optional[str] = BBOX,
-          default_height: float = DEFAULT_HEIGHT, osm_file: Optional[Path] = OSM_FILE,
+def build(city: str | None = CITY, name: str | None = NAME,
+          center: str | None = CENTER, bbox: str | None = BBOX,
+          default_height: float = DEFAULT_HEIGHT, osm_file: Path | None = OSM_FILE,
           refetch: bool = typer.Option(False, "--refetch", help="Fetch again even if cached."),
-          params: Optional[Path] = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+          params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
           artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Build a scene from OSM buildings: footprints, heights, mesh, XML, features, preview."""
     def body() -> None:
@@ -91,12 +99,12 @@ def build(city: Optional[str] = CITY, name: Optional[str] = NAME,
 
 
 @app.command("import")
-def import_(city: Optional[str] = CITY, name: Optional[str] = NAME,
-            center: Optional[str] = CENTER, default_height: float = DEFAULT_HEIGHT,
-            scene_xml: Optional[Path] = typer.Option(
+def import_(city: str | None = CITY, name: str | None = NAME,
+            center: str | None = CENTER, default_height: float = DEFAULT_HEIGHT,
+            scene_xml: Path | None = typer.Option(
                 None, "--scene-xml", exists=True, dir_okay=False,
                 help=f"Scene XML; default: the registry's scene under ${SCENE_DIR_ENV}."),
-            params: Optional[Path] = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+            params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
             artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Import an existing Sionna/Mitsuba scene (XML + PLY) as a scene artifact."""
     def body() -> None:
@@ -156,7 +164,8 @@ def _print_summary(directory: Path) -> None:
     table.add_row("triangles", f"{summary['triangles']:,}")
     table.add_row("base stations", "; ".join(f"{b.name} ({b.x_m:.0f}, {b.y_m:.0f}, {b.z_m:.0f})"
                                               for b in scene.base_stations))
-    table.add_row("repairs and drops", ", ".join(f"{k} {v}" for k, v in
-                                                  summary["counts"].items() if v) or "none")
+    table.add_row("repairs and drops", ", ".join(
+        f"{k} {v}" for k, v in summary["counts"].items()
+        if v and k.startswith(REPAIR_PREFIXES)) or "none")
     table.add_row("preview", str(directory / "preview.png"))
     console.print(table)

@@ -24,7 +24,6 @@ from pathlib import Path
 from typing import Any
 from xml.sax.saxutils import quoteattr
 
-import numpy as np
 import pandas as pd
 import shapely
 
@@ -33,8 +32,8 @@ from ..errors import ArtifactError
 from .build import Scene
 from .features import FEATURE_NAMES
 from .footprints import PART_COLUMNS, Footprints
-from .osm import RawBuildings
 from .mesh import GROUND, MATERIAL_NAMES, ROOF, WALL, SceneMesh, ply_bytes, read_ply
+from .osm import RawBuildings
 from .preview import write_preview
 from .sites import BaseStation
 

@@ -24,7 +24,11 @@ from .frame import LocalFrame
 from .heights import height_from_tags
 from .osm import RawBuildings
 
-__all__ = ["PART_COLUMNS", "Footprints", "clean_parts", "footprints_from_raw"]
+__all__ = ["REPAIR_PREFIXES", "PART_COLUMNS", "Footprints", "clean_parts", "footprints_from_raw"]
+
+#: Prefixes of the ``counts`` keys that report a repair or a drop (the rest is information).
+REPAIR_PREFIXES = ("repaired_", "dropped_", "clipped_", "exploded_", "outlines_replaced",
+                   "unclosed_", "missing_", "unassembled_")
 
 #: Columns of the parts table, in ``buildings.parquet`` order.
 PART_COLUMNS = ("part_id", "building_id", "ref", "is_part", "footprint", "base_m", "height_m",

@@ -266,7 +266,12 @@ def _record(mesh: SceneMesh, faces: np.ndarray, ref: str, material: str
     polygons = polygons[shapely.area(polygons) > 1e-6]
     if len(polygons) == 0:
         return None
-    return {"ref": ref, "geometry": shapely.union_all(polygons, grid_size=0.001),
+    # A roof's triangles tile it, so the (much faster) coverage union is exact; where a
+    # mesh has overlapping triangles its result is invalid and the full union is taken.
+    outline = shapely.coverage_union_all(polygons)
+    if not outline.is_valid:
+        outline = shapely.union_all(polygons)
+    return {"ref": ref, "geometry": outline,
             "top_z": float(tri[:, :, 2].max()), "height_source": "mesh",
             "source_material": material}
 

@@ -12,11 +12,11 @@ instead of being lost.
 from __future__ import annotations
 
 import json
-import os
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -332,7 +332,7 @@ def raw_buildings_from_osmnx(lat: float, lon: float, dist_m: float,
         ox.settings.overpass_settings = saved
     source = {"kind": "overpass", "query": query, "osmnx_version": ox.__version__,
               "overpass_url": ox.settings.overpass_url,
-              "downloaded": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")}
+              "downloaded": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")}
     return raw_buildings_from_gdf(gdf, source)
 
 

@@ -6,7 +6,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-import shapely
 
 if TYPE_CHECKING:
     from .build import Scene
@@ -20,6 +19,7 @@ def write_preview(scene: Scene, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib import patheffects
     from matplotlib.collections import PatchCollection
     from matplotlib.colors import Normalize
     from matplotlib.patches import PathPatch
@@ -48,7 +48,9 @@ def write_preview(scene: Scene, path: Path) -> None:
         ax.plot(bs.x_m, bs.y_m, marker="^", markersize=11, color="#d62728",
                 markeredgecolor="white", zorder=3)
         ax.annotate(f"{bs.name} ({bs.z_m:.0f} m)", (bs.x_m, bs.y_m), xytext=(6, 6),
-                    textcoords="offset points", fontsize=8, color="#d62728", zorder=3)
+                    textcoords="offset points", fontsize=8, color="#d62728", zorder=3,
+                    fontweight="bold",
+                    path_effects=[patheffects.withStroke(linewidth=2.5, foreground="white")])
     bar = fig.colorbar(collection, ax=ax, shrink=0.85, extend="max")
     bar.set_label("building height [m]")
     ax.set_xlim(-h * 1.02, h * 1.02)

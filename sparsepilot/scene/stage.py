@@ -2,19 +2,30 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from ..cities import Place
 from ..config import SceneParams
 from ..errors import OSMUnavailableError
-from .build import Scene, clip_raw_to_fetch_area, scene_from_raw, scene_from_scene_xml, \
-    scene_params_for
+from .build import (
+    Scene,
+    clip_raw_to_fetch_area,
+    scene_from_raw,
+    scene_from_scene_xml,
+    scene_params_for,
+)
 from .export import read_raw_buildings, write_raw_buildings, write_scene
 from .frame import LocalFrame
-from .osm import OSM_DIR_ENV, RawBuildings, osm_file_for_city, raw_buildings_from_file, \
-    raw_buildings_from_osmnx
+from .osm import (
+    OSM_DIR_ENV,
+    RawBuildings,
+    osm_file_for_city,
+    raw_buildings_from_file,
+    raw_buildings_from_osmnx,
+)
 
 __all__ = ["ArtifactLayout", "fetch_osm", "build_scene", "import_scene"]
 
