@@ -153,7 +153,12 @@ def _print_summary(directory: Path) -> None:
     table = Table(title=f"scene {scene.name}", show_header=False)
     table.add_column(style="bold")
     table.add_column()
-    table.add_row("source", f"{source['kind']}: {source.get('path') or source.get('xml') or source.get('query')}")
+    if source["kind"] == "import":
+        origin = source["xml"]
+    else:
+        fetch = source["fetch"]
+        origin = fetch.get("path") or f"Overpass, {fetch.get('downloaded')}"
+    table.add_row("source", f"{source['kind']}: {origin}")
     table.add_row("buildings / parts", f"{summary['buildings']} / {summary['parts']}")
     table.add_row("height sources", ", ".join(f"{k} {v}" for k, v in
                                                summary["height_sources"].items()))
@@ -167,5 +172,5 @@ def _print_summary(directory: Path) -> None:
     table.add_row("repairs and drops", ", ".join(
         f"{k} {v}" for k, v in summary["counts"].items()
         if v and k.startswith(REPAIR_PREFIXES)) or "none")
-    table.add_row("preview", str(directory / "preview.png"))
     console.print(table)
+    console.print(f"preview: {directory / 'preview.png'}", soft_wrap=True)

@@ -132,7 +132,7 @@ def scene_from_raw(raw: RawBuildings, place: Place, params: SceneParams) -> Scen
     footprints = footprints_from_raw(raw, LocalFrame(*place.center), params,
                                      place.default_building_height_m)
     return Scene(place, params, footprints, _with_sites(place, params, footprints),
-                 {"kind": "osm", **raw.source}, footprints.counts)
+                 {"kind": "osm", "fetch": raw.source}, footprints.counts)
 
 
 def scene_from_scene_xml(xml_path: str | Path, place: Place, params: SceneParams) -> Scene:

@@ -137,19 +137,21 @@ def _shapes(xml_path: Path) -> list[tuple[str, Path, str]]:
     return shapes
 
 
-def _components(mesh: SceneMesh, owner: np.ndarray, faces: np.ndarray
-                ) -> list[tuple[np.ndarray, int]]:
+def _components(mesh: SceneMesh, owner: np.ndarray, faces: np.ndarray, *,
+                across_shapes: bool = False) -> list[tuple[np.ndarray, int]]:
     """Connected components of some faces: ``(face indices, owning shape index)`` each.
 
-    Vertices are welded at 1 cm so that the triangles of one roof connect, but faces of
-    different shapes never do, so a roof and its coincident twin stay apart.
+    Vertices are welded at 1 cm so that the triangles of one roof connect; unless
+    ``across_shapes``, faces of different shapes never do, so that a roof and its
+    coincident twin stay apart.
     """
     import trimesh
 
     if len(faces) == 0:
         return []
+    group = np.zeros_like(owner) if across_shapes else owner
     key = np.column_stack([np.round(mesh.vertices * 100).astype(np.int64)[mesh.faces[faces]]
-                           .reshape(-1, 3), np.repeat(owner[faces], 3)])
+                           .reshape(-1, 3), np.repeat(group[faces], 3)])
     _, welded = np.unique(key, axis=0, return_inverse=True)
     welded = welded.reshape(-1, 3)
     edges = np.concatenate([welded[:, [0, 1]], welded[:, [1, 2]], welded[:, [2, 0]]])
@@ -235,7 +237,9 @@ def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
     records = [r for r in records if r is not None]
     counts["roof_components"] = len(records)
     # Absurd geometry (a roof kilometres high) keeps its footprint, at the default height.
-    for k, (faces, shape) in enumerate(_components(mesh, owner, np.flatnonzero(absurd))):
+    # Walls and roof of one absurd building are separate shapes: weld across them.
+    for k, (faces, shape) in enumerate(_components(mesh, owner, np.flatnonzero(absurd),
+                                                   across_shapes=True)):
         hull = shapely.convex_hull(shapely.multipoints(mesh.vertices[mesh.faces[faces]]
                                                        .reshape(-1, 3)[:, :2]))
         records.append({"ref": f"{names[shape]}#absurd{k}", "geometry": hull, "top_z": None,
@@ -267,9 +271,13 @@ def _record(mesh: SceneMesh, faces: np.ndarray, ref: str, material: str
     if len(polygons) == 0:
         return None
     # A roof's triangles tile it, so the (much faster) coverage union is exact; where a
-    # mesh has overlapping triangles its result is invalid and the full union is taken.
-    outline = shapely.coverage_union_all(polygons)
-    if not outline.is_valid:
+    # mesh has overlapping triangles GEOS refuses or returns an invalid result, and the
+    # full union is taken.
+    try:
+        outline = shapely.coverage_union_all(polygons)
+    except shapely.errors.GEOSException:
+        outline = None
+    if outline is None or not outline.is_valid:
         outline = shapely.union_all(polygons)
     return {"ref": ref, "geometry": outline,
             "top_z": float(tri[:, :, 2].max()), "height_source": "mesh",
