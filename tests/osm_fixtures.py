@@ -94,14 +94,25 @@ class OSMBuilder:
         """A closed rectangular way."""
         return self.way(rect_coords(x0, y0, x1, y1), tags)
 
+    def relation(self, members: Sequence[tuple[str, int, str]],
+                 tags: dict[str, str] | None = None) -> int:
+        """A relation of ``(type, ref, role)`` members, type ``"node"``/``"way"``/``"relation"``."""
+        rid = next(self._ids)
+        self.relations[rid] = (list(members), dict(tags or {}))
+        return rid
+
     def multipolygon(self, outers: Iterable[Sequence[XY]], inners: Iterable[Sequence[XY]] = (),
                      tags: dict[str, str] | None = None) -> int:
         """A ``type=multipolygon`` relation; each ring is one untagged closed member way."""
         members = [("way", self.way(r), "outer") for r in outers]
         members += [("way", self.way(r), "inner") for r in inners]
-        rid = next(self._ids)
-        self.relations[rid] = (members, {"type": "multipolygon", **(tags or {})})
-        return rid
+        return self.relation(members, {"type": "multipolygon", **(tags or {})})
+
+    def lonlat_extent(self) -> tuple[float, float, float, float]:
+        """``(lon_min, lat_min, lon_max, lat_max)`` [deg] of all nodes written."""
+        lon = [c[0] for c in self.nodes.values()]
+        lat = [c[1] for c in self.nodes.values()]
+        return min(lon), min(lat), max(lon), max(lat)
 
     # --- writing --------------------------------------------------------------------
     def xml(self, *, ways_first: bool = False) -> str:

@@ -85,7 +85,7 @@ def test_build_writes_every_artifact(tmp_path, osm):
     combined = scene.mesh()
     solid = trimesh.Trimesh(combined.vertices, combined.faces[combined.material > 0],
                             process=False)
-    assert solid.is_watertight
+    assert solid.is_watertight  # boxes: no pinches, so trimesh's strict check holds
     assert solid.volume == pytest.approx(2500 * 30 + 2400 * 30 + 400 * 9 + 2000 * 6, rel=1e-3)
     # The cached raw fetch is an artifact of its own.
     raw = json.loads((tmp_path / "art" / "osm" / "town" / "manifest.json").read_text())

@@ -15,17 +15,40 @@ def _trimesh(mesh: SceneMesh) -> trimesh.Trimesh:
     return trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
 
 
+def is_closed(mesh: SceneMesh) -> bool:
+    """No boundary: every edge bounds an even number of faces, each direction equally often.
+
+    This is trimesh's watertightness, relaxed for one valid case: where a hole touches its
+    shell at a vertex, the vertical edge there bounds four walls (a pinch, not a leak).
+    """
+    edges = np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]],
+                            mesh.faces[:, [2, 0]]])
+    forward = edges[:, 0] < edges[:, 1]
+    key = np.sort(edges, axis=1)
+    _, inverse = np.unique(key, axis=0, return_inverse=True)
+    balance = np.bincount(inverse.reshape(-1), weights=np.where(forward, 1, -1))
+    return bool(np.all(balance == 0))
+
+
 COURTYARD = shapely.Polygon([(0, 0), (40, 0), (40, 30), (0, 30)],
                             [[(10, 10), (10, 20), (30, 20), (30, 10)]])
 L_SHAPE = shapely.Polygon([(0, 0), (20, 0), (20, 5), (5, 5), (5, 20), (0, 20)])
+# Collinear points give earcut zero-area triangles, which must be wound like the rest.
+COLLINEAR = shapely.Polygon([(0, 0), (5, 0), (10, 0), (20, 0), (20, 20), (0, 20)],
+                            [[(5, 5), (5, 15), (15, 15), (15, 10), (15, 7), (15, 5), (8, 5)]])
+# Valid, with a hole that touches the shell at (0, 10): the point is in both rings.
+TOUCHING_HOLE = shapely.Polygon([(0, 0), (20, 0), (20, 20), (0, 20), (0, 10)],
+                                [[(0, 10), (10, 5), (10, 15)]])
 
 
 @pytest.mark.parametrize("polygon", [shapely.box(0, 0, 10, 20), COURTYARD, L_SHAPE,
+                                     TOUCHING_HOLE, COLLINEAR,
                                      shapely.Polygon([(0, 0), (0, 10), (10, 10), (10, 0)])])
 def test_prism_is_closed_with_exact_volume(polygon):
     mesh = extrude_parts(np.array([polygon], dtype=object), np.array([2.0]), np.array([17.0]))
     tm = _trimesh(mesh)
-    assert tm.is_watertight and tm.is_winding_consistent
+    assert is_closed(mesh)
+    assert tm.is_watertight == (polygon is not TOUCHING_HOLE)
     # A positive volume means every normal points outwards.
     assert tm.volume == pytest.approx(polygon.area * 15.0, rel=1e-9)
     assert mesh.vertices[:, 2].min() == 2.0 and mesh.vertices[:, 2].max() == 17.0

@@ -103,6 +103,9 @@ def clean_parts(records: list[dict[str, Any]], params: SceneParams) -> Footprint
             counts["repaired_invalid_geometry"] += 1
         # Snapping away float noise keeps coincident edges coincident after clipping.
         geom = shapely.set_precision(geom, 0.001)
+        if geom.is_empty:  # thinner than the grid
+            counts["dropped_slivers"] += 1
+            continue
         if not geom.intersects(region):
             counts["dropped_outside_region"] += 1
             continue
@@ -158,7 +161,8 @@ def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParam
     local = frame.to_local(np.array(raw.geometry, dtype=object))
     outlines, parts = [], []
     for i, tags in enumerate(raw.tags):
-        is_outline = tags.get("building", "no") != "no" and "building:part" not in tags
+        is_outline = tags.get("building", "no") != "no" and \
+            tags.get("building:part", "no") == "no"
         (outlines if is_outline else parts).append(i)
 
     def ref(i: int) -> str:
@@ -200,9 +204,11 @@ def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParam
             geom = shapely.make_valid(local[i]).difference(covered)
         else:
             geom = local[i]
-        records.append({"building_key": ref(i), "ref": ref(i), "is_part": False,
-                        "geometry": geom, "base_m": h.base_m, "height_m": h.height_m,
-                        "height_source": h.source, "source_material": "osm"})
+        # An outline its parts cover entirely leaves only float noise: nothing to keep.
+        if i not in children or geom.area >= params.min_footprint_area_m2:
+            records.append({"building_key": ref(i), "ref": ref(i), "is_part": False,
+                            "geometry": geom, "base_m": h.base_m, "height_m": h.height_m,
+                            "height_source": h.source, "source_material": "osm"})
         for c in children.get(i, []):
             parent_height = h.height_m if h.source != "default" else None
             hc = heights(c, parent_height)

@@ -59,8 +59,12 @@ class SceneMesh:
 
 
 def _rings(polygon: Polygon) -> list[np.ndarray]:
-    """Exterior (counter-clockwise) then holes (clockwise), without the closing point."""
-    polygon = shapely.orient_polygons(polygon)
+    """Exterior (counter-clockwise) then holes (clockwise), without the closing point.
+
+    Collinear points are removed first: earcut would fill them with zero-area triangles,
+    whose winding is arbitrary and would break the pairing of edges.
+    """
+    polygon = shapely.orient_polygons(shapely.simplify(polygon, 0.0))
     return [np.asarray(r.coords)[:-1, :2] for r in (polygon.exterior, *polygon.interiors)]
 
 
@@ -80,6 +84,16 @@ def _prism(polygon: Polygon, base: float, top: float) -> tuple[np.ndarray, np.nd
     j = np.where(i + 1 == ends[ring_of], starts[ring_of], i + 1)  # next vertex on the ring
     # Vertices 0..n-1 are at the base, n..2n-1 at the top.
     walls = np.concatenate([np.column_stack([i, j, j + n]), np.column_stack([i, j + n, i + n])])
+    # A valid polygon may have a hole touching its shell at a vertex: both rings then hold
+    # that point, and the copies must be one vertex for the edges to pair up.
+    unique_xy, first, canon = np.unique(xy, axis=0, return_index=True, return_inverse=True)
+    if len(unique_xy) < n:
+        order = np.argsort(first)  # keep ring order so that the bytes stay deterministic
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        canon = rank[canon.reshape(-1)]
+        xy, n = unique_xy[order], len(unique_xy)
+        caps, walls = canon[caps], canon[walls % len(canon)] + n * (walls >= len(canon))
     faces = np.concatenate([caps[:, ::-1], caps + n, walls])
     vertices = np.concatenate([np.column_stack([xy, np.full(n, base)]),
                                np.column_stack([xy, np.full(n, top)])])

@@ -268,9 +268,9 @@ def _pyosmium_version() -> str:
 def raw_buildings_from_gdf(gdf: Any, source: dict[str, Any]) -> RawBuildings:
     """Convert an osmnx features GeoDataFrame (index ``(element, id)``) to RawBuildings.
 
-    Points (building nodes) carry no footprint and are dropped, counted.
+    Points (building nodes) and lines (unclosed ways) carry no footprint: dropped, counted.
     """
-    counts = {"points_dropped": 0}
+    counts = {"dropped_non_polygons": 0}
     osm_type: list[str] = []
     osm_id: list[int] = []
     tags: list[dict[str, str]] = []
@@ -279,7 +279,7 @@ def raw_buildings_from_gdf(gdf: Any, source: dict[str, Any]) -> RawBuildings:
     rows = gdf[tag_columns].to_dict("records")
     for (element, eid), row, geom in zip(gdf.index, rows, gdf.geometry):
         if not isinstance(geom, (Polygon, MultiPolygon)):
-            counts["points_dropped"] += 1
+            counts["dropped_non_polygons"] += 1
             continue
         osm_type.append(str(element))
         osm_id.append(int(eid))

@@ -1,0 +1,142 @@
+"""Integration: every shared scene imports and every shared OSM extract builds.
+
+Skipped where ``../shared/`` (or $SPARSEPILOT_SHARED) lacks the data.
+"""
+
+from __future__ import annotations
+
+import os
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+import trimesh
+
+from sparsepilot.cities import custom_place, load_registry
+from sparsepilot.scene.export import read_scene
+from sparsepilot.scene.mesh import GROUND, SceneMesh
+from sparsepilot.scene.osm import raw_buildings_from_file
+from sparsepilot.scene.stage import ArtifactLayout, build_scene, import_scene
+
+from test_mesh import is_closed  # noqa: E402  (tests/ is on sys.path under pytest)
+
+SHARED = Path(os.environ.get("SPARSEPILOT_SHARED",
+                            Path(__file__).resolve().parents[2] / "shared"))
+
+
+def shared_path(*parts: str) -> Path:
+    """A path under ../shared/, or skip the test when it is absent."""
+    path = SHARED.joinpath(*parts)
+    if not path.exists():
+        pytest.skip(f"shared data not present: {path}")
+    return path
+
+
+REGISTRY = load_registry()
+# Buildings expected in the region (ours, measured once; a range guards against a
+# regression that loses or duplicates buildings, not against small cleaning changes).
+EXPECTED_BUILDINGS = {"raleigh": (800, 1000), "atlanta": (1600, 2000), "chicago": (1800, 2300),
+                      "seattle": (1300, 1600), "boston": (2000, 2400),
+                      "san_francisco": (2100, 2600), "los_angeles": (1100, 1400)}
+
+
+def _check_scene_artifact(directory, params) -> None:
+    scene = read_scene(directory)  # verifies every file's hash
+    parts = scene.footprints.parts
+    h = params.scene.region_half_size_m
+    assert shapely.within(scene.footprints.polygons(), shapely.box(-h, -h, h, h).buffer(1e-6)).all()
+    assert all(p.is_valid and p.area >= params.scene.min_footprint_area_m2
+               for p in parts["footprint"])
+    assert (parts["height_m"] > parts["base_m"]).all()
+    assert parts["height_m"].max() <= params.scene.max_building_height_m
+    mesh = scene.mesh()
+    solid = mesh.faces[mesh.material != GROUND]
+    solids = trimesh.Trimesh(mesh.vertices, solid, process=False)
+    assert is_closed(SceneMesh(mesh.vertices, solid, mesh.material[mesh.material != GROUND]))
+    assert solids.volume == pytest.approx(
+        float(np.sum(parts["area_m2"] * (parts["height_m"] - parts["base_m"]))), rel=2e-3)
+    ground = mesh.select(GROUND)
+    assert np.ptp(ground.vertices[:, 0]) == pytest.approx(2 * h)
+    # The scene XML: well-formed, ITU radio materials, every mesh present and readable.
+    root = ET.parse(directory / "scene.xml").getroot()
+    materials = {b.get("id"): b.find("string[@name='type']").get("value")
+                 for b in root.iter("bsdf")}
+    assert set(materials.values()) == {"concrete", "medium_dry_ground"}
+    total = 0
+    for shape in root.iter("shape"):
+        assert shape.find("ref").get("id") in materials
+        ply = directory / shape.find("string[@name='filename']").get("value")
+        total += len(trimesh.load(ply, process=False).faces)
+    assert total == mesh.n_triangles
+    for bs in scene.base_stations:
+        assert abs(bs.x_m) < h and abs(bs.y_m) < h and bs.z_m > 0
+
+
+@pytest.mark.parametrize("city", list(REGISTRY))
+def test_import_shared_scene(city, tmp_path, params):
+    place = REGISTRY[city]
+    xml = shared_path("scenes", place.scene.folder, place.scene.xml)
+    scene, manifest = import_scene(place, params.scene, ArtifactLayout(tmp_path), xml)
+    low, high = EXPECTED_BUILDINGS[city]
+    assert low <= scene.footprints.n_buildings <= high
+    assert set(scene.footprints.height_sources) <= {"mesh", "default"}
+    assert manifest["inputs"]["source"]["inputs_sha256"]
+    _check_scene_artifact(tmp_path / "scenes" / city, params)
+    counts = scene.counts
+    if city == "boston":  # every building is listed twice in the shared scene
+        assert counts["dropped_duplicate_parts"] > 0.9 * scene.footprints.n_buildings
+    if city == "atlanta":  # one building about 2,320 m tall
+        assert counts["repaired_absurd_geometry"] >= 1
+    if city == "raleigh":  # a ground plane of its own, and a concrete patch on it
+        assert manifest["inputs"]["source"]["had_ground_plane"]
+        assert counts["dropped_too_low"] >= 1
+    if city in ("atlanta", "chicago", "seattle", "san_francisco", "los_angeles"):
+        assert counts["meshes_vegetation"] >= 1
+
+
+SHARED_OSM = ["boston.osm", "chicago.osm.pbf", "san_francisco.osm.pbf", "los_angeles.osm"]
+
+
+@pytest.mark.parametrize("filename", SHARED_OSM)
+def test_build_shared_osm_extract(filename, tmp_path, params):
+    path = shared_path("osm", filename)
+    raw = raw_buildings_from_file(path)
+    # Centre on the core of the extract (the median building), which the registry
+    # centres are not: the extracts show other parts of these cities.
+    centroids = shapely.get_coordinates(shapely.centroid(
+        np.array([g for g in raw.geometry if g is not None], dtype=object)))
+    lon, lat = np.median(centroids, axis=0)
+    name = filename.split(".")[0].replace("_", "-") + "-extract"
+    place = custom_place(name, center=(float(lat), float(lon)), default_building_height_m=12.0)
+    scene, manifest = build_scene(place, params.scene, ArtifactLayout(tmp_path), osm_file=path)
+    sources = scene.footprints.height_sources
+    assert sources.get("height", 0) + sources.get("levels", 0) > sources.get("default", 0)
+    assert scene.footprints.n_buildings > 100
+    assert manifest["inputs"]["source"]["fetch"]["sha256"]
+    _check_scene_artifact(tmp_path / "scenes" / name, params)
+
+
+def test_registry_city_outside_an_extract_is_refused(tmp_path, params):
+    from sparsepilot.errors import OSMFileError
+
+    path = shared_path("osm", "boston.osm")  # Downtown; the registry's Boston is Back Bay
+    with pytest.raises(OSMFileError, match="lat 42.34"):
+        build_scene(REGISTRY["boston"], params.scene, ArtifactLayout(tmp_path), osm_file=path)
+    assert not (tmp_path / "scenes").exists() and not (tmp_path / "osm").exists()
+
+
+def test_scene_xml_loads_in_sionna(tmp_path, params):
+    rt = pytest.importorskip("sionna.rt")
+    place = REGISTRY["raleigh"]
+    xml = shared_path("scenes", place.scene.folder, place.scene.xml)
+    import_scene(place, params.scene, ArtifactLayout(tmp_path), xml)
+    try:
+        scene = rt.load_scene(str(tmp_path / "scenes" / "raleigh" / "scene.xml"))
+    except Exception as exc:  # Dr.Jit without a usable LLVM: not this test's subject
+        if "LLVM" in str(exc):
+            pytest.skip(f"Dr.Jit LLVM backend unavailable: {exc}")
+        raise
+    names = {o.radio_material.name for o in scene.objects.values()}
+    assert names == {"itu_concrete", "itu_medium_dry_ground"}
