@@ -241,7 +241,8 @@ class Params:
         current = getattr(self, section)
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(current)})
         if unknown:
-            raise ConfigError(f"unknown parameter(s) {', '.join(section + '.' + u for u in unknown)}"
+            names = ", ".join(f"{section}.{u}" for u in unknown)
+            raise ConfigError(f"unknown parameter(s) {names}"
                               f"; known in '{section}': "
                               f"{', '.join(f.name for f in dataclasses.fields(current))}.")
         updated = _section_from_dict(type(current), {**dataclasses.asdict(current), **changes},
@@ -325,7 +326,8 @@ def _section_from_dict(cls: type, data: Mapping[str, Any], section: str) -> Any:
 def params_from_dict(data: Mapping[str, Any]) -> Params:
     """Validate a parsed ``params.yaml`` mapping into :class:`Params`."""
     if not isinstance(data, Mapping):
-        raise ConfigError(f"params.yaml must hold a mapping of sections, got {type(data).__name__}.")
+        raise ConfigError(f"params.yaml must hold a mapping of sections, "
+                          f"got {type(data).__name__}.")
     hints = typing.get_type_hints(Params)
     sections = [f.name for f in dataclasses.fields(Params)]
     unknown = sorted(set(data) - set(sections))

@@ -7,8 +7,16 @@ import pytest
 import shapely
 import trimesh
 
-from sparsepilot.scene.mesh import (GROUND, ROOF, WALL, SceneMesh, extrude_parts,
-                                    mesh_from_parts, ply_bytes, read_ply)
+from sparsepilot.scene.mesh import (
+    GROUND,
+    ROOF,
+    WALL,
+    SceneMesh,
+    extrude_parts,
+    mesh_from_parts,
+    ply_bytes,
+    read_ply,
+)
 
 
 def _trimesh(mesh: SceneMesh) -> trimesh.Trimesh:

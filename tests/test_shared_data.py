@@ -13,14 +13,13 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
+from test_mesh import is_closed  # noqa: E402  (tests/ is on sys.path under pytest)
 
 from sparsepilot.cities import custom_place, load_registry
 from sparsepilot.scene.export import read_scene
 from sparsepilot.scene.mesh import GROUND, SceneMesh
 from sparsepilot.scene.osm import raw_buildings_from_file
 from sparsepilot.scene.stage import ArtifactLayout, build_scene, import_scene
-
-from test_mesh import is_closed  # noqa: E402  (tests/ is on sys.path under pytest)
 
 SHARED = Path(os.environ.get("SPARSEPILOT_SHARED",
                             Path(__file__).resolve().parents[2] / "shared"))

@@ -6,10 +6,11 @@ import json
 from pathlib import Path
 
 import typer
+from rich.progress import Progress, TimeElapsedColumn
 from rich.table import Table
 
-from ..cities import load_registry
-from ..errors import SceneImportError
+from ..cities import Place, load_registry
+from ..errors import CityError, SceneImportError
 from ..scene.export import read_scene
 from ..scene.footprints import REPAIR_PREFIXES
 from ..scene.osm import OSM_DIR_ENV
@@ -98,34 +99,58 @@ def build(city: str | None = CITY, name: str | None = NAME,
     guarded(body)
 
 
+SCENE_DIR = typer.Option(None, "--scene-dir", file_okay=False, exists=True,
+                         help=f"Folder of scenes laid out as in the registry "
+                              f"[default: ${SCENE_DIR_ENV}].")
+
+
 @app.command("import")
 def import_(city: str | None = CITY, name: str | None = NAME,
             center: str | None = CENTER, default_height: float = DEFAULT_HEIGHT,
+            all_cities: bool = typer.Option(False, "--all-cities",
+                                            help="Import every registry city."),
             scene_xml: Path | None = typer.Option(
                 None, "--scene-xml", exists=True, dir_okay=False,
-                help=f"Scene XML; default: the registry's scene under ${SCENE_DIR_ENV}."),
+                help="Scene XML; default: the registry's scene under --scene-dir."),
+            scene_dir: Path | None = SCENE_DIR,
             params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
             artifacts: Path = ARTIFACTS_OPTION) -> None:
-    """Import an existing Sionna/Mitsuba scene (XML + PLY) as a scene artifact."""
+    """Import existing Sionna/Mitsuba scenes (XML + PLY) as scene artifacts."""
     def body() -> None:
-        place = place_from_options(city, name, center, None, default_height)
-        xml = scene_xml or _registry_scene_xml(place)
         p = params_from_options(params, set_)
+        layout = ArtifactLayout(artifacts)
+        directory = scene_dir or env_path(SCENE_DIR_ENV)
+        if all_cities:
+            if city or name or scene_xml:
+                raise CityError("--all-cities imports the registry's scenes; drop --city, "
+                                "--name and --scene-xml.")
+            places = list(load_registry().values())
+            jobs = [(place, _registry_scene_xml(place, directory)) for place in places]
+            with Progress(*Progress.get_default_columns(), TimeElapsedColumn(),
+                          console=console) as progress:
+                task = progress.add_task("importing scenes", total=len(jobs))
+                for place, xml in jobs:
+                    progress.update(task, description=f"importing {place.name}")
+                    import_scene(place, p.scene, layout, xml)
+                    progress.advance(task)
+            _print_overview([layout.scene(place.name) for place in places])
+            return
+        place = place_from_options(city, name, center, None, default_height)
+        xml = scene_xml or _registry_scene_xml(place, directory)
         with console.status(f"importing {place.name}"):
-            import_scene(place, p.scene, ArtifactLayout(artifacts), xml, report=_progress)
-        _print_summary(ArtifactLayout(artifacts).scene(place.name))
+            import_scene(place, p.scene, layout, xml, report=_progress)
+        _print_summary(layout.scene(place.name))
     guarded(body)
 
 
-def _registry_scene_xml(place) -> Path:
-    directory = env_path(SCENE_DIR_ENV)
+def _registry_scene_xml(place: Place, directory: Path | None) -> Path:
     if place.scene is None or directory is None:
         raise SceneImportError(f"no scene XML for {place.name!r}: pass --scene-xml PATH, or "
-                               f"set ${SCENE_DIR_ENV} to a folder of scenes "
-                               f"(<folder>/<xml> as in the registry).")
+                               f"--scene-dir DIR (or ${SCENE_DIR_ENV}) with the registry's "
+                               f"scenes (<folder>/<xml>).")
     path = directory / place.scene.folder / place.scene.xml
     if not path.is_file():
-        raise SceneImportError(f"{str(path)!r} does not exist (${SCENE_DIR_ENV}={directory}); "
+        raise SceneImportError(f"{str(path)!r} does not exist (scene folder {directory}); "
                                f"pass --scene-xml PATH.")
     return path
 
@@ -144,6 +169,23 @@ def show(city: str = typer.Option(..., "--city", help="Scene name (a city or a -
         else:
             _print_summary(directory)
     guarded(body)
+
+
+def _print_overview(directories: list[Path]) -> None:
+    table = Table(title="scenes")
+    for column in ("scene", "source", "buildings", "built-up", "h mean/max [m]",
+                   "triangles", "BS z [m]"):
+        table.add_column(column, justify="left" if column in ("scene", "source") else "right")
+    for directory in directories:
+        scene = read_scene(directory)
+        summary = scene.manifest["summary"]
+        table.add_row(scene.name, scene.manifest["inputs"]["source"]["kind"],
+                      str(summary["buildings"]), f"{summary['built_up_ratio']:.1%}",
+                      f"{scene.features['height_mean_m']:.1f} / "
+                      f"{scene.features['height_max_m']:.0f}",
+                      f"{summary['triangles']:,}",
+                      ", ".join(f"{b.z_m:.0f}" for b in scene.base_stations))
+    console.print(table)
 
 
 def _print_summary(directory: Path) -> None:

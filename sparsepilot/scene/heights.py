@@ -10,7 +10,8 @@ __all__ = ["parse_length_m", "parse_levels", "HeightResult", "height_from_tags"]
 _FEET_M = 0.3048
 _INCH_M = 0.0254
 _NUMBER = r"[-+]?\d+(?:[.,]\d+)?"
-_FEET_INCHES = re.compile(rf"^({_NUMBER})\s*(?:'|ft|feet|foot)\s*(?:({_NUMBER})\s*(?:\"|in|inch|inches))?$")
+_FEET_INCHES = re.compile(
+    rf"^({_NUMBER})\s*(?:'|ft|feet|foot)\s*(?:({_NUMBER})\s*(?:\"|in|inch|inches))?$")
 _WITH_UNIT = re.compile(rf"^({_NUMBER})\s*(m|meters?|metres?|km|cm|ft|feet|foot|'|\"|in)?$")
 _UNIT_M = {None: 1.0, "m": 1.0, "meter": 1.0, "meters": 1.0, "metre": 1.0, "metres": 1.0,
            "km": 1000.0, "cm": 0.01, "ft": _FEET_M, "feet": _FEET_M, "foot": _FEET_M,

@@ -15,11 +15,16 @@ Choices (documented in the README):
 - parts that coincide with an earlier part (footprint IoU above 0.9, e.g. Boston's
   ``None_buildings_001-*`` twins of ``None_buildings-*``) are dropped, the first kept;
 - geometry above ``scene.max_building_height_m`` (Atlanta's 2,320 m artefact) keeps its
-  footprint (the hull of its faces) at the city's default height; parts lower than ``scene.min_building_height_m`` (the
-  concrete patch on Raleigh's ground plane) are dropped, both counted;
-- heights are measured from each building's own base (its lowest wall vertex), so that
-  scenes whose buildings sit at terrain elevation stand on our flat ground at z = 0;
-  everything is re-centred on the centre of the scene's extent (its ground mesh, if any).
+  footprint (the hull of its faces) at the city's default height; parts lower than
+  ``scene.min_building_height_m`` (the concrete patch on Raleigh's ground plane) are
+  dropped; both are counted;
+- one roof component is one building (Blosm draws each OSM building or part as its own
+  roof; row houses that merely touch are separate buildings);
+- heights are measured from the local ground: the lowest building vertex within 25 m,
+  so that scenes whose buildings sit at terrain elevation (Atlanta, San Francisco) stand
+  on our flat ground at z = 0 with their own heights, and a tower on a podium reaches
+  down to the podium's ground;
+- everything is re-centred on the centre of the scene's extent (its ground mesh, if any).
 """
 
 from __future__ import annotations
