@@ -6,11 +6,13 @@
 # default_building_height_m: used where OSM gives neither height nor levels (ours).
 # base_stations: sites in the local frame (east, north) [m]; the antenna stands
 #   scene.bs_mast_height_m above the roof found there (or scene.bs_ground_mast_height_m
-#   above ground where there is none). Ours, chosen on the imported shared scenes by one
-#   rule: among roofs of 15-60 m (typical macro rooftop sites) with at least 300 m^2,
-#   the tallest within 450 m of the anchor (-450, -350) for bs1 and (450, 350) for bs2;
-#   Boston, which has one BS in the paper, uses the anchor (0, 0). `ref` names the
-#   roof it landed on in the imported scene.
+#   above ground where there is none). Ours: the rule of
+#   sparsepilot.scene.sites.auto_bs_sites on the imported shared scene (roofs of
+#   15-60 m, typical macro rooftop sites, with at least 300 m^2: the tallest within
+#   450 m of the anchor (-450, -350) for bs1 and (450, 350) for bs2; Boston, which has
+#   one BS in the paper, the anchor (0, 0)), fixed here so that an OSM build of the same
+#   city uses the same sites; tests/test_shared_data.py checks the rule still gives them.
+#   `ref` names the roof in the imported scene.
 # scene: where the scene of this area comes from when it is imported rather than built
 #   from OSM (folder and XML under the directory in $SPARSEPILOT_SCENE_DIR).
 
@@ -20,8 +22,8 @@ raleigh:
   center: [35.7796, -78.6382]
   default_building_height_m: 9.0
   base_stations:
-    - {name: bs1, x_m: -236.4, y_m: -289.1, ref: Capital_Bank_Plaza (57.9 m)}
-    - {name: bs2, x_m: 384.2, y_m: 230.1, ref: New_Bern_House (19.5 m)}
+    - {name: bs1, x_m: -236.4, y_m: -289.1, ref: roof of 57.9 m}
+    - {name: bs2, x_m: 384.2, y_m: 230.1, ref: roof of 19.5 m}
   scene:
     folder: raleigh
     xml: raleigh_union_square.xml
@@ -33,8 +35,8 @@ atlanta:
   center: [33.783, -84.390]
   default_building_height_m: 12.0
   base_stations:
-    - {name: bs1, x_m: -286.3, y_m: -163.3, ref: roof of 56.7 m}
-    - {name: bs2, x_m: 312.0, y_m: 462.0, ref: roof of 27.6 m}
+    - {name: bs1, x_m: -412.7, y_m: 16.6, ref: roof of 57.1 m}
+    - {name: bs2, x_m: 283.6, y_m: -13.7, ref: roof of 49.6 m}
   scene:
     folder: atlanta
     xml: final-scene.xml
@@ -60,7 +62,7 @@ seattle:
   default_building_height_m: 15.0
   base_stations:
     - {name: bs1, x_m: -157.9, y_m: -357.5, ref: roof of 58.2 m}
-    - {name: bs2, x_m: 603.0, y_m: 474.2, ref: roof of 57.7 m}
+    - {name: bs2, x_m: 468.2, y_m: 25.0, ref: roof of 58.1 m}
   scene:
     folder: seattle
     xml: final-scene.xml
@@ -85,7 +87,7 @@ san_francisco:
   default_building_height_m: 12.0
   base_stations:
     - {name: bs1, x_m: -598.1, y_m: -505.0, ref: roof of 60.0 m}
-    - {name: bs2, x_m: 618.1, y_m: 498.1, ref: roof of 58.4 m}
+    - {name: bs2, x_m: 831.8, y_m: 447.8, ref: roof of 58.8 m}
   scene:
     folder: san_francisco
     xml: final-scene.xml
@@ -97,8 +99,8 @@ los_angeles:
   center: [34.049, -118.250]
   default_building_height_m: 12.0
   base_stations:
-    - {name: bs1, x_m: -554.7, y_m: -97.5, ref: roof of 52.9 m}
-    - {name: bs2, x_m: 707.7, y_m: 315.3, ref: roof of 58.5 m}
+    - {name: bs1, x_m: -172.6, y_m: -101.7, ref: roof of 58.4 m}
+    - {name: bs2, x_m: 788.2, y_m: 282.7, ref: roof of 59.8 m}
   scene:
     folder: los_angeles
     xml: final-scene.xml

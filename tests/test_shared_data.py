@@ -19,6 +19,7 @@ from sparsepilot.cities import custom_place, load_registry
 from sparsepilot.scene.export import read_scene
 from sparsepilot.scene.mesh import GROUND, SceneMesh
 from sparsepilot.scene.osm import raw_buildings_from_file
+from sparsepilot.scene.sites import auto_bs_sites
 from sparsepilot.scene.stage import ArtifactLayout, build_scene, import_scene
 
 SHARED = Path(os.environ.get("SPARSEPILOT_SHARED",
@@ -83,6 +84,12 @@ def test_import_shared_scene(city, tmp_path, params):
     assert set(scene.footprints.height_sources) <= {"mesh", "default"}
     assert manifest["inputs"]["source"]["inputs_sha256"]
     _check_scene_artifact(tmp_path / "scenes" / city, params)
+    # The registry's sites are what the documented rule picks on this scene.
+    sites = auto_bs_sites(scene.footprints, params.scene.region_half_size_m,
+                          n=len(place.base_stations))
+    assert [(s.x_m, s.y_m) for s in sites] == \
+        [(s.x_m, s.y_m) for s in place.base_stations]
+    assert all(bs.roof_part >= 0 for bs in scene.base_stations)
     counts = scene.counts
     if city == "boston":  # every building is listed twice in the shared scene
         assert counts["dropped_duplicate_parts"] > 0.9 * scene.footprints.n_buildings
