@@ -16,6 +16,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -61,15 +62,15 @@ def main() -> None:
             city = path.name.split(".")[0]
             place = custom_place(f"{city.replace('_', '-')}-extract", center=_centre_of(path),
                                  default_building_height_m=12.0)
-            seconds, (scene, _) = _best(lambda: build_scene(place, params, layout,
-                                                            osm_file=path), args.repeat)
+            seconds, (scene, _) = _best(partial(build_scene, place, params, layout,
+                                                osm_file=path), args.repeat)
             rows.append((f"osm/{path.name}", seconds, scene.footprints.n_buildings,
                          TARGET_BOSTON_S if city == "boston" else TARGET_ANY_S))
         for name, place in registry.items():
             xml = args.shared / "scenes" / place.scene.folder / place.scene.xml
             if not xml.is_file():
                 continue
-            seconds, (scene, _) = _best(lambda: import_scene(place, params, layout, xml),
+            seconds, (scene, _) = _best(partial(import_scene, place, params, layout, xml),
                                         args.repeat)
             rows.append((f"scenes/{name}", seconds, scene.footprints.n_buildings, TARGET_ANY_S))
 
