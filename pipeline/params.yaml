@@ -14,6 +14,8 @@ scene:
   min_osm_coverage: 0.1             # ours: share of the region an OSM file must cover, else an error
   building_material: itu_concrete   # ours: ITU-R P.2040 concrete for every building
   ground_material: itu_medium_dry_ground  # ours: ITU-R P.2040 medium-dry ground
+  building_thickness_m: 0.2         # ours: slab thickness of walls and roofs (refraction)
+  ground_thickness_m: 1.0           # ours: thick enough that the ground acts as a half-space
   bs_mast_height_m: 5.0             # ours: base-station antenna height above the roof it stands on
   bs_ground_mast_height_m: 25.0     # ours: antenna height where a BS site has no building
 

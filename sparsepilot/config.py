@@ -62,6 +62,8 @@ class SceneParams:
     min_osm_coverage: float  # share of the region an OSM file must cover, (0, 1]
     building_material: str  # ITU-R P.2040 material name
     ground_material: str  # ITU-R P.2040 material name
+    building_thickness_m: float  # [m], slab thickness of walls and roofs
+    ground_thickness_m: float  # [m], slab thickness of the ground
     bs_mast_height_m: float  # [m] above the roof a BS site stands on
     bs_ground_mast_height_m: float  # [m] above ground where a BS site has no building
 
@@ -69,7 +71,8 @@ class SceneParams:
         s = "scene"
         for name in ("region_half_size_m", "level_height_m", "min_footprint_area_m2",
                      "min_footprint_width_m", "min_building_height_m", "max_building_height_m",
-                     "bs_mast_height_m", "bs_ground_mast_height_m"):
+                     "building_thickness_m", "ground_thickness_m", "bs_mast_height_m",
+                     "bs_ground_mast_height_m"):
             value = getattr(self, name)
             _check(math.isfinite(value) and value > 0, s, name, value, "a positive number")
         _check(self.fetch_margin_m >= 0, s, "fetch_margin_m", self.fetch_margin_m, ">= 0")
@@ -82,6 +85,9 @@ class SceneParams:
             value = getattr(self, name)
             _check(value.startswith("itu_"), s, name, value,
                    "an ITU-R P.2040 material name such as 'itu_concrete'")
+        _check(self.ground_material != self.building_material, s, "ground_material",
+               self.ground_material, "another material than scene.building_material (each "
+               "has its own slab thickness)")
 
     @property
     def region_bounds(self) -> tuple[float, float, float, float]:

@@ -28,6 +28,7 @@ import pandas as pd
 import shapely
 
 from ..artifacts import atomic_directory, json_bytes, verify_artifact, write_manifest
+from ..config import SceneParams
 from ..errors import ArtifactError
 from .build import Scene
 from .features import FEATURE_NAMES
@@ -41,12 +42,9 @@ __all__ = ["SCENE_STAGE", "OSM_STAGE", "scene_xml", "write_scene", "SceneArtifac
            "write_raw_buildings", "read_raw_buildings"]
 
 SCENE_STAGE = "scene"
-# Slab thickness of the radio materials [m] (ours): a typical concrete wall; the ground
-# is thick enough to act as a half-space.
-_THICKNESS_M = {"building": 0.2, "ground": 1.0}
 
 
-def scene_xml(building_material: str, ground_material: str) -> str:
+def scene_xml(params: SceneParams) -> str:
     """The Mitsuba 3 scene of Sionna RT (>= 1.0): ITU radio materials over the PLY meshes."""
     def material(mat: str, thickness: float) -> str:
         kind = mat.removeprefix("itu_")
@@ -62,13 +60,13 @@ def scene_xml(building_material: str, ground_material: str) -> str:
                 f'    <ref id={quoteattr("mat-" + mat)} name="bsdf"/>\n'
                 f'  </shape>\n')
 
+    building, ground = params.building_material, params.ground_material
     return ('<?xml version="1.0" encoding="utf-8"?>\n<scene version="2.1.0">\n'
-            + material(building_material, _THICKNESS_M["building"])
-            + (material(ground_material, _THICKNESS_M["ground"])
-               if ground_material != building_material else "")
-            + shape(MATERIAL_NAMES[GROUND], ground_material)
-            + shape(MATERIAL_NAMES[WALL], building_material)
-            + shape(MATERIAL_NAMES[ROOF], building_material)
+            + material(building, params.building_thickness_m)
+            + material(ground, params.ground_thickness_m)
+            + shape(MATERIAL_NAMES[GROUND], ground)
+            + shape(MATERIAL_NAMES[WALL], building)
+            + shape(MATERIAL_NAMES[ROOF], building)
             + "</scene>\n")
 
 
@@ -106,8 +104,7 @@ def write_scene(scene: Scene, directory: str | Path, inputs: dict[str, Any]) -> 
         for material, name in MATERIAL_NAMES.items():
             (tmp / "meshes" / f"{name}.ply").write_bytes(
                 ply_bytes(mesh.select(material), with_material=False))
-        (tmp / "scene.xml").write_text(scene_xml(params.building_material,
-                                                 params.ground_material), encoding="utf-8")
+        (tmp / "scene.xml").write_text(scene_xml(params), encoding="utf-8")
         pq.write_table(_parts_table(scene.footprints), tmp / "buildings.parquet",
                        compression="zstd")
         (tmp / "features.json").write_bytes(json_bytes(
