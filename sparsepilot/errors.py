@@ -42,5 +42,9 @@ class SceneImportError(SceneError):
     """A Mitsuba/Sionna scene XML or one of its meshes cannot be imported."""
 
 
+class RadioMapError(SparsePilotError):
+    """A radio map cannot be computed: bad transmitter, grid, scene or parameters."""
+
+
 class ArtifactError(SparsePilotError):
     """An artifact is missing, corrupted, or stale."""

@@ -1,0 +1,1 @@
+"""Radio propagation: the radio-map solvers, their result type, and the map cache."""

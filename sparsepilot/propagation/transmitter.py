@@ -1,0 +1,54 @@
+"""Transmitters: a BS or a UAV radio at a position, with its antenna."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .antenna import orientation_for, rotation_matrix
+
+__all__ = ["Transmitter"]
+
+
+@dataclass(frozen=True)
+class Transmitter:
+    """A transmitter in the local ENU frame.
+
+    Attributes
+    ----------
+    name
+        Identifier (``bs1``, ``uav0``...).
+    position
+        ``(x, y, z)`` [m], z above ground.
+    kind
+        ``"bs"`` or ``"uav"``: decides the antenna orientation (see :mod:`.antenna`).
+    power_dbm
+        Transmit power [dBm].
+    pattern
+        ``"tr38901"`` or ``"iso"``.
+    polarization
+        ``"V"`` or ``"H"``.
+    """
+
+    name: str
+    position: tuple[float, float, float]
+    kind: str
+    power_dbm: float
+    pattern: str = "tr38901"
+    polarization: str = "V"
+
+    @property
+    def orientation(self) -> tuple[float, float, float]:
+        """``(yaw, pitch, roll)`` [rad]."""
+        return orientation_for(self.kind, np.asarray(self.position))
+
+    @property
+    def rotation(self) -> np.ndarray:  # [3, 3]
+        return rotation_matrix(*self.orientation)
+
+    def key(self) -> dict:
+        """What determines this transmitter's map, for cache keys (positions to 1 mm)."""
+        return {"position": [round(float(v), 3) for v in self.position], "kind": self.kind,
+                "power_dbm": self.power_dbm, "pattern": self.pattern,
+                "polarization": self.polarization}
