@@ -36,8 +36,10 @@ WALL_PROBE_RAYS = 200_000
 # Walls reflect towards the ground only below the transmitter; tops are clipped this far
 # below it so that a wall's reflection region on the ground stays bounded.
 _CLIP_BELOW_TX_M = 5.0
-# Candidate cells per wall triangle beyond which it is skipped (grazing walls far away).
-_MAX_CANDIDATES = 40_000
+# Walls whose reflection footprint spans a larger box are skipped [m^2]: walls seen at
+# grazing angles whose reflections spread thinly over a kilometre (measured: < 0.1 % of
+# the reflected power in Raleigh and Boston).
+_MAX_FOOTPRINT_BOX_M2 = 1.0e6
 
 
 def _free_space(length: np.ndarray, wavelength: float) -> np.ndarray:
@@ -132,6 +134,10 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
     scale = (image[:, None, 2] - h) / (image[:, None, 2] - clipped[:, :, 2])
     footprint = image[:, None, :2] + scale[:, :, None] * (clipped[:, :, :2] -
                                                          image[:, None, :2])
+    box = np.prod(footprint.max(axis=1) - footprint.min(axis=1), axis=1)
+    small = box <= _MAX_FOOTPRINT_BOX_M2
+    tri, normal, walls, image, footprint = (a[small] for a in
+                                            (tri, normal, walls, image, footprint))
     cand_wall, cand_cell = grid_lookup(footprint)
     if len(cand_cell) == 0:
         return gain
@@ -176,16 +182,17 @@ def converged_path_gain(geometry: SceneGeometry, tx: Transmitter, points: np.nda
                         radio: RadioParams, grid_lookup=None) -> np.ndarray:
     """Path gain (linear) at receiver ``points`` [m, 3], local ENU [m].
 
-    ``grid_lookup(footprints [w, 3, 2]) -> (wall index, point index)`` lists the points
-    inside each wall's reflection footprint on the receiver plane; without it (arbitrary
-    points) every point is tested against every lit wall.
+    ``grid_lookup(footprints [w, 3, 2]) -> (wall index, point index)`` lists candidate
+    points for each wall's reflection footprint on the receiver plane (a superset: each
+    is tested exactly); :func:`grid_candidates` serves cell centres, and without it the
+    points inside each footprint's bounding box are found directly.
     """
     wavelength = 299_792_458.0 / radio.carrier_frequency_hz
     gain = _straight(geometry, tx, points, radio, wavelength)
     if radio.specular_reflection and radio.max_depth >= 1:
         if np.any(geometry.material_index == 0):
             gain += _ground_reflection(geometry, tx, points, radio, wavelength)
-        lookup = grid_lookup or _all_pairs(len(points))
+        lookup = grid_lookup or _points_lookup(points)
         gain += _wall_reflections(geometry, tx, points, lookup, radio, wavelength)
     return gain
 
@@ -198,7 +205,7 @@ def grid_candidates(grid):
         lo = np.clip(lo, 0, grid.n - 1).astype(np.int64)
         hi = np.clip(hi, 0, grid.n - 1).astype(np.int64)
         nx, ny = hi[:, 0] - lo[:, 0] + 1, hi[:, 1] - lo[:, 1] + 1
-        count = np.where(nx * ny <= _MAX_CANDIDATES, nx * ny, 0)
+        count = nx * ny
         wall = np.repeat(np.arange(len(footprints)), count)
         start = np.repeat(np.cumsum(count) - count, count)
         local = np.arange(int(count.sum())) - start
@@ -208,8 +215,11 @@ def grid_candidates(grid):
     return lookup
 
 
-def _all_pairs(n_points: int):
+def _points_lookup(points: np.ndarray):
+    """A ``grid_lookup`` for arbitrary points: those in each footprint's box."""
     def lookup(footprints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        w = len(footprints)
-        return np.repeat(np.arange(w), n_points), np.tile(np.arange(n_points), w)
+        lo, hi = footprints.min(axis=1), footprints.max(axis=1)  # [w, 2]
+        inside = np.all((points[None, :, :2] >= lo[:, None]) &
+                        (points[None, :, :2] <= hi[:, None]), axis=2)  # [w, m]
+        return np.nonzero(inside)
     return lookup

@@ -12,10 +12,11 @@ from functools import cached_property
 
 import numpy as np
 
+from ..errors import ArtifactError
 from ..scene.mesh import GROUND, SceneMesh
 from .materials import RadioMaterial
 
-__all__ = ["SceneGeometry", "SURFACE_OFFSET_M"]
+__all__ = ["SceneGeometry", "SURFACE_OFFSET_M", "geometry_from_scene"]
 
 #: Rays leaving a surface start this far off it [m], against self-intersection.
 SURFACE_OFFSET_M = 2e-3
@@ -94,3 +95,18 @@ class SceneGeometry:
         hit_z = 5000.0 - t
         return (prim >= 0) & (self.material_index[np.maximum(prim, 0)] != 0) & \
             (hit_z > points[:, 2])
+
+
+def geometry_from_scene(scene) -> SceneGeometry:
+    """The engine's view of a scene artifact (:class:`sparsepilot.scene.export.SceneArtifact`):
+    its mesh, with the materials and slab thicknesses its manifest records."""
+    p = scene.manifest["params"]["scene"]
+    try:
+        ground = RadioMaterial(p["ground_material"], p["ground_thickness_m"])
+        building = RadioMaterial(p["building_material"], p["building_thickness_m"])
+    except KeyError as exc:
+        raise ArtifactError(f"the scene in {str(scene.directory)!r} was written by an older "
+                            f"version (no {exc.args[0]!r}); rebuild it with 'sparsepilot "
+                            f"scenes build' or 'scenes import'.") from None
+    return SceneGeometry.from_mesh(scene.mesh(), ground, building,
+                                   content_hash=scene.content_hash)

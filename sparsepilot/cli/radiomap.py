@@ -1,0 +1,97 @@
+"""``sparsepilot radiomap``: build the cached BS maps, show any transmitter's map."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.table import Table
+
+from ..errors import RadioMapError
+from ..propagation.stage import build_bs_maps
+from .common import (
+    ARTIFACTS_OPTION,
+    PARAMS_OPTION,
+    SET_OPTION,
+    console,
+    guarded,
+    params_from_options,
+    parse_floats,
+)
+
+app = typer.Typer(no_args_is_help=True, help="Ray-traced radio maps of a scene, cached.")
+
+CITY = typer.Option(..., "--city", help="Scene name (built or imported first).")
+FIDELITY = typer.Option(None, "--fidelity",
+                        help="paper | converged | both [default: radio.fidelity]")
+
+
+def _fidelities(value: str | None, default: str) -> list[str]:
+    value = value or default
+    if value == "both":
+        return ["paper", "converged"]
+    if value not in ("paper", "converged"):
+        raise RadioMapError(f"--fidelity {value!r} is not one of paper, converged, both.")
+    return [value]
+
+
+@app.command("build")
+def build(city: str = CITY, fidelity: str | None = FIDELITY,
+          seed: int = typer.Option(0, "--seed", help="Seed of the paper-mode estimator."),
+          params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+          artifacts: Path = ARTIFACTS_OPTION) -> None:
+    """Compute the city's BS maps into artifacts/radiomaps/<city>/ (cached by content)."""
+    def body() -> None:
+        p = params_from_options(params, set_)
+        with console.status(f"radio maps of {city}"):
+            summary = build_bs_maps(artifacts / "scenes" / city, artifacts / "radiomaps" / city,
+                                    p.radio, p.coverage, _fidelities(fidelity, p.radio.fidelity),
+                                    seed, report=lambda m: console.print(f"[dim]·[/] {m}"))
+        table = Table(title=f"BS radio maps of {city} (coverage at "
+                            f"{p.coverage.threshold_dbm:g} dBm, outdoor cells)")
+        for column in ("fidelity", "transmitter", "coverage", "cells reached", "time [s]",
+                       "cached"):
+            table.add_column(column)
+        for mode in _fidelities(fidelity, p.radio.fidelity):
+            for name, row in summary[mode].items():
+                table.add_row(mode, name, f"{row['coverage_share']:.1%}",
+                              f"{row.get('reached_share', float('nan')):.1%}"
+                              if "reached_share" in row else "",
+                              f"{row['seconds']:.2f}" if "seconds" in row else "",
+                              "yes" if row.get("cached") else "")
+        console.print(table)
+        if summary["recomputed_corrupt_entries"]:
+            console.print(f"[yellow]recomputed {summary['recomputed_corrupt_entries']} "
+                          f"corrupted cache entries[/]")
+    guarded(body)
+
+
+@app.command("show")
+def show(city: str = CITY,
+         tx: str = typer.Option(..., "--tx", help="X,Y,Z of the transmitter [m], local frame."),
+         kind: str = typer.Option("uav", "--kind", help="uav | bs (antenna orientation)"),
+         fidelity: str | None = FIDELITY, seed: int = typer.Option(0, "--seed"),
+         out: Path | None = typer.Option(None, "--out", help="PNG to write."),
+         params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+         artifacts: Path = ARTIFACTS_OPTION) -> None:
+    """Write a heat map of one transmitter's RSS (buildings drawn) and print its coverage."""
+    def body() -> None:
+        from ..propagation.plot import write_radio_map_png
+        from ..propagation.stage import radio_map_for
+
+        p = params_from_options(params, set_)
+        position = parse_floats(tx, 3, "--tx", "0,0,120")
+        modes = _fidelities(fidelity, p.radio.fidelity)
+        if len(modes) != 1:
+            raise RadioMapError("radiomap show draws one fidelity: --fidelity paper|converged.")
+        radio_map, scene = radio_map_for(artifacts, city, position, kind, p.radio, modes[0],
+                                         seed)
+        path = out or artifacts / "radiomaps" / city / (
+            f"show-{modes[0]}-{kind}-" + "_".join(f"{v:g}" for v in position) + ".png")
+        write_radio_map_png(radio_map, scene, path, p.coverage.threshold_dbm)
+        share = radio_map.coverage_share(p.coverage.threshold_dbm)
+        console.print(f"coverage at {p.coverage.threshold_dbm:g} dBm: {share:.1%} of outdoor "
+                      f"cells; reached: {radio_map.reached.mean():.1%}; "
+                      f"{radio_map.metadata['seconds']:.2f} s")
+        console.print(f"map: {path}", soft_wrap=True)
+    guarded(body)

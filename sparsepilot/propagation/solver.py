@@ -1,0 +1,102 @@
+"""The solver interface: ``EmbreeSolver(radio)(geometry, tx, grid) -> RadioMap``.
+
+Every engine (this one; Sionna RT as a second, later) is a callable of that shape,
+plus :meth:`rss_at` for receivers anywhere. Fidelity ``"paper"`` is Sionna's
+Monte-Carlo estimator at ``samples_per_tx`` (:mod:`.paper`); ``"converged"`` evaluates
+the paths at each cell centre (:mod:`.converged`).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from typing import Literal
+
+import numpy as np
+
+from ..config import RadioParams
+from ..errors import RadioMapError
+from .converged import converged_path_gain, grid_candidates
+from .geometry import SceneGeometry
+from .grid import RadioGrid
+from .paper import paper_path_gain
+from .radiomap import RadioMap
+from .transmitter import Transmitter
+
+__all__ = ["ENGINE_VERSION", "EmbreeSolver", "check_transmitter"]
+
+#: Bumped whenever the engine's results change, so that cached maps are recomputed.
+ENGINE_VERSION = "embree-1"
+
+
+def check_transmitter(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid) -> None:
+    """Refuse a transmitter outside the region or inside a building."""
+    x, y, z = tx.position
+    h = grid.half_size_m
+    if not (-h <= x <= h and -h <= y <= h) or not np.isfinite(z) or z <= 0:
+        raise RadioMapError(f"transmitter {tx.name!r} at {tx.position} lies outside the "
+                            f"region x, y in [{-h:g}, {h:g}] m, z > 0; move it inside.")
+    if geometry.indoor_mask(np.array([tx.position], float))[0]:
+        raise RadioMapError(f"transmitter {tx.name!r} at {tx.position} is inside a building; "
+                            f"raise it above the roof or move it.")
+
+
+@dataclass(frozen=True)
+class EmbreeSolver:
+    """The CPU engine on Embree.
+
+    Parameters
+    ----------
+    radio
+        Carrier, mechanisms, depth, samples, clipping.
+    fidelity
+        ``"paper"`` or ``"converged"``; ``None`` takes ``radio.fidelity``.
+    """
+
+    radio: RadioParams
+    fidelity: Literal["paper", "converged"] | None = None
+    engine: str = "embree"
+
+    @property
+    def mode(self) -> str:
+        return self.fidelity or self.radio.fidelity
+
+    def __call__(self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
+                 seed: int = 0) -> RadioMap:
+        check_transmitter(geometry, tx, grid)
+        start = time.perf_counter()
+        if self.mode == "paper":
+            gain, stats = paper_path_gain(geometry, tx, grid, self.radio, seed)
+        else:
+            gain = converged_path_gain(geometry, tx, grid.cell_points(), self.radio,
+                                       grid_candidates(grid)).reshape(grid.shape)
+            stats = {}
+        seconds = time.perf_counter() - start
+        indoor = geometry.indoor_mask(grid.cell_points()).reshape(grid.shape)
+        metadata = {"engine": self.engine, "engine_version": ENGINE_VERSION,
+                    "fidelity": self.mode, "seed": seed, "seconds": round(seconds, 4),
+                    **self.mechanisms, **stats}
+        return RadioMap(grid, tx, gain, indoor, self.radio.rss_clip_dbm, metadata)
+
+    @property
+    def mechanisms(self) -> dict:
+        r = self.radio
+        return {"max_depth": r.max_depth, "los": r.los,
+                "specular_reflection": r.specular_reflection, "refraction": r.refraction,
+                "samples_per_tx": r.samples_per_tx if self.mode == "paper" else None,
+                "carrier_frequency_hz": r.carrier_frequency_hz}
+
+    def rss_at(self, geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
+               grid: RadioGrid, seed: int = 0) -> np.ndarray:  # [m] [dBm]
+        """RSS at receivers ``points`` [m, 3]: evaluated there (converged) or read from
+        the cell they lie in (paper, as the paper reads user RSS)."""
+        if self.mode == "paper":
+            return self(geometry, tx, grid, seed).rss_at(points)
+        check_transmitter(geometry, tx, grid)
+        gain = converged_path_gain(geometry, tx, np.asarray(points, float), self.radio)
+        with np.errstate(divide="ignore"):
+            rss = tx.power_dbm + 10 * np.log10(gain)
+        return np.clip(rss, *self.radio.rss_clip_dbm)
+
+    def with_fidelity(self, fidelity: str) -> EmbreeSolver:
+        return replace(self, fidelity=fidelity)

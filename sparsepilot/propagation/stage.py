@@ -1,0 +1,82 @@
+"""The radio-map stage: the BS maps of a scene, computed into the cache."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..config import CoverageParams, RadioParams
+from ..scene.export import read_scene
+from .cache import RadioMapCache
+from .geometry import geometry_from_scene
+from .grid import RadioGrid
+from .radiomap import RadioMap
+from .solver import EmbreeSolver
+from .transmitter import Transmitter
+
+__all__ = ["grid_for", "bs_transmitters", "uav_transmitter", "build_bs_maps", "radio_map_for"]
+
+
+def grid_for(half_size_m: float, radio: RadioParams) -> RadioGrid:
+    return RadioGrid(half_size_m, radio.cell_size_m, radio.rx_height_m)
+
+
+def bs_transmitters(scene, radio: RadioParams) -> list[Transmitter]:
+    return [Transmitter(bs.name, bs.position, "bs", radio.tx_power_dbm, radio.antenna_pattern,
+                        radio.polarization) for bs in scene.base_stations]
+
+
+def uav_transmitter(position: tuple[float, float, float], radio: RadioParams,
+                    name: str = "uav") -> Transmitter:
+    return Transmitter(name, tuple(float(v) for v in position), "uav", radio.tx_power_dbm,
+                       radio.antenna_pattern, radio.polarization)
+
+
+def build_bs_maps(scene_dir: Path, cache_dir: Path, radio: RadioParams,
+                  coverage: CoverageParams, fidelities: list[str], seed: int = 0,
+                  report: Callable[[str], None] = lambda _: None) -> dict[str, Any]:
+    """Compute (or find in the cache) every BS map of the scene, per fidelity.
+
+    Returns a summary: per fidelity and BS, the coverage share at ``coverage.threshold_dbm``
+    over outdoor cells, the share of cells reached, and the time; and the union over BSs.
+    """
+    scene = read_scene(scene_dir)
+    geometry = geometry_from_scene(scene)
+    grid = grid_for(scene.half_size_m, radio)
+    cache = RadioMapCache(cache_dir)
+    summary: dict[str, Any] = {"scene": scene.name, "scene_hash": geometry.content_hash,
+                               "grid": {"n": grid.n, "cell_size_m": grid.cell_size_m}}
+    for fidelity in fidelities:
+        solver = EmbreeSolver(radio, fidelity)
+        maps: list[RadioMap] = []
+        rows = {}
+        for tx in bs_transmitters(scene, radio):
+            report(f"{fidelity} map of {tx.name} at {tuple(round(v, 1) for v in tx.position)}")
+            radio_map = cache.get(solver, geometry, tx, grid, seed)
+            maps.append(radio_map)
+            rows[tx.name] = {"coverage_share": round(radio_map.coverage_share(
+                coverage.threshold_dbm), 4), "reached_share": round(float(
+                    radio_map.reached.mean()), 4), "seconds": radio_map.metadata["seconds"],
+                "cached": bool(radio_map.metadata.get("cached", False))}
+        best = np.max([m.rss_dbm for m in maps], axis=0)
+        outdoor = ~maps[0].indoor
+        rows["all_bs"] = {"coverage_share": round(float(
+            (best[outdoor] >= coverage.threshold_dbm).mean()), 4)}
+        summary[fidelity] = rows
+    summary["recomputed_corrupt_entries"] = cache.recomputed_corrupt
+    return summary
+
+
+def radio_map_for(artifacts: Path, city: str, position: tuple[float, float, float],
+                  kind: str, radio: RadioParams, fidelity: str, seed: int = 0):
+    """One transmitter's map over a built scene, through the cache; and the scene."""
+    scene = read_scene(artifacts / "scenes" / city)
+    geometry = geometry_from_scene(scene)
+    tx = Transmitter(f"{kind}-show", tuple(float(v) for v in position), kind,
+                     radio.tx_power_dbm, radio.antenna_pattern, radio.polarization)
+    radio_map = RadioMapCache(artifacts / "radiomaps" / city).get(
+        EmbreeSolver(radio, fidelity), geometry, tx, grid_for(scene.half_size_m, radio), seed)
+    return radio_map, scene
