@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..config import RadioParams
+from ..errors import RadioMapError
 from .antenna import field_world
 from .geometry import SURFACE_OFFSET_M, SceneGeometry
 from .interaction import reflect, surface_coefficients, transmit
@@ -33,9 +34,11 @@ __all__ = ["converged_path_gain", "grid_candidates", "WALL_PROBE_RAYS"]
 
 #: Rays shot to find the wall triangles the transmitter illuminates.
 WALL_PROBE_RAYS = 200_000
-# Walls reflect towards the ground only below the transmitter; tops are clipped this far
-# below it so that a wall's reflection region on the ground stays bounded.
-_CLIP_BELOW_TX_M = 5.0
+# Walls reflect towards the ground only below the transmitter; their tops are clipped
+# this share of the transmitter's height above the receivers below it, so that a
+# wall's reflection footprint on the ground stays bounded (the nearly horizontal
+# reflections clipped away land beyond the region or carry little power).
+_CLIP_SHARE = 0.1
 # Walls whose reflection footprint spans a larger box are skipped [m^2]: walls seen at
 # grazing angles whose reflections spread thinly over a kilometre (measured: < 0.1 % of
 # the reflected power in Raleigh and Boston).
@@ -85,7 +88,12 @@ def _ground_reflection(geometry: SceneGeometry, tx: Transmitter, points: np.ndar
     ground = image + s[:, None] * (points - image)
     ground[:, 2] = 0.0
     lifted = ground + [0.0, 0.0, SURFACE_OFFSET_M]
-    ok = ~geometry.occluded(np.broadcast_to(origin, points.shape), lifted)
+    # The specular point must lie on a ground triangle (not beyond the ground's edge).
+    t, prim = geometry.intersect(lifted, np.broadcast_to([0.0, 0.0, -1.0], lifted.shape))
+    on_ground = (prim >= 0) & (t < 2 * SURFACE_OFFSET_M)
+    on_ground[on_ground] = geometry.material_index[prim[on_ground]] == 0
+    ok = on_ground
+    ok[ok] = ~geometry.occluded(np.broadcast_to(origin, (int(ok.sum()), 3)), lifted[ok])
     ok[ok] = ~geometry.occluded(lifted[ok], points[ok])
     gain = np.zeros(len(points))
     if not ok.any():
@@ -125,11 +133,11 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
     front = offset > 1e-6
     tri, normal, walls, offset = tri[front], normal[front], walls[front], offset[front]
     image = origin - 2 * offset[:, None] * normal  # [w, 3]
-    top = origin[2] - _CLIP_BELOW_TX_M
+    h = points[0, 2]
+    top = origin[2] - max(0.05, _CLIP_SHARE * (origin[2] - h))
     clipped = tri.copy()
     clipped[:, :, 2] = np.minimum(clipped[:, :, 2], top)
     # Wall points below the receiver plane reflect nothing down to it.
-    h = points[0, 2]
     clipped[:, :, 2] = np.maximum(clipped[:, :, 2], h + 1e-3)
     scale = (image[:, None, 2] - h) / (image[:, None, 2] - clipped[:, :, 2])
     footprint = image[:, None, :2] + scale[:, :, None] * (clipped[:, :, :2] -
@@ -187,6 +195,9 @@ def converged_path_gain(geometry: SceneGeometry, tx: Transmitter, points: np.nda
     is tested exactly); :func:`grid_candidates` serves cell centres, and without it the
     points inside each footprint's bounding box are found directly.
     """
+    if len(points) and np.ptp(points[:, 2]) > 1e-6:
+        raise RadioMapError("converged receivers must share one height (the wall-reflection "
+                            "footprints are computed on that plane).")
     wavelength = 299_792_458.0 / radio.carrier_frequency_hz
     gain = _straight(geometry, tx, points, radio, wavelength)
     if radio.specular_reflection and radio.max_depth >= 1:
