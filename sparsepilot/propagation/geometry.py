@@ -88,13 +88,13 @@ class SceneGeometry:
         return np.asarray(hit) >= 0
 
     def indoor_mask(self, points: np.ndarray) -> np.ndarray:  # [n] bool
-        """Whether each point lies under a building surface (inside a footprint)."""
+        """Whether each point lies under (or on) a building surface, inside a footprint."""
         top = np.column_stack([points[:, :2], np.full(len(points), 5000.0)])
         down = np.tile([0.0, 0.0, -1.0], (len(points), 1))
         t, prim = self.intersect(top, down)
         hit_z = 5000.0 - t
         return (prim >= 0) & (self.material_index[np.maximum(prim, 0)] != 0) & \
-            (hit_z > points[:, 2])
+            (hit_z >= points[:, 2])
 
 
 def geometry_from_scene(scene) -> SceneGeometry:

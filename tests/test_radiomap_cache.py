@@ -1,0 +1,100 @@
+"""The radio-map cache, the UAV lattice, and the radiomap commands."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import shapely
+from typer.testing import CliRunner
+
+from sparsepilot.cli import app
+from sparsepilot.propagation.cache import INDEX, RadioMapCache, map_key
+from sparsepilot.propagation.geometry import SceneGeometry
+from sparsepilot.propagation.grid import RadioGrid
+from sparsepilot.propagation.materials import RadioMaterial
+from sparsepilot.propagation.solver import EmbreeSolver
+from sparsepilot.propagation.transmitter import Transmitter
+from sparsepilot.propagation.uav import UAVMapProvider
+from sparsepilot.scene.mesh import SceneMesh, extrude_parts, ground_plane
+
+
+@pytest.fixture(scope="module")
+def geometry():
+    boxes = np.array([shapely.box(-40, -40, -10, 10), shapely.box(20, 5, 45, 60)], dtype=object)
+    mesh = SceneMesh.concatenate([ground_plane((-100, -100, 100, 100)),
+                                  extrude_parts(boxes, np.zeros(2), np.array([25.0, 40.0]))])
+    return SceneGeometry.from_mesh(mesh, RadioMaterial("itu_medium_dry_ground", 1.0),
+                                   RadioMaterial("itu_concrete", 0.2), "scene-hash-1")
+
+
+GRID = RadioGrid(100.0, 5.0, 1.5)
+TX = Transmitter("uav", (0.0, -60.0, 60.0), "uav", 44.0)
+
+
+def test_hit_returns_the_same_map(tmp_path, geometry, params):
+    cache = RadioMapCache(tmp_path)
+    solver = EmbreeSolver(dataclasses.replace(params.radio, samples_per_tx=20_000))
+    first = cache.get(solver, geometry, TX, GRID, seed=2)
+    second = cache.get(solver, geometry, TX, GRID, seed=2)
+    assert second.metadata.get("cached") and not first.metadata.get("cached")
+    np.testing.assert_allclose(second.path_gain, first.path_gain, rtol=1e-6)  # float32 on disk
+    np.testing.assert_array_equal(second.indoor, first.indoor)
+
+
+def test_keys_change_with_every_input(geometry, params):
+    solver = EmbreeSolver(params.radio)
+    base = map_key("scene-hash-1", solver, TX, GRID, 0)
+    moved = dataclasses.replace(TX, position=(0.0, -60.0, 61.0))
+    variants = [
+        map_key("scene-hash-2", solver, TX, GRID, 0),
+        map_key("scene-hash-1", solver.with_fidelity("converged"), TX, GRID, 0),
+        map_key("scene-hash-1", EmbreeSolver(dataclasses.replace(params.radio, max_depth=1)),
+                TX, GRID, 0),
+        map_key("scene-hash-1", solver, moved, GRID, 0),
+        map_key("scene-hash-1", solver, TX, RadioGrid(100.0, 10.0, 1.5), 0),
+        map_key("scene-hash-1", solver, TX, GRID, 1),
+    ]
+    assert len({base, *variants}) == len(variants) + 1
+    # The seed and the sample count do not matter to the converged fidelity.
+    converged = solver.with_fidelity("converged")
+    assert map_key("h", converged, TX, GRID, 0) == map_key("h", converged, TX, GRID, 5)
+
+
+def test_corrupted_entry_is_recomputed_not_used(tmp_path, geometry, params):
+    cache = RadioMapCache(tmp_path)
+    solver = EmbreeSolver(params.radio, "converged")
+    good = cache.get(solver, geometry, TX, GRID)
+    entry = next(iter(cache.index.values()))
+    path = tmp_path / entry["file"]
+    path.write_bytes(path.read_bytes()[:100])  # truncated
+    again = cache.get(solver, geometry, TX, GRID)
+    assert cache.recomputed_corrupt == 1 and not again.metadata.get("cached")
+    np.testing.assert_allclose(again.path_gain, good.path_gain)
+    assert RadioMapCache(tmp_path).get(solver, geometry, TX, GRID).metadata.get("cached")
+    (tmp_path / INDEX).write_text("{broken")
+    assert not RadioMapCache(tmp_path).get(solver, geometry, TX, GRID).metadata.get("cached")
+
+
+def test_uav_lattice_snaps_and_memoises(geometry, params):
+    solver = EmbreeSolver(params.radio, "converged")
+    provider = UAVMapProvider(solver, geometry, GRID, TX, quantum_xy_m=10, quantum_z_m=10)
+    assert provider.snap(np.array([12.0, -17.0, 64.0])) == (10.0, -20.0, 60.0)
+    # Just above a 40 m roof, snapped down into it: moved up out of the building.
+    assert provider.snap(np.array([30.0, 30.0, 41.0]))[2] == 50.0
+    cells = GRID.flat_index(np.array([[0.0, 0.0], [50.0, -50.0], [-80.0, 70.0]]))
+    a = provider.rss(np.array([[12.0, -17.0, 64.0], [-30.0, 70.0, 90.0]]), cells)
+    b = provider.rss(np.array([[11.0, -19.0, 61.0]]), cells)
+    assert a.shape == (2, 3) and provider.misses == 2 and provider.hits == 1
+    np.testing.assert_array_equal(a[0], b[0])
+
+
+def test_radiomap_commands(tmp_path):
+    runner = CliRunner()
+    result = runner.invoke(app, ["radiomap", "build", "--city", "nowhere",
+                                 "--artifacts", str(tmp_path)])
+    assert result.exit_code == 1 and "scenes build" in " ".join(result.output.split())
+    result = runner.invoke(app, ["radiomap", "build", "--city", "x", "--fidelity", "exact",
+                                 "--artifacts", str(tmp_path)])
+    assert result.exit_code == 1
