@@ -49,6 +49,11 @@ class SceneGeometry:
         return cls(mesh.vertices, mesh.faces, index, (ground, building), content_hash)
 
     @cached_property
+    def top_z(self) -> float:
+        """Highest point of the scene [m]."""
+        return float(self.vertices[:, 2].max())
+
+    @cached_property
     def normals(self) -> np.ndarray:  # [n_f, 3] unit geometric normals
         tri = self.vertices[self.faces]
         n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])

@@ -10,11 +10,12 @@ slab to ``t_te s + t_tm p`` with the direction unchanged.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
 from .geometry import SceneGeometry
-from .materials import slab_coefficients
+from .materials import RadioMaterial, slab_coefficients
 
 __all__ = ["Coefficients", "surface_coefficients", "reflect", "transmit"]
 
@@ -65,11 +66,28 @@ def surface_coefficients(geometry: SceneGeometry, triangles: np.ndarray,
     for k, material in enumerate(geometry.materials):
         sel = kinds == k
         if sel.any():
-            values = slab_coefficients(cos_theta[sel], material.permittivity(frequency_hz),
-                                       material.thickness_m, wavelength)
+            table = _slab_table(material, frequency_hz, wavelength)  # [4, m]
+            x = cos_theta[sel] * (len(_COS_GRID) - 1)
+            i = np.minimum(x.astype(np.int64), len(_COS_GRID) - 2)
+            f = x - i
+            values = table[:, i] * (1 - f) + table[:, i + 1] * f
             for out, value in zip(coefficients, values):
                 out[sel] = value
     return Coefficients(normal, cos_theta, s, *coefficients)
+
+
+# The slab coefficients are smooth in cos(theta): tabulated finely and interpolated they
+# cost a tenth of the complex arithmetic, within 1e-5 of it (tests/test_propagation.py).
+_COS_GRID = np.linspace(0.0, 1.0, 8193)
+
+
+@lru_cache(maxsize=16)
+def _slab_table(material: RadioMaterial, frequency_hz: float, wavelength: float
+                ) -> np.ndarray:  # [4, len(_COS_GRID)] complex: r_te, r_tm, t_te, t_tm
+    table = np.array(slab_coefficients(_COS_GRID, material.permittivity(frequency_hz),
+                                       material.thickness_m, wavelength))
+    table.setflags(write=False)
+    return table
 
 
 def _components(field: np.ndarray, directions: np.ndarray, c: Coefficients):
