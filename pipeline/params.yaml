@@ -33,6 +33,8 @@ radio:
   specular_reflection: true         # paper
   refraction: true                  # paper
   fidelity: paper                   # ours: paper (Sionna's Monte-Carlo estimator) | converged
+  uav_lattice_xy_m: 50.0            # ours: UAV maps are computed at positions quantised to this
+  uav_lattice_z_m: 20.0             # ours: ... and this (see benchmarks/bench_radiomap.py)
 
 coverage:
   threshold_dbm: -90.0              # paper: tau

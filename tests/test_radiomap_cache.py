@@ -10,7 +10,7 @@ import shapely
 from typer.testing import CliRunner
 
 from sparsepilot.cli import app
-from sparsepilot.propagation.cache import INDEX, RadioMapCache, map_key
+from sparsepilot.propagation.cache import RadioMapCache, map_key
 from sparsepilot.propagation.geometry import SceneGeometry
 from sparsepilot.propagation.grid import RadioGrid
 from sparsepilot.propagation.materials import RadioMaterial
@@ -66,21 +66,24 @@ def test_corrupted_entry_is_recomputed_not_used(tmp_path, geometry, params):
     cache = RadioMapCache(tmp_path)
     solver = EmbreeSolver(params.radio, "converged")
     good = cache.get(solver, geometry, TX, GRID)
-    entry = next(iter(cache.index.values()))
-    path = tmp_path / entry["file"]
+    (record,) = cache.entries()
+    path = tmp_path / record["file"]
     path.write_bytes(path.read_bytes()[:100])  # truncated
     again = cache.get(solver, geometry, TX, GRID)
     assert cache.recomputed_corrupt == 1 and not again.metadata.get("cached")
     np.testing.assert_allclose(again.path_gain, good.path_gain)
     assert RadioMapCache(tmp_path).get(solver, geometry, TX, GRID).metadata.get("cached")
-    (tmp_path / INDEX).write_text("{broken")
-    assert not RadioMapCache(tmp_path).get(solver, geometry, TX, GRID).metadata.get("cached")
+    path.with_suffix(".json").write_text("{broken")
+    fresh = RadioMapCache(tmp_path)
+    assert not fresh.get(solver, geometry, TX, GRID).metadata.get("cached")
+    assert fresh.recomputed_corrupt == 1
 
 
 def test_uav_lattice_snaps_and_memoises(geometry, params):
     solver = EmbreeSolver(params.radio, "converged")
     provider = UAVMapProvider(solver, geometry, GRID, TX, quantum_xy_m=10, quantum_z_m=10)
     assert provider.snap(np.array([12.0, -17.0, 64.0])) == (10.0, -20.0, 60.0)
+    assert provider.snap(np.array([15.0, -15.0, 55.0])) == (20.0, -10.0, 60.0)  # halves up
     # Just above a 40 m roof, snapped down into it: moved up out of the building.
     assert provider.snap(np.array([30.0, 30.0, 41.0]))[2] == 50.0
     cells = GRID.flat_index(np.array([[0.0, 0.0], [50.0, -50.0], [-80.0, 70.0]]))

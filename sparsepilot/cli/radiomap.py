@@ -5,10 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
+from rich.progress import Progress, TimeElapsedColumn
 from rich.table import Table
 
 from ..errors import RadioMapError
-from ..propagation.stage import build_bs_maps
+from ..propagation.stage import build_bs_maps, build_uav_lattice
 from .common import (
     ARTIFACTS_OPTION,
     PARAMS_OPTION,
@@ -38,9 +39,11 @@ def _fidelities(value: str | None, default: str) -> list[str]:
 @app.command("build")
 def build(city: str = CITY, fidelity: str | None = FIDELITY,
           seed: int = typer.Option(0, "--seed", help="Seed of the paper-mode estimator."),
+          uav_lattice: bool = typer.Option(False, "--uav-lattice",
+                                           help="Also precompute every UAV lattice map."),
           params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
           artifacts: Path = ARTIFACTS_OPTION) -> None:
-    """Compute the city's BS maps into artifacts/radiomaps/<city>/ (cached by content)."""
+    """Compute the city's BS maps (and the UAV lattice) into artifacts/radiomaps/<city>/."""
     def body() -> None:
         p = params_from_options(params, set_)
         with console.status(f"radio maps of {city}"):
@@ -60,6 +63,19 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY,
                               f"{row['seconds']:.2f}" if "seconds" in row else "",
                               "yes" if row.get("cached") else "")
         console.print(table)
+        if uav_lattice:
+            for mode in _fidelities(fidelity, p.radio.fidelity):
+                with Progress(*Progress.get_default_columns(), TimeElapsedColumn(),
+                              console=console) as progress:
+                    task = progress.add_task(f"UAV lattice, {mode}", total=None)
+                    lattice = build_uav_lattice(
+                        artifacts / "scenes" / city, artifacts / "radiomaps" / city, p.radio,
+                        p.episode.uav_z_range_m, mode, seed,
+                        progress=lambda done, total: progress.update(task, completed=done,
+                                                                     total=total))
+                console.print(f"UAV lattice ({mode}): {lattice['points']} maps at "
+                              f"{lattice['quantum_m'][0]:g} m x {lattice['quantum_m'][1]:g} m "
+                              f"in {lattice['seconds']:.0f} s")
         if summary["recomputed_corrupt_entries"]:
             console.print(f"[yellow]recomputed {summary['recomputed_corrupt_entries']} "
                           f"corrupted cache entries[/]")

@@ -2,9 +2,11 @@
 
 A map's key hashes everything that decides it: the scene's content hash, the engine and
 its version, the fidelity and radio parameters, the grid, the transmitter and the seed.
-Each entry is one ``.npz``; ``index.json`` records its key, what it holds and the file's
-SHA-256. A read checks the hash: a corrupted or truncated entry is recomputed and
-rewritten, never used; a changed input changes the key, so a stale map is never found.
+Each entry is a compressed ``<fidelity>-<key>.npz`` with a ``.json`` beside it recording
+the key, the transmitter, the metadata and the map file's SHA-256 (one small file per
+entry, so that a lattice of thousands of maps never rewrites an index). A read checks
+the hash: a corrupted or truncated entry is recomputed and rewritten, never used; a
+changed input changes the key, so a stale map is never found.
 """
 
 from __future__ import annotations
@@ -27,8 +29,6 @@ from .solver import ENGINE_VERSION
 from .transmitter import Transmitter
 
 __all__ = ["RadioMapCache", "map_key"]
-
-INDEX = "index.json"
 
 
 def map_key(scene_hash: str, solver: Any, tx: Transmitter, grid: RadioGrid, seed: int) -> str:
@@ -67,36 +67,45 @@ class RadioMapCache:
         self.directory = Path(directory)
         self.recomputed_corrupt = 0
 
-    @property
-    def index(self) -> dict[str, Any]:
-        path = self.directory / INDEX
-        if not path.is_file():
-            return {}
-        try:
-            return json.loads(path.read_text(encoding="utf-8"))
-        except json.JSONDecodeError:
-            return {}  # an unreadable index only costs recomputation
+    def _paths(self, key: str, fidelity: str) -> tuple[Path, Path]:
+        stem = self.directory / f"{fidelity}-{key[:32]}"
+        return stem.with_suffix(".npz"), stem.with_suffix(".json")
 
-    def _load(self, key: str, entry: dict[str, Any], tx: Transmitter, grid: RadioGrid,
+    def entries(self) -> list[dict[str, Any]]:
+        """The records of every entry (for manifests and listings)."""
+        records = []
+        for path in sorted(self.directory.glob("*.json")):
+            try:
+                records.append(json.loads(path.read_text(encoding="utf-8")))
+            except json.JSONDecodeError:
+                continue
+        return records
+
+    def _load(self, key: str, fidelity: str, tx: Transmitter, grid: RadioGrid,
               clip: tuple[float, float]) -> RadioMap | None:
-        path = self.directory / entry["file"]
-        if not path.is_file() or sha256_file(path) != entry["sha256"]:
+        data_path, record_path = self._paths(key, fidelity)
+        if not record_path.is_file():
             return None
-        with np.load(path, allow_pickle=False) as data:
-            gain = data["path_gain"].astype(np.float64)
-            indoor = data["indoor"]
-        return RadioMap(grid, tx, gain, indoor, clip, dict(entry["metadata"], cached=True))
+        try:
+            record = json.loads(record_path.read_text(encoding="utf-8"))
+            if record["key"] != key or not data_path.is_file() or \
+                    sha256_file(data_path) != record["sha256"]:
+                raise ValueError("mismatch")
+            with np.load(data_path, allow_pickle=False) as data:
+                gain = data["path_gain"].astype(np.float64)
+                indoor = data["indoor"]
+        except (ValueError, KeyError, OSError, json.JSONDecodeError):
+            self.recomputed_corrupt += 1
+            return None
+        return RadioMap(grid, tx, gain, indoor, clip, dict(record["metadata"], cached=True))
 
     def get(self, solver: Any, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
             seed: int = 0) -> RadioMap:
         """The map from the cache, or computed (and stored) if absent or corrupted."""
         key = map_key(geometry.content_hash, solver, tx, grid, seed)
-        entry = self.index.get(key)
-        if entry is not None:
-            cached = self._load(key, entry, tx, grid, solver.radio.rss_clip_dbm)
-            if cached is not None:
-                return cached
-            self.recomputed_corrupt += 1
+        cached = self._load(key, solver.mode, tx, grid, solver.radio.rss_clip_dbm)
+        if cached is not None:
+            return cached
         radio_map = solver(geometry, tx, grid, seed)
         self.put(key, radio_map)
         return radio_map
@@ -105,14 +114,13 @@ class RadioMapCache:
         self.directory.mkdir(parents=True, exist_ok=True)
         buffer = io.BytesIO()
         # float32 keeps 7 digits of a gain that spans 1e-20..1e-5: ample for dB.
-        np.savez(buffer, path_gain=radio_map.path_gain.astype(np.float32),
-                 indoor=radio_map.indoor)
+        np.savez_compressed(buffer, path_gain=radio_map.path_gain.astype(np.float32),
+                            indoor=radio_map.indoor)
         data = buffer.getvalue()
-        name = f"{radio_map.metadata['fidelity']}-{key[:20]}.npz"
-        _atomic_write(self.directory / name, data)
-        index = self.index
-        index[key] = {"file": name, "sha256": sha256_bytes(data),
-                      "transmitter": {"name": radio_map.transmitter.name,
-                                      **radio_map.transmitter.key()},
-                      "metadata": radio_map.metadata}
-        _atomic_write(self.directory / INDEX, json_bytes(index))
+        data_path, record_path = self._paths(key, radio_map.metadata["fidelity"])
+        _atomic_write(data_path, data)
+        record = {"key": key, "file": data_path.name, "sha256": sha256_bytes(data),
+                  "transmitter": {"name": radio_map.transmitter.name,
+                                  **radio_map.transmitter.key()},
+                  "metadata": radio_map.metadata}
+        _atomic_write(record_path, json_bytes(record))

@@ -16,8 +16,10 @@ from .grid import RadioGrid
 from .radiomap import RadioMap
 from .solver import EmbreeSolver
 from .transmitter import Transmitter
+from .uav import UAVMapProvider
 
-__all__ = ["grid_for", "bs_transmitters", "uav_transmitter", "build_bs_maps", "radio_map_for"]
+__all__ = ["grid_for", "bs_transmitters", "uav_transmitter", "build_bs_maps", "radio_map_for",
+           "uav_provider", "lattice_points", "build_uav_lattice"]
 
 
 def grid_for(half_size_m: float, radio: RadioParams) -> RadioGrid:
@@ -80,3 +82,43 @@ def radio_map_for(artifacts: Path, city: str, position: tuple[float, float, floa
     radio_map = RadioMapCache(artifacts / "radiomaps" / city).get(
         EmbreeSolver(radio, fidelity), geometry, tx, grid_for(scene.half_size_m, radio), seed)
     return radio_map, scene
+
+
+def uav_provider(geometry, grid: RadioGrid, radio: RadioParams, fidelity: str,
+                 cache: RadioMapCache | None, seed: int = 0) -> UAVMapProvider:
+    """The UAV maps of a scene on the lattice of ``radio.uav_lattice_*``."""
+    return UAVMapProvider(EmbreeSolver(radio, fidelity), geometry, grid,
+                          uav_transmitter((0.0, 0.0, 100.0), radio), cache,
+                          radio.uav_lattice_xy_m, radio.uav_lattice_z_m, seed=seed)
+
+
+def lattice_points(provider: UAVMapProvider, z_range_m: tuple[float, float]) -> list[tuple]:
+    """Every lattice point a UAV in the region and altitude range can be served from."""
+    h, q, qz = provider.grid.half_size_m, provider.quantum_xy_m, provider.quantum_z_m
+    xs = np.arange(-np.floor(h / q), np.floor(h / q) + 1) * q
+    zs = np.arange(np.floor(z_range_m[0] / qz + 0.5), np.floor(z_range_m[1] / qz + 0.5) + 1) * qz
+    points = {provider.snap(np.array([x, y, z])) for x in xs for y in xs for z in zs}
+    return sorted(points)
+
+
+def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
+                      z_range_m: tuple[float, float], fidelity: str, seed: int = 0,
+                      progress: Callable[[int, int], None] = lambda done, total: None
+                      ) -> dict[str, Any]:
+    """Precompute every UAV lattice map into the cache; report counts and time."""
+    import time
+
+    scene = read_scene(scene_dir)
+    geometry = geometry_from_scene(scene)
+    provider = uav_provider(geometry, grid_for(scene.half_size_m, radio), radio, fidelity,
+                            RadioMapCache(cache_dir), seed)
+    points = lattice_points(provider, z_range_m)
+    start = time.perf_counter()
+    for k, point in enumerate(points):
+        provider.map_at(np.array(point))
+        provider._memory.clear()  # building, not serving: keep memory flat
+        progress(k + 1, len(points))
+    return {"fidelity": fidelity, "points": len(points),
+            "quantum_m": [provider.quantum_xy_m, provider.quantum_z_m],
+            "seconds": round(time.perf_counter() - start, 1),
+            "recomputed_corrupt_entries": provider.cache.recomputed_corrupt}

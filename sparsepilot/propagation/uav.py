@@ -50,8 +50,8 @@ class UAVMapProvider:
     grid: RadioGrid
     template: Transmitter
     cache: RadioMapCache | None = None
-    quantum_xy_m: float = 10.0
-    quantum_z_m: float = 10.0
+    quantum_xy_m: float = 50.0
+    quantum_z_m: float = 20.0
     memory_maps: int = 512
     seed: int = 0
     _memory: OrderedDict = field(default_factory=OrderedDict, repr=False)
@@ -65,7 +65,7 @@ class UAVMapProvider:
         by whole quanta until it is outside.
         """
         q = np.array([self.quantum_xy_m, self.quantum_xy_m, self.quantum_z_m])
-        snapped = np.round(np.asarray(position, float) / q) * q
+        snapped = np.floor(np.asarray(position, float) / q + 0.5) * q  # halves round up
         h = self.grid.half_size_m
         snapped[:2] = np.clip(snapped[:2], -h, h)
         snapped[2] = max(snapped[2], self.quantum_z_m)
