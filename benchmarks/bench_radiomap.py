@@ -21,17 +21,24 @@ import dataclasses
 import statistics
 import tempfile
 import time
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from sparsepilot.cities import load_registry
 from sparsepilot.config import load_params
+from sparsepilot.propagation.cache import RadioMapCache
 from sparsepilot.propagation.geometry import geometry_from_scene
 from sparsepilot.propagation.paper import paper_path_gain
 from sparsepilot.propagation.solver import EmbreeSolver
-from sparsepilot.propagation.stage import bs_transmitters, grid_for, uav_transmitter
-from sparsepilot.propagation.uav import UAVMapProvider
+from sparsepilot.propagation.stage import (
+    bs_transmitters,
+    grid_for,
+    lattice_points,
+    uav_provider,
+    uav_transmitter,
+)
 from sparsepilot.scene.export import read_scene
 from sparsepilot.scene.stage import ArtifactLayout, import_scene
 
@@ -75,57 +82,41 @@ def _sionna_solver(xml: Path, radio):
     return run
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--shared", type=Path,
-                        default=Path(__file__).resolve().parents[2] / "shared")
-    parser.add_argument("--quick", action="store_true", help="fewer repeats, no 10M Sionna")
-    args = parser.parse_args()
-    params = load_params()
+def _bench_city(city, place, args, params, layout, repeat):
     radio = params.radio
-    repeat = 2 if args.quick else 5
-    registry = load_registry()
-    tmp = Path(tempfile.mkdtemp())
-    layout = ArtifactLayout(tmp)
-    print("== time per map (median over 5 UAV positions x repeats; warm) ==")
-    print(f"{'city':8} {'paper 100k':>11} {'Sionna 100k':>12} {'ratio':>6} "
-          f"{'converged':>10} {'Sionna 10M':>11} {'Embree Mray/s':>14} {'share':>6}")
-    scenes = {}
-    for city in ("raleigh", "boston"):
-        place = registry[city]
-        xml = args.shared / "scenes" / place.scene.folder / place.scene.xml
-        import_scene(place, params.scene, layout, xml)
-        scene = read_scene(layout.scene(city))
-        geometry = geometry_from_scene(scene)
-        grid = grid_for(scene.half_size_m, radio)
-        scenes[city] = (scene, geometry, grid)
-        paper, converged = EmbreeSolver(radio, "paper"), EmbreeSolver(radio, "converged")
-        txs = [uav_transmitter(p, radio) for p in POSITIONS]
-        t_paper = statistics.median(_median_time(lambda tx=tx: paper(geometry, tx, grid), repeat)
-                                    for tx in txs)
-        t_conv = statistics.median(_median_time(lambda tx=tx: converged(geometry, tx, grid), 1)
-                                   for tx in txs)
-        sionna = _sionna_solver(layout.scene(city) / "scene.xml", radio)
-        t_s100k = t_s10m = float("nan")
-        if sionna is not None:
-            t_s100k = statistics.median(_median_time(lambda p=p: sionna(p, 100_000), repeat)
-                                        for p in POSITIONS)
-            if not args.quick:
-                t_s10m = statistics.median(_median_time(lambda p=p: sionna(p, 10_000_000), 1)
-                                           for p in POSITIONS[:3])
-        # Raw Embree throughput on this scene: the engine's ceiling.
-        rng = np.random.default_rng(0)
-        d = rng.normal(size=(500_000, 3))
-        d /= np.linalg.norm(d, axis=1, keepdims=True)
-        o = np.broadcast_to(np.array(POSITIONS[2]), d.shape)
-        t_raw = _median_time(lambda: geometry.intersect(o, d), 3)
-        throughput = len(d) / t_raw
-        _, stats = paper_path_gain(geometry, txs[2], grid, radio, seed=0)
-        share = stats["segments"] / throughput / t_paper
-        print(f"{city:8} {t_paper:10.3f}s {t_s100k:11.3f}s {t_paper / t_s100k:6.2f} "
-              f"{t_conv:9.2f}s {t_s10m:10.2f}s {throughput / 1e6:14.1f} {share:6.0%}")
+    xml = args.shared / "scenes" / place.scene.folder / place.scene.xml
+    import_scene(place, params.scene, layout, xml)
+    scene = read_scene(layout.scene(city))
+    geometry = geometry_from_scene(scene)
+    grid = grid_for(scene.half_size_m, radio)
+    paper, converged = EmbreeSolver(radio, "paper"), EmbreeSolver(radio, "converged")
+    txs = [uav_transmitter(p, radio) for p in POSITIONS]
+    t_paper = statistics.median(_median_time(partial(paper, geometry, tx, grid), repeat)
+                                for tx in txs)
+    t_conv = statistics.median(_median_time(partial(converged, geometry, tx, grid), 1)
+                               for tx in txs)
+    sionna = _sionna_solver(layout.scene(city) / "scene.xml", radio)
+    t_s100k = t_s10m = float("nan")
+    if sionna is not None:
+        t_s100k = statistics.median(_median_time(partial(sionna, p, 100_000), repeat)
+                                    for p in POSITIONS)
+        if not args.quick:
+            t_s10m = statistics.median(_median_time(partial(sionna, p, 10_000_000), 1)
+                                       for p in POSITIONS[:3])
+    # Raw Embree throughput on this scene: the engine's ceiling.
+    rng = np.random.default_rng(0)
+    d = rng.normal(size=(500_000, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    o = np.broadcast_to(np.array(POSITIONS[2]), d.shape)
+    throughput = len(d) / _median_time(partial(geometry.intersect, o, d), 3)
+    _, stats = paper_path_gain(geometry, txs[2], grid, radio, seed=0)
+    share = stats["segments"] / throughput / t_paper
+    print(f"{city:8} {t_paper:10.3f}s {t_s100k:11.3f}s {t_paper / t_s100k:6.2f} "
+          f"{t_conv:9.2f}s {t_s10m:10.2f}s {throughput / 1e6:14.1f} {share:6.0%}")
+    return scene, geometry, grid
 
-    scene, geometry, grid = scenes["raleigh"]
+
+def _scaling_table(scene, geometry, args, radio):
     tx = uav_transmitter(POSITIONS[1], radio)
     print("\n== paper fidelity, Raleigh: time per map against cells, samples, depth ==")
     print(f"{'cell [m]':>9} {'cells':>8} {'samples':>9} {'depth':>6} {'time [s]':>9}")
@@ -137,56 +128,92 @@ def main() -> None:
                 r = dataclasses.replace(radio, cell_size_m=cell, samples_per_tx=samples,
                                         max_depth=depth)
                 g = grid_for(scene.half_size_m, r)
-                t = _median_time(lambda r=r, g=g: paper_path_gain(geometry, tx, g, r, 0), 1)
+                t = _median_time(partial(paper_path_gain, geometry, tx, g, r, 0), 1)
                 print(f"{cell:9.1f} {g.n * g.n:8d} {samples:9d} {depth:6d} {t:9.3f}")
 
-    print("\n== the environment's query: 150 users, 5 UAVs at new positions, the BSs ==")
+
+def _env_query(scene, geometry, grid, params, cache_dir):
+    """5 UAVs at new positions each query, inside a small lattice block built first."""
+    radio = params.radio
     rng = np.random.default_rng(1)
     users = rng.uniform(-900, 900, size=(150, 2))
     cells = grid.flat_index(users)
+    print("\n== the environment's query: 150 users, 5 UAVs at new positions, the BSs ==")
     for fidelity in ("paper", "converged"):
-        solver = EmbreeSolver(radio, fidelity)
-        provider = UAVMapProvider(solver, geometry, grid, uav_transmitter((0, 0, 100), radio),
-                                  memory_maps=4096)
-        bs_maps = [solver(geometry, b, grid) for b in bs_transmitters(scene, radio)]
-        bs_rss = np.stack([m.rss_dbm.reshape(-1)[cells] for m in bs_maps])
-        # A random walk of 5 UAVs over a 20 m x 20 m x 20 m lattice neighbourhood, warmed.
-        steps = [rng.uniform([-100, -100, 80], [100, 100, 120], size=(5, 3)) for _ in range(200)]
+        cache = RadioMapCache(cache_dir / fidelity)
+        provider = uav_provider(geometry, grid, radio, fidelity, cache)
+        solver = provider.solver
+        bs_rss = np.stack([solver(geometry, b, grid).rss_dbm.reshape(-1)[cells]
+                           for b in bs_transmitters(scene, radio)])
+        low, high = [-100.0, -100.0, 80.0], [100.0, 100.0, 120.0]
+        block = [p for p in lattice_points(provider, (80.0, 120.0))
+                 if all(lo - 25 <= v <= hi + 25 for v, lo, hi in zip(p, low, high))]
         start = time.perf_counter()
-        for positions in steps[:40]:
-            provider.rss(positions, cells)
-        warm_s = time.perf_counter() - start
-        provider.hits = provider.misses = 0
-        times = []
-        for positions in steps:
-            start = time.perf_counter()
-            best = np.max(np.vstack([provider.rss(positions, cells), bs_rss]), axis=0)
-            times.append(time.perf_counter() - start)
-        miss = provider.misses
-        print(f"{fidelity:9}: median {np.median(times) * 1e3:.2f} ms, p90 "
-              f"{np.percentile(times, 90) * 1e3:.2f} ms over 200 queries (hits {provider.hits}, "
-              f"misses {miss}; warming 40 queries took {warm_s:.1f} s); best RSS "
-              f"{np.median(best):.1f} dBm median")
+        for point in block:
+            cache.get(solver, geometry, uav_transmitter(point, radio), grid, 0)
+        build_s = time.perf_counter() - start
+        steps = [rng.uniform(low, high, size=(5, 3)) for _ in range(200)]
+        for label, memory in (("from disk", 0), ("from memory", 4096)):
+            provider = uav_provider(geometry, grid, radio, fidelity, cache)
+            provider.memory_maps = memory
+            times = []
+            for positions in steps:
+                t0 = time.perf_counter()
+                np.max(np.vstack([provider.rss(positions, cells), bs_rss]), axis=0)
+                times.append(time.perf_counter() - t0)
+            print(f"{fidelity:9} {label:11}: median {np.median(times) * 1e3:6.2f} ms, p90 "
+                  f"{np.percentile(times, 90) * 1e3:6.2f} ms over 200 queries (maps read "
+                  f"{provider.misses}, memory hits {provider.hits}; the {len(block)} lattice "
+                  f"maps of the block built in {build_s:.1f} s)")
 
-    print("\n== lattice error (10 m in x, y, z) against exact held-out positions ==")
-    held_out = rng.uniform([-400, -400, 60], [400, 400, 200], size=(8 if args.quick else 16, 3))
+
+def _lattice_error(geometry, grid, params, quick):
+    radio = params.radio
+    rng = np.random.default_rng(2)
+    cells = grid.flat_index(rng.uniform(-900, 900, size=(150, 2)))
+    held_out = rng.uniform([-400, -400, 60], [400, 400, 200], size=(6 if quick else 12, 3))
     threshold = params.coverage.threshold_dbm
-    for fidelity in ("paper", "converged"):
-        solver = EmbreeSolver(radio, fidelity)
-        provider = UAVMapProvider(solver, geometry, grid, uav_transmitter((0, 0, 100), radio))
-        d_cov, d_rss, flips = [], [], []
-        for position in held_out:
-            exact = solver(geometry, uav_transmitter(position, radio), grid)
-            snapped = provider.map_at(position)
-            d_cov.append(snapped.coverage_share(threshold) - exact.coverage_share(threshold))
-            a, b = exact.rss_dbm.reshape(-1)[cells], snapped.rss_dbm.reshape(-1)[cells]
-            d_rss.append(np.abs(a - b))
-            flips.append(np.mean((a >= threshold) != (b >= threshold)))
-        d_rss = np.concatenate(d_rss)
-        print(f"{fidelity:9}: coverage share |diff| mean {np.mean(np.abs(d_cov)) * 100:.2f} pp "
-              f"(max {np.max(np.abs(d_cov)) * 100:.2f}); per-user |dRSS| median "
-              f"{np.median(d_rss):.2f} dB, p90 {np.percentile(d_rss, 90):.2f} dB; coverage "
-              f"decision flips {np.mean(flips) * 100:.2f} % of users")
+    print("\n== lattice error against maps at the exact, held-out positions ==")
+    for quantum in ((50.0, 20.0), (10.0, 10.0)):
+        r = dataclasses.replace(radio, uav_lattice_xy_m=quantum[0], uav_lattice_z_m=quantum[1])
+        for fidelity in ("paper", "converged"):
+            provider = uav_provider(geometry, grid, r, fidelity, None)
+            d_cov, d_rss, flips = [], [], []
+            for position in held_out:
+                exact = provider.solver(geometry, uav_transmitter(position, r), grid)
+                snapped = provider.map_at(position)
+                d_cov.append(snapped.coverage_share(threshold) - exact.coverage_share(threshold))
+                a, b = exact.rss_dbm.reshape(-1)[cells], snapped.rss_dbm.reshape(-1)[cells]
+                d_rss.append(np.abs(a - b))
+                flips.append(np.mean((a >= threshold) != (b >= threshold)))
+            d_rss = np.concatenate(d_rss)
+            print(f"{quantum[0]:g} m x {quantum[1]:g} m {fidelity:9}: coverage share |diff| "
+                  f"mean {np.mean(np.abs(d_cov)) * 100:.2f} pp (max "
+                  f"{np.max(np.abs(d_cov)) * 100:.2f}); per-user |dRSS| median "
+                  f"{np.median(d_rss):.2f} dB, p90 {np.percentile(d_rss, 90):.2f} dB; coverage "
+                  f"decision flips {np.mean(flips) * 100:.1f} % of users")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--shared", type=Path,
+                        default=Path(__file__).resolve().parents[2] / "shared")
+    parser.add_argument("--quick", action="store_true", help="fewer repeats, no 10M Sionna")
+    args = parser.parse_args()
+    params = load_params()
+    repeat = 2 if args.quick else 5
+    registry = load_registry()
+    tmp = Path(tempfile.mkdtemp())
+    layout = ArtifactLayout(tmp)
+    print("== time per map (median over 5 UAV positions x repeats; warm) ==")
+    print(f"{'city':8} {'paper 100k':>11} {'Sionna 100k':>12} {'ratio':>6} "
+          f"{'converged':>10} {'Sionna 10M':>11} {'Embree Mray/s':>14} {'share':>6}")
+    scenes = {city: _bench_city(city, registry[city], args, params, layout, repeat)
+              for city in ("raleigh", "boston")}
+    scene, geometry, grid = scenes["raleigh"]
+    _scaling_table(scene, geometry, args, params.radio)
+    _env_query(scene, geometry, grid, params, tmp / "radiomaps")
+    _lattice_error(geometry, grid, params, args.quick)
 
 
 if __name__ == "__main__":

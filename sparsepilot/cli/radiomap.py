@@ -68,11 +68,13 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY,
                 with Progress(*Progress.get_default_columns(), TimeElapsedColumn(),
                               console=console) as progress:
                     task = progress.add_task(f"UAV lattice, {mode}", total=None)
+
+                    def advance(done: int, total: int, task=task, progress=progress) -> None:
+                        progress.update(task, completed=done, total=total)
+
                     lattice = build_uav_lattice(
                         artifacts / "scenes" / city, artifacts / "radiomaps" / city, p.radio,
-                        p.episode.uav_z_range_m, mode, seed,
-                        progress=lambda done, total: progress.update(task, completed=done,
-                                                                     total=total))
+                        p.episode.uav_z_range_m, mode, seed, progress=advance)
                 console.print(f"UAV lattice ({mode}): {lattice['points']} maps at "
                               f"{lattice['quantum_m'][0]:g} m x {lattice['quantum_m'][1]:g} m "
                               f"in {lattice['seconds']:.0f} s")
