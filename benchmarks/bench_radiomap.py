@@ -174,6 +174,17 @@ def _lattice_error(geometry, grid, params, quick):
     held_out = rng.uniform([-400, -400, 60], [400, 400, 200], size=(6 if quick else 12, 3))
     threshold = params.coverage.threshold_dbm
     print("\n== lattice error against maps at the exact, held-out positions ==")
+    # The estimator's own sensitivity: exact maps 3 m apart, no lattice involved.
+    for fidelity in ("paper", "converged"):
+        solver = EmbreeSolver(radio, fidelity)
+        flips = []
+        for position in held_out:
+            a = solver(geometry, uav_transmitter(position, radio), grid).rss_dbm.reshape(-1)
+            b = solver(geometry, uav_transmitter(position + [3.0, 3.0, 0.0], radio),
+                       grid).rss_dbm.reshape(-1)
+            flips.append(np.mean((a[cells] >= threshold) != (b[cells] >= threshold)))
+        print(f"baseline, exact maps 3 m apart {fidelity:9}: coverage decision flips "
+              f"{np.mean(flips) * 100:.1f} % of users")
     for quantum in ((50.0, 20.0), (10.0, 10.0)):
         r = dataclasses.replace(radio, uav_lattice_xy_m=quantum[0], uav_lattice_z_m=quantum[1])
         for fidelity in ("paper", "converged"):

@@ -25,6 +25,8 @@ app = typer.Typer(no_args_is_help=True, help="Ray-traced radio maps of a scene, 
 CITY = typer.Option(..., "--city", help="Scene name (built or imported first).")
 FIDELITY = typer.Option(None, "--fidelity",
                         help="paper | converged | both [default: radio.fidelity]")
+ENGINE = typer.Option("embree", "--engine",
+                      help="embree (ours) | sionna (needs the sionna extra)")
 
 
 def _fidelities(value: str | None, default: str) -> list[str]:
@@ -37,7 +39,7 @@ def _fidelities(value: str | None, default: str) -> list[str]:
 
 
 @app.command("build")
-def build(city: str = CITY, fidelity: str | None = FIDELITY,
+def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGINE,
           seed: int = typer.Option(0, "--seed", help="Seed of the paper-mode estimator."),
           uav_lattice: bool = typer.Option(False, "--uav-lattice",
                                            help="Also precompute every UAV lattice map."),
@@ -49,8 +51,9 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY,
         with console.status(f"radio maps of {city}"):
             summary = build_bs_maps(artifacts / "scenes" / city, artifacts / "radiomaps" / city,
                                     p.radio, p.coverage, _fidelities(fidelity, p.radio.fidelity),
-                                    seed, report=lambda m: console.print(f"[dim]·[/] {m}"))
-        table = Table(title=f"BS radio maps of {city} (coverage at "
+                                    seed, report=lambda m: console.print(f"[dim]·[/] {m}"),
+                                    engine=engine)
+        table = Table(title=f"BS radio maps of {city}, {engine} engine (coverage at "
                             f"{p.coverage.threshold_dbm:g} dBm, outdoor cells)")
         for column in ("fidelity", "transmitter", "coverage", "cells reached", "time [s]",
                        "cached"):
@@ -74,7 +77,7 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY,
 
                     lattice = build_uav_lattice(
                         artifacts / "scenes" / city, artifacts / "radiomaps" / city, p.radio,
-                        p.episode.uav_z_range_m, mode, seed, progress=advance)
+                        p.episode.uav_z_range_m, mode, seed, progress=advance, engine=engine)
                 console.print(f"UAV lattice ({mode}): {lattice['points']} maps at "
                               f"{lattice['quantum_m'][0]:g} m x {lattice['quantum_m'][1]:g} m "
                               f"in {lattice['seconds']:.0f} s")
@@ -88,7 +91,8 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY,
 def show(city: str = CITY,
          tx: str = typer.Option(..., "--tx", help="X,Y,Z of the transmitter [m], local frame."),
          kind: str = typer.Option("uav", "--kind", help="uav | bs (antenna orientation)"),
-         fidelity: str | None = FIDELITY, seed: int = typer.Option(0, "--seed"),
+         fidelity: str | None = FIDELITY, engine: str = ENGINE,
+         seed: int = typer.Option(0, "--seed"),
          out: Path | None = typer.Option(None, "--out", help="PNG to write."),
          params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
          artifacts: Path = ARTIFACTS_OPTION) -> None:
@@ -103,13 +107,61 @@ def show(city: str = CITY,
         if len(modes) != 1:
             raise RadioMapError("radiomap show draws one fidelity: --fidelity paper|converged.")
         radio_map, scene = radio_map_for(artifacts, city, position, kind, p.radio, modes[0],
-                                         seed)
+                                         seed, engine)
         path = out or artifacts / "radiomaps" / city / (
-            f"show-{modes[0]}-{kind}-" + "_".join(f"{v:g}" for v in position) + ".png")
+            f"show-{engine}-{modes[0]}-{kind}-" + "_".join(f"{v:g}" for v in position) + ".png")
         write_radio_map_png(radio_map, scene, path, p.coverage.threshold_dbm)
         share = radio_map.coverage_share(p.coverage.threshold_dbm)
         console.print(f"coverage at {p.coverage.threshold_dbm:g} dBm: {share:.1%} of outdoor "
                       f"cells; reached: {radio_map.reached.mean():.1%}; "
                       f"{radio_map.metadata['seconds']:.2f} s")
         console.print(f"map: {path}", soft_wrap=True)
+    guarded(body)
+
+
+@app.command("compare")
+def compare(city: str = CITY,
+            tx: str = typer.Option("0,0,120", "--tx", help="X,Y,Z of the UAV [m]."),
+            reference_samples: int = typer.Option(10_000_000, "--reference-samples"),
+            reference_seeds: int = typer.Option(10, "--reference-seeds"),
+            seed: int = typer.Option(0, "--seed"),
+            params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+            artifacts: Path = ARTIFACTS_OPTION) -> None:
+    """Both engines, both fidelities, against a many-seed Sionna reference: PNG and table."""
+    def body() -> None:
+        import csv
+
+        from ..propagation.compare import compare_engines
+        from ..propagation.plot import write_comparison_png
+        from ..scene.export import read_scene
+
+        p = params_from_options(params, set_)
+        position = parse_floats(tx, 3, "--tx", "0,0,120")
+        with console.status(f"comparing engines on {city}"):
+            result = compare_engines(artifacts / "scenes" / city, p.radio, p.coverage,
+                                     position, reference_samples, reference_seeds, seed)
+        out = artifacts / "radiomaps" / city / "compare"
+        stem = "uav_" + "_".join(f"{v:g}" for v in position)
+        write_comparison_png(result.maps, read_scene(artifacts / "scenes" / city),
+                             out / f"{stem}.png", p.coverage.threshold_dbm)
+        columns = list(result.rows[0])
+        with open(out / f"{stem}.csv", "w", newline="", encoding="utf-8") as fh:
+            writer = csv.DictWriter(fh, fieldnames=columns)
+            writer.writeheader()
+            writer.writerows(result.rows)
+        table = Table(title=f"{city}: engines against Sionna at {reference_seeds} x "
+                            f"{reference_samples:,} samples (the 10M row: one seed against "
+                            f"the mean of the others)")
+        for column in ("run", "s / map", "median |dRSS|", "p90 |dRSS|", "reached by one",
+                       "coverage agree", "reached", "coverage"):
+            table.add_column(column)
+        for row in result.rows:
+            table.add_row(row["run"], f"{row['seconds_per_map']:.3f}",
+                          f"{row['median_abs_drss_db']:.2f} dB", f"{row['p90_abs_drss_db']:.2f} dB",
+                          f"{row['reached_by_one_only']:.1%}",
+                          f"{row['coverage_decision_agreement']:.1%}",
+                          f"{row['reached_share']:.1%}", f"{row['coverage_share']:.1%}")
+        console.print(table)
+        console.print(f"figure: {out / (stem + '.png')}\ntable: {out / (stem + '.csv')}",
+                      soft_wrap=True)
     guarded(body)

@@ -25,6 +25,7 @@ from ..artifacts import json_bytes, sha256_bytes, sha256_file
 from .geometry import SceneGeometry
 from .grid import RadioGrid
 from .radiomap import RadioMap
+from .sionna_engine import SIONNA_ENGINE_VERSION
 from .solver import ENGINE_VERSION
 from .transmitter import Transmitter
 
@@ -34,11 +35,16 @@ __all__ = ["RadioMapCache", "map_key"]
 def map_key(scene_hash: str, solver: Any, tx: Transmitter, grid: RadioGrid, seed: int) -> str:
     """The cache key of a map (hex SHA-256)."""
     radio = asdict(solver.radio)
-    radio.pop("fidelity")
+    for name in ("fidelity", "uav_lattice_xy_m", "uav_lattice_z_m"):
+        radio.pop(name)
     if solver.mode != "paper":
         radio.pop("samples_per_tx")
+    reference = ({"samples": solver.reference_samples, "seeds": solver.reference_seeds}
+                 if solver.engine == "sionna" and solver.mode != "paper" else None)
     return sha256_bytes(json_bytes({
-        "scene": scene_hash, "engine": solver.engine, "engine_version": ENGINE_VERSION,
+        "scene": scene_hash, "engine": solver.engine, "reference": reference,
+        "engine_version": ENGINE_VERSION if solver.engine == "embree" else
+        SIONNA_ENGINE_VERSION,
         "fidelity": solver.mode, "radio": radio, "grid": asdict(grid), "tx": tx.key(),
         "seed": seed if solver.mode == "paper" else None}))
 

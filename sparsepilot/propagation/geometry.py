@@ -41,12 +41,14 @@ class SceneGeometry:
     material_index: np.ndarray
     materials: tuple[RadioMaterial, ...]
     content_hash: str = ""
+    scene_xml: str = ""  # the Sionna/Mitsuba XML of the same scene, for the Sionna engine
 
     @classmethod
     def from_mesh(cls, mesh: SceneMesh, ground: RadioMaterial, building: RadioMaterial,
-                  content_hash: str = "") -> SceneGeometry:
+                  content_hash: str = "", scene_xml: str = "") -> SceneGeometry:
         index = np.where(mesh.material == GROUND, 0, 1).astype(np.int8)
-        return cls(mesh.vertices, mesh.faces, index, (ground, building), content_hash)
+        return cls(mesh.vertices, mesh.faces, index, (ground, building), content_hash,
+                   scene_xml)
 
     @cached_property
     def top_z(self) -> float:
@@ -114,4 +116,5 @@ def geometry_from_scene(scene) -> SceneGeometry:
                             f"version (no {exc.args[0]!r}); rebuild it with 'sparsepilot "
                             f"scenes build' or 'scenes import'.") from None
     return SceneGeometry.from_mesh(scene.mesh(), ground, building,
-                                   content_hash=scene.content_hash)
+                                   content_hash=scene.content_hash,
+                                   scene_xml=str(scene.directory.resolve() / "scene.xml"))

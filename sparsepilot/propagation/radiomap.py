@@ -66,6 +66,14 @@ class RadioMap:
             return float(covered[~self.indoor].mean())
         return float(covered.mean())
 
+    def rss_at_cells(self, cells: np.ndarray) -> np.ndarray:  # [m] [dBm]
+        """RSS at flat cell indices (``iy * n + ix``): the per-user read of the environment,
+        without converting the whole map."""
+        gain = self.path_gain.reshape(-1)[cells]
+        with np.errstate(divide="ignore"):
+            rss = self.transmitter.power_dbm + 10.0 * np.log10(gain)
+        return np.clip(rss, *self.rss_clip_dbm)
+
     def rss_at(self, points: np.ndarray) -> np.ndarray:  # [m] [dBm]
         """RSS of receivers at ``points`` [m, 2+], read from the cell each lies in.
 

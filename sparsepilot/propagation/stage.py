@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..config import CoverageParams, RadioParams
+from ..errors import RadioMapError
 from ..scene.export import read_scene
 from .cache import RadioMapCache
 from .geometry import geometry_from_scene
@@ -18,8 +19,24 @@ from .solver import EmbreeSolver
 from .transmitter import Transmitter
 from .uav import UAVMapProvider
 
-__all__ = ["grid_for", "bs_transmitters", "uav_transmitter", "build_bs_maps", "radio_map_for",
-           "uav_provider", "lattice_points", "build_uav_lattice"]
+__all__ = ["ENGINES", "solver_for", "grid_for", "bs_transmitters", "uav_transmitter",
+           "build_bs_maps", "radio_map_for", "uav_provider", "lattice_points",
+           "build_uav_lattice"]
+
+
+ENGINES = ("embree", "sionna")
+
+
+def solver_for(engine: str, radio: RadioParams, fidelity: str):
+    """The solver of an engine ("embree" or "sionna") at a fidelity."""
+    if engine == "embree":
+        return EmbreeSolver(radio, fidelity)
+    if engine == "sionna":
+        from .sionna_engine import SionnaSolver, check_sionna
+
+        check_sionna()
+        return SionnaSolver(radio, fidelity)
+    raise RadioMapError(f"--engine {engine!r} is not one of {', '.join(ENGINES)}.")
 
 
 def grid_for(half_size_m: float, radio: RadioParams) -> RadioGrid:
@@ -39,7 +56,8 @@ def uav_transmitter(position: tuple[float, float, float], radio: RadioParams,
 
 def build_bs_maps(scene_dir: Path, cache_dir: Path, radio: RadioParams,
                   coverage: CoverageParams, fidelities: list[str], seed: int = 0,
-                  report: Callable[[str], None] = lambda _: None) -> dict[str, Any]:
+                  report: Callable[[str], None] = lambda _: None,
+                  engine: str = "embree") -> dict[str, Any]:
     """Compute (or find in the cache) every BS map of the scene, per fidelity.
 
     Returns a summary: per fidelity and BS, the coverage share at ``coverage.threshold_dbm``
@@ -51,8 +69,9 @@ def build_bs_maps(scene_dir: Path, cache_dir: Path, radio: RadioParams,
     cache = RadioMapCache(cache_dir)
     summary: dict[str, Any] = {"scene": scene.name, "scene_hash": geometry.content_hash,
                                "grid": {"n": grid.n, "cell_size_m": grid.cell_size_m}}
+    summary["engine"] = engine
     for fidelity in fidelities:
-        solver = EmbreeSolver(radio, fidelity)
+        solver = solver_for(engine, radio, fidelity)
         maps: list[RadioMap] = []
         rows = {}
         for tx in bs_transmitters(scene, radio):
@@ -73,21 +92,24 @@ def build_bs_maps(scene_dir: Path, cache_dir: Path, radio: RadioParams,
 
 
 def radio_map_for(artifacts: Path, city: str, position: tuple[float, float, float],
-                  kind: str, radio: RadioParams, fidelity: str, seed: int = 0):
+                  kind: str, radio: RadioParams, fidelity: str, seed: int = 0,
+                  engine: str = "embree"):
     """One transmitter's map over a built scene, through the cache; and the scene."""
     scene = read_scene(artifacts / "scenes" / city)
     geometry = geometry_from_scene(scene)
     tx = Transmitter(f"{kind}-show", tuple(float(v) for v in position), kind,
                      radio.tx_power_dbm, radio.antenna_pattern, radio.polarization)
     radio_map = RadioMapCache(artifacts / "radiomaps" / city).get(
-        EmbreeSolver(radio, fidelity), geometry, tx, grid_for(scene.half_size_m, radio), seed)
+        solver_for(engine, radio, fidelity), geometry, tx, grid_for(scene.half_size_m, radio),
+        seed)
     return radio_map, scene
 
 
 def uav_provider(geometry, grid: RadioGrid, radio: RadioParams, fidelity: str,
-                 cache: RadioMapCache | None, seed: int = 0) -> UAVMapProvider:
+                 cache: RadioMapCache | None, seed: int = 0,
+                 engine: str = "embree") -> UAVMapProvider:
     """The UAV maps of a scene on the lattice of ``radio.uav_lattice_*``."""
-    return UAVMapProvider(EmbreeSolver(radio, fidelity), geometry, grid,
+    return UAVMapProvider(solver_for(engine, radio, fidelity), geometry, grid,
                           uav_transmitter((0.0, 0.0, 100.0), radio), cache,
                           radio.uav_lattice_xy_m, radio.uav_lattice_z_m, seed=seed)
 
@@ -103,15 +125,15 @@ def lattice_points(provider: UAVMapProvider, z_range_m: tuple[float, float]) -> 
 
 def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
                       z_range_m: tuple[float, float], fidelity: str, seed: int = 0,
-                      progress: Callable[[int, int], None] = lambda done, total: None
-                      ) -> dict[str, Any]:
+                      progress: Callable[[int, int], None] = lambda done, total: None,
+                      engine: str = "embree") -> dict[str, Any]:
     """Precompute every UAV lattice map into the cache; report counts and time."""
     import time
 
     scene = read_scene(scene_dir)
     geometry = geometry_from_scene(scene)
     provider = uav_provider(geometry, grid_for(scene.half_size_m, radio), radio, fidelity,
-                            RadioMapCache(cache_dir), seed)
+                            RadioMapCache(cache_dir), seed, engine)
     points = lattice_points(provider, z_range_m)
     start = time.perf_counter()
     for k, point in enumerate(points):

@@ -92,4 +92,4 @@ class UAVMapProvider:
 
     def rss(self, positions: np.ndarray, cells: np.ndarray) -> np.ndarray:  # [k, n] [dBm]
         """RSS from UAVs at ``positions`` [k, 3] at flat cell indices ``cells`` [n]."""
-        return np.stack([self.map_at(p).rss_dbm.reshape(-1)[cells] for p in positions])
+        return np.stack([self.map_at(p).rss_at_cells(cells) for p in positions])

@@ -1,0 +1,106 @@
+"""Our Embree engine against Sionna RT itself (skipped where Sionna cannot run).
+
+Paper fidelity must be statistically the same estimator as Sionna's; converged fidelity
+must sit close to a many-seed Sionna reference. The thresholds are loose enough for
+sampling noise and tight enough to catch a wrong weight, lattice, pattern or material.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+import shapely
+
+from sparsepilot.cities import Place
+from sparsepilot.errors import RadioMapError
+from sparsepilot.propagation.geometry import geometry_from_scene
+from sparsepilot.propagation.sionna_engine import SionnaSolver, check_sionna
+from sparsepilot.propagation.solver import EmbreeSolver
+from sparsepilot.propagation.stage import grid_for, uav_transmitter
+from sparsepilot.scene.build import Scene
+from sparsepilot.scene.export import read_scene, write_scene
+from sparsepilot.scene.footprints import clean_parts
+
+
+@pytest.fixture(scope="module")
+def sionna_ready():
+    try:
+        check_sionna()
+    except RadioMapError as exc:
+        pytest.skip(str(exc))
+
+
+@pytest.fixture(scope="module")
+def box_scene(tmp_path_factory, params, sionna_ready):
+    """A synthetic town of boxes, written as a scene artifact (XML and meshes)."""
+    boxes = [(-300, -200, -150, -80, 35.0), (50, 60, 200, 180, 60.0), (-100, 150, -20, 300, 20.0),
+             (150, -300, 320, -150, 90.0), (-400, 250, -300, 400, 45.0)]
+    records = [{"building_key": k, "ref": f"box{k}", "is_part": False,
+                "geometry": shapely.box(*b[:4]), "base_m": 0.0, "height_m": b[4],
+                "height_source": "height", "source_material": "concrete"}
+               for k, b in enumerate(boxes)]
+    scene_params = dataclasses.replace(params.scene, region_half_size_m=500.0)
+    footprints = clean_parts(records, scene_params)
+    place = Place("boxes", "boxes", "test", (35.0, -80.0), 10.0)
+    directory = tmp_path_factory.mktemp("boxes") / "scenes" / "boxes"
+    write_scene(Scene(place, scene_params, footprints, (), {"kind": "test"}), directory, {})
+    return read_scene(directory)
+
+
+def _stats(gain, threshold=-90.0, power=44.0):
+    rss = power + 10 * np.log10(np.maximum(gain, 1e-300))
+    return float((gain > 0).mean()), float((rss >= threshold).mean())
+
+
+def test_line_of_sight_is_the_same_ray_for_ray(box_scene, params):
+    radio = dataclasses.replace(params.radio, specular_reflection=False, refraction=False)
+    geometry = geometry_from_scene(box_scene)
+    grid = grid_for(box_scene.half_size_m, radio)
+    tx = uav_transmitter((20.0, -30.0, 120.0), radio)  # TR 38.901, boresight down
+    ours = EmbreeSolver(radio, "paper")(geometry, tx, grid).path_gain
+    theirs = SionnaSolver(radio, "paper")(geometry, tx, grid).path_gain
+    # Same lattice, same weights: only rays grazing a cell edge may land next door
+    # (float32 in Sionna, float64 here).
+    assert np.mean((ours > 0) != (theirs > 0)) < 1e-3
+    both = (ours > 0) & (theirs > 0)
+    d = np.abs(10 * np.log10(ours[both] / theirs[both]))
+    assert np.median(d) < 0.01 and np.percentile(d, 99) < 0.5
+
+
+@pytest.mark.parametrize("height", [60.0, 120.0, 200.0])
+def test_paper_fidelity_is_sionnas_estimator(box_scene, params, height):
+    geometry = geometry_from_scene(box_scene)
+    grid = grid_for(box_scene.half_size_m, params.radio)
+    tx = uav_transmitter((-10.0, 40.0, height), params.radio)
+    ours = [EmbreeSolver(params.radio, "paper")(geometry, tx, grid, seed=s).path_gain
+            for s in range(3)]
+    sionna = SionnaSolver(params.radio, "paper")
+    theirs = [sionna(geometry, tx, grid, seed=s).path_gain for s in range(3)]
+    (reach_a, cov_a), (reach_b, cov_b) = (np.mean([_stats(g) for g in maps], axis=0)
+                                          for maps in (ours, theirs))
+    assert reach_a == pytest.approx(reach_b, rel=0.03)
+    assert cov_a == pytest.approx(cov_b, rel=0.03)
+
+    def spread(a, b):
+        both = (a > 0) & (b > 0)
+        return np.median(np.abs(10 * np.log10(a[both] / b[both])))
+
+    # Ours against Sionna differs no more than Sionna against itself at another seed.
+    assert spread(ours[0], theirs[0]) <= 1.5 * spread(theirs[1], theirs[2]) + 0.1
+
+
+def test_converged_is_close_to_the_many_seed_reference(box_scene, params):
+    geometry = geometry_from_scene(box_scene)
+    grid = grid_for(box_scene.half_size_m, params.radio)
+    tx = uav_transmitter((30.0, 10.0, 100.0), params.radio)
+    ours = EmbreeSolver(params.radio, "converged")(geometry, tx, grid)
+    reference = SionnaSolver(params.radio, "converged", reference_samples=4_000_000,
+                             reference_seeds=3)(geometry, tx, grid)
+    both = ours.reached & reference.reached
+    d = np.abs(ours.path_gain_db[both] - reference.path_gain_db[both])
+    assert np.median(d) < 1.0
+    outdoor = ~ours.indoor
+    agree = (ours.rss_dbm >= -90) == (reference.rss_dbm >= -90)
+    assert agree[outdoor].mean() > 0.9
