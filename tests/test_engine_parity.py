@@ -8,12 +8,14 @@ sampling noise and tight enough to catch a wrong weight, lattice, pattern or mat
 from __future__ import annotations
 
 import dataclasses
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
 import shapely
 
-from sparsepilot.cities import Place
+from sparsepilot.cities import Place, load_registry
 from sparsepilot.errors import RadioMapError
 from sparsepilot.propagation.geometry import geometry_from_scene
 from sparsepilot.propagation.sionna_engine import SionnaSolver, check_sionna
@@ -22,6 +24,7 @@ from sparsepilot.propagation.stage import grid_for, uav_transmitter
 from sparsepilot.scene.build import Scene
 from sparsepilot.scene.export import read_scene, write_scene
 from sparsepilot.scene.footprints import clean_parts
+from sparsepilot.scene.stage import ArtifactLayout, import_scene
 
 
 @pytest.fixture(scope="module")
@@ -104,3 +107,33 @@ def test_converged_is_close_to_the_many_seed_reference(box_scene, params):
     outdoor = ~ours.indoor
     agree = (ours.rss_dbm >= -90) == (reference.rss_dbm >= -90)
     assert agree[outdoor].mean() > 0.9
+
+
+SHARED = Path(os.environ.get("SPARSEPILOT_SHARED",
+                            Path(__file__).resolve().parents[2] / "shared"))
+
+
+@pytest.fixture(scope="module", params=["raleigh", "boston"])
+def shared_scene(request, tmp_path_factory, params, sionna_ready):
+    place = load_registry()[request.param]
+    xml = SHARED / "scenes" / place.scene.folder / place.scene.xml
+    if not xml.is_file():
+        pytest.skip(f"shared scene not present: {xml}")
+    layout = ArtifactLayout(tmp_path_factory.mktemp(request.param))
+    import_scene(place, params.scene, layout, xml)
+    return read_scene(layout.scene(request.param))
+
+
+@pytest.mark.parametrize("height", [60.0, 200.0])
+def test_paper_fidelity_on_the_shared_scenes(shared_scene, params, height):
+    geometry = geometry_from_scene(shared_scene)
+    grid = grid_for(shared_scene.half_size_m, params.radio)
+    tx = uav_transmitter((37.0, -52.0, height), params.radio)
+    sionna = SionnaSolver(params.radio, "paper")
+    ours = [EmbreeSolver(params.radio, "paper")(geometry, tx, grid, seed=s).path_gain
+            for s in range(2)]
+    theirs = [sionna(geometry, tx, grid, seed=s).path_gain for s in range(2)]
+    (reach_a, cov_a), (reach_b, cov_b) = (np.mean([_stats(g) for g in maps], axis=0)
+                                          for maps in (ours, theirs))
+    assert reach_a == pytest.approx(reach_b, rel=0.03)
+    assert cov_a == pytest.approx(cov_b, rel=0.03)

@@ -68,6 +68,7 @@ def write_comparison_png(maps: dict, scene, path: Path, threshold_dbm: float) ->
         for radio_map, ax, title in ((ours, ax_row[0], "Embree (ours)"),
                                      (theirs, ax_row[1], "Sionna RT")):
             rss = np.where(radio_map.reached, radio_map.rss_dbm, np.nan)
+            ax.set_facecolor("#d9d9d9")
             image = ax.imshow(rss, origin="lower", extent=extent, cmap="inferno", vmin=-140,
                               vmax=-40, interpolation="nearest")
             meta = radio_map.metadata
@@ -75,15 +76,16 @@ def write_comparison_png(maps: dict, scene, path: Path, threshold_dbm: float) ->
                       meta.get("fidelity") == "reference" else "exact paths")
             if meta.get("fidelity") == "reference":
                 detail = f"mean of {meta['seeds']} x {meta['samples_per_tx']:,} samples"
-            ax.set_title(f"{label}: {title}\n{detail}; coverage "
+            ax.set_title(f"{label}: {title}\n{detail}\ncoverage "
                          f"{radio_map.coverage_share(threshold_dbm):.1%}", fontsize=9)
             fig.colorbar(image, ax=ax, shrink=0.8).set_label("RSS [dBm]")
         both = ours.reached & theirs.reached
         diff = np.where(both, ours.path_gain_db - theirs.path_gain_db, np.nan)
+        ax_row[2].set_facecolor("#d9d9d9")
         image = ax_row[2].imshow(diff, origin="lower", extent=extent, cmap="RdBu_r", vmin=-10,
                                  vmax=10, interpolation="nearest")
         ax_row[2].set_title(f"{label}: ours - Sionna [dB]\nmedian |d| "
-                            f"{np.nanmedian(np.abs(diff)):.2f} dB over cells both reach",
+                            f"{np.nanmedian(np.abs(diff)):.2f} dB\nover cells both reach",
                             fontsize=9)
         fig.colorbar(image, ax=ax_row[2], shrink=0.8).set_label("difference [dB]")
         for ax in ax_row:
