@@ -33,6 +33,7 @@ radio:
   specular_reflection: true         # paper
   refraction: true                  # paper
   fidelity: paper                   # ours: paper (Sionna's Monte-Carlo estimator) | converged
+  converged_subsamples: 2           # ours: converged cells average 2 x 2 points (Sionna's maps are cell means)
   uav_lattice_xy_m: 50.0            # ours: UAV maps are computed at positions quantised to this
   uav_lattice_z_m: 20.0             # ours: ... and this (see benchmarks/bench_radiomap.py)
 

@@ -113,6 +113,7 @@ class RadioParams:
     specular_reflection: bool
     refraction: bool
     fidelity: Literal["paper", "converged"]
+    converged_subsamples: int  # per side of a cell
     uav_lattice_xy_m: float  # [m]
     uav_lattice_z_m: float  # [m]
 
@@ -120,6 +121,8 @@ class RadioParams:
         s = "radio"
         for name in ("uav_lattice_xy_m", "uav_lattice_z_m"):
             _check(getattr(self, name) > 0, s, name, getattr(self, name), "positive")
+        _check(1 <= self.converged_subsamples <= 8, s, "converged_subsamples",
+               self.converged_subsamples, "between 1 and 8")
         _check(1e8 <= self.carrier_frequency_hz <= 1e11, s, "carrier_frequency_hz",
                self.carrier_frequency_hz, "between 1e8 and 1e11 Hz")
         _check(self.cell_size_m > 0, s, "cell_size_m", self.cell_size_m, "positive")

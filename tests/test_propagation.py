@@ -43,7 +43,8 @@ def _geometry(boxes=(), with_ground=False, half=200.0) -> SceneGeometry:
 
 @pytest.fixture()
 def radio(params):
-    return dataclasses.replace(params.radio, antenna_pattern="iso")
+    """Isotropic, and converged receivers as points (no averaging over the cell)."""
+    return dataclasses.replace(params.radio, antenna_pattern="iso", converged_subsamples=1)
 
 
 def _iso(position, kind="uav"):
@@ -104,6 +105,19 @@ def test_converged_free_space_is_friis(radio):
     assert np.max(np.abs(radio_map.path_gain_db - expected_db)) <= 0.1
     # dBm is power plus path gain in dB, clipped.
     assert radio_map.rss_dbm[20, 20] == pytest.approx(44.0 + expected_db[20, 20])
+
+
+def test_converged_cells_average_over_subpoints(radio):
+    geometry = _geometry()
+    grid = RadioGrid(100.0, 5.0, 1.5)
+    tx = _iso((3.0, -7.0, 10.0))
+    averaged = EmbreeSolver(dataclasses.replace(radio, converged_subsamples=3),
+                            "converged")(geometry, tx, grid)
+    sub = np.array([-5 / 3, 0.0, 5 / 3])
+    expected = np.mean([friis(np.linalg.norm(grid.cell_points() + [dx, dy, 0] -
+                                             np.array(tx.position), axis=1))
+                        for dx in sub for dy in sub], axis=0).reshape(grid.shape)
+    np.testing.assert_allclose(averaged.path_gain, expected, rtol=1e-9)
 
 
 def test_paper_free_space_is_unbiased(radio):

@@ -39,6 +39,8 @@ def map_key(scene_hash: str, solver: Any, tx: Transmitter, grid: RadioGrid, seed
         radio.pop(name)
     if solver.mode != "paper":
         radio.pop("samples_per_tx")
+    else:
+        radio.pop("converged_subsamples")
     reference = ({"samples": solver.reference_samples, "seeds": solver.reference_seeds}
                  if solver.engine == "sionna" and solver.mode != "paper" else None)
     return sha256_bytes(json_bytes({

@@ -188,7 +188,13 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
 
 def converged_path_gain(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
                         radio: RadioParams, grid_lookup=None) -> np.ndarray:
-    """Path gain (linear) at receiver ``points`` [m, 3], local ENU [m].
+    """Path gain (linear) of receivers at ``points`` [m, 3], local ENU [m].
+
+    Each receiver stands for the cell around it (``radio.cell_size_m``), as a user is read
+    from its cell: the straight and ground paths are averaged over
+    ``radio.converged_subsamples``^2 points spread over that cell, the mean that Sionna's
+    map estimates (it matters along shadow edges, where a cell is partly lit); wall
+    reflections, spread more evenly, are evaluated at the point itself.
 
     ``grid_lookup(footprints [w, 3, 2]) -> (wall index, point index)`` lists candidate
     points for each wall's reflection footprint on the receiver plane (a superset: each
@@ -199,10 +205,19 @@ def converged_path_gain(geometry: SceneGeometry, tx: Transmitter, points: np.nda
         raise RadioMapError("converged receivers must share one height (the wall-reflection "
                             "footprints are computed on that plane).")
     wavelength = 299_792_458.0 / radio.carrier_frequency_hz
-    gain = _straight(geometry, tx, points, radio, wavelength)
+    k = radio.converged_subsamples
+    offsets = ((np.arange(k) + 0.5) / k - 0.5) * radio.cell_size_m
+    ground = radio.specular_reflection and radio.max_depth >= 1 and \
+        bool(np.any(geometry.material_index == 0))
+    gain = np.zeros(len(points))
+    for dx in offsets:
+        for dy in offsets:
+            sub = points + [dx, dy, 0.0]
+            gain += _straight(geometry, tx, sub, radio, wavelength)
+            if ground:
+                gain += _ground_reflection(geometry, tx, sub, radio, wavelength)
+    gain /= k * k
     if radio.specular_reflection and radio.max_depth >= 1:
-        if np.any(geometry.material_index == 0):
-            gain += _ground_reflection(geometry, tx, points, radio, wavelength)
         lookup = grid_lookup or _points_lookup(points)
         gain += _wall_reflections(geometry, tx, points, lookup, radio, wavelength)
     return gain

@@ -31,8 +31,8 @@ from .transmitter import Transmitter
 __all__ = ["SionnaSolver", "check_sionna", "SIONNA_ENGINE_VERSION"]
 
 SIONNA_ENGINE_VERSION = "sionna-1"
-_INSTALL = ('install it with pip install -e ".[sionna]" and, on a CPU, Debian\'s LLVM 19 '
-            '(apt-get install libllvm19; or point DRJIT_LIBLLVM_PATH at a libLLVM >= 16)')
+_INSTALL = ('the fix: pip install -e ".[sionna]" and, on a CPU, Debian\'s LLVM 19 '
+            '(apt-get install libllvm19), or DRJIT_LIBLLVM_PATH pointing at a libLLVM >= 16')
 
 
 def _loaded_llvm_major() -> int | None:

@@ -26,7 +26,7 @@ from .transmitter import Transmitter
 __all__ = ["ENGINE_VERSION", "EmbreeSolver", "check_transmitter"]
 
 #: Bumped whenever the engine's results change, so that cached maps are recomputed.
-ENGINE_VERSION = "embree-1"
+ENGINE_VERSION = "embree-2"
 
 
 def check_transmitter(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid) -> None:
