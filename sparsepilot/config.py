@@ -252,12 +252,6 @@ class Params:
     def replace(self, section: str, **changes: Any) -> Params:
         """A copy with some fields of one section changed (validated again)."""
         current = getattr(self, section)
-        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(current)})
-        if unknown:
-            names = ", ".join(f"{section}.{u}" for u in unknown)
-            raise ConfigError(f"unknown parameter(s) {names}"
-                              f"; known in '{section}': "
-                              f"{', '.join(f.name for f in dataclasses.fields(current))}.")
         updated = _section_from_dict(type(current), {**dataclasses.asdict(current), **changes},
                                      section)
         return dataclasses.replace(self, **{section: updated})
@@ -319,19 +313,23 @@ def _coerce(value: Any, annotation: Any, where: str) -> Any:
     raise TypeError(f"unsupported annotation {annotation!r} for {where}")
 
 
+def _check_keys(data: Mapping[str, Any], names: list[str], what: str, prefix: str) -> None:
+    unknown = sorted(set(data) - set(names))
+    if unknown:
+        raise ConfigError(f"unknown {what}(s) {', '.join(prefix + u for u in unknown)} in "
+                          f"params.yaml; known: {', '.join(prefix + n for n in names)}.")
+    missing = [n for n in names if n not in data]
+    if missing:
+        raise ConfigError(f"missing {what}(s) {', '.join(prefix + m for m in missing)} in "
+                          f"params.yaml.")
+
+
 def _section_from_dict(cls: type, data: Mapping[str, Any], section: str) -> Any:
     if not isinstance(data, Mapping):
         raise ConfigError(f"section '{section}' must be a mapping, got {data!r}.")
     hints = typing.get_type_hints(cls)
     names = [f.name for f in dataclasses.fields(cls)]
-    unknown = sorted(set(data) - set(names))
-    if unknown:
-        raise ConfigError(f"unknown parameter(s) {', '.join(section + '.' + u for u in unknown)};"
-                          f" known in '{section}': {', '.join(names)}.")
-    missing = [n for n in names if n not in data]
-    if missing:
-        raise ConfigError(f"missing parameter(s) {', '.join(section + '.' + m for m in missing)}"
-                          f" in params.yaml.")
+    _check_keys(data, names, "parameter", f"{section}.")
     values = {n: _coerce(data[n], hints[n], f"{section}.{n}") for n in names}
     return cls(**values)
 
@@ -343,13 +341,7 @@ def params_from_dict(data: Mapping[str, Any]) -> Params:
                           f"got {type(data).__name__}.")
     hints = typing.get_type_hints(Params)
     sections = [f.name for f in dataclasses.fields(Params)]
-    unknown = sorted(set(data) - set(sections))
-    if unknown:
-        raise ConfigError(f"unknown section(s) {', '.join(unknown)} in params.yaml; "
-                          f"known: {', '.join(sections)}.")
-    missing = [s for s in sections if s not in data]
-    if missing:
-        raise ConfigError(f"missing section(s) {', '.join(missing)} in params.yaml.")
+    _check_keys(data, sections, "section", "")
     return Params(**{s: _section_from_dict(hints[s], data[s], s) for s in sections})
 
 

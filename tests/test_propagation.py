@@ -107,17 +107,25 @@ def test_converged_free_space_is_friis(radio):
     assert radio_map.rss_dbm[20, 20] == pytest.approx(44.0 + expected_db[20, 20])
 
 
-def test_converged_cells_average_over_subpoints(radio):
-    geometry = _geometry()
+def test_converged_cells_average_over_subpoints_at_shadow_edges(radio):
+    """A cell a shadow edge crosses holds the mean over its sub-points; others the centre."""
+    geometry = _geometry(boxes=[(20.0, -2.5, 40.0, 2.5, 60.0)])
     grid = RadioGrid(100.0, 5.0, 1.5)
-    tx = _iso((3.0, -7.0, 10.0))
-    averaged = EmbreeSolver(dataclasses.replace(radio, converged_subsamples=3),
-                            "converged")(geometry, tx, grid)
-    sub = np.array([-5 / 3, 0.0, 5 / 3])
-    expected = np.mean([friis(np.linalg.norm(grid.cell_points() + [dx, dy, 0] -
-                                             np.array(tx.position), axis=1))
-                        for dx in sub for dy in sub], axis=0).reshape(grid.shape)
-    np.testing.assert_allclose(averaged.path_gain, expected, rtol=1e-9)
+    tx = _iso((0.0, 0.0, 30.0))
+    r = dataclasses.replace(radio, specular_reflection=False, refraction=False)
+    averaged = EmbreeSolver(dataclasses.replace(r, converged_subsamples=2),
+                            "converged")(geometry, tx, grid).path_gain.reshape(-1)
+    point = EmbreeSolver(r, "converged")
+    centres = grid.cell_points()
+    subs = [point.rss_at(geometry, tx, centres + [dx, dy, 0.0], grid)
+            for dx in (-1.25, 1.25) for dy in (-1.25, 1.25)]
+    mean = np.mean([10 ** ((v - 44.0) / 10) * (v > -140) for v in subs], axis=0)
+    centre = 10 ** ((point.rss_at(geometry, tx, centres, grid) - 44.0) / 10)
+    partly_lit = (np.min(subs, axis=0) == -140.0) & (np.max(subs, axis=0) > -140.0)
+    assert partly_lit.sum() > 5  # the box's shadow edges cross some cells
+    np.testing.assert_allclose(averaged[partly_lit], mean[partly_lit], rtol=1e-6)
+    far = np.linalg.norm(centres[:, :2] - [-60.0, -60.0], axis=1) < 20  # smooth free space
+    np.testing.assert_allclose(averaged[far], centre[far], rtol=1e-9)
 
 
 def test_paper_free_space_is_unbiased(radio):

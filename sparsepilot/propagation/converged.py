@@ -26,6 +26,7 @@ from ..config import RadioParams
 from ..errors import RadioMapError
 from .antenna import field_world
 from .geometry import SURFACE_OFFSET_M, SceneGeometry
+from .grid import RadioGrid
 from .interaction import reflect, surface_coefficients, transmit
 from .paper import fibonacci_directions
 from .transmitter import Transmitter
@@ -39,6 +40,9 @@ WALL_PROBE_RAYS = 200_000
 # wall's reflection footprint on the ground stays bounded (the nearly horizontal
 # reflections clipped away land beyond the region or carry little power).
 _CLIP_SHARE = 0.1
+# A cell whose straight and ground paths differ from a neighbour's by more than this [dB]
+# holds a shadow edge and is averaged over sub-points.
+_EDGE_DB = 3.0
 # Walls whose reflection footprint spans a larger box are skipped [m^2]: walls seen at
 # grazing angles whose reflections spread thinly over a kilometre (measured: < 0.1 % of
 # the reflected power in Raleigh and Boston).
@@ -186,39 +190,60 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
     return gain
 
 
+def _near(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray, radio: RadioParams,
+          wavelength: float, ground: bool) -> np.ndarray:
+    gain = _straight(geometry, tx, points, radio, wavelength)
+    if ground:
+        gain += _ground_reflection(geometry, tx, points, radio, wavelength)
+    return gain
+
+
+def _db(gain: np.ndarray) -> np.ndarray:
+    return 10 * np.log10(np.maximum(gain, 1e-30))
+
+
 def converged_path_gain(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-                        radio: RadioParams, grid_lookup=None) -> np.ndarray:
+                        radio: RadioParams, grid: RadioGrid | None = None) -> np.ndarray:
     """Path gain (linear) of receivers at ``points`` [m, 3], local ENU [m].
 
     Each receiver stands for the cell around it (``radio.cell_size_m``), as a user is read
-    from its cell: the straight and ground paths are averaged over
-    ``radio.converged_subsamples``^2 points spread over that cell, the mean that Sionna's
-    map estimates (it matters along shadow edges, where a cell is partly lit); wall
-    reflections, spread more evenly, are evaluated at the point itself.
-
-    ``grid_lookup(footprints [w, 3, 2]) -> (wall index, point index)`` lists candidate
-    points for each wall's reflection footprint on the receiver plane (a superset: each
-    is tested exactly); :func:`grid_candidates` serves cell centres, and without it the
-    points inside each footprint's bounding box are found directly.
+    from its cell, and Sionna's map holds cell means: where the straight and ground paths
+    change by more than ``_EDGE_DB`` towards a neighbouring cell (a shadow edge crossing
+    the cell), they are averaged over ``radio.converged_subsamples``^2 points spread over
+    the cell; elsewhere the centre stands for the cell. Wall reflections are evaluated at
+    the centre. With ``grid``, ``points`` are its cell centres (a map) and neighbours are
+    read off the map; without, each point's neighbours are evaluated, so that a point
+    query at a cell centre equals the map there.
     """
     if len(points) and np.ptp(points[:, 2]) > 1e-6:
         raise RadioMapError("converged receivers must share one height (the wall-reflection "
                             "footprints are computed on that plane).")
     wavelength = 299_792_458.0 / radio.carrier_frequency_hz
-    k = radio.converged_subsamples
-    offsets = ((np.arange(k) + 0.5) / k - 0.5) * radio.cell_size_m
     ground = radio.specular_reflection and radio.max_depth >= 1 and \
         bool(np.any(geometry.material_index == 0))
-    gain = np.zeros(len(points))
-    for dx in offsets:
-        for dy in offsets:
-            sub = points + [dx, dy, 0.0]
-            gain += _straight(geometry, tx, sub, radio, wavelength)
-            if ground:
-                gain += _ground_reflection(geometry, tx, sub, radio, wavelength)
-    gain /= k * k
+    gain = _near(geometry, tx, points, radio, wavelength, ground)
+    k, c = radio.converged_subsamples, radio.cell_size_m
+    if k > 1 and len(points):
+        level = _db(gain)
+        if grid is not None:
+            padded = np.pad(level.reshape(grid.shape), 1, mode="edge")
+            n = grid.n
+            steps = [padded[1 + dy:1 + dy + n, 1 + dx:1 + dx + n].reshape(-1)
+                     for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
+        else:
+            steps = [_db(_near(geometry, tx, points + [dx * c, dy * c, 0.0], radio,
+                               wavelength, ground))
+                     for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
+        edge = np.flatnonzero(np.max(np.abs(np.stack(steps) - level), axis=0) > _EDGE_DB)
+        offsets = ((np.arange(k) + 0.5) / k - 0.5) * c
+        total = np.zeros(len(edge))
+        for dx in offsets:
+            for dy in offsets:
+                total += _near(geometry, tx, points[edge] + [dx, dy, 0.0], radio, wavelength,
+                               ground)
+        gain[edge] = total / (k * k)
     if radio.specular_reflection and radio.max_depth >= 1:
-        lookup = grid_lookup or _points_lookup(points)
+        lookup = grid_candidates(grid) if grid is not None else _points_lookup(points)
         gain += _wall_reflections(geometry, tx, points, lookup, radio, wavelength)
     return gain
 

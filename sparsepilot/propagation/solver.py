@@ -16,7 +16,7 @@ import numpy as np
 
 from ..config import RadioParams
 from ..errors import RadioMapError
-from .converged import converged_path_gain, grid_candidates
+from .converged import converged_path_gain
 from .geometry import SceneGeometry
 from .grid import RadioGrid
 from .paper import paper_path_gain
@@ -69,7 +69,7 @@ class EmbreeSolver:
             gain, stats = paper_path_gain(geometry, tx, grid, self.radio, seed)
         else:
             gain = converged_path_gain(geometry, tx, grid.cell_points(), self.radio,
-                                       grid_candidates(grid)).reshape(grid.shape)
+                                       grid).reshape(grid.shape)
             stats = {}
         seconds = time.perf_counter() - start
         indoor = geometry.indoor_mask(grid.cell_points()).reshape(grid.shape)
