@@ -58,8 +58,10 @@ def compare_engines(scene_dir: Path, radio: RadioParams, coverage: CoverageParam
     tx = uav_transmitter(position, radio)
     sionna = SionnaSolver(radio, "paper")
     embree = EmbreeSolver(radio, "paper")
-    # Warm-ups: Embree's BVH, Dr.Jit's kernels at these settings.
+    # Warm-ups: Embree's BVH and the wall probe's lattice, Dr.Jit's kernels at these
+    # settings; what is timed below is the steady state, as in a pipeline.
     embree(geometry, tx, grid, seed)
+    embree.with_fidelity("converged")(geometry, tx, grid, seed)
     sionna(geometry, tx, grid, seed)
     sionna_10m = SionnaSolver(dataclasses.replace(radio, samples_per_tx=reference_samples),
                               "paper", _scenes=sionna._scenes)
