@@ -57,6 +57,18 @@ def _stats(gain, threshold=-90.0, power=44.0):
     return float((gain > 0).mean()), float((rss >= threshold).mean())
 
 
+def test_llvm_version_is_read_from_the_process_maps():
+    from sparsepilot.propagation import sionna_engine
+
+    assert sionna_engine._loaded_llvm_major() is None or \
+        sionna_engine._loaded_llvm_major() >= 1
+    lines = ("7f00 r-xp 00000000 08:01 1 /usr/lib/x86_64-linux-gnu/libLLVM-15.so.1\n"
+             "7f01 r-xp 00000000 08:01 2 /usr/lib/x86_64-linux-gnu/libLLVM.so.19.1\n")
+    import re
+
+    assert max(int(v) for v in re.findall(sionna_engine._LLVM_PATTERN, lines)) == 19
+
+
 def test_line_of_sight_is_the_same_ray_for_ray(box_scene, params):
     radio = dataclasses.replace(params.radio, specular_reflection=False, refraction=False)
     geometry = geometry_from_scene(box_scene)
@@ -72,14 +84,16 @@ def test_line_of_sight_is_the_same_ray_for_ray(box_scene, params):
     assert np.median(d) < 0.01 and np.percentile(d, 99) < 0.5
 
 
-@pytest.mark.parametrize("height", [60.0, 120.0, 200.0])
-def test_paper_fidelity_is_sionnas_estimator(box_scene, params, height):
+@pytest.mark.parametrize("height, samples", [(60.0, 100_000), (120.0, 100_000),
+                                             (200.0, 100_000), (120.0, 1_000_000)])
+def test_paper_fidelity_is_sionnas_estimator(box_scene, params, height, samples):
+    radio = dataclasses.replace(params.radio, samples_per_tx=samples)
     geometry = geometry_from_scene(box_scene)
-    grid = grid_for(box_scene.half_size_m, params.radio)
-    tx = uav_transmitter((-10.0, 40.0, height), params.radio)
-    ours = [EmbreeSolver(params.radio, "paper")(geometry, tx, grid, seed=s).path_gain
+    grid = grid_for(box_scene.half_size_m, radio)
+    tx = uav_transmitter((-10.0, 40.0, height), radio)
+    ours = [EmbreeSolver(radio, "paper")(geometry, tx, grid, seed=s).path_gain
             for s in range(3)]
-    sionna = SionnaSolver(params.radio, "paper")
+    sionna = SionnaSolver(radio, "paper")
     theirs = [sionna(geometry, tx, grid, seed=s).path_gain for s in range(3)]
     (reach_a, cov_a), (reach_b, cov_b) = (np.mean([_stats(g) for g in maps], axis=0)
                                           for maps in (ours, theirs))

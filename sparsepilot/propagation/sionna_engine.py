@@ -35,12 +35,16 @@ _INSTALL = ('the fix: pip install -e ".[sionna]" and, on a CPU, Debian\'s LLVM 1
             '(apt-get install libllvm19), or DRJIT_LIBLLVM_PATH pointing at a libLLVM >= 16')
 
 
+# libLLVM-15.so.1, libLLVM.so.19.1, libLLVM-19.so: the major version after the name.
+_LLVM_PATTERN = r"libLLVM[.-](?:so\.)?(\d+)"
+
+
 def _loaded_llvm_major() -> int | None:
     try:
         maps = open("/proc/self/maps", encoding="utf-8").read()
     except OSError:
         return None
-    versions = [int(v) for v in re.findall(r"libLLVM[.-](?:so\.)?(\d+)", maps)]
+    versions = [int(v) for v in re.findall(_LLVM_PATTERN, maps)]
     return max(versions) if versions else None
 
 
