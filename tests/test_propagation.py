@@ -275,3 +275,30 @@ def test_bad_transmitters_and_grids(town, params):
         solver(town, Transmitter("t", (-60.0, -40.0, 10.0), "uav", 44.0), grid)
     with pytest.raises(RadioMapError, match="does not divide"):
         RadioGrid(1000.0, 3.0, 1.5)
+
+
+def test_wall_and_ground_are_four_image_paths(radio):
+    """One wall over a ground plane: direct, ground, wall, and wall-then-ground images."""
+    geometry = _geometry(boxes=[(50, -60, 70, 60, 40.0)], with_ground=True)
+    tx = _iso((0.0, 0.0, 20.0))
+    solver = EmbreeSolver(dataclasses.replace(radio, refraction=False), "converged")
+    x = np.linspace(5.0, 45.0, 9)
+    points = np.column_stack([x, np.zeros_like(x), np.full_like(x, 1.5)])
+    got = solver.rss_at(geometry, tx, points, RadioGrid(200.0, 5.0, 1.5)) - 44.0
+    eta_g, eta_w = GROUND_MAT.permittivity(F), CONCRETE.permittivity(F)
+
+    def r_tm(cos, eta, thickness):
+        return np.abs(slab_coefficients(cos, eta, thickness, LAMBDA)[1]) ** 2
+
+    terms = []
+    # V polarisation in the vertical plane y = 0 stays TM at the wall and at the ground.
+    for sx, sz in ((0.0, 20.0), (0.0, -20.0), (100.0, 20.0), (100.0, -20.0)):
+        dx, dz = points[:, 0] - sx, 1.5 - sz
+        length = np.hypot(dx, dz)
+        power = friis(length)
+        if sz < 0:
+            power = power * r_tm(np.abs(dz) / length, eta_g, 1.0)
+        if sx > 0:
+            power = power * r_tm(np.abs(dx) / length, eta_w, 0.2)
+        terms.append(power)
+    np.testing.assert_allclose(got, 10 * np.log10(np.sum(terms, axis=0)), atol=0.05)

@@ -93,10 +93,7 @@ def _ground_reflection(geometry: SceneGeometry, tx: Transmitter, points: np.ndar
     ground[:, 2] = 0.0
     lifted = ground + [0.0, 0.0, SURFACE_OFFSET_M]
     # The specular point must lie on a ground triangle (not beyond the ground's edge).
-    t, prim = geometry.intersect(lifted, np.broadcast_to([0.0, 0.0, -1.0], lifted.shape))
-    on_ground = (prim >= 0) & (t < 2 * SURFACE_OFFSET_M)
-    on_ground[on_ground] = geometry.material_index[prim[on_ground]] == 0
-    ok = on_ground
+    ok = _on_ground(geometry, lifted)
     ok[ok] = ~geometry.occluded(np.broadcast_to(origin, (int(ok.sum()), 3)), lifted[ok])
     ok[ok] = ~geometry.occluded(lifted[ok], points[ok])
     gain = np.zeros(len(points))
@@ -124,8 +121,23 @@ def _lit_walls(geometry: SceneGeometry, tx: Transmitter) -> np.ndarray:
     return walls
 
 
+def _on_ground(geometry: SceneGeometry, lifted: np.ndarray) -> np.ndarray:  # [n] bool
+    """Whether points just above z = 0 lie over a ground triangle (not past its edge)."""
+    t, prim = geometry.intersect(lifted, np.broadcast_to([0.0, 0.0, -1.0], lifted.shape))
+    on = (prim >= 0) & (t < 2 * SURFACE_OFFSET_M)
+    on[on] = geometry.material_index[prim[on]] == 0
+    return on
+
+
 def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-                      grid_lookup, radio: RadioParams, wavelength: float) -> np.ndarray:
+                      grid_lookup, radio: RadioParams, wavelength: float,
+                      via_ground: bool = False) -> np.ndarray:
+    """Paths tx -> wall -> receiver, or with ``via_ground`` tx -> wall -> ground -> receiver.
+
+    The image of the transmitter in the wall's plane sees the receiver straight; for the
+    ground bounce the image and the wall are mirrored below the ground as well, so that
+    the unfolded path is again one straight segment.
+    """
     origin = np.asarray(tx.position, float)
     gain = np.zeros(len(points))
     walls = _lit_walls(geometry, tx)
@@ -141,15 +153,21 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
     top = origin[2] - max(0.05, _CLIP_SHARE * (origin[2] - h))
     clipped = tri.copy()
     clipped[:, :, 2] = np.minimum(clipped[:, :, 2], top)
-    # Wall points below the receiver plane reflect nothing down to it.
-    clipped[:, :, 2] = np.maximum(clipped[:, :, 2], h + 1e-3)
-    scale = (image[:, None, 2] - h) / (image[:, None, 2] - clipped[:, :, 2])
-    footprint = image[:, None, :2] + scale[:, :, None] * (clipped[:, :, :2] -
-                                                         image[:, None, :2])
+    flip = np.array([1.0, 1.0, -1.0])
+    if via_ground:
+        source, clipped, plane_n = image * flip, clipped * flip, normal * flip
+        plane_v = tri[:, 0] * flip
+    else:
+        # Wall points below the receiver plane reflect nothing down to it.
+        clipped[:, :, 2] = np.maximum(clipped[:, :, 2], h + 1e-3)
+        source, plane_n, plane_v = image, normal, tri[:, 0]
+    scale = (h - source[:, None, 2]) / (clipped[:, :, 2] - source[:, None, 2])
+    footprint = source[:, None, :2] + scale[:, :, None] * (clipped[:, :, :2] -
+                                                           source[:, None, :2])
     box = np.prod(footprint.max(axis=1) - footprint.min(axis=1), axis=1)
     small = box <= _MAX_FOOTPRINT_BOX_M2
-    tri, normal, walls, image, footprint = (a[small] for a in
-                                            (tri, normal, walls, image, footprint))
+    normal, walls, source, footprint, plane_n, plane_v = (
+        a[small] for a in (normal, walls, source, footprint, plane_n, plane_v))
     cand_wall, cand_cell = grid_lookup(footprint)
     if len(cand_cell) == 0:
         return gain
@@ -162,31 +180,44 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
     inside = ((edge[0] >= 0) & (edge[1] >= 0) & (edge[2] >= 0)) | \
         ((edge[0] <= 0) & (edge[1] <= 0) & (edge[2] <= 0))
     cand_wall, cand_cell = cand_wall[inside], cand_cell[inside]
-    p = points[cand_cell]
-    im = image[cand_wall]
-    n = normal[cand_wall]
-    seg = p - im
-    s = np.einsum("ij,ij->i", tri[cand_wall, 0] - im, n) / np.einsum("ij,ij->i", seg, n)
-    hit = im + s[:, None] * seg
+    p, src, pn = points[cand_cell], source[cand_wall], plane_n[cand_wall]
+    seg = p - src
+    s = np.einsum("ij,ij->i", plane_v[cand_wall] - src, pn) / np.einsum("ij,ij->i", seg, pn)
     ok = (s > 0) & (s < 1)
     if not ok.any():
         return gain
-    p, hit, n, im, cells = p[ok], hit[ok], n[ok], im[ok], cand_cell[ok]
-    lifted = hit + SURFACE_OFFSET_M * n
-    clear = ~geometry.occluded(np.broadcast_to(origin, lifted.shape), lifted)
-    clear[clear] = ~geometry.occluded(lifted[clear], p[clear])
+    p, src, s, cells = p[ok], src[ok], s[ok], cand_cell[ok]
+    n, wall_ids = normal[cand_wall[ok]], walls[cand_wall[ok]]
+    hit = src + s[:, None] * (p - src)  # on the (unfolded) wall
+    wall_point = hit * flip if via_ground else hit
+    lifted = wall_point + SURFACE_OFFSET_M * n
+    legs = [np.broadcast_to(origin, lifted.shape), lifted]
+    if via_ground:
+        t0 = -src[:, 2] / (p[:, 2] - src[:, 2])
+        ground_point = src + t0[:, None] * (p - src)
+        ground_point[:, 2] = 0.0
+        ground_lifted = ground_point + [0.0, 0.0, SURFACE_OFFSET_M]
+        legs.append(ground_lifted)
+    legs.append(p)
+    clear = _on_ground(geometry, ground_lifted) if via_ground else np.ones(len(p), bool)
+    for a, b in zip(legs[:-1], legs[1:]):
+        clear[clear] = ~geometry.occluded(a[clear], b[clear])
     if not clear.any():
         return gain
-    hit, n, im, cells, p = hit[clear], n[clear], im[clear], cells[clear], p[clear]
-    walls_hit = walls[cand_wall[ok][clear]]
-    d_in = hit - origin
+    d_in = wall_point[clear] - origin
     d_in /= np.linalg.norm(d_in, axis=1, keepdims=True)
     e = field_world(d_in, tx.pattern, tx.rotation, tx.polarization)
-    c = surface_coefficients(geometry, walls_hit, d_in, radio.carrier_frequency_hz)
-    e_r, _ = reflect(e, d_in, c)
-    power = np.sum(np.abs(e_r) ** 2, axis=1) * _free_space(np.linalg.norm(p - im, axis=1),
-                                                            wavelength)
-    np.add.at(gain, cells, power)
+    c = surface_coefficients(geometry, wall_ids[clear], d_in, radio.carrier_frequency_hz)
+    e, d_out = reflect(e, d_in, c)
+    if via_ground:
+        d_out /= np.linalg.norm(d_out, axis=1, keepdims=True)
+        ground_triangle = np.full(int(clear.sum()),
+                                  int(np.flatnonzero(geometry.material_index == 0)[0]))
+        e, _ = reflect(e, d_out, surface_coefficients(geometry, ground_triangle, d_out,
+                                                      radio.carrier_frequency_hz))
+    length = np.linalg.norm(p[clear] - src[clear], axis=1)
+    np.add.at(gain, cells[clear],
+              np.sum(np.abs(e) ** 2, axis=1) * _free_space(length, wavelength))
     return gain
 
 
@@ -245,24 +276,47 @@ def converged_path_gain(geometry: SceneGeometry, tx: Transmitter, points: np.nda
     if radio.specular_reflection and radio.max_depth >= 1:
         lookup = grid_candidates(grid) if grid is not None else _points_lookup(points)
         gain += _wall_reflections(geometry, tx, points, lookup, radio, wavelength)
+        if ground and radio.max_depth >= 2:
+            gain += _wall_reflections(geometry, tx, points, lookup, radio, wavelength,
+                                      via_ground=True)
     return gain
 
 
 def grid_candidates(grid):
-    """A ``grid_lookup`` for the cell centres of ``grid``: cells in each footprint's box."""
+    """A ``grid_lookup`` for the cell centres of ``grid``: the centres inside each
+    footprint triangle, found row by row (scanline), not by its bounding box."""
     def lookup(footprints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        lo = np.floor((footprints.min(axis=1) + grid.half_size_m) / grid.cell_size_m)
-        hi = np.floor((footprints.max(axis=1) + grid.half_size_m) / grid.cell_size_m)
-        lo = np.clip(lo, 0, grid.n - 1).astype(np.int64)
-        hi = np.clip(hi, 0, grid.n - 1).astype(np.int64)
-        nx, ny = hi[:, 0] - lo[:, 0] + 1, hi[:, 1] - lo[:, 1] + 1
-        count = nx * ny
-        wall = np.repeat(np.arange(len(footprints)), count)
-        start = np.repeat(np.cumsum(count) - count, count)
-        local = np.arange(int(count.sum())) - start
-        ix = lo[wall, 0] + local % nx[wall]
-        iy = lo[wall, 1] + local // nx[wall]
-        return wall, iy * grid.n + ix
+        h, c, n = grid.half_size_m, grid.cell_size_m, grid.n
+        y_lo = np.ceil((footprints[:, :, 1].min(axis=1) + h) / c - 0.5)
+        y_hi = np.floor((footprints[:, :, 1].max(axis=1) + h) / c - 0.5)
+        y_lo, y_hi = np.clip(y_lo, 0, n - 1).astype(np.int64), \
+            np.clip(y_hi, -1, n - 1).astype(np.int64)
+        rows = np.maximum(y_hi - y_lo + 1, 0)
+        wall = np.repeat(np.arange(len(footprints)), rows)
+        iy = y_lo[wall] + np.arange(int(rows.sum())) - np.repeat(np.cumsum(rows) - rows, rows)
+        y = grid.centers[iy] if len(iy) else np.zeros(0)
+        f = footprints[wall]  # [r, 3, 2]
+        x_min, x_max = np.full(len(y), np.inf), np.full(len(y), -np.inf)
+        for k in range(3):
+            a, b = f[:, k], f[:, (k + 1) % 3]
+            crosses = (a[:, 1] - y) * (b[:, 1] - y) <= 0
+            dy = b[:, 1] - a[:, 1]
+            flat = np.abs(dy) < 1e-12
+            t = np.where(flat, 0.0, (y - a[:, 1]) / np.where(flat, 1.0, dy))
+            x = a[:, 0] + t * (b[:, 0] - a[:, 0])
+            x_min = np.where(crosses, np.minimum(x_min, np.where(flat, np.minimum(a[:, 0],
+                                                                               b[:, 0]), x)),
+                             x_min)
+            x_max = np.where(crosses, np.maximum(x_max, np.where(flat, np.maximum(a[:, 0],
+                                                                               b[:, 0]), x)),
+                             x_max)
+        ix_lo = np.clip(np.ceil((x_min + h) / c - 0.5), 0, n).astype(np.int64)
+        ix_hi = np.clip(np.floor((x_max + h) / c - 0.5), -1, n - 1).astype(np.int64)
+        count = np.maximum(ix_hi - ix_lo + 1, 0)
+        row = np.repeat(np.arange(len(y)), count)
+        ix = ix_lo[row] + np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count,
+                                                                   count)
+        return wall[row], iy[row] * n + ix
     return lookup
 
 
