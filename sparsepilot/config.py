@@ -85,6 +85,12 @@ class SceneParams:
             value = getattr(self, name)
             _check(value.startswith("itu_"), s, name, value,
                    "an ITU-R P.2040 material name such as 'itu_concrete'")
+        from .propagation.materials import ITU_PARAMETERS
+
+        for name in ("building_material", "ground_material"):
+            value = getattr(self, name)
+            _check(value.removeprefix("itu_") in ITU_PARAMETERS, s, name, value,
+                   f"one of itu_{', itu_'.join(ITU_PARAMETERS)}")
         _check(self.ground_material != self.building_material, s, "ground_material",
                self.ground_material, "another material than scene.building_material (each "
                "has its own slab thickness)")

@@ -69,6 +69,17 @@ def test_llvm_version_is_read_from_the_process_maps():
     assert max(int(v) for v in re.findall(sionna_engine._LLVM_PATTERN, lines)) == 19
 
 
+def test_sionna_engine_sets_the_antenna_on_every_call(box_scene, params):
+    geometry = geometry_from_scene(box_scene)
+    grid = grid_for(box_scene.half_size_m, params.radio)
+    sionna = SionnaSolver(params.radio, "paper")
+    tr38901 = uav_transmitter((20.0, -30.0, 120.0), params.radio)
+    iso = dataclasses.replace(tr38901, pattern="iso")
+    first = sionna(geometry, tr38901, grid).path_gain
+    sionna(geometry, iso, grid)
+    np.testing.assert_array_equal(sionna(geometry, tr38901, grid).path_gain, first)
+
+
 def test_line_of_sight_is_the_same_ray_for_ray(box_scene, params):
     radio = dataclasses.replace(params.radio, specular_reflection=False, refraction=False)
     geometry = geometry_from_scene(box_scene)

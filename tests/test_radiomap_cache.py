@@ -57,6 +57,14 @@ def test_keys_change_with_every_input(geometry, params):
         map_key("scene-hash-1", solver, TX, GRID, 1),
     ]
     assert len({base, *variants}) == len(variants) + 1
+    concrete = (RadioMaterial("itu_medium_dry_ground", 1.0), RadioMaterial("itu_concrete", 0.2))
+    thin = (RadioMaterial("itu_medium_dry_ground", 1.0), RadioMaterial("itu_concrete", 0.05))
+    assert map_key("h", solver, TX, GRID, 0, concrete) != map_key("h", solver, TX, GRID, 0, thin)
+    # Power and clipping change what is read from a map, not the map.
+    louder = dataclasses.replace(TX, power_dbm=30.0)
+    clipped = EmbreeSolver(dataclasses.replace(params.radio, rss_clip_dbm=(-150.0, 0.0)))
+    assert map_key("scene-hash-1", solver, louder, GRID, 0) == base
+    assert map_key("scene-hash-1", clipped, TX, GRID, 0) == base
     # The seed and the sample count do not matter to the converged fidelity.
     converged = solver.with_fidelity("converged")
     assert map_key("h", converged, TX, GRID, 0) == map_key("h", converged, TX, GRID, 5)

@@ -32,23 +32,36 @@ from .transmitter import Transmitter
 __all__ = ["RadioMapCache", "map_key"]
 
 
-def map_key(scene_hash: str, solver: Any, tx: Transmitter, grid: RadioGrid, seed: int) -> str:
-    """The cache key of a map (hex SHA-256)."""
+def map_key(scene_hash: str, solver: Any, tx: Transmitter, grid: RadioGrid, seed: int,
+            materials: tuple = ()) -> str:
+    """The cache key of a map (hex SHA-256); ``materials`` are the scene's radio materials."""
     radio = asdict(solver.radio)
-    for name in ("fidelity", "uav_lattice_xy_m", "uav_lattice_z_m"):
+    # Power and clipping change the RSS read from a map, not the path gain it stores.
+    for name in ("fidelity", "uav_lattice_xy_m", "uav_lattice_z_m", "tx_power_dbm",
+                 "rss_clip_dbm"):
         radio.pop(name)
     if solver.mode != "paper":
         radio.pop("samples_per_tx")
     else:
         radio.pop("converged_subsamples")
+    sionna = solver.engine == "sionna"
     reference = ({"samples": solver.reference_samples, "seeds": solver.reference_seeds}
-                 if solver.engine == "sionna" and solver.mode != "paper" else None)
+                 if sionna and solver.mode != "paper" else None)
+    transmitter = tx.key()
+    transmitter.pop("power_dbm")
     return sha256_bytes(json_bytes({
-        "scene": scene_hash, "engine": solver.engine, "reference": reference,
-        "engine_version": ENGINE_VERSION if solver.engine == "embree" else
-        SIONNA_ENGINE_VERSION,
-        "fidelity": solver.mode, "radio": radio, "grid": asdict(grid), "tx": tx.key(),
-        "seed": seed if solver.mode == "paper" else None}))
+        "scene": scene_hash, "materials": [(m.name, m.thickness_m) for m in materials],
+        "engine": solver.engine, "reference": reference,
+        "engine_version": _sionna_version() if sionna else ENGINE_VERSION,
+        "fidelity": solver.mode, "radio": radio, "grid": asdict(grid), "tx": transmitter,
+        # Only Embree's converged maps are deterministic; Sionna's reference is sampled.
+        "seed": seed if solver.mode == "paper" or sionna else None}))
+
+
+def _sionna_version() -> str:
+    from importlib.metadata import version
+
+    return f"{SIONNA_ENGINE_VERSION}/sionna-rt {version('sionna-rt')}"
 
 
 def _atomic_write(path: Path, data: bytes) -> None:
@@ -56,6 +69,9 @@ def _atomic_write(path: Path, data: bytes) -> None:
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o644)  # mkstemp's 0600 would hide a shared cache from its users
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -100,9 +116,9 @@ class RadioMapCache:
                     sha256_file(data_path) != record["sha256"]:
                 raise ValueError("mismatch")
             with np.load(data_path, allow_pickle=False) as data:
-                gain = data["path_gain"].astype(np.float64)
+                gain = data["path_gain"]  # float32: half the memory of a served lattice
                 indoor = data["indoor"]
-        except (ValueError, KeyError, OSError, json.JSONDecodeError):
+        except (ValueError, KeyError, TypeError, OSError, json.JSONDecodeError):
             self.recomputed_corrupt += 1
             return None
         return RadioMap(grid, tx, gain, indoor, clip, dict(record["metadata"], cached=True))
@@ -110,7 +126,7 @@ class RadioMapCache:
     def get(self, solver: Any, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
             seed: int = 0) -> RadioMap:
         """The map from the cache, or computed (and stored) if absent or corrupted."""
-        key = map_key(geometry.content_hash, solver, tx, grid, seed)
+        key = map_key(geometry.content_hash, solver, tx, grid, seed, geometry.materials)
         cached = self._load(key, solver.mode, tx, grid, solver.radio.rss_clip_dbm)
         if cached is not None:
             return cached

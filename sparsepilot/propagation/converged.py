@@ -7,15 +7,18 @@ receivers directly, with no sampling holes:
 - the straight path, unobstructed (line of sight) or crossing up to ``max_depth`` slabs
   (refraction leaves the direction unchanged, each crossing multiplies the field by the
   slab's transmission coefficients);
-- the ground reflection, by the image of the transmitter below the ground plane, both
-  legs clear;
+- the ground reflection, by the image of the transmitter below the ground plane;
 - first-order specular reflections off building walls, by the image of the
-  transmitter across each wall triangle that rays from the transmitter reach, both legs
-  clear.
+  transmitter across each wall triangle that rays from the transmitter reach;
+- at depth 2, those wall reflections followed by a ground bounce (the image mirrored
+  once more below the ground);
 
-Not evaluated (residuals against a many-sample Sionna map, quantified by the parity
-study): second-order reflections (wall-wall, wall-ground) and reflections combined with
-refraction. Receivers are points; a map evaluates them at the cell centres.
+every leg of a reflected path clear. The straight and ground paths are averaged over
+sub-points in cells a shadow edge crosses (Sionna's map holds cell means).
+
+Not evaluated (residuals against a many-sample Sionna map, quantified by
+``benchmarks/bench_engines.py``): wall-wall and ground-wall reflections, and reflections
+combined with refraction.
 """
 
 from __future__ import annotations

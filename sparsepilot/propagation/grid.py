@@ -58,7 +58,9 @@ class RadioGrid:
 
     def flat_index(self, xy: np.ndarray) -> np.ndarray:  # [m] int64, -1 outside
         """Flat cell index ``iy * n + ix`` of points ``xy`` [m, 2]; -1 outside the region."""
-        ij = np.floor((np.asarray(xy)[:, :2] + self.half_size_m) / self.cell_size_m)
-        ij = ij.astype(np.int64)
+        xy = np.asarray(xy)[:, :2]
+        ij = np.floor((xy + self.half_size_m) / self.cell_size_m).astype(np.int64)
+        # The region is closed: its upper edge belongs to the last cell (as in Sionna).
+        ij = np.where(xy == self.half_size_m, self.n - 1, ij)
         inside = np.all((ij >= 0) & (ij < self.n), axis=1)
         return np.where(inside, ij[:, 1] * self.n + ij[:, 0], -1)

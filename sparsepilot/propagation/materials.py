@@ -12,22 +12,34 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import RadioMapError
+
 __all__ = ["ITU_PARAMETERS", "RadioMaterial", "fresnel_coefficients", "slab_coefficients"]
 
 EPSILON_0 = 8.8541878128e-12  # [F/m]
 SPEED_OF_LIGHT = 299_792_458.0  # [m/s]
 
-#: (a, b, c, d) per material, valid 1-10 GHz at least (ITU-R P.2040 Table 3).
+#: ``(f_min, f_max) [GHz] -> (a, b, c, d)`` per material: ITU-R P.2040 Table 3, the bands
+#: below 100 GHz that Sionna RT uses.
 ITU_PARAMETERS = {
-    "concrete": (5.24, 0.0, 0.0462, 0.7822),
-    "brick": (3.91, 0.0, 0.0238, 0.16),
-    "plasterboard": (2.73, 0.0, 0.0085, 0.9395),
-    "wood": (1.99, 0.0, 0.0047, 1.0718),
-    "glass": (6.31, 0.0, 0.0036, 1.3394),
-    "metal": (1.0, 0.0, 1e7, 0.0),
-    "very_dry_ground": (3.0, 0.0, 0.00015, 2.52),
-    "medium_dry_ground": (15.0, -0.1, 0.035, 1.63),
-    "wet_ground": (30.0, -0.4, 0.15, 1.30),
+    "vacuum": {(0.001, 100.0): (1.0, 0.0, 0.0, 0.0)},
+    "concrete": {(1.0, 100.0): (5.24, 0.0, 0.0462, 0.7822)},
+    "brick": {(1.0, 40.0): (3.91, 0.0, 0.0238, 0.16)},
+    "plasterboard": {(1.0, 100.0): (2.73, 0.0, 0.0085, 0.9395)},
+    "wood": {(0.001, 100.0): (1.99, 0.0, 0.0047, 1.0718)},
+    "glass": {(0.1, 100.0): (6.31, 0.0, 0.0036, 1.3394)},
+    "ceiling_board": {(1.0, 100.0): (1.48, 0.0, 0.0011, 1.0750)},
+    "chipboard": {(1.0, 100.0): (2.58, 0.0, 0.0217, 0.7800)},
+    "plywood": {(1.0, 40.0): (2.71, 0.0, 0.33, 0.0)},
+    "marble": {(1.0, 60.0): (7.074, 0.0, 0.0055, 0.9262)},
+    "floorboard": {(50.0, 100.0): (3.66, 0.0, 0.0044, 1.3515)},
+    "vinyl_tile": {(1.0, 40.0): (3.62, 0.0, 0.0051, 0.8422)},
+    "carpet_tile": {(1.0, 40.0): (2.08, 0.0, 0.0009, 0.8200)},
+    "asphalt_concrete": {(1.0, 40.0): (4.83, 0.0, 0.0108, 1.3969)},
+    "metal": {(1.0, 100.0): (1.0, 0.0, 1e7, 0.0)},
+    "very_dry_ground": {(1.0, 10.0): (3.0, 0.0, 0.00015, 2.52)},
+    "medium_dry_ground": {(1.0, 10.0): (15.0, -0.1, 0.035, 1.63)},
+    "wet_ground": {(1.0, 10.0): (30.0, -0.4, 0.15, 1.30)},
 }
 
 
@@ -51,14 +63,24 @@ class RadioMaterial:
         return self.name.removeprefix("itu_")
 
     def permittivity(self, frequency_hz: float) -> complex:
-        """Complex relative permittivity ``eta = eps_r - j sigma / (eps_0 omega)``."""
+        """Complex relative permittivity ``eta = eps_r - j sigma / (eps_0 omega)``.
+
+        Raises
+        ------
+        RadioMapError
+            For an unknown material, or a frequency outside its ITU-R P.2040 bands.
+        """
         if self.kind not in ITU_PARAMETERS:
-            raise ValueError(f"unknown ITU material {self.name!r}; known: "
-                             f"{', '.join(ITU_PARAMETERS)}")
-        a, b, c, d = ITU_PARAMETERS[self.kind]
+            raise RadioMapError(f"unknown ITU material {self.name!r}; known: "
+                                f"{', '.join(ITU_PARAMETERS)}.")
         f_ghz = frequency_hz / 1e9
-        eps_r, sigma = a * f_ghz ** b, c * f_ghz ** d
-        return complex(eps_r, -sigma / (EPSILON_0 * 2 * np.pi * frequency_hz))
+        for (low, high), (a, b, c, d) in ITU_PARAMETERS[self.kind].items():
+            if low <= f_ghz <= high:
+                eps_r, sigma = a * f_ghz ** b, c * f_ghz ** d
+                return complex(eps_r, -sigma / (EPSILON_0 * 2 * np.pi * frequency_hz))
+        bands = ", ".join(f"{lo:g}-{hi:g} GHz" for lo, hi in ITU_PARAMETERS[self.kind])
+        raise RadioMapError(f"ITU material {self.name!r} is defined for {bands}, not at "
+                            f"{f_ghz:g} GHz; choose another material or carrier.")
 
 
 def fresnel_coefficients(cos_theta: np.ndarray, eta: complex

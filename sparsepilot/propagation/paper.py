@@ -79,8 +79,8 @@ def paper_path_gain(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
     o = np.broadcast_to(np.asarray(tx.position, np.float64), (n, 3))
     gain = np.zeros(grid.n * grid.n)
     stats = {"rays": n, "segments": 0, "deposits": 0}
-    if tx.position[2] > geometry.top_z:
-        # Rays leaving upwards from above every building meet nothing and cross no plane.
+    if tx.position[2] > max(geometry.top_z, grid.height_m):
+        # Rays leaving upwards from above every building and the plane meet nothing.
         down = np.flatnonzero(d[:, 2] < 0)
         o, d, e = o[down], d[down], e[down]
     for depth in range(radio.max_depth + 1):

@@ -105,13 +105,7 @@ class SionnaSolver:
             check_sionna()
             import sionna.rt as rt
 
-            scene = rt.load_scene(xml)
-            scene.frequency = self.radio.carrier_frequency_hz
-            scene.tx_array = rt.PlanarArray(num_rows=1, num_cols=1,
-                                            pattern=self.radio.antenna_pattern,
-                                            polarization=self.radio.polarization)
-            scene.rx_array = scene.tx_array
-            self._scenes[xml] = (scene, rt.RadioMapSolver())
+            self._scenes[xml] = (rt.load_scene(xml), rt.RadioMapSolver())
         return self._scenes[xml]
 
     def _path_gain(self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
@@ -122,14 +116,16 @@ class SionnaSolver:
             raise RadioMapError("the Sionna engine needs the scene XML: build the geometry "
                                 "with geometry_from_scene from a scene artifact.")
         scene, solver = self._scene(geometry.scene_xml)
+        # The scene is shared between calls (and solvers): set everything that varies.
+        scene.frequency = self.radio.carrier_frequency_hz
+        scene.tx_array = rt.PlanarArray(num_rows=1, num_cols=1, pattern=tx.pattern,
+                                        polarization=tx.polarization)
+        scene.rx_array = rt.PlanarArray(num_rows=1, num_cols=1, pattern="iso",
+                                        polarization=tx.polarization)
         for name in list(scene.transmitters):
             scene.remove(name)
         scene.add(rt.Transmitter(tx.name, position=list(tx.position),
                                  orientation=list(tx.orientation), power_dbm=tx.power_dbm))
-        if (tx.pattern, tx.polarization) != (self.radio.antenna_pattern,
-                                             self.radio.polarization):
-            scene.tx_array = rt.PlanarArray(num_rows=1, num_cols=1, pattern=tx.pattern,
-                                            polarization=tx.polarization)
         r = self.radio
         size = 2 * grid.half_size_m
         rm = solver(scene, center=[0.0, 0.0, grid.height_m], orientation=[0.0, 0.0, 0.0],

@@ -26,7 +26,7 @@ from .transmitter import Transmitter
 __all__ = ["ENGINE_VERSION", "EmbreeSolver", "check_transmitter"]
 
 #: Bumped whenever the engine's results change, so that cached maps are recomputed.
-ENGINE_VERSION = "embree-2"
+ENGINE_VERSION = "embree-3"
 
 
 def check_transmitter(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid) -> None:
@@ -57,6 +57,10 @@ class EmbreeSolver:
     fidelity: Literal["paper", "converged"] | None = None
     engine: str = "embree"
 
+    def __post_init__(self) -> None:
+        if self.mode not in ("paper", "converged"):
+            raise RadioMapError(f"fidelity {self.mode!r} is not one of paper, converged.")
+
     @property
     def mode(self) -> str:
         return self.fidelity or self.radio.fidelity
@@ -84,6 +88,8 @@ class EmbreeSolver:
         return {"max_depth": r.max_depth, "los": r.los,
                 "specular_reflection": r.specular_reflection, "refraction": r.refraction,
                 "samples_per_tx": r.samples_per_tx if self.mode == "paper" else None,
+                "converged_subsamples": None if self.mode == "paper" else
+                r.converged_subsamples,
                 "carrier_frequency_hz": r.carrier_frequency_hz}
 
     def rss_at(self, geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,

@@ -64,6 +64,9 @@ def build_bs_maps(scene_dir: Path, cache_dir: Path, radio: RadioParams,
     over outdoor cells, the share of cells reached, and the time; and the union over BSs.
     """
     scene = read_scene(scene_dir)
+    if not scene.base_stations:
+        raise RadioMapError(f"scene {scene.name!r} has no base station; its registry entry "
+                            f"or the scene stage's site rule gives them.")
     geometry = geometry_from_scene(scene)
     grid = grid_for(scene.half_size_m, radio)
     cache = RadioMapCache(cache_dir)

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .antenna import orientation_for, rotation_matrix
+from ..errors import RadioMapError
+from .antenna import PATTERNS, orientation_for, rotation_matrix
 
 __all__ = ["Transmitter"]
 
@@ -37,6 +38,15 @@ class Transmitter:
     power_dbm: float
     pattern: str = "tr38901"
     polarization: str = "V"
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("bs", "uav"):
+            raise RadioMapError(f"transmitter {self.name!r}: kind {self.kind!r} is not one of "
+                                f"'bs', 'uav'.")
+        if self.pattern not in PATTERNS or self.polarization not in ("V", "H"):
+            raise RadioMapError(f"transmitter {self.name!r}: antenna {self.pattern!r}/"
+                                f"{self.polarization!r} is not one of {', '.join(PATTERNS)} "
+                                f"with V or H polarisation.")
 
     @property
     def orientation(self) -> tuple[float, float, float]:
