@@ -1,0 +1,113 @@
+"""Which cells to probe: UCB (the paper's), random (w/o UCB) and epsilon-greedy.
+
+All three share one interface, ``select(state, t, occupied, k, rng) -> cells``, and one
+state, :class:`ProbingState` (each arm's running badness ``q`` and probe count ``n``),
+updated the same way whichever strategy chose the cells.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+__all__ = ["ProbingState", "ucb_scores", "ProbingStrategy", "UCBProbing", "RandomProbing",
+           "EpsilonGreedyProbing", "STRATEGIES", "strategy_for"]
+
+
+@dataclass(frozen=True)
+class ProbingState:
+    """Per-arm statistics over the N_g^2 cells: running mean badness and probe counts."""
+
+    q: np.ndarray  # [N_g^2]
+    n: np.ndarray  # [N_g^2] int
+
+    @classmethod
+    def initial(cls, n_cells: int) -> ProbingState:
+        return cls(np.zeros(n_cells), np.zeros(n_cells, np.int64))
+
+    def update(self, cells: np.ndarray, badness: np.ndarray) -> ProbingState:
+        """``q <- (n q + q~) / (n + 1)``, then ``n <- n + 1``, for each probed cell."""
+        q, n = self.q.copy(), self.n.copy()
+        q[cells] = (n[cells] * q[cells] + badness) / (n[cells] + 1)
+        n[cells] += 1
+        return ProbingState(q, n)
+
+
+def ucb_scores(state: ProbingState, t: int, beta: float) -> np.ndarray:
+    """``UCB_m(t) = q_m + beta sqrt(log(t + 2) / (n_m + 1))`` (t = 0 at the first step)."""
+    return state.q + beta * np.sqrt(np.log(t + 2) / (state.n + 1))
+
+
+def _top(scores: np.ndarray, candidates: np.ndarray, k: int) -> np.ndarray:
+    """The ``k`` best candidates; ties go to the lower cell index (deterministic)."""
+    idx = np.flatnonzero(candidates)
+    order = np.lexsort((idx, -scores[idx]))
+    return idx[order[:k]]
+
+
+class ProbingStrategy(Protocol):
+    name: str
+
+    def select(self, state: ProbingState, t: int, occupied: np.ndarray, k: int,
+               rng: np.random.Generator) -> np.ndarray: ...
+
+
+@dataclass(frozen=True)
+class UCBProbing:
+    """The top ``k`` occupied cells by UCB score."""
+
+    beta: float = 1.0
+    name: str = "ucb"
+
+    def select(self, state: ProbingState, t: int, occupied: np.ndarray, k: int,
+               rng: np.random.Generator) -> np.ndarray:
+        return _top(ucb_scores(state, t, self.beta), occupied, k)
+
+
+@dataclass(frozen=True)
+class RandomProbing:
+    """``k`` occupied cells uniformly at random, without replacement."""
+
+    name: str = "random"
+
+    def select(self, state: ProbingState, t: int, occupied: np.ndarray, k: int,
+               rng: np.random.Generator) -> np.ndarray:
+        idx = np.flatnonzero(occupied)
+        return np.sort(rng.choice(idx, size=min(k, len(idx)), replace=False))
+
+
+@dataclass(frozen=True)
+class EpsilonGreedyProbing:
+    """Each of the ``k`` picks: with probability epsilon a random remaining occupied cell,
+    else the remaining one with the highest estimated badness ``q`` (ties: lower index)."""
+
+    epsilon: float = 0.1
+    name: str = "epsilon-greedy"
+
+    def select(self, state: ProbingState, t: int, occupied: np.ndarray, k: int,
+               rng: np.random.Generator) -> np.ndarray:
+        remaining = occupied.copy()
+        chosen = []
+        for _ in range(min(k, int(occupied.sum()))):
+            if rng.random() < self.epsilon:
+                cell = int(rng.choice(np.flatnonzero(remaining)))
+            else:
+                cell = int(_top(state.q, remaining, 1)[0])
+            chosen.append(cell)
+            remaining[cell] = False
+        return np.array(chosen, dtype=np.int64)
+
+
+STRATEGIES = ("ucb", "random", "epsilon-greedy")
+
+
+def strategy_for(name: str, beta: float, epsilon: float) -> ProbingStrategy:
+    if name == "ucb":
+        return UCBProbing(beta)
+    if name == "random":
+        return RandomProbing()
+    if name == "epsilon-greedy":
+        return EpsilonGreedyProbing(epsilon)
+    raise ValueError(f"unknown probing strategy {name!r}; known: {', '.join(STRATEGIES)}")
