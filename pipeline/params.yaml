@@ -52,6 +52,10 @@ episode:
   hotspot_share: 0.6                # ours: share of users in hotspots, the rest uniform
   n_hotspots: 3                     # ours
   hotspot_std_m: 120.0              # ours
+  hotspot_extent_m: 700.0           # ours: hotspot centres within |x|, |y| <= this
+  initial_depot_radius_m: 800.0     # ours: the UAVs start clustered around a depot this far out
+  initial_spread_m: 100.0           # ours: ... within this radius of it
+  initial_z_m: [50.0, 70.0]         # ours: ... low (a degraded network; see README)
 
 probing:
   grid_size: 10                     # paper: N_g

@@ -157,6 +157,10 @@ class EpisodeParams:
     hotspot_share: float
     n_hotspots: int
     hotspot_std_m: float  # [m]
+    hotspot_extent_m: float  # [m]
+    initial_depot_radius_m: float  # [m]
+    initial_spread_m: float  # [m]
+    initial_z_m: tuple[float, float]  # [m]
 
     def __post_init__(self) -> None:
         s = "episode"
@@ -165,6 +169,9 @@ class EpisodeParams:
         lo, hi = self.uav_z_range_m
         _check(0 < lo < hi, s, "uav_z_range_m", self.uav_z_range_m, "[low, high], 0 < low < high")
         _check(0 <= self.hotspot_share <= 1, s, "hotspot_share", self.hotspot_share, "in [0, 1]")
+        z0, z1 = self.initial_z_m
+        _check(lo <= z0 <= z1 <= hi, s, "initial_z_m", self.initial_z_m,
+               "[low, high] inside uav_z_range_m")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,1 @@
+"""The sensing-control loop's environment parts: episodes, network state and reward."""

@@ -1,0 +1,89 @@
+"""Episode sampling, network state and reward, term by term."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+
+from sparsepilot.env.episode import Obstacles, initial_deployment, invalid_placements, sample_users
+from sparsepilot.env.network import jain_index, network_state
+from sparsepilot.env.reward import movement_cost, reward_terms
+
+OBSTACLES = Obstacles(np.array([shapely.box(-100, -100, 100, 100), shapely.box(300, 300, 400, 400)],
+                               dtype=object), np.array([30.0, 80.0]))
+
+
+def test_users_are_outdoor_in_region_and_seeded(params):
+    users = sample_users(np.random.default_rng(5), OBSTACLES, 1000.0, params.episode)
+    assert users.shape == (150, 2)
+    assert np.all(np.abs(users) <= 1000.0) and not OBSTACLES.indoor(users).any()
+    again = sample_users(np.random.default_rng(5), OBSTACLES, 1000.0, params.episode)
+    np.testing.assert_array_equal(users, again)
+    other = sample_users(np.random.default_rng(6), OBSTACLES, 1000.0, params.episode)
+    assert not np.array_equal(users, other)
+
+
+def test_initial_deployment_is_a_low_cluster(params):
+    start = initial_deployment(np.random.default_rng(1), 1000.0, params.episode)
+    assert start.shape == (5, 3)
+    z0, z1 = params.episode.initial_z_m
+    assert np.all((start[:, 2] >= z0) & (start[:, 2] <= z1))
+    spread = np.linalg.norm(start[:, :2] - start[:, :2].mean(axis=0), axis=1)
+    assert spread.max() <= 2 * params.episode.initial_spread_m
+
+
+def test_invalid_placement_is_inside_and_below_roof_plus_margin(params):
+    positions = np.array([[0.0, 0.0, 30.5], [0.0, 0.0, 31.0], [350.0, 350.0, 60.0],
+                          [200.0, 0.0, 50.0]])
+    # 30.5 < 30 + 1: invalid; 31.0 is not below the margin; 60 < 80 + 1; outside.
+    assert invalid_placements(positions, OBSTACLES, params.episode).tolist() == \
+        [True, False, True, False]
+
+
+def test_network_state_by_hand():
+    rss = np.array([[-80.0, -95.0, -100.0, -60.0],
+                    [-85.0, -91.0, -70.0, -140.0]])
+    state = network_state(rss, -90.0, 10)
+    assert state.best_rss_dbm.tolist() == [-80.0, -91.0, -70.0, -60.0]
+    assert state.serving.tolist() == [0, 1, 1, 0]
+    assert state.coverage == 0.75
+    assert state.mean_rss_dbm == pytest.approx(-75.25)
+    assert state.percentile_dbm == pytest.approx(np.percentile([-80, -91, -70, -60], 10))
+    # User 1 is not covered: only 3 users are served, two by tx 0, one by tx 1.
+    assert state.loads.tolist() == [0.5, 0.25]
+    assert state.load_variance == pytest.approx(np.var([0.5, 0.25]))
+    assert state.fairness == pytest.approx(0.75 ** 2 / (2 * (0.25 + 0.0625)))
+
+
+def test_jain_index_bounds():
+    assert jain_index(np.array([5, 5, 5])) == pytest.approx(1.0)
+    assert jain_index(np.array([9, 0, 0])) == pytest.approx(1.0)  # one serving transmitter
+    assert jain_index(np.array([3, 1])) == pytest.approx(16 / 20)
+    assert jain_index(np.zeros(3)) == 0.0
+
+
+def test_reward_terms_by_hand(params):
+    before = network_state(np.array([[-100.0, -95.0], [-120.0, -80.0]]), -90.0, 10)
+    after = network_state(np.array([[-85.0, -95.0], [-120.0, -70.0]]), -90.0, 10)
+    terms = reward_terms(before, after, movement=0.5, invalid=1, weights=params.reward,
+                         coverage=params.coverage)
+    w = params.reward
+    assert terms["coverage_gain"] == pytest.approx(w.w_coverage_gain * (1.0 - 0.5))
+    assert terms["percentile_gain"] == pytest.approx(
+        w.w_percentile_gain * (after.percentile_dbm - before.percentile_dbm))
+    assert terms["mean_gain"] == pytest.approx(w.w_mean_gain * ((-77.5) - (-90.0)))
+    assert terms["coverage"] == pytest.approx(w.w_coverage * 1.0)
+    assert terms["percentile"] == pytest.approx(w.w_percentile * (after.percentile_dbm + 80.0))
+    assert terms["load"] == pytest.approx(-w.w_load * np.var([0.5, 0.5]))
+    assert terms["movement"] == pytest.approx(-w.w_movement * 0.5)
+    assert terms["invalid"] == pytest.approx(-30.0)
+    assert terms["total"] == pytest.approx(sum(v for k, v in terms.items() if k != "total"))
+
+
+def test_movement_cost_is_normalised(params):
+    limits = np.array([[250.0, 250.0, 40.0]] * 5)
+    assert movement_cost(limits, params.episode) == pytest.approx(1.0)
+    assert movement_cost(np.zeros((5, 3)), params.episode) == 0.0
+    assert movement_cost(np.array([[250.0, 0, 0]] * 5), params.episode) == \
+        pytest.approx(1 / np.sqrt(3))
