@@ -1,0 +1,217 @@
+"""``SparsePilot-v0``: UAVs restore coverage, seeing only a sparse-probing belief map.
+
+Each step: the action moves every UAV (dx, dy, dz within the limits, then into the
+region and altitude range); the hidden state (every user's best RSS over UAVs and BSs,
+read from each transmitter's map at the user's 5 m cell) scores the step; then the
+probing strategy picks cells, a few users there report (through the imperfections), and
+the belief map is updated: the next observation. Randomness comes only from
+``reset(seed=...)`` through ``self.np_random``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from ..config import Params
+from ..probing import (
+    BeliefMap,
+    ProbingState,
+    cell_of,
+    occupied_cells,
+    probe_users,
+    report_cells,
+    strategy_for,
+)
+from ..propagation.cache import RadioMapCache
+from ..propagation.geometry import geometry_from_scene
+from ..propagation.stage import bs_transmitters, grid_for, solver_for, uav_provider
+from ..scene.export import SceneArtifact
+from ..scene.features import normalised_features
+from .episode import Obstacles, initial_deployment, invalid_placements, sample_users
+from .imperfections import Imperfections
+from .network import network_state
+from .reward import movement_cost, reward_terms
+
+__all__ = ["SparsePilotEnv", "MAX_BS", "OBSERVATIONS"]
+
+#: BS slots in the observation (Boston's single BS leaves one masked).
+MAX_BS = 2
+OBSERVATIONS = ("belief", "full")
+
+
+@dataclass(frozen=True)
+class _Radio:
+    """The radio side of an environment: BS maps and the UAV lattice, for one scene."""
+
+    provider: Any
+    bs_maps: tuple
+    grid: Any
+
+
+class SparsePilotEnv(gym.Env):
+    """The SparsePilot environment (Gymnasium).
+
+    Parameters
+    ----------
+    scene
+        A scene artifact (:func:`sparsepilot.scene.export.read_scene`).
+    params
+        All parameters (episode, probing, belief, reward, radio, coverage).
+    probing
+        ``"ucb"``, ``"random"`` or ``"epsilon-greedy"``.
+    observation
+        ``"belief"`` (SparsePilot) or ``"full"`` (Raw SAC: every user's position, RSS and
+        coverage; the only variant that sees the hidden state).
+    imperfections
+        Noise, delay and localisation error of the reports.
+    cache_dir
+        The radio-map cache (``artifacts/radiomaps/<city>``), or None for memory only.
+    engine, fidelity
+        Radio engine and fidelity; None takes ``radio.fidelity``.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, scene: SceneArtifact, params: Params, probing: str = "ucb",
+                 observation: str = "belief", imperfections: Imperfections = Imperfections(),
+                 cache_dir: str | None = None, engine: str = "embree",
+                 fidelity: str | None = None, radio_seed: int = 0) -> None:
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"observation {observation!r} is not one of {OBSERVATIONS}")
+        self.scene, self.params, self.observation_kind = scene, params, observation
+        self.imperfections = imperfections
+        self.strategy = strategy_for(probing, params.probing.ucb_beta, params.probing.epsilon)
+        self.half = scene.half_size_m
+        self.obstacles = Obstacles.from_parts(scene.footprints.parts)
+        self.phi = normalised_features(scene.features)
+        stations = scene.base_stations[:MAX_BS]
+        self.bs_positions = np.zeros((MAX_BS, 3))
+        self.bs_mask = np.zeros(MAX_BS)
+        for k, bs in enumerate(stations):
+            self.bs_positions[k], self.bs_mask[k] = bs.position, 1.0
+        self._radio = self._make_radio(cache_dir, engine, fidelity or params.radio.fidelity,
+                                       radio_seed)
+        e, m = params.episode, params.episode.n_uavs
+        self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(3 * m,), dtype=np.float32)
+        low, high = self._bounds()
+        self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
+        self._limits = np.array([e.max_dxy_m, e.max_dxy_m, e.max_dz_m])
+
+    # --- radio ---------------------------------------------------------------------------
+    def _make_radio(self, cache_dir, engine, fidelity, seed) -> _Radio:
+        radio = self.params.radio
+        geometry = geometry_from_scene(self.scene)
+        grid = grid_for(self.half, radio)
+        cache = RadioMapCache(cache_dir) if cache_dir else None
+        solver = solver_for(engine, radio, fidelity)
+        bs = tuple(cache.get(solver, geometry, tx, grid, seed) if cache else
+                   solver(geometry, tx, grid, seed) for tx in bs_transmitters(self.scene, radio))
+        return _Radio(uav_provider(geometry, grid, radio, fidelity, cache, seed, engine), bs,
+                      grid)
+
+    def _rss(self, uavs: np.ndarray) -> np.ndarray:  # [n_uav + n_bs, N_u] [dBm]
+        uav = self._radio.provider.rss(uavs, self._user_map_cells)
+        return np.vstack([uav, self._bs_rss]) if len(self._bs_rss) else uav
+
+    # --- observation ---------------------------------------------------------------------
+    def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every entry lies in [-1, 1] except the scene features (>= 0, unbounded)."""
+        m, n_u = self.params.episode.n_uavs, self.params.episode.n_users
+        g = self.params.probing.grid_size
+        extra = n_u * 4 if self.observation_kind == "full" else g * g * 3
+        before, after = m * 3 + MAX_BS * 4, 1 + extra
+        low = np.concatenate([np.full(before, -1.0), np.zeros(len(self.phi)),
+                              np.full(after, -1.0)]).astype(np.float32)
+        high = np.concatenate([np.ones(before), np.full(len(self.phi), np.inf),
+                               np.ones(after)]).astype(np.float32)
+        return low, high
+
+    def _normalise(self, positions: np.ndarray) -> np.ndarray:
+        z_max = self.params.episode.uav_z_range_m[1]
+        return np.column_stack([positions[:, :2] / self.half, positions[:, 2:3] / z_max])
+
+    def _observe(self) -> np.ndarray:
+        e = self.params.episode
+        parts = [self._normalise(self._uavs).ravel(),
+                 np.column_stack([self._normalise(self.bs_positions), self.bs_mask]).ravel(),
+                 self.phi, [self._t / e.horizon]]
+        if self.observation_kind == "full":
+            low, high = self.params.radio.rss_clip_dbm
+            state = self._state
+            parts += [(self._users / self.half).ravel(),
+                      (state.best_rss_dbm - low) / (high - low),
+                      (state.best_rss_dbm >= self.params.coverage.threshold_dbm)]
+        else:
+            parts.append(self._belief.as_array().ravel())
+        return np.concatenate([np.asarray(p, np.float64).ravel() for p in parts]
+                              ).astype(np.float32)
+
+    # --- episode ---------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        rng, p = self.np_random, self.params
+        self._users = sample_users(rng, self.obstacles, self.half, p.episode)
+        self._user_map_cells = self._radio.grid.flat_index(self._users)
+        self._bs_rss = np.array([m.rss_at_cells(self._user_map_cells)
+                                 for m in self._radio.bs_maps]).reshape(-1, len(self._users))
+        self._uavs = initial_deployment(rng, self.half, p.episode)
+        true_cells = cell_of(self._users, self.half, p.probing.grid_size)
+        # Users are located once per episode, after the hidden state is drawn (so that the
+        # imperfections never change it); the error puts some in a neighbouring cell.
+        self._user_cells = self.imperfections.mislocated(true_cells, p.probing.grid_size, rng)
+        self._occupied = occupied_cells(self._user_cells, p.probing.grid_size)
+        self._t = 0
+        self._probing = ProbingState.initial(p.probing.grid_size ** 2)
+        self._belief = BeliefMap.initial(p.probing.grid_size, p.belief.init)
+        self._state = network_state(self._rss(self._uavs), p.coverage.threshold_dbm,
+                                    p.reward.percentile)
+        self._initial_coverage = self._state.coverage
+        self._history = [self._state]
+        self._measurements = 0
+        return self._observe(), {"coverage": self._state.coverage, "measurements": 0}
+
+    def step(self, action: np.ndarray):
+        p, e = self.params, self.params.episode
+        action = np.clip(np.asarray(action, float).reshape(e.n_uavs, 3), -1.0, 1.0)
+        target = self._uavs + action * self._limits
+        moved = np.column_stack([np.clip(target[:, :2], -self.half, self.half),
+                                 np.clip(target[:, 2], *e.uav_z_range_m)])
+        displacement = moved - self._uavs
+        self._uavs = moved
+        invalid = invalid_placements(moved, self.obstacles, e)
+        previous = self._state
+        self._state = network_state(self._rss(moved), p.coverage.threshold_dbm,
+                                    p.reward.percentile)
+        self._history.append(self._state)
+        terms = reward_terms(previous, self._state, movement_cost(displacement, e),
+                             int(invalid.sum()), p.reward, p.coverage)
+        probed = self._probe()
+        self._t += 1
+        info = {"coverage": self._state.coverage,
+                "coverage_gain": self._state.coverage - self._initial_coverage,
+                "mean_rss_dbm": self._state.mean_rss_dbm,
+                "percentile_rss_dbm": self._state.percentile_dbm,
+                "invalid": int(invalid.sum()), "measurements": self._measurements,
+                "probed_cells": probed, "reward_terms": terms,
+                "fairness": self._state.fairness, "load_variance": self._state.load_variance}
+        return self._observe(), terms["total"], self._t >= e.horizon, False, info
+
+    def _probe(self) -> list[int]:
+        p, rng = self.params, self.np_random
+        cells = self.strategy.select(self._probing, self._t, self._occupied,
+                                     p.probing.cells_per_step, rng)
+        users = probe_users(self._user_cells, cells, p.probing.users_per_cell, rng)
+        # Delayed reports describe the network as it was some steps ago.
+        seen = self._history[max(0, len(self._history) - 1 - self.imperfections.delay_steps)]
+        reported = [self.imperfections.noisy(seen.best_rss_dbm[u], rng) for u in users]
+        report = report_cells(cells, reported, p.coverage.threshold_dbm,
+                              p.probing.deficiency_max_db, p.probing.alpha)
+        self._probing = self._probing.update(cells, report.badness)
+        self._belief = self._belief.update(cells, report.outage, report.deficiency,
+                                           self._probing.n, p.belief.eta)
+        self._measurements += report.measurements
+        return [int(c) for c in cells]

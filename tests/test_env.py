@@ -1,0 +1,137 @@
+"""SparsePilot-v0: Gymnasium conformance, determinism, information, budget."""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+import pytest
+import shapely
+from gymnasium.utils.env_checker import check_env
+
+from sparsepilot.cities import BSSite, Place
+from sparsepilot.env import ENV_ID, Imperfections
+from sparsepilot.env.sparsepilot_env import SparsePilotEnv
+from sparsepilot.scene.build import Scene
+from sparsepilot.scene.export import read_scene, write_scene
+from sparsepilot.scene.footprints import clean_parts
+from sparsepilot.scene.sites import resolve_bs_sites
+
+
+@pytest.fixture(scope="module")
+def small(params):
+    """A 1 km town of boxes, paper fidelity at 20k samples: fast maps."""
+    p = params.replace("scene", region_half_size_m=500.0)
+    p = p.replace("radio", samples_per_tx=20_000)
+    return p
+
+
+@pytest.fixture(scope="module")
+def town(tmp_path_factory, small):
+    boxes = [(-300, -200, -150, -80, 35.0), (50, 60, 200, 180, 60.0), (-100, 150, -20, 300, 20.0),
+             (150, -300, 320, -150, 40.0), (-400, 250, -300, 400, 45.0)]
+    records = [{"building_key": k, "ref": f"box{k}", "is_part": False,
+                "geometry": shapely.box(*b[:4]), "base_m": 0.0, "height_m": b[4],
+                "height_source": "height", "source_material": "concrete"}
+               for k, b in enumerate(boxes)]
+    footprints = clean_parts(records, small.scene)
+    sites = (BSSite("bs1", -225.0, -140.0), BSSite("bs2", 250.0, 250.0))
+    place = Place("town", "town", "test", (35.0, -80.0), 10.0, sites)
+    stations = resolve_bs_sites(sites, footprints, small.scene)
+    directory = tmp_path_factory.mktemp("town") / "scenes" / "town"
+    write_scene(Scene(place, small.scene, footprints, stations, {"kind": "test"}), directory, {})
+    return read_scene(directory)
+
+
+@pytest.fixture(scope="module")
+def env(town, small):
+    return SparsePilotEnv(town, small)
+
+
+def test_passes_gymnasium_checks(env):
+    check_env(env, skip_render_check=True)
+
+
+def test_registered():
+    assert ENV_ID in gymnasium.registry
+
+
+def _rollout(env, seed, actions):
+    obs, info = env.reset(seed=seed)
+    trace = [obs]
+    for action in actions:
+        obs, reward, terminated, truncated, info = env.step(action)
+        trace.append((obs, reward, info["probed_cells"], info["measurements"]))
+        if terminated:
+            break
+    return trace, terminated
+
+
+def test_same_seed_same_episode(env, small):
+    actions = np.random.default_rng(0).uniform(-1, 1, size=(5, 3 * small.episode.n_uavs))
+    a, done = _rollout(env, 7, actions)
+    b, _ = _rollout(env, 7, actions)
+    assert done
+    np.testing.assert_array_equal(a[0], b[0])
+    for (oa, ra, ca, ma), (ob, rb, cb, mb) in zip(a[1:], b[1:]):
+        np.testing.assert_array_equal(oa, ob)
+        assert ra == rb and ca == cb and ma == mb
+    c, _ = _rollout(env, 8, actions)
+    assert not np.array_equal(a[0], c[0])
+
+
+def test_belief_observation_holds_no_hidden_rss(env, small):
+    obs, _ = env.reset(seed=3)
+    g = small.probing.grid_size
+    belief = obs[-g * g * 3:].reshape(g, g, 3)
+    # Before any probe the belief is the prior, whatever the users' RSS.
+    assert np.all(belief[..., 0] == 0.5) and np.all(belief[..., 1] == 0.0)
+    assert np.all(belief[..., 2] == 1.0)
+    assert obs.shape == (5 * 3 + 2 * 4 + 12 + 1 + g * g * 3,)
+
+
+def test_full_observation_for_raw_sac(town, small):
+    full = SparsePilotEnv(town, small, observation="full")
+    obs, _ = full.reset(seed=1)
+    assert obs.shape == (5 * 3 + 2 * 4 + 12 + 1 + 150 * 4,)
+    assert full.observation_space.contains(obs)
+
+
+def test_measurement_budget_and_reward_terms(env, small):
+    env.reset(seed=11)
+    total = 0
+    for _ in range(small.episode.horizon):
+        _, reward, terminated, _, info = env.step(np.zeros(3 * small.episode.n_uavs))
+        terms = info["reward_terms"]
+        assert reward == pytest.approx(terms["total"])
+        assert set(terms) >= {"coverage_gain", "percentile_gain", "mean_gain", "coverage",
+                              "percentile", "load", "movement", "invalid"}
+        assert terms["movement"] == 0.0
+        total = info["measurements"]
+    assert terminated and 0 < total <= 30
+
+
+def test_imperfections_change_reports_not_the_truth(town, small):
+    clean = SparsePilotEnv(town, small)
+    noisy = SparsePilotEnv(town, small, imperfections=Imperfections(rss_noise_db=6.0,
+                                                                    delay_steps=2,
+                                                                    localisation_error=0.3))
+    action = np.full(3 * small.episode.n_uavs, 0.3)
+    clean.reset(seed=5)
+    noisy.reset(seed=5)
+    _, _, _, _, a = clean.step(action)
+    _, _, _, _, b = noisy.step(action)
+    assert a["coverage"] == b["coverage"]  # the hidden state is the same
+    with pytest.raises(ValueError):
+        Imperfections(localisation_error=1.5)
+
+
+def test_moves_respect_limits_and_region(env, small):
+    env.reset(seed=2)
+    start = env._uavs.copy()
+    env.step(np.ones(3 * small.episode.n_uavs))
+    delta = env._uavs - start
+    assert np.all(np.abs(delta[:, :2]) <= small.episode.max_dxy_m + 1e-9)
+    assert np.all(np.abs(delta[:, 2]) <= small.episode.max_dz_m + 1e-9)
+    assert np.all(np.abs(env._uavs[:, :2]) <= 500.0)
+    lo, hi = small.episode.uav_z_range_m
+    assert np.all((env._uavs[:, 2] >= lo) & (env._uavs[:, 2] <= hi))
