@@ -135,3 +135,26 @@ def test_moves_respect_limits_and_region(env, small):
     assert np.all(np.abs(env._uavs[:, :2]) <= 500.0)
     lo, hi = small.episode.uav_z_range_m
     assert np.all((env._uavs[:, 2] >= lo) & (env._uavs[:, 2] <= hi))
+
+
+def test_baselines_follow_their_rules(env, small):
+    from sparsepilot.agents.baselines import BASELINES
+
+    returns = {}
+    for name, make in BASELINES.items():
+        policy = make()
+        obs, _ = env.reset(seed=21)
+        policy.reset(np.random.default_rng(0), env.network_view())
+        total, done = 0.0, False
+        while not done:
+            view = env.network_view()
+            action = policy.act(obs, view)
+            assert action.shape == env.action_space.shape and env.action_space.contains(action)
+            if name == "static":
+                assert not action.any()
+            if name == "greedy":
+                assert np.all(action.reshape(-1, 3)[:, 2] == 0)  # altitude unchanged
+            obs, reward, done, _, info = env.step(action)
+            total += reward
+        returns[name] = (total, info["coverage"])
+    assert set(returns) == {"static", "random", "greedy", "open-loop", "closed-loop"}

@@ -200,6 +200,14 @@ class SparsePilotEnv(gym.Env):
                 "fairness": self._state.fairness, "load_variance": self._state.load_variance}
         return self._observe(), terms["total"], self._t >= e.horizon, False, info
 
+    def network_view(self):
+        """The privileged view (users, coverage, UAVs) for the baselines allowed it."""
+        from ..agents.baselines import NetworkView
+
+        return NetworkView(self._uavs.copy(), self._users.copy(),
+                           self._state.best_rss_dbm >= self.params.coverage.threshold_dbm,
+                           self._limits.copy())
+
     def _probe(self) -> list[int]:
         p, rng = self.params, self.np_random
         cells = self.strategy.select(self._probing, self._t, self._occupied,

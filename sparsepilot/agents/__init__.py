@@ -1,0 +1,1 @@
+"""Policies: the baselines of SPEC section 6 (and, later, the learned agents)."""

@@ -1,0 +1,156 @@
+"""The baselines of SPEC section 6 behind one interface.
+
+A policy maps the observation, and for the methods allowed to see it the privileged
+:class:`NetworkView` (every user's position and coverage, the UAVs' positions), to an
+action in ``[-1, 1]^(3M)``. What each method may use is fixed here by construction:
+Static and Random use nothing, Greedy and Closed-loop the full per-user feedback of the
+current step, Open-loop only where users are at the start.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+__all__ = ["NetworkView", "Policy", "StaticPolicy", "RandomPolicy", "GreedyPolicy",
+           "OpenLoopPolicy", "ClosedLoopPolicy", "kmeans", "BASELINES"]
+
+
+@dataclass(frozen=True)
+class NetworkView:
+    """The privileged view of one step (local ENU [m])."""
+
+    uavs: np.ndarray  # [M, 3]
+    users: np.ndarray  # [N_u, 2]
+    covered: np.ndarray  # [N_u] bool
+    limits: np.ndarray  # [3] max |dx|, |dy|, |dz| per step [m]
+
+
+class Policy(Protocol):
+    name: str
+
+    def reset(self, rng: np.random.Generator, view: NetworkView) -> None: ...
+
+    def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray: ...
+
+
+def _towards(view: NetworkView, targets_xy: np.ndarray) -> np.ndarray:
+    """The action that moves each UAV horizontally towards its target, altitude kept."""
+    step = (targets_xy - view.uavs[:, :2]) / view.limits[:2]
+    action = np.column_stack([np.clip(step, -1.0, 1.0), np.zeros(len(view.uavs))])
+    return action.ravel().astype(np.float32)
+
+
+def kmeans(points: np.ndarray, k: int, rng: np.random.Generator, iterations: int = 20
+           ) -> np.ndarray:  # [k, 2]
+    """Lloyd's k-means with k-means++ seeding; fewer points than k: points repeated."""
+    if len(points) == 0:
+        return np.zeros((k, 2))
+    if len(points) <= k:
+        return points[np.arange(k) % len(points)]
+    centres = [points[rng.integers(len(points))]]
+    for _ in range(1, k):
+        d2 = np.min([np.sum((points - c) ** 2, axis=1) for c in centres], axis=0)
+        centres.append(points[rng.choice(len(points), p=d2 / d2.sum())])
+    centres = np.array(centres)
+    for _ in range(iterations):
+        label = np.argmin(((points[:, None] - centres[None]) ** 2).sum(-1), axis=1)
+        centres = np.array([points[label == j].mean(axis=0) if np.any(label == j)
+                            else centres[j] for j in range(k)])
+    return centres
+
+
+def _assign(uavs_xy: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """Targets reordered so that UAV i flies to its nearest unclaimed target (greedy)."""
+    order, free = np.empty(len(uavs_xy), np.int64), list(range(len(targets)))
+    cost = np.linalg.norm(uavs_xy[:, None] - targets[None], axis=2)
+    for i in np.argsort(cost.min(axis=1)):
+        j = min(free, key=lambda t: cost[i, t])
+        order[i] = j
+        free.remove(j)
+    return targets[order]
+
+
+@dataclass
+class StaticPolicy:
+    """UAVs stay where they start."""
+
+    name: str = "static"
+
+    def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
+        pass
+
+    def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
+        return np.zeros(3 * len(view.uavs), np.float32)
+
+
+@dataclass
+class RandomPolicy:
+    """Uniformly random displacements within the limits."""
+
+    name: str = "random"
+    _rng: np.random.Generator | None = field(default=None, repr=False)
+
+    def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
+        self._rng = rng
+
+    def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
+        return self._rng.uniform(-1.0, 1.0, 3 * len(view.uavs)).astype(np.float32)
+
+
+@dataclass
+class GreedyPolicy:
+    """Every UAV towards the horizontal centroid of the currently uncovered users."""
+
+    name: str = "greedy"
+
+    def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
+        pass
+
+    def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
+        uncovered = view.users[~view.covered]
+        if len(uncovered) == 0:
+            return np.zeros(3 * len(view.uavs), np.float32)
+        centroid = uncovered.mean(axis=0)
+        return _towards(view, np.tile(centroid, (len(view.uavs), 1)))
+
+
+@dataclass
+class OpenLoopPolicy:
+    """One placement decided at the start from where users are (k-means), then flown to
+    without any feedback."""
+
+    name: str = "open-loop"
+    _targets: np.ndarray | None = field(default=None, repr=False)
+
+    def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
+        self._targets = _assign(view.uavs[:, :2], kmeans(view.users, len(view.uavs), rng))
+
+    def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
+        return _towards(view, self._targets)
+
+
+@dataclass
+class ClosedLoopPolicy:
+    """Full per-user feedback every step: UAVs to the k-means centres of the users
+    uncovered now."""
+
+    name: str = "closed-loop"
+    _rng: np.random.Generator | None = field(default=None, repr=False)
+
+    def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
+        self._rng = rng
+
+    def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
+        uncovered = view.users[~view.covered]
+        if len(uncovered) == 0:
+            return np.zeros(3 * len(view.uavs), np.float32)
+        targets = _assign(view.uavs[:, :2], kmeans(uncovered, len(view.uavs), self._rng))
+        return _towards(view, targets)
+
+
+#: The baselines by name; each call makes a fresh policy.
+BASELINES = {"static": StaticPolicy, "random": RandomPolicy, "greedy": GreedyPolicy,
+             "open-loop": OpenLoopPolicy, "closed-loop": ClosedLoopPolicy}

@@ -1,0 +1,53 @@
+"""The baselines' rules on hand-made views."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sparsepilot.agents.baselines import (
+    ClosedLoopPolicy,
+    GreedyPolicy,
+    NetworkView,
+    OpenLoopPolicy,
+    kmeans,
+)
+
+LIMITS = np.array([250.0, 250.0, 40.0])
+
+
+def _view(uavs, users, covered):
+    return NetworkView(np.asarray(uavs, float), np.asarray(users, float),
+                       np.asarray(covered, bool), LIMITS)
+
+
+def test_greedy_heads_for_the_uncovered_centroid_within_limits():
+    view = _view([[0, 0, 100], [900, 0, 100]], [[100, 0], [300, 0], [-500, 0]],
+                 [False, False, True])
+    action = GreedyPolicy().act(np.zeros(1), view).reshape(-1, 3)
+    # Centroid of the uncovered users: (200, 0). UAV 0 moves 200 m (0.8), UAV 1 the limit.
+    np.testing.assert_allclose(action, [[0.8, 0, 0], [-1.0, 0, 0]])
+    done = _view([[0, 0, 100]], [[1, 1]], [True])
+    assert not GreedyPolicy().act(np.zeros(1), done).any()
+
+
+def test_kmeans_finds_separated_clusters():
+    rng = np.random.default_rng(0)
+    points = np.concatenate([rng.normal([-500, 0], 10, (50, 2)), rng.normal([500, 0], 10, (50, 2))])
+    centres = kmeans(points, 2, np.random.default_rng(1))
+    assert sorted(np.round(centres[:, 0], -1)) == [-500.0, 500.0]
+    assert kmeans(points[:1], 3, rng).shape == (3, 2)
+
+
+def test_open_loop_plans_once_closed_loop_follows_feedback():
+    users = [[-400, 0], [-410, 5], [400, 0], [405, 5]]
+    view = _view([[-50, 0, 80], [50, 0, 80]], users, [False] * 4)
+    open_loop = OpenLoopPolicy()
+    open_loop.reset(np.random.default_rng(0), view)
+    first = open_loop.act(np.zeros(1), view)
+    # Coverage changes, the plan does not.
+    later = _view(view.uavs, users, [True, True, False, False])
+    np.testing.assert_array_equal(open_loop.act(np.zeros(1), later), first)
+    closed = ClosedLoopPolicy()
+    closed.reset(np.random.default_rng(0), later)
+    moves = closed.act(np.zeros(1), later).reshape(-1, 3)
+    assert np.all(moves[:, 0] > 0)  # both go where users are still uncovered
