@@ -5,41 +5,10 @@ from __future__ import annotations
 import gymnasium
 import numpy as np
 import pytest
-import shapely
 from gymnasium.utils.env_checker import check_env
 
-from sparsepilot.cities import BSSite, Place
 from sparsepilot.env import ENV_ID, Imperfections
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
-from sparsepilot.scene.build import Scene
-from sparsepilot.scene.export import read_scene, write_scene
-from sparsepilot.scene.footprints import clean_parts
-from sparsepilot.scene.sites import resolve_bs_sites
-
-
-@pytest.fixture(scope="module")
-def small(params):
-    """A 1 km town of boxes, paper fidelity at 20k samples: fast maps."""
-    p = params.replace("scene", region_half_size_m=500.0)
-    p = p.replace("radio", samples_per_tx=20_000)
-    return p
-
-
-@pytest.fixture(scope="module")
-def town(tmp_path_factory, small):
-    boxes = [(-300, -200, -150, -80, 35.0), (50, 60, 200, 180, 60.0), (-100, 150, -20, 300, 20.0),
-             (150, -300, 320, -150, 40.0), (-400, 250, -300, 400, 45.0)]
-    records = [{"building_key": k, "ref": f"box{k}", "is_part": False,
-                "geometry": shapely.box(*b[:4]), "base_m": 0.0, "height_m": b[4],
-                "height_source": "height", "source_material": "concrete"}
-               for k, b in enumerate(boxes)]
-    footprints = clean_parts(records, small.scene)
-    sites = (BSSite("bs1", -225.0, -140.0), BSSite("bs2", 250.0, 250.0))
-    place = Place("town", "town", "test", (35.0, -80.0), 10.0, sites)
-    stations = resolve_bs_sites(sites, footprints, small.scene)
-    directory = tmp_path_factory.mktemp("town") / "scenes" / "town"
-    write_scene(Scene(place, small.scene, footprints, stations, {"kind": "test"}), directory, {})
-    return read_scene(directory)
 
 
 @pytest.fixture(scope="module")

@@ -9,12 +9,14 @@ import typer
 
 from .radiomap import app as radiomap_app
 from .scenes import app as scenes_app
+from .train import train
 
 app = typer.Typer(name="sparsepilot", no_args_is_help=True, add_completion=False,
                   help="SparsePilot reproduction toolkit: scenes, radio maps, training, "
                        "evaluation and the paper's figures.")
 app.add_typer(scenes_app, name="scenes")
 app.add_typer(radiomap_app, name="radiomap")
+app.command("train")(train)
 
 
 @app.callback()

@@ -1,0 +1,50 @@
+"""The training stage: a method trained in a city, to ``artifacts/models/<method>/``."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from ..artifacts import atomic_directory, write_manifest
+from ..config import Params
+from ..env.sparsepilot_env import SparsePilotEnv
+from ..errors import ArtifactError
+from ..scene.export import read_scene
+from .sac import env_kwargs_for, params_record, train_sac
+
+__all__ = ["train_method"]
+
+
+def train_method(method: str, city: str, params: Params, artifacts: Path,
+                 steps: int | None = None, seed: int | None = None,
+                 progress: Callable[[int], None] = lambda step: None) -> dict[str, Any]:
+    """Train ``method`` in ``city`` and write the model, its curves and a manifest."""
+    scene_dir = artifacts / "scenes" / city
+    if not scene_dir.is_dir():
+        raise ArtifactError(f"no scene for {city!r} in {scene_dir}: run 'sparsepilot scenes "
+                            f"build --city {city}' (or 'scenes import') first.")
+    scene = read_scene(scene_dir)
+    env = SparsePilotEnv(scene, params, cache_dir=str(artifacts / "radiomaps" / city),
+                         **env_kwargs_for(method))
+    start = time.perf_counter()
+    model, curves = train_sac(env, params.sac, steps, seed, progress)
+    seconds = time.perf_counter() - start
+    steps = steps or params.sac.total_steps
+    with atomic_directory(artifacts / "models" / method) as tmp:
+        model.save(tmp / "model.zip")
+        curves.episodes.to_csv(tmp / "episodes.csv", index=False)
+        curves.updates.to_csv(tmp / "updates.csv", index=False)
+        summary = {"steps": steps, "seconds": round(seconds, 1),
+                   "steps_per_second": round(steps / seconds, 1),
+                   "episodes": len(curves.episodes),
+                   "final_mean_reward_last_20": float(
+                       curves.episodes["episode_reward"].tail(20).mean())
+                   if len(curves.episodes) else None,
+                   "radio_maps_computed": env._radio.provider.misses}
+        manifest = write_manifest(tmp, stage="train",
+                                  inputs={"scene": scene.content_hash, "city": city,
+                                          "method": method, "seed": seed},
+                                  params=params_record(params), summary=summary)
+    return manifest
