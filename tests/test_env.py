@@ -20,6 +20,12 @@ def test_passes_gymnasium_checks(env):
     check_env(env, skip_render_check=True)
 
 
+def test_passes_stable_baselines3_checks(env):
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    sb3_check_env(env, warn=True)
+
+
 def test_registered():
     assert ENV_ID in gymnasium.registry
 
