@@ -41,10 +41,9 @@ def main() -> None:
             start = time.perf_counter()
             env.step(action)
             times.append(time.perf_counter() - start)
-    provider = env._radio.provider
     print(f"env.step: median {np.median(times) * 1e3:.2f} ms, p90 "
-          f"{np.percentile(times, 90) * 1e3:.2f} ms over {len(times)} steps (maps from "
-          f"memory {provider.hits}, read or computed {provider.misses}; target 10 ms)")
+          f"{np.percentile(times, 90) * 1e3:.2f} ms over {len(times)} steps (UAV maps read "
+          f"or computed: {env.radio_maps_fetched}; target 10 ms)")
     start = time.perf_counter()
     train_sac(env, params.sac, steps=args.train_steps, seed=0)
     seconds = time.perf_counter() - start

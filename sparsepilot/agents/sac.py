@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..config import Params, SACParams
+from ..config import SACParams
 
-__all__ = ["METHODS", "env_kwargs_for", "TrainingCurves", "train_sac", "params_record"]
+__all__ = ["METHODS", "env_kwargs_for", "TrainingCurves", "train_sac"]
 
 #: method -> (observation, probing)
 METHODS = {"sparsepilot": ("belief", "ucb"), "sparsepilot-random": ("belief", "random"),
@@ -92,9 +92,3 @@ def train_sac(env, sac: SACParams, steps: int | None = None, seed: int | None = 
         else pd.DataFrame(columns=["step", "actor_loss", "critic_loss", "ent_coef"])
     return model, TrainingCurves(pd.DataFrame(recorder.episodes), updates)
 
-
-def params_record(params: Params) -> dict[str, Any]:
-    import dataclasses
-
-    return {k: dataclasses.asdict(getattr(params, k)) for k in
-            ("sac", "episode", "probing", "belief", "reward", "radio", "coverage")}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -12,9 +13,12 @@ from ..config import Params
 from ..env.sparsepilot_env import SparsePilotEnv
 from ..errors import ArtifactError
 from ..scene.export import read_scene
-from .sac import env_kwargs_for, params_record, train_sac
+from .sac import env_kwargs_for, train_sac
 
 __all__ = ["train_method"]
+
+# The sections a trained model depends on, recorded in its manifest.
+_SECTIONS = ("sac", "episode", "probing", "belief", "reward", "radio", "coverage")
 
 
 def train_method(method: str, city: str, params: Params, artifacts: Path,
@@ -42,9 +46,10 @@ def train_method(method: str, city: str, params: Params, artifacts: Path,
                    "final_mean_reward_last_20": float(
                        curves.episodes["episode_reward"].tail(20).mean())
                    if len(curves.episodes) else None,
-                   "radio_maps_computed": env._radio.provider.misses}
+                   "radio_maps_fetched": env.radio_maps_fetched}
         manifest = write_manifest(tmp, stage="train",
                                   inputs={"scene": scene.content_hash, "city": city,
                                           "method": method, "seed": seed},
-                                  params=params_record(params), summary=summary)
+                                  params={k: dataclasses.asdict(getattr(params, k))
+                                          for k in _SECTIONS}, summary=summary)
     return manifest

@@ -200,6 +200,11 @@ class SparsePilotEnv(gym.Env):
                 "fairness": self._state.fairness, "load_variance": self._state.load_variance}
         return self._observe(), terms["total"], self._t >= e.horizon, False, info
 
+    @property
+    def radio_maps_fetched(self) -> int:
+        """UAV maps read from the disk cache or computed (not served from memory)."""
+        return self._radio.provider.misses
+
     def network_view(self):
         """The privileged view (users, coverage, UAVs) for the baselines allowed it."""
         from ..agents.baselines import NetworkView
