@@ -13,17 +13,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import shapely
 
-from sparsepilot.cities import Place, load_registry
+from sparsepilot.cities import load_registry
 from sparsepilot.errors import RadioMapError
 from sparsepilot.propagation.geometry import geometry_from_scene
 from sparsepilot.propagation.sionna_engine import SionnaSolver, check_sionna
 from sparsepilot.propagation.solver import EmbreeSolver
 from sparsepilot.propagation.stage import grid_for, uav_transmitter
-from sparsepilot.scene.build import Scene
-from sparsepilot.scene.export import read_scene, write_scene
-from sparsepilot.scene.footprints import clean_parts
+from sparsepilot.scene.export import read_scene
 from sparsepilot.scene.stage import ArtifactLayout, import_scene
 
 
@@ -36,20 +33,9 @@ def sionna_ready():
 
 
 @pytest.fixture(scope="module")
-def box_scene(tmp_path_factory, params, sionna_ready):
-    """A synthetic town of boxes, written as a scene artifact (XML and meshes)."""
-    boxes = [(-300, -200, -150, -80, 35.0), (50, 60, 200, 180, 60.0), (-100, 150, -20, 300, 20.0),
-             (150, -300, 320, -150, 90.0), (-400, 250, -300, 400, 45.0)]
-    records = [{"building_key": k, "ref": f"box{k}", "is_part": False,
-                "geometry": shapely.box(*b[:4]), "base_m": 0.0, "height_m": b[4],
-                "height_source": "height", "source_material": "concrete"}
-               for k, b in enumerate(boxes)]
-    scene_params = dataclasses.replace(params.scene, region_half_size_m=500.0)
-    footprints = clean_parts(records, scene_params)
-    place = Place("boxes", "boxes", "test", (35.0, -80.0), 10.0)
-    directory = tmp_path_factory.mktemp("boxes") / "scenes" / "boxes"
-    write_scene(Scene(place, scene_params, footprints, (), {"kind": "test"}), directory, {})
-    return read_scene(directory)
+def box_scene(town, sionna_ready):
+    """The synthetic town of boxes (tests/conftest.py), written as a scene artifact."""
+    return town
 
 
 def _stats(gain, threshold=-90.0, power=44.0):
@@ -77,7 +63,9 @@ def test_sionna_engine_sets_the_antenna_on_every_call(box_scene, params):
     iso = dataclasses.replace(tr38901, pattern="iso")
     first = sionna(geometry, tr38901, grid).path_gain
     sionna(geometry, iso, grid)
-    np.testing.assert_array_equal(sionna(geometry, tr38901, grid).path_gain, first)
+    # Dr.Jit's parallel atomic adds sum in varying order: equal to float precision.
+    np.testing.assert_allclose(sionna(geometry, tr38901, grid).path_gain, first, rtol=1e-4,
+                               atol=1e-30)
 
 
 def test_line_of_sight_is_the_same_ray_for_ray(box_scene, params):
