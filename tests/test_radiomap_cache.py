@@ -109,3 +109,30 @@ def test_radiomap_commands(tmp_path):
     result = runner.invoke(app, ["radiomap", "build", "--city", "x", "--fidelity", "exact",
                                  "--artifacts", str(tmp_path)])
     assert result.exit_code == 1
+
+
+def test_maps_cached_by_one_process_are_found_by_another(town, small, tmp_path):
+    """The key depends only on the inputs: a lattice built once is served afterwards."""
+    import subprocess
+    import sys
+
+    from sparsepilot.propagation.geometry import geometry_from_scene
+    from sparsepilot.propagation.stage import grid_for, uav_provider
+
+    script = f"""
+import numpy as np
+from sparsepilot.config import load_params
+from sparsepilot.scene.export import read_scene
+from sparsepilot.propagation.cache import RadioMapCache
+from sparsepilot.propagation.geometry import geometry_from_scene
+from sparsepilot.propagation.stage import grid_for, uav_provider
+p = load_params().replace("radio", samples_per_tx=20_000)
+scene = read_scene({str(town.directory)!r})
+provider = uav_provider(geometry_from_scene(scene), grid_for(scene.half_size_m, p.radio),
+                        p.radio, "paper", RadioMapCache({str(tmp_path)!r}))
+provider.map_at(np.array([120.0, -80.0, 100.0]))
+"""
+    subprocess.run([sys.executable, "-c", script], check=True)
+    provider = uav_provider(geometry_from_scene(town), grid_for(town.half_size_m, small.radio),
+                            small.radio, "paper", RadioMapCache(tmp_path))
+    assert provider.map_at(np.array([120.0, -80.0, 100.0])).metadata.get("cached")
