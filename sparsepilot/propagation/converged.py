@@ -133,7 +133,7 @@ def _on_ground(geometry: SceneGeometry, lifted: np.ndarray) -> np.ndarray:  # [n
 
 
 def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-                      grid_lookup, radio: RadioParams, wavelength: float,
+                      grid_lookup, radio: RadioParams, wavelength: float, walls: np.ndarray,
                       via_ground: bool = False) -> np.ndarray:
     """Paths tx -> wall -> receiver, or with ``via_ground`` tx -> wall -> ground -> receiver.
 
@@ -143,7 +143,6 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
     """
     origin = np.asarray(tx.position, float)
     gain = np.zeros(len(points))
-    walls = _lit_walls(geometry, tx)
     if len(walls) == 0:
         return gain
     tri = geometry.vertices[geometry.faces[walls]]  # [w, 3, 3]
@@ -278,9 +277,10 @@ def converged_path_gain(geometry: SceneGeometry, tx: Transmitter, points: np.nda
         gain[edge] = total / (k * k)
     if radio.specular_reflection and radio.max_depth >= 1:
         lookup = grid_candidates(grid) if grid is not None else _points_lookup(points)
-        gain += _wall_reflections(geometry, tx, points, lookup, radio, wavelength)
+        walls = _lit_walls(geometry, tx)  # one probe serves both kinds of wall path
+        gain += _wall_reflections(geometry, tx, points, lookup, radio, wavelength, walls)
         if ground and radio.max_depth >= 2:
-            gain += _wall_reflections(geometry, tx, points, lookup, radio, wavelength,
+            gain += _wall_reflections(geometry, tx, points, lookup, radio, wavelength, walls,
                                       via_ground=True)
     return gain
 

@@ -55,6 +55,7 @@ class UAVMapProvider:
     memory_maps: int = 512
     seed: int = 0
     _memory: OrderedDict = field(default_factory=OrderedDict, repr=False)
+    _outside: dict = field(default_factory=dict, repr=False)
     hits: int = 0
     misses: int = 0
 
@@ -69,9 +70,13 @@ class UAVMapProvider:
         h = self.grid.half_size_m
         snapped[:2] = np.clip(snapped[:2], -h, h)
         snapped[2] = max(snapped[2], self.quantum_z_m)
-        while self.geometry.indoor_mask(snapped[None])[0]:
-            snapped[2] += self.quantum_z_m
-        return tuple(float(v) for v in snapped)
+        rounded = tuple(float(v) for v in snapped)
+        # The indoor test casts a ray: done once per lattice point, not once per query.
+        if rounded not in self._outside:
+            while self.geometry.indoor_mask(snapped[None])[0]:
+                snapped[2] += self.quantum_z_m
+            self._outside[rounded] = tuple(float(v) for v in snapped)
+        return self._outside[rounded]
 
     def map_at(self, position: np.ndarray) -> RadioMap:
         key = self.snap(position)

@@ -337,10 +337,10 @@ def raw_buildings_from_osmnx(lat: float, lon: float, dist_m: float,
 
 
 def osm_file_for_city(city: str, directory: str | Path | None = None) -> Path | None:
-    """The extract ``<directory>/<city>.<suffix>``, or None.
+    """The extract ``<directory>/<city>.<suffix>``, or None (also when ``directory`` is).
 
-    ``directory`` defaults to the environment variable ``SPARSEPILOT_OSM_DIR``; the caller
-    (the CLI) passes it in so that library code reads no environment.
+    The CLI passes ``$SPARSEPILOT_OSM_DIR`` as ``directory``; library code reads no
+    environment.
     """
     if directory is None:
         return None
