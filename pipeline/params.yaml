@@ -96,3 +96,16 @@ sac:
 eval:
   episodes: 20                      # paper
   seed: 1000                        # ours: episode e uses seed + e
+
+studies:                            # SPEC section 7; each study's points (ours unless noted)
+  horizons: [1, 2, 3, 4, 5]         # paper: T = 1..5, averaged over cities and in Raleigh, Boston
+  horizon_cities: [raleigh, boston] # paper: shown besides the cross-city average
+  budgets: [[1, 1], [1, 2], [2, 2], [3, 2], [2, 4], [4, 3], [4, 4], [6, 4]]  # [K_c, K_u] pairs
+  budget_city: raleigh              # paper
+  rss_noise_db: [0.0, 1.0, 2.0, 4.0, 6.0]      # paper: 0..6 dB
+  delay_steps: [0, 1, 2]                       # paper: 0..2 steps
+  localisation_error: [0.0, 0.1, 0.2, 0.3]     # paper: 0..30 % in a neighbouring cell
+  robustness_city: raleigh          # paper
+  motivation_cities: [raleigh, atlanta, boston]  # paper
+  fidelity_samples: [100000, 1000000, 10000000]  # SPEC section 8, plus converged mode
+  fidelity_cities: [raleigh]        # ours: 10M-sample maps cost ~1 s each

@@ -249,6 +249,37 @@ class EvalParams:
 
 
 @dataclass(frozen=True)
+class StudiesParams:
+    """The points of the studies of SPEC section 7 (and the twin-fidelity study)."""
+
+    horizons: tuple[int, ...]
+    horizon_cities: tuple[str, ...]
+    budgets: tuple[tuple[int, int], ...]  # (K_c, K_u)
+    budget_city: str
+    rss_noise_db: tuple[float, ...]  # [dB]
+    delay_steps: tuple[int, ...]
+    localisation_error: tuple[float, ...]
+    robustness_city: str
+    motivation_cities: tuple[str, ...]
+    fidelity_samples: tuple[int, ...]
+    fidelity_cities: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        s = "studies"
+        _check(all(t >= 1 for t in self.horizons), s, "horizons", self.horizons, "all >= 1")
+        _check(all(len(b) == 2 and min(b) >= 1 for b in self.budgets), s, "budgets",
+               self.budgets, "[K_c, K_u] pairs, each >= 1")
+        _check(all(x >= 0 for x in self.rss_noise_db), s, "rss_noise_db", self.rss_noise_db,
+               "all >= 0")
+        _check(all(x >= 0 for x in self.delay_steps), s, "delay_steps", self.delay_steps,
+               "all >= 0")
+        _check(all(0 <= x <= 1 for x in self.localisation_error), s, "localisation_error",
+               self.localisation_error, "all in [0, 1]")
+        _check(all(n >= 1 for n in self.fidelity_samples), s, "fidelity_samples",
+               self.fidelity_samples, "all >= 1")
+
+
+@dataclass(frozen=True)
 class Params:
     """All parameters of the pipeline, one attribute per ``params.yaml`` section."""
 
@@ -261,6 +292,7 @@ class Params:
     reward: RewardParams
     sac: SACParams
     eval: EvalParams
+    studies: StudiesParams
 
     def replace(self, section: str, **changes: Any) -> Params:
         """A copy with some fields of one section changed (validated again)."""

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import typer
 
+from .evaluate import evaluate
 from .radiomap import app as radiomap_app
 from .scenes import app as scenes_app
 from .train import train
@@ -17,6 +18,7 @@ app = typer.Typer(name="sparsepilot", no_args_is_help=True, add_completion=False
 app.add_typer(scenes_app, name="scenes")
 app.add_typer(radiomap_app, name="radiomap")
 app.command("train")(train)
+app.command("eval")(evaluate)
 
 
 @app.callback()

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["NetworkState", "network_state", "jain_index"]
+__all__ = ["state_from_serving", "NetworkState", "network_state", "jain_index"]
 
 
 def jain_index(loads: np.ndarray) -> float:
@@ -63,7 +63,16 @@ def network_state(rss_dbm: np.ndarray, threshold_dbm: float, percentile: float
     rss_dbm = np.asarray(rss_dbm, float)
     serving = np.argmax(rss_dbm, axis=0)
     best = rss_dbm[serving, np.arange(rss_dbm.shape[1])]
+    return state_from_serving(best, serving, rss_dbm.shape[0], threshold_dbm, percentile)
+
+
+def state_from_serving(best_rss_dbm: np.ndarray, serving: np.ndarray, n_tx: int,
+                       threshold_dbm: float, percentile: float) -> NetworkState:
+    """The state from each user's best RSS [dBm] and serving transmitter (``[N_u]`` each),
+    e.g. as an episode log records them."""
+    best = np.asarray(best_rss_dbm, float)
+    serving = np.asarray(serving, np.int64)
     covered = best >= threshold_dbm
-    loads = np.bincount(serving[covered], minlength=rss_dbm.shape[0]) / rss_dbm.shape[1]
+    loads = np.bincount(serving[covered], minlength=n_tx) / len(best)
     return NetworkState(best, serving, float(covered.mean()),
                         float(np.percentile(best, percentile)), float(best.mean()), loads)

@@ -189,14 +189,15 @@ class SparsePilotEnv(gym.Env):
         self._history.append(self._state)
         terms = reward_terms(previous, self._state, movement_cost(displacement, e),
                              int(invalid.sum()), p.reward, p.coverage)
-        probed = self._probe()
+        probed, users, reported = self._probe()
         self._t += 1
         info = {"coverage": self._state.coverage,
                 "coverage_gain": self._state.coverage - self._initial_coverage,
                 "mean_rss_dbm": self._state.mean_rss_dbm,
                 "percentile_rss_dbm": self._state.percentile_dbm,
                 "invalid": int(invalid.sum()), "measurements": self._measurements,
-                "probed_cells": probed, "reward_terms": terms,
+                "probed_cells": probed, "probed_users": users, "reported_rss_dbm": reported,
+                "reward_terms": terms,
                 "fairness": self._state.fairness, "load_variance": self._state.load_variance}
         return self._observe(), terms["total"], self._t >= e.horizon, False, info
 
@@ -204,6 +205,20 @@ class SparsePilotEnv(gym.Env):
     def radio_maps_fetched(self) -> int:
         """UAV maps read from the disk cache or computed (not served from memory)."""
         return self._radio.provider.misses
+
+    @property
+    def hidden_state(self):
+        """The current :class:`~sparsepilot.env.network.NetworkState` (privileged: for
+        evaluation and logs, never part of a belief observation)."""
+        return self._state
+
+    @property
+    def belief_map(self) -> np.ndarray:  # [N_g, N_g, 3]: outage, deficiency, uncertainty
+        return self._belief.as_array()
+
+    @property
+    def users(self) -> np.ndarray:  # [N_u, 2] [m], local ENU
+        return self._users.copy()
 
     def network_view(self):
         """The privileged view (users, coverage, UAVs) for the baselines allowed it."""
@@ -213,7 +228,8 @@ class SparsePilotEnv(gym.Env):
                            self._state.best_rss_dbm >= self.params.coverage.threshold_dbm,
                            self._limits.copy())
 
-    def _probe(self) -> list[int]:
+    def _probe(self) -> tuple[list[int], list[int], list[float]]:
+        """Probe, update the belief; return the cells, the users and what they reported."""
         p, rng = self.params, self.np_random
         cells = self.strategy.select(self._probing, self._t, self._occupied,
                                      p.probing.cells_per_step, rng)
@@ -227,4 +243,5 @@ class SparsePilotEnv(gym.Env):
         self._belief = self._belief.update(cells, report.outage, report.deficiency,
                                            self._probing.n, p.belief.eta)
         self._measurements += report.measurements
-        return [int(c) for c in cells]
+        return ([int(c) for c in cells], [int(u) for u in np.concatenate([[], *users])],
+                [float(r) for r in np.concatenate([[], *reported])])

@@ -1,0 +1,78 @@
+"""``sparsepilot eval``: every method on the cities, or one study of SPEC section 7."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.table import Table
+
+from ..errors import ConfigError
+from .common import (
+    ARTIFACTS_OPTION,
+    PARAMS_OPTION,
+    SET_OPTION,
+    console,
+    guarded,
+    params_from_options,
+)
+
+
+def _rich_table(frame, title: str) -> Table:
+    table = Table(title=title, title_justify="left")
+    for column in frame.columns:
+        table.add_column(str(column))
+    for row in frame.itertuples(index=False):
+        table.add_row(*map(str, row))
+    return table
+
+
+def evaluate(study: str = typer.Option("cross-city", "--study",
+                                       help="cross-city, probing, fairness, motivation, "
+                                            "horizon, budget, robustness or fidelity."),
+             all_cities: bool = typer.Option(False, "--all-cities",
+                                             help="Every city of the registry."),
+             city: list[str] = typer.Option([], "--city", help="A city (repeatable) "
+                                            "(default: the study's cities)."),
+             methods: str | None = typer.Option(None, "--methods", help="Comma-separated "
+                                                "methods (default: the study's)."),
+             episodes: int | None = typer.Option(None, "--episodes", min=1,
+                                                 help="(default: eval.episodes)"),
+             seed: int | None = typer.Option(None, "--seed", help="(default: eval.seed)"),
+             jobs: int = typer.Option(1, "--jobs", min=1, help="Worker processes."),
+             logs: bool = typer.Option(True, "--logs/--no-logs",
+                                       help="Write MCAP episode logs to artifacts/logs/."),
+             params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+             artifacts: Path = ARTIFACTS_OPTION) -> None:
+    """Evaluate methods over fixed seeds; tables to artifacts/eval/<study>/, logs to
+    artifacts/logs/<study>/."""
+    def body() -> None:
+        from ..cities import load_registry
+        from ..evaluation.stage import evaluate_study
+        from ..evaluation.studies import STUDY_NAMES, studies_from_params
+
+        if study not in STUDY_NAMES:
+            raise ConfigError(f"--study {study!r} is not one of {', '.join(STUDY_NAMES)}.")
+        if all_cities and city:
+            raise ConfigError("give either --all-cities or --city, not both.")
+        registry = load_registry()
+        unknown = [c for c in city if c not in registry]
+        if unknown:
+            raise ConfigError(f"unknown city {', '.join(unknown)}; known: {', '.join(registry)}.")
+        p = params_from_options(params, set_)
+        chosen = studies_from_params(p)[study]
+        cities = list(registry) if all_cities else (city or None)
+        with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                      TextColumn("{task.completed}/{task.total} episodes"), TimeElapsedColumn(),
+                      TimeRemainingColumn(), console=console) as bar:
+            task = bar.add_task(f"eval {study}", total=None)
+            result = evaluate_study(
+                chosen, p, artifacts, cities=cities,
+                methods=[m.strip() for m in methods.split(",")] if methods else None,
+                episodes=episodes, seed=seed, jobs=jobs, logs=logs,
+                progress=lambda done, total: bar.update(task, completed=done, total=total))
+        for caption, frame in result.tables.shown:
+            console.print(_rich_table(frame, caption))
+        console.print(f"tables: {result.directory}", soft_wrap=True)
+    guarded(body)

@@ -1,0 +1,1 @@
+"""Evaluation: methods, episode rollouts, metrics, the cross-city report and the studies."""

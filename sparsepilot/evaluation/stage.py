@@ -1,0 +1,288 @@
+"""The evaluation stage: a study's episodes, tables and logs under ``artifacts/``.
+
+Layout: ``artifacts/eval/<study>/`` holds ``episodes.parquet`` (one row per episode),
+``summary.csv`` (mean and std per city, method and variant), ``average.csv`` (the
+cross-city average), ``paired.csv`` (paired differences to SparsePilot with 95 % CIs),
+``tables.md`` / ``tables.tex``, ``metrics.json`` (for ``dvc metrics``) and a manifest;
+``artifacts/logs/<study>/`` one MCAP log per (city, method, variant).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import json
+import re
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from ..artifacts import atomic_directory, json_bytes, sha256_bytes, sha256_file, write_manifest
+from ..cities import load_registry
+from ..config import Params, apply_overrides
+from ..env.sparsepilot_env import SparsePilotEnv
+from ..errors import ArtifactError
+from ..scene.export import read_scene
+from .methods import METHODS, check_methods, model_path, policy_for
+from .metrics import METRICS, cross_city_table, episode_metrics, paired_table, summary_table
+from .rollout import run_episode
+from .studies import Study, Variant
+from .tables import latex, markdown, mean_std_frame
+
+__all__ = ["EvalResult", "StudyTables", "evaluate_study", "study_tables", "check_inputs"]
+
+# The sections an evaluation reads, recorded in its manifest.
+_SECTIONS = ("episode", "probing", "belief", "reward", "radio", "coverage", "eval", "studies")
+
+
+@dataclass(frozen=True)
+class EvalResult:
+    study: str
+    directory: Path
+    episodes: pd.DataFrame
+    tables: StudyTables
+
+
+@dataclass(frozen=True)
+class _Task:
+    study: str
+    city: str
+    method: str
+    variant: Variant
+
+
+def params_hash(params: Params) -> str:
+    return sha256_bytes(json_bytes(params.to_dict()))[:16]
+
+
+def _file_name(task: _Task) -> str:
+    return re.sub(r"[^A-Za-z0-9._=,-]", "-", f"{task.city}__{task.method}__{task.variant.name}")
+
+
+def check_inputs(artifacts: Path, cities, methods) -> dict[str, Any]:
+    """The scene hashes and model hashes an evaluation reads; a missing one names the stage
+    that makes it (nothing is trained, built or downloaded here)."""
+    inputs: dict[str, Any] = {"scenes": {}, "models": {}}
+    for city in cities:
+        scene_dir = artifacts / "scenes" / city
+        if not (scene_dir / "manifest.json").is_file():
+            raise ArtifactError(f"no scene for {city!r} in {scene_dir}: run 'sparsepilot "
+                                f"scenes build --city {city}' (or 'scenes import') first.")
+        if not (artifacts / "radiomaps" / city).is_dir():
+            raise ArtifactError(f"no radio maps for {city!r} in {artifacts / 'radiomaps'}: "
+                                f"run 'sparsepilot radiomap build --city {city}' first.")
+        inputs["scenes"][city] = json.loads((scene_dir / "manifest.json").read_text())[
+            "files"]
+    for method in methods:
+        if method.model is not None:
+            path = model_path(method, artifacts / "models")
+            if not path.is_file():
+                raise ArtifactError(f"method {method.name!r} needs the trained model {path}: "
+                                    f"run 'sparsepilot train --method {method.model}' first.")
+            inputs["models"][method.model] = sha256_file(path)
+    return inputs
+
+
+def _run_task(task: _Task, params: Params, artifacts: Path, episodes: int, seed: int,
+              log_dir: Path | None, progress: Callable[[int], None] = lambda n: None
+              ) -> list[dict[str, Any]]:
+    method = METHODS[task.method]
+    p = apply_overrides(params, list(task.variant.overrides))
+    scene = read_scene(artifacts / "scenes" / task.city)
+    env = SparsePilotEnv(scene, p, probing=method.probing, observation=method.observation,
+                         imperfections=task.variant.imperfections,
+                         cache_dir=str(artifacts / "radiomaps" / task.city))
+    policy = policy_for(method, artifacts / "models")
+    log = contextlib.nullcontext()
+    if log_dir is not None:
+        from .. import __version__
+        from ..logs.writer import EpisodeLogWriter
+
+        run = {"study": task.study, "city": task.city, "method": task.method,
+               "variant": task.variant.name, "params_hash": params_hash(p),
+               "code_version": __version__, "threshold_dbm": p.coverage.threshold_dbm,
+               "percentile": float(p.reward.percentile), "half_size_m": scene.half_size_m,
+               "grid_size": p.probing.grid_size}
+        log = EpisodeLogWriter(log_dir / f"{_file_name(task)}.mcap", scene=scene, run=run)
+    rows = []
+    with log as writer:
+        for e in range(episodes):
+            record = run_episode(env, method, policy, seed + e)
+            metrics = episode_metrics(record, p.coverage.threshold_dbm, p.reward.percentile)
+            if writer is not None:
+                writer.write_episode(record, metrics)
+            rows.append({"study": task.study, "city": task.city, "method": task.method,
+                         "variant": task.variant.name, **task.variant.values,
+                         "seed": seed + e, **metrics})
+            progress(1)
+    return rows
+
+
+def _run_task_quietly(args) -> list[dict[str, Any]]:
+    return _run_task(*args)
+
+
+def _display(frame: pd.DataFrame, index: list[str], metrics) -> pd.DataFrame:
+    frame = frame.copy()
+    frame["method"] = [METHODS[m].label for m in frame["method"]]
+    return mean_std_frame(frame, index, metrics)
+
+
+def _per_city(summary: pd.DataFrame, average: pd.DataFrame | None, keys: list[str],
+              metric: str) -> pd.DataFrame:
+    """Rows ``keys`` + method, one "mean ± std" column per city (and the average)."""
+    cells = _display(summary, keys + ["method", "city"], [metric])
+    value = cells.columns[-1]
+    table = cells.pivot_table(index=keys + ["method"], columns="city", values=value,
+                              aggfunc="first", sort=False)
+    table = table[list(dict.fromkeys(summary["city"]))]
+    if average is not None:
+        avg = _display(average, keys + ["method"], [metric]).set_index(keys + ["method"])
+        table["average"] = avg.iloc[:, -1]
+    table.columns.name = None
+    return table.reset_index()
+
+
+@dataclass(frozen=True)
+class StudyTables:
+    """A study's tables: the data (``summary``, ``average``, ``paired``) and the captioned
+    display tables with "mean ± std" cells."""
+
+    study: str
+    data: dict[str, pd.DataFrame]
+    shown: tuple[tuple[str, pd.DataFrame], ...]
+
+    @property
+    def markdown(self) -> str:
+        return "\n".join(markdown(frame, caption) for caption, frame in self.shown)
+
+    @property
+    def latex(self) -> str:
+        return "\n".join(latex(frame, caption, f"tab:{self.study}-{i}")
+                         for i, (caption, frame) in enumerate(self.shown))
+
+
+def study_tables(study: Study, episodes: pd.DataFrame) -> StudyTables:
+    """The study's tables from its episodes."""
+    keys = study.variant_columns
+    multi_city = episodes["city"].nunique() > 1
+    summary = summary_table(episodes, keys + ["city", "method"])
+    tables = {"summary": summary}
+    main = summary
+    if multi_city:
+        tables["average"] = main = cross_city_table(episodes, keys)
+    if "sparsepilot" in set(episodes["method"]) and episodes["method"].nunique() > 1:
+        tables["paired"] = paired_table(episodes, keys=tuple(keys + ["city"]))
+    shown = [(f"{study.title}: {'cross-city average' if multi_city else 'per city'}, "
+              f"mean ± std ({'across cities' if multi_city else 'across episodes'}; "
+              f"{episodes.groupby(keys + ['city', 'method']).size().max()} episodes each)",
+              _display(main, keys + ([] if multi_city else ["city"]) + ["method"],
+                       study.metrics))]
+    if multi_city:
+        for metric in ("coverage", "mean_rss_dbm"):
+            if metric in study.metrics:
+                label, unit, _ = METRICS[metric]
+                shown.append((f"{study.title}: {label} [{unit}] per city, mean ± std across "
+                              f"episodes",
+                              _per_city(summary, main, keys, metric)))
+    return StudyTables(study.name, tables, tuple(shown))
+
+
+def _metrics_json(study: Study, tables: dict[str, pd.DataFrame]) -> dict[str, Any]:
+    frame = tables.get("average", tables["summary"])
+    keys = study.variant_columns + ([] if "average" in tables else ["city"])
+    out: dict[str, Any] = {}
+    for row in frame.to_dict("records"):
+        node = out
+        for k in keys:
+            node = node.setdefault(f"{k}={row[k]}", {})
+        node[row["method"]] = {m: round(float(row[f"{m}_mean"]), 4) for m in study.metrics}
+    return out
+
+
+def evaluate_study(study: Study, params: Params, artifacts: Path, *,
+                   cities: list[str] | None = None, methods: list[str] | None = None,
+                   episodes: int | None = None, seed: int | None = None, jobs: int = 1,
+                   logs: bool = True, progress: Callable[[int, int], None] = lambda d, t: None
+                   ) -> EvalResult:
+    """Run (or, for a derived study, read) ``study``'s episodes; write its tables and logs.
+
+    Parameters
+    ----------
+    cities, methods
+        Subsets (default: the study's; a study over every city uses the registry).
+    episodes, seed
+        Episodes per (city, method, variant) and the first seed (``eval.*`` by default);
+        episode ``e`` uses ``seed + e`` for every method, so the differences are paired.
+    jobs
+        Worker processes, one (city, method, variant) task each.
+    progress
+        Called with (episodes done, episodes in all).
+    """
+    cities = list(cities or study.cities or load_registry())
+    chosen = check_methods(methods or study.methods)
+    episodes = episodes or params.eval.episodes
+    seed = params.eval.seed if seed is None else seed
+    out_dir = artifacts / "eval" / study.name
+    if study.derived_from is not None:
+        source = artifacts / "eval" / study.derived_from / "episodes.parquet"
+        if not source.is_file():
+            raise ArtifactError(f"the {study.name} study reads {source}: run 'sparsepilot "
+                                f"eval --study {study.derived_from}' first.")
+        frame = pd.read_parquet(source)
+        frame = frame[frame["method"].isin([m.name for m in chosen])
+                      & frame["city"].isin(cities)].assign(study=study.name)
+        if frame.empty:
+            raise ArtifactError(f"{source} has no episodes of {', '.join(m.name for m in chosen)}"
+                                f" in {', '.join(cities)}.")
+        inputs = {"episodes": sha256_file(source)}
+    else:
+        inputs = check_inputs(artifacts, cities, chosen)
+        tasks = [_Task(study.name, c, m.name, v) for v in study.variants for c in cities
+                 for m in chosen]
+        total = len(tasks) * episodes
+        done = 0
+        rows: list[dict[str, Any]] = []
+
+        def advance(n: int) -> None:
+            nonlocal done
+            done += n
+            progress(done, total)
+
+        logs_out = (atomic_directory(artifacts / "logs" / study.name) if logs
+                    else contextlib.nullcontext())
+        with logs_out as log_dir:
+            if jobs <= 1:
+                for task in tasks:
+                    rows += _run_task(task, params, artifacts, episodes, seed, log_dir, advance)
+            else:
+                with ProcessPoolExecutor(jobs) as pool:
+                    futures = [pool.submit(_run_task_quietly,
+                                           (t, params, artifacts, episodes, seed, log_dir))
+                               for t in tasks]
+                    for future in as_completed(futures):
+                        rows += future.result()
+                        advance(episodes)
+        order = {(t.city, t.method, t.variant.name): i for i, t in enumerate(tasks)}
+        frame = pd.DataFrame(rows)
+        frame["_order"] = [order[k] for k in zip(frame["city"], frame["method"],
+                                                  frame["variant"])]
+        frame = frame.sort_values(["_order", "seed"]).drop(columns="_order"
+                                                           ).reset_index(drop=True)
+    tables = study_tables(study, frame)
+    with atomic_directory(out_dir) as tmp:
+        frame.to_parquet(tmp / "episodes.parquet", index=False)
+        for name, table in tables.data.items():
+            table.to_csv(tmp / f"{name}.csv", index=False)
+        (tmp / "tables.md").write_text(tables.markdown, encoding="utf-8")
+        (tmp / "tables.tex").write_text(tables.latex, encoding="utf-8")
+        (tmp / "metrics.json").write_bytes(json_bytes(_metrics_json(study, tables.data)))
+        write_manifest(tmp, stage="eval", inputs={"study": study.name, **inputs},
+                       params={k: dataclasses.asdict(getattr(params, k)) for k in _SECTIONS},
+                       summary={"episodes": len(frame), "cities": cities,
+                                "methods": [m.name for m in chosen]})
+    return EvalResult(study.name, out_dir, frame, tables)

@@ -1,0 +1,59 @@
+"""Summary tables as CSV, Markdown and LaTeX: "mean +- std" cells, rows and columns named."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from .metrics import METRICS
+
+__all__ = ["mean_std_frame", "markdown", "latex"]
+
+
+def _cell(mean: float, std: float, fmt: str) -> str:
+    if pd.isna(mean):
+        return "-"
+    return fmt.format(mean) if pd.isna(std) else f"{fmt.format(mean)} ± {fmt.format(std)}"
+
+
+def mean_std_frame(summary: pd.DataFrame, index: list[str], metrics,
+                   labels: dict[str, str] | None = None) -> pd.DataFrame:
+    """A display frame: ``index`` columns kept, each metric as one "mean ± std" column.
+
+    ``summary`` has ``<metric>_mean`` and ``<metric>_std`` columns
+    (:func:`~sparsepilot.evaluation.metrics.summary_table`). Coverage metrics are in
+    percent already.
+    """
+    out = summary[index].copy()
+    for metric in metrics:
+        label, unit, fmt = METRICS[metric]
+        name = f"{label} [{unit}]" if unit else label
+        out[name] = [_cell(m, s, fmt) for m, s in zip(summary[f"{metric}_mean"],
+                                                         summary[f"{metric}_std"])]
+    if labels:
+        out = out.rename(columns=labels)
+    return out
+
+
+def markdown(frame: pd.DataFrame, caption: str) -> str:
+    header = "| " + " | ".join(map(str, frame.columns)) + " |"
+    rule = "| " + " | ".join("---" for _ in frame.columns) + " |"
+    rows = ["| " + " | ".join(map(str, row)) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join([f"**{caption}**", "", header, rule, *rows, ""])
+
+
+def _tex(text: str) -> str:
+    for a, b in (("\\", r"\textbackslash{}"), ("&", r"\&"), ("%", r"\%"), ("_", r"\_"),
+                 ("#", r"\#"), ("±", r"$\pm$")):
+        text = text.replace(a, b)
+    return text
+
+
+def latex(frame: pd.DataFrame, caption: str, label: str) -> str:
+    spec = "l" * len(frame.columns)
+    lines = [r"\begin{table}[t]", r"\centering", rf"\caption{{{_tex(caption)}}}",
+             rf"\label{{{label}}}", rf"\begin{{tabular}}{{{spec}}}", r"\toprule",
+             " & ".join(_tex(str(c)) for c in frame.columns) + r" \\", r"\midrule"]
+    lines += [" & ".join(_tex(str(v)) for v in row) + r" \\"
+              for row in frame.itertuples(index=False)]
+    lines += [r"\bottomrule", r"\end{tabular}", r"\end{table}", ""]
+    return "\n".join(lines)
