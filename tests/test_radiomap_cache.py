@@ -136,3 +136,28 @@ provider.map_at(np.array([120.0, -80.0, 100.0]))
     provider = uav_provider(geometry_from_scene(town), grid_for(town.half_size_m, small.radio),
                             small.radio, "paper", RadioMapCache(tmp_path))
     assert provider.map_at(np.array([120.0, -80.0, 100.0])).metadata.get("cached")
+
+
+@pytest.mark.parametrize("reached", [0.1, 0.9])
+def test_entry_formats_round_trip_sparse_dense_and_legacy(reached):
+    """Sparse (paper mode, few cells reached), dense (converged) and the earlier compressed
+    npz format all read back to the same arrays."""
+    import io
+
+    from sparsepilot.propagation.cache import _decode, _decode_legacy_npz, _encode
+
+    rng = np.random.default_rng(3)
+    gain = np.where(rng.random(GRID.shape) < reached, rng.random(GRID.shape) * 1e-9, 0.0)
+    indoor = rng.random(GRID.shape) < 0.2
+    data, layout = _encode(gain, indoor)
+    assert layout["gain"] == ("sparse" if reached < 0.5 else "dense")
+    back_gain, back_indoor = _decode(data, layout, GRID.shape)
+    np.testing.assert_array_equal(back_gain, gain.astype(np.float32))
+    np.testing.assert_array_equal(back_indoor, indoor)
+    with pytest.raises(ValueError):
+        _decode(data[:-1], layout, GRID.shape)
+    legacy = io.BytesIO()
+    np.savez_compressed(legacy, path_gain=gain.astype(np.float32), indoor=indoor)
+    old_gain, old_indoor = _decode_legacy_npz(legacy.getvalue(), GRID.shape)
+    np.testing.assert_array_equal(old_gain, back_gain)
+    np.testing.assert_array_equal(old_indoor, indoor)

@@ -2,11 +2,17 @@
 
 A map's key hashes everything that decides it: the scene's content hash, the engine and
 its version, the fidelity and radio parameters, the grid, the transmitter and the seed.
-Each entry is a compressed ``<fidelity>-<key>.npz`` with a ``.json`` beside it recording
+Each entry is a ``<fidelity>-<key>.bin`` with a ``.json`` beside it recording
 the key, the transmitter, the metadata and the map file's SHA-256 (one small file per
 entry, so that a lattice of thousands of maps never rewrites an index). A read checks
 the hash: a corrupted or truncated entry is recomputed and rewritten, never used; a
 changed input changes the key, so a stale map is never found.
+
+The data are raw little-endian arrays, not a zipped npz: the environment reads thousands
+of lattice maps, and inflating and unzipping them cost more than the rest of a step
+together. A paper-mode map at 100k samples leaves most cells unreached (SPEC section 8),
+so its gains are stored as the reached cells' indices and values; a dense (converged) map
+is stored dense. Entries written by earlier versions (compressed ``.npz``) still read.
 """
 
 from __future__ import annotations
@@ -21,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from ..artifacts import json_bytes, sha256_bytes, sha256_file
+from ..artifacts import json_bytes, sha256_bytes
 from .geometry import SceneGeometry
 from .grid import RadioGrid
 from .radiomap import RadioMap
@@ -56,6 +62,48 @@ def map_key(scene_hash: str, solver: Any, tx: Transmitter, grid: RadioGrid, seed
         "fidelity": solver.mode, "radio": radio, "grid": asdict(grid), "tx": transmitter,
         # Only Embree's converged maps are deterministic; Sionna's reference is sampled.
         "seed": seed if solver.mode == "paper" or sionna else None}))
+
+
+def _encode(path_gain: np.ndarray, indoor: np.ndarray) -> tuple[bytes, dict[str, Any]]:
+    """An entry's data and its layout: float32 gains (7 digits of a gain spanning
+    1e-20..1e-5 are ample for dB), as (int32 index, value) pairs of the reached cells where
+    that is smaller, then the indoor mask as bits; raw bytes, read back with ``frombuffer``.
+    """
+    gain = path_gain.astype(np.float32).ravel()  # [n_y * n_x]
+    reached = np.flatnonzero(gain).astype(np.int32)
+    sparse = 2 * len(reached) < len(gain)
+    parts = [reached, gain[reached]] if sparse else [gain]
+    data = b"".join(a.astype(a.dtype.newbyteorder("<")).tobytes() for a in parts)
+    data += np.packbits(indoor.ravel()).tobytes()
+    return data, {"gain": "sparse" if sparse else "dense", "reached": len(reached)}
+
+
+def _decode(data: bytes, layout: dict[str, Any], shape: tuple[int, int]
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """(path gain, indoor) ``[n_y, n_x]`` from an entry's bytes."""
+    n = shape[0] * shape[1]
+    if layout["gain"] == "sparse":
+        k = int(layout["reached"])
+        index = np.frombuffer(data, "<i4", k)
+        gain = np.zeros(n, np.float32)
+        gain[index] = np.frombuffer(data, "<f4", k, offset=4 * k)
+        offset = 8 * k
+    else:
+        gain = np.frombuffer(data, "<f4", n).astype(np.float32)
+        offset = 4 * n
+    bits = np.frombuffer(data, np.uint8, offset=offset)
+    if len(bits) != (n + 7) // 8:
+        raise ValueError("size mismatch")
+    return gain.reshape(shape), np.unpackbits(bits, count=n).astype(bool).reshape(shape)
+
+
+def _decode_legacy_npz(data: bytes, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Entries written by earlier versions: a compressed npz of the dense arrays."""
+    with np.load(io.BytesIO(data), allow_pickle=False) as arrays:
+        gain, indoor = arrays["path_gain"].astype(np.float32), arrays["indoor"]
+    if gain.shape != shape or indoor.shape != shape:
+        raise ValueError("shape mismatch")
+    return gain, indoor
 
 
 def _sionna_version() -> str:
@@ -93,7 +141,7 @@ class RadioMapCache:
 
     def _paths(self, key: str, fidelity: str) -> tuple[Path, Path]:
         stem = self.directory / f"{fidelity}-{key[:32]}"
-        return stem.with_suffix(".npz"), stem.with_suffix(".json")
+        return stem.with_suffix(".bin"), stem.with_suffix(".json")
 
     def entries(self) -> list[dict[str, Any]]:
         """The records of every entry (for manifests and listings)."""
@@ -107,17 +155,16 @@ class RadioMapCache:
 
     def _load(self, key: str, fidelity: str, tx: Transmitter, grid: RadioGrid,
               clip: tuple[float, float]) -> RadioMap | None:
-        data_path, record_path = self._paths(key, fidelity)
+        _, record_path = self._paths(key, fidelity)
         if not record_path.is_file():
             return None
         try:
             record = json.loads(record_path.read_text(encoding="utf-8"))
-            if record["key"] != key or not data_path.is_file() or \
-                    sha256_file(data_path) != record["sha256"]:
+            data = (self.directory / record["file"]).read_bytes()
+            if record["key"] != key or sha256_bytes(data) != record["sha256"]:
                 raise ValueError("mismatch")
-            with np.load(data_path, allow_pickle=False) as data:
-                gain = data["path_gain"]  # float32: half the memory of a served lattice
-                indoor = data["indoor"]
+            gain, indoor = (_decode(data, record["layout"], grid.shape) if "layout" in record
+                            else _decode_legacy_npz(data, grid.shape))
         except (ValueError, KeyError, TypeError, OSError, json.JSONDecodeError):
             self.recomputed_corrupt += 1
             return None
@@ -136,14 +183,12 @@ class RadioMapCache:
 
     def put(self, key: str, radio_map: RadioMap) -> None:
         self.directory.mkdir(parents=True, exist_ok=True)
-        buffer = io.BytesIO()
-        # float32 keeps 7 digits of a gain that spans 1e-20..1e-5: ample for dB.
-        np.savez_compressed(buffer, path_gain=radio_map.path_gain.astype(np.float32),
-                            indoor=radio_map.indoor)
-        data = buffer.getvalue()
+        data, layout = _encode(radio_map.path_gain, radio_map.indoor)
         data_path, record_path = self._paths(key, radio_map.metadata["fidelity"])
         _atomic_write(data_path, data)
+        data_path.with_suffix(".npz").unlink(missing_ok=True)  # an earlier version's entry
         record = {"key": key, "file": data_path.name, "sha256": sha256_bytes(data),
+                  "layout": layout,
                   "transmitter": {"name": radio_map.transmitter.name,
                                   **radio_map.transmitter.key()},
                   "metadata": radio_map.metadata}
