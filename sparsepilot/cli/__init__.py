@@ -8,6 +8,7 @@ from __future__ import annotations
 import typer
 
 from .evaluate import evaluate
+from .logs import app as logs_app
 from .radiomap import app as radiomap_app
 from .scenes import app as scenes_app
 from .train import train
@@ -17,6 +18,7 @@ app = typer.Typer(name="sparsepilot", no_args_is_help=True, add_completion=False
                        "evaluation and the paper's figures.")
 app.add_typer(scenes_app, name="scenes")
 app.add_typer(radiomap_app, name="radiomap")
+app.add_typer(logs_app, name="logs")
 app.command("train")(train)
 app.command("eval")(evaluate)
 

@@ -1,0 +1,100 @@
+"""``sparsepilot logs``: summarise an MCAP episode log, replay its metrics against the table."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.table import Table
+
+from ..errors import ArtifactError
+from .common import ARTIFACTS_OPTION, console, err_console, guarded
+
+app = typer.Typer(no_args_is_help=True, help="MCAP episode logs (open them in Foxglove): "
+                                             "summary and metric replay.")
+
+FILE = typer.Argument(..., help="An episode log (.mcap).", dir_okay=False)
+RUN_FIELDS = ("study", "city", "method", "variant", "threshold_dbm", "percentile",
+              "half_size_m", "grid_size", "params_hash", "code_version")
+
+
+def default_table(artifacts: Path, run: dict) -> Path:
+    """Where the eval stage writes the episodes of ``run``'s study."""
+    return artifacts / "eval" / run["study"] / "episodes.parquet"
+
+
+@app.command("show")
+def show(file: Path = FILE) -> None:
+    """Run metadata, channels with message counts, and the episodes of a log."""
+    def body() -> None:
+        from ..logs import log_channels, read_log
+
+        log = read_log(file)
+        meta = Table(title=f"run of {file.name}", show_header=False)
+        for key in RUN_FIELDS:
+            meta.add_row(key, str(log.run.get(key, "")))
+        channels = Table(title="channels")
+        channels.add_column("channel")
+        channels.add_column("messages", justify="right")
+        for topic, count in log_channels(file).items():
+            channels.add_row(topic, str(count))
+        episodes = Table(title=f"{len(log.episodes)} episodes")
+        for column in ("seed", "method", "steps", "initial coverage [%]", "coverage [%]",
+                       "reward"):
+            episodes.add_column(column, justify="left" if column == "method" else "right")
+        for record, metrics in log.episodes:
+            episodes.add_row(str(record.seed), record.method, str(len(record.steps)),
+                             f"{100 * record.initial_coverage:.2f}",
+                             f"{metrics.get('coverage', float('nan')):.2f}",
+                             f"{metrics.get('reward', float('nan')):.3f}")
+        for table in (meta, channels, episodes):
+            console.print(table)
+    guarded(body)
+
+
+@app.command("replay")
+def replay(file: Path = FILE,
+           table: Path | None = typer.Option(
+               None, "--table", dir_okay=False,
+               help="Eval table to compare with [default: <artifacts>/eval/<study>/"
+                    "episodes.parquet, the study from the log]."),
+           tol: float = typer.Option(1e-6, "--tol", help="Tolerance, relative to 1 + |value|."),
+           artifacts: Path = ARTIFACTS_OPTION) -> None:
+    """Recompute every episode's metrics from the log alone and compare with the eval table;
+    exit 1 on any difference."""
+    def body() -> None:
+        import pandas as pd
+
+        from ..logs import check_replay, read_log, replay_metrics
+
+        log = read_log(file)
+        path = table or default_table(artifacts, log.run)
+        if not path.is_file():
+            raise ArtifactError(f"no eval table at {str(path)!r}; run the eval stage or pass "
+                                f"--table.")
+        try:
+            frame = pd.read_parquet(path)
+        except Exception as exc:  # pyarrow raises its own types for a damaged file
+            raise ArtifactError(f"cannot read the eval table {str(path)!r}: {exc}") from None
+        replayed = replay_metrics(log)
+        mismatches = check_replay(replayed, frame, tol)
+        run = log.run
+        console.print(f"{file.name}: {len(replayed)} episodes of {run['method']} in "
+                      f"{run['city']} ({run['variant']}), replayed against {path}",
+                      soft_wrap=True)
+        if mismatches.empty:
+            console.print(f"[green]all {len(replayed)} episodes match[/] (tol {tol:g})")
+            return
+        out = Table(title=f"{len(mismatches)} mismatches")
+        for column in ("seed", "metric", "replayed", "table"):
+            out.add_column(column, justify="right")
+        for row in mismatches.itertuples():
+            out.add_row(str(row.seed), row.metric, f"{row.replayed:.6g}", f"{row.table:.6g}")
+        console.print(out)
+        for row in mismatches.itertuples():
+            what = ("is missing from the table" if row.metric == "<row>" else
+                    f"{row.metric} differs: log {row.replayed:.9g}, table {row.table:.9g}")
+            err_console.print(f"[bold red]mismatch:[/] seed {row.seed} ({row.method}, "
+                              f"{row.city}, {row.variant}) {what}", soft_wrap=True)
+        raise typer.Exit(code=1)
+    guarded(body)

@@ -1,0 +1,40 @@
+"""A short SAC run learns an easy configuration: it beats Random on held-out seeds.
+
+Easy: every user in one hotspot at the centre of the test town, the UAVs starting 400 m
+away, so flying towards the centre is what pays. Slow (a few minutes): marked ``slow``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sparsepilot.agents.sac import train_sac
+from sparsepilot.env.sparsepilot_env import SparsePilotEnv
+from sparsepilot.evaluation.methods import METHODS, LearnedPolicy, policy_for
+from sparsepilot.evaluation.rollout import run_episode
+
+pytestmark = pytest.mark.slow
+
+
+def _mean_return(env, method, policy, seeds) -> tuple[float, float]:
+    records = [run_episode(env, method, policy, s) for s in seeds]
+    return (float(np.mean([sum(st.reward for st in r.steps) for r in records])),
+            float(np.mean([r.steps[-1].coverage for r in records])))
+
+
+def test_short_sac_training_beats_random_on_an_easy_configuration(town, small, tmp_path):
+    easy = small.replace("episode", n_hotspots=1, hotspot_extent_m=0.0, hotspot_share=1.0,
+                         hotspot_std_m=80.0, initial_depot_radius_m=400.0)
+    env = SparsePilotEnv(town, easy, cache_dir=str(tmp_path / "radiomaps"))
+    model, curves = train_sac(env, easy.sac, steps=1500, seed=0)
+    seeds = range(10_000, 10_010)
+    sac_return, sac_coverage = _mean_return(env, METHODS["sparsepilot"],
+                                            LearnedPolicy("sparsepilot", model), seeds)
+    random_return, random_coverage = _mean_return(env, METHODS["random"],
+                                                  policy_for(METHODS["random"], tmp_path), seeds)
+    assert sac_return > random_return + 5.0
+    assert sac_coverage > random_coverage
+    first, last = curves.episodes["episode_reward"].head(30), curves.episodes[
+        "episode_reward"].tail(30)
+    assert last.mean() > first.mean()

@@ -1,0 +1,269 @@
+"""MCAP episode logs: schemas, round trip, metric replay and the ``logs`` commands."""
+
+from __future__ import annotations
+
+import base64
+import json
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import pandas as pd
+import pytest
+from mcap.reader import make_reader
+from typer.testing import CliRunner
+
+from sparsepilot.cli import app
+from sparsepilot.env.sparsepilot_env import SparsePilotEnv
+from sparsepilot.errors import ArtifactError
+from sparsepilot.evaluation.methods import METHODS, policy_for
+from sparsepilot.evaluation.metrics import METRICS, episode_metrics
+from sparsepilot.evaluation.rollout import run_episode
+from sparsepilot.logs import (
+    EpisodeLogWriter,
+    check_replay,
+    log_channels,
+    read_log,
+    replay_metrics,
+)
+from sparsepilot.logs.schemas import SCHEMAS
+
+runner = CliRunner()
+SEEDS = (3, 7)
+
+
+@pytest.fixture(scope="module")
+def records(town, small):
+    env = SparsePilotEnv(town, small)
+    method = METHODS["random"]
+    return [run_episode(env, method, policy_for(method, Path("unused")), seed) for seed in SEEDS]
+
+
+@pytest.fixture(scope="module")
+def run(small, town):
+    return {"study": "cross-city", "city": "town", "method": "random", "variant": "default",
+            "params_hash": "abc123", "code_version": "test", "threshold_dbm":
+            small.coverage.threshold_dbm, "percentile": float(small.reward.percentile),
+            "half_size_m": town.half_size_m, "grid_size": small.probing.grid_size}
+
+
+def _metrics(record, run):
+    return episode_metrics(record, run["threshold_dbm"], run["percentile"])
+
+
+@pytest.fixture(scope="module")
+def log_path(tmp_path_factory, records, run, town):
+    path = tmp_path_factory.mktemp("logs") / "town" / "random.mcap"
+    with EpisodeLogWriter(path, scene=town, run=run) as log:
+        for record in records:
+            log.write_episode(record, _metrics(record, run))
+    return path
+
+
+@pytest.fixture(scope="module")
+def messages(log_path):
+    with open(log_path, "rb") as fh:
+        reader = make_reader(fh)
+        return [(schema, channel, message)
+                for schema, channel, message in reader.iter_messages()]
+
+
+def _table(records, run, path: Path, alter: dict | None = None) -> Path:
+    rows = [{"city": run["city"], "method": r.method, "variant": run["variant"], "seed": r.seed,
+             **_metrics(r, run)} for r in records]
+    frame = pd.DataFrame(rows)
+    if alter:
+        frame.loc[frame["seed"] == alter["seed"], alter["metric"]] += alter["by"]
+    frame.to_parquet(path)
+    return path
+
+
+# --- the file -----------------------------------------------------------------------------
+
+def test_messages_validate_against_their_schemas(messages):
+    validators = {}
+    for schema, channel, message in messages:
+        assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+        if schema.id not in validators:
+            spec = json.loads(schema.data)
+            assert spec == SCHEMAS[schema.name]
+            cls = jsonschema.validators.validator_for(spec, jsonschema.Draft202012Validator)
+            cls.check_schema(spec)
+            validators[schema.id] = cls(spec)
+        validators[schema.id].validate(json.loads(message.data))
+
+
+def test_channels_schemas_and_counts(messages, log_path, records):
+    steps = sum(len(r.steps) for r in records)
+    counts = {}
+    for schema, channel, _ in messages:
+        counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        expected = {"/scene/buildings": "foxglove.SceneUpdate",
+                    "/scene/network": "foxglove.SceneUpdate", "/belief": "foxglove.Grid"}
+        assert schema.name == expected.get(channel.topic, schema.name)
+    assert counts == {"/run": 1, "/scene/buildings": 1, "/episode": len(records),
+                      "/step": steps, "/scene/network": steps + len(records), "/belief": steps}
+    assert log_channels(log_path) == counts
+
+
+def test_timestamps_are_synthetic_and_monotonic(messages, records):
+    horizon = len(records[0].steps)
+    steps = [(json.loads(m.data), m.log_time) for _, c, m in messages if c.topic == "/step"]
+    for step, ns in steps:
+        assert ns == (step["episode"] * (horizon + 1) + step["t"]) * 10**9
+    times = [m.log_time for _, _, m in messages]
+    assert times == sorted(times)
+
+
+def test_foxglove_views(messages, records, run, town):
+    half, n = run["half_size_m"], run["grid_size"]
+    grids = [json.loads(m.data) for _, c, m in messages if c.topic == "/belief"]
+    first = grids[0]
+    assert first["pose"]["position"] == {"x": -half, "y": -half, "z": 0.0}
+    assert first["cell_size"] == {"x": 2 * half / n, "y": 2 * half / n}
+    assert [f["name"] for f in first["fields"]] == ["outage", "deficiency", "uncertainty"]
+    data = np.frombuffer(base64.b64decode(first["data"]), "<f4").reshape(n, n, 3)
+    np.testing.assert_array_equal(data, records[0].steps[0].belief)
+
+    network = [json.loads(m.data) for _, c, m in messages if c.topic == "/scene/network"]
+    ids = [tuple(e["id"] for e in u["entities"]) for u in network]
+    assert len(set(ids)) == 1  # stable ids: Foxglove replaces, not accumulates
+    users = network[1]["entities"][0]["spheres"]  # after the first step of episode 0
+    covered = records[0].steps[0].best_rss_dbm >= run["threshold_dbm"]
+    assert [s["color"]["g"] > s["color"]["r"] for s in users] == covered.tolist()
+
+    (buildings,) = [json.loads(m.data) for _, c, m in messages if c.topic == "/scene/buildings"]
+    triangles = buildings["entities"][0]["triangles"][0]
+    mesh = town.mesh()
+    assert len(triangles["indices"]) == 3 * int((mesh.material != 0).sum())
+    assert max(triangles["indices"]) < len(triangles["points"])
+
+
+def test_no_buildings_channel_without_a_scene(tmp_path, records, run):
+    path = tmp_path / "bare.mcap"
+    with EpisodeLogWriter(path, scene=None, run=run) as log:
+        log.write_episode(records[0], _metrics(records[0], run))
+    assert "/scene/buildings" not in log_channels(path)
+    assert len(read_log(path).episodes) == 1
+
+
+def test_writer_leaves_nothing_when_the_body_raises(tmp_path, records, run):
+    path = tmp_path / "failed.mcap"
+    with pytest.raises(RuntimeError, match="boom"):
+        with EpisodeLogWriter(path, scene=None, run=run) as log:
+            log.write_episode(records[0], _metrics(records[0], run))
+            raise RuntimeError("boom")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_writer_needs_the_run_keys(tmp_path):
+    with pytest.raises(ArtifactError, match="params_hash"):
+        EpisodeLogWriter(tmp_path / "x.mcap", scene=None, run={"study": "s"})
+
+
+# --- reading back and replaying -------------------------------------------------------------
+
+def test_round_trip_equals_the_records(log_path, records, run):
+    log = read_log(log_path)
+    assert {k: log.run[k] for k in run} == run
+    assert len(log.episodes) == len(records)
+    for (got, metrics), want in zip(log.episodes, records):
+        assert metrics == pytest.approx(_metrics(want, run))
+        for field in ("method", "seed", "initial_coverage", "n_transmitters",
+                      "probing_measurements"):
+            assert getattr(got, field) == getattr(want, field)
+        for field in ("users", "initial_uavs", "initial_best_rss_dbm", "initial_serving"):
+            np.testing.assert_array_equal(getattr(got, field), getattr(want, field))
+        assert len(got.steps) == len(want.steps)
+        for a, b in zip(got.steps, want.steps):
+            for field in vars(b):
+                x, y = getattr(a, field), getattr(b, field)
+                if isinstance(y, np.ndarray):
+                    np.testing.assert_array_equal(x, y)
+                    assert x.dtype == y.dtype
+                else:
+                    assert x == y, field
+
+
+def test_replay_equals_the_original_metrics(log_path, records, run):
+    replayed = replay_metrics(read_log(log_path))
+    assert replayed[["city", "method", "variant"]].drop_duplicates().values.tolist() == [
+        ["town", "random", "default"]]
+    assert replayed["seed"].tolist() == list(SEEDS)
+    for record, (_, row) in zip(records, replayed.iterrows()):
+        want = _metrics(record, run)
+        assert {k: row[k] for k in want} == pytest.approx(want, nan_ok=True)
+
+
+def test_check_replay_finds_an_altered_value_and_a_missing_row(log_path, records, run,
+                                                               tmp_path):
+    replayed = replay_metrics(read_log(log_path))
+    table = pd.read_parquet(_table(records, run, tmp_path / "ok.parquet"))
+    assert check_replay(replayed, table).empty
+    altered = table.copy()
+    altered.loc[altered["seed"] == SEEDS[1], "coverage"] += 0.5
+    bad = check_replay(replayed, altered)
+    assert bad[["seed", "metric"]].values.tolist() == [[SEEDS[1], "coverage"]]
+    missing = check_replay(replayed, table[table["seed"] != SEEDS[0]])
+    assert missing[["seed", "metric"]].values.tolist() == [[SEEDS[0], "<row>"]]
+    assert set(METRICS) <= set(replayed.columns)
+
+
+def test_read_log_refuses_foreign_files(tmp_path, log_path):
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(log_path.read_bytes()[: log_path.stat().st_size // 2])
+    with pytest.raises(ArtifactError, match="cut.mcap"):
+        read_log(cut)
+    text = tmp_path / "notes.mcap"
+    text.write_text("not an mcap file")
+    with pytest.raises(ArtifactError, match="notes.mcap"):
+        read_log(text)
+    with pytest.raises(ArtifactError, match="nothing.mcap"):
+        read_log(tmp_path / "nothing.mcap")
+    # valid MCAP, but not an episode log
+    from mcap.writer import Writer
+
+    other = tmp_path / "other.mcap"
+    with open(other, "wb") as fh:
+        writer = Writer(fh)
+        writer.start()
+        writer.finish()
+    with pytest.raises(ArtifactError, match="no /run"):
+        read_log(other)
+
+
+# --- the commands ---------------------------------------------------------------------------
+
+def test_cli_show(log_path):
+    result = runner.invoke(app, ["logs", "show", str(log_path)], terminal_width=200)
+    assert result.exit_code == 0, result.output
+    for text in ("cross-city", "/scene/network", "/belief", "2 episodes", str(SEEDS[1])):
+        assert text in result.output
+
+
+def test_cli_replay_default_table_and_mismatch(log_path, records, run, tmp_path):
+    artifacts = tmp_path / "artifacts"
+    default = artifacts / "eval" / run["study"] / "episodes.parquet"
+    default.parent.mkdir(parents=True)
+    _table(records, run, default)
+    ok = runner.invoke(app, ["logs", "replay", str(log_path), "--artifacts", str(artifacts)],
+                       terminal_width=200)
+    assert ok.exit_code == 0, ok.output
+    assert "all 2 episodes match" in ok.output
+
+    bad = _table(records, run, tmp_path / "bad.parquet",
+                 alter={"seed": SEEDS[0], "metric": "mean_rss_dbm", "by": 1.0})
+    result = runner.invoke(app, ["logs", "replay", str(log_path), "--table", str(bad)],
+                           terminal_width=200)
+    assert result.exit_code == 1
+    assert f"seed {SEEDS[0]}" in result.output and "mean_rss_dbm differs" in result.output
+
+
+def test_cli_replay_refuses_a_non_mcap_file(tmp_path):
+    junk = tmp_path / "junk.mcap"
+    junk.write_bytes(b"\x00" * 64)
+    result = runner.invoke(app, ["logs", "replay", str(junk)], terminal_width=200)
+    assert result.exit_code == 1
+    assert "junk.mcap" in result.output and "error" in result.output
+    missing = runner.invoke(app, ["logs", "replay", str(tmp_path / "absent.mcap")])
+    assert missing.exit_code == 1
