@@ -56,13 +56,10 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
             raise ConfigError(f"--study {study!r} is not one of {', '.join(STUDY_NAMES)}.")
         if all_cities and city:
             raise ConfigError("give either --all-cities or --city, not both.")
-        registry = load_registry()
-        unknown = [c for c in city if c not in registry]
-        if unknown:
-            raise ConfigError(f"unknown city {', '.join(unknown)}; known: {', '.join(registry)}.")
+        # A --city may be any place with a scene artifact (also one built with --name).
         p = params_from_options(params, set_)
         chosen = studies_from_params(p)[study]
-        cities = list(registry) if all_cities else (city or None)
+        cities = list(load_registry()) if all_cities else (city or None)
         with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                       TextColumn("{task.completed}/{task.total} episodes"), TimeElapsedColumn(),
                       TimeRemainingColumn(), console=console) as bar:

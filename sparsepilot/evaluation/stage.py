@@ -175,8 +175,11 @@ def study_tables(study: Study, episodes: pd.DataFrame) -> StudyTables:
     main = summary
     if multi_city:
         tables["average"] = main = cross_city_table(episodes, keys)
-    if "sparsepilot" in set(episodes["method"]) and episodes["method"].nunique() > 1:
-        tables["paired"] = paired_table(episodes, keys=tuple(keys + ["city"]))
+    if episodes["method"].nunique() > 1:
+        # Paired to SparsePilot where it runs, else to the study's last (strongest) method.
+        present = list(dict.fromkeys(episodes["method"]))
+        reference = "sparsepilot" if "sparsepilot" in present else present[-1]
+        tables["paired"] = paired_table(episodes, reference, keys=tuple(keys + ["city"]))
     shown = [(f"{study.title}: {'cross-city average' if multi_city else 'per city'}, "
               f"mean ± std ({'across cities' if multi_city else 'across episodes'}; "
               f"{episodes.groupby(keys + ['city', 'method']).size().max()} episodes each)",
