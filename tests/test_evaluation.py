@@ -21,9 +21,12 @@ BASELINES = ["static", "random", "greedy", "open-loop", "closed-loop"]
 
 
 @pytest.fixture(scope="module")
-def artifacts(town):
+def artifacts(town, small):
+    from sparsepilot.propagation.stage import build_bs_maps
+
     root = town.directory.parents[1]
-    (root / "radiomaps" / "town").mkdir(parents=True, exist_ok=True)
+    build_bs_maps(town.directory, root / "radiomaps" / "town", small.radio, small.coverage,
+                  ["paper"])
     return root
 
 
@@ -114,6 +117,10 @@ def test_missing_inputs_name_the_stage_to_run(artifacts, small, tmp_path):
                        episodes=1)
     with pytest.raises(ArtifactError, match="scenes build --city nowhere"):
         evaluate_study(study, small, artifacts, cities=["nowhere"], methods=["static"])
+    with pytest.raises(ArtifactError, match="radiomap build --city empty"):
+        (artifacts / "scenes" / "empty").mkdir(exist_ok=True)
+        (artifacts / "scenes" / "empty" / "manifest.json").write_text("{}")
+        evaluate_study(study, small, artifacts, cities=["empty"], methods=["static"])
     with pytest.raises(ArtifactError, match="eval --study cross-city"):
         evaluate_study(studies_from_params(small)["probing"], small, tmp_path)
     with pytest.raises(ValueError, match="unknown method"):

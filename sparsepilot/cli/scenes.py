@@ -10,11 +10,18 @@ from rich.progress import Progress, TimeElapsedColumn
 from rich.table import Table
 
 from ..cities import Place, load_registry
-from ..errors import CityError, SceneImportError
+from ..errors import CityError, ConfigError, SceneImportError
 from ..scene.export import read_scene
 from ..scene.footprints import REPAIR_PREFIXES
 from ..scene.osm import OSM_DIR_ENV
-from ..scene.stage import ArtifactLayout, build_scene, fetch_osm, import_scene
+from ..scene.stage import (
+    SOURCES,
+    ArtifactLayout,
+    build_scene,
+    fetch_osm,
+    import_scene,
+    record_scene_source,
+)
 from .common import (
     ARTIFACTS_OPTION,
     PARAMS_OPTION,
@@ -40,6 +47,15 @@ DEFAULT_HEIGHT = typer.Option(12.0, "--default-height",
 OSM_FILE = typer.Option(None, "--osm-file", exists=True, dir_okay=False,
                         help="Local OSM extract (.osm, .osm.bz2, .osm.pbf) instead of a "
                              f"download; else ${OSM_DIR_ENV}/<city>.<ext> if set.")
+SCENE_DIR = typer.Option(None, "--scene-dir", file_okay=False, exists=True,
+                         help=f"Folder of scenes laid out as in the registry "
+                              f"[default: ${SCENE_DIR_ENV}].")
+OSM_DIR = typer.Option(None, "--osm-dir", file_okay=False, exists=True,
+                       help=f"Folder of local OSM files named <city>.osm[.pbf|.bz2] "
+                            f"(default: ${OSM_DIR_ENV}).")
+SOURCE = typer.Option(None, "--source", help="osm (download with osmnx), local (--osm-file or "
+                      "--osm-dir) or scene (an existing scene under --scene-dir); default: "
+                      "--osm-file, else $" + OSM_DIR_ENV + ", else download.")
 
 
 def _progress(message: str) -> None:
@@ -66,17 +82,32 @@ def list_cities() -> None:
 @app.command("fetch")
 def fetch(city: str | None = CITY, name: str | None = NAME,
           center: str | None = CENTER, bbox: str | None = BBOX,
-          default_height: float = DEFAULT_HEIGHT, osm_file: Path | None = OSM_FILE,
+          default_height: float = DEFAULT_HEIGHT, source: str | None = SOURCE,
+          osm_file: Path | None = OSM_FILE, osm_dir: Path | None = OSM_DIR,
+          scene_dir: Path | None = SCENE_DIR,
           params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
           artifacts: Path = ARTIFACTS_OPTION) -> None:
-    """Get a place's OSM buildings (download, --osm-file or $SPARSEPILOT_OSM_DIR) and cache them."""
+    """Get a place's buildings (OSM download, local OSM files, or an existing scene)."""
     def body() -> None:
+        if source is not None and source not in SOURCES:
+            raise ConfigError(f"--source {source!r} is not one of {', '.join(SOURCES)}.")
         place = place_from_options(city, name, center, bbox, default_height)
         p = params_from_options(params, set_)
-        manifest = fetch_osm(place, p.scene, ArtifactLayout(artifacts), osm_file=osm_file,
-                             osm_dir=env_path(OSM_DIR_ENV), report=_progress)
+        layout = ArtifactLayout(artifacts)
+        if source == "scene":
+            xml = _registry_scene_xml(place, scene_dir or env_path(SCENE_DIR_ENV))
+            record_scene_source(place, xml, layout)
+            console.print(f"[green]recorded[/] scene {xml} for {place.name} in "
+                          f"{layout.osm(place.name)}", soft_wrap=True)
+            return
+        local = osm_dir or env_path(OSM_DIR_ENV)
+        if source == "local" and osm_file is None and local is None:
+            raise ConfigError(f"--source local needs --osm-file FILE or --osm-dir DIR "
+                              f"(or ${OSM_DIR_ENV}).")
+        manifest = fetch_osm(place, p.scene, layout, osm_file=osm_file,
+                             osm_dir=None if source == "osm" else local, report=_progress)
         console.print(f"[green]fetched[/] {manifest['summary']['elements']} OSM elements "
-                      f"into {ArtifactLayout(artifacts).osm(place.name)}")
+                      f"into {layout.osm(place.name)}")
     guarded(body)
 
 
@@ -98,10 +129,6 @@ def build(city: str | None = CITY, name: str | None = NAME,
         _print_summary(ArtifactLayout(artifacts).scene(place.name))
     guarded(body)
 
-
-SCENE_DIR = typer.Option(None, "--scene-dir", file_okay=False, exists=True,
-                         help=f"Folder of scenes laid out as in the registry "
-                              f"[default: ${SCENE_DIR_ENV}].")
 
 
 @app.command("import")

@@ -72,7 +72,7 @@ def check_inputs(artifacts: Path, cities, methods) -> dict[str, Any]:
         if not (scene_dir / "manifest.json").is_file():
             raise ArtifactError(f"no scene for {city!r} in {scene_dir}: run 'sparsepilot "
                                 f"scenes build --city {city}' (or 'scenes import') first.")
-        if not (artifacts / "radiomaps" / city).is_dir():
+        if not (artifacts / "radiomaps" / city / "manifest.json").is_file():
             raise ArtifactError(f"no radio maps for {city!r} in {artifacts / 'radiomaps'}: "
                                 f"run 'sparsepilot radiomap build --city {city}' first.")
         inputs["scenes"][city] = json.loads((scene_dir / "manifest.json").read_text())[

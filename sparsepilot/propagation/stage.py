@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..artifacts import json_bytes
 from ..config import CoverageParams, RadioParams
 from ..errors import RadioMapError
 from ..scene.export import read_scene
@@ -91,7 +93,34 @@ def build_bs_maps(scene_dir: Path, cache_dir: Path, radio: RadioParams,
             (best[outdoor] >= coverage.threshold_dbm).mean()), 4)}
         summary[fidelity] = rows
     summary["recomputed_corrupt_entries"] = cache.recomputed_corrupt
+    _write_stage_manifest(cache_dir, scene, radio, coverage, summary)
     return summary
+
+
+def _write_stage_manifest(cache_dir: Path, scene, radio: RadioParams, coverage: CoverageParams,
+                          summary: dict[str, Any]) -> None:
+    """``manifest.json`` of the radio-map stage: the BS maps it made, for the stages after
+    it (and DVC) to depend on. The cache folder also memoises UAV maps that later stages
+    add, so the manifest lists only this stage's entries, not the folder."""
+    import copy
+    import dataclasses
+
+    from .. import __version__
+
+    manifest = {"stage": "radiomap", "package_version": __version__,
+                "inputs": {"scene": scene.content_hash},
+                "params": {"radio": dataclasses.asdict(radio),
+                           "coverage": dataclasses.asdict(coverage)},
+                "summary": copy.deepcopy({k: v for k, v in summary.items()
+                                          if k != "recomputed_corrupt_entries"})}
+    rows = manifest["summary"]
+    for row in (r for f in rows if isinstance(rows[f], dict) for r in rows[f].values()
+                if isinstance(r, dict)):
+        row.pop("seconds", None)  # timings vary between runs; the manifest should not
+    path = Path(cache_dir) / "manifest.json"
+    tmp = path.with_name(f".manifest.json.tmp-{os.getpid()}")
+    tmp.write_bytes(json_bytes(manifest))
+    os.replace(tmp, path)
 
 
 def radio_map_for(artifacts: Path, city: str, position: tuple[float, float, float],

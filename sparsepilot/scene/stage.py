@@ -7,9 +7,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..artifacts import atomic_directory, read_manifest, sha256_file, write_manifest
 from ..cities import Place
 from ..config import SceneParams
-from ..errors import OSMUnavailableError
+from ..errors import OSMUnavailableError, SceneImportError
 from .build import (
     Scene,
     clip_raw_to_fetch_area,
@@ -27,7 +28,13 @@ from .osm import (
     raw_buildings_from_osmnx,
 )
 
-__all__ = ["ArtifactLayout", "fetch_osm", "build_scene", "import_scene"]
+__all__ = ["ArtifactLayout", "SOURCES", "fetch_osm", "record_scene_source", "build_scene",
+           "import_scene"]
+
+#: Where a scene comes from: an OSM download (osmnx), local OSM files, or an existing
+#: Sionna/Mitsuba scene.
+SOURCES = ("osm", "local", "scene")
+SCENE_SOURCE_STAGE = "scene-source"
 
 Report = Callable[[str], None]
 
@@ -80,14 +87,55 @@ def fetch_osm(place: Place, params: SceneParams, layout: ArtifactLayout, *,
     return write_raw_buildings(raw, layout.osm(place.name), query)
 
 
+def _scene_files(xml_path: Path) -> dict[str, str]:
+    """The scene XML and every file of its folder's meshes, by path relative to the XML's
+    folder, with their SHA-256."""
+    folder = xml_path.parent
+    paths = [xml_path] + sorted(p for p in (folder / "meshes").rglob("*") if p.is_file())
+    return {p.relative_to(folder).as_posix(): sha256_file(p) for p in paths}
+
+
+def record_scene_source(place: Place, xml_path: Path, layout: ArtifactLayout) -> dict[str, Any]:
+    """The fetch step for an existing scene: record which scene XML (and the hashes of it
+    and its meshes) the build step imports, in ``artifacts/osm/<name>/``. Nothing is copied.
+    """
+    xml_path = Path(xml_path).resolve()
+    if not xml_path.is_file():
+        raise SceneImportError(f"scene XML {str(xml_path)!r} does not exist; pass the scene "
+                               f"folder with --scene-dir.")
+    with atomic_directory(layout.osm(place.name)) as tmp:
+        return write_manifest(tmp, stage=SCENE_SOURCE_STAGE,
+                              inputs={"scene_xml": str(xml_path), "files": _scene_files(xml_path)},
+                              params={}, summary={"place": place.name})
+
+
+def _recorded_scene_xml(directory: Path) -> Path | None:
+    """The scene XML a scene-source record names (its files verified), or None for an OSM
+    fetch."""
+    manifest = read_manifest(directory)
+    if manifest.get("stage") != SCENE_SOURCE_STAGE:
+        return None
+    xml_path = Path(manifest["inputs"]["scene_xml"])
+    if not xml_path.is_file() or _scene_files(xml_path) != manifest["inputs"]["files"]:
+        raise SceneImportError(f"the scene recorded in {directory} ({xml_path}) is missing or "
+                               f"has changed since it was fetched; run 'sparsepilot scenes "
+                               f"fetch --source scene' again.")
+    return xml_path
+
+
 def build_scene(place: Place, params: SceneParams, layout: ArtifactLayout, *,
                 osm_file: Path | None = None, osm_dir: Path | None = None,
                 refetch: bool = False, report: Report = _silent) -> tuple[Scene, dict[str, Any]]:
     """OSM buildings to scene artifacts, fetching first unless a cached fetch exists.
 
-    A given ``osm_file`` or ``refetch`` always fetches again.
+    A given ``osm_file`` or ``refetch`` always fetches again. A cached fetch that records
+    an existing scene (:func:`record_scene_source`) imports that scene.
     """
     cached = layout.osm(place.name)
+    if not refetch and osm_file is None and (cached / "manifest.json").is_file():
+        xml_path = _recorded_scene_xml(cached)
+        if xml_path is not None:
+            return import_scene(place, params, layout, xml_path, report=report)
     if refetch or osm_file is not None or not (cached / "manifest.json").is_file():
         fetch_osm(place, params, layout, osm_file=osm_file, osm_dir=osm_dir, report=report)
     else:
@@ -95,8 +143,6 @@ def build_scene(place: Place, params: SceneParams, layout: ArtifactLayout, *,
     raw = read_raw_buildings(cached)
     report("cleaning footprints and extruding")
     scene = scene_from_raw(raw, place, params)
-    from ..artifacts import sha256_file
-
     inputs = {"osm_raw_sha256": sha256_file(cached / "buildings_raw.parquet")}
     report(f"writing {layout.scene(place.name)}")
     return scene, write_scene(scene, layout.scene(place.name), inputs)

@@ -1,0 +1,282 @@
+"""What every figure shares: method colours and order, labels with units, the eval tables'
+summaries, grouped bars and error-bar lines, the caption note, and an atomic save.
+
+Figures are drawn on :class:`matplotlib.figure.Figure` objects directly (no pyplot), so that
+building them never touches a global backend or leaks open figures.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import tempfile
+from collections.abc import Callable, Iterable, Sequence
+from typing import BinaryIO
+from contextlib import suppress
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pandas as pd
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from ..errors import ArtifactError
+from ..evaluation.methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
+from ..evaluation.metrics import METRICS
+
+__all__ = ["METHOD_ORDER", "METHOD_COLORS", "RSS_FLOOR_DBM", "DPI", "RC", "method_label",
+           "city_label", "city_color", "axis_label", "read_episodes", "episodes_note",
+           "mean_std", "city_average", "ordered", "styled", "new_figure", "grouped_bars",
+           "error_lines", "method_legend", "add_note", "city_bar_panels", "atomic_write", "savefig"]
+
+#: Every figure lists methods in this order: baselines first, SparsePilot last (SPEC 6).
+METHOD_ORDER = tuple(dict.fromkeys(MAIN_METHODS + MOTIVATION_METHODS + tuple(METHODS)))
+#: Okabe-Ito colours (colour-blind safe), one per method, the same in every figure.
+METHOD_COLORS = {
+    "static": "#999999", "random": "#CC79A7", "greedy": "#E69F00", "raw-sac": "#D55E00",
+    "sparsepilot-random": "#009E73", "sparsepilot-epsilon": "#56B4E9",
+    "sparsepilot": "#0072B2", "open-loop": "#A6761D", "closed-loop": "#6A3D9A",
+}
+_CITY_PALETTE = ("#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d")
+#: Bars of RSS start at the maps' clip floor [dBm], so their length is the RSS above it.
+RSS_FLOOR_DBM = -140.0
+DPI = 150
+RC = {"font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9, "legend.fontsize": 8,
+      "xtick.labelsize": 8, "ytick.labelsize": 8, "axes.spines.top": False,
+      "axes.spines.right": False, "axes.grid": True, "axes.axisbelow": True,
+      "grid.alpha": 0.3, "errorbar.capsize": 2.5, "pdf.fonttype": 42}
+#: Units for the metrics METRICS leaves without one: every axis names its unit.
+_UNITS = {"reward": "-", "fairness": "0-1", "load_variance": "(user share)²",
+          "measurements": "reports/episode"}
+# The eval stage's columns may carry their unit ("coverage [%]"); figures use the bare key.
+_UNIT_SUFFIX = r"\s*\[[^\]]*\]$"
+
+
+def method_label(method: str) -> str:
+    """The name a method is printed with (:data:`~sparsepilot.evaluation.methods.METHODS`)."""
+    return METHODS[method].label if method in METHODS else method
+
+
+def method_color(method: str) -> str:
+    return METHOD_COLORS.get(method, "#333333")
+
+
+@functools.cache
+def _display_names() -> dict[str, str]:
+    from ..cities import load_registry
+
+    with suppress(Exception):  # a figure of a custom place still draws, under its key
+        return {name: place.display_name for name, place in load_registry().items()}
+    return {}
+
+
+def city_label(city: str) -> str:
+    """The registry's display name of a city (its key, title-cased, for other places)."""
+    return _display_names().get(city, city.replace("_", " ").title())
+
+
+def city_color(city: str) -> str:
+    """A colour per city, fixed by its place in the registry."""
+    names = list(_display_names())
+    index = names.index(city) if city in names else len(names) + sum(map(ord, city))
+    return _CITY_PALETTE[index % len(_CITY_PALETTE)]
+
+
+def axis_label(metric: str) -> str:
+    """``"coverage [%]"``: the metric's label with its unit."""
+    label, unit, _ = METRICS[metric]
+    return f"{label} [{unit or _UNITS.get(metric, '-')}]"
+
+
+def read_episodes(artifacts: Path, study: str, columns: Iterable[str] = ()) -> pd.DataFrame:
+    """A study's ``episodes.parquet``, with unit suffixes dropped from the column names.
+
+    Raises
+    ------
+    ArtifactError
+        If the file is missing or lacks one of ``columns``, naming the command that makes it.
+    """
+    path = Path(artifacts) / "eval" / study / "episodes.parquet"
+    make = f"run 'sparsepilot eval --study {study}' first"
+    if not path.is_file():
+        raise ArtifactError(f"no episodes of the {study} study at {str(path)!r}: {make}.")
+    frame = pd.read_parquet(path)
+    frame.columns = frame.columns.str.replace(_UNIT_SUFFIX, "", regex=True)
+    missing = [c for c in ("city", "method", "seed", *columns) if c not in frame.columns]
+    if missing:
+        raise ArtifactError(f"{str(path)!r} lacks the column(s) {', '.join(missing)}: "
+                            f"{make} (again, with this version).")
+    if frame.empty:
+        raise ArtifactError(f"{str(path)!r} holds no episode: {make}.")
+    return frame
+
+
+def episodes_note(frame: pd.DataFrame, keys: Sequence[str]) -> str:
+    """``"20 episodes per city and method"`` (a range where the groups differ)."""
+    sizes = frame.groupby(list(keys), sort=False).size()
+    count = f"{sizes.min()}" if sizes.min() == sizes.max() else f"{sizes.min()}-{sizes.max()}"
+    names = [k.replace("_", " ") for k in keys]
+    per = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+    return f"{count} episode{'s' if sizes.max() > 1 else ''} per {per}"
+
+
+def mean_std(frame: pd.DataFrame, keys: Sequence[str], metric: str) -> pd.DataFrame:
+    """``keys``, ``mean``, ``std`` (across episodes, 0 for a single one) and ``n``."""
+    grouped = frame.groupby(list(keys), sort=False)[metric]
+    out = pd.DataFrame({"mean": grouped.mean(), "std": grouped.std(ddof=1), "n": grouped.size()})
+    return out.fillna({"std": 0.0}).reset_index()
+
+
+def city_average(frame: pd.DataFrame, keys: Sequence[str], metric: str) -> pd.DataFrame:
+    """Per ``keys`` group: the mean over cities of the per-city means and the std across
+    those city means (how the paper's tables average; ``n`` counts cities)."""
+    per_city = frame.groupby([*keys, "city"], sort=False)[metric].mean().reset_index()
+    return mean_std(per_city, keys, metric)
+
+
+def ordered(methods: Iterable[str]) -> list[str]:
+    """The distinct ``methods`` in :data:`METHOD_ORDER` (unknown ones last)."""
+    present = list(dict.fromkeys(methods))
+    rank = {m: i for i, m in enumerate(METHOD_ORDER)}
+    return sorted(present, key=lambda m: rank.get(m, len(rank)))
+
+
+def styled(make: Callable[..., list[Path]]) -> Callable[..., list[Path]]:
+    """Run a figure function under :data:`RC`: matplotlib reads most settings when an
+    artist is made or saved, so the whole function, saving included, runs inside it."""
+    @functools.wraps(make)
+    def wrapper(*args, **kwargs) -> list[Path]:
+        with matplotlib.rc_context(RC):
+            return make(*args, **kwargs)
+    return wrapper
+
+
+def new_figure(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (6.4, 3.6),
+               **kwargs) -> tuple[Figure, np.ndarray]:
+    """A figure (in the caller's style context, see :func:`styled`) and its axes, always as
+    a 2-d array."""
+    fig = Figure(figsize=size, layout="constrained")
+    return fig, fig.subplots(nrows, ncols, squeeze=False, **kwargs)
+
+
+def grouped_bars(ax: Axes, table: pd.DataFrame, group: str, groups: Sequence,
+                 methods: Sequence[str], metric: str, group_labels: Sequence[str] | None = None,
+                 separate_last: bool = False) -> None:
+    """Bars of ``table`` (columns ``group``, ``method``, ``mean``, ``std``): one cluster per
+    group, one bar per method, std error bars.
+
+    Parameters
+    ----------
+    separate_last
+        Set the last group (a cross-city average) apart with a rule and a tint.
+    """
+    width = 0.8 / max(len(methods), 1)
+    index = table.set_index([group, "method"])
+    base = RSS_FLOOR_DBM if metric.endswith("_dbm") else 0.0
+    for k, method in enumerate(methods):
+        rows = index.reindex([(g, method) for g in groups])
+        x = np.arange(len(groups)) + (k - (len(methods) - 1) / 2) * width
+        ax.bar(x, rows["mean"] - base, width * 0.92, bottom=base, yerr=rows["std"],
+               color=method_color(method), label=method_label(method),
+               error_kw={"elinewidth": 0.8, "capsize": 2, "ecolor": "#222222"})
+    ax.set_xticks(np.arange(len(groups)), group_labels or [str(g) for g in groups])
+    ax.set_xlim(-0.5, len(groups) - 0.5)
+    ax.set_ylabel(axis_label(metric))
+    ax.grid(False, axis="x")
+    if base:
+        ax.set_ylim(bottom=base)
+    if separate_last and len(groups) > 1:
+        ax.axvline(len(groups) - 1.5, color="#555555", linewidth=0.8, linestyle=":")
+        ax.axvspan(len(groups) - 1.5, len(groups) - 0.5, color="#f0f0f0", zorder=0)
+
+
+def error_lines(ax: Axes, series: Sequence[tuple[str, pd.DataFrame, dict]], x: str,
+                metric: str, dodge: float = 0.0) -> None:
+    """One line with std error bars per ``(label, table, style)``; ``table`` has columns
+    ``x``, ``mean`` and ``std``. ``dodge`` shifts the series apart along x (in x units) so
+    that their error bars stay readable."""
+    for k, (label, table, style) in enumerate(series):
+        table = table.sort_values(x)
+        shift = (k - (len(series) - 1) / 2) * dodge
+        ax.errorbar(table[x].to_numpy(float) + shift, table["mean"], yerr=table["std"],
+                    label=label, marker="o", markersize=4, linewidth=1.4, **style)
+    ax.set_ylabel(axis_label(metric))
+
+
+def method_legend(fig: Figure, methods: Sequence[str], ncol: int | None = None) -> None:
+    """One legend of method colours above every panel, so it never covers data."""
+    from matplotlib.patches import Patch
+
+    handles = [Patch(color=method_color(m), label=method_label(m)) for m in methods]
+    fig.legend(handles=handles, loc="outside upper center", ncol=ncol or min(len(methods), 4),
+               frameon=False)
+
+
+def add_note(fig: Figure, text: str) -> None:
+    """A caption-like note under the panels: what the error bars are, how many episodes."""
+    fig.text(0.5, 0.0, text, ha="center", va="top", fontsize=7.5, color="#444444",
+             wrap=True, transform=fig.transFigure)
+
+
+def atomic_write(path: Path, write: Callable[[BinaryIO], None]) -> Path:
+    """Write ``path`` through ``write(fh)`` to a temporary name in its folder, then rename
+    it, so that a reader never sees a half-written file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+        os.replace(tmp, path)
+    except BaseException:
+        with suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def savefig(fig: Figure, out_dir: Path, name: str) -> list[Path]:
+    """Write ``<out_dir>/<name>.pdf`` and ``.png`` (dpi :data:`DPI`), each atomically;
+    without timestamps, so that an unchanged figure gives unchanged files."""
+    return [atomic_write(Path(out_dir) / f"{name}.{fmt}", lambda fh, fmt=fmt, meta=meta:
+                         fig.savefig(fh, format=fmt, dpi=DPI, metadata=meta,
+                                     bbox_inches="tight", pad_inches=0.08))
+            for fmt, meta in (("pdf", {"CreationDate": None}), ("png", {"Software": None}))]
+
+
+def city_bar_panels(frame: pd.DataFrame, metrics: Sequence[str], title: str,
+                    average: bool = False, stacked: bool = True) -> Figure:
+    """Grouped bars per city (and the cross-city average), one panel per metric, with the
+    method legend above and the error-bar note below.
+
+    Parameters
+    ----------
+    frame
+        Episodes (:func:`read_episodes`).
+    average
+        Add the "average" group: the mean over cities of the city means, std across them.
+    stacked
+        Panels one above the other (wide clusters) rather than side by side.
+    """
+    methods = ordered(frame["method"])
+    cities = list(dict.fromkeys(frame["city"]))
+    average = average and len(cities) > 1
+    groups = cities + (["average"] if average else [])
+    labels = [city_label(c) for c in cities] + (["average"] if average else [])
+    width = max(6.4, 0.16 * len(groups) * len(methods) + 1.5)
+    fig, axes = (new_figure(len(metrics), 1, (width, 2.5 * len(metrics) + 0.8)) if stacked
+                 else new_figure(1, len(metrics), (max(width, 3.4 * len(metrics)), 3.3)))
+    for ax, metric in zip(axes.flat, metrics):
+        table = mean_std(frame, ["city", "method"], metric)
+        if average:
+            table = pd.concat([table, city_average(frame, ["method"], metric).assign(
+                city="average")])
+        grouped_bars(ax, table, "city", groups, methods, metric, labels, separate_last=average)
+    fig.suptitle(title)
+    method_legend(fig, methods, ncol=min(len(methods), 4 if stacked else len(methods)))
+    note = f"Error bars: std across episodes ({episodes_note(frame, ['city', 'method'])})"
+    if average:
+        note += f"; average: mean and std across the {len(cities)} city means"
+    add_note(fig, note + ".")
+    return fig
