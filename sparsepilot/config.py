@@ -420,20 +420,58 @@ def _pipeline_file(name: str) -> Path:
     return Path(str(resources.files("sparsepilot") / "_pipeline" / name))
 
 
-def load_params(path: str | Path | None = None) -> Params:
-    """Load and validate ``params.yaml``.
+def _read_yaml(path: Path, what: str, hint: str) -> Any:
+    if not path.is_file():
+        raise ConfigError(f"{what} {str(path)!r} does not exist; {hint}")
+    try:
+        return yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{what} {str(path)!r} is not valid YAML: {exc}") from exc
+
+
+def profile_path(profile: str | Path) -> Path:
+    """A profile by name (``quick``: ``pipeline/profiles/quick.yaml``) or by path."""
+    text = str(profile)
+    if text.endswith((".yaml", ".yml")) or "/" in text:
+        return Path(text)
+    return _pipeline_file(f"profiles/{text}.yaml")
+
+
+def with_profile(data: Mapping[str, Any], profile: Mapping[str, Any] | None,
+                 where: str) -> dict[str, Any]:
+    """``params.yaml`` data with a profile's sections laid over it, key by key."""
+    merged = {k: dict(v) if isinstance(v, Mapping) else v for k, v in data.items()}
+    for section, values in (profile or {}).items():
+        if section not in merged:
+            raise ConfigError(f"profile {where}: unknown section {section!r}; known: "
+                              f"{', '.join(merged)}.")
+        if not isinstance(values, Mapping):
+            raise ConfigError(f"profile {where}: section {section!r} must be a mapping.")
+        unknown = sorted(set(values) - set(merged[section]))
+        if unknown:
+            raise ConfigError(f"profile {where}: unknown parameter(s) "
+                              f"{', '.join(f'{section}.{u}' for u in unknown)}.")
+        merged[section].update(values)
+    return merged
+
+
+def load_params(path: str | Path | None = None, profile: str | Path | None = None) -> Params:
+    """Load and validate ``params.yaml``, optionally with a profile over it.
 
     Parameters
     ----------
     path
         The YAML file; ``None`` uses :func:`default_params_path`.
+    profile
+        A profile name or YAML file (:func:`profile_path`) whose sections override some
+        parameters, e.g. the quick profile's short training; ``None``: the paper's settings.
     """
     path = Path(path) if path is not None else default_params_path()
-    if not path.is_file():
-        raise ConfigError(f"params file {str(path)!r} does not exist; pass --params PATH "
-                          f"or run from the repository root (pipeline/params.yaml).")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"params file {str(path)!r} is not valid YAML: {exc}") from exc
+    data = _read_yaml(path, "params file", "pass --params PATH or run from the repository "
+                      "root (pipeline/params.yaml).")
+    if profile is not None:
+        where = profile_path(profile)
+        data = with_profile(data, _read_yaml(where, "profile", "pass a name of "
+                                             "pipeline/profiles/ (quick, full) or a path."),
+                            str(where))
     return params_from_dict(data)

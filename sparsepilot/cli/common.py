@@ -19,14 +19,18 @@ err_console = Console(stderr=True, highlight=False)
 
 PARAMS_OPTION = typer.Option(None, "--params", help="params.yaml to read "
                              "[default: pipeline/params.yaml]", dir_okay=False)
+PROFILE_OPTION = typer.Option(None, "--profile", help="A profile over params.yaml: quick, "
+                              "full (pipeline/profiles/<name>.yaml) or a YAML path.")
 SET_OPTION = typer.Option([], "--set", help="Override a parameter: section.name=value "
                           "(repeatable), e.g. --set scene.fetch_margin_m=200.")
 ARTIFACTS_OPTION = typer.Option(Path("artifacts"), "--artifacts",
                                 help="Root folder of the artifacts.", file_okay=False)
 
 
-def params_from_options(path: Path | None, overrides: list[str]) -> Params:
-    return apply_overrides(load_params(path), overrides)
+def params_from_options(path: Path | None, overrides: list[str],
+                        profile: str | None = None) -> Params:
+    """params.yaml, then the profile over it, then the --set overrides."""
+    return apply_overrides(load_params(path, profile), overrides)
 
 
 def parse_floats(text: str, n: int, option: str, example: str) -> tuple[float, ...]:

@@ -12,6 +12,7 @@ from ..errors import ConfigError
 from .common import (
     ARTIFACTS_OPTION,
     PARAMS_OPTION,
+    PROFILE_OPTION,
     SET_OPTION,
     console,
     guarded,
@@ -43,7 +44,8 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
              jobs: int = typer.Option(1, "--jobs", min=1, help="Worker processes."),
              logs: bool = typer.Option(True, "--logs/--no-logs",
                                        help="Write MCAP episode logs to artifacts/logs/."),
-             params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+             params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
+          set_: list[str] = SET_OPTION,
              artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Evaluate methods over fixed seeds; tables to artifacts/eval/<study>/, logs to
     artifacts/logs/<study>/."""
@@ -57,7 +59,7 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
         if all_cities and city:
             raise ConfigError("give either --all-cities or --city, not both.")
         # A --city may be any place with a scene artifact (also one built with --name).
-        p = params_from_options(params, set_)
+        p = params_from_options(params, set_, profile)
         chosen = studies_from_params(p)[study]
         cities = list(load_registry()) if all_cities else (city or None)
         with Progress(TextColumn("[bold]{task.description}"), BarColumn(),

@@ -13,6 +13,7 @@ from ..propagation.stage import build_bs_maps, build_uav_lattice
 from .common import (
     ARTIFACTS_OPTION,
     PARAMS_OPTION,
+    PROFILE_OPTION,
     SET_OPTION,
     console,
     guarded,
@@ -43,11 +44,12 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
           seed: int = typer.Option(0, "--seed", help="Seed of the paper-mode estimator."),
           uav_lattice: bool = typer.Option(False, "--uav-lattice",
                                            help="Also precompute every UAV lattice map."),
-          params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+          params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
+          set_: list[str] = SET_OPTION,
           artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Compute the city's BS maps (and the UAV lattice) into artifacts/radiomaps/<city>/."""
     def body() -> None:
-        p = params_from_options(params, set_)
+        p = params_from_options(params, set_, profile)
         with console.status(f"radio maps of {city}"):
             summary = build_bs_maps(artifacts / "scenes" / city, artifacts / "radiomaps" / city,
                                     p.radio, p.coverage, _fidelities(fidelity, p.radio.fidelity),
@@ -94,14 +96,15 @@ def show(city: str = CITY,
          fidelity: str | None = FIDELITY, engine: str = ENGINE,
          seed: int = typer.Option(0, "--seed"),
          out: Path | None = typer.Option(None, "--out", help="PNG to write."),
-         params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+         params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
+          set_: list[str] = SET_OPTION,
          artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Write a heat map of one transmitter's RSS (buildings drawn) and print its coverage."""
     def body() -> None:
         from ..propagation.plot import write_radio_map_png
         from ..propagation.stage import radio_map_for
 
-        p = params_from_options(params, set_)
+        p = params_from_options(params, set_, profile)
         position = parse_floats(tx, 3, "--tx", "0,0,120")
         modes = _fidelities(fidelity, p.radio.fidelity)
         if len(modes) != 1:
@@ -125,7 +128,8 @@ def compare(city: str = CITY,
             reference_samples: int = typer.Option(10_000_000, "--reference-samples"),
             reference_seeds: int = typer.Option(10, "--reference-seeds"),
             seed: int = typer.Option(0, "--seed"),
-            params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+            params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
+          set_: list[str] = SET_OPTION,
             artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Both engines, both fidelities, against a many-seed Sionna reference: PNG and table."""
     def body() -> None:
@@ -135,7 +139,7 @@ def compare(city: str = CITY,
         from ..propagation.plot import write_comparison_png
         from ..scene.export import read_scene
 
-        p = params_from_options(params, set_)
+        p = params_from_options(params, set_, profile)
         position = parse_floats(tx, 3, "--tx", "0,0,120")
         with console.status(f"comparing engines on {city}"):
             result = compare_engines(artifacts / "scenes" / city, p.radio, p.coverage,

@@ -25,6 +25,7 @@ from ..scene.stage import (
 from .common import (
     ARTIFACTS_OPTION,
     PARAMS_OPTION,
+    PROFILE_OPTION,
     SET_OPTION,
     console,
     env_path,
@@ -85,14 +86,15 @@ def fetch(city: str | None = CITY, name: str | None = NAME,
           default_height: float = DEFAULT_HEIGHT, source: str | None = SOURCE,
           osm_file: Path | None = OSM_FILE, osm_dir: Path | None = OSM_DIR,
           scene_dir: Path | None = SCENE_DIR,
-          params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+          params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
+          set_: list[str] = SET_OPTION,
           artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Get a place's buildings (OSM download, local OSM files, or an existing scene)."""
     def body() -> None:
         if source is not None and source not in SOURCES:
             raise ConfigError(f"--source {source!r} is not one of {', '.join(SOURCES)}.")
         place = place_from_options(city, name, center, bbox, default_height)
-        p = params_from_options(params, set_)
+        p = params_from_options(params, set_, profile)
         layout = ArtifactLayout(artifacts)
         if source == "scene":
             xml = _registry_scene_xml(place, scene_dir or env_path(SCENE_DIR_ENV))
@@ -116,12 +118,13 @@ def build(city: str | None = CITY, name: str | None = NAME,
           center: str | None = CENTER, bbox: str | None = BBOX,
           default_height: float = DEFAULT_HEIGHT, osm_file: Path | None = OSM_FILE,
           refetch: bool = typer.Option(False, "--refetch", help="Fetch again even if cached."),
-          params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+          params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
+          set_: list[str] = SET_OPTION,
           artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Build a scene from OSM buildings: footprints, heights, mesh, XML, features, preview."""
     def body() -> None:
         place = place_from_options(city, name, center, bbox, default_height)
-        p = params_from_options(params, set_)
+        p = params_from_options(params, set_, profile)
         with console.status(f"building {place.name}"):
             scene, _ = build_scene(place, p.scene, ArtifactLayout(artifacts), osm_file=osm_file,
                                    osm_dir=env_path(OSM_DIR_ENV), refetch=refetch,
@@ -140,11 +143,12 @@ def import_(city: str | None = CITY, name: str | None = NAME,
                 None, "--scene-xml", exists=True, dir_okay=False,
                 help="Scene XML; default: the registry's scene under --scene-dir."),
             scene_dir: Path | None = SCENE_DIR,
-            params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+            params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
+          set_: list[str] = SET_OPTION,
             artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Import existing Sionna/Mitsuba scenes (XML + PLY) as scene artifacts."""
     def body() -> None:
-        p = params_from_options(params, set_)
+        p = params_from_options(params, set_, profile)
         layout = ArtifactLayout(artifacts)
         directory = scene_dir or env_path(SCENE_DIR_ENV)
         if all_cities:

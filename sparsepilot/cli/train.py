@@ -12,6 +12,7 @@ from ..errors import ConfigError
 from .common import (
     ARTIFACTS_OPTION,
     PARAMS_OPTION,
+    PROFILE_OPTION,
     SET_OPTION,
     console,
     guarded,
@@ -24,7 +25,8 @@ def train(method: str = typer.Option("sparsepilot", "--method",
           city: str | None = typer.Option(None, "--city", help="[default: sac.train_city]"),
           steps: int | None = typer.Option(None, "--steps", help="[default: sac.total_steps]"),
           seed: int | None = typer.Option(None, "--seed", help="[default: sac.seed]"),
-          params: Path | None = PARAMS_OPTION, set_: list[str] = SET_OPTION,
+          params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
+          set_: list[str] = SET_OPTION,
           artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Train a SAC agent (SparsePilot, w/o UCB, or Raw SAC) into artifacts/models/<method>/."""
     def body() -> None:
@@ -32,7 +34,7 @@ def train(method: str = typer.Option("sparsepilot", "--method",
 
         if method not in METHODS:
             raise ConfigError(f"--method {method!r} is not one of {', '.join(METHODS)}.")
-        p = params_from_options(params, set_)
+        p = params_from_options(params, set_, profile)
         total = steps or p.sac.total_steps
         with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                       TextColumn("{task.completed}/{task.total} steps"), TimeElapsedColumn(),

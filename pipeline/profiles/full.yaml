@@ -1,0 +1,2 @@
+# The paper's full settings: nothing over pipeline/params.yaml.
+{}
