@@ -20,6 +20,7 @@ import numpy as np
 from sparsepilot.agents.sac import train_sac
 from sparsepilot.config import load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
+from sparsepilot.propagation.stage import cache_dirs
 from sparsepilot.scene.export import read_scene
 
 
@@ -30,7 +31,8 @@ def main() -> None:
     args = parser.parse_args()
     params = load_params()
     scene = read_scene(args.artifacts / "scenes" / "raleigh")
-    env = SparsePilotEnv(scene, params, cache_dir=str(args.artifacts / "radiomaps" / "raleigh"))
+    bs_dir, uav_dir = cache_dirs(args.artifacts, "raleigh")
+    env = SparsePilotEnv(scene, params, cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir))
     rng = np.random.default_rng(0)
     times, episode = [], 0
     while len(times) < 300:

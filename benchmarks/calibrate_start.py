@@ -19,6 +19,7 @@ import numpy as np
 
 from sparsepilot.config import load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
+from sparsepilot.propagation.stage import cache_dirs
 from sparsepilot.scene.export import read_scene
 
 
@@ -42,7 +43,8 @@ def main() -> None:
         cells, everything = [], []
         for city in args.cities:
             env = SparsePilotEnv(read_scene(args.artifacts / "scenes" / city), params,
-                                 cache_dir=str(args.artifacts / "radiomaps" / city))
+                                 cache_dir=str(cache_dirs(args.artifacts, city)[0]),
+                                 uav_cache_dir=str(cache_dirs(args.artifacts, city)[1]))
             seeds = range(base.eval.seed, base.eval.seed + args.episodes)
             coverage = np.array([env.reset(seed=s)[1]["coverage"] for s in seeds]) * 100
             everything.append(coverage.mean())

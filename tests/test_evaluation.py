@@ -112,8 +112,12 @@ def test_episode_metrics_from_a_record(town, small):
 
 def test_missing_inputs_name_the_stage_to_run(artifacts, small, tmp_path):
     study = studies_from_params(small)["cross-city"]
+    bare = tmp_path / "bare"  # the town's scene and radio maps, no models
+    for stage in ("scenes", "radiomaps"):
+        (bare / stage).mkdir(parents=True)
+        (bare / stage / "town").symlink_to(artifacts / stage / "town")
     with pytest.raises(ArtifactError, match="sparsepilot train --method sparsepilot"):
-        evaluate_study(study, small, artifacts, cities=["town"], methods=["sparsepilot"],
+        evaluate_study(study, small, bare, cities=["town"], methods=["sparsepilot"],
                        episodes=1)
     with pytest.raises(ArtifactError, match="scenes build --city nowhere"):
         evaluate_study(study, small, artifacts, cities=["nowhere"], methods=["static"])
@@ -151,6 +155,6 @@ def test_cli_eval_and_its_errors(artifacts, small, tmp_path):
     assert "Static" in result.output
     bad = runner.invoke(app, ["eval", "--study", "nope", "--artifacts", str(tmp_path)])
     assert bad.exit_code == 1 and "--study 'nope'" in bad.output
-    missing = runner.invoke(app, ["eval", "--city", "town", "--methods", "raw-sac",
+    missing = runner.invoke(app, ["eval", "--city", "nowhere", "--methods", "static",
                                   "--artifacts", str(artifacts)])
-    assert missing.exit_code == 1 and "sparsepilot train --method raw-sac" in missing.output
+    assert missing.exit_code == 1 and "scenes build --city nowhere" in missing.output

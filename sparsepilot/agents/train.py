@@ -12,6 +12,7 @@ from ..artifacts import atomic_directory, write_manifest
 from ..config import Params
 from ..env.sparsepilot_env import SparsePilotEnv
 from ..errors import ArtifactError
+from ..propagation.stage import cache_dirs
 from ..scene.export import read_scene
 from .sac import env_kwargs_for, train_sac
 
@@ -30,7 +31,8 @@ def train_method(method: str, city: str, params: Params, artifacts: Path,
         raise ArtifactError(f"no scene for {city!r} in {scene_dir}: run 'sparsepilot scenes "
                             f"build --city {city}' (or 'scenes import') first.")
     scene = read_scene(scene_dir)
-    env = SparsePilotEnv(scene, params, cache_dir=str(artifacts / "radiomaps" / city),
+    bs_dir, uav_dir = cache_dirs(artifacts, city)
+    env = SparsePilotEnv(scene, params, cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir),
                          **env_kwargs_for(method))
     start = time.perf_counter()
     model, curves = train_sac(env, params.sac, steps, seed, progress)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import typer
 
 from .evaluate import evaluate
+from .figures import figures
 from .logs import app as logs_app
 from .radiomap import app as radiomap_app
 from .scenes import app as scenes_app
@@ -21,6 +22,7 @@ app.add_typer(radiomap_app, name="radiomap")
 app.add_typer(logs_app, name="logs")
 app.command("train")(train)
 app.command("eval")(evaluate)
+app.command("figures")(figures)
 
 
 @app.callback()

@@ -9,7 +9,7 @@ from rich.progress import Progress, TimeElapsedColumn
 from rich.table import Table
 
 from ..errors import RadioMapError
-from ..propagation.stage import build_bs_maps, build_uav_lattice
+from ..propagation.stage import build_bs_maps, build_uav_lattice, cache_dirs
 from .common import (
     ARTIFACTS_OPTION,
     PARAMS_OPTION,
@@ -78,7 +78,7 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
                         progress.update(task, completed=done, total=total)
 
                     lattice = build_uav_lattice(
-                        artifacts / "scenes" / city, artifacts / "radiomaps" / city, p.radio,
+                        artifacts / "scenes" / city, cache_dirs(artifacts, city)[1], p.radio,
                         p.episode.uav_z_range_m, mode, seed, progress=advance, engine=engine)
                 console.print(f"UAV lattice ({mode}): {lattice['points']} maps at "
                               f"{lattice['quantum_m'][0]:g} m x {lattice['quantum_m'][1]:g} m "
@@ -111,7 +111,7 @@ def show(city: str = CITY,
             raise RadioMapError("radiomap show draws one fidelity: --fidelity paper|converged.")
         radio_map, scene = radio_map_for(artifacts, city, position, kind, p.radio, modes[0],
                                          seed, engine)
-        path = out or artifacts / "radiomaps" / city / (
+        path = out or artifacts / "views" / city / (
             f"show-{engine}-{modes[0]}-{kind}-" + "_".join(f"{v:g}" for v in position) + ".png")
         write_radio_map_png(radio_map, scene, path, p.coverage.threshold_dbm)
         share = radio_map.coverage_share(p.coverage.threshold_dbm)
@@ -144,7 +144,7 @@ def compare(city: str = CITY,
         with console.status(f"comparing engines on {city}"):
             result = compare_engines(artifacts / "scenes" / city, p.radio, p.coverage,
                                      position, reference_samples, reference_seeds, seed)
-        out = artifacts / "radiomaps" / city / "compare"
+        out = artifacts / "views" / city / "compare"
         stem = "uav_" + "_".join(f"{v:g}" for v in position)
         write_comparison_png(result.maps, read_scene(artifacts / "scenes" / city),
                              out / f"{stem}.png", p.coverage.threshold_dbm)

@@ -69,7 +69,9 @@ class SparsePilotEnv(gym.Env):
     imperfections
         Noise, delay and localisation error of the reports.
     cache_dir
-        The radio-map cache (``artifacts/radiomaps/<city>``), or None for memory only.
+        The BS maps' cache (``artifacts/radiomaps/<city>``), or None for memory only.
+    uav_cache_dir
+        The UAV maps' cache (``artifacts/uav-maps/<city>``); None: ``cache_dir``.
     engine, fidelity
         Radio engine and fidelity; None takes ``radio.fidelity``.
     """
@@ -78,7 +80,8 @@ class SparsePilotEnv(gym.Env):
 
     def __init__(self, scene: SceneArtifact, params: Params, probing: str = "ucb",
                  observation: str = "belief", imperfections: Imperfections = Imperfections(),
-                 cache_dir: str | None = None, engine: str = "embree",
+                 cache_dir: str | None = None, uav_cache_dir: str | None = None,
+                 engine: str = "embree",
                  fidelity: str | None = None, radio_seed: int = 0) -> None:
         if observation not in OBSERVATIONS:
             raise ValueError(f"observation {observation!r} is not one of {OBSERVATIONS}")
@@ -93,8 +96,8 @@ class SparsePilotEnv(gym.Env):
         self.bs_mask = np.zeros(MAX_BS)
         for k, bs in enumerate(stations):
             self.bs_positions[k], self.bs_mask[k] = bs.position, 1.0
-        self._radio = self._make_radio(cache_dir, engine, fidelity or params.radio.fidelity,
-                                       radio_seed)
+        self._radio = self._make_radio(cache_dir, uav_cache_dir or cache_dir, engine,
+                                       fidelity or params.radio.fidelity, radio_seed)
         e, m = params.episode, params.episode.n_uavs
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(3 * m,), dtype=np.float32)
         low, high = self._bounds()
@@ -102,15 +105,16 @@ class SparsePilotEnv(gym.Env):
         self._limits = np.array([e.max_dxy_m, e.max_dxy_m, e.max_dz_m])
 
     # --- radio ---------------------------------------------------------------------------
-    def _make_radio(self, cache_dir, engine, fidelity, seed) -> _Radio:
+    def _make_radio(self, cache_dir, uav_cache_dir, engine, fidelity, seed) -> _Radio:
         radio = self.params.radio
         geometry = geometry_from_scene(self.scene)
         grid = grid_for(self.half, radio)
         cache = RadioMapCache(cache_dir) if cache_dir else None
+        uav_cache = RadioMapCache(uav_cache_dir) if uav_cache_dir else None
         solver = solver_for(engine, radio, fidelity)
         bs = tuple(cache.get(solver, geometry, tx, grid, seed) if cache else
                    solver(geometry, tx, grid, seed) for tx in bs_transmitters(self.scene, radio))
-        return _Radio(uav_provider(geometry, grid, radio, fidelity, cache, seed, engine), bs,
+        return _Radio(uav_provider(geometry, grid, radio, fidelity, uav_cache, seed, engine), bs,
                       grid)
 
     def _rss(self, uavs: np.ndarray) -> np.ndarray:  # [n_uav + n_bs, N_u] [dBm]

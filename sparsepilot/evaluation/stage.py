@@ -26,6 +26,7 @@ from ..cities import load_registry
 from ..config import Params, apply_overrides
 from ..env.sparsepilot_env import SparsePilotEnv
 from ..errors import ArtifactError
+from ..propagation.stage import cache_dirs
 from ..scene.export import read_scene
 from .methods import METHODS, check_methods, model_path, policy_for
 from .metrics import METRICS, cross_city_table, episode_metrics, paired_table, summary_table
@@ -93,9 +94,10 @@ def _run_task(task: _Task, params: Params, artifacts: Path, episodes: int, seed:
     method = METHODS[task.method]
     p = apply_overrides(params, list(task.variant.overrides))
     scene = read_scene(artifacts / "scenes" / task.city)
+    bs_dir, uav_dir = cache_dirs(artifacts, task.city)
     env = SparsePilotEnv(scene, p, probing=method.probing, observation=method.observation,
                          imperfections=task.variant.imperfections,
-                         cache_dir=str(artifacts / "radiomaps" / task.city))
+                         cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir))
     policy = policy_for(method, artifacts / "models")
     log = contextlib.nullcontext()
     if log_dir is not None:

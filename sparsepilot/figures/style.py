@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import functools
 import os
-import tempfile
+import textwrap
+import uuid
 from collections.abc import Callable, Iterable, Sequence
-from typing import BinaryIO
 from contextlib import suppress
 from pathlib import Path
+from typing import BinaryIO
 
 import matplotlib
 import numpy as np
@@ -21,14 +22,15 @@ import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from ..errors import ArtifactError
+from ..errors import ArtifactError, SparsePilotError
 from ..evaluation.methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
 from ..evaluation.metrics import METRICS
 
 __all__ = ["METHOD_ORDER", "METHOD_COLORS", "RSS_FLOOR_DBM", "DPI", "RC", "method_label",
-           "city_label", "city_color", "axis_label", "read_episodes", "episodes_note",
-           "mean_std", "city_average", "ordered", "styled", "new_figure", "grouped_bars",
-           "error_lines", "method_legend", "add_note", "city_bar_panels", "atomic_write", "savefig"]
+           "method_color", "city_label", "city_color", "axis_label", "read_episodes",
+           "episodes_note", "mean_std", "city_average", "spread_summary", "single_method",
+           "ordered", "styled", "new_figure", "grouped_bars", "error_lines", "title_legend",
+           "method_legend", "add_note", "city_bar_panels", "atomic_write", "savefig"]
 
 #: Every figure lists methods in this order: baselines first, SparsePilot last (SPEC 6).
 METHOD_ORDER = tuple(dict.fromkeys(MAIN_METHODS + MOTIVATION_METHODS + tuple(METHODS)))
@@ -38,7 +40,7 @@ METHOD_COLORS = {
     "sparsepilot-random": "#009E73", "sparsepilot-epsilon": "#56B4E9",
     "sparsepilot": "#0072B2", "open-loop": "#A6761D", "closed-loop": "#6A3D9A",
 }
-_CITY_PALETTE = ("#1b9e77", "#d95f02", "#7570b3", "#e7298a", "#66a61e", "#e6ab02", "#a6761d")
+_CITY_PALETTE = ("#d62728", "#2ca02c", "#9467bd", "#8c564b", "#1f77b4", "#ff7f0e", "#17becf")
 #: Bars of RSS start at the maps' clip floor [dBm], so their length is the RSS above it.
 RSS_FLOOR_DBM = -140.0
 DPI = 150
@@ -64,9 +66,12 @@ def method_color(method: str) -> str:
 
 @functools.cache
 def _display_names() -> dict[str, str]:
+    import yaml
+
     from ..cities import load_registry
 
-    with suppress(Exception):  # a figure of a custom place still draws, under its key
+    # An unreadable registry costs only the display names: figures still draw, under keys.
+    with suppress(SparsePilotError, OSError, KeyError, TypeError, yaml.YAMLError):
         return {name: place.display_name for name, place in load_registry().items()}
     return {}
 
@@ -112,12 +117,13 @@ def read_episodes(artifacts: Path, study: str, columns: Iterable[str] = ()) -> p
     return frame
 
 
-def episodes_note(frame: pd.DataFrame, keys: Sequence[str]) -> str:
-    """``"20 episodes per city and method"`` (a range where the groups differ)."""
+def episodes_note(frame: pd.DataFrame, keys: Sequence[str], per: str | None = None) -> str:
+    """``"20 episodes per city and method"`` (a range where the groups differ); ``per``
+    names the group instead of the keys."""
     sizes = frame.groupby(list(keys), sort=False).size()
     count = f"{sizes.min()}" if sizes.min() == sizes.max() else f"{sizes.min()}-{sizes.max()}"
     names = [k.replace("_", " ") for k in keys]
-    per = names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+    per = per or (names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1])
     return f"{count} episode{'s' if sizes.max() > 1 else ''} per {per}"
 
 
@@ -133,6 +139,24 @@ def city_average(frame: pd.DataFrame, keys: Sequence[str], metric: str) -> pd.Da
     those city means (how the paper's tables average; ``n`` counts cities)."""
     per_city = frame.groupby([*keys, "city"], sort=False)[metric].mean().reset_index()
     return mean_std(per_city, keys, metric)
+
+
+def spread_summary(frame: pd.DataFrame, keys: Sequence[str], metric: str
+                   ) -> tuple[pd.DataFrame, str]:
+    """:func:`mean_std` for one city, :func:`city_average` for several; and what the std is
+    across, for the figure's note."""
+    cities = frame["city"].nunique()
+    if cities > 1:
+        return city_average(frame, keys, metric), f"std across the {cities} city means"
+    return mean_std(frame, keys, metric), "std across episodes"
+
+
+def single_method(frame: pd.DataFrame) -> tuple[pd.DataFrame, str]:
+    """The rows of the study's one method: SparsePilot where it ran (the sweeps are of it),
+    else the last in :data:`METHOD_ORDER`."""
+    methods = ordered(frame["method"])
+    method = "sparsepilot" if "sparsepilot" in methods else methods[-1]
+    return frame[frame["method"] == method], method
 
 
 def ordered(methods: Iterable[str]) -> list[str]:
@@ -200,23 +224,36 @@ def error_lines(ax: Axes, series: Sequence[tuple[str, pd.DataFrame, dict]], x: s
         table = table.sort_values(x)
         shift = (k - (len(series) - 1) / 2) * dodge
         ax.errorbar(table[x].to_numpy(float) + shift, table["mean"], yerr=table["std"],
-                    label=label, marker="o", markersize=4, linewidth=1.4, **style)
+                    label=label, **{"marker": "o", "markersize": 4, "linewidth": 1.4, **style})
     ax.set_ylabel(axis_label(metric))
 
 
-def method_legend(fig: Figure, methods: Sequence[str], ncol: int | None = None) -> None:
-    """One legend of method colours above every panel, so it never covers data."""
+def title_legend(fig: Figure, handles: Sequence, title: str, ncol: int) -> None:
+    """The figure's title with a legend under it, above every panel, so it never covers
+    data. (A suptitle and an outside legend would overlap in constrained layout: both
+    claim the top edge; as the legend's title they stack.)"""
+    fig.legend(handles=handles, loc="outside upper center", ncol=ncol, frameon=False,
+               title=title, title_fontproperties={"size": RC["axes.titlesize"] + 1})
+
+
+def method_legend(fig: Figure, methods: Sequence[str], title: str, ncol: int | None = None,
+                  lines: bool = False, labels: Sequence[str] | None = None) -> None:
+    """:func:`title_legend` of the method colours, as patches (bars) or ``lines``."""
+    from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    handles = [Patch(color=method_color(m), label=method_label(m)) for m in methods]
-    fig.legend(handles=handles, loc="outside upper center", ncol=ncol or min(len(methods), 4),
-               frameon=False)
+    labels = labels or [method_label(m) for m in methods]
+    handles = [Line2D([], [], color=method_color(m), marker="o" if lines else None,
+                      markersize=4, label=label) if lines else
+               Patch(color=method_color(m), label=label) for m, label in zip(methods, labels)]
+    title_legend(fig, handles, title, ncol or min(len(methods), 4))
 
 
 def add_note(fig: Figure, text: str) -> None:
-    """A caption-like note under the panels: what the error bars are, how many episodes."""
-    fig.text(0.5, 0.0, text, ha="center", va="top", fontsize=7.5, color="#444444",
-             wrap=True, transform=fig.transFigure)
+    """A caption-like note under the panels: what the error bars are, how many episodes.
+    As the figure's x label it gets its own room in the layout."""
+    width = int(fig.get_figwidth() * 17)  # characters per line at 7.5 pt
+    fig.supxlabel(textwrap.fill(text, width), fontsize=7.5, color="#444444")
 
 
 def atomic_write(path: Path, write: Callable[[BinaryIO], None]) -> Path:
@@ -224,14 +261,14 @@ def atomic_write(path: Path, write: Callable[[BinaryIO], None]) -> Path:
     it, so that a reader never sees a half-written file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    # Opened with open(), not mkstemp: the file gets the umask's mode, not 0600.
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
     try:
-        with os.fdopen(fd, "wb") as fh:
+        with open(tmp, "xb") as fh:
             write(fh)
         os.replace(tmp, path)
     except BaseException:
-        with suppress(FileNotFoundError):
-            os.unlink(tmp)
+        tmp.unlink(missing_ok=True)
         raise
     return path
 
@@ -273,8 +310,7 @@ def city_bar_panels(frame: pd.DataFrame, metrics: Sequence[str], title: str,
             table = pd.concat([table, city_average(frame, ["method"], metric).assign(
                 city="average")])
         grouped_bars(ax, table, "city", groups, methods, metric, labels, separate_last=average)
-    fig.suptitle(title)
-    method_legend(fig, methods, ncol=min(len(methods), 4 if stacked else len(methods)))
+    method_legend(fig, methods, title, ncol=min(len(methods), 4 if stacked else len(methods)))
     note = f"Error bars: std across episodes ({episodes_note(frame, ['city', 'method'])})"
     if average:
         note += f"; average: mean and std across the {len(cities)} city means"

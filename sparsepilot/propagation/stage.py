@@ -21,7 +21,7 @@ from .solver import EmbreeSolver
 from .transmitter import Transmitter
 from .uav import UAVMapProvider
 
-__all__ = ["ENGINES", "solver_for", "grid_for", "bs_transmitters", "uav_transmitter",
+__all__ = ["ENGINES", "solver_for", "grid_for", "bs_transmitters", "uav_transmitter", "cache_dirs",
            "build_bs_maps", "radio_map_for", "uav_provider", "lattice_points",
            "build_uav_lattice"]
 
@@ -123,6 +123,13 @@ def _write_stage_manifest(cache_dir: Path, scene, radio: RadioParams, coverage: 
     os.replace(tmp, path)
 
 
+def cache_dirs(artifacts: Path, city: str) -> tuple[Path, Path]:
+    """The radio-map caches of a city: BS maps (the radio-map stage's output, which DVC
+    tracks) and UAV maps (a memo that training and evaluation fill as UAVs move, or that
+    ``radiomap build --uav-lattice`` precomputes; safe to delete)."""
+    return artifacts / "radiomaps" / city, artifacts / "uav-maps" / city
+
+
 def radio_map_for(artifacts: Path, city: str, position: tuple[float, float, float],
                   kind: str, radio: RadioParams, fidelity: str, seed: int = 0,
                   engine: str = "embree"):
@@ -131,7 +138,8 @@ def radio_map_for(artifacts: Path, city: str, position: tuple[float, float, floa
     geometry = geometry_from_scene(scene)
     tx = Transmitter(f"{kind}-show", tuple(float(v) for v in position), kind,
                      radio.tx_power_dbm, radio.antenna_pattern, radio.polarization)
-    radio_map = RadioMapCache(artifacts / "radiomaps" / city).get(
+    bs_dir, uav_dir = cache_dirs(artifacts, city)
+    radio_map = RadioMapCache(bs_dir if kind == "bs" else uav_dir).get(
         solver_for(engine, radio, fidelity), geometry, tx, grid_for(scene.half_size_m, radio),
         seed)
     return radio_map, scene

@@ -1,0 +1,42 @@
+"""The paper's figures (SPEC section 7), each made from artifacts alone.
+
+Every figure function has the signature ``make_<name>(artifacts, out_dir) -> list[Path]``:
+it reads ``artifacts/`` (eval episodes, training curves, episode logs, the radio-map cache),
+never trains or evaluates, writes ``<out_dir>/<name>.pdf`` and ``.png`` and returns their
+paths; a missing input raises :class:`~sparsepilot.errors.ArtifactError` naming the command
+that makes it. :data:`FIGURES` lists them in the paper's order.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from .budget import make_budget
+from .cross_city import make_cross_city
+from .fairness import make_fairness
+from .fidelity import make_fidelity
+from .horizon import make_horizon
+from .motivation import make_motivation
+from .probing_table import make_probing_table
+from .robustness import make_robustness
+from .rss_maps import make_rss_maps
+from .training import make_training
+
+__all__ = ["FIGURES", "make_rss_maps", "make_motivation", "make_training", "make_cross_city",
+           "make_horizon", "make_budget", "make_robustness", "make_fairness",
+           "make_fidelity", "make_probing_table"]
+
+#: figure name -> function, in the paper's order.
+FIGURES: dict[str, Callable[..., list[Path]]] = {
+    "rss_maps": make_rss_maps,
+    "motivation": make_motivation,
+    "training": make_training,
+    "cross_city": make_cross_city,
+    "horizon": make_horizon,
+    "budget": make_budget,
+    "robustness": make_robustness,
+    "fairness": make_fairness,
+    "fidelity": make_fidelity,
+    "probing_table": make_probing_table,
+}

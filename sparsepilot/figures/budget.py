@@ -1,0 +1,76 @@
+"""Probing budget: coverage against the measurements it costs (SPEC 7)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .style import (
+    add_note,
+    axis_label,
+    city_label,
+    episodes_note,
+    method_color,
+    method_label,
+    new_figure,
+    read_episodes,
+    savefig,
+    single_method,
+    spread_summary,
+    styled,
+)
+
+__all__ = ["make_budget"]
+
+_KEYS = ["cells_per_step", "users_per_cell"]
+
+
+@styled
+def make_budget(artifacts: Path, out_dir: Path) -> list[Path]:
+    """Coverage against measurements per episode, one point per budget K_c x K_u (study
+    ``budget``), std error bars on both axes.
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/budget.pdf`` and ``.png``.
+    """
+    frame, method = single_method(read_episodes(artifacts, "budget",
+                                                [*_KEYS, "coverage", "measurements"]))
+    coverage, spread = spread_summary(frame, _KEYS, "coverage")
+    cost, _ = spread_summary(frame, _KEYS, "measurements")
+    points = coverage.merge(cost, on=_KEYS, suffixes=("", "_x")).sort_values("mean_x")
+    fig, axes = new_figure(1, 1, (5.6, 3.8))
+    ax = axes[0, 0]
+    color = method_color(method)
+    ax.plot(points["mean_x"], points["mean"], color=color, alpha=0.35, linewidth=1)
+    ax.errorbar(points["mean_x"], points["mean"], xerr=points["std_x"], yerr=points["std"],
+                fmt="o", color=color, markersize=4.5, elinewidth=0.8)
+    for k, row in enumerate(points.itertuples()):
+        # Alternate above and below the curve: neighbouring budgets cost alike.
+        ax.annotate(f"{row.cells_per_step}×{row.users_per_cell}", (row.mean_x, row.mean),
+                    xytext=(5, 6 if k % 2 == 0 else -11), textcoords="offset points",
+                    fontsize=7.5)
+    ax.set_xlabel(axis_label("measurements"))
+    ax.set_ylabel(axis_label("coverage"))
+    _share_axis(ax, frame)
+    cities = ", ".join(city_label(c) for c in dict.fromkeys(frame["city"]))
+    ax.set_title(f"Probing budget: {method_label(method)} in {cities}")
+    add_note(fig, f"Labels: K_c cells × K_u users probed per step. Error bars: {spread} on "
+                  f"both axes ({episodes_note(frame, ['city', *_KEYS], 'budget')}).")
+    return savefig(fig, out_dir, "budget")
+
+
+def _share_axis(ax, frame) -> None:
+    """A top axis in percent of every user's every-step report, the paper's ~3 % budget;
+    drawn where the share is a fixed multiple of the count (one user count and horizon)."""
+    if "measurement_share" not in frame.columns:
+        return
+    probed = frame[frame["measurements"] > 0]
+    ratios = (probed["measurement_share"] / probed["measurements"]).to_numpy()
+    if len(ratios) == 0 or not np.allclose(ratios, ratios[0], rtol=1e-6):
+        return
+    scale = 100 * ratios[0]
+    top = ax.secondary_xaxis("top", functions=(lambda m: m * scale, lambda s: s / scale))
+    top.set_xlabel("share of all user reports [%]")

@@ -1,0 +1,62 @@
+"""Horizon: coverage and probing cost against the episode length T (SPEC 7)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .style import (
+    add_note,
+    city_average,
+    city_color,
+    city_label,
+    episodes_note,
+    error_lines,
+    mean_std,
+    method_label,
+    new_figure,
+    read_episodes,
+    savefig,
+    single_method,
+    styled,
+    title_legend,
+)
+
+__all__ = ["make_horizon"]
+
+#: The cities the paper draws besides the average.
+SHOWN_CITIES = ("raleigh", "boston")
+
+
+@styled
+def make_horizon(artifacts: Path, out_dir: Path) -> list[Path]:
+    """Coverage and measurements per episode against T (study ``horizon``): the cross-city
+    average (std across cities) and Raleigh and Boston (std across episodes).
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/horizon.pdf`` and ``.png``.
+    """
+    frame, method = single_method(read_episodes(artifacts, "horizon",
+                                                ["horizon", "coverage", "measurements"]))
+    cities = list(dict.fromkeys(frame["city"]))
+    # A study over other cities still shows two of them next to the average.
+    shown = [c for c in SHOWN_CITIES if c in cities] or cities[:2]
+    fig, axes = new_figure(1, 2, (7.4, 3.3))
+    for ax, metric in zip(axes.flat, ("coverage", "measurements")):
+        series = [(city_label(c), mean_std(frame[frame["city"] == c], ["horizon"], metric),
+                   {"color": city_color(c), "linestyle": "--"}) for c in shown]
+        if len(cities) > 1:
+            series.insert(0, (f"average of {len(cities)} cities",
+                              city_average(frame, ["horizon"], metric),
+                              {"color": "black", "linewidth": 2}))
+        error_lines(ax, series, "horizon", metric, dodge=0.07)
+        ax.set_xlabel("horizon T [steps]")
+        ax.set_xticks(sorted(frame["horizon"].unique()))
+    handles, _ = axes[0, 0].get_legend_handles_labels()
+    title_legend(fig, handles, f"Horizon: {method_label(method)} with T steps per episode",
+                 ncol=len(handles))
+    add_note(fig, f"Error bars: std across episodes for one city "
+                  f"({episodes_note(frame, ['city', 'horizon'], 'city and T')}); "
+                  f"for the average, std across the city means.")
+    return savefig(fig, out_dir, "horizon")

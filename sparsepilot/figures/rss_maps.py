@@ -1,0 +1,175 @@
+"""RSS maps: one scene's dense best RSS under the initial and the methods' final deployments.
+
+The deployments come from the cross-city episode logs; the maps are rebuilt from the radio
+map cache exactly as the environment serves them (UAV positions snapped to the lattice), so
+the drawn map is the one the users' coverage was computed on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from matplotlib.collections import PolyCollection
+from matplotlib.lines import Line2D
+
+from ..config import Params, load_params
+from ..errors import ArtifactError
+from ..logs import read_log
+from ..propagation.cache import RadioMapCache
+from ..propagation.geometry import geometry_from_scene
+from ..propagation.stage import bs_transmitters, cache_dirs, grid_for, solver_for, uav_provider
+from ..scene.export import read_scene
+from .style import add_note, city_label, method_label, new_figure, savefig, styled, title_legend
+
+__all__ = ["make_rss_maps", "Deployment", "SHOWN_METHODS", "PREFERRED_CITY"]
+
+#: The methods whose final deployment is drawn, where their log exists.
+SHOWN_METHODS = ("static", "greedy", "sparsepilot")
+PREFERRED_CITY = "raleigh"
+#: Shared colour scale of every panel [dBm].
+SCALE_DBM = (-140.0, -40.0)
+_COVERED, _UNCOVERED = "#00e676", "#40c4ff"
+
+
+@dataclass(frozen=True)
+class Deployment:
+    """One panel: UAV positions [M, 3] [m], each user's best RSS [dBm] and the coverage."""
+
+    title: str
+    uavs: np.ndarray
+    user_rss_dbm: np.ndarray
+    coverage: float
+
+
+def _logs(artifacts: Path) -> tuple[str, dict[str, Path]]:
+    """The city drawn and its cross-city log per shown method."""
+    folder = Path(artifacts) / "logs" / "cross-city"
+    make = "run 'sparsepilot eval --study cross-city' first (it writes the logs)"
+    found: dict[str, dict[str, Path]] = {}
+    for path in sorted(folder.glob("*__*__default.mcap")):
+        city, method, _ = path.stem.split("__")
+        found.setdefault(city, {})[method] = path
+    usable = {c: {m: logs[m] for m in SHOWN_METHODS if m in logs} for c, logs in found.items()}
+    usable = {c: logs for c, logs in usable.items() if logs}
+    if not usable:
+        raise ArtifactError(f"no cross-city episode log of {', '.join(SHOWN_METHODS)} in "
+                            f"{str(folder)!r}: {make}.")
+    city = PREFERRED_CITY if PREFERRED_CITY in usable else next(iter(usable))
+    return city, usable[city]
+
+
+def _deployments(logs: dict[str, Path], seed: int | None) -> tuple[int, float, np.ndarray,
+                                                                   list[Deployment]]:
+    """The episode seed, threshold [dBm], users [N_u, 2] and the panels: the initial
+    deployment, then each method's final one, all from the same seed (same users, same
+    start)."""
+    records, threshold = {}, None
+    for method, path in logs.items():
+        log = read_log(path)
+        threshold = float(log.run["threshold_dbm"])
+        records[method] = {int(r.seed): r for r, _ in log.episodes}
+    common = sorted(set.intersection(*(set(r) for r in records.values())))
+    if seed is None and common:
+        seed = common[0]
+    if seed not in common:
+        raise ArtifactError(f"no episode of seed {seed} in every log of "
+                            f"{', '.join(str(p) for p in logs.values())}; seeds in all: "
+                            f"{common or 'none'}.")
+    first = records[next(iter(records))][seed]
+    panels = [Deployment("initial deployment", first.initial_uavs,
+                         first.initial_best_rss_dbm, first.initial_coverage)]
+    for method, by_seed in records.items():
+        record = by_seed[seed]
+        final = record.steps[-1]
+        panels.append(Deployment(f"{method_label(method)} after T = {final.t}", final.uavs,
+                                 final.best_rss_dbm, final.coverage))
+    return seed, threshold, first.users, panels
+
+
+def _best_rss(provider, bs_maps, uavs: np.ndarray) -> np.ndarray:
+    """Best RSS [dBm] per map cell over the UAVs' and the BSs' maps; NaN where no ray of
+    any transmitter arrives."""
+    maps = [provider.map_at(p) for p in uavs] + list(bs_maps)
+    best = np.max([np.where(m.reached, m.rss_dbm, -np.inf) for m in maps], axis=0)
+    return np.where(np.isfinite(best), best, np.nan)
+
+
+@styled
+def make_rss_maps(artifacts: Path, out_dir: Path, params: Params | None = None,
+                  seed: int | None = None) -> list[Path]:
+    """Dense best-RSS maps of one city (Raleigh, else the first with a cross-city log)
+    under the initial deployment and the final deployments of Static, Greedy and
+    SparsePilot, for one episode.
+
+    Parameters
+    ----------
+    params
+        The radio parameters the logs were made with (default: ``load_params()``).
+    seed
+        The episode (default: the first seed every log holds).
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/rss_maps.pdf`` and ``.png``.
+    """
+    artifacts = Path(artifacts)
+    params = params or load_params()
+    radio = params.radio
+    city, logs = _logs(artifacts)
+    seed, threshold, users, panels = _deployments(logs, seed)
+    scene = read_scene(artifacts / "scenes" / city)
+    bs_dir, uav_dir = cache_dirs(artifacts, city)
+    if not (bs_dir / "manifest.json").is_file():
+        raise ArtifactError(f"no radio maps for {city!r} in {str(bs_dir)!r}: run "
+                            f"'sparsepilot radiomap build --city {city}' first.")
+    geometry, grid = geometry_from_scene(scene), grid_for(scene.half_size_m, radio)
+    solver = solver_for("embree", radio, radio.fidelity)
+    bs_maps = [RadioMapCache(bs_dir).get(solver, geometry, tx, grid, seed=0)
+               for tx in bs_transmitters(scene, radio)]
+    provider = uav_provider(geometry, grid, radio, radio.fidelity, RadioMapCache(uav_dir))
+
+    h = scene.half_size_m
+    outlines = [np.asarray(p.exterior.coords)[:, :2] for p in scene.footprints.polygons()]
+    fig, axes = new_figure(1, len(panels), (2.9 * len(panels) + 1.0, 3.9),
+                           sharex=True, sharey=True)
+    for ax, panel in zip(axes.flat, panels):
+        ax.set_facecolor("#d9d9d9")
+        image = ax.imshow(_best_rss(provider, bs_maps, panel.uavs), origin="lower",
+                          extent=(-h, h, -h, h), cmap="inferno", vmin=SCALE_DBM[0],
+                          vmax=SCALE_DBM[1], interpolation="nearest")
+        ax.add_collection(PolyCollection(outlines, facecolors="none", edgecolors="white",
+                                         linewidths=0.35, alpha=0.7))
+        covered = panel.user_rss_dbm >= threshold
+        ax.scatter(*users[covered].T, s=7, color=_COVERED, edgecolors="black",
+                   linewidths=0.3, zorder=3)
+        ax.scatter(*users[~covered].T, s=9, color=_UNCOVERED, marker="x", linewidths=0.8,
+                   zorder=3)
+        # Unclipped: a UAV at the region's edge (the depot) stays visible.
+        ax.scatter(panel.uavs[:, 0], panel.uavs[:, 1], s=45, marker="^", color="white",
+                   edgecolors="black", linewidths=0.8, zorder=4, clip_on=False)
+        ax.set_title(f"{panel.title}\ncoverage {100 * panel.coverage:.1f} %")
+        ax.set_xlabel("east [m]")
+        ax.set_xlim(-h, h)
+        ax.set_ylim(-h, h)
+        ax.set_aspect("equal")
+        ax.grid(False)
+    axes[0, 0].set_ylabel("north [m]")
+    bar = fig.colorbar(image, ax=list(axes.flat), shrink=0.85, pad=0.02)
+    bar.set_label("best RSS [dBm]")
+    bar.ax.axhline(threshold, color="white", linewidth=1.2)
+    handles = [Line2D([], [], marker="^", linestyle="", color="white", markeredgecolor="black",
+                      label="UAV"),
+               Line2D([], [], marker="o", linestyle="", color=_COVERED, markeredgecolor="black",
+                      markersize=4, label=f"covered user (≥ {threshold:g} dBm)"),
+               Line2D([], [], marker="x", linestyle="", color=_UNCOVERED, label="uncovered user")]
+    detail = (f"{radio.samples_per_tx:,} samples per transmitter" if radio.fidelity == "paper"
+              else "converged maps")
+    title_legend(fig, handles, f"{city_label(city)}: best RSS over UAVs and base stations "
+                               f"({radio.fidelity} fidelity, {detail})", ncol=3)
+    add_note(fig, f"One episode (seed {seed}) of the cross-city logs; the same users and start "
+                  f"for every method. Grey: no ray reaches the cell. White line on the colour "
+                  f"bar: the coverage threshold.")
+    return savefig(fig, out_dir, "rss_maps")
