@@ -96,10 +96,10 @@ sac:
 eval:
   episodes: 20                      # paper
   seed: 1000                        # ours: episode e uses seed + e
+  cities: [raleigh, atlanta, boston, chicago, los_angeles, san_francisco, seattle]  # paper
 
 studies:                            # SPEC section 7; each study's points (ours unless noted)
   horizons: [1, 2, 3, 4, 5]         # paper: T = 1..5, averaged over cities and in Raleigh, Boston
-  horizon_cities: [raleigh, boston] # paper: shown besides the cross-city average
   budgets: [[1, 1], [1, 2], [2, 2], [3, 2], [2, 4], [4, 3], [4, 4], [6, 4]]  # [K_c, K_u] pairs
   budget_city: raleigh              # paper
   rss_noise_db: [0.0, 1.0, 2.0, 4.0, 6.0]      # paper: 0..6 dB

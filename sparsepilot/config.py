@@ -243,9 +243,11 @@ class SACParams:
 class EvalParams:
     episodes: int
     seed: int
+    cities: tuple[str, ...]  # evaluated by default (studies with cities of their own aside)
 
     def __post_init__(self) -> None:
         _check(self.episodes >= 1, "eval", "episodes", self.episodes, ">= 1")
+        _check(len(self.cities) >= 1, "eval", "cities", self.cities, "at least one city")
 
 
 @dataclass(frozen=True)
@@ -253,7 +255,6 @@ class StudiesParams:
     """The points of the studies of SPEC section 7 (and the twin-fidelity study)."""
 
     horizons: tuple[int, ...]
-    horizon_cities: tuple[str, ...]
     budgets: tuple[tuple[int, int], ...]  # (K_c, K_u)
     budget_city: str
     rss_noise_db: tuple[float, ...]  # [dB]

@@ -4,9 +4,9 @@ sac:
   total_steps: 1500
 eval:
   episodes: 3
+  cities: [raleigh, boston]     # Raleigh (trained in) and one unseen city
 studies:
   horizons: [1, 3, 5]
-  horizon_cities: [raleigh, boston]
   budgets: [[1, 1], [3, 2], [6, 4]]
   rss_noise_db: [0.0, 6.0]
   delay_steps: [0, 2]

@@ -11,6 +11,7 @@ from .evaluate import evaluate
 from .figures import figures
 from .logs import app as logs_app
 from .radiomap import app as radiomap_app
+from .report import report
 from .scenes import app as scenes_app
 from .train import train
 
@@ -23,6 +24,7 @@ app.add_typer(logs_app, name="logs")
 app.command("train")(train)
 app.command("eval")(evaluate)
 app.command("figures")(figures)
+app.command("report")(report)
 
 
 @app.callback()

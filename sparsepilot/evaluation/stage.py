@@ -13,6 +13,7 @@ import contextlib
 import dataclasses
 import json
 import re
+import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -22,7 +23,6 @@ from typing import Any
 import pandas as pd
 
 from ..artifacts import atomic_directory, json_bytes, sha256_bytes, sha256_file, write_manifest
-from ..cities import load_registry
 from ..config import Params, apply_overrides
 from ..env.sparsepilot_env import SparsePilotEnv
 from ..errors import ArtifactError
@@ -219,7 +219,7 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
     Parameters
     ----------
     cities, methods
-        Subsets (default: the study's; a study over every city uses the registry).
+        Subsets (default: the study's; a study over every city uses ``eval.cities``).
     episodes, seed
         Episodes per (city, method, variant) and the first seed (``eval.*`` by default);
         episode ``e`` uses ``seed + e`` for every method, so the differences are paired.
@@ -228,11 +228,12 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
     progress
         Called with (episodes done, episodes in all).
     """
-    cities = list(cities or study.cities or load_registry())
+    cities = list(cities or study.cities or params.eval.cities)
     chosen = check_methods(methods or study.methods)
     episodes = episodes or params.eval.episodes
     seed = params.eval.seed if seed is None else seed
     out_dir = artifacts / "eval" / study.name
+    start = time.perf_counter()
     if study.derived_from is not None:
         source = artifacts / "eval" / study.derived_from / "episodes.parquet"
         if not source.is_file():
@@ -289,5 +290,6 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
         write_manifest(tmp, stage="eval", inputs={"study": study.name, **inputs},
                        params={k: dataclasses.asdict(getattr(params, k)) for k in _SECTIONS},
                        summary={"episodes": len(frame), "cities": cities,
-                                "methods": [m.name for m in chosen]})
+                                "methods": [m.name for m in chosen], "jobs": jobs,
+                                "seconds": round(time.perf_counter() - start, 1)})
     return EvalResult(study.name, out_dir, frame, tables)

@@ -48,7 +48,7 @@ class Study:
     name: str
     title: str
     methods: tuple[str, ...]
-    cities: tuple[str, ...] | None = None  # None: every city of the registry
+    cities: tuple[str, ...] | None = None  # None: eval.cities
     variants: tuple[Variant, ...] = (DEFAULT,)
     derived_from: str | None = None
     metrics: tuple[str, ...] = ("coverage", "coverage_gain", "mean_rss_dbm", "measurements")

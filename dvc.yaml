@@ -1,0 +1,172 @@
+# `dvc repro` regenerates every table and figure of the paper from OSM data (or local OSM
+# files, or existing scenes: pipeline/run.yaml). Every stage is one `sparsepilot` command
+# and lists exactly the parameters it reads.
+vars:
+  - pipeline/run.yaml
+
+stages:
+  fetch:
+    foreach: ${cities}
+    do:
+      cmd: sparsepilot scenes fetch --city ${item} --source ${scenes.source} ${scenes.args}
+        --profile ${profile}
+      deps:
+        - pipeline/cities.yaml
+        - pipeline/profiles/${profile}.yaml
+      params:
+        - pipeline/params.yaml:
+            - scene.region_half_size_m
+            - scene.fetch_margin_m
+            - scene.overpass_date
+            - scene.min_osm_coverage
+      outs:
+        - artifacts/osm/${item}
+
+  scene:
+    foreach: ${cities}
+    do:
+      cmd: sparsepilot scenes build --city ${item} --profile ${profile}
+      deps:
+        - artifacts/osm/${item}
+        - pipeline/cities.yaml
+        - pipeline/profiles/${profile}.yaml
+      params:
+        - pipeline/params.yaml:
+            - scene
+      outs:
+        - artifacts/scenes/${item}
+
+  radiomap:
+    foreach: ${cities}
+    do:
+      cmd: sparsepilot radiomap build --city ${item} --profile ${profile}
+      deps:
+        - artifacts/scenes/${item}
+        - pipeline/profiles/${profile}.yaml
+      params:
+        - pipeline/params.yaml:
+            - radio
+            - coverage
+      outs:
+        - artifacts/radiomaps/${item}
+
+  train:
+    foreach: ${methods}
+    do:
+      cmd: sparsepilot train --method ${item} --city ${train_city} --profile ${profile}
+      deps:
+        - artifacts/scenes/${train_city}
+        - artifacts/radiomaps/${train_city}
+        - pipeline/profiles/${profile}.yaml
+      params:
+        - pipeline/params.yaml:
+            - sac
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+      outs:
+        - artifacts/models/${item}
+
+  eval:
+    foreach: ${studies}
+    do:
+      cmd: sparsepilot eval --study ${item} --profile ${profile}
+      deps:
+        - artifacts/scenes
+        - artifacts/radiomaps
+        - artifacts/models
+        - pipeline/profiles/${profile}.yaml
+      params:
+        - pipeline/params.yaml:
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+            - eval
+            - studies
+      outs:
+        - artifacts/eval/${item}
+        - artifacts/logs/${item}:
+            cache: false
+
+  table:
+    foreach: ${tables}
+    do:
+      cmd: sparsepilot eval --study ${item} --profile ${profile}
+      deps:
+        - artifacts/eval/cross-city/episodes.parquet
+        - pipeline/profiles/${profile}.yaml
+      params:
+        - pipeline/params.yaml:
+            - eval
+      outs:
+        - artifacts/eval/${item}
+
+  figures:
+    cmd: sparsepilot figures --out paper_figures --profile ${profile}
+    deps:
+      - artifacts/eval
+      - artifacts/models
+      - artifacts/logs/cross-city
+      - artifacts/radiomaps/${train_city}
+      - sparsepilot/figures
+    params:
+      - pipeline/params.yaml:
+          - radio
+    outs:
+      - paper_figures:
+          cache: false
+
+  report:
+    cmd: sparsepilot report --out REPRODUCTION.md --figures paper_figures
+    deps:
+      - artifacts/eval
+      - artifacts/models
+      - paper_figures
+      - pipeline/paper.yaml
+      - pipeline/differences.md
+      - sparsepilot/report.py
+    outs:
+      - REPRODUCTION.md:
+          cache: false
+
+metrics:
+  - artifacts/eval/cross-city/metrics.json
+  - artifacts/eval/probing/metrics.json
+  - artifacts/eval/horizon/metrics.json
+  - artifacts/eval/budget/metrics.json
+  - artifacts/eval/robustness/metrics.json
+
+plots:
+  - training_reward:
+      template: linear
+      x: step
+      y:
+        artifacts/models/sparsepilot/episodes.csv: episode_reward
+        artifacts/models/sparsepilot-random/episodes.csv: episode_reward
+  - training_losses:
+      template: linear
+      x: step
+      y:
+        artifacts/models/sparsepilot/updates.csv: [actor_loss, critic_loss]
+        artifacts/models/sparsepilot-random/updates.csv: [actor_loss, critic_loss]
+  - horizon:
+      template: linear
+      x: horizon
+      y:
+        artifacts/eval/horizon/average.csv: [coverage_mean, measurements_mean]
+  - budget:
+      template: scatter
+      x: measurements_mean
+      y:
+        artifacts/eval/budget/summary.csv: coverage_mean
+  - robustness:
+      template: linear
+      x: level
+      y:
+        artifacts/eval/robustness/summary.csv: coverage_mean

@@ -1,0 +1,27 @@
+# The paper's reported numbers (SPEC.md section 7), the reference REPRODUCTION.md sets ours
+# beside. These are the authors' results, not inputs of any stage.
+cross_city_coverage_pct:            # cross-city average final coverage
+  sparsepilot: 63.08
+  sparsepilot-random: 58.30
+  raw-sac: 53.59
+  greedy: 32.23
+static_coverage_pct: 25.0           # SPEC section 8: "static about 25 %"
+coverage_gain_pp: 37.93             # SparsePilot over the initial deployment
+measurements_per_episode: 23.21     # SparsePilot
+full_observation_share_pct: 3.0     # "about 3 % of the full-observation budget"
+horizon:                            # T: [coverage %, measurements]
+  1: [32.81, 4.65]
+  5: [63.08, 23.21]
+budget:
+  best_coverage_pct: 89.60          # Raleigh, at about 23.5 probes per episode
+  probes_at_best: 23.5
+  diminishing_after_users: 16
+robustness:                         # Raleigh
+  clean_coverage_pct: 89.60
+  noise_6db_coverage_pct: 89.50
+  delay_2_coverage_pct: 86.23
+  delay_2_rss_drop_db: 3.90
+probing_table:                      # coverage %, mean RSS dBm
+  sparsepilot-random: [58.30, -88.33]
+  sparsepilot-epsilon: [61.49, -85.29]
+  sparsepilot: [63.08, -83.84]

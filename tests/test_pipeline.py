@@ -1,0 +1,77 @@
+"""The DVC pipeline end to end, offline, with the quick profile on Raleigh and Boston.
+
+A copy of the repository runs ``dvc repro`` from the shared Sionna scenes: every figure
+and table must appear, and a second ``dvc repro`` must do nothing. Slow (minutes):
+marked ``slow``; skipped without DVC or the shared scenes.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+import yaml
+
+from sparsepilot.figures import FIGURES
+
+pytestmark = pytest.mark.slow
+
+REPO = Path(__file__).resolve().parents[1]
+SCENES = Path(os.environ.get("SPARSEPILOT_SHARED", REPO.parent / "shared")) / "scenes"
+
+
+def _run(args: list[str], cwd: Path) -> str:
+    done = subprocess.run(args, cwd=cwd, capture_output=True, text=True)
+    assert done.returncode == 0, f"{' '.join(args)} failed:\n{done.stdout}\n{done.stderr}"
+    return done.stdout
+
+
+@pytest.fixture(scope="module")
+def project(tmp_path_factory) -> Path:
+    if shutil.which("dvc") is None or shutil.which("git") is None:
+        pytest.skip("dvc or git is not installed")
+    if not SCENES.is_dir():
+        pytest.skip(f"shared scenes not present: {SCENES}")
+    root = tmp_path_factory.mktemp("pipeline") / "repo"
+    files = _run(["git", "ls-files", "-co", "--exclude-standard"], REPO).split()
+    for name in files:
+        if (REPO / name).is_file():
+            (root / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(REPO / name, root / name)
+    run = yaml.safe_load((root / "pipeline" / "run.yaml").read_text())
+    run.update(profile="quick", cities=["raleigh", "boston"],
+               scenes={"source": "scene", "args": f"--scene-dir {SCENES}"})
+    (root / "pipeline" / "run.yaml").write_text(yaml.safe_dump(run))
+    for args in (["git", "init", "-q"], ["git", "add", "-A"],
+                 ["git", "-c", "user.name=ci", "-c", "user.email=ci@example.org", "commit",
+                  "-qm", "pipeline test"]):
+        _run(args, root)
+    _run(["dvc", "repro"], root)
+    return root
+
+
+def test_every_figure_and_table_appears(project):
+    for name in FIGURES:
+        stem = project / "paper_figures" / name
+        assert any(stem.with_suffix(s).is_file() for s in (".png", ".md")), name
+    for study in ("cross-city", "probing", "fairness", "motivation", "horizon", "budget",
+                  "robustness", "fidelity"):
+        assert (project / "artifacts" / "eval" / study / "tables.md").is_file(), study
+    report = (project / "REPRODUCTION.md").read_text()
+    assert "The paper's headline numbers beside ours" in report
+    assert "paper_figures/cross_city.png" in report
+
+
+def test_metrics_and_plots_are_declared(project):
+    shown = _run(["dvc", "metrics", "show"], project)
+    assert "cross-city/metrics.json" in shown
+
+
+def test_a_second_repro_is_a_no_op(project):
+    status = _run(["dvc", "status"], project)
+    assert "up to date" in status, status
+    again = _run(["dvc", "repro"], project)
+    assert "Running stage" not in again, again
