@@ -1,7 +1,12 @@
-# A first run in minutes: short training, few episodes, coarse sweeps. Numbers from this
-# profile show that the pipeline works, not what the paper reports.
+# A first run in minutes: short training, few episodes, coarse sweeps, cheaper radio maps
+# (30k samples, a coarser UAV lattice). Numbers from this profile show that the pipeline
+# works end to end, not what the paper reports.
+radio:
+  samples_per_tx: 30000
+  uav_lattice_xy_m: 100.0
+  uav_lattice_z_m: 40.0
 sac:
-  total_steps: 1500
+  total_steps: 1000
 eval:
   episodes: 3
   cities: [raleigh, boston]     # Raleigh (trained in) and one unseen city
@@ -12,4 +17,4 @@ studies:
   delay_steps: [0, 2]
   localisation_error: [0.0, 0.3]
   motivation_cities: [raleigh, boston]
-  fidelity_samples: [100000, 1000000]
+  fidelity_samples: [30000, 100000]
