@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from sparsepilot.agents.baselines import (
     ClosedLoopPolicy,
@@ -47,7 +48,12 @@ def test_open_loop_plans_once_closed_loop_follows_feedback():
     # Coverage changes, the plan does not.
     later = _view(view.uavs, users, [True, True, False, False])
     np.testing.assert_array_equal(open_loop.act(np.zeros(1), later), first)
+    # One UAV: the uncovered (east) users weigh three times as much as the covered ones.
+    single = _view([[0, 0, 80]], users, [True, True, False, False])
     closed = ClosedLoopPolicy()
-    closed.reset(np.random.default_rng(0), later)
-    moves = closed.act(np.zeros(1), later).reshape(-1, 3)
-    assert np.all(moves[:, 0] > 0)  # both go where users are still uncovered
+    closed.reset(np.random.default_rng(0), single)
+    target_x = 250.0 * closed.act(np.zeros(1), single)[0]
+    east = (-400 - 410 + 3 * (400 + 405)) / 8
+    assert target_x == pytest.approx(east, abs=1e-3)
+    everyone = _view([[0, 0, 80]], users, [True] * 4)
+    assert 250.0 * closed.act(np.zeros(1), everyone)[0] == pytest.approx(-1.25, abs=1e-3)

@@ -43,22 +43,26 @@ def _towards(view: NetworkView, targets_xy: np.ndarray) -> np.ndarray:
     return action.ravel().astype(np.float32)
 
 
-def kmeans(points: np.ndarray, k: int, rng: np.random.Generator, iterations: int = 20
-           ) -> np.ndarray:  # [k, 2]
-    """Lloyd's k-means with k-means++ seeding; fewer points than k: points repeated."""
+def kmeans(points: np.ndarray, k: int, rng: np.random.Generator, iterations: int = 20,
+           weights: np.ndarray | None = None) -> np.ndarray:  # [k, 2]
+    """Lloyd's k-means (weighted if ``weights`` [n] are given) with k-means++ seeding;
+    fewer points than k: points repeated."""
     if len(points) == 0:
         return np.zeros((k, 2))
     if len(points) <= k:
         return points[np.arange(k) % len(points)]
-    centres = [points[rng.integers(len(points))]]
+    w = np.ones(len(points)) if weights is None else np.asarray(weights, float)
+    first = rng.integers(len(points)) if weights is None else rng.choice(len(points),
+                                                                        p=w / w.sum())
+    centres = [points[first]]
     for _ in range(1, k):
-        d2 = np.min([np.sum((points - c) ** 2, axis=1) for c in centres], axis=0)
+        d2 = w * np.min([np.sum((points - c) ** 2, axis=1) for c in centres], axis=0)
         centres.append(points[rng.choice(len(points), p=d2 / d2.sum())])
     centres = np.array(centres)
     for _ in range(iterations):
         label = np.argmin(((points[:, None] - centres[None]) ** 2).sum(-1), axis=1)
-        centres = np.array([points[label == j].mean(axis=0) if np.any(label == j)
-                            else centres[j] for j in range(k)])
+        centres = np.array([np.average(points[label == j], axis=0, weights=w[label == j])
+                            if np.any(label == j) else centres[j] for j in range(k)])
     return centres
 
 
@@ -134,20 +138,25 @@ class OpenLoopPolicy:
 
 @dataclass
 class ClosedLoopPolicy:
-    """Full per-user feedback every step: UAVs to the k-means centres of the users
-    uncovered now."""
+    """Full per-user feedback every step: the open-loop placement, corrected by it.
+
+    Each step the UAVs fly to the centres of a k-means over all users in which every user
+    still uncovered now weighs ``1 + uncovered_weight``: covered clusters keep a UAV, and
+    the UAVs shift towards where the feedback says coverage is missing (ours; chasing only
+    the uncovered users would abandon the ones already served).
+    """
 
     name: str = "closed-loop"
+    uncovered_weight: float = 2.0
     _rng: np.random.Generator | None = field(default=None, repr=False)
 
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
         self._rng = rng
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
-        uncovered = view.users[~view.covered]
-        if len(uncovered) == 0:
-            return np.zeros(3 * len(view.uavs), np.float32)
-        targets = _assign(view.uavs[:, :2], kmeans(uncovered, len(view.uavs), self._rng))
+        weights = 1.0 + self.uncovered_weight * (~view.covered)
+        targets = _assign(view.uavs[:, :2], kmeans(view.users, len(view.uavs), self._rng,
+                                                   weights=weights))
         return _towards(view, targets)
 
 
