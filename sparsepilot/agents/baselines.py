@@ -44,21 +44,23 @@ def _towards(view: NetworkView, targets_xy: np.ndarray) -> np.ndarray:
 
 
 def kmeans(points: np.ndarray, k: int, rng: np.random.Generator, iterations: int = 20,
-           weights: np.ndarray | None = None) -> np.ndarray:  # [k, 2]
-    """Lloyd's k-means (weighted if ``weights`` [n] are given) with k-means++ seeding;
-    fewer points than k: points repeated."""
+           weights: np.ndarray | None = None, init: np.ndarray | None = None
+           ) -> np.ndarray:  # [k, 2]
+    """Lloyd's k-means (weighted if ``weights`` [n] are given) from ``init`` centres or
+    k-means++ seeding; fewer points than k: points repeated."""
     if len(points) == 0:
         return np.zeros((k, 2))
     if len(points) <= k:
         return points[np.arange(k) % len(points)]
     w = np.ones(len(points)) if weights is None else np.asarray(weights, float)
-    first = rng.integers(len(points)) if weights is None else rng.choice(len(points),
-                                                                        p=w / w.sum())
-    centres = [points[first]]
-    for _ in range(1, k):
-        d2 = w * np.min([np.sum((points - c) ** 2, axis=1) for c in centres], axis=0)
-        centres.append(points[rng.choice(len(points), p=d2 / d2.sum())])
-    centres = np.array(centres)
+    if init is not None:
+        centres = np.asarray(init, float).copy()
+    else:
+        centres = [points[rng.integers(len(points))]]
+        for _ in range(1, k):
+            d2 = w * np.min([np.sum((points - c) ** 2, axis=1) for c in centres], axis=0)
+            centres.append(points[rng.choice(len(points), p=d2 / d2.sum())])
+        centres = np.array(centres)
     for _ in range(iterations):
         label = np.argmin(((points[:, None] - centres[None]) ** 2).sum(-1), axis=1)
         centres = np.array([np.average(points[label == j], axis=0, weights=w[label == j])
@@ -140,24 +142,27 @@ class OpenLoopPolicy:
 class ClosedLoopPolicy:
     """Full per-user feedback every step: the open-loop placement, corrected by it.
 
-    Each step the UAVs fly to the centres of a k-means over all users in which every user
-    still uncovered now weighs ``1 + uncovered_weight``: covered clusters keep a UAV, and
-    the UAVs shift towards where the feedback says coverage is missing (ours; chasing only
-    the uncovered users would abandon the ones already served).
+    It starts from the open-loop plan (k-means of all users); each step the plan is
+    refined by k-means iterations, from the current plan, in which every user still
+    uncovered weighs ``1 + uncovered_weight``: covered clusters keep a UAV and the UAVs
+    shift towards where the feedback says coverage is missing (ours; chasing only the
+    uncovered users, or re-planning from scratch, leaves served users behind).
     """
 
     name: str = "closed-loop"
     uncovered_weight: float = 2.0
+    _targets: np.ndarray | None = field(default=None, repr=False)
     _rng: np.random.Generator | None = field(default=None, repr=False)
 
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
         self._rng = rng
+        self._targets = _assign(view.uavs[:, :2], kmeans(view.users, len(view.uavs), rng))
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
         weights = 1.0 + self.uncovered_weight * (~view.covered)
-        targets = _assign(view.uavs[:, :2], kmeans(view.users, len(view.uavs), self._rng,
-                                                   weights=weights))
-        return _towards(view, targets)
+        self._targets = kmeans(view.users, len(view.uavs), self._rng, weights=weights,
+                               init=self._targets)
+        return _towards(view, self._targets)
 
 
 #: The baselines by name; each call makes a fresh policy.
