@@ -20,5 +20,5 @@ def make_motivation(artifacts: Path, out_dir: Path) -> list[Path]:
     """
     frame = read_episodes(artifacts, "motivation", ["coverage", "mean_rss_dbm"])
     fig = city_bar_panels(frame, ["coverage", "mean_rss_dbm"],
-                          "Motivation: feedback makes the deployment", stacked=False)
+                          "Motivation: static vs open-loop vs closed-loop", stacked=False)
     return savefig(fig, out_dir, "motivation")
