@@ -1,9 +1,9 @@
 # A first run in minutes: short training, few episodes, coarse sweeps, cheaper radio maps
-# (30k samples, a coarser UAV lattice). Numbers from this profile show that the pipeline
+# (30k samples, a 200 m x 40 m UAV lattice). Numbers from this profile show that the pipeline
 # works end to end, not what the paper reports.
 radio:
   samples_per_tx: 30000
-  uav_lattice_xy_m: 100.0
+  uav_lattice_xy_m: 200.0
   uav_lattice_z_m: 40.0
 sac:
   total_steps: 1000

@@ -71,7 +71,8 @@ class SparsePilotEnv(gym.Env):
     cache_dir
         The BS maps' cache (``artifacts/radiomaps/<city>``), or None for memory only.
     uav_cache_dir
-        The UAV maps' cache (``artifacts/uav-maps/<city>``); None: ``cache_dir``.
+        The memo of UAV maps (``artifacts/uav-maps/<city>``), and of BS maps ``cache_dir``
+        does not hold; None: ``cache_dir`` holds both.
     engine, fidelity
         Radio engine and fidelity; None takes ``radio.fidelity``.
     """
@@ -112,10 +113,21 @@ class SparsePilotEnv(gym.Env):
         cache = RadioMapCache(cache_dir) if cache_dir else None
         uav_cache = RadioMapCache(uav_cache_dir) if uav_cache_dir else None
         solver = solver_for(engine, radio, fidelity)
-        bs = tuple(cache.get(solver, geometry, tx, grid, seed) if cache else
-                   solver(geometry, tx, grid, seed) for tx in bs_transmitters(self.scene, radio))
+        bs = tuple(self._bs_map(cache, uav_cache, solver, geometry, tx, grid, seed)
+                   for tx in bs_transmitters(self.scene, radio))
         return _Radio(uav_provider(geometry, grid, radio, fidelity, uav_cache, seed, engine), bs,
                       grid)
+
+    @staticmethod
+    def _bs_map(cache, memo, solver, geometry, tx, grid, seed):
+        """A BS map from the radio-map stage's cache, which is only read (it is that stage's
+        output); one it did not make (another fidelity, say) is computed into the memo."""
+        found = cache.find(solver, geometry, tx, grid, seed) if cache and memo else None
+        if found is not None:
+            return found
+        store = memo or cache
+        return store.get(solver, geometry, tx, grid, seed) if store else solver(
+            geometry, tx, grid, seed)
 
     def _rss(self, uavs: np.ndarray) -> np.ndarray:  # [n_uav + n_bs, N_u] [dBm]
         uav = self._radio.provider.rss(uavs, self._user_map_cells)

@@ -170,6 +170,12 @@ class RadioMapCache:
             return None
         return RadioMap(grid, tx, gain, indoor, clip, dict(record["metadata"], cached=True))
 
+    def find(self, solver: Any, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
+             seed: int = 0) -> RadioMap | None:
+        """The map if the cache holds it intact, else None (nothing is computed)."""
+        key = map_key(geometry.content_hash, solver, tx, grid, seed, geometry.materials)
+        return self._load(key, solver.mode, tx, grid, solver.radio.rss_clip_dbm)
+
     def get(self, solver: Any, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
             seed: int = 0) -> RadioMap:
         """The map from the cache, or computed (and stored) if absent or corrupted."""
