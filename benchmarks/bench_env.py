@@ -1,7 +1,7 @@
 """Environment speed and SAC training throughput (issue 5 targets).
 
 - ``env.step`` median, probing, belief and RSS lookup included, on Raleigh with the radio
-  cache of ``artifacts/radiomaps/raleigh`` (build the UAV lattice first for the warm
+  caches of ``artifacts/radiomaps/raleigh`` and ``artifacts/uav-maps/raleigh`` (build the UAV lattice first for the warm
   figure: ``sparsepilot radiomap build --city raleigh --uav-lattice``); target < 10 ms.
 - SAC steps per second on the same environment, and the time 20,000 steps take at that
   rate (target < 20 min); ``--train-steps 20000`` runs them all.
@@ -27,7 +27,7 @@ from sparsepilot.scene.export import read_scene
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
-    parser.add_argument("--train-steps", type=int, default=2000)
+    parser.add_argument("--train-steps", type=int, default=2000, help="0: only env.step")
     args = parser.parse_args()
     params = load_params()
     scene = read_scene(args.artifacts / "scenes" / "raleigh")
@@ -46,6 +46,8 @@ def main() -> None:
     print(f"env.step: median {np.median(times) * 1e3:.2f} ms, p90 "
           f"{np.percentile(times, 90) * 1e3:.2f} ms over {len(times)} steps (UAV maps read "
           f"or computed: {env.radio_maps_fetched}; target 10 ms)")
+    if args.train_steps <= 0:
+        return
     start = time.perf_counter()
     train_sac(env, params.sac, steps=args.train_steps, seed=0)
     seconds = time.perf_counter() - start
