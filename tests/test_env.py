@@ -64,6 +64,22 @@ def test_belief_observation_holds_no_hidden_rss(env, small):
     assert obs.shape == (5 * 3 + 2 * 4 + 12 + 1 + g * g * 3,)
 
 
+def test_blind_observation_keeps_the_prior_while_probing_goes_on(town, small):
+    blind = SparsePilotEnv(town, small, observation="blind")
+    seeing = SparsePilotEnv(town, small)
+    g = small.probing.grid_size
+    first, _ = blind.reset(seed=2)
+    seeing.reset(seed=2)
+    action = np.full(blind.action_space.shape, 0.3, np.float32)
+    for _ in range(small.episode.horizon):
+        obs, _, _, _, info = blind.step(action)
+        seen, *_ = seeing.step(action)
+        np.testing.assert_array_equal(obs[-g * g * 3:], first[-g * g * 3:])
+        np.testing.assert_array_equal(obs[:-g * g * 3], seen[:-g * g * 3])
+    assert info["measurements"] > 0 and not np.array_equal(seen[-g * g * 3:],
+                                                           first[-g * g * 3:])
+
+
 def test_full_observation_for_raw_sac(town, small):
     full = SparsePilotEnv(town, small, observation="full")
     obs, _ = full.reset(seed=1)

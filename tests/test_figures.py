@@ -29,7 +29,7 @@ runner = CliRunner()
 #: Coverage [%] a method reaches on average: the paper's ordering (SPEC 7).
 LEVEL = {"static": 25.0, "random": 29.0, "greedy": 32.2, "raw-sac": 53.6,
          "sparsepilot-random": 58.3, "sparsepilot-epsilon": 61.5, "sparsepilot": 63.1,
-         "open-loop": 41.0, "closed-loop": 56.0}
+         "sparsepilot-blind": 60.0, "open-loop": 41.0, "closed-loop": 56.0}
 CITY_OFFSET = {"raleigh": 4.0, "atlanta": -3.0, "boston": -2.0, "chicago": 1.0}
 N_USERS, HORIZON = 150, 5
 

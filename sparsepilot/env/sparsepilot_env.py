@@ -40,7 +40,7 @@ __all__ = ["SparsePilotEnv", "MAX_BS", "OBSERVATIONS"]
 
 #: BS slots in the observation (Boston's single BS leaves one masked).
 MAX_BS = 2
-OBSERVATIONS = ("belief", "full")
+OBSERVATIONS = ("belief", "full", "blind")
 
 
 @dataclass(frozen=True)
@@ -64,8 +64,9 @@ class SparsePilotEnv(gym.Env):
     probing
         ``"ucb"``, ``"random"`` or ``"epsilon-greedy"``.
     observation
-        ``"belief"`` (SparsePilot) or ``"full"`` (Raw SAC: every user's position, RSS and
-        coverage; the only variant that sees the hidden state).
+        ``"belief"`` (SparsePilot), ``"full"`` (Raw SAC: every user's position, RSS and
+        coverage; the only variant that sees the hidden state) or ``"blind"`` (the belief
+        slot held at its prior: what a belief-trained policy does without any report).
     imperfections
         Noise, delay and localisation error of the reports.
     cache_dir
@@ -161,6 +162,8 @@ class SparsePilotEnv(gym.Env):
             parts += [(self._users / self.half).ravel(),
                       (state.best_rss_dbm - low) / (high - low),
                       (state.best_rss_dbm >= self.params.coverage.threshold_dbm)]
+        elif self.observation_kind == "blind":
+            parts.append(self._prior.as_array().ravel())
         else:
             parts.append(self._belief.as_array().ravel())
         return np.concatenate([np.asarray(p, np.float64).ravel() for p in parts]
@@ -183,6 +186,7 @@ class SparsePilotEnv(gym.Env):
         self._t = 0
         self._probing = ProbingState.initial(p.probing.grid_size ** 2)
         self._belief = BeliefMap.initial(p.probing.grid_size, p.belief.init)
+        self._prior = self._belief
         self._state = network_state(self._rss(self._uavs), p.coverage.threshold_dbm,
                                     p.reward.percentile)
         self._initial_coverage = self._state.coverage

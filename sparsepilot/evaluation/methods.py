@@ -20,8 +20,8 @@ import numpy as np
 from ..agents.baselines import BASELINES, NetworkView
 from ..errors import ArtifactError
 
-__all__ = ["Method", "METHODS", "MAIN_METHODS", "MOTIVATION_METHODS", "LearnedPolicy",
-           "policy_for", "check_methods"]
+__all__ = ["Method", "METHODS", "SPEC_METHODS", "MAIN_METHODS", "MOTIVATION_METHODS",
+           "LearnedPolicy", "policy_for", "check_methods"]
 
 FEEDBACK = ("none", "probing", "initial", "full")
 
@@ -68,13 +68,20 @@ _ALL = (
     Method("sparsepilot-epsilon", "SparsePilot w/ eps-greedy", probing="epsilon-greedy",
            model="sparsepilot"),
     Method("sparsepilot", "SparsePilot", model="sparsepilot"),
+    # Ours, a diagnostic: the SparsePilot policy with its belief held at the prior, i.e.
+    # what it achieves from positions, scene features and time alone.
+    Method("sparsepilot-blind", "SparsePilot, no reports", observation="blind",
+           model="sparsepilot", feedback="none"),
     Method("open-loop", "Open-loop", baseline="open-loop", feedback="initial"),
     Method("closed-loop", "Closed-loop", baseline="closed-loop", feedback="full"),
 )
 METHODS: dict[str, Method] = {m.name: m for m in _ALL}
 #: The cross-city table's methods (SPEC section 6, without the motivation study's).
-MAIN_METHODS = ("static", "random", "greedy", "raw-sac", "sparsepilot-random",
+#: SPEC section 6's methods (the motivation study's aside).
+SPEC_METHODS = ("static", "random", "greedy", "raw-sac", "sparsepilot-random",
                 "sparsepilot-epsilon", "sparsepilot")
+#: The cross-city table's methods: SPEC's, and what the belief is worth (no reports).
+MAIN_METHODS = SPEC_METHODS + ("sparsepilot-blind",)
 MOTIVATION_METHODS = ("static", "open-loop", "closed-loop")
 
 

@@ -13,7 +13,7 @@ from typing import Any
 
 from ..config import Params
 from ..env.imperfections import Imperfections
-from .methods import MAIN_METHODS, MOTIVATION_METHODS
+from .methods import MAIN_METHODS, MOTIVATION_METHODS, SPEC_METHODS
 
 __all__ = ["Variant", "Study", "studies_from_params", "STUDY_NAMES"]
 
@@ -89,7 +89,7 @@ def studies_from_params(params: Params) -> dict[str, Study]:
               metrics=("coverage", "coverage_gain", "mean_rss_dbm", "p10_rss_dbm", "reward",
                        "fairness", "load_variance", "measurements")),
         Study("probing", "Probing ablation (mean ± std across city averages)",
-              ("sparsepilot-random", "sparsepilot-epsilon", "sparsepilot"),
+              ("sparsepilot-blind", "sparsepilot-random", "sparsepilot-epsilon", "sparsepilot"),
               derived_from="cross-city",
               metrics=("coverage", "mean_rss_dbm", "measurements")),
         Study("fairness", "Fairness across cities", MAIN_METHODS, derived_from="cross-city",
@@ -104,7 +104,7 @@ def studies_from_params(params: Params) -> dict[str, Study]:
         Study("robustness", "Robustness to feedback imperfections", ("sparsepilot",),
               (s.robustness_city,), robustness, metrics=("coverage", "mean_rss_dbm")),
         Study("fidelity", "Twin fidelity: the methods under different radio maps",
-              MAIN_METHODS, s.fidelity_cities, fidelity,
+              SPEC_METHODS, s.fidelity_cities, fidelity,
               metrics=("coverage", "mean_rss_dbm", "reward")),
     ]
     return {study.name: study for study in studies}

@@ -38,7 +38,8 @@ METHOD_ORDER = tuple(dict.fromkeys(MAIN_METHODS + MOTIVATION_METHODS + tuple(MET
 METHOD_COLORS = {
     "static": "#999999", "random": "#CC79A7", "greedy": "#E69F00", "raw-sac": "#D55E00",
     "sparsepilot-random": "#009E73", "sparsepilot-epsilon": "#56B4E9",
-    "sparsepilot": "#0072B2", "open-loop": "#A6761D", "closed-loop": "#6A3D9A",
+    "sparsepilot": "#0072B2", "sparsepilot-blind": "#8FB8D8", "open-loop": "#A6761D",
+    "closed-loop": "#6A3D9A",
 }
 _CITY_PALETTE = ("#d62728", "#2ca02c", "#9467bd", "#8c564b", "#1f77b4", "#ff7f0e", "#17becf")
 #: Bars of RSS start at the maps' clip floor [dBm], so their length is the RSS above it.
