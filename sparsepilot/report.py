@@ -96,6 +96,12 @@ def _headline(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], 
                                 1.0 <= 100 * share["mean"] <= 6.0,
                                 f"{100 * share['mean']:.2f} % ({meas['mean']:.2f} reports "
                                 f"per episode)"))
+        if {"sparsepilot", "sparsepilot-blind"} <= set(cov.index):
+            seen, blind = cov.loc["sparsepilot", "mean"], cov.loc["sparsepilot-blind", "mean"]
+            checks.append(Check("the policy uses its belief map (ours: vs the same policy "
+                                "with the belief held at its prior)", bool(seen - blind > 1.0),
+                                f"{seen:.2f} % with reports, {blind:.2f} % without "
+                                f"({seen - blind:+.2f} pp)"))
         order = ["sparsepilot", "sparsepilot-random", "raw-sac", "greedy"]
         if all(m in cov.index for m in order):
             values = [cov.loc[m, "mean"] for m in order]
