@@ -27,6 +27,17 @@ ARTIFACTS_OPTION = typer.Option(Path("artifacts"), "--artifacts",
                                 help="Root folder of the artifacts.", file_okay=False)
 
 
+THREADS_OPTION = typer.Option(1, "--threads", min=1, help="Torch threads: the paper's small "
+                              "networks run fastest on one, and more oversubscribe a "
+                              "machine shared with the radio engine.")
+
+
+def set_torch_threads(threads: int) -> None:
+    import torch
+
+    torch.set_num_threads(threads)
+
+
 def params_from_options(path: Path | None, overrides: list[str],
                         profile: str | None = None) -> Params:
     """params.yaml, then the profile over it, then the --set overrides."""

@@ -15,9 +15,11 @@ from .common import (
     PARAMS_OPTION,
     PROFILE_OPTION,
     SET_OPTION,
+    THREADS_OPTION,
     console,
     guarded,
     params_from_options,
+    set_torch_threads,
 )
 
 
@@ -48,7 +50,7 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
                                        help="Write MCAP episode logs to artifacts/logs/."),
              params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
           set_: list[str] = SET_OPTION,
-             artifacts: Path = ARTIFACTS_OPTION) -> None:
+             threads: int = THREADS_OPTION, artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Evaluate methods over fixed seeds; tables to artifacts/eval/<study>/, logs to
     artifacts/logs/<study>/."""
     def body() -> None:
@@ -62,6 +64,7 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
             raise ConfigError("give either --all-cities or --city, not both.")
         # A --city may be any place with a scene artifact (also one built with --name).
         p = params_from_options(params, set_, profile)
+        set_torch_threads(threads)
         chosen = studies_from_params(p)[study]
         cities = list(load_registry()) if all_cities else (city or None)
         with Progress(TextColumn("[bold]{task.description}"), BarColumn(),

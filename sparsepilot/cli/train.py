@@ -14,9 +14,11 @@ from .common import (
     PARAMS_OPTION,
     PROFILE_OPTION,
     SET_OPTION,
+    THREADS_OPTION,
     console,
     guarded,
     params_from_options,
+    set_torch_threads,
 )
 
 
@@ -27,7 +29,7 @@ def train(method: str = typer.Option("sparsepilot", "--method",
           seed: int | None = typer.Option(None, "--seed", help="[default: sac.seed]"),
           params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
           set_: list[str] = SET_OPTION,
-          artifacts: Path = ARTIFACTS_OPTION) -> None:
+          threads: int = THREADS_OPTION, artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Train a SAC agent (SparsePilot, w/o UCB, or Raw SAC) into artifacts/models/<method>/."""
     def body() -> None:
         from ..agents.train import train_method
@@ -35,6 +37,7 @@ def train(method: str = typer.Option("sparsepilot", "--method",
         if method not in METHODS:
             raise ConfigError(f"--method {method!r} is not one of {', '.join(METHODS)}.")
         p = params_from_options(params, set_, profile)
+        set_torch_threads(threads)
         total = steps or p.sac.total_steps
         with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                       TextColumn("{task.completed}/{task.total} steps"), TimeElapsedColumn(),
