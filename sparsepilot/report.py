@@ -205,7 +205,7 @@ def _other_checks(artifacts: Path) -> list[Check]:
         order = [m for m in ("closed-loop", "open-loop", "static") if m in cov.index]
         checks.append(Check("closed-loop > open-loop > static (motivation)",
                             bool(len(order) == 3 and np.all(np.diff(cov[order]) < 0)),
-                            " > ".join(f"{METHODS[m].label} {cov[m]:.2f} %" for m in order)))
+                            ", ".join(f"{METHODS[m].label} {cov[m]:.2f} %" for m in order)))
     fairness = _episodes(artifacts, "fairness")
     if fairness is not None:
         jain = _city_average(fairness, ["method"], "fairness")["mean"]
@@ -222,7 +222,8 @@ def _fidelity(artifacts: Path) -> list[str]:
     frame = _episodes(artifacts, "fidelity")
     if frame is None:
         return ["The twin-fidelity study has not run."]
-    cov = frame.groupby(["variant", "method"])["coverage"].mean().unstack("method")
+    cov = frame.groupby(["variant", "method"], sort=False)["coverage"].mean().unstack("method")
+    cov = cov.loc[list(dict.fromkeys(frame["variant"])), list(dict.fromkeys(frame["method"]))]
     lines = ["| radio maps | " + " | ".join(METHODS[m].label for m in cov.columns) + " |",
              "| --- |" + " --- |" * len(cov.columns)]
     for variant, row in cov.iterrows():
