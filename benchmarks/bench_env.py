@@ -1,8 +1,9 @@
 """Environment speed and SAC training throughput (issue 5 targets).
 
 - ``env.step`` median, probing, belief and RSS lookup included, on Raleigh with the radio
-  caches of ``artifacts/radiomaps/raleigh`` and ``artifacts/uav-maps/raleigh`` (build the UAV lattice first for the warm
-  figure: ``sparsepilot radiomap build --city raleigh --uav-lattice``); target < 10 ms.
+  caches ``artifacts/radiomaps/raleigh`` and ``artifacts/uav-maps/raleigh`` (build the UAV
+  lattice first for the warm figure: ``sparsepilot radiomap build --city raleigh
+  --uav-lattice``); target < 10 ms.
 - SAC steps per second on the same environment, and the time 20,000 steps take at that
   rate (target < 20 min); ``--train-steps 20000`` runs them all.
 
