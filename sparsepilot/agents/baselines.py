@@ -68,6 +68,11 @@ def kmeans(points: np.ndarray, k: int, rng: np.random.Generator, iterations: int
     return centres
 
 
+def _plan(view: NetworkView, rng: np.random.Generator) -> np.ndarray:  # [M, 2]
+    """The open-loop placement: k-means of all users, each UAV to its nearest centre."""
+    return _assign(view.uavs[:, :2], kmeans(view.users, len(view.uavs), rng))
+
+
 def _assign(uavs_xy: np.ndarray, targets: np.ndarray) -> np.ndarray:
     """Targets reordered so that UAV i flies to its nearest unclaimed target (greedy)."""
     order, free = np.empty(len(uavs_xy), np.int64), list(range(len(targets)))
@@ -132,7 +137,7 @@ class OpenLoopPolicy:
     _targets: np.ndarray | None = field(default=None, repr=False)
 
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
-        self._targets = _assign(view.uavs[:, :2], kmeans(view.users, len(view.uavs), rng))
+        self._targets = _plan(view, rng)
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
         return _towards(view, self._targets)
@@ -156,7 +161,7 @@ class ClosedLoopPolicy:
 
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
         self._rng = rng
-        self._targets = _assign(view.uavs[:, :2], kmeans(view.users, len(view.uavs), rng))
+        self._targets = _plan(view, rng)
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
         weights = 1.0 + self.uncovered_weight * (~view.covered)

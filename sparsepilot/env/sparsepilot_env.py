@@ -105,6 +105,8 @@ class SparsePilotEnv(gym.Env):
         low, high = self._bounds()
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
         self._limits = np.array([e.max_dxy_m, e.max_dxy_m, e.max_dz_m])
+        self._prior = BeliefMap.initial(params.probing.grid_size, params.belief.init
+                                        ).as_array().ravel()  # what "blind" always sees
 
     # --- radio ---------------------------------------------------------------------------
     def _make_radio(self, cache_dir, uav_cache_dir, engine, fidelity, seed) -> _Radio:
@@ -163,7 +165,7 @@ class SparsePilotEnv(gym.Env):
                       (state.best_rss_dbm - low) / (high - low),
                       (state.best_rss_dbm >= self.params.coverage.threshold_dbm)]
         elif self.observation_kind == "blind":
-            parts.append(self._prior.as_array().ravel())
+            parts.append(self._prior)
         else:
             parts.append(self._belief.as_array().ravel())
         return np.concatenate([np.asarray(p, np.float64).ravel() for p in parts]
@@ -186,7 +188,6 @@ class SparsePilotEnv(gym.Env):
         self._t = 0
         self._probing = ProbingState.initial(p.probing.grid_size ** 2)
         self._belief = BeliefMap.initial(p.probing.grid_size, p.belief.init)
-        self._prior = self._belief
         self._state = network_state(self._rss(self._uavs), p.coverage.threshold_dbm,
                                     p.reward.percentile)
         self._initial_coverage = self._state.coverage

@@ -35,18 +35,17 @@ def episode_metrics(record: EpisodeRecord, threshold_dbm: float, percentile: flo
     final = record.steps[-1]
     state = state_from_serving(final.best_rss_dbm, final.serving, record.n_transmitters,
                                threshold_dbm, percentile)
-    n_users = len(record.users)
+    n_users, steps = len(record.users), len(record.steps)
+    measurements = METHODS[record.method].measurements(record.probing_measurements, n_users,
+                                                       steps)
     return {"coverage": 100 * state.coverage,
             "coverage_gain": 100 * (state.coverage - record.initial_coverage),
             "initial_coverage": 100 * record.initial_coverage,
             "mean_rss_dbm": state.mean_rss_dbm, "p10_rss_dbm": state.percentile_dbm,
             "reward": float(sum(s.reward for s in record.steps)),
             "fairness": state.fairness, "load_variance": state.load_variance,
-            "measurements": float(METHODS[record.method].measurements(
-                record.probing_measurements, n_users, len(record.steps))),
-            "measurement_share": METHODS[record.method].measurements(
-                record.probing_measurements, n_users, len(record.steps))
-            / (n_users * len(record.steps)),
+            "measurements": float(measurements),
+            "measurement_share": measurements / (n_users * steps),
             "invalid": float(sum(s.invalid for s in record.steps))}
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -13,7 +12,7 @@ from ..artifacts import json_bytes
 from ..config import CoverageParams, RadioParams
 from ..errors import RadioMapError
 from ..scene.export import read_scene
-from .cache import RadioMapCache
+from .cache import RadioMapCache, _atomic_write
 from .geometry import geometry_from_scene
 from .grid import RadioGrid
 from .radiomap import RadioMap
@@ -117,10 +116,7 @@ def _write_stage_manifest(cache_dir: Path, scene, radio: RadioParams, coverage: 
     for row in (r for f in rows if isinstance(rows[f], dict) for r in rows[f].values()
                 if isinstance(r, dict)):
         row.pop("seconds", None)  # timings vary between runs; the manifest should not
-    path = Path(cache_dir) / "manifest.json"
-    tmp = path.with_name(f".manifest.json.tmp-{os.getpid()}")
-    tmp.write_bytes(json_bytes(manifest))
-    os.replace(tmp, path)
+    _atomic_write(Path(cache_dir) / "manifest.json", json_bytes(manifest))
 
 
 def cache_dirs(artifacts: Path, city: str) -> tuple[Path, Path]:
