@@ -50,7 +50,7 @@ stages:
       outs:
         - artifacts/radiomaps/${item}
 
-  train:
+  train:                            # every seed of sac.seeds (the profile's), one model each
     foreach: ${methods}
     do:
       cmd: sparsepilot train --method ${item} --city ${train_city} --profile ${profile}
@@ -89,6 +89,7 @@ stages:
             - coverage
             - eval
             - studies
+            - sac.seeds
       outs:
         - artifacts/eval/${item}
         - artifacts/logs/${item}:
@@ -147,14 +148,14 @@ plots:
       template: linear
       x: step
       y:
-        artifacts/models/sparsepilot/episodes.csv: episode_reward
-        artifacts/models/sparsepilot-random/episodes.csv: episode_reward
+        artifacts/models/sparsepilot/seed-0/episodes.csv: episode_reward
+        artifacts/models/sparsepilot-random/seed-0/episodes.csv: episode_reward
   - training_losses:
       template: linear
       x: step
       y:
-        artifacts/models/sparsepilot/updates.csv: [actor_loss, critic_loss]
-        artifacts/models/sparsepilot-random/updates.csv: [actor_loss, critic_loss]
+        artifacts/models/sparsepilot/seed-0/updates.csv: [actor_loss, critic_loss]
+        artifacts/models/sparsepilot-random/seed-0/updates.csv: [actor_loss, critic_loss]
   - horizon:
       template: linear
       x: horizon

@@ -80,6 +80,7 @@ reward:
   w_load: 0.02                      # paper: w_L
   w_movement: 0.01                  # paper: w_M
   w_invalid: 30.0                   # paper: w_I
+  load_users: all                   # ours: l_j counts every user associated with its max-RSS transmitter (all) or only those it covers (covered); README
 
 sac:
   total_steps: 20000                # paper
@@ -91,7 +92,7 @@ sac:
   tau: 0.005                        # paper
   ent_coef: auto                    # paper
   train_city: raleigh               # paper
-  seed: 0                           # ours
+  seeds: [0, 1, 2]                  # ours: one model per seed; tables give the 95 % interval across them
 
 eval:
   episodes: 20                      # paper

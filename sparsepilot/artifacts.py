@@ -23,9 +23,14 @@ from typing import Any
 from .errors import ArtifactError
 
 __all__ = ["MANIFEST", "sha256_bytes", "sha256_file", "atomic_directory", "write_manifest",
-           "read_manifest", "verify_artifact", "json_bytes"]
+           "read_manifest", "verify_artifact", "json_bytes", "model_dir"]
 
 MANIFEST = "manifest.json"
+
+
+def model_dir(artifacts: str | Path, method: str, seed: int) -> Path:
+    """``<artifacts>/models/<method>/seed-<seed>``: one trained model, its curves, manifest."""
+    return Path(artifacts) / "models" / method / f"seed-{int(seed)}"
 
 
 def sha256_bytes(data: bytes) -> str:

@@ -214,9 +214,12 @@ class RewardParams:
     w_load: float
     w_movement: float
     w_invalid: float
+    load_users: str
 
     def __post_init__(self) -> None:
         _check(0 < self.percentile < 100, "reward", "percentile", self.percentile, "in (0, 100)")
+        _check(self.load_users in ("all", "covered"), "reward", "load_users", self.load_users,
+               "one of all, covered")
 
 
 @dataclass(frozen=True)
@@ -230,11 +233,14 @@ class SACParams:
     tau: float
     ent_coef: str | float
     train_city: str
-    seed: int
+    seeds: tuple[int, ...]  # one trained model per seed, every one evaluated
 
     def __post_init__(self) -> None:
         s = "sac"
         _check(self.total_steps >= 1, s, "total_steps", self.total_steps, ">= 1")
+        _check(len(self.seeds) >= 1 and len(set(self.seeds)) == len(self.seeds)
+               and all(x >= 0 for x in self.seeds), s, "seeds", list(self.seeds),
+               "at least one seed, distinct, each >= 0")
         _check(0 < self.gamma <= 1, s, "gamma", self.gamma, "in (0, 1]")
         _check(0 < self.tau <= 1, s, "tau", self.tau, "in (0, 1]")
 

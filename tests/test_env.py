@@ -9,6 +9,7 @@ from gymnasium.utils.env_checker import check_env
 
 from sparsepilot.env import ENV_ID, Imperfections
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
+from sparsepilot.probing import BeliefMap, ProbingState, report_cells
 
 
 @pytest.fixture(scope="module")
@@ -54,14 +55,68 @@ def test_same_seed_same_episode(env, small):
     assert not np.array_equal(a[0], c[0])
 
 
-def test_belief_observation_holds_no_hidden_rss(env, small):
-    obs, _ = env.reset(seed=3)
+def _replay(small, probes, env):
+    """The belief map rebuilt from the probes' reports alone (Algorithm 1's updates); the
+    reports are grouped into cells by where the users were located, as the env does."""
+    p = small.probing
+    state = ProbingState.initial(p.grid_size ** 2)
+    belief = BeliefMap.initial(p.grid_size, small.belief.init)
+    for info in probes:
+        cells = np.asarray(info["probed_cells"], np.int64)
+        located = env._user_cells[np.asarray(info["probed_users"], np.int64)]
+        reported = np.asarray(info["reported_rss_dbm"])
+        report = report_cells(cells, [reported[located == c] for c in cells],
+                              small.coverage.threshold_dbm, p.deficiency_max_db, p.alpha)
+        state = state.update(cells, report.badness)
+        belief = belief.update(cells, report.outage, report.deficiency, state.n,
+                               small.belief.eta)
+    return belief.as_array().ravel()
+
+
+def _observed_belief(obs, small):
     g = small.probing.grid_size
-    belief = obs[-g * g * 3:].reshape(g, g, 3)
-    # Before any probe the belief is the prior, whatever the users' RSS.
-    assert np.all(belief[..., 0] == 0.5) and np.all(belief[..., 1] == 0.0)
-    assert np.all(belief[..., 2] == 1.0)
+    return obs[-g * g * 3:]
+
+
+def test_first_observation_holds_the_first_reports(town, small):
+    """Algorithm 1: the first probe sees the initial deployment, before the first action;
+    with T = 1 that single round is all the policy ever sees and all that is counted."""
+    one = small.replace("episode", horizon=1)
+    env = SparsePilotEnv(town, one)
+    obs, info = env.reset(seed=3)
+    g, p = one.probing.grid_size, one.probing
+    assert len(info["probed_cells"]) == p.cells_per_step
+    assert 0 < info["measurements"] == len(info["reported_rss_dbm"]) <= \
+        p.cells_per_step * p.users_per_cell
+    belief = _observed_belief(obs, one).reshape(g, g, 3)
+    probed = np.zeros(g * g, bool)
+    probed[info["probed_cells"]] = True
+    assert np.all(belief.reshape(-1, 3)[probed, 2] == pytest.approx(1 / np.sqrt(2)))
+    assert np.all(belief.reshape(-1, 3)[~probed] == [0.5, 0.0, 1.0])  # the prior elsewhere
+    obs, _, terminated, _, after = env.step(np.zeros(env.action_space.shape))
+    # No probe follows the last action: nothing more is reported or counted.
+    assert terminated and after["probed_cells"] == [] and after["reported_rss_dbm"] == []
+    assert after["measurements"] == info["measurements"]
     assert obs.shape == (5 * 3 + 2 * 4 + 12 + 1 + g * g * 3,)
+
+
+def test_observation_depends_only_on_reports_taken_before(env, small):
+    """s_t is the belief rebuilt from the reports of decisions 0..t alone: nothing taken
+    after t (nor any hidden RSS) enters it; and at most T K_c K_u reports are taken."""
+    p = small.probing
+    actions = np.random.default_rng(4).uniform(-1, 1, size=(small.episode.horizon,
+                                                            3 * small.episode.n_uavs))
+    obs, info = env.reset(seed=9)
+    probes = [info]
+    for action in actions:
+        np.testing.assert_allclose(_observed_belief(obs, small),
+                                   _replay(small, probes, env), atol=1e-6)
+        obs, _, done, _, info = env.step(action)
+        probes.append(info)
+    assert done and probes[-1]["probed_cells"] == []
+    assert info["measurements"] == sum(len(i["reported_rss_dbm"]) for i in probes)
+    assert info["measurements"] <= small.episode.horizon * p.cells_per_step * p.users_per_cell
+    assert info["distinct_cells"] == len({c for i in probes for c in i["probed_cells"]})
 
 
 def test_blind_observation_keeps_the_prior_while_probing_goes_on(town, small):
@@ -107,11 +162,15 @@ def test_imperfections_change_reports_not_the_truth(town, small):
                                                                     delay_steps=2,
                                                                     localisation_error=0.3))
     action = np.full(3 * small.episode.n_uavs, 0.3)
-    clean.reset(seed=5)
-    noisy.reset(seed=5)
+    _, first_clean = clean.reset(seed=5)
+    _, first_noisy = noisy.reset(seed=5)
+    assert first_clean["coverage"] == first_noisy["coverage"]
     _, _, _, _, a = clean.step(action)
     _, _, _, _, b = noisy.step(action)
     assert a["coverage"] == b["coverage"]  # the hidden state is the same
+    # ... but what the users report is not: noise on every report, users mislocated.
+    assert first_clean["reported_rss_dbm"] != first_noisy["reported_rss_dbm"]
+    assert not np.array_equal(clean._user_cells, noisy._user_cells)
     with pytest.raises(ValueError):
         Imperfections(localisation_error=1.5)
 
@@ -149,3 +208,20 @@ def test_baselines_follow_their_rules(env, small):
             total += reward
         returns[name] = (total, info["coverage"])
     assert set(returns) == {"static", "random", "greedy", "open-loop", "closed-loop"}
+    # Static never moves: its coverage stays the initial one; the full-information
+    # planners that fly to the users end above it in this town.
+    _, start = env.reset(seed=21)
+    assert returns["static"][1] == start["coverage"]
+    assert returns["open-loop"][1] > returns["static"][1]
+    assert returns["closed-loop"][1] > returns["static"][1]
+
+
+def test_first_probes_spread_over_the_grid(env, small):
+    """At t = 0 every occupied cell has the same UCB score: random ties spread the first
+    probes over the grid (ties by cell index put them all in the southern rows)."""
+    g = small.probing.grid_size
+    rows = set()
+    for seed in range(12):
+        _, info = env.reset(seed=seed)
+        rows |= {c // g for c in info["probed_cells"]}
+    assert len(rows) >= 4

@@ -42,18 +42,26 @@ def test_invalid_placement_is_inside_and_below_roof_plus_margin(params):
 
 
 def test_network_state_by_hand():
-    rss = np.array([[-80.0, -95.0, -100.0, -60.0],
-                    [-85.0, -91.0, -70.0, -140.0]])
-    state = network_state(rss, -90.0, 10)
-    assert state.best_rss_dbm.tolist() == [-80.0, -91.0, -70.0, -60.0]
-    assert state.serving.tolist() == [0, 1, 1, 0]
-    assert state.coverage == 0.75
-    assert state.mean_rss_dbm == pytest.approx(-75.25)
-    assert state.percentile_dbm == pytest.approx(np.percentile([-80, -91, -70, -60], 10))
-    # User 1 is not covered: only 3 users are served, two by tx 0, one by tx 1.
-    assert state.loads.tolist() == [0.5, 0.25]
-    assert state.load_variance == pytest.approx(np.var([0.5, 0.25]))
-    assert state.fairness == pytest.approx(0.75 ** 2 / (2 * (0.25 + 0.0625)))
+    rss = np.array([[-80.0, -95.0, -100.0, -60.0, -140.0],
+                    [-85.0, -91.0, -70.0, -140.0, -140.0],
+                    [-140.0, -93.0, -140.0, -140.0, -140.0]])
+    state = network_state(rss, -90.0, 10, floor_dbm=-140.0, load_users="covered")
+    assert state.best_rss_dbm.tolist() == [-80.0, -91.0, -70.0, -60.0, -140.0]
+    assert state.serving.tolist() == [0, 1, 1, 0, 0]
+    assert state.coverage == 0.6
+    assert state.mean_rss_dbm == pytest.approx(-88.2)
+    assert state.percentile_dbm == pytest.approx(np.percentile([-80, -91, -70, -60, -140], 10))
+    # Loads are numbers of users. Covered only: users 0 and 3 on tx 0, user 2 on tx 1.
+    assert state.loads.tolist() == [2, 1, 0]
+    assert state.load_variance == pytest.approx(np.var([2, 1]))  # 0.25
+    assert state.fairness == pytest.approx(3 ** 2 / (2 * (4 + 1)))
+    # All: user 1 (uncovered, -91 dBm) joins tx 1; user 4 hears nobody (all at the floor,
+    # where argmax would otherwise hand it to tx 0).
+    every = network_state(rss, -90.0, 10, floor_dbm=-140.0, load_users="all")
+    assert every.loads.tolist() == [2, 2, 0]
+    assert every.load_variance == 0.0 and every.fairness == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="load_users"):
+        network_state(rss, -90.0, 10, floor_dbm=-140.0, load_users="served")
 
 
 def test_jain_index_bounds():
@@ -64,18 +72,23 @@ def test_jain_index_bounds():
 
 
 def test_reward_terms_by_hand(params):
-    before = network_state(np.array([[-100.0, -95.0], [-120.0, -80.0]]), -90.0, 10)
-    after = network_state(np.array([[-85.0, -95.0], [-120.0, -70.0]]), -90.0, 10)
+    kw = {"floor_dbm": -140.0, "load_users": "all"}
+    # After: 3 users, tx 0 serves two and tx 1 one: loads [2, 1], L = var = 0.25 users^2.
+    after = network_state(np.array([[-85.0, -95.0, -60.0], [-120.0, -70.0, -130.0]]),
+                          -90.0, 10, **kw)
+    before = network_state(np.array([[-100.0, -95.0, -60.0], [-120.0, -80.0, -130.0]]),
+                           -90.0, 10, **kw)
     terms = reward_terms(before, after, movement=0.5, invalid=1, weights=params.reward,
                          coverage=params.coverage)
     w = params.reward
-    assert terms["coverage_gain"] == pytest.approx(w.w_coverage_gain * (1.0 - 0.5))
+    assert terms["coverage_gain"] == pytest.approx(w.w_coverage_gain * (1.0 - 2 / 3))
     assert terms["percentile_gain"] == pytest.approx(
         w.w_percentile_gain * (after.percentile_dbm - before.percentile_dbm))
-    assert terms["mean_gain"] == pytest.approx(w.w_mean_gain * ((-77.5) - (-90.0)))
+    assert terms["mean_gain"] == pytest.approx(w.w_mean_gain * ((-215 / 3) - (-80.0)))
     assert terms["coverage"] == pytest.approx(w.w_coverage * 1.0)
     assert terms["percentile"] == pytest.approx(w.w_percentile * (after.percentile_dbm + 80.0))
-    assert terms["load"] == pytest.approx(-w.w_load * np.var([0.5, 0.5]))
+    assert after.loads.tolist() == [2, 1]
+    assert terms["load"] == pytest.approx(-0.02 * 0.25)  # w_L = 0.02 on users^2
     assert terms["movement"] == pytest.approx(-w.w_movement * 0.5)
     assert terms["invalid"] == pytest.approx(-30.0)
     assert terms["total"] == pytest.approx(sum(v for k, v in terms.items() if k != "total"))

@@ -7,13 +7,20 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+from scipy import stats
 from typer.testing import CliRunner
 
 from sparsepilot.cli import app
 from sparsepilot.errors import ArtifactError
 from sparsepilot.evaluation.methods import METHODS, check_methods
-from sparsepilot.evaluation.metrics import episode_metrics, paired_table
+from sparsepilot.evaluation.metrics import (
+    episode_metrics,
+    paired_differences,
+    paired_table,
+    summary_table,
+)
 from sparsepilot.evaluation.stage import evaluate_study
+from sparsepilot.evaluation.stats import crossed_interval, verdict
 from sparsepilot.evaluation.studies import studies_from_params
 from sparsepilot.logs import check_replay, read_log, replay_metrics
 
@@ -84,6 +91,7 @@ def test_log_replay_reproduces_the_table(baseline_run, artifacts):
 def test_paired_difference_and_its_interval():
     frame = pd.DataFrame({"city": "x", "seed": [0, 1, 2, 0, 1, 2],
                           "method": ["sparsepilot"] * 3 + ["greedy"] * 3,
+                          "train_seed": [0] * 3 + [-1] * 3,
                           "coverage": [50.0, 60.0, 70.0, 40.0, 52.0, 58.0]})
     row = paired_table(frame, metrics=("coverage",)).query("city == 'x'").iloc[0]
     d = np.array([-10.0, -8.0, -12.0])
@@ -93,14 +101,81 @@ def test_paired_difference_and_its_interval():
     assert row["ci_high"] == pytest.approx(-10.0 + half)
 
 
+def _seeded(rng, seeds, episodes, effect):
+    """Episodes of learned methods (``seeds`` each) and a baseline (one), paired."""
+    rows = []
+    for method, shift in effect.items():
+        for k in (seeds if method != "static" else [-1]):
+            seed_effect = rng.normal(0, 2) if k >= 0 else 0.0
+            for e in range(episodes):
+                rows.append({"city": "x", "method": method, "train_seed": k, "seed": e,
+                             "coverage": 50 + shift + seed_effect + e % 5 + rng.normal(0, 1)})
+    return pd.DataFrame(rows)
+
+
+def test_tables_over_training_seeds():
+    frame = _seeded(np.random.default_rng(0), [0, 1, 2], 10,
+                    {"sparsepilot": 10.0, "sparsepilot-random": 5.0, "static": 0.0})
+    summary = summary_table(frame).set_index("method")
+    per_seed = frame[frame.method == "sparsepilot"].groupby("train_seed")["coverage"]
+    means = per_seed.mean().to_numpy()
+    half = 4.302652729911275 * means.std(ddof=1) / np.sqrt(3)
+    row = summary.loc["sparsepilot"]
+    assert row["coverage_mean"] == pytest.approx(means.mean())
+    assert (row["coverage_ci_low"], row["coverage_ci_high"]) == pytest.approx(
+        (means.mean() - half, means.mean() + half))
+    assert row["coverage_std"] == pytest.approx(per_seed.std(ddof=1).mean())
+    assert row["seeds"] == 3 and row["episodes"] == 10
+    assert np.isnan(summary.loc["static", "coverage_ci_low"])  # a baseline: no seeds
+    # Learned vs learned pair by seed; a baseline pairs with every seed of the other.
+    paired = paired_table(frame, metrics=("coverage",)).query("city == 'x'").set_index(
+        "method")
+    assert paired.loc["sparsepilot-random", "seeds"] == 3
+    assert paired.loc["static", "pairs"] == 10 and paired.loc["static", "seeds"] == 3
+    table = paired_differences(frame, "static", "sparsepilot", "coverage", ["city", "seed"])
+    assert table.shape == (3, 10)
+    assert paired.loc["static", "mean_diff"] == pytest.approx(table.to_numpy().mean())
+    assert paired.loc["static", "ci_high"] < 0  # 10 points below, whatever the seed
+
+
+def test_crossed_interval_by_hand_and_its_coverage():
+    table = np.array([[1.0, 2.0, 4.0], [3.0, 3.0, 6.0]])
+    # Grand mean 19/6; MS_seeds = 3 * sum((m_s - 19/6)^2) / 1; MS_episodes = 2 * ... / 2.
+    m = table.mean()
+    ms_s = 3 * np.sum((table.mean(1) - m) ** 2)
+    ms_e = 2 * np.sum((table.mean(0) - m) ** 2) / 2
+    resid = table - table.mean(1, keepdims=True) - table.mean(0, keepdims=True) + m
+    ms_r = np.sum(resid ** 2) / 2
+    var = (ms_s + ms_e - ms_r) / 6
+    dof = (ms_s + ms_e - ms_r) ** 2 / (ms_s ** 2 + ms_e ** 2 / 2 + ms_r ** 2 / 2)
+    interval = crossed_interval(table)
+    assert interval.mean == pytest.approx(m) and interval.dof == pytest.approx(dof)
+    assert interval.high - m == pytest.approx(stats.t.ppf(0.975, dof) * np.sqrt(var))
+    # One seed: the paired t interval over episodes.
+    one = crossed_interval(table[:1])
+    assert one.high - one.mean == pytest.approx(
+        stats.t.ppf(0.975, 2) * table[0].std(ddof=1) / np.sqrt(3))
+    # It covers the true mean about 95 % of the time with seed, episode and residual noise
+    # (counting seeds as episodes would undercover badly: seeds move every episode).
+    rng = np.random.default_rng(1)
+    hits = [crossed_interval(rng.normal(0, 2, (3, 1)) + rng.normal(0, 4, (1, 20))
+                             + rng.normal(0, 1, (3, 20))).excludes_zero for _ in range(2000)]
+    assert 1 - np.mean(hits) == pytest.approx(0.95, abs=0.02)
+    assert verdict(crossed_interval(table + 20)) == "reproduces"
+    assert verdict(crossed_interval(-table - 20)) == "does not reproduce"
+    assert verdict(crossed_interval(table - m)) == "within noise"
+
+
 def test_episode_metrics_from_a_record(town, small):
     from sparsepilot.env.sparsepilot_env import SparsePilotEnv
     from sparsepilot.evaluation.methods import policy_for
     from sparsepilot.evaluation.rollout import run_episode
 
     env = SparsePilotEnv(town, small)
-    record = run_episode(env, METHODS["random"], policy_for(METHODS["random"], None), seed=4)
-    m = episode_metrics(record, small.coverage.threshold_dbm, small.reward.percentile)
+    record = run_episode(env, METHODS["random"], policy_for(METHODS["random"], None, -1),
+                         seed=4)
+    m = episode_metrics(record, small.coverage.threshold_dbm, small.reward.percentile,
+                        floor_dbm=-140.0, load_users="all")
     final = record.steps[-1]
     covered = final.best_rss_dbm >= small.coverage.threshold_dbm
     assert m["coverage"] == pytest.approx(100 * covered.mean())
@@ -108,6 +183,15 @@ def test_episode_metrics_from_a_record(town, small):
     assert m["p10_rss_dbm"] == pytest.approx(np.percentile(final.best_rss_dbm, 10))
     assert m["reward"] == pytest.approx(sum(s.reward for s in record.steps))
     assert m["measurements"] == 0  # Random consumes no feedback
+    # Loads by both definitions: every user heard (all) or covered ones only.
+    assert m["load_variance"] == m["load_variance_all"]
+    heard = final.best_rss_dbm > -140.0
+    loads = np.bincount(final.serving[heard], minlength=record.n_transmitters)
+    assert m["load_variance_all"] == pytest.approx(np.var(loads[loads > 0]))
+    loads = np.bincount(final.serving[covered], minlength=record.n_transmitters)
+    assert m["load_variance_covered"] == pytest.approx(np.var(loads[loads > 0]))
+    # The probes come before each decision; none follows the last.
+    assert m["distinct_cells"] == len({c for s in record.steps for c in s.probed_cells})
 
 
 def test_missing_inputs_name_the_stage_to_run(artifacts, small, tmp_path):

@@ -4,6 +4,7 @@ and the RSS maps from a real (tiny) episode log."""
 
 from __future__ import annotations
 
+import itertools
 import shutil
 from pathlib import Path
 
@@ -12,6 +13,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+from sparsepilot.artifacts import model_dir
 from sparsepilot.cli import app
 from sparsepilot.config import load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
@@ -32,15 +34,17 @@ LEVEL = {"static": 25.0, "random": 29.0, "greedy": 32.2, "raw-sac": 53.6,
          "sparsepilot-blind": 60.0, "open-loop": 41.0, "closed-loop": 56.0}
 CITY_OFFSET = {"raleigh": 4.0, "atlanta": -3.0, "boston": -2.0, "chicago": 1.0}
 N_USERS, HORIZON = 150, 5
+TRAIN_SEEDS = (0, 1)
 
 
-def _episode(rng, method: str, city: str, seed: int, coverage: float, measurements: float
-             ) -> dict:
+def _episode(rng, method: str, city: str, seed: int, train_seed: int, coverage: float,
+             measurements: float) -> dict:
     cov = float(np.clip(coverage + rng.normal(0, 6), 0, 100))
     initial = float(np.clip(LEVEL["static"] + CITY_OFFSET.get(city, 0) + rng.normal(0, 5),
                             0, 100))
     rss = -128 + 0.7 * cov + rng.normal(0, 3)
-    return {"city": city, "method": method, "seed": seed, "coverage": cov,
+    return {"city": city, "method": method, "train_seed": train_seed, "seed": seed,
+            "coverage": cov,
             "coverage_gain": cov - initial, "initial_coverage": initial,
             "mean_rss_dbm": rss, "p10_rss_dbm": rss - 25, "reward": cov / 10 + rng.normal(),
             "fairness": float(np.clip(0.45 + cov / 200 + rng.normal(0, 0.05), 0, 1)),
@@ -62,8 +66,9 @@ def study_frames(episodes: int, cities: tuple[str, ...], seed: int = 0
 
     def rows(study, methods, cities, variants, level):
         return pd.DataFrame([{"study": study, "variant": name, **values,
-                              **_episode(rng, m, c, s, *level(m, c, values))}
+                              **_episode(rng, m, c, s, k, *level(m, c, values))}
                              for name, values in variants for c in cities for m in methods
+                             for k in (TRAIN_SEEDS if METHODS[m].learned else (-1,))
                              for s in seeds])
 
     default = [("default", {})]
@@ -114,8 +119,9 @@ def write_synthetic(artifacts: Path, episodes: int = 3, cities=("raleigh", "bost
     (artifacts / "eval" / "probing" / "tables.md").write_text("| method |\n| --- |\n")
     (artifacts / "eval" / "probing" / "tables.tex").write_text("\\begin{table}\\end{table}\n")
     rng = np.random.default_rng(1)
-    for method, final in (("sparsepilot", 6.0), ("sparsepilot-random", 4.5)):
-        folder = artifacts / "models" / method
+    for (method, final), seed in itertools.product((("sparsepilot", 6.0),
+                                                    ("sparsepilot-random", 4.5)), TRAIN_SEEDS):
+        folder = model_dir(artifacts, method, seed)
         folder.mkdir(parents=True, exist_ok=True)
         steps = np.arange(HORIZON, training_steps + 1, HORIZON)
         progress = 1 - np.exp(-steps / (training_steps / 4))
@@ -243,18 +249,21 @@ def logged(tmp_path_factory, town, small):
     bs_dir, uav_dir = cache_dirs(artifacts, "town")
     build_bs_maps(town.directory, bs_dir, small.radio, small.coverage, ["paper"])
     env = SparsePilotEnv(town, small, cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir))
-    run = {"study": "cross-city", "city": "town", "variant": "default", "params_hash": "test",
-           "code_version": "test", "threshold_dbm": small.coverage.threshold_dbm,
-           "percentile": float(small.reward.percentile), "half_size_m": town.half_size_m,
+    run = {"study": "cross-city", "city": "town", "variant": "default", "train_seed": -1,
+           "params_hash": "test", "code_version": "test",
+           "threshold_dbm": small.coverage.threshold_dbm,
+           "percentile": float(small.reward.percentile), "rss_floor_dbm": -140.0,
+           "load_users": "all", "half_size_m": town.half_size_m,
            "grid_size": small.probing.grid_size}
     for name in ("static", "greedy"):
         method = METHODS[name]
         path = artifacts / "logs" / "cross-city" / f"town__{name}__default.mcap"
         with EpisodeLogWriter(path, scene=town, run={**run, "method": name}) as log:
             for seed in (5, 6):
-                record = run_episode(env, method, policy_for(method, None), seed)
-                log.write_episode(record, episode_metrics(record, run["threshold_dbm"],
-                                                          run["percentile"]))
+                record = run_episode(env, method, policy_for(method, None, -1), seed)
+                log.write_episode(record, episode_metrics(
+                    record, run["threshold_dbm"], run["percentile"],
+                    floor_dbm=run["rss_floor_dbm"], load_users=run["load_users"]))
     return artifacts
 
 

@@ -36,19 +36,23 @@ SEEDS = (3, 7)
 def records(town, small):
     env = SparsePilotEnv(town, small)
     method = METHODS["random"]
-    return [run_episode(env, method, policy_for(method, Path("unused")), seed) for seed in SEEDS]
+    return [run_episode(env, method, policy_for(method, Path("unused"), -1), seed)
+            for seed in SEEDS]
 
 
 @pytest.fixture(scope="module")
 def run(small, town):
     return {"study": "cross-city", "city": "town", "method": "random", "variant": "default",
-            "params_hash": "abc123", "code_version": "test", "threshold_dbm":
-            small.coverage.threshold_dbm, "percentile": float(small.reward.percentile),
-            "half_size_m": town.half_size_m, "grid_size": small.probing.grid_size}
+            "train_seed": -1, "params_hash": "abc123", "code_version": "test",
+            "threshold_dbm": small.coverage.threshold_dbm,
+            "percentile": float(small.reward.percentile), "rss_floor_dbm": -140.0,
+            "load_users": "all", "half_size_m": town.half_size_m,
+            "grid_size": small.probing.grid_size}
 
 
 def _metrics(record, run):
-    return episode_metrics(record, run["threshold_dbm"], run["percentile"])
+    return episode_metrics(record, run["threshold_dbm"], run["percentile"],
+                           floor_dbm=run["rss_floor_dbm"], load_users=run["load_users"])
 
 
 @pytest.fixture(scope="module")
@@ -69,8 +73,9 @@ def messages(log_path):
 
 
 def _table(records, run, path: Path, alter: dict | None = None) -> Path:
-    rows = [{"city": run["city"], "method": r.method, "variant": run["variant"], "seed": r.seed,
-             **_metrics(r, run)} for r in records]
+    rows = [{"city": run["city"], "method": r.method, "variant": run["variant"],
+             "train_seed": run["train_seed"], "seed": r.seed, **_metrics(r, run)}
+            for r in records]
     frame = pd.DataFrame(rows)
     if alter:
         frame.loc[frame["seed"] == alter["seed"], alter["metric"]] += alter["by"]

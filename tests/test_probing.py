@@ -40,14 +40,33 @@ def test_ucb_score_by_hand():
     assert ucb_scores(state, 3, 2.0)[1] == pytest.approx(0.5 + 2 * math.sqrt(math.log(5) / 4))
 
 
-def test_ucb_never_picks_empty_cells_and_breaks_ties_by_index():
+def test_ucb_never_picks_empty_cells_and_breaks_ties_at_random():
     state = ProbingState.initial(6)  # all scores equal at the start
     occupied = np.array([False, True, False, True, True, True])
-    chosen = UCBProbing(1.0).select(state, 0, occupied, 3, np.random.default_rng(0))
-    assert chosen.tolist() == [1, 3, 4]
+    draws = [UCBProbing(1.0).select(state, 0, occupied, 3, np.random.default_rng(s)).tolist()
+             for s in range(400)]
+    assert all(len(set(d)) == 3 and set(d) <= {1, 3, 4, 5} for d in draws)
+    # Uniform ties: each of the 4 occupied cells is in 3 of 4 draws; the old index rule
+    # would never pick cell 5 and always pick cell 1.
+    counts = np.bincount(np.concatenate(draws), minlength=6) / len(draws)
+    assert counts[[0, 2]].tolist() == [0.0, 0.0]
+    assert counts[[1, 3, 4, 5]] == pytest.approx(0.75, abs=0.07)
+    # The same generator state, the same choice.
+    assert draws[7] == UCBProbing(1.0).select(state, 0, occupied, 3,
+                                              np.random.default_rng(7)).tolist()
     # Fewer occupied cells than K_c: all of them.
     few = np.array([False, False, True, False, False, False])
     assert UCBProbing().select(state, 0, few, 3, np.random.default_rng(0)).tolist() == [2]
+
+
+def test_ucb_ties_only_among_equal_scores():
+    # Cells 0 and 2 tie above cells 1 and 3 (which tie too): the top 2 are always {0, 2}
+    # and the third pick is either of the lower pair.
+    state = ProbingState(np.array([0.6, 0.2, 0.6, 0.2]), np.array([1, 1, 1, 1]))
+    picks = [UCBProbing(1.0).select(state, 2, np.ones(4, bool), 3,
+                                    np.random.default_rng(s)).tolist() for s in range(50)]
+    assert all(set(p[:2]) == {0, 2} for p in picks)
+    assert {p[2] for p in picks} == {1, 3}
 
 
 def test_ucb_prefers_bad_or_unexplored_cells():
@@ -116,10 +135,15 @@ def test_random_and_epsilon_greedy_probing():
     rng = np.random.default_rng(0)
     for _ in range(20):
         chosen = RandomProbing().select(state, 0, occupied, 3, rng)
-        assert len(set(chosen.tolist())) == 3 and occupied[chosen].min() is not False
+        assert len(set(chosen.tolist())) == 3 and bool(occupied[chosen].all())
         assert 2 not in chosen
     greedy = EpsilonGreedyProbing(0.0).select(state, 0, occupied, 2, rng)
     assert greedy.tolist() == [1, 3]  # by estimated badness
+    # Its ties (three cells at q = 0 for the third pick) are random too.
+    thirds = {int(EpsilonGreedyProbing(0.0).select(state, 0, occupied, 3,
+                                                   np.random.default_rng(s))[2])
+              for s in range(40)}
+    assert thirds == {0, 4}
     explore = [EpsilonGreedyProbing(1.0).select(state, 0, occupied, 2, np.random.default_rng(s))
                for s in range(30)]
     assert all(2 not in c for c in explore) and len({tuple(c) for c in explore}) > 3

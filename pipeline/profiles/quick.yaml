@@ -7,6 +7,7 @@ radio:
   uav_lattice_z_m: 40.0
 sac:
   total_steps: 1000
+  seeds: [0]
 eval:
   episodes: 3
   cities: [raleigh, boston]     # Raleigh (trained in) and one unseen city

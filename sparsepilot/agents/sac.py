@@ -70,9 +70,10 @@ def _callback(progress: Callable[[int], None]):
     return Recorder()
 
 
-def train_sac(env, sac: SACParams, steps: int | None = None, seed: int | None = None,
+def train_sac(env, sac: SACParams, seed: int, steps: int | None = None,
               progress: Callable[[int], None] = lambda step: None):
-    """Train SAC on ``env``; return the model and its curves.
+    """Train SAC on ``env`` with ``seed`` (networks, replay sampling, and the environment's
+    episodes through SB3's seeding); return the model and its curves.
 
     The replay buffer holds ``min(sac.buffer_size, steps)`` transitions: with 20,000 steps
     the paper's 1e6 buffer never fills, so this is the same algorithm without allocating
@@ -85,7 +86,7 @@ def train_sac(env, sac: SACParams, steps: int | None = None, seed: int | None = 
                 buffer_size=min(sac.buffer_size, steps), batch_size=sac.batch_size,
                 tau=sac.tau, gamma=sac.gamma, ent_coef=sac.ent_coef,
                 policy_kwargs={"net_arch": list(sac.net_arch)},
-                seed=sac.seed if seed is None else seed, device="cpu", verbose=0)
+                seed=seed, device="cpu", verbose=0)
     recorder = _callback(progress)
     model.learn(total_timesteps=steps, callback=recorder)
     updates = pd.DataFrame(recorder.updates).drop_duplicates("step") if recorder.updates \

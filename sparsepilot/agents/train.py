@@ -1,4 +1,5 @@
-"""The training stage: a method trained in a city, to ``artifacts/models/<method>/``."""
+"""The training stage: a method trained in a city with one seed, to
+``artifacts/models/<method>/seed-<seed>/``."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ..artifacts import atomic_directory, write_manifest
+from ..artifacts import atomic_directory, model_dir, write_manifest
 from ..config import Params
 from ..env.sparsepilot_env import SparsePilotEnv
 from ..errors import ArtifactError
@@ -22,10 +23,11 @@ __all__ = ["train_method"]
 _SECTIONS = ("sac", "episode", "probing", "belief", "reward", "radio", "coverage")
 
 
-def train_method(method: str, city: str, params: Params, artifacts: Path,
-                 steps: int | None = None, seed: int | None = None,
+def train_method(method: str, city: str, params: Params, artifacts: Path, seed: int,
+                 steps: int | None = None,
                  progress: Callable[[int], None] = lambda step: None) -> dict[str, Any]:
-    """Train ``method`` in ``city`` and write the model, its curves and a manifest."""
+    """Train ``method`` in ``city`` with ``seed`` (SAC's and its environment's) and write
+    the model, its curves and a manifest to :func:`~sparsepilot.artifacts.model_dir`."""
     scene_dir = artifacts / "scenes" / city
     if not scene_dir.is_dir():
         raise ArtifactError(f"no scene for {city!r} in {scene_dir}: run 'sparsepilot scenes "
@@ -35,10 +37,10 @@ def train_method(method: str, city: str, params: Params, artifacts: Path,
     env = SparsePilotEnv(scene, params, cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir),
                          **env_kwargs_for(method))
     start = time.perf_counter()
-    model, curves = train_sac(env, params.sac, steps, seed, progress)
+    model, curves = train_sac(env, params.sac, seed, steps, progress)
     seconds = time.perf_counter() - start
     steps = steps or params.sac.total_steps
-    with atomic_directory(artifacts / "models" / method) as tmp:
+    with atomic_directory(model_dir(artifacts, method, seed)) as tmp:
         model.save(tmp / "model.zip")
         curves.episodes.to_csv(tmp / "episodes.csv", index=False)
         curves.updates.to_csv(tmp / "updates.csv", index=False)

@@ -26,29 +26,40 @@ def train(method: str = typer.Option("sparsepilot", "--method",
                                      help=f"One of {', '.join(METHODS)}."),
           city: str | None = typer.Option(None, "--city", help="[default: sac.train_city]"),
           steps: int | None = typer.Option(None, "--steps", help="[default: sac.total_steps]"),
-          seed: int | None = typer.Option(None, "--seed", help="[default: sac.seed]"),
+          seed: list[int] = typer.Option([], "--seed", help="Train this seed (repeatable); "
+                                         "default: every seed of sac.seeds."),
           params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
           set_: list[str] = SET_OPTION,
           threads: int = THREADS_OPTION, artifacts: Path = ARTIFACTS_OPTION) -> None:
-    """Train a SAC agent (SparsePilot, w/o UCB, or Raw SAC) into artifacts/models/<method>/."""
+    """Train a SAC agent (SparsePilot, w/o UCB, or Raw SAC), one model per seed, into
+    artifacts/models/<method>/seed-<seed>/."""
     def body() -> None:
         from ..agents.train import train_method
+        from ..artifacts import model_dir
 
         if method not in METHODS:
             raise ConfigError(f"--method {method!r} is not one of {', '.join(METHODS)}.")
         p = params_from_options(params, set_, profile)
         set_torch_threads(threads)
+        seeds = seed or list(p.sac.seeds)
+        bad = [s for s in seeds if s < 0]
+        if bad:
+            raise ConfigError(f"--seed {bad[0]} is invalid: seeds are integers >= 0.")
         total = steps or p.sac.total_steps
-        with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
-                      TextColumn("{task.completed}/{task.total} steps"), TimeElapsedColumn(),
-                      TimeRemainingColumn(), console=console) as progress:
-            task = progress.add_task(f"training {method}", total=total)
-            manifest = train_method(method, city or p.sac.train_city, p, artifacts, steps,
-                                    seed, progress=lambda step: progress.update(
-                                        task, completed=step))
-        s = manifest["summary"]
-        console.print(f"trained {method}: {s['steps']} steps in {s['seconds']:.0f} s "
-                      f"({s['steps_per_second']:.0f} steps/s), {s['episodes']} episodes, "
-                      f"mean return of the last 20: {s['final_mean_reward_last_20']}")
-        console.print(f"model: {artifacts / 'models' / method / 'model.zip'}", soft_wrap=True)
+        for one in seeds:
+            with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
+                          TextColumn("{task.completed}/{task.total} steps"),
+                          TimeElapsedColumn(), TimeRemainingColumn(),
+                          console=console) as progress:
+                task = progress.add_task(f"training {method}, seed {one}", total=total)
+                manifest = train_method(
+                    method, city or p.sac.train_city, p, artifacts, one, steps,
+                    progress=lambda step, task=task: progress.update(task, completed=step))
+            s = manifest["summary"]
+            console.print(f"trained {method}, seed {one}: {s['steps']} steps in "
+                          f"{s['seconds']:.0f} s ({s['steps_per_second']:.0f} steps/s), "
+                          f"{s['episodes']} episodes, mean return of the last 20: "
+                          f"{s['final_mean_reward_last_20']}")
+            console.print(f"model: {model_dir(artifacts, method, one) / 'model.zip'}",
+                          soft_wrap=True)
     guarded(body)

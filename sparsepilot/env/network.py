@@ -6,7 +6,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["state_from_serving", "NetworkState", "network_state", "jain_index"]
+__all__ = ["LOAD_USERS", "state_from_serving", "NetworkState", "network_state", "jain_index",
+           "load_variance", "user_loads"]
+
+#: Which users a transmitter's load l_j counts (``reward.load_users``): ``all`` every user
+#: that hears any transmitter, associated with its strongest (max-RSS association, covered
+#: or not); ``covered`` only the users it covers.
+LOAD_USERS = ("all", "covered")
+
+
+def load_variance(loads: np.ndarray) -> float:
+    """L_t [users^2]: variance of the loads over the transmitters that serve anyone."""
+    loads = np.asarray(loads, float)
+    serving = loads[loads > 0]
+    return float(np.var(serving)) if len(serving) else 0.0
 
 
 def jain_index(loads: np.ndarray) -> float:
@@ -35,8 +48,8 @@ class NetworkState:
     mean_rss_dbm
         r-bar [dBm].
     loads
-        ``[n_tx]`` share of users each transmitter serves (covered users only: an
-        uncovered user is served by nobody).
+        ``[n_tx]`` l_j, the number of users associated with each transmitter (the paper's
+        fairness section), counted as :func:`user_loads` says.
     """
 
     best_rss_dbm: np.ndarray
@@ -48,31 +61,45 @@ class NetworkState:
 
     @property
     def load_variance(self) -> float:
-        """L_t: variance of the loads over the transmitters that serve anyone."""
-        serving = self.loads[self.loads > 0]
-        return float(np.var(serving)) if len(serving) else 0.0
+        return load_variance(self.loads)
 
     @property
     def fairness(self) -> float:
         return jain_index(self.loads)
 
 
-def network_state(rss_dbm: np.ndarray, threshold_dbm: float, percentile: float
-                  ) -> NetworkState:
+def user_loads(best_rss_dbm: np.ndarray, serving: np.ndarray, n_tx: int, threshold_dbm: float,
+               floor_dbm: float, load_users: str) -> np.ndarray:  # [n_tx] int
+    """l_j: how many users each transmitter serves.
+
+    ``load_users="all"``: every user associated with its max-RSS transmitter, except a user
+    at the RSS floor ``floor_dbm`` (the clip's lower end: no ray of any transmitter reached
+    it), who hears nobody; ``"covered"``: only users at or above ``threshold_dbm`` [dBm].
+    """
+    if load_users not in LOAD_USERS:
+        raise ValueError(f"load_users {load_users!r} is not one of {', '.join(LOAD_USERS)}")
+    best = np.asarray(best_rss_dbm, float)
+    counted = best >= threshold_dbm if load_users == "covered" else best > floor_dbm
+    return np.bincount(np.asarray(serving, np.int64)[counted], minlength=n_tx)
+
+
+def network_state(rss_dbm: np.ndarray, threshold_dbm: float, percentile: float, *,
+                  floor_dbm: float, load_users: str) -> NetworkState:
     """The state from RSS ``[n_tx, N_u]`` [dBm] of every transmitter at every user."""
     rss_dbm = np.asarray(rss_dbm, float)
     serving = np.argmax(rss_dbm, axis=0)
     best = rss_dbm[serving, np.arange(rss_dbm.shape[1])]
-    return state_from_serving(best, serving, rss_dbm.shape[0], threshold_dbm, percentile)
+    return state_from_serving(best, serving, rss_dbm.shape[0], threshold_dbm, percentile,
+                              floor_dbm=floor_dbm, load_users=load_users)
 
 
 def state_from_serving(best_rss_dbm: np.ndarray, serving: np.ndarray, n_tx: int,
-                       threshold_dbm: float, percentile: float) -> NetworkState:
+                       threshold_dbm: float, percentile: float, *, floor_dbm: float,
+                       load_users: str) -> NetworkState:
     """The state from each user's best RSS [dBm] and serving transmitter (``[N_u]`` each),
     e.g. as an episode log records them."""
     best = np.asarray(best_rss_dbm, float)
     serving = np.asarray(serving, np.int64)
-    covered = best >= threshold_dbm
-    loads = np.bincount(serving[covered], minlength=n_tx) / len(best)
-    return NetworkState(best, serving, float(covered.mean()),
+    loads = user_loads(best, serving, n_tx, threshold_dbm, floor_dbm, load_users)
+    return NetworkState(best, serving, float((best >= threshold_dbm).mean()),
                         float(np.percentile(best, percentile)), float(best.mean()), loads)

@@ -1,11 +1,15 @@
 """``SparsePilot-v0``: UAVs restore coverage, seeing only a sparse-probing belief map.
 
-Each step: the action moves every UAV (dx, dy, dz within the limits, then into the
-region and altitude range); the hidden state (every user's best RSS over UAVs and BSs,
-read from each transmitter's map at the user's 5 m cell) scores the step; then the
-probing strategy picks cells, a few users there report (through the imperfections), and
-the belief map is updated: the next observation. Randomness comes only from
-``reset(seed=...)`` through ``self.np_random``.
+The loop is the paper's Algorithm 1: at every decision t = 0..T-1 the controller first
+probes (the strategy picks cells of the current deployment, a few users there report
+through the imperfections, q, n and the belief are updated), then builds s_t and acts.
+``reset()`` probes the initial deployment and returns s_0; ``step(a_t)`` moves every UAV
+(dx, dy, dz within the limits, then into the region and altitude range), scores the move
+on the hidden state (every user's best RSS over UAVs and BSs, read from each transmitter's
+map at the user's 5 m cell) and, while another decision follows (t + 1 < T), probes the
+new deployment for s_{t+1}. No probe follows the last action, and every report counted
+informed a decision. Randomness comes only from ``reset(seed=...)`` through
+``self.np_random``.
 """
 
 from __future__ import annotations
@@ -136,6 +140,11 @@ class SparsePilotEnv(gym.Env):
         uav = self._radio.provider.rss(uavs, self._user_map_cells)
         return np.vstack([uav, self._bs_rss]) if len(self._bs_rss) else uav
 
+    def _network_state(self, uavs: np.ndarray):
+        p = self.params
+        return network_state(self._rss(uavs), p.coverage.threshold_dbm, p.reward.percentile,
+                             floor_dbm=p.radio.rss_clip_dbm[0], load_users=p.reward.load_users)
+
     # --- observation ---------------------------------------------------------------------
     def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Every entry lies in [-1, 1] except the scene features (>= 0, unbounded)."""
@@ -173,6 +182,15 @@ class SparsePilotEnv(gym.Env):
 
     # --- episode ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Draw users and the initial deployment, probe it (decision t = 0), return s_0.
+
+        Returns
+        -------
+        observation, info
+            ``info``: ``coverage`` of the initial deployment and the probe's keys
+            (``probed_cells``, ``probed_users``, ``reported_rss_dbm``, ``measurements``:
+            reports so far, ``distinct_cells``: cells probed at least once so far).
+        """
         super().reset(seed=seed)
         rng, p = self.np_random, self.params
         self._users = sample_users(rng, self.obstacles, self.half, p.episode)
@@ -188,14 +206,25 @@ class SparsePilotEnv(gym.Env):
         self._t = 0
         self._probing = ProbingState.initial(p.probing.grid_size ** 2)
         self._belief = BeliefMap.initial(p.probing.grid_size, p.belief.init)
-        self._state = network_state(self._rss(self._uavs), p.coverage.threshold_dbm,
-                                    p.reward.percentile)
+        self._state = self._network_state(self._uavs)
         self._initial_coverage = self._state.coverage
         self._history = [self._state]
         self._measurements = 0
-        return self._observe(), {"coverage": self._state.coverage, "measurements": 0}
+        probe = self._probe()
+        return self._observe(), {"coverage": self._state.coverage, **probe}
 
     def step(self, action: np.ndarray):
+        """Execute a_t, score it on the hidden state, probe for s_{t+1} unless t + 1 = T.
+
+        Returns
+        -------
+        observation, reward, terminated, truncated, info
+            ``info``: ``coverage``, ``coverage_gain`` (over the initial deployment),
+            ``mean_rss_dbm``, ``percentile_rss_dbm``, ``invalid`` placements,
+            ``reward_terms`` (each weighted term and ``total``), ``fairness``,
+            ``load_variance`` [users^2], and the probe's keys as in :meth:`reset` (empty
+            cell, user and report lists after the last action).
+        """
         p, e = self.params, self.params.episode
         action = np.clip(np.asarray(action, float).reshape(e.n_uavs, 3), -1.0, 1.0)
         target = self._uavs + action * self._limits
@@ -205,22 +234,20 @@ class SparsePilotEnv(gym.Env):
         self._uavs = moved
         invalid = invalid_placements(moved, self.obstacles, e)
         previous = self._state
-        self._state = network_state(self._rss(moved), p.coverage.threshold_dbm,
-                                    p.reward.percentile)
+        self._state = self._network_state(moved)
         self._history.append(self._state)
         terms = reward_terms(previous, self._state, movement_cost(displacement, e),
                              int(invalid.sum()), p.reward, p.coverage)
-        probed, users, reported = self._probe()
         self._t += 1
+        done = self._t >= e.horizon
+        probe = self._no_probe() if done else self._probe()
         info = {"coverage": self._state.coverage,
                 "coverage_gain": self._state.coverage - self._initial_coverage,
                 "mean_rss_dbm": self._state.mean_rss_dbm,
                 "percentile_rss_dbm": self._state.percentile_dbm,
-                "invalid": int(invalid.sum()), "measurements": self._measurements,
-                "probed_cells": probed, "probed_users": users, "reported_rss_dbm": reported,
-                "reward_terms": terms,
+                "invalid": int(invalid.sum()), **probe, "reward_terms": terms,
                 "fairness": self._state.fairness, "load_variance": self._state.load_variance}
-        return self._observe(), terms["total"], self._t >= e.horizon, False, info
+        return self._observe(), terms["total"], done, False, info
 
     @property
     def radio_maps_fetched(self) -> int:
@@ -249,8 +276,15 @@ class SparsePilotEnv(gym.Env):
                            self._state.best_rss_dbm >= self.params.coverage.threshold_dbm,
                            self._limits.copy())
 
-    def _probe(self) -> tuple[list[int], list[int], list[float]]:
-        """Probe, update the belief; return the cells, the users and what they reported."""
+    def _no_probe(self) -> dict[str, Any]:
+        return {"probed_cells": [], "probed_users": [], "reported_rss_dbm": [],
+                "measurements": self._measurements,
+                "distinct_cells": int(np.count_nonzero(self._probing.n))}
+
+    def _probe(self) -> dict[str, Any]:
+        """Probe the current deployment and update q, n and the belief; return the probe's
+        ``info`` keys: the cells, the users and what they reported, the episode's reports
+        so far and how many distinct cells have been probed."""
         p, rng = self.params, self.np_random
         cells = self.strategy.select(self._probing, self._t, self._occupied,
                                      p.probing.cells_per_step, rng)
@@ -264,5 +298,6 @@ class SparsePilotEnv(gym.Env):
         self._belief = self._belief.update(cells, report.outage, report.deficiency,
                                            self._probing.n, p.belief.eta)
         self._measurements += report.measurements
-        return ([int(c) for c in cells], [int(u) for u in np.concatenate([[], *users])],
-                [float(r) for r in np.concatenate([[], *reported])])
+        return {**self._no_probe(), "probed_cells": [int(c) for c in cells],
+                "probed_users": [int(u) for u in np.concatenate([[], *users])],
+                "reported_rss_dbm": [float(r) for r in np.concatenate([[], *reported])]}

@@ -18,10 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from ..agents.baselines import BASELINES, NetworkView
+from ..artifacts import model_dir
 from ..errors import ArtifactError
 
 __all__ = ["Method", "METHODS", "SPEC_METHODS", "MAIN_METHODS", "MOTIVATION_METHODS",
-           "LearnedPolicy", "policy_for", "check_methods"]
+           "LearnedPolicy", "policy_for", "model_path", "require_model", "check_methods"]
 
 FEEDBACK = ("none", "probing", "initial", "full")
 
@@ -39,7 +40,8 @@ class Method:
     baseline
         Key of :data:`~sparsepilot.agents.baselines.BASELINES`, or None for a learned one.
     model
-        The trained method whose ``artifacts/models/<model>/model.zip`` it runs.
+        The trained method whose ``artifacts/models/<model>/seed-<s>/model.zip`` it runs,
+        one evaluation per training seed.
     feedback
         What its measurement count charges (module docstring).
     """
@@ -51,6 +53,10 @@ class Method:
     baseline: str | None = None
     model: str | None = None
     feedback: str = "probing"
+
+    @property
+    def learned(self) -> bool:
+        return self.model is not None
 
     def measurements(self, probed: int, n_users: int, steps: int) -> int:
         """Reports this method consumed in an episode of ``steps`` steps."""
@@ -107,18 +113,26 @@ class LearnedPolicy:
         return action
 
 
-def model_path(method: Method, models_dir: Path) -> Path:
-    return models_dir / method.model / "model.zip"
+def model_path(method: Method, artifacts: Path, seed: int) -> Path:
+    """The trained model ``method`` runs for training seed ``seed``."""
+    return model_dir(artifacts, method.model, seed) / "model.zip"
 
 
-def policy_for(method: Method, models_dir: Path):
-    """A fresh policy for ``method``; a learned one loads its model from ``models_dir``."""
-    if method.baseline is not None:
-        return BASELINES[method.baseline]()
-    path = model_path(method, models_dir)
+def require_model(method: Method, artifacts: Path, seed: int) -> Path:
+    """:func:`model_path`, or an error naming the command that trains it."""
+    path = model_path(method, artifacts, seed)
     if not path.is_file():
         raise ArtifactError(f"method {method.name!r} needs the trained model {path}: run "
-                            f"'sparsepilot train --method {method.model}' first.")
+                            f"'sparsepilot train --method {method.model} --seed {seed}' first.")
+    return path
+
+
+def policy_for(method: Method, artifacts: Path, seed: int):
+    """A fresh policy for ``method``; a learned one loads its model for training seed
+    ``seed`` from ``artifacts``."""
+    if method.baseline is not None:
+        return BASELINES[method.baseline]()
+    path = require_model(method, artifacts, seed)
     from stable_baselines3 import SAC
 
     return LearnedPolicy(method.name, SAC.load(path, device="cpu"))

@@ -1,10 +1,15 @@
 """The evaluation stage: a study's episodes, tables and logs under ``artifacts/``.
 
 Layout: ``artifacts/eval/<study>/`` holds ``episodes.parquet`` (one row per episode),
-``summary.csv`` (mean and std per city, method and variant), ``average.csv`` (the
-cross-city average), ``paired.csv`` (paired differences to SparsePilot with 95 % CIs),
+``summary.csv`` (per city, method and variant: the mean over training seeds, its 95 %
+interval across seeds and the across-episode std), ``average.csv`` (the cross-city
+average), ``paired.csv`` (paired differences to SparsePilot with 95 % CIs over seeds and
+episodes),
 ``tables.md`` / ``tables.tex``, ``metrics.json`` (for ``dvc metrics``) and a manifest;
-``artifacts/logs/<study>/`` one MCAP log per (city, method, variant).
+``artifacts/logs/<study>/`` one MCAP log per (city, method, variant, training seed).
+
+Every learned method runs once per training seed of ``sac.seeds`` on the same episodes
+(``train_seed`` column; a baseline's is ``-1``).
 """
 
 from __future__ import annotations
@@ -28,8 +33,15 @@ from ..env.sparsepilot_env import SparsePilotEnv
 from ..errors import ArtifactError
 from ..propagation.stage import cache_dirs
 from ..scene.export import read_scene
-from .methods import METHODS, check_methods, model_path, policy_for
-from .metrics import METRICS, cross_city_table, episode_metrics, paired_table, summary_table
+from .methods import METHODS, check_methods, policy_for, require_model
+from .metrics import (
+    METRICS,
+    NO_SEED,
+    cross_city_table,
+    episode_metrics,
+    paired_table,
+    summary_table,
+)
 from .rollout import run_episode
 from .studies import Study, Variant
 from .tables import latex, markdown, mean_std_frame
@@ -37,7 +49,8 @@ from .tables import latex, markdown, mean_std_frame
 __all__ = ["EvalResult", "StudyTables", "evaluate_study", "study_tables", "check_inputs"]
 
 # The sections an evaluation reads, recorded in its manifest.
-_SECTIONS = ("episode", "probing", "belief", "reward", "radio", "coverage", "eval", "studies")
+_SECTIONS = ("episode", "probing", "belief", "reward", "radio", "coverage", "sac", "eval",
+             "studies")
 
 
 @dataclass(frozen=True)
@@ -54,6 +67,7 @@ class _Task:
     city: str
     method: str
     variant: Variant
+    train_seed: int = NO_SEED
 
 
 def params_hash(params: Params) -> str:
@@ -61,10 +75,12 @@ def params_hash(params: Params) -> str:
 
 
 def _file_name(task: _Task) -> str:
-    return re.sub(r"[^A-Za-z0-9._=,-]", "-", f"{task.city}__{task.method}__{task.variant.name}")
+    seed = "" if task.train_seed == NO_SEED else f"__seed-{task.train_seed}"
+    return re.sub(r"[^A-Za-z0-9._=,-]", "-",
+                  f"{task.city}__{task.method}__{task.variant.name}{seed}")
 
 
-def check_inputs(artifacts: Path, cities, methods) -> dict[str, Any]:
+def check_inputs(artifacts: Path, cities, methods, seeds) -> dict[str, Any]:
     """The scene hashes and model hashes an evaluation reads; a missing one names the stage
     that makes it (nothing is trained, built or downloaded here)."""
     inputs: dict[str, Any] = {"scenes": {}, "models": {}}
@@ -79,12 +95,10 @@ def check_inputs(artifacts: Path, cities, methods) -> dict[str, Any]:
         inputs["scenes"][city] = json.loads((scene_dir / "manifest.json").read_text())[
             "files"]
     for method in methods:
-        if method.model is not None:
-            path = model_path(method, artifacts / "models")
-            if not path.is_file():
-                raise ArtifactError(f"method {method.name!r} needs the trained model {path}: "
-                                    f"run 'sparsepilot train --method {method.model}' first.")
-            inputs["models"][method.model] = sha256_file(path)
+        if method.learned:
+            inputs["models"][method.model] = {
+                f"seed-{seed}": sha256_file(require_model(method, artifacts, seed))
+                for seed in seeds}
     return inputs
 
 
@@ -98,28 +112,32 @@ def _run_task(task: _Task, params: Params, artifacts: Path, episodes: int, seed:
     env = SparsePilotEnv(scene, p, probing=method.probing, observation=method.observation,
                          imperfections=task.variant.imperfections,
                          cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir))
-    policy = policy_for(method, artifacts / "models")
+    policy = policy_for(method, artifacts, task.train_seed)
     log = contextlib.nullcontext()
     if log_dir is not None:
         from .. import __version__
         from ..logs.writer import EpisodeLogWriter
 
         run = {"study": task.study, "city": task.city, "method": task.method,
-               "variant": task.variant.name, "params_hash": params_hash(p),
-               "code_version": __version__, "threshold_dbm": p.coverage.threshold_dbm,
-               "percentile": float(p.reward.percentile), "half_size_m": scene.half_size_m,
-               "grid_size": p.probing.grid_size}
+               "variant": task.variant.name, "train_seed": task.train_seed,
+               "params_hash": params_hash(p), "code_version": __version__,
+               "threshold_dbm": p.coverage.threshold_dbm,
+               "percentile": float(p.reward.percentile),
+               "rss_floor_dbm": p.radio.rss_clip_dbm[0], "load_users": p.reward.load_users,
+               "half_size_m": scene.half_size_m, "grid_size": p.probing.grid_size}
         log = EpisodeLogWriter(log_dir / f"{_file_name(task)}.mcap", scene=scene, run=run)
     rows = []
     with log as writer:
         for e in range(episodes):
             record = run_episode(env, method, policy, seed + e)
-            metrics = episode_metrics(record, p.coverage.threshold_dbm, p.reward.percentile)
+            metrics = episode_metrics(record, p.coverage.threshold_dbm, p.reward.percentile,
+                                      floor_dbm=p.radio.rss_clip_dbm[0],
+                                      load_users=p.reward.load_users)
             if writer is not None:
                 writer.write_episode(record, metrics)
             rows.append({"study": task.study, "city": task.city, "method": task.method,
                          "variant": task.variant.name, **task.variant.values,
-                         "seed": seed + e, **metrics})
+                         "train_seed": task.train_seed, "seed": seed + e, **metrics})
             progress(1)
     return rows
 
@@ -182,9 +200,13 @@ def study_tables(study: Study, episodes: pd.DataFrame) -> StudyTables:
         present = list(dict.fromkeys(episodes["method"]))
         reference = "sparsepilot" if "sparsepilot" in present else present[-1]
         tables["paired"] = paired_table(episodes, reference, keys=tuple(keys + ["city"]))
+    seeds = episodes.loc[episodes["train_seed"] != NO_SEED, "train_seed"].nunique()
+    per = episodes.groupby(keys + ["city", "method", "train_seed"]).size().max()
+    ci = (f"; [95 % interval across the {seeds} training seeds]" if seeds > 1 else
+          "; one training seed, no interval" if seeds == 1 else "")
     shown = [(f"{study.title}: {'cross-city average' if multi_city else 'per city'}, "
               f"mean ± std ({'across cities' if multi_city else 'across episodes'}; "
-              f"{episodes.groupby(keys + ['city', 'method']).size().max()} episodes each)",
+              f"{per} episodes each{ci})",
               _display(main, keys + ([] if multi_city else ["city"]) + ["method"],
                        study.metrics))]
     if multi_city:
@@ -192,7 +214,7 @@ def study_tables(study: Study, episodes: pd.DataFrame) -> StudyTables:
             if metric in study.metrics:
                 label, unit, _ = METRICS[metric]
                 shown.append((f"{study.title}: {label} [{unit}] per city, mean ± std across "
-                              f"episodes",
+                              f"episodes{ci}",
                               _per_city(summary, main, keys, metric)))
     return StudyTables(study.name, tables, tuple(shown))
 
@@ -224,7 +246,7 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
         Episodes per (city, method, variant) and the first seed (``eval.*`` by default);
         episode ``e`` uses ``seed + e`` for every method, so the differences are paired.
     jobs
-        Worker processes, one (city, method, variant) task each.
+        Worker processes, one (city, method, variant, training seed) task each.
     progress
         Called with (episodes done, episodes in all).
     """
@@ -247,9 +269,10 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
                                 f" in {', '.join(cities)}.")
         inputs = {"episodes": sha256_file(source)}
     else:
-        inputs = check_inputs(artifacts, cities, chosen)
-        tasks = [_Task(study.name, c, m.name, v) for v in study.variants for c in cities
-                 for m in chosen]
+        seeds = list(params.sac.seeds)
+        inputs = check_inputs(artifacts, cities, chosen, seeds)
+        tasks = [_Task(study.name, c, m.name, v, k) for v in study.variants for c in cities
+                 for m in chosen for k in (seeds if m.learned else [NO_SEED])]
         total = len(tasks) * episodes
         done = 0
         rows: list[dict[str, Any]] = []
@@ -273,10 +296,11 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
                     for future in as_completed(futures):
                         rows += future.result()
                         advance(episodes)
-        order = {(t.city, t.method, t.variant.name): i for i, t in enumerate(tasks)}
+        order = {(t.city, t.method, t.variant.name, t.train_seed): i
+                 for i, t in enumerate(tasks)}
         frame = pd.DataFrame(rows)
         frame["_order"] = [order[k] for k in zip(frame["city"], frame["method"],
-                                                  frame["variant"])]
+                                                  frame["variant"], frame["train_seed"])]
         frame = frame.sort_values(["_order", "seed"]).drop(columns="_order"
                                                            ).reset_index(drop=True)
     tables = study_tables(study, frame)
@@ -290,6 +314,7 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
         write_manifest(tmp, stage="eval", inputs={"study": study.name, **inputs},
                        params={k: dataclasses.asdict(getattr(params, k)) for k in _SECTIONS},
                        summary={"episodes": len(frame), "cities": cities,
-                                "methods": [m.name for m in chosen], "jobs": jobs,
+                                "methods": [m.name for m in chosen],
+                                "train_seeds": list(params.sac.seeds), "jobs": jobs,
                                 "seconds": round(time.perf_counter() - start, 1)})
     return EvalResult(study.name, out_dir, frame, tables)

@@ -9,26 +9,32 @@ from .metrics import METRICS
 __all__ = ["mean_std_frame", "markdown", "latex"]
 
 
-def _cell(mean: float, std: float, fmt: str) -> str:
+def _cell(mean: float, std: float, low: float, high: float, fmt: str) -> str:
+    """``mean ± std [low, high]``: the std across episodes (or cities), the interval across
+    training seeds; each part only where it exists."""
     if pd.isna(mean):
         return "-"
-    return fmt.format(mean) if pd.isna(std) else f"{fmt.format(mean)} ± {fmt.format(std)}"
+    text = fmt.format(mean) if pd.isna(std) else f"{fmt.format(mean)} ± {fmt.format(std)}"
+    return text if pd.isna(low) else f"{text} [{fmt.format(low)}, {fmt.format(high)}]"
 
 
 def mean_std_frame(summary: pd.DataFrame, index: list[str], metrics,
                    labels: dict[str, str] | None = None) -> pd.DataFrame:
-    """A display frame: ``index`` columns kept, each metric as one "mean ± std" column.
+    """A display frame: ``index`` columns kept, each metric as one "mean ± std [CI]" column.
 
-    ``summary`` has ``<metric>_mean`` and ``<metric>_std`` columns
+    ``summary`` has ``<metric>_mean``, ``<metric>_std`` and, where training seeds give one,
+    ``<metric>_ci_low`` / ``_ci_high`` columns
     (:func:`~sparsepilot.evaluation.metrics.summary_table`). Coverage metrics are in
     percent already.
     """
     out = summary[index].copy()
+    nan = pd.Series(float("nan"), index=summary.index)
     for metric in metrics:
         label, unit, fmt = METRICS[metric]
         name = f"{label} [{unit}]" if unit else label
-        out[name] = [_cell(m, s, fmt) for m, s in zip(summary[f"{metric}_mean"],
-                                                         summary[f"{metric}_std"])]
+        out[name] = [_cell(*values, fmt) for values in zip(
+            summary[f"{metric}_mean"], summary[f"{metric}_std"],
+            summary.get(f"{metric}_ci_low", nan), summary.get(f"{metric}_ci_high", nan))]
     if labels:
         out = out.rename(columns=labels)
     return out

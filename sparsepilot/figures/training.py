@@ -1,10 +1,12 @@
-"""Training curves: UCB against random probing, in the training city (SPEC 7)."""
+"""Training curves: UCB against random probing, in the training city (SPEC 7), each
+training seed and their mean."""
 
 from __future__ import annotations
 
 from contextlib import suppress
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.ticker import EngFormatter, FuncFormatter
@@ -30,8 +32,17 @@ TRAINED = {"sparsepilot": "UCB probing", "sparsepilot-random": "random probing"}
 WINDOW = 20
 
 
-def _curves(artifacts: Path, method: str) -> tuple[pd.DataFrame, pd.DataFrame]:
-    folder = Path(artifacts) / "models" / method
+def _seed_dirs(artifacts: Path, method: str) -> list[Path]:
+    dirs = sorted((Path(artifacts) / "models" / method).glob("seed-*"),
+                  key=lambda d: int(d.name.removeprefix("seed-")))
+    if not dirs:
+        raise ArtifactError(f"no trained {method!r} in {Path(artifacts) / 'models' / method}: "
+                            f"run 'sparsepilot train --method {method}' first.")
+    return dirs
+
+
+def _curves(folder: Path, method: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """One seed's episode returns and losses."""
     frames = []
     for name, columns in (("episodes.csv", ["step", "episode_reward"]),
                           ("updates.csv", ["step", "actor_loss", "critic_loss"])):
@@ -48,14 +59,19 @@ def _curves(artifacts: Path, method: str) -> tuple[pd.DataFrame, pd.DataFrame]:
     return frames[0], frames[1]
 
 
-def _smoothed(ax: Axes, x: pd.Series, y: pd.Series, color: str) -> None:
-    """Raw values faint, their moving average over :data:`WINDOW` solid, and a band of
-    ± the std within the window (the spread the average hides)."""
-    rolling = y.rolling(WINDOW, min_periods=1)
-    mean, std = rolling.mean(), rolling.std().fillna(0.0)
-    ax.plot(x, y, color=color, alpha=0.25, linewidth=0.6)
-    ax.fill_between(x, mean - std, mean + std, color=color, alpha=0.15, linewidth=0)
-    ax.plot(x, mean, color=color, linewidth=1.6)
+def _smooth(y: pd.Series) -> pd.Series:
+    return y.rolling(WINDOW, min_periods=1).mean()
+
+
+def _seed_curves(ax: Axes, curves: list[tuple[pd.Series, pd.Series]], color: str) -> None:
+    """Each seed's moving average over :data:`WINDOW` thin, and their mean over seeds
+    (each seed's average interpolated onto common steps) solid."""
+    grid = np.linspace(max(x.iloc[0] for x, _ in curves), min(x.iloc[-1] for x, _ in curves),
+                       200)
+    for x, y in curves:
+        ax.plot(x, _smooth(y), color=color, alpha=0.35, linewidth=0.7)
+    mean = np.mean([np.interp(grid, x, _smooth(y)) for x, y in curves], axis=0)
+    ax.plot(grid, mean, color=color, linewidth=1.8)
 
 
 def _training_city(artifacts: Path) -> str:
@@ -63,8 +79,9 @@ def _training_city(artifacts: Path) -> str:
     they do not say)."""
     cities = []
     for method in TRAINED:
-        with suppress(SparsePilotError, OSError, KeyError, TypeError):
-            cities.append(read_manifest(Path(artifacts) / "models" / method)["inputs"]["city"])
+        for folder in (Path(artifacts) / "models" / method).glob("seed-*"):
+            with suppress(SparsePilotError, OSError, KeyError, TypeError):
+                cities.append(read_manifest(folder)["inputs"]["city"])
     cities = list(dict.fromkeys(cities))
     return " in " + " / ".join(city_label(c) for c in cities) if cities else ""
 
@@ -79,23 +96,26 @@ def make_training(artifacts: Path, out_dir: Path) -> list[Path]:
     list of Path
         ``<out_dir>/training.pdf`` and ``.png``.
     """
-    curves = {method: _curves(artifacts, method) for method in TRAINED}
+    curves = {method: [_curves(d, method) for d in _seed_dirs(artifacts, method)]
+              for method in TRAINED}
     fig, axes = new_figure(1, 3, (10.0, 3.3))
     counts = []
-    for method, (episodes, updates) in curves.items():
+    for method, seeds in curves.items():
         color = method_color(method)
-        _smoothed(axes[0, 0], episodes["step"], episodes["episode_reward"], color)
+        _seed_curves(axes[0, 0], [(e["step"], e["episode_reward"]) for e, _ in seeds], color)
         for ax, column in zip(axes[0, 1:], ("actor_loss", "critic_loss")):
-            if not updates.empty:
-                _smoothed(ax, updates["step"], updates[column], color)
-        counts.append(f"{len(episodes)} episodes ({method_label(method)})")
+            losses = [(u["step"], u[column]) for _, u in seeds if not u.empty]
+            if losses:
+                _seed_curves(ax, losses, color)
+        counts.append(f"{len(seeds)} seed(s), {len(seeds[0][0])} episodes each "
+                      f"({method_label(method)})")
     for ax, title in zip(axes.flat, ("episode reward [-]", "actor loss [-]",
                                      "critic loss [-]")):
         ax.set_ylabel(title)
         ax.set_xlabel("environment steps")
         ax.xaxis.set_major_formatter(EngFormatter(sep=""))  # 5k, 10k: no offset text
     # The critic's TD error falls by orders of magnitude: only a log axis shows its tail.
-    critic = pd.concat([u["critic_loss"] for _, u in curves.values()])
+    critic = pd.concat([u["critic_loss"] for seeds in curves.values() for _, u in seeds])
     if len(critic) and (critic > 0).all():
         axes[0, 2].set_yscale("log")
         # 0.5, 2 rather than 5x10^-1, 2x10^0; of the minor ticks only 2s and 5s are named.
@@ -105,7 +125,7 @@ def make_training(artifacts: Path, out_dir: Path) -> list[Path]:
     method_legend(fig, list(curves), f"Training{_training_city(artifacts)}: UCB against random "
                                      f"probing", lines=True,
                   labels=[f"{method_label(m)} ({how})" for m, how in TRAINED.items()])
-    add_note(fig, f"Solid: moving average over {WINDOW} episodes (losses: {WINDOW} logged "
-                  f"updates); band: ± std within the window; faint: raw values. "
+    add_note(fig, f"Thin: each training seed's moving average over {WINDOW} episodes "
+                  f"(losses: {WINDOW} logged updates); solid: their mean over seeds. "
                   f"{', '.join(counts)}.")
     return savefig(fig, out_dir, "training")

@@ -22,7 +22,7 @@ from ..evaluation.rollout import EpisodeRecord, StepRecord
 __all__ = ["EpisodeLog", "read_log", "log_channels", "replay_metrics", "check_replay", "KEYS"]
 
 #: Columns that identify an episode in the eval table.
-KEYS = ["city", "method", "variant", "seed"]
+KEYS = ["city", "method", "variant", "train_seed", "seed"]
 _RECORD_TOPICS = ("/run", "/episode", "/step")
 #: What reading a damaged or foreign file can raise (beyond our own ArtifactError).
 _READ_ERRORS = (McapError, OSError, EOFError, struct.error, ValueError, KeyError, TypeError,
@@ -79,7 +79,7 @@ def _step(m: dict[str, Any]) -> StepRecord:
         probed_cells=tuple(int(c) for c in m["probed_cells"]),
         probed_users=tuple(int(u) for u in m["probed_users"]),
         reported_rss_dbm=tuple(float(r) for r in m["reported_rss_dbm"]),
-        belief=np.asarray(m["belief"], np.float32),
+        distinct_cells=int(m["distinct_cells"]), belief=np.asarray(m["belief"], np.float32),
         best_rss_dbm=np.asarray(m["best_rss_dbm"], float),
         serving=np.asarray(m["serving"], np.int64), coverage=float(m["coverage"]),
         reward=float(m["reward"]),
@@ -147,8 +147,10 @@ def replay_metrics(log: EpisodeLog) -> pd.DataFrame:
     :func:`~sparsepilot.evaluation.metrics.episode_metrics` from the logged records alone."""
     run = log.run
     rows = [{"city": run["city"], "method": record.method, "variant": run["variant"],
-             "seed": int(record.seed),
-             **episode_metrics(record, float(run["threshold_dbm"]), float(run["percentile"]))}
+             "train_seed": int(run["train_seed"]), "seed": int(record.seed),
+             **episode_metrics(record, float(run["threshold_dbm"]), float(run["percentile"]),
+                               floor_dbm=float(run["rss_floor_dbm"]),
+                               load_users=run["load_users"])}
             for record, _ in log.episodes]
     return pd.DataFrame(rows, columns=None if rows else KEYS)
 
@@ -165,7 +167,8 @@ def check_replay(replayed: pd.DataFrame, table: pd.DataFrame, tol: float = 1e-6
     Returns
     -------
     DataFrame
-        ``city, method, variant, seed, metric, replayed, table``; empty when all agree.
+        ``city, method, variant, train_seed, seed, metric, replayed, table``; empty when
+        all agree.
     """
     missing = [k for k in KEYS if k not in table.columns]
     if missing:
@@ -181,6 +184,7 @@ def check_replay(replayed: pd.DataFrame, table: pd.DataFrame, tol: float = 1e-6
     left = replayed[KEYS + metrics].copy()
     for frame in (left, right):
         frame["seed"] = frame["seed"].astype(np.int64)
+        frame["train_seed"] = frame["train_seed"].astype(np.int64)
         for key in ("city", "method", "variant"):
             frame[key] = frame[key].astype(str)
     # A re-run eval may have appended rows: the last one of a key is the current one.

@@ -24,8 +24,9 @@ DRAFT = "https://json-schema.org/draft/2020-12/schema"
 
 #: ``/run`` keys and their JSON types.
 RUN_KEYS = {"study": "string", "city": "string", "method": "string", "variant": "string",
-            "params_hash": "string", "code_version": "string", "threshold_dbm": "number",
-            "percentile": "number", "half_size_m": "number", "grid_size": "integer"}
+            "train_seed": "integer", "params_hash": "string", "code_version": "string",
+            "threshold_dbm": "number", "percentile": "number", "rss_floor_dbm": "number",
+            "load_users": "string", "half_size_m": "number", "grid_size": "integer"}
 
 
 def _numbers(description: str) -> Schema:
@@ -53,6 +54,13 @@ RUN_SCHEMA: Schema = {
         "half_size_m": {"type": "number", "exclusiveMinimum": 0,
                         "description": "The region is [-h, h]^2, local ENU [m]."},
         "threshold_dbm": {"type": "number", "description": "Coverage threshold tau [dBm]."},
+        "train_seed": {"type": "integer", "minimum": -1,
+                       "description": "Seed of the trained model; -1 for a baseline."},
+        "rss_floor_dbm": {"type": "number",
+                          "description": "The RSS clip's lower end [dBm]: a user there "
+                                         "hears no transmitter."},
+        "load_users": {"enum": ["all", "covered"],
+                       "description": "Which users a transmitter's load counts."},
     },
     "required": list(RUN_KEYS),
 }
@@ -85,7 +93,9 @@ EPISODE_SCHEMA: Schema = {
 
 STEP_SCHEMA: Schema = {
     "$schema": DRAFT, "title": "sparsepilot.Step",
-    "description": "Step t (1..T) of an episode, after the move. Positions local ENU [m].",
+    "description": "Decision t (1..T) of an episode, in Algorithm 1's order: the probe before "
+                   "it, the belief it saw, its action and the state after the move. "
+                   "Positions local ENU [m].",
     "type": "object",
     "properties": {
         "episode": {"type": "integer", "minimum": 0},
@@ -94,11 +104,15 @@ STEP_SCHEMA: Schema = {
         "action": {**_numbers("[3M] in [-1, 1]"), "items": {"type": "number", "minimum": -1,
                                                              "maximum": 1}},
         "uavs": _points(3, "[M][x, y, z] [m]"),
-        "probed_cells": _indices("probing-grid cells, row-major (iy * N_g + ix)"),
+        "probed_cells": _indices("probing-grid cells probed before the action, row-major "
+                                 "(iy * N_g + ix)"),
         "probed_users": _indices("user indices that reported"),
         "reported_rss_dbm": _numbers("what they reported [dBm]"),
+        "distinct_cells": {"type": "integer", "minimum": 0,
+                           "description": "cells probed at least once so far"},
         "belief": {"type": "array", "description": "[N_g][N_g][outage, deficiency, "
-                                                   "uncertainty], rows along y",
+                                                   "uncertainty], rows along y: the belief "
+                                                   "the action saw",
                    "items": {"type": "array", "items": {
                        "type": "array", "items": {"type": "number"},
                        "minItems": 3, "maxItems": 3}}},
@@ -110,8 +124,8 @@ STEP_SCHEMA: Schema = {
         "invalid": {"type": "integer", "minimum": 0},
     },
     "required": ["episode", "seed", "t", "action", "uavs", "probed_cells", "probed_users",
-                 "reported_rss_dbm", "belief", "best_rss_dbm", "serving", "coverage",
-                 "reward", "reward_terms", "invalid"],
+                 "reported_rss_dbm", "distinct_cells", "belief", "best_rss_dbm", "serving",
+                 "coverage", "reward", "reward_terms", "invalid"],
     "additionalProperties": False,
 }
 

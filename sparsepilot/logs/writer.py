@@ -160,6 +160,7 @@ def step_message(index: int, seed: int, step: StepRecord) -> dict[str, Any]:
             "probed_cells": [int(c) for c in step.probed_cells],
             "probed_users": [int(u) for u in step.probed_users],
             "reported_rss_dbm": [float(r) for r in step.reported_rss_dbm],
+            "distinct_cells": int(step.distinct_cells),
             "belief": np.asarray(step.belief).tolist(),
             "best_rss_dbm": np.asarray(step.best_rss_dbm, float).tolist(),
             "serving": np.asarray(step.serving, int).tolist(),
@@ -181,14 +182,16 @@ class EpisodeLogWriter:
     scene
         The scene artifact, for the ``/scene/buildings`` view; None skips that channel.
     run
-        ``study, city, method, variant, params_hash, code_version`` (str),
-        ``threshold_dbm`` [dBm], ``percentile``, ``half_size_m`` [m] (float) and
-        ``grid_size`` (int); extra keys are kept.
+        ``study, city, method, variant, params_hash, code_version, load_users`` (str),
+        ``threshold_dbm``, ``rss_floor_dbm`` [dBm], ``percentile``, ``half_size_m`` [m]
+        (float), ``train_seed`` (-1 for a baseline) and ``grid_size`` (int); extra keys are
+        kept.
 
     Examples
     --------
     >>> with EpisodeLogWriter(path, scene=scene, run=run) as log:   # doctest: +SKIP
-    ...     log.write_episode(record, episode_metrics(record, -90.0, 10))
+    ...     log.write_episode(record, episode_metrics(record, -90.0, 10, floor_dbm=-140.0,
+    ...                                                  load_users="all"))
     """
 
     def __init__(self, path: str | Path, *, scene, run: dict[str, Any]) -> None:
@@ -199,6 +202,8 @@ class EpisodeLogWriter:
         self.path, self.scene = Path(path), scene
         self.run = {**run, "threshold_dbm": float(run["threshold_dbm"]),
                     "percentile": float(run["percentile"]),
+                    "rss_floor_dbm": float(run["rss_floor_dbm"]),
+                    "train_seed": int(run["train_seed"]),
                     "half_size_m": float(run["half_size_m"]), "grid_size": int(run["grid_size"])}
         self.episodes = 0
         self._next_s = 0  # start of the next episode [s of synthetic time]

@@ -3,6 +3,11 @@
 All three share one interface, ``select(state, t, occupied, k, rng) -> cells``, and one
 state, :class:`ProbingState` (each arm's running badness ``q`` and probe count ``n``),
 updated the same way whichever strategy chose the cells.
+
+Ties (the paper is silent; ours): cells of equal score are ordered uniformly at random with
+the generator passed in (the environment's ``np_random``), so the choice is deterministic
+for a seed. At t = 0 every occupied cell scores the same; ordering ties by cell index would
+put the first probes in the grid's southern row every episode.
 """
 
 from __future__ import annotations
@@ -40,11 +45,11 @@ def ucb_scores(state: ProbingState, t: int, beta: float) -> np.ndarray:
     return state.q + beta * np.sqrt(np.log(t + 2) / (state.n + 1))
 
 
-def _top(scores: np.ndarray, candidates: np.ndarray, k: int) -> np.ndarray:
-    """The ``k`` best candidates; ties go to the lower cell index (deterministic)."""
-    idx = np.flatnonzero(candidates)
-    order = np.lexsort((idx, -scores[idx]))
-    return idx[order[:k]]
+def _top(scores: np.ndarray, candidates: np.ndarray, k: int, rng: np.random.Generator
+         ) -> np.ndarray:
+    """The ``k`` best candidates by score, best first; ties in a uniformly random order."""
+    idx = rng.permutation(np.flatnonzero(candidates))
+    return idx[np.argsort(-scores[idx], kind="stable")[:k]]
 
 
 class ProbingStrategy(Protocol):
@@ -56,14 +61,14 @@ class ProbingStrategy(Protocol):
 
 @dataclass(frozen=True)
 class UCBProbing:
-    """The top ``k`` occupied cells by UCB score."""
+    """The top ``k`` occupied cells by UCB score (ties at random)."""
 
     beta: float = 1.0
     name: str = "ucb"
 
     def select(self, state: ProbingState, t: int, occupied: np.ndarray, k: int,
                rng: np.random.Generator) -> np.ndarray:
-        return _top(ucb_scores(state, t, self.beta), occupied, k)
+        return _top(ucb_scores(state, t, self.beta), occupied, k, rng)
 
 
 @dataclass(frozen=True)
@@ -81,7 +86,7 @@ class RandomProbing:
 @dataclass(frozen=True)
 class EpsilonGreedyProbing:
     """Each of the ``k`` picks: with probability epsilon a random remaining occupied cell,
-    else the remaining one with the highest estimated badness ``q`` (ties: lower index)."""
+    else the remaining one with the highest estimated badness ``q`` (ties at random)."""
 
     epsilon: float = 0.1
     name: str = "epsilon-greedy"
@@ -94,7 +99,7 @@ class EpsilonGreedyProbing:
             if rng.random() < self.epsilon:
                 cell = int(rng.choice(np.flatnonzero(remaining)))
             else:
-                cell = int(_top(state.q, remaining, 1)[0])
+                cell = int(_top(state.q, remaining, 1, rng)[0])
             chosen.append(cell)
             remaining[cell] = False
         return np.array(chosen, dtype=np.int64)

@@ -1,0 +1,111 @@
+"""Confidence intervals over training seeds and paired episodes.
+
+Every learned method is trained with several seeds and each seed's model runs the same
+evaluation episodes, so a result is a table ``[S seeds, E episodes]``. Two sources of
+noise enter a mean over that table: which seeds were drawn (training varies by several
+points from seed to seed) and which episodes. :func:`crossed_interval` accounts for both,
+with the classical two-way crossed random-effects decomposition; with one seed it is the
+ordinary paired t interval over episodes, and with one episode a t interval over seeds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+__all__ = ["Interval", "t_interval", "crossed_interval", "verdict", "VERDICTS"]
+
+#: What a paired interval says about an expected ordering (``sparsepilot report``).
+VERDICTS = ("reproduces", "within noise", "does not reproduce")
+
+
+@dataclass(frozen=True)
+class Interval:
+    """A mean with its two-sided confidence interval.
+
+    Attributes
+    ----------
+    mean, low, high
+        The estimate and the interval's ends (NaN where it cannot be estimated).
+    dof
+        Degrees of freedom of the t quantile (Satterthwaite's for a crossed table).
+    seeds, episodes
+        The table's shape.
+    """
+
+    mean: float
+    low: float
+    high: float
+    dof: float
+    seeds: int
+    episodes: int
+
+    @property
+    def excludes_zero(self) -> bool:
+        return bool(self.low > 0 or self.high < 0)
+
+    def __str__(self) -> str:
+        return f"{self.mean:+.2f} [{self.low:+.2f}, {self.high:+.2f}]"
+
+
+def _interval(mean: float, variance: float, dof: float, confidence: float, seeds: int,
+              episodes: int) -> Interval:
+    if not (np.isfinite(variance) and dof > 0):
+        return Interval(mean, np.nan, np.nan, dof, seeds, episodes)
+    half = stats.t.ppf(0.5 + confidence / 2, dof) * np.sqrt(max(variance, 0.0))
+    return Interval(mean, mean - half, mean + half, dof, seeds, episodes)
+
+
+def t_interval(values, confidence: float = 0.95) -> Interval:
+    """Student-t interval of the mean of independent ``values`` (e.g. one per seed)."""
+    x = np.asarray(values, float)
+    n = len(x)
+    if n == 0:
+        return Interval(np.nan, np.nan, np.nan, 0, 0, 0)
+    variance = x.var(ddof=1) / n if n > 1 else np.nan
+    return _interval(float(x.mean()), variance, n - 1, confidence, n, 1)
+
+
+def crossed_interval(table, confidence: float = 0.95) -> Interval:
+    """Interval of the grand mean of ``table`` ``[S, E]`` (seeds x paired episodes).
+
+    Model: ``x_se = mu + a_s + b_e + e_se`` with independent seed, episode and residual
+    effects. With the mean squares ``MS_s``, ``MS_e``, ``MS_r`` of the two-way table,
+    ``Var(mean) = (MS_s + MS_e - MS_r) / (S E)`` (each effect's share of its mean square
+    taken out of the residual), with Satterthwaite's degrees of freedom. ``S = 1`` gives the
+    paired t interval over episodes, ``E = 1`` the t interval over seeds.
+    """
+    x = np.asarray(table, float)
+    if x.ndim != 2 or x.size == 0:
+        raise ValueError(f"a crossed interval needs a [seeds, episodes] table, got {x.shape}")
+    s, e = x.shape
+    mean = float(x.mean())
+    if s == 1 or e == 1:
+        interval = t_interval(x.ravel(), confidence)
+        return Interval(mean, interval.low, interval.high, interval.dof, s, e)
+    seed_means, episode_means = x.mean(axis=1), x.mean(axis=0)
+    ms_s = e * np.sum((seed_means - mean) ** 2) / (s - 1)
+    ms_e = s * np.sum((episode_means - mean) ** 2) / (e - 1)
+    residual = x - seed_means[:, None] - episode_means[None, :] + mean
+    ms_r = np.sum(residual ** 2) / ((s - 1) * (e - 1))
+    # A negative combination (sampling noise when both effects are nil) is floored at the
+    # residual's own share, the variance the table would have with no seed or episode effect.
+    combined = max(ms_s + ms_e - ms_r, ms_r)
+    terms = [(ms_s, s - 1), (ms_e, e - 1), (ms_r, (s - 1) * (e - 1))]
+    denominator = sum(ms ** 2 / df for ms, df in terms)
+    dof = combined ** 2 / denominator if denominator > 0 else np.inf
+    return _interval(mean, combined / (s * e), dof, confidence, s, e)
+
+
+def verdict(interval: Interval) -> str:
+    """The verdict on an expected positive difference: ``reproduces`` where its interval
+    lies above zero, ``does not reproduce`` where below, ``within noise`` otherwise."""
+    if not np.isfinite(interval.low):
+        return "within noise"
+    if interval.low > 0:
+        return "reproduces"
+    if interval.high < 0:
+        return "does not reproduce"
+    return "within noise"
