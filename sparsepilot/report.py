@@ -2,6 +2,9 @@
 
 Everything here is read from artifacts (``artifacts/eval/<study>/``, the models'
 manifests, the figures); the paper's numbers come in as data (``pipeline/paper.yaml``).
+A shape check is a paired difference over episodes and training seeds with its 95 %
+interval (:func:`~.evaluation.stats.crossed_interval`), judged by
+:func:`~.evaluation.stats.verdict`.
 """
 
 from __future__ import annotations
@@ -17,7 +20,9 @@ import numpy as np
 import pandas as pd
 
 from .errors import ArtifactError
-from .evaluation.methods import METHODS
+from .evaluation.methods import METHODS, SPEC_METHODS
+from .evaluation.metrics import NO_SEED, city_average, paired_differences
+from .evaluation.stats import VERDICTS, Interval, crossed_interval, t_interval, verdict
 
 __all__ = ["Check", "reproduction_report"]
 
@@ -32,20 +37,39 @@ _FIGURES = [  # file stem, caption
     ("fairness", "Jain's fairness and load variance"),
     ("fidelity", "Twin fidelity: coverage per method against the radio map's fidelity"),
 ]
+NOT_RUN = "not run"
+# Weakest last: a reversed part sinks a claim, a part that could not be tested leaves it
+# untested, and only then does noise in one part make the whole within noise.
+_STRENGTH = ("reproduces", "within noise", NOT_RUN, "does not reproduce")
+_EPISODE = ["city", "seed"]  # what pairs two methods' episodes (with the training seed)
 
 
 @dataclass(frozen=True)
 class Check:
-    """One claim about the shape of the results, and whether the pipeline's numbers hold it."""
+    """One claim about the shape of the results and what the pipeline's numbers say.
+
+    Attributes
+    ----------
+    claim
+        The paper's claim, in words.
+    verdict
+        One of :data:`~.evaluation.stats.VERDICTS`, or ``"not run"`` (its study is missing).
+    evidence
+        The numbers the verdict rests on.
+    """
 
     claim: str
-    holds: bool | None  # None: its study has not run
+    verdict: str
     evidence: str
 
 
 def _episodes(artifacts: Path, study: str) -> pd.DataFrame | None:
     path = artifacts / "eval" / study / "episodes.parquet"
-    return pd.read_parquet(path) if path.is_file() else None
+    if not path.is_file():
+        return None
+    frame = pd.read_parquet(path)
+    # Tables written before models had seeds: every method then ran once, as one seed.
+    return frame if "train_seed" in frame else frame.assign(train_seed=NO_SEED)
 
 
 def _manifest(path: Path) -> dict[str, Any] | None:
@@ -53,169 +77,249 @@ def _manifest(path: Path) -> dict[str, Any] | None:
     return json.loads(path.read_text()) if path.is_file() else None
 
 
-def _city_average(frame: pd.DataFrame, keys: list[str], metric: str) -> pd.DataFrame:
-    """Per ``keys``: the mean over cities of the per-city means, and their std."""
-    per_city = frame.groupby(keys + ["city"])[metric].mean()
-    grouped = per_city.groupby(keys)
-    return pd.DataFrame({"mean": grouped.mean(), "std": grouped.std(ddof=1)})
+def _models(artifacts: Path, method: str) -> list[tuple[int, dict[str, Any]]]:
+    """``(training seed, manifest)`` of each trained model of ``method``, by seed."""
+    found = []
+    for path in (artifacts / "models" / method).glob("seed-*"):
+        manifest = _manifest(path)
+        if manifest and path.name[5:].isdigit():
+            found.append((int(path.name[5:]), manifest))
+    return sorted(found, key=lambda pair: pair[0])
 
 
-def _fmt(mean: float, std: float | None = None, digits: int = 2) -> str:
-    if mean is None or pd.isna(mean):
-        return "not run"
-    text = f"{mean:.{digits}f}"
-    return text if std is None or pd.isna(std) else f"{text} ± {std:.{digits}f}"
+def _average(frame: pd.DataFrame, key: str, metric: str) -> pd.DataFrame:
+    """Per ``key``: the cross-city average (``mean``, over training seeds), the std across
+    the per-city means (``std``) and the 95 % interval across seeds (``low``, ``high``;
+    NaN with one seed, e.g. a baseline)."""
+    per_seed = city_average(frame, [key], [metric])
+    intervals = {k: t_interval(g.to_numpy()) for k, g in per_seed.groupby(key)[metric]}
+    out = pd.DataFrame({k: [i.mean, i.low, i.high] for k, i in intervals.items()},
+                       index=["mean", "low", "high"]).T
+    out["std"] = frame.groupby([key, "city"])[metric].mean().groupby(level=0).std(ddof=1)
+    return out
+
+
+def _fmt(stats: pd.Series | None, digits: int = 2, scale: float = 1.0) -> str:
+    if stats is None or pd.isna(stats["mean"]):
+        return NOT_RUN
+    text = f"{scale * stats['mean']:.{digits}f}"
+    if pd.notna(stats["std"]):
+        text += f" ± {scale * stats['std']:.{digits}f}"
+    if pd.notna(stats["low"]):
+        text += f" [{scale * stats['low']:.{digits}f}, {scale * stats['high']:.{digits}f}]"
+    return text
+
+
+def _row(table: pd.DataFrame, key) -> pd.Series | None:
+    return table.loc[key] if key in table.index else None
+
+
+def _signed(interval: Interval, digits: int) -> str:
+    return (f"{interval.mean:+.{digits}f} [{interval.low:+.{digits}f}, "
+            f"{interval.high:+.{digits}f}]")
+
+
+def _shape(interval: Interval, seeded: bool) -> str:
+    seeds = f"{interval.seeds} seed{'s' * (interval.seeds != 1)} × " if seeded else ""
+    return f"({seeds}{interval.episodes} episodes)"
+
+
+def _compare(frame: pd.DataFrame, a, b, metric: str, name: str, unit: str = "pp",
+             digits: int = 2) -> tuple[str, str]:
+    """Verdict and evidence on ``a - b > 0`` in ``metric``, paired per episode (city and
+    episode seed) and training seed (:func:`~.evaluation.metrics.paired_differences`)."""
+    table = paired_differences(frame, a, b, metric, _EPISODE)
+    if table.size == 0:
+        return NOT_RUN, f"{name}: no paired episodes"
+    interval = crossed_interval(table.to_numpy())
+    unit = f" {unit}" if unit else ""
+    return verdict(interval), (f"{name}: {_signed(interval, digits)}{unit} "
+                               f"{_shape(interval, bool((table.index != NO_SEED).any()))}")
+
+
+def _combine(claim: str, parts: list[tuple[str, str]]) -> Check:
+    """The claim's verdict is its weakest part's."""
+    worst = max((v for v, _ in parts), key=_STRENGTH.index)
+    return Check(claim, worst, "; ".join(text for _, text in parts))
+
+
+def _label(method: str) -> str:
+    return METHODS[method].label
+
+
+def _ordering(frame: pd.DataFrame | None, study: str, methods: list[str], metric: str,
+              claim: str) -> Check:
+    """``methods[0] > methods[1] > ...`` in ``metric``, each adjacent pair paired."""
+    if frame is None:
+        return Check(claim, NOT_RUN, f"{study} study not run")
+    missing = [m for m in methods if m not in set(frame["method"])]
+    if missing:
+        return Check(claim, NOT_RUN, f"missing from the {study} run: {', '.join(missing)}")
+    return _combine(claim, [_compare(frame, a, b, metric, f"{_label(a)} − {_label(b)}")
+                            for a, b in zip(methods, methods[1:])])
 
 
 def _headline(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], list[Check]]:
     rows: list[list[str]] = []
-    checks: list[Check] = []
     cross = _episodes(artifacts, "cross-city")
-    if cross is not None:
-        cov = _city_average(cross, ["method"], "coverage")
-        for method, value in paper["cross_city_coverage_pct"].items():
-            ours = cov.loc[method] if method in cov.index else None
-            rows.append([f"cross-city coverage, {METHODS[method].label} [%]", f"{value:.2f}",
-                         _fmt(*(ours.tolist() if ours is not None else [None]))])
-        if "static" in cov.index:
-            rows.append(["cross-city coverage, Static [%]", f"~{paper['static_coverage_pct']:g}",
-                         _fmt(*cov.loc["static"].tolist())])
-        sp = cross[cross["method"] == "sparsepilot"]
-        if len(sp):
-            gain = _city_average(sp, ["method"], "coverage_gain").iloc[0]
-            meas = _city_average(sp, ["method"], "measurements").iloc[0]
-            share = _city_average(sp, ["method"], "measurement_share").iloc[0]
-            rows += [["coverage gain, SparsePilot [pp]", f"+{paper['coverage_gain_pp']:.2f}",
-                      _fmt(*gain.tolist())],
-                     ["measurements per episode, SparsePilot",
-                      f"{paper['measurements_per_episode']:.2f}", _fmt(*meas.tolist())],
-                     ["share of the full-observation budget [%]",
-                      f"~{paper['full_observation_share_pct']:g}", _fmt(100 * share["mean"],
-                                                                         100 * share["std"])]]
-            checks.append(Check("about 3 % of the full-observation measurement budget",
-                                1.0 <= 100 * share["mean"] <= 6.0,
-                                f"{100 * share['mean']:.2f} % ({meas['mean']:.2f} reports "
-                                f"per episode)"))
-        if {"sparsepilot", "sparsepilot-blind"} <= set(cov.index):
-            seen, blind = cov.loc["sparsepilot", "mean"], cov.loc["sparsepilot-blind", "mean"]
-            checks.append(Check("the policy uses its belief map (ours: vs the same policy "
-                                "with the belief held at its prior)", bool(seen - blind > 1.0),
-                                f"{seen:.2f} % with reports, {blind:.2f} % without "
-                                f"({seen - blind:+.2f} pp)"))
-        order = ["sparsepilot", "sparsepilot-random", "raw-sac", "greedy"]
-        if all(m in cov.index for m in order):
-            values = [cov.loc[m, "mean"] for m in order]
-            checks.append(Check("SparsePilot > w/o UCB > Raw SAC > Greedy (cross-city coverage)",
-                                bool(np.all(np.diff(values) < 0)),
-                                " > ".join(f"{METHODS[m].label} {v:.2f} %"
-                                           for m, v in zip(order, values))))
-        else:
-            checks.append(Check("SparsePilot > w/o UCB > Raw SAC > Greedy (cross-city coverage)",
-                                None, "methods missing from the cross-city run"))
+    checks = [_ordering(cross, "cross-city", ["sparsepilot", "sparsepilot-random", "raw-sac",
+                                              "greedy"], "coverage",
+                        "SparsePilot > w/o UCB > Raw SAC > Greedy (cross-city coverage)"),
+              _ordering(cross, "cross-city", ["sparsepilot", "sparsepilot-blind"], "coverage",
+                        "the policy uses its belief map (ours: vs the same policy with the "
+                        "belief held at its prior)")]
+    if cross is None:
+        return rows, checks
+    cov = _average(cross, "method", "coverage")
+    for method, value in paper["cross_city_coverage_pct"].items():
+        rows.append([f"cross-city coverage, {_label(method)} [%]", f"{value:.2f}",
+                     _fmt(_row(cov, method))])
+    rows.append(["cross-city coverage, Static [%]", f"~{paper['static_coverage_pct']:g}",
+                 _fmt(_row(cov, "static"))])
+    sp = cross[cross["method"] == "sparsepilot"]
+    claim = "about 3 % of the full-observation measurement budget"
+    if len(sp):
+        gain = _average(sp, "method", "coverage_gain").iloc[0]
+        meas = _average(sp, "method", "measurements").iloc[0]
+        share = _average(sp, "method", "measurement_share").iloc[0]
+        rows += [["coverage gain, SparsePilot [pp]", f"+{paper['coverage_gain_pp']:.2f}",
+                  _fmt(gain)],
+                 ["measurements per episode, SparsePilot",
+                  f"{paper['measurements_per_episode']:.2f}", _fmt(meas)],
+                 ["share of the full-observation budget [%]",
+                  f"~{paper['full_observation_share_pct']:g}", _fmt(share, scale=100)]]
+        # A range, not a test: the paper's "about 3 %" has no spread to test against.
+        inside = 1.0 <= 100 * share["mean"] <= 6.0
+        checks.append(Check(claim, VERDICTS[0] if inside else VERDICTS[2],
+                            f"{100 * share['mean']:.2f} % ({meas['mean']:.2f} reports per "
+                            f"episode; range checked: 1-6 %)"))
+    else:
+        checks.append(Check(claim, NOT_RUN, "SparsePilot missing from the cross-city run"))
     return rows, checks
 
 
 def _horizon(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], list[Check]]:
+    claim = "coverage rises with the horizon T"
     frame = _episodes(artifacts, "horizon")
     if frame is None:
-        return [], [Check("coverage rises with the horizon T", None, "horizon study not run")]
-    cov = _city_average(frame, ["horizon"], "coverage")
-    meas = _city_average(frame, ["horizon"], "measurements")
+        return [], [Check(claim, NOT_RUN, "horizon study not run")]
+    cov = _average(frame, "horizon", "coverage").sort_index()
+    meas = _average(frame, "horizon", "measurements")
     rows = []
     for t, (p_cov, p_meas) in paper["horizon"].items():
-        t = int(t)
-        if t in cov.index:
-            rows += [[f"horizon T = {t}: coverage [%]", f"{p_cov:.2f}", _fmt(*cov.loc[t].tolist())],
+        if int(t) in cov.index:
+            rows += [[f"horizon T = {t}: coverage [%]", f"{p_cov:.2f}", _fmt(cov.loc[int(t)])],
                      [f"horizon T = {t}: measurements", f"{p_meas:.2f}",
-                      _fmt(*meas.loc[t].tolist())]]
-    series = cov["mean"].sort_index()
-    rising = bool(len(series) > 1 and np.corrcoef(series.index, series.to_numpy())[0, 1] > 0
-                  and series.iloc[-1] > series.iloc[0])
-    return rows, [Check("coverage rises with the horizon T", rising,
-                        ", ".join(f"T={t}: {v:.2f} %" for t, v in series.items()))]
+                      _fmt(meas.loc[int(t)])]]
+    means = ", ".join(f"T={t}: {v:.2f} %" for t, v in cov["mean"].items())
+    if len(cov) < 2:
+        return rows, [Check(claim, NOT_RUN, f"one horizon only ({means})")]
+    first, last = cov.index[0], cov.index[-1]
+    # Each horizon runs the same episode seeds, so horizons pair like methods do.
+    result, text = _compare(frame.assign(method=frame["horizon"]), last, first, "coverage",
+                            f"T={last} − T={first}")
+    return rows, [Check(claim, result, f"{means}; {text}")]
 
 
 def _budget(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], list[Check]]:
+    claim = "diminishing returns in the probing budget"
     frame = _episodes(artifacts, "budget")
     if frame is None:
-        return [], [Check("diminishing returns in the probing budget", None,
-                          "budget study not run")]
-    points = frame.groupby("variant")[["measurements", "coverage"]].mean().sort_values(
-        "measurements")
-    best = points["coverage"].idxmax()
+        return [], [Check(claim, NOT_RUN, "budget study not run")]
+    cov = _average(frame, "variant", "coverage")
+    x = frame.groupby("variant")["measurements"].mean().sort_values()
+    best = cov["mean"].idxmax()
     rows = [["budget study: best coverage [%]", f"{paper['budget']['best_coverage_pct']:.2f}",
-             f"{points.loc[best, 'coverage']:.2f} ({best})"],
+             f"{_fmt(cov.loc[best])} ({best})"],
             ["budget study: measurements at the best", f"~{paper['budget']['probes_at_best']:g}",
-             f"{points.loc[best, 'measurements']:.2f}"]]
-    x, y = points["measurements"].to_numpy(), points["coverage"].to_numpy()
-    half = len(x) // 2
-    slope = lambda a, b: (y[b] - y[a]) / max(x[b] - x[a], 1e-9)  # noqa: E731
-    low, high = slope(0, half), slope(half, len(x) - 1)
-    return rows, [Check("diminishing returns in the probing budget", bool(high < low),
-                        f"coverage per extra report: {low:.3f} pp below "
-                        f"{x[half]:.1f} reports, {high:.3f} pp above")]
+             f"{x[best]:.2f}"]]
+    if len(x) < 3:
+        return rows, [Check(claim, NOT_RUN, f"{len(x)} budget point(s); two slopes need 3")]
+    # Per episode (training seed, city, episode seed): coverage at each budget point, in
+    # order of the points' mean report counts; the slopes share those counts.
+    y = frame.pivot_table(index=["train_seed", *_EPISODE], columns="variant",
+                          values="coverage")[x.index]
+    mid, end = len(x) // 2, len(x) - 1
+    low = (y.iloc[:, mid] - y.iloc[:, 0]) / max(x.iloc[mid] - x.iloc[0], 1e-9)
+    high = (y.iloc[:, end] - y.iloc[:, mid]) / max(x.iloc[end] - x.iloc[mid], 1e-9)
+    table = (low - high).unstack(_EPISODE).dropna(axis=1)
+    interval = crossed_interval(table.to_numpy())
+    seeded = bool((table.index != NO_SEED).any())
+    return rows, [Check(claim, verdict(interval),
+                        f"coverage per extra report: {low.mean():.3f} pp from {x.iloc[0]:.1f} "
+                        f"to {x.iloc[mid]:.1f} reports, {high.mean():.3f} pp from there to "
+                        f"{x.iloc[end]:.1f}; lower − upper slope: {_signed(interval, 3)} pp per "
+                        f"report {_shape(interval, seeded)}")]
 
 
 def _robustness(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], list[Check]]:
+    claim = "RSS noise barely matters; delay costs more"
     frame = _episodes(artifacts, "robustness")
     if frame is None:
-        return [], [Check("RSS noise barely matters; delay costs more", None,
-                          "robustness study not run")]
-    mean = frame.groupby(["impairment", "level"])[["coverage", "mean_rss_dbm"]].mean()
-    get = lambda kind, level, col: (mean.loc[(kind, level), col]  # noqa: E731
-                                    if (kind, level) in mean.index else np.nan)
-    clean = get("rss_noise_db", 0.0, "coverage")
-    noise = get("rss_noise_db", max(frame.loc[frame.impairment == "rss_noise_db", "level"]),
-                "coverage")
-    delay_level = max(frame.loc[frame.impairment == "delay_steps", "level"])
-    delay = get("delay_steps", delay_level, "coverage")
-    drop = get("delay_steps", 0.0, "mean_rss_dbm") - get("delay_steps", delay_level,
-                                                          "mean_rss_dbm")
+        return [], [Check(claim, NOT_RUN, "robustness study not run")]
+    # One name per impairment and level, so the points pair like methods do.
+    frame = frame.assign(method=frame["impairment"] + "=" + frame["level"].map("{:g}".format))
+    levels = frame.groupby("impairment")["level"].max()
+    clean = "rss_noise_db=0"
+    noise = f"rss_noise_db={levels.get('rss_noise_db', 0):g}"
+    delay = f"delay_steps={levels.get('delay_steps', 0):g}"
+    cov = _average(frame, "method", "coverage")
+    rss = _average(frame, "method", "mean_rss_dbm")
+    drop = (rss.loc["delay_steps=0", "mean"] - rss.loc[delay, "mean"]
+            if {"delay_steps=0", delay} <= set(rss.index) else np.nan)
     r = paper["robustness"]
-    rows = [["robustness: clean coverage [%]", f"{r['clean_coverage_pct']:.2f}", _fmt(clean)],
-            ["robustness: 6 dB RSS noise [%]", f"{r['noise_6db_coverage_pct']:.2f}", _fmt(noise)],
-            ["robustness: 2-step delay [%]", f"{r['delay_2_coverage_pct']:.2f}", _fmt(delay)],
+    rows = [["robustness: clean coverage [%]", f"{r['clean_coverage_pct']:.2f}",
+             _fmt(_row(cov, clean))],
+            ["robustness: 6 dB RSS noise [%]", f"{r['noise_6db_coverage_pct']:.2f}",
+             _fmt(_row(cov, noise))],
+            ["robustness: 2-step delay [%]", f"{r['delay_2_coverage_pct']:.2f}",
+             _fmt(_row(cov, delay))],
             ["robustness: mean-RSS drop with 2-step delay [dB]",
-             f"{r['delay_2_rss_drop_db']:.2f}", _fmt(drop)]]
-    return rows, [Check("RSS noise barely matters; delay costs more", bool(
-        abs(clean - noise) < 2.0 and (clean - delay) >= (clean - noise)),
-        f"noise: {noise - clean:+.2f} pp, delay: {delay - clean:+.2f} pp")]
+             f"{r['delay_2_rss_drop_db']:.2f}", NOT_RUN if pd.isna(drop) else f"{drop:.2f}"]]
+    run = {clean, noise, delay} <= set(cov.index)
+    if not run or noise == clean or delay == "delay_steps=0":
+        return rows, [Check(claim, NOT_RUN, "the clean, noisy and delayed points are not all "
+                                            "run")]
+    n, d = f"{levels['rss_noise_db']:g} dB noise", f"{levels['delay_steps']:g}-step delay"
+    noise_drop = _compare(frame, clean, noise, "coverage", f"clean − {n}")
+    delay_drop = _compare(frame, clean, delay, "coverage", f"clean − {d}")
+    # (clean - delay) - (clean - noise) per paired episode: the clean run cancels.
+    result, text = _compare(frame, noise, delay, "coverage", f"(clean − {d}) − (clean − {n})")
+    return rows, [Check(claim, result, f"{noise_drop[1]}; {delay_drop[1]}; {text}")]
 
 
-def _probing(artifacts: Path, paper: dict[str, Any]) -> list[list[str]]:
+def _probing(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], list[Check]]:
     frame = _episodes(artifacts, "probing")
-    if frame is None:
-        return []
-    cov = _city_average(frame, ["method"], "coverage")
-    rss = _city_average(frame, ["method"], "mean_rss_dbm")
     rows = []
-    for method, (p_cov, p_rss) in paper["probing_table"].items():
-        if method in cov.index:
-            rows.append([f"probing table, {METHODS[method].label}: coverage [%] / mean RSS [dBm]",
-                         f"{p_cov:.2f} / {p_rss:.2f}",
-                         f"{_fmt(*cov.loc[method].tolist())} / {_fmt(*rss.loc[method].tolist())}"])
-    return rows
+    if frame is not None:
+        cov = _average(frame, "method", "coverage")
+        rss = _average(frame, "method", "mean_rss_dbm")
+        for method, (p_cov, p_rss) in paper["probing_table"].items():
+            if method in cov.index:
+                rows.append([f"probing table, {_label(method)}: coverage [%] / mean RSS [dBm]",
+                             f"{p_cov:.2f} / {p_rss:.2f}",
+                             f"{_fmt(cov.loc[method])} / {_fmt(rss.loc[method])}"])
+    return rows, [_ordering(frame, "probing", ["sparsepilot", "sparsepilot-epsilon",
+                                               "sparsepilot-random"], "coverage",
+                            "UCB > epsilon-greedy > random probing (probing study coverage)")]
 
 
 def _other_checks(artifacts: Path) -> list[Check]:
-    checks = []
-    motivation = _episodes(artifacts, "motivation")
-    if motivation is not None:
-        cov = motivation.groupby("method")["coverage"].mean()
-        order = [m for m in ("closed-loop", "open-loop", "static") if m in cov.index]
-        checks.append(Check("closed-loop > open-loop > static (motivation)",
-                            bool(len(order) == 3 and np.all(np.diff(cov[order]) < 0)),
-                            ", ".join(f"{METHODS[m].label} {cov[m]:.2f} %" for m in order)))
+    checks = [_ordering(_episodes(artifacts, "motivation"), "motivation",
+                        ["closed-loop", "open-loop", "static"], "coverage",
+                        "closed-loop > open-loop > static (motivation)")]
+    claim = "SparsePilot best on Jain's index and lowest load variance"
     fairness = _episodes(artifacts, "fairness")
-    if fairness is not None:
-        jain = _city_average(fairness, ["method"], "fairness")["mean"]
-        var = _city_average(fairness, ["method"], "load_variance")["mean"]
-        checks.append(Check("SparsePilot best on Jain's index and load variance",
-                            bool(jain.idxmax() == "sparsepilot" and var.idxmin() == "sparsepilot"),
-                            f"highest Jain: {METHODS[jain.idxmax()].label} ({jain.max():.3f}); "
-                            f"lowest load variance: {METHODS[var.idxmin()].label} "
-                            f"({var.min():.4f})"))
-    return checks
+    if fairness is None or "sparsepilot" not in set(fairness["method"]):
+        return checks + [Check(claim, NOT_RUN, "fairness study not run")]
+    # The paper's methods only: the belief-less diagnostic is ours, not part of its claim.
+    others = [m for m in SPEC_METHODS if m != "sparsepilot" and m in set(fairness["method"])]
+    parts = [_compare(fairness, "sparsepilot", m, "fairness",
+                      f"Jain: SparsePilot − {_label(m)}", unit="", digits=3) for m in others]
+    parts += [_compare(fairness, m, "sparsepilot", "load_variance",
+                       f"load variance: {_label(m)} − SparsePilot", unit="users²", digits=1)
+              for m in others]
+    return checks + [_combine(claim, parts)]
 
 
 def _fidelity(artifacts: Path) -> list[str]:
@@ -224,14 +328,14 @@ def _fidelity(artifacts: Path) -> list[str]:
         return ["The twin-fidelity study has not run."]
     cov = frame.groupby(["variant", "method"], sort=False)["coverage"].mean().unstack("method")
     cov = cov.loc[list(dict.fromkeys(frame["variant"])), list(dict.fromkeys(frame["method"]))]
-    lines = ["| radio maps | " + " | ".join(METHODS[m].label for m in cov.columns) + " |",
+    lines = ["| radio maps | " + " | ".join(_label(m) for m in cov.columns) + " |",
              "| --- |" + " --- |" * len(cov.columns)]
     for variant, row in cov.iterrows():
         lines.append(f"| {variant} | " + " | ".join(f"{v:.2f}" for v in row) + " |")
     ranks = cov.rank(axis=1, ascending=False)
     same = all((ranks.iloc[i] == ranks.iloc[0]).all() for i in range(len(ranks)))
-    episodes = frame.groupby(["variant", "method"]).size().max()
-    lines += ["", f"Mean coverage [%] per method ({episodes} episodes each, "
+    episodes = frame.groupby(["variant", "method", "train_seed"]).size().max()
+    lines += ["", f"Mean coverage [%] per method ({episodes} episodes per training seed, "
               f"{', '.join(sorted(frame['city'].unique()))}). The ranking of the "
               f"methods is {'the same' if same else 'not the same'} at every fidelity."]
     return lines
@@ -239,13 +343,13 @@ def _fidelity(artifacts: Path) -> list[str]:
 
 def _timings(artifacts: Path) -> list[str]:
     lines = ["| stage | wall time | notes |", "| --- | --- | --- |"]
-    for model in sorted((artifacts / "models").glob("*")) if (artifacts / "models").is_dir() \
-            else []:
-        m = _manifest(model)
-        if m:
+    models = artifacts / "models"
+    for method in sorted(p.name for p in models.iterdir() if p.is_dir()) \
+            if models.is_dir() else []:
+        for seed, m in _models(artifacts, method):
             s = m["summary"]
-            lines.append(f"| train {model.name} | {s['seconds'] / 60:.1f} min | {s['steps']} "
-                         f"steps, {s['steps_per_second']:.1f} steps/s |")
+            lines.append(f"| train {method} (seed {seed}) | {s['seconds'] / 60:.1f} min | "
+                         f"{s['steps']} steps, {s['steps_per_second']:.1f} steps/s |")
     for study in sorted((artifacts / "eval").glob("*")) if (artifacts / "eval").is_dir() else []:
         m = _manifest(study)
         if m and "seconds" in m["summary"]:
@@ -256,38 +360,61 @@ def _timings(artifacts: Path) -> list[str]:
 
 
 def _table(rows: list[list[str]]) -> list[str]:
-    return ["| quantity | paper | ours (mean ± std) |", "| --- | --- | --- |",
-            *(f"| {' | '.join(r)} |" for r in rows)]
+    return ["| quantity | paper | ours (mean ± std across cities [95 % CI across seeds]) |",
+            "| --- | --- | --- |", *(f"| {' | '.join(r)} |" for r in rows)]
+
+
+def _trained(artifacts: Path) -> str:
+    models = _models(artifacts, "sparsepilot")
+    if not models:
+        return "no trained SparsePilot model"
+    first = models[0][1]
+    city = str(first.get("inputs", {}).get("city", "raleigh")).replace("_", " ").title()
+    seeds = ", ".join(str(seed) for seed, _ in models)
+    return (f"policies trained in {city} for {first['summary']['steps']:,} SAC steps, "
+            f"{len(models)} training seed{'s' * (len(models) != 1)} ({seeds})")
 
 
 def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any],
                         out_dir: Path, notes: str = "") -> str:
-    """The report's Markdown. Links to figures are relative to ``out_dir``."""
+    """The report's Markdown.
+
+    Parameters
+    ----------
+    artifacts
+        The pipeline's artifacts folder (``eval/<study>/``, ``models/<method>/seed-<s>/``).
+    figures_dir
+        Where ``sparsepilot figures`` wrote the PNGs; links are relative to ``out_dir``.
+    paper
+        The paper's numbers (``pipeline/paper.yaml``).
+    out_dir
+        The folder the report is written to.
+    notes
+        Prose on what differs from the paper (its own section where given).
+    """
     cross = _manifest(artifacts / "eval" / "cross-city")
     if cross is None:
         raise ArtifactError(f"no cross-city evaluation in {artifacts / 'eval'}: run "
                             f"'sparsepilot eval --all-cities' first.")
     rows, checks = _headline(artifacts, paper)
-    for part in (_horizon, _budget, _robustness):
+    for part in (_horizon, _budget, _robustness, _probing):
         more_rows, more_checks = part(artifacts, paper)
         rows += more_rows
         checks += more_checks
-    rows += _probing(artifacts, paper)
     checks += _other_checks(artifacts)
     p = cross["params"]
-    model = _manifest(artifacts / "models" / "sparsepilot")
-    trained = (f"policies trained in Raleigh for {model['summary']['steps']:,} SAC steps"
-               if model else "no trained SparsePilot model")
-    per_run = int(_episodes(artifacts, "cross-city").groupby(["city", "method"]).size().max())
-    mark = {True: "reproduces", False: "**does not reproduce**", None: "not run"}
+    episodes = _episodes(artifacts, "cross-city")
+    per_run = (int(episodes.groupby(["city", "method", "train_seed"]).size().max())
+               if episodes is not None else 0)
+    mark = {v: v for v in (*VERDICTS, NOT_RUN)} | {VERDICTS[2]: f"**{VERDICTS[2]}**"}
     lines = [
         "# Reproduction report",
         "",
         f"Generated by `sparsepilot report` from the pipeline's artifacts "
         f"({datetime.now(UTC):%Y-%m-%d}, sparsepilot {cross['package_version']}); do not edit "
-        f"by hand. Setting: {per_run} episodes per city and method "
+        f"by hand. Setting: {per_run} episodes per city, method and training seed "
         f"(seeds from {p['eval']['seed']}), cities {', '.join(cross['summary']['cities'])}; "
-        f"{trained}; radio maps "
+        f"{_trained(artifacts)}; radio maps "
         f"`{p['radio']['fidelity']}` at {p['radio']['samples_per_tx']:,} samples per "
         f"transmitter.",
         "",
@@ -300,9 +427,15 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         "",
         "## The shape",
         "",
+        "Each ordering is a paired difference over the same episodes (and, for two learned "
+        "methods, the same training seed), with its 95 % interval over training seeds and "
+        "episodes: *reproduces* where the interval lies on the paper's side of zero, *within "
+        "noise* where it holds zero, *does not reproduce* where it lies on the other side. A "
+        "claim of several comparisons takes its weakest one's verdict.",
+        "",
         "| claim | result | ours |",
         "| --- | --- | --- |",
-        *(f"| {c.claim} | {mark[c.holds]} | {c.evidence} |" for c in checks),
+        *(f"| {c.claim} | {mark[c.verdict]} | {c.evidence} |" for c in checks),
         "",
         "## Twin fidelity (SPEC section 8)",
         "",
