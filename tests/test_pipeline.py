@@ -63,11 +63,33 @@ def test_every_figure_and_table_appears(project):
     report = (project / "REPRODUCTION.md").read_text()
     assert "The paper's headline numbers beside ours" in report
     assert "paper_figures/cross_city.png" in report
+    # Every shape claim carries a verdict from its interval (one seed in the quick profile).
+    shape = report.split("## The shape", 1)[1].split("##", 1)[0]
+    assert any(v in shape for v in ("reproduces", "within noise", "does not reproduce"))
+    assert "episodes)" in shape  # each check prints the pairs it used
+
+
+def test_every_learned_method_is_trained_and_evaluated_per_seed(project):
+    import pandas as pd
+
+    params = yaml.safe_load((project / "pipeline" / "profiles" / "quick.yaml").read_text())
+    seeds = params["sac"]["seeds"]
+    for method in ("sparsepilot", "sparsepilot-random", "raw-sac"):
+        for seed in seeds:
+            assert (project / "artifacts" / "models" / method / f"seed-{seed}" /
+                    "model.zip").is_file(), (method, seed)
+    frame = pd.read_parquet(project / "artifacts" / "eval" / "cross-city" / "episodes.parquet")
+    learned = frame[frame["method"] == "sparsepilot"]
+    assert sorted(learned["train_seed"].unique()) == seeds
+    assert (frame.loc[frame["method"] == "static", "train_seed"] == -1).all()
 
 
 def test_metrics_and_plots_are_declared(project):
     shown = _run(["dvc", "metrics", "show"], project)
     assert "cross-city/metrics.json" in shown
+    plots = _run(["dvc", "plots", "show", "--json"], project)
+    for name in ("training_reward", "training_losses", "horizon", "budget", "robustness"):
+        assert name in plots, name
 
 
 def test_a_second_repro_is_a_no_op(project):

@@ -111,11 +111,57 @@ class RandomPolicy:
         return self._rng.uniform(-1.0, 1.0, 3 * len(view.uavs)).astype(np.float32)
 
 
+def _separated_targets(uavs_xy: np.ndarray, centroid: np.ndarray, limits_xy: np.ndarray,
+                       separation_m: float, fractions: int = 101) -> np.ndarray:  # [M, 2]
+    """Each UAV's step straight towards ``centroid`` within the limits, the UAVs nearest to
+    it first, each stopping (on a path of ``fractions`` points) before it would come within
+    ``separation_m`` of a UAV placed before it, or closer to one than it already is."""
+    full = uavs_xy + np.clip(centroid - uavs_xy, -limits_xy, limits_xy)
+    share = np.linspace(0.0, 1.0, fractions)
+    targets = uavs_xy.astype(float).copy()
+    placed: list[np.ndarray] = []
+    for i in np.argsort(np.linalg.norm(uavs_xy - centroid, axis=1), kind="stable"):
+        path = uavs_xy[i] + share[:, None] * (full[i] - uavs_xy[i])
+        if placed:
+            gap = np.linalg.norm(path[:, None] - np.array(placed)[None], axis=2).min(axis=1)
+            free = np.cumprod(gap >= min(separation_m, gap[0]))  # gap[0]: where it is now
+            targets[i] = path[int(free.sum()) - 1]
+        else:
+            targets[i] = path[-1]
+        placed.append(targets[i])
+    return targets
+
+
 @dataclass
 class GreedyPolicy:
-    """Every UAV towards the horizontal centroid of the currently uncovered users."""
+    """Every UAV towards the horizontal centroid of the currently uncovered users, each
+    stopping short of the UAVs ahead of it; altitudes unchanged.
+
+    The paper: "identifies currently uncovered GUs at each step and moves all UAVs toward
+    their horizontal centroid under the same movement constraints, with altitudes
+    unchanged". Ours reads "toward" as "in the direction of", not "onto": each step every
+    UAV moves straight towards the one centroid within the limits, the UAV nearest to it
+    first, and a UAV stops where it would come within ``separation_m`` of a UAV already
+    moved (or closer to one than it already is), so the UAVs end in a chain towards the
+    centroid rather than on one point. Flying every UAV onto the centroid (the literal
+    reading, ours before issue 11) stacks the five UAVs on one point and radio map, where
+    they cover what one does, and takes all of them away from the users around the start,
+    for a centroid that lies between the hotspots: 24.1 % final coverage in Raleigh
+    against Static's 25.0 %, while this reading gets 42.5 % (paired +18.3 pp, 95 % CI
+    +13.7..+23.0, 20 evaluation seeds; ``benchmarks/greedy_diagnosis.py``).
+
+    Attributes
+    ----------
+    separation_m
+        The distance a UAV keeps to the UAVs ahead of it [m] (ours): about the radius a
+        UAV at the start altitude (50-70 m) covers in the paper-fidelity maps (96, 87 and
+        66 % of the cells in the rings 0-100, 100-200 and 200-300 m around it). Chosen on
+        seeds 2000-2019, not the evaluation seeds: 100, 150, 250, 400, 600 m gave 37.7,
+        39.7, 44.2, 44.0, 43.0 % there.
+    """
 
     name: str = "greedy"
+    separation_m: float = 250.0
 
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
         pass
@@ -124,8 +170,9 @@ class GreedyPolicy:
         uncovered = view.users[~view.covered]
         if len(uncovered) == 0:
             return np.zeros(3 * len(view.uavs), np.float32)
-        centroid = uncovered.mean(axis=0)
-        return _towards(view, np.tile(centroid, (len(view.uavs), 1)))
+        targets = _separated_targets(view.uavs[:, :2], uncovered.mean(axis=0),
+                                     view.limits[:2], self.separation_m)
+        return _towards(view, targets)
 
 
 @dataclass

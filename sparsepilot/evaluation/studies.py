@@ -87,11 +87,11 @@ def studies_from_params(params: Params) -> dict[str, Study]:
     studies = [
         Study("cross-city", "Cross-city evaluation (trained in Raleigh)", MAIN_METHODS,
               metrics=("coverage", "coverage_gain", "mean_rss_dbm", "p10_rss_dbm", "reward",
-                       "fairness", "load_variance", "measurements")),
+                       "fairness", "load_variance", "measurements", "distinct_cells")),
         Study("probing", "Probing ablation (mean ± std across city averages)",
               ("sparsepilot-blind", "sparsepilot-random", "sparsepilot-epsilon", "sparsepilot"),
               derived_from="cross-city",
-              metrics=("coverage", "mean_rss_dbm", "measurements")),
+              metrics=("coverage", "mean_rss_dbm", "measurements", "distinct_cells")),
         Study("fairness", "Fairness across cities", MAIN_METHODS, derived_from="cross-city",
               metrics=("fairness", "load_variance", "coverage")),
         Study("motivation", "Motivation: static vs open-loop vs closed-loop",
