@@ -169,3 +169,10 @@ def test_base_stations_stand_on_roofs(tmp_path, osm):
     assert len(scene.base_stations) == 2
     for bs in scene.base_stations:
         assert np.isfinite(bs.z_m) and bs.z_m >= 5.0
+
+
+def test_version():
+    from sparsepilot import __version__
+
+    result = CliRunner().invoke(app, ["--version"])
+    assert result.exit_code == 0 and result.output.strip() == f"sparsepilot {__version__}"

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from required import skip_or_fail
 
 from sparsepilot.cities import load_registry
 from sparsepilot.errors import RadioMapError
@@ -29,7 +30,7 @@ def sionna_ready():
     try:
         check_sionna()
     except RadioMapError as exc:
-        pytest.skip(str(exc))
+        skip_or_fail(str(exc))
 
 
 @pytest.fixture(scope="module")
@@ -43,11 +44,11 @@ def _stats(gain, threshold=-90.0, power=44.0):
     return float((gain > 0).mean()), float((rss >= threshold).mean())
 
 
-def test_llvm_version_is_read_from_the_process_maps():
+def test_llvm_version_is_read_from_the_process_maps(sionna_ready):
     from sparsepilot.propagation import sionna_engine
 
-    assert sionna_engine._loaded_llvm_major() is None or \
-        sionna_engine._loaded_llvm_major() >= 1
+    # Sionna runs, so Dr.Jit has loaded an LLVM it accepts (>= 16) into this process.
+    assert sionna_engine._loaded_llvm_major() >= 16
     lines = ("7f00 r-xp 00000000 08:01 1 /usr/lib/x86_64-linux-gnu/libLLVM-15.so.1\n"
              "7f01 r-xp 00000000 08:01 2 /usr/lib/x86_64-linux-gnu/libLLVM.so.19.1\n")
     import re
@@ -131,7 +132,7 @@ def shared_scene(request, tmp_path_factory, params, sionna_ready):
     place = load_registry()[request.param]
     xml = SHARED / "scenes" / place.scene.folder / place.scene.xml
     if not xml.is_file():
-        pytest.skip(f"shared scene not present: {xml}")
+        skip_or_fail(f"shared scene not present: {xml}")
     layout = ArtifactLayout(tmp_path_factory.mktemp(request.param))
     import_scene(place, params.scene, layout, xml)
     return read_scene(layout.scene(request.param))

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from required import skip_or_fail
 
 from sparsepilot.figures import FIGURES
 
@@ -32,9 +33,9 @@ def _run(args: list[str], cwd: Path) -> str:
 @pytest.fixture(scope="module")
 def project(tmp_path_factory) -> Path:
     if shutil.which("dvc") is None or shutil.which("git") is None:
-        pytest.skip("dvc or git is not installed")
+        skip_or_fail("dvc or git is not installed")
     if not SCENES.is_dir():
-        pytest.skip(f"shared scenes not present: {SCENES}")
+        skip_or_fail(f"shared scenes not present: {SCENES}")
     root = tmp_path_factory.mktemp("pipeline") / "repo"
     files = _run(["git", "ls-files", "-co", "--exclude-standard"], REPO).split()
     for name in files:

@@ -106,9 +106,12 @@ def test_radiomap_commands(tmp_path):
     result = runner.invoke(app, ["radiomap", "build", "--city", "nowhere",
                                  "--artifacts", str(tmp_path)])
     assert result.exit_code == 1 and "scenes build" in " ".join(result.output.split())
+    # A bad --fidelity is refused before the scene is looked for (here it exists).
+    (tmp_path / "scenes" / "x").mkdir(parents=True)
     result = runner.invoke(app, ["radiomap", "build", "--city", "x", "--fidelity", "exact",
                                  "--artifacts", str(tmp_path)])
-    assert result.exit_code == 1
+    assert result.exit_code == 1 and "--fidelity" in result.output
+    assert "exact" in result.output and "scenes build" not in result.output
 
 
 def test_maps_cached_by_one_process_are_found_by_another(town, small, tmp_path):

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
+from required import skip_or_fail
 from test_mesh import is_closed  # noqa: E402  (tests/ is on sys.path under pytest)
 
 from sparsepilot.cities import custom_place, load_registry
@@ -30,7 +31,7 @@ def shared_path(*parts: str) -> Path:
     """A path under ../shared/, or skip the test when it is absent."""
     path = SHARED.joinpath(*parts)
     if not path.exists():
-        pytest.skip(f"shared data not present: {path}")
+        skip_or_fail(f"shared data not present: {path}")
     return path
 
 
@@ -142,7 +143,7 @@ def test_scene_xml_loads_in_sionna(tmp_path, params):
         scene = rt.load_scene(str(tmp_path / "scenes" / "raleigh" / "scene.xml"))
     except Exception as exc:  # Dr.Jit without a usable LLVM: not this test's subject
         if "LLVM" in str(exc):
-            pytest.skip(f"Dr.Jit LLVM backend unavailable: {exc}")
+            skip_or_fail(f"Dr.Jit LLVM backend unavailable: {exc}")
         raise
     names = {o.radio_material.name for o in scene.objects.values()}
     assert names == {"itu_concrete", "itu_medium_dry_ground"}
