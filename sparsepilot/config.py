@@ -3,21 +3,42 @@
 The YAML file is the single source of truth; the dataclasses carry no defaults of their
 own, so a parameter cannot silently differ between the file and the code. Library code
 receives the section it needs as an argument and never reads the file itself.
+
+Validation is pydantic's: each section is a frozen pydantic dataclass that forbids unknown
+keys, declares its ranges with ``Field`` and its rules between fields in validators. Being
+standard dataclasses as well, ``dataclasses.asdict`` and ``dataclasses.replace`` (which
+validates again) work on them. Every failure is a one-line :class:`ConfigError` naming the
+key, the bad value and what it must be.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import datetime
+import functools
 import math
-import types
+import re
 import typing
 from collections.abc import Mapping
-from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
+import annotated_types
 import yaml
+from pydantic import (
+    AfterValidator,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    StrictBool,
+    TypeAdapter,
+    ValidationError,
+    model_validator,
+)
+from pydantic.dataclasses import dataclass
+from pydantic.fields import FieldInfo
+from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError
 
@@ -31,69 +52,175 @@ __all__ = [
     "RewardParams",
     "SACParams",
     "EvalParams",
+    "StudiesParams",
     "Params",
+    "AntennaPattern",
+    "Polarization",
     "default_params_path",
+    "profile_path",
+    "with_profile",
     "load_params",
     "params_from_dict",
     "apply_overrides",
 ]
 
+# --- value types ------------------------------------------------------------------------
 
-def _check(condition: bool, section: str, name: str, value: Any, requirement: str) -> None:
+
+def _number(value: Any) -> Any:
+    if isinstance(value, bool):  # pydantic would read true as 1.0
+        raise ValueError("a number")
+    return value  # a string such as "3.5e9" (YAML 1.1 reads it so) is parsed by pydantic
+
+
+def _integer(value: Any) -> Any:
+    if isinstance(value, (bool, str)):
+        raise ValueError("an integer")
+    return value  # 3.0 is 3; 2.5 is refused by pydantic
+
+
+def _increasing(pair: tuple[float, float]) -> tuple[float, float]:
+    if not pair[0] < pair[1]:
+        raise ValueError("[low, high] with low < high")
+    return pair
+
+
+def _distinct(values: tuple) -> tuple:
+    if len(set(values)) != len(values):
+        raise ValueError("a list of distinct entries")
+    return values
+
+
+def _material(name: str) -> str:
+    from .propagation.materials import ITU_PARAMETERS
+
+    if not name.startswith("itu_"):
+        raise ValueError("an ITU-R P.2040 material name such as 'itu_concrete'")
+    if name.removeprefix("itu_") not in ITU_PARAMETERS:
+        raise ValueError(f"one of itu_{', itu_'.join(ITU_PARAMETERS)}")
+    return name
+
+
+def _overpass_date(value: Any) -> Any:
+    """Overpass's ``[date:...]`` form; YAML reads an unquoted date or timestamp as one."""
+    if isinstance(value, datetime.datetime):
+        if value.tzinfo is not None:
+            value = value.astimezone(datetime.UTC).replace(tzinfo=None)
+        return value.strftime("%Y-%m-%dT%H:%M:%SZ")
+    if isinstance(value, datetime.date):
+        return f"{value.isoformat()}T00:00:00Z"
+    if value is None:
+        return None
+    try:
+        if datetime.datetime.strptime(value, "%Y-%m-%dT%H:%M:%SZ").strftime(
+                "%Y-%m-%dT%H:%M:%SZ") == value:
+            return value
+    except (TypeError, ValueError):
+        pass
+    raise ValueError("null or an ISO 8601 UTC time such as '2025-05-28T00:00:00Z'")
+
+
+def _ent_coef(value: Any) -> str | float:
+    """Stable-Baselines3's ``ent_coef``: ``auto``, ``auto_<initial value>`` or a number."""
+    if isinstance(value, str) and (value == "auto" or value.startswith("auto_")):
+        try:
+            initial = 1.0 if value == "auto" else float(value.removeprefix("auto_"))
+        except ValueError:
+            initial = math.nan
+        if math.isfinite(initial) and initial > 0:
+            return value
+    elif not isinstance(value, bool):
+        try:
+            number = float(value)  # YAML 1.1 reads 1e-3 as a string
+        except (TypeError, ValueError):
+            number = math.nan
+        if math.isfinite(number) and number > 0:
+            return number
+    raise ValueError("'auto', 'auto_<initial value>' (e.g. auto_0.1) or a positive number")
+
+
+Float = Annotated[float, BeforeValidator(_number)]
+Int = Annotated[int, BeforeValidator(_integer)]
+Positive = Annotated[Float, Field(gt=0)]
+NonNegative = Annotated[Float, Field(ge=0)]
+Share = Annotated[Float, Field(ge=0, le=1)]
+Rate = Annotated[Float, Field(gt=0, le=1)]
+Count = Annotated[Int, Field(ge=1)]
+Index = Annotated[Int, Field(ge=0)]
+Name = Annotated[str, Field(min_length=1)]
+Range = Annotated[tuple[Float, Float], AfterValidator(_increasing)]
+Material = Annotated[str, AfterValidator(_material)]
+AntennaPattern = Literal["tr38901", "iso"]  # the keys of propagation.antenna.PATTERNS
+Polarization = Literal["V", "H"]
+NonEmpty = annotated_types.MinLen(1)
+Names = Annotated[tuple[Name, ...], NonEmpty, AfterValidator(_distinct)]
+
+
+def _require(condition: bool, name: str, value: Any, requirement: str) -> None:
+    """A rule between fields: ``name`` (``section.name`` across sections) must be so."""
     if not condition:
-        raise ConfigError(
-            f"{section}.{name} = {value!r} is invalid: it must be {requirement}. "
-            f"Fix it in params.yaml or on the command line."
-        )
+        raise PydanticCustomError("invalid_parameter", "it must be {requirement}",
+                                  {"name": name, "value": value, "requirement": requirement})
 
 
-@dataclass(frozen=True)
+_CONFIG = ConfigDict(extra="forbid", allow_inf_nan=False)  # frozen: by the decorator
+
+
+def _section(name: str | None):
+    """A frozen pydantic dataclass whose construction (also ``dataclasses.replace``) raises
+    a :class:`ConfigError` naming ``name.field``."""
+
+    def make(cls: type) -> type:
+        cls = dataclass(cls, frozen=True, config=_CONFIG)
+        validate, fields = cls.__init__, [f.name for f in dataclasses.fields(cls)]
+
+        @functools.wraps(validate)
+        def __init__(self, *args: Any, **kwargs: Any) -> None:
+            try:
+                validate(self, *args, **kwargs)
+            except ValidationError as exc:
+                given = {**dict(zip(fields, args)), **kwargs}
+                raise _config_error(exc, {name: given} if name else given,
+                                    prefix=(name,) if name else ()) from None
+
+        cls.__init__ = __init__
+        return cls
+
+    return make
+
+
+# --- the sections -----------------------------------------------------------------------
+
+
+@_section("scene")
 class SceneParams:
     """Scene stage: OSM fetch, footprint cleaning, extrusion and import."""
 
-    region_half_size_m: float  # [m], the region is [-h, h]^2 in the local ENU frame
-    fetch_margin_m: float  # [m], extra fetch radius beyond the region
-    overpass_date: str | None  # ISO 8601 date pinning Overpass queries, or None
-    level_height_m: float  # [m] per building level
-    min_footprint_area_m2: float  # [m^2]
-    min_footprint_width_m: float  # [m]
-    min_building_height_m: float  # [m]
-    max_building_height_m: float  # [m]
-    min_osm_coverage: float  # share of the region an OSM file must cover, (0, 1]
-    building_material: str  # ITU-R P.2040 material name
-    ground_material: str  # ITU-R P.2040 material name
-    building_thickness_m: float  # [m], slab thickness of walls and roofs
-    ground_thickness_m: float  # [m], slab thickness of the ground
-    bs_mast_height_m: float  # [m] above the roof a BS site stands on
-    bs_ground_mast_height_m: float  # [m] above ground where a BS site has no building
+    region_half_size_m: Positive  # [m], the region is [-h, h]^2 in the local ENU frame
+    fetch_margin_m: NonNegative  # [m], extra fetch radius beyond the region
+    overpass_date: Annotated[str | None, BeforeValidator(_overpass_date)]  # ISO 8601 or None
+    level_height_m: Positive  # [m] per building level
+    min_footprint_area_m2: Positive  # [m^2]
+    min_footprint_width_m: Positive  # [m]
+    min_building_height_m: Positive  # [m]
+    max_building_height_m: Positive  # [m]
+    min_osm_coverage: Rate  # share of the region an OSM file must cover, (0, 1]
+    building_material: Material  # ITU-R P.2040 material name
+    ground_material: Material  # ITU-R P.2040 material name
+    building_thickness_m: Positive  # [m], slab thickness of walls and roofs
+    ground_thickness_m: Positive  # [m], slab thickness of the ground
+    bs_mast_height_m: Positive  # [m] above the roof a BS site stands on
+    bs_ground_mast_height_m: Positive  # [m] above ground where a BS site has no building
 
-    def __post_init__(self) -> None:
-        s = "scene"
-        for name in ("region_half_size_m", "level_height_m", "min_footprint_area_m2",
-                     "min_footprint_width_m", "min_building_height_m", "max_building_height_m",
-                     "building_thickness_m", "ground_thickness_m", "bs_mast_height_m",
-                     "bs_ground_mast_height_m"):
-            value = getattr(self, name)
-            _check(math.isfinite(value) and value > 0, s, name, value, "a positive number")
-        _check(self.fetch_margin_m >= 0, s, "fetch_margin_m", self.fetch_margin_m, ">= 0")
-        _check(self.max_building_height_m > self.min_building_height_m, s,
-               "max_building_height_m", self.max_building_height_m,
-               "greater than min_building_height_m")
-        _check(0 < self.min_osm_coverage <= 1, s, "min_osm_coverage", self.min_osm_coverage,
-               "in (0, 1]")
-        for name in ("building_material", "ground_material"):
-            value = getattr(self, name)
-            _check(value.startswith("itu_"), s, name, value,
-                   "an ITU-R P.2040 material name such as 'itu_concrete'")
-        from .propagation.materials import ITU_PARAMETERS
-
-        for name in ("building_material", "ground_material"):
-            value = getattr(self, name)
-            _check(value.removeprefix("itu_") in ITU_PARAMETERS, s, name, value,
-                   f"one of itu_{', itu_'.join(ITU_PARAMETERS)}")
-        _check(self.ground_material != self.building_material, s, "ground_material",
-               self.ground_material, "another material than scene.building_material (each "
-               "has its own slab thickness)")
+    @model_validator(mode="after")
+    def _between_fields(self) -> SceneParams:
+        _require(self.max_building_height_m > self.min_building_height_m,
+                 "max_building_height_m", self.max_building_height_m,
+                 f"greater than scene.min_building_height_m = {self.min_building_height_m}")
+        _require(self.ground_material != self.building_material, "ground_material",
+                 self.ground_material, "another material than scene.building_material (each "
+                 "has its own slab thickness)")
+        return self
 
     @property
     def region_bounds(self) -> tuple[float, float, float, float]:
@@ -102,191 +229,144 @@ class SceneParams:
         return (-h, -h, h, h)
 
 
-@dataclass(frozen=True)
+@_section("radio")
 class RadioParams:
     """Radio twin: carrier, power, antenna, propagation mechanisms and the radio-map grid."""
 
-    carrier_frequency_hz: float  # [Hz]
-    tx_power_dbm: float  # [dBm]
-    antenna_pattern: Literal["tr38901", "iso"]
-    polarization: Literal["V", "H"]
-    cell_size_m: float  # [m]
-    rx_height_m: float  # [m] above ground
-    rss_clip_dbm: tuple[float, float]  # [dBm]
-    max_depth: int
-    samples_per_tx: int
-    los: bool
-    specular_reflection: bool
-    refraction: bool
+    carrier_frequency_hz: Annotated[Float, Field(ge=1e8, le=1e11)]  # [Hz]
+    tx_power_dbm: Float  # [dBm]
+    antenna_pattern: AntennaPattern
+    polarization: Polarization
+    cell_size_m: Positive  # [m]
+    rx_height_m: Positive  # [m] above ground
+    rss_clip_dbm: Range  # [dBm]
+    max_depth: Annotated[Int, Field(ge=0, le=2)]  # up to a ground and a wall bounce
+    samples_per_tx: Count
+    los: StrictBool
+    specular_reflection: StrictBool
+    refraction: StrictBool
     fidelity: Literal["paper", "converged"]
-    converged_subsamples: int  # per side of a cell
-    uav_lattice_xy_m: float  # [m]
-    uav_lattice_z_m: float  # [m]
-
-    def __post_init__(self) -> None:
-        s = "radio"
-        for name in ("uav_lattice_xy_m", "uav_lattice_z_m"):
-            _check(getattr(self, name) > 0, s, name, getattr(self, name), "positive")
-        _check(1 <= self.converged_subsamples <= 8, s, "converged_subsamples",
-               self.converged_subsamples, "between 1 and 8")
-        _check(1e8 <= self.carrier_frequency_hz <= 1e11, s, "carrier_frequency_hz",
-               self.carrier_frequency_hz, "between 1e8 and 1e11 Hz")
-        _check(self.cell_size_m > 0, s, "cell_size_m", self.cell_size_m, "positive")
-        _check(self.rx_height_m > 0, s, "rx_height_m", self.rx_height_m, "positive")
-        lo, hi = self.rss_clip_dbm
-        _check(lo < hi, s, "rss_clip_dbm", self.rss_clip_dbm, "[low, high] with low < high")
-        _check(0 <= self.max_depth <= 5, s, "max_depth", self.max_depth, "between 0 and 5")
-        _check(self.samples_per_tx >= 1, s, "samples_per_tx", self.samples_per_tx, ">= 1")
+    converged_subsamples: Annotated[Int, Field(ge=1, le=8)]  # per side of a cell
+    uav_lattice_xy_m: Positive  # [m]
+    uav_lattice_z_m: Positive  # [m]
 
 
-@dataclass(frozen=True)
+@_section("coverage")
 class CoverageParams:
-    threshold_dbm: float  # [dBm], tau
-    target_rss_dbm: float  # [dBm], r_tar
+    threshold_dbm: Float  # [dBm], tau
+    target_rss_dbm: Float  # [dBm], r_tar
+
+    @model_validator(mode="after")
+    def _between_fields(self) -> CoverageParams:
+        _require(self.target_rss_dbm > self.threshold_dbm, "target_rss_dbm",
+                 self.target_rss_dbm,
+                 f"greater than coverage.threshold_dbm = {self.threshold_dbm}")
+        return self
 
 
-@dataclass(frozen=True)
+@_section("episode")
 class EpisodeParams:
-    n_users: int
-    n_uavs: int
-    horizon: int
-    max_dxy_m: float  # [m] per step
-    max_dz_m: float  # [m] per step
-    uav_z_range_m: tuple[float, float]  # [m]
-    safety_margin_m: float  # [m]
-    hotspot_share: float
-    n_hotspots: int
-    hotspot_std_m: float  # [m]
-    hotspot_extent_m: float  # [m]
-    initial_depot_radius_m: float  # [m]
-    initial_spread_m: float  # [m]
-    initial_z_m: tuple[float, float]  # [m]
+    n_users: Count
+    n_uavs: Count
+    horizon: Count
+    max_dxy_m: Positive  # [m] per step
+    max_dz_m: Positive  # [m] per step
+    uav_z_range_m: Annotated[tuple[Positive, Positive], AfterValidator(_increasing)]  # [m]
+    safety_margin_m: NonNegative  # [m]
+    hotspot_share: Share
+    n_hotspots: Int  # >= 1, also with no hotspot users (centres are always drawn)
+    hotspot_std_m: NonNegative  # [m]
+    hotspot_extent_m: NonNegative  # [m]
+    initial_depot_radius_m: NonNegative  # [m]
+    initial_spread_m: NonNegative  # [m]
+    initial_z_m: tuple[Float, Float]  # [m]
 
-    def __post_init__(self) -> None:
-        s = "episode"
-        for name in ("n_users", "n_uavs", "horizon"):
-            _check(getattr(self, name) >= 1, s, name, getattr(self, name), ">= 1")
-        lo, hi = self.uav_z_range_m
-        _check(0 < lo < hi, s, "uav_z_range_m", self.uav_z_range_m, "[low, high], 0 < low < high")
-        _check(0 <= self.hotspot_share <= 1, s, "hotspot_share", self.hotspot_share, "in [0, 1]")
-        z0, z1 = self.initial_z_m
-        _check(lo <= z0 <= z1 <= hi, s, "initial_z_m", self.initial_z_m,
-               "[low, high] inside uav_z_range_m")
+    @model_validator(mode="after")
+    def _between_fields(self) -> EpisodeParams:
+        _require(self.n_hotspots >= 1, "n_hotspots", self.n_hotspots,
+                 ">= 1 (episode.hotspot_share: 0 places every user uniformly)")
+        (lo, hi), (z0, z1) = self.uav_z_range_m, self.initial_z_m
+        _require(lo <= z0 <= z1 <= hi, "initial_z_m", self.initial_z_m,
+                 f"[low, high] with low <= high inside episode.uav_z_range_m = [{lo}, {hi}]")
+        return self
 
 
-@dataclass(frozen=True)
+@_section("probing")
 class ProbingParams:
-    grid_size: int
-    cells_per_step: int
-    users_per_cell: int
-    ucb_beta: float
-    alpha: float
-    deficiency_max_db: float  # [dB]
-    epsilon: float
-
-    def __post_init__(self) -> None:
-        s = "probing"
-        for name in ("grid_size", "cells_per_step", "users_per_cell"):
-            _check(getattr(self, name) >= 1, s, name, getattr(self, name), ">= 1")
-        _check(0 <= self.alpha <= 1, s, "alpha", self.alpha, "in [0, 1]")
-        _check(0 <= self.epsilon <= 1, s, "epsilon", self.epsilon, "in [0, 1]")
-        _check(self.deficiency_max_db > 0, s, "deficiency_max_db", self.deficiency_max_db,
-               "positive")
+    grid_size: Count
+    cells_per_step: Count
+    users_per_cell: Count
+    ucb_beta: NonNegative
+    alpha: Share
+    deficiency_max_db: Positive  # [dB]
+    epsilon: Share
 
 
-@dataclass(frozen=True)
+@_section("belief")
 class BeliefParams:
-    init: tuple[float, float, float]  # outage, deficiency, uncertainty
-    eta: float
-
-    def __post_init__(self) -> None:
-        _check(0 < self.eta <= 1, "belief", "eta", self.eta, "in (0, 1]")
+    init: tuple[Share, Share, Rate]  # outage, deficiency, uncertainty
+    eta: Rate
 
 
-@dataclass(frozen=True)
+@_section("reward")
 class RewardParams:
-    percentile: int
-    w_coverage_gain: float
-    w_percentile_gain: float
-    w_mean_gain: float
-    w_coverage: float
-    w_percentile: float
-    w_load: float
-    w_movement: float
-    w_invalid: float
-    load_users: str
-
-    def __post_init__(self) -> None:
-        _check(0 < self.percentile < 100, "reward", "percentile", self.percentile, "in (0, 100)")
-        _check(self.load_users in ("all", "covered"), "reward", "load_users", self.load_users,
-               "one of all, covered")
+    percentile: Annotated[Int, Field(gt=0, lt=100)]
+    w_coverage_gain: NonNegative
+    w_percentile_gain: NonNegative
+    w_mean_gain: NonNegative
+    w_coverage: NonNegative
+    w_percentile: NonNegative
+    w_load: NonNegative
+    w_movement: NonNegative
+    w_invalid: NonNegative
+    load_users: Literal["all", "covered"]  # env.network.LOAD_USERS
 
 
-@dataclass(frozen=True)
+@_section("sac")
 class SACParams:
-    total_steps: int
-    net_arch: tuple[int, ...]
-    learning_rate: float
-    batch_size: int
-    buffer_size: int
-    gamma: float
-    tau: float
-    ent_coef: str | float
-    train_city: str
-    seeds: tuple[int, ...]  # one trained model per seed, every one evaluated
+    total_steps: Count
+    net_arch: Annotated[tuple[Count, ...], NonEmpty]
+    learning_rate: Positive
+    batch_size: Count
+    buffer_size: Count
+    gamma: Rate
+    tau: Rate
+    ent_coef: Annotated[str | float, BeforeValidator(_ent_coef)]
+    train_city: Name
+    seeds: Annotated[tuple[Index, ...], NonEmpty, AfterValidator(_distinct)]
+    # one trained model per seed, every one evaluated
 
-    def __post_init__(self) -> None:
-        s = "sac"
-        _check(self.total_steps >= 1, s, "total_steps", self.total_steps, ">= 1")
-        _check(len(self.seeds) >= 1 and len(set(self.seeds)) == len(self.seeds)
-               and all(x >= 0 for x in self.seeds), s, "seeds", list(self.seeds),
-               "at least one seed, distinct, each >= 0")
-        _check(0 < self.gamma <= 1, s, "gamma", self.gamma, "in (0, 1]")
-        _check(0 < self.tau <= 1, s, "tau", self.tau, "in (0, 1]")
+    @model_validator(mode="after")
+    def _between_fields(self) -> SACParams:
+        _require(self.buffer_size >= self.batch_size, "buffer_size", self.buffer_size,
+                 f">= sac.batch_size = {self.batch_size}")
+        return self
 
 
-@dataclass(frozen=True)
+@_section("eval")
 class EvalParams:
-    episodes: int
-    seed: int
-    cities: tuple[str, ...]  # evaluated by default (studies with cities of their own aside)
-
-    def __post_init__(self) -> None:
-        _check(self.episodes >= 1, "eval", "episodes", self.episodes, ">= 1")
-        _check(len(self.cities) >= 1, "eval", "cities", self.cities, "at least one city")
+    episodes: Count
+    seed: Index
+    cities: Names  # evaluated by default (studies with cities of their own aside)
 
 
-@dataclass(frozen=True)
+@_section("studies")
 class StudiesParams:
     """The points of the studies of SPEC section 7 (and the twin-fidelity study)."""
 
-    horizons: tuple[int, ...]
-    budgets: tuple[tuple[int, int], ...]  # (K_c, K_u)
-    budget_city: str
-    rss_noise_db: tuple[float, ...]  # [dB]
-    delay_steps: tuple[int, ...]
-    localisation_error: tuple[float, ...]
-    robustness_city: str
-    motivation_cities: tuple[str, ...]
-    fidelity_samples: tuple[int, ...]
-    fidelity_cities: tuple[str, ...]
-
-    def __post_init__(self) -> None:
-        s = "studies"
-        _check(all(t >= 1 for t in self.horizons), s, "horizons", self.horizons, "all >= 1")
-        _check(all(len(b) == 2 and min(b) >= 1 for b in self.budgets), s, "budgets",
-               self.budgets, "[K_c, K_u] pairs, each >= 1")
-        _check(all(x >= 0 for x in self.rss_noise_db), s, "rss_noise_db", self.rss_noise_db,
-               "all >= 0")
-        _check(all(x >= 0 for x in self.delay_steps), s, "delay_steps", self.delay_steps,
-               "all >= 0")
-        _check(all(0 <= x <= 1 for x in self.localisation_error), s, "localisation_error",
-               self.localisation_error, "all in [0, 1]")
-        _check(all(n >= 1 for n in self.fidelity_samples), s, "fidelity_samples",
-               self.fidelity_samples, "all >= 1")
+    horizons: Annotated[tuple[Count, ...], NonEmpty]
+    budgets: Annotated[tuple[tuple[Count, Count], ...], NonEmpty]  # (K_c, K_u)
+    budget_city: Name
+    rss_noise_db: Annotated[tuple[NonNegative, ...], NonEmpty]  # [dB]
+    delay_steps: Annotated[tuple[Index, ...], NonEmpty]
+    localisation_error: Annotated[tuple[Share, ...], NonEmpty]
+    robustness_city: Name
+    motivation_cities: Names
+    fidelity_samples: Annotated[tuple[Count, ...], NonEmpty]
+    fidelity_cities: Names
 
 
-@dataclass(frozen=True)
+@_section(None)
 class Params:
     """All parameters of the pipeline, one attribute per ``params.yaml`` section."""
 
@@ -301,89 +381,162 @@ class Params:
     eval: EvalParams
     studies: StudiesParams
 
+    @model_validator(mode="after")
+    def _between_sections(self) -> Params:
+        lo, hi = self.radio.rss_clip_dbm
+        for name in ("threshold_dbm", "target_rss_dbm"):
+            value = getattr(self.coverage, name)
+            _require(lo < value < hi, f"coverage.{name}", value,
+                     f"strictly inside radio.rss_clip_dbm = [{lo}, {hi}]")
+        return self
+
     def replace(self, section: str, **changes: Any) -> Params:
         """A copy with some fields of one section changed (validated again)."""
-        current = getattr(self, section)
-        updated = _section_from_dict(type(current), {**dataclasses.asdict(current), **changes},
-                                     section)
-        return dataclasses.replace(self, **{section: updated})
+        if section not in _SECTIONS:
+            raise ConfigError(f"unknown section {section!r}; known: {', '.join(_SECTIONS)}.")
+        data = self.to_dict()
+        data[section].update(changes)
+        return _validate(data, {f"{section}.{k}": f"replace({section!r}, {k}={v!r})"
+                                for k, v in changes.items()})
 
     def to_dict(self) -> dict[str, Any]:
+        """Plain values (tuples, numbers, strings), as the run names hash them."""
         return dataclasses.asdict(self)
 
 
-def _coerce(value: Any, annotation: Any, where: str) -> Any:
-    """Convert a YAML value to the annotated type, or raise a ConfigError naming it."""
-    origin = typing.get_origin(annotation)
+_SECTIONS: dict[str, type] = {f: Params.__pydantic_fields__[f].annotation
+                              for f in Params.__pydantic_fields__}
+_PARAMS = TypeAdapter(Params)
+
+# --- errors -----------------------------------------------------------------------------
+
+_UNKNOWN = {"unexpected_keyword_argument", "extra_forbidden", "invalid_key"}
+_KINDS = {"int_type": "an integer", "int_parsing": "an integer", "int_from_float": "an integer",
+          "float_type": "a number", "float_parsing": "a number",
+          "finite_number": "a finite number", "bool_type": "true or false",
+          "bool_parsing": "true or false", "string_type": "a string",
+          "string_too_short": "a non-empty string"}
+_BOUNDS = {"greater_than", "greater_than_equal", "less_than", "less_than_equal"}
+_LISTS = {"tuple_type", "list_type", "too_short", "too_long", "missing"}
+
+
+def _number_text(x: float) -> str:
+    return re.sub(r"e\+?0*", "e", f"{x:g}")
+
+
+def _interval(metadata: list) -> str:
+    """``in [0, 1]``, ``> 0``... from a type's ``Field`` bounds."""
+    bounds: dict[str, float] = {}
+    for item in metadata:
+        for m in item.metadata if isinstance(item, FieldInfo) else [item]:
+            for kind in (annotated_types.Gt, annotated_types.Ge, annotated_types.Lt,
+                         annotated_types.Le):
+                if isinstance(m, kind):
+                    bounds[kind.__name__.lower()] = getattr(m, kind.__name__.lower())
+    low = ("gt", bounds["gt"]) if "gt" in bounds else ("ge", bounds.get("ge"))
+    high = ("lt", bounds["lt"]) if "lt" in bounds else ("le", bounds.get("le"))
+    if low[1] is not None and high[1] is not None:
+        return (f"in {'(' if low[0] == 'gt' else '['}{_number_text(low[1])}, "
+                f"{_number_text(high[1])}{')' if high[0] == 'lt' else ']'}")
+    op, bound = low if low[1] is not None else high
+    return f"{ {'gt': '>', 'ge': '>=', 'lt': '<', 'le': '<='}[op]} {_number_text(bound)}"
+
+
+def _type_at(section: str, name: str, path: tuple) -> tuple[Any, list]:
+    """The annotation and its metadata of ``section.name`` and, down ``path``, an entry."""
+    field = _SECTIONS[section].__pydantic_fields__[name]
+    annotation, metadata = field.annotation, list(field.metadata)
+    for index in path:
+        args = typing.get_args(annotation)
+        item = args[0] if len(args) == 2 and args[1] is Ellipsis else args[index]
+        annotation, metadata = (item.__origin__, list(item.__metadata__)) \
+            if typing.get_origin(item) is Annotated else (item, [])
+    return annotation, metadata
+
+
+def _list_text(annotation: Any) -> str:
     args = typing.get_args(annotation)
-    if origin is typing.Union or origin is types.UnionType:
-        if value is None and type(None) in args:
-            return None
-        errors = []
-        for arg in (a for a in args if a is not type(None)):
-            try:
-                return _coerce(value, arg, where)
-            except ConfigError as exc:
-                errors.append(str(exc))
-        raise ConfigError(errors[0])
-    if origin is Literal:
-        if value not in args:
-            raise ConfigError(f"{where} = {value!r} is invalid: it must be one of "
-                              f"{', '.join(map(repr, args))}. Fix it in params.yaml.")
-        return value
-    if origin is tuple:
-        if not isinstance(value, (list, tuple)):
-            raise ConfigError(f"{where} = {value!r} is invalid: it must be a list. "
-                              f"Fix it in params.yaml.")
-        if len(args) == 2 and args[1] is Ellipsis:
-            return tuple(_coerce(v, args[0], where) for v in value)
-        if len(value) != len(args):
-            raise ConfigError(f"{where} = {value!r} is invalid: it must have {len(args)} "
-                              f"entries. Fix it in params.yaml.")
-        return tuple(_coerce(v, a, where) for v, a in zip(value, args))
-    if annotation is bool:
-        if not isinstance(value, bool):
-            raise ConfigError(f"{where} = {value!r} is invalid: it must be true or false.")
-        return value
-    if annotation is int:
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or int(value) != value:
-            raise ConfigError(f"{where} = {value!r} is invalid: it must be an integer.")
-        return int(value)
-    if annotation is float:
-        if isinstance(value, str):
-            try:
-                value = float(value)  # YAML 1.1 reads "3.5e9" without a dot as a string
-            except ValueError:
-                pass
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{where} = {value!r} is invalid: it must be a number.")
-        return float(value)
-    if annotation is str:
-        if not isinstance(value, str):
-            raise ConfigError(f"{where} = {value!r} is invalid: it must be a string.")
-        return value
-    raise TypeError(f"unsupported annotation {annotation!r} for {where}")
+    if args and args[-1] is not Ellipsis:
+        return f"a list of {len(args)} entries"
+    return "a non-empty list"
 
 
-def _check_keys(data: Mapping[str, Any], names: list[str], what: str, prefix: str) -> None:
-    unknown = sorted(set(data) - set(names))
-    if unknown:
-        raise ConfigError(f"unknown {what}(s) {', '.join(prefix + u for u in unknown)} in "
-                          f"params.yaml; known: {', '.join(prefix + n for n in names)}.")
-    missing = [n for n in names if n not in data]
-    if missing:
-        raise ConfigError(f"missing {what}(s) {', '.join(prefix + m for m in missing)} in "
-                          f"params.yaml.")
+def _lookup(data: Any, keys: list[str]) -> Any:
+    for key in keys:
+        if not isinstance(data, Mapping) or key not in data:
+            return dataclasses.MISSING
+        data = data[key]
+    return data
 
 
-def _section_from_dict(cls: type, data: Mapping[str, Any], section: str) -> Any:
-    if not isinstance(data, Mapping):
-        raise ConfigError(f"section '{section}' must be a mapping, got {data!r}.")
-    hints = typing.get_type_hints(cls)
-    names = [f.name for f in dataclasses.fields(cls)]
-    _check_keys(data, names, "parameter", f"{section}.")
-    values = {n: _coerce(data[n], hints[n], f"{section}.{n}") for n in names}
-    return cls(**values)
+def _config_error(exc: ValidationError, data: Any, origin: Mapping[str, str] | None = None,
+                  prefix: tuple = ()) -> ConfigError:
+    """One line for the first of pydantic's errors: unknown and missing keys first."""
+    origin = origin or {}
+    errors = [{**e, "loc": prefix + tuple(e["loc"])} for e in exc.errors()]
+    for depth, what in ((1, "section"), (2, "parameter")):
+        for e in errors:
+            if len(e["loc"]) == 1 == depth and e["type"] == "dataclass_type":
+                return ConfigError(f"section {e['loc'][0]!r} must be a mapping, got "
+                                   f"{e['input']!r}.")
+        for kinds in (_UNKNOWN, {"missing"}):
+            keys = [".".join(map(str, e["loc"])) for e in errors
+                    if len(e["loc"]) == depth and e["type"] in kinds]
+            keys = [k for k in keys if k.rpartition(".")[0] == keys[0].rpartition(".")[0]]
+            if not keys:
+                continue
+            where = origin.get(keys[0], "params.yaml")
+            if kinds is _UNKNOWN:
+                known = list(_SECTIONS) if depth == 1 else [
+                    f"{keys[0].partition('.')[0]}.{n}"
+                    for n in _SECTIONS[keys[0].partition(".")[0]].__pydantic_fields__]
+                return ConfigError(f"unknown {what}(s) {', '.join(keys)} in {where}; "
+                                   f"known: {', '.join(known)}.")
+            return ConfigError(f"missing {what}(s) {', '.join(keys)} in {where}.")
+    e = errors[0]
+    loc, kind, ctx = e["loc"], e["type"], e.get("ctx", {})
+    if len(loc) < 2 and kind != "invalid_parameter":
+        return ConfigError(f"{'.'.join(map(str, loc)) or 'params.yaml'}: {e['msg']}. "
+                           f"Fix it in params.yaml.")
+    path: tuple = ()
+    if kind == "invalid_parameter":
+        key = ctx["name"] if "." in ctx["name"] else f"{loc[0]}.{ctx['name']}"
+        requirement = ctx["requirement"]
+    else:
+        key, path = f"{loc[0]}.{loc[1]}", loc[2:]
+        if kind in _LISTS and (path or kind != "missing"):
+            path = path[:-1] if kind == "missing" else path
+            requirement = _list_text(_type_at(loc[0], loc[1], path)[0])
+        elif kind in _BOUNDS:
+            requirement = _interval(_type_at(loc[0], loc[1], path)[1])
+        elif kind == "value_error":
+            requirement = str(ctx["error"])
+        elif kind == "literal_error":
+            requirement = "one of " + ctx["expected"].replace(" or ", ", ")
+        else:
+            requirement = _KINDS.get(kind, e["msg"])
+    value = _lookup(data, key.split("."))
+    if value is dataclasses.MISSING:
+        value = ctx.get("value", e["input"])
+    fix = f"Fix it in {origin[key]}." if key in origin else \
+        "Fix it in params.yaml or on the command line."
+    if path:
+        return ConfigError(f"{key} = {value!r} is invalid: entry "
+                           f"{''.join(f'[{i}]' for i in path)} = {e['input']!r} must be "
+                           f"{requirement}. {fix}")
+    return ConfigError(f"{key} = {value!r} is invalid: it must be {requirement}. {fix}")
+
+
+# --- loading ----------------------------------------------------------------------------
+
+
+def _validate(data: Mapping[str, Any], origin: Mapping[str, str] | None = None) -> Params:
+    """``data`` as :class:`Params`; ``origin`` says where a key's value came from when not
+    from params.yaml (an override, a profile)."""
+    try:
+        return _PARAMS.validate_python(data)
+    except ValidationError as exc:
+        raise _config_error(exc, data, origin) from None
 
 
 def params_from_dict(data: Mapping[str, Any]) -> Params:
@@ -391,24 +544,31 @@ def params_from_dict(data: Mapping[str, Any]) -> Params:
     if not isinstance(data, Mapping):
         raise ConfigError(f"params.yaml must hold a mapping of sections, "
                           f"got {type(data).__name__}.")
-    hints = typing.get_type_hints(Params)
-    sections = [f.name for f in dataclasses.fields(Params)]
-    _check_keys(data, sections, "section", "")
-    return Params(**{s: _section_from_dict(hints[s], data[s], s) for s in sections})
+    return _validate(data)
 
 
 def apply_overrides(params: Params, overrides: list[str]) -> Params:
-    """Apply ``section.name=value`` overrides (values parsed as YAML) to ``params``."""
+    """Apply ``section.name=value`` overrides (values parsed as YAML) to ``params``, all at
+    once: rules between fields see every override."""
+    if not overrides:
+        return params
+    data, origin = params.to_dict(), {}
     for item in overrides:
         key, sep, text = item.partition("=")
         section, dot, name = key.strip().partition(".")
         if not sep or not dot or not name:
             raise ConfigError(f"override {item!r} must look like section.name=value, "
                               f"e.g. scene.fetch_margin_m=200.")
-        if section not in {f.name for f in dataclasses.fields(Params)}:
-            raise ConfigError(f"override {item!r}: unknown section {section!r}.")
-        params = params.replace(section, **{name: yaml.safe_load(text)})
-    return params
+        if section not in _SECTIONS:
+            raise ConfigError(f"override {item!r}: unknown section {section!r}; known: "
+                              f"{', '.join(_SECTIONS)}.")
+        try:
+            data[section][name] = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise ConfigError(f"override {item!r}: the value is not valid YAML "
+                              f"({str(exc).splitlines()[0]}).") from None
+        origin[f"{section}.{name}"] = f"the override {item!r}"
+    return _validate(data, origin)
 
 
 def default_params_path() -> Path:
@@ -448,6 +608,9 @@ def with_profile(data: Mapping[str, Any], profile: Mapping[str, Any] | None,
                  where: str) -> dict[str, Any]:
     """``params.yaml`` data with a profile's sections laid over it, key by key."""
     merged = {k: dict(v) if isinstance(v, Mapping) else v for k, v in data.items()}
+    if profile is not None and not isinstance(profile, Mapping):
+        raise ConfigError(f"profile {where}: must hold a mapping of sections, "
+                          f"got {type(profile).__name__}.")
     for section, values in (profile or {}).items():
         if section not in merged:
             raise ConfigError(f"profile {where}: unknown section {section!r}; known: "
@@ -476,9 +639,15 @@ def load_params(path: str | Path | None = None, profile: str | Path | None = Non
     path = Path(path) if path is not None else default_params_path()
     data = _read_yaml(path, "params file", "pass --params PATH or run from the repository "
                       "root (pipeline/params.yaml).")
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"params file {str(path)!r} must hold a mapping of sections, "
+                          f"got {type(data).__name__}.")
+    origin = {}
     if profile is not None:
         where = profile_path(profile)
-        data = with_profile(data, _read_yaml(where, "profile", "pass a name of "
-                                             "pipeline/profiles/ (quick, full) or a path."),
-                            str(where))
-    return params_from_dict(data)
+        overlay = _read_yaml(where, "profile", "pass a name of pipeline/profiles/ (quick, "
+                             "full) or a path.")
+        data = with_profile(data, overlay, str(where))
+        origin = {f"{s}.{k}": f"the profile {str(where)!r}"
+                  for s, values in (overlay or {}).items() for k in values}
+    return _validate(data, origin)

@@ -6,8 +6,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..config import AntennaPattern, Polarization
 from ..errors import RadioMapError
-from .antenna import PATTERNS, orientation_for, rotation_matrix
+from .antenna import orientation_for, rotation_matrix
 
 __all__ = ["Transmitter"]
 
@@ -30,23 +31,22 @@ class Transmitter:
         ``"tr38901"`` or ``"iso"``.
     polarization
         ``"V"`` or ``"H"``.
+
+    The antenna and polarisation come from ``radio.antenna_pattern`` and
+    ``radio.polarization``, which :mod:`sparsepilot.config` validates.
     """
 
     name: str
     position: tuple[float, float, float]
     kind: str
     power_dbm: float
-    pattern: str = "tr38901"
-    polarization: str = "V"
+    pattern: AntennaPattern = "tr38901"
+    polarization: Polarization = "V"
 
     def __post_init__(self) -> None:
         if self.kind not in ("bs", "uav"):
             raise RadioMapError(f"transmitter {self.name!r}: kind {self.kind!r} is not one of "
                                 f"'bs', 'uav'.")
-        if self.pattern not in PATTERNS or self.polarization not in ("V", "H"):
-            raise RadioMapError(f"transmitter {self.name!r}: antenna {self.pattern!r}/"
-                                f"{self.polarization!r} is not one of {', '.join(PATTERNS)} "
-                                f"with V or H polarisation.")
 
     @property
     def orientation(self) -> tuple[float, float, float]:
