@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import bz2
 import itertools
-from collections.abc import Iterable, Sequence
+import re
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
@@ -25,7 +26,8 @@ from pyproj import Transformer
 
 from sparsepilot.scene.frame import LocalFrame
 
-__all__ = ["LAT0", "LON0", "OSMBuilder", "rect_coords"]
+__all__ = ["LAT0", "LON0", "MALFORMED_OSM", "OSMBuilder", "rect_coords", "row_of_boxes",
+           "write_malformed"]
 
 LAT0 = 35.0
 LON0 = -80.0
@@ -172,3 +174,92 @@ def to_pbf(xml_path: Path, pbf_path: Path) -> Path:
     finally:
         writer.close()
     return pbf_path
+
+
+# --- malformed extracts ---------------------------------------------------------------
+
+
+def row_of_boxes(n: int = 40) -> OSMBuilder:
+    """``n`` 20 m buildings in a row: enough data that "half the file" cuts an element."""
+    osm = OSMBuilder()
+    for i in range(n):
+        osm.rect(30 * i, 0, 30 * i + 20, 20, {"building": "yes", "height": str(10 + i)})
+    return osm
+
+
+def _first_node_with(xml: str, attribute: str, value: str) -> str:
+    """``xml`` with the first node's ``lat``/``lon`` attribute set to ``value``."""
+    return re.sub(rf'{attribute}="[^"]*"', f'{attribute}="{value}"', xml, count=1)
+
+
+def _cut(data: bytes) -> bytes:
+    return data[: len(data) // 2]
+
+
+def _flip(data: bytes) -> bytes:
+    """Bytes in the middle inverted: a corrupted block."""
+    mid = len(data) // 2
+    return data[:mid] + bytes(b ^ 0xFF for b in data[mid:mid + 64]) + data[mid + 64:]
+
+
+_GARBAGE = bytes(range(256)) * 16
+
+
+def _text(osm: OSMBuilder) -> str:
+    return osm.xml()
+
+
+def _pbf(directory: Path) -> bytes:
+    return row_of_boxes().write(directory / "valid.osm.pbf").read_bytes()
+
+
+#: Malformed extracts by case: ``(file name, contents from (builder, directory))``.
+#: Contents are ``str`` (UTF-8), ``bytes``, or ``None`` for "do not create".
+MALFORMED_OSM: dict[str, tuple[str, Callable[[OSMBuilder, Path], str | bytes | None]]] = {
+    # --- OSM XML
+    "missing": ("nowhere.osm.pbf", lambda osm, d: None),
+    "empty": ("empty.osm", lambda osm, d: b""),
+    "truncated-xml": ("cut.osm", lambda osm, d: _cut(_text(osm).encode())),
+    "not-xml": ("notes.osm", lambda osm, d: "these are my notes, not an extract\n"),
+    "binary-as-xml": ("noise.osm", lambda osm, d: _GARBAGE),
+    "html-page": ("download.osm", lambda osm, d: "<html><body>429 Too Many Requests</body></html>"),
+    "old-osm-version": ("old.osm", lambda osm, d: _text(osm).replace('version="0.6"',
+                                                                     'version="0.5"', 1)),
+    "lat-500": ("lat500.osm", lambda osm, d: _first_node_with(_text(osm), "lat", "500.0")),
+    "lat-95": ("lat95.osm", lambda osm, d: _first_node_with(_text(osm), "lat", "95.0")),
+    "lon-minus-181": ("lon181.osm", lambda osm, d: _first_node_with(_text(osm), "lon", "-181")),
+    "lat-not-a-number": ("latabc.osm", lambda osm, d: _first_node_with(_text(osm), "lat", "abc")),
+    "lon-empty": ("lonempty.osm", lambda osm, d: _first_node_with(_text(osm), "lon", "")),
+    "lat-decimal-comma": ("comma.osm", lambda osm, d: _first_node_with(_text(osm), "lat", "35,0")),
+    "node-ref-not-a-number": ("ref.osm", lambda osm, d: re.sub(r'<nd ref="\d+"', '<nd ref="abc"',
+                                                              _text(osm), count=1)),
+    "bad-version-attribute": ("version.osm", lambda osm, d: _text(osm).replace(
+        'version="1"', 'version="x"', 1)),
+    "ways-without-nodes": ("waysonly.osm", lambda osm, d: re.sub(r"  <node [^\n]*\n", "",
+                                                                 _text(osm))),
+    # --- PBF
+    "truncated-pbf": ("cut.osm.pbf", lambda osm, d: _cut(_pbf(d))),
+    "corrupted-pbf": ("flipped.osm.pbf", lambda osm, d: _flip(_pbf(d))),
+    "garbage-pbf": ("noise.osm.pbf", lambda osm, d: _GARBAGE),
+    "xml-named-pbf": ("xml.osm.pbf", lambda osm, d: _text(osm)),
+    # --- bz2
+    "not-bz2": ("plain.osm.bz2", lambda osm, d: _text(osm)),
+    "garbage-bz2": ("noise.osm.bz2", lambda osm, d: _GARBAGE),
+    "truncated-bz2": ("cut.osm.bz2", lambda osm, d: _cut(bz2.compress(_text(osm).encode()))),
+    "bz2-of-garbage": ("inner.osm.bz2", lambda osm, d: bz2.compress(_GARBAGE)),
+    "bz2-of-truncated-xml": ("innercut.osm.bz2",
+                             lambda osm, d: bz2.compress(_cut(_text(osm).encode()))),
+    "bz2-lat-500": ("lat500.osm.bz2", lambda osm, d: bz2.compress(
+        _first_node_with(_text(osm), "lat", "500.0").encode())),
+}
+
+
+def write_malformed(directory: str | Path, case: str) -> Path:
+    """Write the malformed extract ``case`` of :data:`MALFORMED_OSM` into ``directory``."""
+    directory = Path(directory)
+    name, contents = MALFORMED_OSM[case]
+    data = contents(row_of_boxes(), directory)
+    path = directory / name
+    if data is not None:
+        path.write_bytes(data.encode("utf-8") if isinstance(data, str) else data)
+    return path

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -134,30 +135,197 @@ def test_parts_outside_the_region_are_dropped_or_clipped(tmp_path, params):
     assert sorted(imported.footprints.parts["area_m2"]) == pytest.approx([200.0, 400.0])
 
 
-def test_bad_scenes(tmp_path, params):
-    with pytest.raises(SceneImportError, match="does not exist"):
-        _import(tmp_path / "none.xml", params)
-    bad = tmp_path / "bad.xml"
-    bad.write_text("<scene><shape type='ply'>")
-    with pytest.raises(SceneImportError, match="not well-formed"):
-        _import(bad, params)
-    other = tmp_path / "other.xml"
-    other.write_text("<html/>")
-    with pytest.raises(SceneImportError, match="not a Mitsuba scene"):
-        _import(other, params)
-    missing = tmp_path / "missing.xml"
-    missing.write_text('<scene><shape type="ply"><string name="filename" value="m/x.ply"/>'
-                       '<ref id="mat-itu_concrete"/></shape></scene>')
-    with pytest.raises(SceneImportError, match="m/x.ply"):
-        _import(missing, params)
-    empty = tmp_path / "empty.xml"
-    empty.write_text("<scene/>")
-    with pytest.raises(SceneImportError, match="references no mesh"):
-        _import(empty, params)
-    garbage_dir = tmp_path / "g"
-    (garbage_dir / "meshes").mkdir(parents=True)
-    (garbage_dir / "meshes" / "x.ply").write_bytes(b"ply\nformat nonsense\n")
-    (garbage_dir / "s.xml").write_text('<scene><shape type="ply"><string name="filename" '
-                                       'value="meshes/x.ply"/><ref id="c"/></shape></scene>')
-    with pytest.raises(SceneImportError, match="cannot be read"):
-        _import(garbage_dir / "s.xml", params)
+AGAIN = "export the scene again, or pass another --scene-xml"
+DROP_OR_AGAIN = "remove that <shape> from the XML, " + AGAIN
+
+
+def _good_scene(directory: Path) -> Path:
+    return write_scene(directory, [("a", shapely.box(0, 0, 40, 40), 0.0, 10.0),
+                                   ("b", shapely.box(60, 0, 100, 30), 0.0, 30.0)], ground=200.0)
+
+
+def _mesh_file(xml: Path, name: str = "a-roof") -> Path:
+    return xml.parent / "meshes" / f"{name}.ply"
+
+
+def _ply(vertices, faces) -> bytes:
+    faces = np.asarray(faces, np.int64).reshape(-1, 3)
+    return ply_bytes(SceneMesh(np.asarray(vertices, float).reshape(-1, 3), faces,
+                               np.full(len(faces), ROOF, np.uint8)), False)
+
+
+_ASCII_HEADER = ("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                 "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                 "end_header\n")
+
+
+def _add_shape(xml: Path, filename: str) -> None:
+    xml.write_text(xml.read_text().replace(
+        "</scene>", f'<shape type="obj" id="mesh-x"><string name="filename" value="{filename}"/>'
+                    f'<ref id="mat-itu_concrete"/></shape></scene>'))
+
+
+# Breakers: each breaks a good scene and returns the file the message must name.
+Breaker = Callable[[Path], Path]
+
+
+def xml_text(text: str | bytes) -> Breaker:
+    def breaker(xml: Path) -> Path:
+        xml.write_bytes(text.encode() if isinstance(text, str) else text)
+        return xml
+    return breaker
+
+
+def mesh_bytes(data: str | bytes, name: str = "a-roof") -> Breaker:
+    def breaker(xml: Path) -> Path:
+        path = _mesh_file(xml, name)
+        path.write_bytes(data.encode() if isinstance(data, str) else data)
+        return path
+    return breaker
+
+
+def truncated(fraction: float, name: str | None = None) -> Breaker:
+    """The first ``fraction`` of the XML (``name`` None) or of the mesh ``name``."""
+    def breaker(xml: Path) -> Path:
+        path = xml if name is None else _mesh_file(xml, name)
+        data = path.read_bytes()
+        path.write_bytes(data[: int(len(data) * fraction)])
+        return path
+    return breaker
+
+
+def missing_xml(xml: Path) -> Path:
+    xml.unlink()
+    return xml
+
+
+def xml_is_a_directory(xml: Path) -> Path:
+    xml.unlink()
+    xml.mkdir()
+    return xml
+
+
+def only_ground(xml: Path) -> Path:
+    lines = xml.read_text().splitlines()
+    xml.write_text("\n".join(x for x in lines if "mesh-a" not in x and "mesh-b" not in x))
+    return xml
+
+
+def missing_ply(xml: Path) -> Path:
+    _mesh_file(xml, "a-wall").unlink()
+    return xml
+
+
+def ply_is_a_directory(xml: Path) -> Path:
+    _mesh_file(xml).unlink()
+    _mesh_file(xml).mkdir()
+    return xml
+
+
+def garbage_obj(xml: Path) -> Path:
+    path = xml.parent / "meshes" / "x.obj"
+    path.write_bytes(GARBAGE)
+    _add_shape(xml, "meshes/x.obj")
+    return path
+
+
+def mesh_of_unknown_format(xml: Path) -> Path:
+    _add_shape(xml, "scene.xml")  # the XML itself as a mesh: trimesh knows no such format
+    return xml
+
+
+GARBAGE = bytes(range(256)) * 4
+TRIANGLE = [[0, 0, 10], [40, 0, 10], [40, 40, 10]]
+
+#: case -> (breaker, what is wrong, the fix).
+BAD_SCENES: dict[str, tuple[Breaker, str, str]] = {
+    "missing-xml": (missing_xml, "does not exist", "check the path"),
+    "xml-is-a-directory": (xml_is_a_directory, "is a directory",
+                           "pass the scene's XML file itself"),
+    "empty-xml": (xml_text(b""), "not well-formed XML (no element found", AGAIN),
+    "not-xml": (xml_text("just some notes"), "not well-formed XML", AGAIN),
+    "binary-xml": (xml_text(GARBAGE), "not well-formed XML", AGAIN),
+    "truncated-xml": (truncated(0.5), "it is truncated or not a scene file", AGAIN),
+    "unknown-encoding": (xml_text('<?xml version="1.0" encoding="klingon"?><scene/>'),
+                         "cannot be decoded (unknown encoding: klingon)", "save it as UTF-8"),
+    "html-root": (xml_text("<html/>"), "is not a Mitsuba scene", "pass the scene's XML file"),
+    "no-shapes": (xml_text('<scene version="2.1.0"><bsdf type="diffuse" id="m"/></scene>'),
+                  "references no mesh", AGAIN),
+    "only-ground": (only_ground, "has no building mesh", "sparsepilot scenes build"),
+    "sphere-shape": (xml_text('<scene><shape type="sphere" id="s"/></scene>'),
+                     "type 'sphere' is not supported", DROP_OR_AGAIN),
+    "filename-without-value": (
+        xml_text('<scene><shape type="ply" id="s"><string name="filename"/></shape></scene>'),
+        "shape 's' names no mesh file", DROP_OR_AGAIN),
+    "shape-without-filename": (xml_text('<scene><shape type="ply" id="s"><ref id="m"/></shape>'
+                                        '</scene>'), "shape 's' names no mesh file", DROP_OR_AGAIN),
+    "missing-ply": (missing_ply, "references the mesh 'meshes/a-wall.ply', which is not a file",
+                    "copy the scene's meshes next to the XML"),
+    "ply-is-a-directory": (ply_is_a_directory, "which is not a file", AGAIN),
+    "empty-ply": (mesh_bytes(b""), "cannot be read (ValueError: Not a ply file!)", DROP_OR_AGAIN),
+    "garbage-ply": (mesh_bytes(GARBAGE), "it is truncated or corrupt", DROP_OR_AGAIN),
+    "ply-cut-in-header": (truncated(0.1, "a-roof"), "it is truncated or corrupt", DROP_OR_AGAIN),
+    "ply-cut-in-data": (truncated(0.8, "a-wall"), "PLY is unexpected length", DROP_OR_AGAIN),
+    "ground-ply-cut": (truncated(0.9, "Plane"), "it is truncated or corrupt", DROP_OR_AGAIN),
+    "ply-bad-property-type": (
+        mesh_bytes(_ASCII_HEADER.replace("float x", "quux x") + "0 0 1\n1 0 1\n1 1 1\n3 0 1 2\n"),
+        "cannot be read (KeyError: 'quux')", DROP_OR_AGAIN),
+    "ply-missing-rows": (mesh_bytes(_ASCII_HEADER + "0 0 1\n1 0 1\n"), "unexpected shapes",
+                         DROP_OR_AGAIN),
+    "ply-index-out-of-range": (mesh_bytes(_ply(TRIANGLE, [0, 1, 99])),
+                               "a triangle uses vertex 99 of 3", DROP_OR_AGAIN),
+    "ply-negative-index": (mesh_bytes(_ASCII_HEADER + "0 0 10\n40 0 10\n40 40 10\n3 0 1 -7\n"),
+                           "a triangle uses vertex -7 of 3", DROP_OR_AGAIN),
+    "ply-nan-vertex": (mesh_bytes(_ply([[0, 0, np.nan], *TRIANGLE[1:]], [0, 1, 2])),
+                       "1 vertices are not finite", DROP_OR_AGAIN),
+    "ply-without-triangles": (mesh_bytes(_ply([], [])), "it holds no triangle", DROP_OR_AGAIN),
+    "garbage-obj": (garbage_obj, "it holds no triangle", DROP_OR_AGAIN),
+    "unknown-mesh-format": (mesh_of_unknown_format, "is in a format that cannot be read",
+                            "give it as .ply or .obj"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_SCENES))
+def test_malformed_scenes_raise_one_clear_scene_import_error(tmp_path, params, case):
+    """Every broken scene XML or mesh is one SceneImportError naming the broken file,
+    what is wrong and the fix; never trimesh's or ElementTree's own exception."""
+    xml = _good_scene(tmp_path / "scene")
+    _import(xml, params)  # the good scene imports
+    breaks, what, fix = BAD_SCENES[case]
+    named = breaks(xml)
+    with pytest.raises(SceneImportError) as info:
+        _import(xml, params)
+    message = str(info.value)
+    assert repr(str(named)) in message
+    assert what in message
+    assert fix in message
+    assert "\n" not in message
+
+
+def test_cli_reports_a_broken_mesh_in_one_line(tmp_path):
+    from typer.testing import CliRunner
+
+    from sparsepilot.cli import app
+
+    xml = _good_scene(tmp_path / "scene")
+    mesh_bytes(_ply(TRIANGLE, [0, 1, 99]))(xml)  # was an IndexError deep in the importer
+    artifacts = tmp_path / "artifacts"
+    result = CliRunner().invoke(app, ["scenes", "import", "--city", "raleigh", "--scene-xml",
+                                      str(xml), "--artifacts", str(artifacts)])
+    assert result.exit_code == 1, result.output
+    errors = [line for line in result.output.splitlines() if line.startswith("error:")]
+    assert len(errors) == 1 and str(_mesh_file(xml)) in errors[0], result.output
+    assert "Traceback" not in result.output
+    assert not artifacts.exists() or not any(artifacts.rglob("*.parquet"))
+
+
+def test_shape_whose_material_has_no_id_is_an_unknown_material(tmp_path, params):
+    """A <ref> or nested <bsdf> without an id (hand-edited XML) no longer crashes on None."""
+    xml = _good_scene(tmp_path / "scene")
+    text = xml.read_text()
+    text = text.replace('<ref id="mat-itu_concrete" name="bsdf"/>', '<ref name="bsdf"/>', 1)
+    text = text.replace('<ref id="mat-itu_metal" name="bsdf"/>', "<bsdf/>", 1)
+    xml.write_text(text)
+    imported = _import(xml, params)
+    assert imported.counts["material_unknown"] == 2
+    assert len(imported.footprints.parts) == 2

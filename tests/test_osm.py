@@ -6,18 +6,24 @@ local metres around (LAT0, LON0), so expected areas are known in closed form.
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import pytest
 import shapely
-from osm_fixtures import LAT0, LON0, OSMBuilder
+from osm_fixtures import LAT0, LON0, MALFORMED_OSM, OSMBuilder, row_of_boxes, write_malformed
 
 from sparsepilot.cities import Place
 from sparsepilot.errors import NoBuildingsError, OSMFileError
 from sparsepilot.scene.build import clip_raw_to_fetch_area
 from sparsepilot.scene.footprints import footprints_from_raw
 from sparsepilot.scene.frame import LocalFrame
-from sparsepilot.scene.osm import RawBuildings, raw_buildings_from_file, raw_buildings_from_gdf
+from sparsepilot.scene.osm import (
+    OSM_DIR_ENV,
+    RawBuildings,
+    raw_buildings_from_file,
+    raw_buildings_from_gdf,
+)
 
 #: Relative area tolerance. OSM stores coordinates to 1e-7 deg (~1 cm), which moves the
 #: area of a 20 m square by at most ~0.1 %; the frame's scale error is far below that.
@@ -438,42 +444,105 @@ def test_osmnx_gdf_matches_file_reader(tmp_path, scene):
 # --- bad input ----------------------------------------------------------------------
 
 
-def _valid_files(tmp_path) -> dict[str, bytes]:
-    osm = OSMBuilder()
-    for i in range(40):  # enough data that "half the file" cuts through elements
-        osm.rect(30 * i, 0, 30 * i + 20, 20, {"building": "yes", "height": str(10 + i)})
-    return {s: osm.write(tmp_path / f"valid{s}").read_bytes() for s in (".osm", ".osm.pbf")}
+AGAIN = "download or export the extract again, or pass another --osm-file"
+#: What each malformed extract of osm_fixtures.MALFORMED_OSM must be told as: what is
+#: wrong, and the fix.
+BAD_FILES = {
+    "missing": ("does not exist", "check the path"),
+    "empty": ("is empty", "download it again"),
+    "truncated-xml": ("unclosed token): it is truncated or not OSM XML", AGAIN),
+    "not-xml": ("syntax error): it is truncated or not OSM XML", AGAIN),
+    "binary-as-xml": ("not well-formed", AGAIN),
+    "html-page": ("Unknown top-level element: html", AGAIN),
+    "old-osm-version": ("it is not OSM XML version 0.6", AGAIN),
+    "lat-500": ("a node with an unreadable coordinate (wrong format for coordinate: '500.0', "
+                "node 1 at line 3)", "Fix or delete that node; otherwise " + AGAIN),
+    "lat-95": ("node 1 at line 3 with latitude 95.0000000", "Fix or delete that node"),
+    "lon-minus-181": ("longitude -181.0000000, outside -90..90 / -180..180",
+                      "Fix or delete that node"),
+    "lat-not-a-number": ("unreadable coordinate (wrong format for coordinate: 'abc', node 1",
+                         "Fix or delete that node"),
+    "lon-empty": ("wrong format for coordinate: '', node 1 at line 3", "Fix or delete that node"),
+    "lat-decimal-comma": ("characters after coordinate: ',0', node 1", "decimal degrees"),
+    "node-ref-not-a-number": ("invalid attribute (illegal id: 'abc' at line ",
+                              "Fix that element; otherwise " + AGAIN),
+    "bad-version-attribute": ("illegal version: 'x', node 1 at line 3", "Fix that element"),
+    "ways-without-nodes": ("40 buildings but none of them can be drawn: their ways use 160 "
+                           "nodes that are not in the file", "--strategy complete_ways"),
+    "truncated-pbf": ("unexpected EOF): it is truncated, corrupted or not an OSM PBF file",
+                      AGAIN),
+    "corrupted-pbf": ("it is truncated, corrupted or not an OSM PBF file", AGAIN),
+    "garbage-pbf": ("PBF error", AGAIN),
+    "xml-named-pbf": ("not an OSM PBF file", AGAIN),
+    "not-bz2": ("bzip2 error", "it is truncated or not a bzip2 file; " + AGAIN),
+    "garbage-bz2": ("it is truncated or not a bzip2 file", AGAIN),
+    "truncated-bz2": ("it is truncated or not a bzip2 file", AGAIN),
+    "bz2-of-garbage": ("its content is truncated or not OSM XML", AGAIN),
+    "bz2-of-truncated-xml": ("unclosed token): its content is truncated or not OSM XML", AGAIN),
+    "bz2-lat-500": ("wrong format for coordinate: '500.0', node 1 at line 3",
+                    "Fix or delete that node"),
+}
 
 
-@pytest.mark.parametrize("case", ["missing", "directory", "empty", "truncated.osm",
-                                  "truncated.osm.pbf", "garbage.osm", "garbage.osm.pbf",
-                                  "garbage.osm.bz2", "html.osm", "wrong-suffix"])
-def test_bad_files_raise_osm_file_error(tmp_path, case):
-    if case == "missing":
-        path = tmp_path / "nowhere.osm.pbf"
-    elif case == "directory":
-        path = tmp_path / "a-folder.osm"
-        path.mkdir()
-    elif case == "empty":
-        path = tmp_path / "empty.osm.pbf"
-        path.write_bytes(b"")
-    elif case.startswith("truncated"):
-        suffix = case[len("truncated"):]
-        data = _valid_files(tmp_path)[suffix]
-        path = tmp_path / f"cut{suffix}"
-        path.write_bytes(data[: len(data) // 2])
-    elif case.startswith("garbage"):
-        path = tmp_path / f"noise{case[len('garbage'):]}"
-        path.write_bytes(bytes(range(256)) * 16)
-    elif case == "html.osm":  # what a failed download often saves
-        path = tmp_path / "download.osm"
-        path.write_text("<html><body>429 Too Many Requests</body></html>")
-    else:
-        path = tmp_path / "buildings.geojson"
-        path.write_bytes(_valid_files(tmp_path)[".osm"])
+def test_every_malformed_case_has_an_expected_message():
+    assert set(BAD_FILES) == set(MALFORMED_OSM)
+
+
+@pytest.mark.parametrize("case", list(BAD_FILES))
+def test_malformed_files_raise_one_clear_osm_file_error(tmp_path, case):
+    """Whatever is wrong with the file, one OSMFileError that names it, says what is
+    wrong and how to fix it: never osmium's own exception (InvalidLocationError, ...)."""
+    path = write_malformed(tmp_path, case)
     with pytest.raises(OSMFileError) as info:
         raw_buildings_from_file(path)
-    assert str(path) in str(info.value)
+    message = str(info.value)
+    what, fix = BAD_FILES[case]
+    assert f"OSM file {str(path)!r}" in message
+    assert what in message
+    assert fix in message
+    assert "\n" not in message
+
+
+def test_directory_and_unknown_suffix_raise_osm_file_error(tmp_path):
+    folder = tmp_path / "a-folder.osm"
+    folder.mkdir()
+    with pytest.raises(OSMFileError, match="is a directory; pass the extract file itself"):
+        raw_buildings_from_file(folder)
+    other = row_of_boxes().write(tmp_path / "buildings.osm")
+    renamed = other.rename(tmp_path / "buildings.geojson")
+    with pytest.raises(OSMFileError, match="unknown suffix"):
+        raw_buildings_from_file(renamed)
+
+
+def test_node_without_coordinates_is_missing_not_an_error(tmp_path):
+    """A node with no lat/lon at all (as in a history file) counts as missing, like a node
+    outside a clipped extract; only coordinates present and wrong are errors."""
+    osm = row_of_boxes(3)
+    text = re.sub(r' lat="[^"]*" lon="[^"]*"', "", osm.xml(), count=1)
+    path = tmp_path / "nocoords.osm"
+    path.write_text(text)
+    raw = raw_buildings_from_file(path)
+    assert raw.counts["missing_nodes"] == 1
+    assert sum(g is not None for g in raw.geometry) == 2
+
+
+@pytest.mark.parametrize("case", ["lat-500", "truncated-pbf", "not-bz2"])
+def test_cli_reports_a_malformed_file_in_one_line(tmp_path, case):
+    from typer.testing import CliRunner
+
+    from sparsepilot.cli import app
+
+    path = write_malformed(tmp_path, case)
+    artifacts = tmp_path / "artifacts"
+    result = CliRunner().invoke(app, [
+        "scenes", "build", "--name", "myplace", "--bbox", "34.999,-80.001,35.001,-79.999",
+        "--osm-file", str(path), "--artifacts", str(artifacts)], env={OSM_DIR_ENV: ""})
+    assert result.exit_code == 1, result.output
+    errors = [line for line in result.output.splitlines() if line.startswith("error:")]
+    assert len(errors) == 1 and str(path) in errors[0], result.output
+    assert "Traceback" not in result.output
+    assert not isinstance(result.exception, OSMFileError)  # handled: a SystemExit(1)
+    assert not artifacts.exists() or not any(artifacts.rglob("*.parquet"))
 
 
 def test_file_without_buildings_raises_no_buildings(tmp_path):

@@ -110,36 +110,98 @@ class ImportedScene:
     inputs: dict[str, str] = field(default_factory=dict)
 
 
+_EXPORT_AGAIN = "export the scene again, or pass another --scene-xml"
+_DROP_OR_EXPORT = "remove that <shape> from the XML, export the scene again, or pass another " \
+                  "--scene-xml"
+
+
 def _shapes(xml_path: Path) -> list[tuple[str, Path, str]]:
     """``(shape name, mesh path, material id)`` for every mesh the XML references."""
     try:
         root = ET.parse(xml_path).getroot()
     except ET.ParseError as exc:
         raise SceneImportError(f"scene XML {str(xml_path)!r} is not well-formed XML ({exc}); "
-                               f"export the scene again.") from exc
+                               f"it is truncated or not a scene file: {_EXPORT_AGAIN}.") from exc
+    except (LookupError, ValueError) as exc:  # an unknown or unsupported declared encoding
+        raise SceneImportError(f"scene XML {str(xml_path)!r} cannot be decoded ({exc}); save "
+                               f"it as UTF-8 or {_EXPORT_AGAIN}.") from exc
+    except OSError as exc:
+        raise SceneImportError(f"scene XML {str(xml_path)!r} cannot be read ({exc}); check "
+                               f"its permissions, or {_EXPORT_AGAIN}.") from exc
     if root.tag != "scene":
         raise SceneImportError(f"{str(xml_path)!r} is not a Mitsuba scene (root element "
-                               f"<{root.tag}>, expected <scene>).")
+                               f"<{root.tag}>, expected <scene>); pass the scene's XML file "
+                               f"with --scene-xml.")
     shapes = []
     for shape in root.iter("shape"):
         kind = shape.get("type")
         filename = shape.find("string[@name='filename']")
-        if kind not in ("ply", "obj") or filename is None:
+        if kind not in ("ply", "obj"):
             raise SceneImportError(f"scene XML {str(xml_path)!r}: shape {shape.get('id')!r} of "
-                                   f"type {kind!r} is not supported; only ply and obj meshes are.")
+                                   f"type {kind!r} is not supported; only ply and obj meshes "
+                                   f"are: {_DROP_OR_EXPORT}.")
+        value = filename.get("value") if filename is not None else None
+        if not value:
+            raise SceneImportError(f"scene XML {str(xml_path)!r}: shape {shape.get('id')!r} "
+                                   f"names no mesh file (no <string name=\"filename\" "
+                                   f"value=...>); {_DROP_OR_EXPORT}.")
         ref = shape.find("ref")
         nested = shape.find("bsdf")
         material = ref.get("id") if ref is not None else (
-            nested.get("id") or nested.get("type") if nested is not None else "unknown")
-        path = (xml_path.parent / filename.get("value")).resolve()
-        if not path.is_file():
+            nested.get("id") or nested.get("type") if nested is not None else None)
+        try:
+            path = (xml_path.parent / value).resolve()
+            exists = path.is_file()
+        except OSError as exc:  # e.g. a file name too long for the file system
             raise SceneImportError(f"scene XML {str(xml_path)!r} references the mesh "
-                                   f"{filename.get('value')!r}, which does not exist at "
-                                   f"{str(path)!r}.")
-        shapes.append((shape.get("id") or path.stem, path, material))
+                                   f"{value!r}, which cannot be looked up ({exc}); "
+                                   f"{_EXPORT_AGAIN}.") from exc
+        if not exists:
+            raise SceneImportError(f"scene XML {str(xml_path)!r} references the mesh "
+                                   f"{value!r}, which is not a file at {str(path)!r}; copy "
+                                   f"the scene's meshes next to the XML as it expects, or "
+                                   f"{_EXPORT_AGAIN}.")
+        shapes.append((shape.get("id") or path.stem, path, material or "unknown"))
     if not shapes:
-        raise SceneImportError(f"scene XML {str(xml_path)!r} references no mesh.")
+        raise SceneImportError(f"scene XML {str(xml_path)!r} references no mesh (no <shape> "
+                               f"of type ply or obj); {_EXPORT_AGAIN}.")
     return shapes
+
+
+#: What reading a broken mesh raises: trimesh's parsers fail with these (fuzzed:
+#: truncated and bit-flipped PLY files); UnboundLocalError is a trimesh bug on some
+#: corrupt headers.
+_MESH_READ_ERRORS = (ValueError, OSError, EOFError, KeyError, IndexError, TypeError,
+                     UnboundLocalError)
+
+
+def _read_mesh(path: Path) -> SceneMesh:
+    """A scene's mesh file, checked: triangles indexing existing, finite vertices."""
+    try:
+        mesh = read_ply(path) if path.suffix.lower() == ".ply" else _read_other(path)
+    except NotImplementedError as exc:  # trimesh knows no such format
+        raise SceneImportError(f"mesh {str(path)!r} is in a format that cannot be read ({exc}); "
+                               f"give it as .ply or .obj: {_DROP_OR_EXPORT}.") from exc
+    except _MESH_READ_ERRORS as exc:
+        raise SceneImportError(f"mesh {str(path)!r} cannot be read ({type(exc).__name__}: "
+                               f"{exc}); it is truncated or corrupt: {_DROP_OR_EXPORT}.") from exc
+    vertices, faces = mesh.vertices, mesh.faces
+    problem = None
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3 \
+            or len(mesh.material) != len(faces):
+        problem = (f"its arrays have unexpected shapes (vertices {vertices.shape}, faces "
+                   f"{faces.shape}, materials {mesh.material.shape})")
+    elif len(faces) == 0:
+        problem = "it holds no triangle"
+    elif faces.min() < 0 or faces.max() >= len(vertices):
+        problem = (f"a triangle uses vertex {int(faces.min() if faces.min() < 0 else faces.max())}"
+                   f" of {len(vertices)}")
+    elif not np.isfinite(vertices).all():
+        problem = f"{int((~np.isfinite(vertices)).any(axis=1).sum())} vertices are not finite"
+    if problem is not None:
+        raise SceneImportError(f"mesh {str(path)!r} is not a usable triangle mesh ({problem}); "
+                               f"{_DROP_OR_EXPORT}.")
+    return mesh
 
 
 def _components(mesh: SceneMesh, owner: np.ndarray, faces: np.ndarray, *,
@@ -196,12 +258,15 @@ def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
         On a malformed XML, a missing or unreadable mesh, or a scene without buildings.
     """
     xml_path = Path(xml_path)
+    if xml_path.is_dir():
+        raise SceneImportError(f"scene XML {str(xml_path)!r} is a directory; pass the scene's "
+                               f"XML file itself.")
     if not xml_path.is_file():
         raise SceneImportError(f"scene XML {str(xml_path)!r} does not exist; check the path.")
     counts: Counter[str] = Counter()
     shapes = _shapes(xml_path)
-    inputs = {xml_path.name: sha256_file(xml_path)}
-    inputs.update({Path(os.path.relpath(p, xml_path.parent.resolve())).as_posix(): sha256_file(p)
+    inputs = {xml_path.name: _sha256(xml_path)}
+    inputs.update({Path(os.path.relpath(p, xml_path.parent.resolve())).as_posix(): _sha256(p)
                    for p in sorted({p for _, p, _ in shapes})})
     building_meshes: list[SceneMesh] = []
     names: list[str] = []
@@ -212,10 +277,7 @@ def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
         counts[f"meshes_{kind}"] += 1
         if kind in ("vegetation", "water"):
             continue
-        try:
-            mesh = read_ply(path) if path.suffix == ".ply" else _read_other(path)
-        except (ValueError, OSError, KeyError, IndexError) as exc:
-            raise SceneImportError(f"mesh {str(path)!r} cannot be read ({exc}).") from exc
+        mesh = _read_mesh(path)
         if kind == "ground":
             ground_vertices.append(mesh.vertices)
             continue
@@ -225,7 +287,9 @@ def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
         names.append(path.stem)
         materials.append(material)
     if not building_meshes:
-        raise SceneImportError(f"scene {str(xml_path)!r} has no building mesh.")
+        raise SceneImportError(f"scene {str(xml_path)!r} has no building mesh (only "
+                               f"ground, vegetation or water); import a scene with buildings, "
+                               f"or build the place from OSM with 'sparsepilot scenes build'.")
 
     owner = np.concatenate([np.full(m.n_triangles, i) for i, m in enumerate(building_meshes)])
     mesh = SceneMesh.concatenate(building_meshes)
@@ -312,6 +376,14 @@ def _set_heights(records: list[dict[str, Any]], mesh: SceneMesh, sane: np.ndarra
     for rec, z in zip(records, ground):
         rec["base_m"] = 0.0
         rec["height_m"] = default_height_m if rec["top_z"] is None else rec["top_z"] - z
+
+
+def _sha256(path: Path) -> str:
+    try:
+        return sha256_file(path)
+    except OSError as exc:
+        raise SceneImportError(f"scene file {str(path)!r} cannot be read ({exc}); check its "
+                               f"permissions, or {_EXPORT_AGAIN}.") from exc
 
 
 def _read_other(path: Path) -> SceneMesh:

@@ -11,7 +11,9 @@ instead of being lost.
 
 from __future__ import annotations
 
+import bz2
 import json
+import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -124,16 +126,80 @@ def _is_building(tags: dict[str, str]) -> bool:
     return any(tags.get(k, "no") != "no" for k in _BUILDING_KEYS)
 
 
+#: osmium's marker of a node without coordinates (``Location.x`` when undefined).
+_UNDEFINED_COORDINATE = 2**31 - 1
+_AGAIN = "download or export the extract again, or pass another --osm-file"
+
+
 def _apply(path: Path, entity: Any) -> Iterable[Any]:
+    """The file's objects of one kind; every error osmium raises reading it becomes an
+    :class:`OSMFileError`. Only osmium runs inside the ``try`` (the caller's loop body
+    does not), so no error of ours is relabelled."""
     import osmium
 
     try:
         yield from osmium.FileProcessor(str(path), entity)
-    except RuntimeError as exc:
+    except osmium.InvalidLocationError as exc:
+        # A coordinate that is no number, or beyond osmium's fixed-point range (|x| > 214).
+        at = _located(path, rf"""\b(lat|lon)\s*=\s*["'][^"']*{re.escape(_quoted(exc))}["']""")
         raise OSMFileError(
-            f"OSM file {str(path)!r} cannot be read ({exc}); it may be truncated or not an "
-            f"OSM file. Download it again or pass another --osm-file."
-        ) from exc
+            f"OSM file {str(path)!r} has a node with an unreadable coordinate ({exc}{at}); "
+            f"coordinates are decimal degrees, latitude in -90..90 and longitude in "
+            f"-180..180. Fix or delete that node; otherwise {_AGAIN}.") from exc
+    except ValueError as exc:
+        # pyosmium's attribute parsers: "illegal id: 'x1'", "illegal version: 'x'",
+        # "can not parse timestamp: 'yesterday'", ...
+        value = _quoted(exc)
+        at = _located(path, rf"""=\s*["']{re.escape(value)}["']""") if value else ""
+        raise OSMFileError(
+            f"OSM file {str(path)!r} has an element with an invalid attribute ({exc}{at}); "
+            f"ids, versions, changesets and uids are whole numbers, timestamps ISO 8601. "
+            f"Fix that element; otherwise {_AGAIN}.") from exc
+    except (RuntimeError, OSError) as exc:
+        # libosmium's xml_error, pbf_error, bzip2_error, io_error, format_version_error.
+        raise OSMFileError(f"OSM file {str(path)!r} cannot be read ({exc}): "
+                           f"{_what_is_wrong(path, str(exc))}; {_AGAIN}.") from exc
+
+
+def _what_is_wrong(path: Path, message: str) -> str:
+    if path.name.endswith(".osm.pbf"):
+        return "it is truncated, corrupted or not an OSM PBF file"
+    if "bzip2" in message:
+        return "it is truncated or not a bzip2 file"
+    if "version" in message:
+        return "it is not OSM XML version 0.6"
+    if path.name.endswith(".osm.bz2"):
+        return "its content is truncated or not OSM XML"
+    return "it is truncated or not OSM XML"
+
+
+def _quoted(exc: Exception) -> str:
+    """The value osmium quotes at the end of its message (``...: 'abc'``), or ''."""
+    match = re.search(r"'(.*)'\s*$", str(exc))
+    return match.group(1) if match else ""
+
+
+def _located(path: Path, pattern: str, *, element: bool = True) -> str:
+    """``", node 12 at line 3"``: where the first line matching ``pattern`` is, in an XML
+    extract (plain or bz2); ``element`` names the element that line opens, if any.
+
+    Only for error messages: reads the file again; '' for PBF files or if nothing matches.
+    """
+    if path.name.endswith(".osm.pbf"):
+        return ""
+    regex = re.compile(pattern)
+    opener = bz2.open if path.name.endswith(".bz2") else open
+    try:
+        with opener(path, "rt", encoding="utf-8", errors="replace") as lines:
+            for number, line in enumerate(lines, start=1):
+                if regex.search(line):
+                    opened = re.search(r"""<(node|way|relation)\s[^>]*?\bid\s*=\s*["']"""
+                                       r"""([^"']*)""", line) if element else None
+                    name = f", {opened.group(1)} {opened.group(2)}" if opened else ""
+                    return f"{name} at line {number}"
+    except (OSError, EOFError, ValueError):  # a bz2 stream that is itself broken
+        pass
+    return ""
 
 
 def _ring_polygons(lines: list[LineString]) -> list[Polygon]:
@@ -151,13 +217,20 @@ def raw_buildings_from_file(path: str | Path) -> RawBuildings:
     Raises
     ------
     OSMFileError
-        If the file is missing, empty, malformed or truncated.
+        If the file is missing, empty, malformed or truncated, not of its suffix's format,
+        has a coordinate or attribute that is no valid value (a latitude of 500 or 95, an
+        id ``abc``), or its buildings' nodes are all missing. Whatever osmium raises
+        reading it becomes one; the message names the file, what is wrong (with the line,
+        for XML) and the fix.
     NoBuildingsError
         If it holds no building.
     """
     import osmium
 
     path = Path(path)
+    if path.is_dir():
+        raise OSMFileError(f"OSM file {str(path)!r} is a directory; pass the extract file "
+                           f"itself (.osm, .osm.bz2 or .osm.pbf).")
     if not path.is_file():
         raise OSMFileError(f"OSM file {str(path)!r} does not exist; check the path.")
     if not any(path.name.endswith(s) for s in OSM_SUFFIXES):
@@ -195,8 +268,21 @@ def raw_buildings_from_file(path: str | Path) -> RawBuildings:
     # Pass 3: locations of the nodes those ways use.
     nodes: dict[int, tuple[float, float]] = {}
     for node in _apply(path, osmium.osm.NODE):
-        if node.id in needed and node.location.valid():
-            nodes[node.id] = (node.location.lon, node.location.lat)
+        if node.id not in needed:
+            continue
+        loc = node.location
+        if loc.valid():
+            nodes[node.id] = (loc.lon, loc.lat)
+        elif loc.x != _UNDEFINED_COORDINATE or loc.y != _UNDEFINED_COORDINATE:
+            # Well-formed but out of range (e.g. lat 95): as wrong as lat="500.0", which
+            # osmium itself refuses; a node without coordinates counts as missing.
+            at = _located(path, rf"""<node\s[^>]*?\bid\s*=\s*["']{node.id}["']""",
+                          element=False)
+            raise OSMFileError(
+                f"OSM file {str(path)!r} has node {node.id}{at} with latitude "
+                f"{loc.lat_without_check():.7f} and longitude {loc.lon_without_check():.7f}, "
+                f"outside -90..90 / -180..180 degrees. Fix or delete that node; otherwise "
+                f"{_AGAIN}.")
 
     counts = {"unclosed_rings": 0, "missing_nodes": 0, "unassembled_relations": 0,
               "skipped_type_building_relations": skipped_building_relations}
@@ -248,6 +334,13 @@ def raw_buildings_from_file(path: str | Path) -> RawBuildings:
         tag_list.append(tags)
         geometry.append(geom)
 
+    if osm_id and all(g is None for g in geometry) and counts["missing_nodes"]:
+        raise OSMFileError(
+            f"OSM file {str(path)!r} has {len(osm_id)} buildings but none of them can be "
+            f"drawn: their ways use {len(needed) - len(nodes)} nodes that are not in the file; "
+            f"export the extract with the nodes of its ways (osmium extract --strategy "
+            f"complete_ways, or Overpass 'out body; >; out skel qt;'), or pass another "
+            f"--osm-file.")
     if not osm_id:
         raise NoBuildingsError(f"OSM file {str(path)!r} holds no element tagged building or "
                                f"building:part; pick an extract that contains buildings.")
