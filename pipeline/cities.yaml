@@ -8,10 +8,13 @@
 #   scene.bs_mast_height_m above the roof found there (or scene.bs_ground_mast_height_m
 #   above ground where there is none). Ours: the rule of
 #   sparsepilot.scene.sites.auto_bs_sites on the imported shared scene (roofs of
-#   15-60 m, typical macro rooftop sites, with at least 300 m^2: the tallest within
-#   450 m of the anchor (-450, -350) for bs1 and (450, 350) for bs2; Boston, which has
-#   one BS in the paper, the anchor (0, 0)), fixed here so that an OSM build of the same
-#   city uses the same sites; tests/test_shared_data.py checks the rule still gives them.
+#   15-60 m, typical macro rooftop sites, with at least 300 m^2 not under a taller part:
+#   the tallest within 450 m of the anchor (-450, -350) for bs1 and (450, 350) for bs2;
+#   Boston, which has one BS in the paper, the anchor (0, 0)), fixed here so that an OSM
+#   build of the same city uses the same sites; tests/test_shared_data.py checks that
+#   the rule still gives them and that each antenna stands on such a roof. (Chicago bs1
+#   and Seattle bs2 moved in issue 12: their earlier points lay under taller towers, so
+#   the antennas stood on 67 m and 62 m roofs.)
 #   `ref` names the roof in the imported scene.
 # scene: where the scene of this area comes from when it is imported rather than built
 #   from OSM (folder and XML under the directory in $SPARSEPILOT_SCENE_DIR).
@@ -48,7 +51,7 @@ chicago:
   center: [41.857, -87.625]
   default_building_height_m: 15.0
   base_stations:
-    - {name: bs1, x_m: -490.3, y_m: -167.4, ref: roof of 59.7 m}
+    - {name: bs1, x_m: -492.8, y_m: -195.8, ref: roof of 59.7 m}
     - {name: bs2, x_m: 446.1, y_m: 284.6, ref: roof of 57.6 m}
   scene:
     folder: chicago
@@ -62,7 +65,7 @@ seattle:
   default_building_height_m: 15.0
   base_stations:
     - {name: bs1, x_m: -157.9, y_m: -357.5, ref: roof of 58.2 m}
-    - {name: bs2, x_m: 468.2, y_m: 25.0, ref: roof of 58.1 m}
+    - {name: bs2, x_m: 603.0, y_m: 474.2, ref: roof of 57.7 m}
   scene:
     folder: seattle
     xml: final-scene.xml

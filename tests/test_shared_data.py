@@ -18,6 +18,7 @@ from test_mesh import is_closed  # noqa: E402  (tests/ is on sys.path under pyte
 
 from sparsepilot.cities import custom_place, load_registry
 from sparsepilot.scene.export import read_scene
+from sparsepilot.scene.importer import footprints_from_scene_xml, material_kind
 from sparsepilot.scene.mesh import GROUND, SceneMesh
 from sparsepilot.scene.osm import raw_buildings_from_file
 from sparsepilot.scene.sites import auto_bs_sites
@@ -36,11 +37,30 @@ def shared_path(*parts: str) -> Path:
 
 
 REGISTRY = load_registry()
-# Buildings expected in the region (ours, measured once; a range guards against a
-# regression that loses or duplicates buildings, not against small cleaning changes).
-EXPECTED_BUILDINGS = {"raleigh": (800, 1000), "atlanta": (1600, 2000), "chicago": (1800, 2300),
-                      "seattle": (1300, 1600), "boston": (2000, 2400),
-                      "san_francisco": (2100, 2600), "los_angeles": (1100, 1400)}
+
+
+def _roof_area_of_source(xml: Path, shift_m, half_size_m: float) -> float:
+    """The area [m^2] the source scene's building meshes cover seen from above: the union
+    of their horizontal triangles, shifted as the import shifts them, inside the region.
+    Read with trimesh from the XML, independently of the importer."""
+    root = ET.parse(xml).getroot()
+    triangles = []
+    for shape in root.iter("shape"):
+        filename = shape.find("string[@name='filename']")
+        ref = shape.find("ref")
+        kind, _ = material_kind(ref.get("id") if ref is not None else "",
+                                f"{shape.get('id')} {filename.get('value')}")
+        if kind != "building":
+            continue
+        mesh = trimesh.load(xml.parent / filename.get("value"), process=False)
+        v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+        normal = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+        flat = np.abs(normal[:, 2]) > 0.7 * np.maximum(np.linalg.norm(normal, axis=1), 1e-12)
+        triangles.append(v[f[flat]][:, :, :2] + np.asarray(shift_m))
+    polygons = shapely.polygons(np.concatenate(triangles))
+    polygons = shapely.make_valid(polygons[shapely.area(polygons) > 1e-6])
+    h = half_size_m
+    return shapely.intersection(shapely.union_all(polygons), shapely.box(-h, -h, h, h)).area
 
 
 def _check_scene_artifact(directory, params) -> None:
@@ -80,17 +100,31 @@ def test_import_shared_scene(city, tmp_path, params):
     place = REGISTRY[city]
     xml = shared_path("scenes", place.scene.folder, place.scene.xml)
     scene, manifest = import_scene(place, params.scene, ArtifactLayout(tmp_path), xml)
-    low, high = EXPECTED_BUILDINGS[city]
-    assert low <= scene.footprints.n_buildings <= high
+    # The footprints cover what the source's roofs cover (within 5 %: slivers, parts
+    # lower than a building and clipping at the region's edge): a lost, duplicated or
+    # misplaced building would show.
+    shift = footprints_from_scene_xml(xml, params.scene,
+                                      place.default_building_height_m).shift_m
+    roofs = _roof_area_of_source(xml, shift, params.scene.region_half_size_m)
+    covered = shapely.union_all(scene.footprints.polygons()).area
+    assert covered == pytest.approx(roofs, rel=0.05), (covered, roofs)
     assert set(scene.footprints.height_sources) <= {"mesh", "default"}
     assert manifest["inputs"]["source"]["inputs_sha256"]
     _check_scene_artifact(tmp_path / "scenes" / city, params)
-    # The registry's sites are what the documented rule picks on this scene.
+    # The registry's sites are what the documented rule picks on this scene ...
     sites = auto_bs_sites(scene.footprints, params.scene.region_half_size_m,
                           n=len(place.base_stations))
     assert [(s.x_m, s.y_m) for s in sites] == \
         [(s.x_m, s.y_m) for s in place.base_stations]
-    assert all(bs.roof_part >= 0 for bs in scene.base_stations)
+    # ... and every site stands on a roof of that rule (15-60 m, at least 300 m^2), inside
+    # that roof's footprint, its antenna a mast above the roof.
+    parts = scene.footprints.parts
+    for bs in scene.base_stations:
+        assert bs.roof_part >= 0, bs
+        (roof,) = [r for _, r in parts[parts["part_id"] == bs.roof_part].iterrows()]
+        assert 15.0 <= roof["height_m"] <= 60.0 and roof["area_m2"] >= 300.0, (bs, roof)
+        assert shapely.contains_xy(roof["footprint"], bs.x_m, bs.y_m), bs
+        assert bs.z_m == pytest.approx(roof["height_m"] + params.scene.bs_mast_height_m)
     counts = scene.counts
     if city == "boston":  # every building is listed twice in the shared scene
         assert counts["dropped_duplicate_parts"] > 0.9 * scene.footprints.n_buildings

@@ -68,24 +68,33 @@ def auto_bs_sites(footprints: Footprints, half_size_m: float, n: int = 2) -> tup
     """Sites for a place outside the registry, by the registry's own rule.
 
     Anchors at (-0.45 h, -0.35 h) and (0.45 h, 0.35 h) for a region of half side h (one
-    BS: the centre); at each, the tallest roof of 15-60 m with at least 300 m^2 within
-    0.45 h; a ground mast at the anchor where there is none.
+    BS: the centre); at each, the tallest roof of 15-60 m with at least 300 m^2 not under
+    a taller part, within 0.45 h; a ground mast at the anchor where there is none.
     """
     anchors = [(0.0, 0.0)] if n == 1 else [(-0.45, -0.35), (0.45, 0.35)][:n]
     parts = footprints.parts
     height = parts["height_m"].to_numpy()
     ok = (height >= _ROOF_RANGE_M[0]) & (height <= _ROOF_RANGE_M[1]) & \
         (parts["area_m2"].to_numpy() >= _MIN_ROOF_AREA_M2)
-    points = shapely.get_coordinates(shapely.point_on_surface(footprints.polygons()))
+    polygons = footprints.polygons()
+    tree = shapely.STRtree(polygons)
+    points = shapely.get_coordinates(shapely.point_on_surface(polygons))
     sites = []
     for k, (ax, ay) in enumerate(anchors):
         anchor = np.array([ax, ay]) * half_size_m
-        near = ok & (np.hypot(*(points - anchor).T) < _ANCHOR_RADIUS * half_size_m)
-        if near.any():
-            i = np.flatnonzero(near)[np.argmax(height[near])]
-            x, y = points[i]
-            ref = f"roof of {height[i]:.1f} m"
-        else:
-            (x, y), ref = anchor, "ground mast"
+        near = np.flatnonzero(ok & (np.hypot(*(points - anchor).T) <
+                                    _ANCHOR_RADIUS * half_size_m))
+        site = None
+        for i in near[np.argsort(-height[near], kind="stable")]:
+            # The antenna stands on the highest roof at its point: a point of this roof
+            # under a taller part (a tower on a podium) would put it on the tower instead.
+            over = [j for j in tree.query(polygons[i]) if height[j] > height[i]]
+            free = shapely.difference(polygons[i], shapely.union_all(polygons[over])) \
+                if over else polygons[i]
+            if free.area >= _MIN_ROOF_AREA_M2:
+                x, y = shapely.get_coordinates(shapely.point_on_surface(free))[0]
+                site = (x, y), f"roof of {height[i]:.1f} m"
+                break
+        (x, y), ref = site or (anchor, "ground mast")
         sites.append(BSSite(f"bs{k + 1}", round(float(x), 1), round(float(y), 1), ref))
     return tuple(sites)
