@@ -3,13 +3,21 @@
 A :class:`Place` is everything the scene stage needs to know about an area: its centre,
 the default building height, and the base-station sites. The registry's seven cities
 are places; ``--center`` / ``--bbox`` with ``--name`` make new ones.
+
+The region of a ``--bbox`` place is a square centred on the box's centre. Its half side
+is half the box's larger side (in the local metric frame), rounded up to the next whole
+multiple of the radio-map cell (``radio.cell_size_m``) by :func:`snap_region`: the region
+covers the whole box, and its radio-map grid has a whole number of cells a side (an
+even number: the centre, the frame's origin, lies on a cell corner). ``sparsepilot
+scenes build`` / ``scenes fetch`` snap with the cell size of their parameters.
 """
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +27,8 @@ from .config import _pipeline_file
 from .errors import CityError
 
 __all__ = ["BSSite", "SceneSource", "Place", "load_registry", "default_registry_path",
-           "place_from_registry", "custom_place", "check_name"]
+           "place_from_registry", "custom_place", "check_name", "snap_half_size",
+           "snap_region"]
 
 _SAFE_NAME = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 
@@ -59,6 +68,7 @@ class Place:
         Fixed sites; empty means "choose them on the scene" (custom places).
     region_half_size_m
         Half side of the square region [m], or None for ``scene.region_half_size_m``.
+        A ``--bbox`` place has one; :func:`snap_region` rounds it to whole radio cells.
     """
 
     name: str
@@ -69,6 +79,36 @@ class Place:
     base_stations: tuple[BSSite, ...] = ()
     scene: SceneSource | None = None
     region_half_size_m: float | None = None
+
+
+#: Slack [cells] below which a half-size counts as a whole number of cells: a box whose
+#: half side is 385.0000001 m is 77 cells of 5 m, not 78.
+_SNAP_SLACK_CELLS = 1e-6
+
+
+def snap_half_size(half_size_m: float, cell_size_m: float) -> float:
+    """``half_size_m`` rounded up to the next whole multiple of ``cell_size_m`` [m].
+
+    A region ``[-h, h]^2`` with such an ``h`` is tiled by ``2 h / c`` whole cells; at
+    least one cell a side is kept, so the result is never below ``cell_size_m``.
+    """
+    if not (cell_size_m > 0 and math.isfinite(cell_size_m)):
+        raise CityError(f"radio.cell_size_m = {cell_size_m} m must be a positive number of "
+                        f"metres to round a region to whole cells.")
+    if not (half_size_m > 0 and math.isfinite(half_size_m)):
+        raise CityError(f"a region half-size of {half_size_m} m must be positive.")
+    cells = max(1, math.ceil(half_size_m / cell_size_m - _SNAP_SLACK_CELLS))
+    return float(round(cells * cell_size_m, 9))
+
+
+def snap_region(place: Place, cell_size_m: float) -> Place:
+    """``place`` with its own region (a ``--bbox`` place's) rounded up to whole radio cells
+    of ``cell_size_m`` (:func:`snap_half_size`); a place without one (registry cities,
+    ``--center`` places: ``scene.region_half_size_m``) is returned as it is."""
+    if place.region_half_size_m is None:
+        return place
+    return replace(place, region_half_size_m=snap_half_size(place.region_half_size_m,
+                                                            cell_size_m))
 
 
 def check_name(name: str) -> str:
@@ -128,11 +168,15 @@ def place_from_registry(name: str, registry: Mapping[str, Place]) -> Place:
 
 def custom_place(name: str, *, center: tuple[float, float] | None = None,
                  bbox: tuple[float, float, float, float] | None = None,
-                 default_building_height_m: float) -> Place:
+                 default_building_height_m: float,
+                 cell_size_m: float | None = None) -> Place:
     """A place outside the registry, from a centre or a (south, west, north, east) box.
 
-    A box sets both the centre and the region: a square whose half side is half the
-    box's larger side. Base stations are chosen on the scene (see
+    A box sets both the centre and the region: a square centred on the box's centre
+    whose half side is half the box's larger side, rounded up to the next whole multiple
+    of ``cell_size_m`` (the radio-map cell, ``radio.cell_size_m``) where that is given
+    (:func:`snap_region`; the CLI always gives it). A centre alone leaves the region to
+    ``scene.region_half_size_m``. Base stations are chosen on the scene (see
     :func:`sparsepilot.scene.sites.auto_bs_sites`).
     """
     check_name(name)
@@ -151,6 +195,7 @@ def custom_place(name: str, *, center: tuple[float, float] | None = None,
         xmin, ymin, xmax, ymax = LocalFrame(*center).bounds_to_local((west, south, east, north))
         half = max(xmax - xmin, ymax - ymin) / 2
     lat, lon = _check_center(*center, name)
-    return Place(name=name, display_name=name, area="user-defined", center=(lat, lon),
-                 default_building_height_m=default_building_height_m,
-                 region_half_size_m=half)
+    place = Place(name=name, display_name=name, area="user-defined", center=(lat, lon),
+                  default_building_height_m=default_building_height_m,
+                  region_half_size_m=half)
+    return place if cell_size_m is None else snap_region(place, cell_size_m)

@@ -53,6 +53,7 @@ def train_method(method: str, city: str, params: Params, artifacts: Path, seed: 
                    "radio_maps_fetched": env.radio_maps_fetched}
         manifest = write_manifest(tmp, stage="train",
                                   inputs={"scene": scene.content_hash, "city": city,
+                                          "region_half_size_m": scene.half_size_m,
                                           "method": method, "seed": seed},
                                   params={k: dataclasses.asdict(getattr(params, k))
                                           for k in _SECTIONS}, summary=summary)

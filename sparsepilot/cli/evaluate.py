@@ -17,6 +17,7 @@ from .common import (
     SET_OPTION,
     THREADS_OPTION,
     console,
+    err_console,
     guarded,
     params_from_options,
     set_torch_threads,
@@ -79,4 +80,6 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
         for caption, frame in result.tables.shown:
             console.print(_rich_table(frame, caption))
         console.print(f"tables: {result.directory}", soft_wrap=True)
+        for warning in result.warnings:  # last, where they are read
+            err_console.print(f"[yellow]warning:[/] {escape(warning)}", soft_wrap=True)
     guarded(body)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
+from rich.markup import escape
 from rich.progress import Progress, TimeElapsedColumn
 from rich.table import Table
 
@@ -59,7 +60,7 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
                             f"{p.coverage.threshold_dbm:g} dBm, outdoor cells)")
         for column in ("fidelity", "transmitter", "coverage", "cells reached", "time [s]",
                        "cached"):
-            table.add_column(column)
+            table.add_column(escape(column))  # "[s]" is no rich markup
         for mode in _fidelities(fidelity, p.radio.fidelity):
             for name, row in summary[mode].items():
                 table.add_row(mode, name, f"{row['coverage_share']:.1%}",

@@ -6,11 +6,13 @@ import json
 from pathlib import Path
 
 import typer
+from rich.markup import escape
 from rich.progress import Progress, TimeElapsedColumn
 from rich.table import Table
 
-from ..cities import Place, load_registry
+from ..cities import Place, load_registry, snap_region
 from ..errors import CityError, ConfigError, SceneImportError
+from ..propagation.grid import grid_misfit
 from ..scene.export import read_scene
 from ..scene.footprints import REPAIR_PREFIXES
 from ..scene.osm import OSM_DIR_ENV
@@ -29,6 +31,7 @@ from .common import (
     SET_OPTION,
     console,
     env_path,
+    err_console,
     guarded,
     params_from_options,
     place_from_options,
@@ -70,7 +73,7 @@ def list_cities() -> None:
         table = Table(title="SparsePilot cities", show_lines=False)
         for column in ("city", "area", "centre (lat, lon)", "default h [m]",
                        "base stations (x, y) [m]", "shared scene"):
-            table.add_column(column)
+            table.add_column(escape(column))
         for name, place in load_registry().items():
             sites = "; ".join(f"{s.name} ({s.x_m:.0f}, {s.y_m:.0f})" for s in place.base_stations)
             table.add_row(name, place.area, f"{place.center[0]:.4f}, {place.center[1]:.4f}",
@@ -93,8 +96,9 @@ def fetch(city: str | None = CITY, name: str | None = NAME,
     def body() -> None:
         if source is not None and source not in SOURCES:
             raise ConfigError(f"--source {source!r} is not one of {', '.join(SOURCES)}.")
-        place = place_from_options(city, name, center, bbox, default_height)
         p = params_from_options(params, set_, profile)
+        place = snap_region(place_from_options(city, name, center, bbox, default_height),
+                            p.radio.cell_size_m)
         layout = ArtifactLayout(artifacts)
         if source == "scene":
             xml = _registry_scene_xml(place, scene_dir or env_path(SCENE_DIR_ENV))
@@ -123,15 +127,26 @@ def build(city: str | None = CITY, name: str | None = NAME,
           artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Build a scene from OSM buildings: footprints, heights, mesh, XML, features, preview."""
     def body() -> None:
-        place = place_from_options(city, name, center, bbox, default_height)
         p = params_from_options(params, set_, profile)
+        # A --bbox region is rounded up to whole radio cells (sparsepilot.cities).
+        place = snap_region(place_from_options(city, name, center, bbox, default_height),
+                            p.radio.cell_size_m)
         with console.status(f"building {place.name}"):
             scene, _ = build_scene(place, p.scene, ArtifactLayout(artifacts), osm_file=osm_file,
                                    osm_dir=env_path(OSM_DIR_ENV), refetch=refetch,
                                    report=_progress)
         _print_summary(ArtifactLayout(artifacts).scene(place.name))
+        _warn_if_no_grid(scene.half_size_m, p.radio.cell_size_m)
     guarded(body)
 
+
+def _warn_if_no_grid(half_size_m: float, cell_size_m: float) -> None:
+    """A hand-set region (``scene.region_half_size_m``) that radio maps of these
+    parameters cannot tile; a ``--bbox`` region always fits, being snapped."""
+    problem = grid_misfit(half_size_m, cell_size_m)
+    if problem is not None:
+        err_console.print(f"[yellow]warning:[/] the scene is built, but 'sparsepilot "
+                          f"radiomap build' will refuse it: {problem}", soft_wrap=True)
 
 
 @app.command("import")
@@ -169,8 +184,9 @@ def import_(city: str | None = CITY, name: str | None = NAME,
         place = place_from_options(city, name, center, None, default_height)
         xml = scene_xml or _registry_scene_xml(place, directory)
         with console.status(f"importing {place.name}"):
-            import_scene(place, p.scene, layout, xml, report=_progress)
+            scene, _ = import_scene(place, p.scene, layout, xml, report=_progress)
         _print_summary(layout.scene(place.name))
+        _warn_if_no_grid(scene.half_size_m, p.radio.cell_size_m)
     guarded(body)
 
 
@@ -206,7 +222,8 @@ def _print_overview(directories: list[Path]) -> None:
     table = Table(title="scenes")
     for column in ("scene", "source", "buildings", "built-up", "h mean/max [m]",
                    "triangles", "BS z [m]"):
-        table.add_column(column, justify="left" if column in ("scene", "source") else "right")
+        table.add_column(escape(column),
+                         justify="left" if column in ("scene", "source") else "right")
     for directory in directories:
         scene = read_scene(directory)
         summary = scene.manifest["summary"]
@@ -226,23 +243,29 @@ def _print_summary(directory: Path) -> None:
     table = Table(title=f"scene {scene.name}", show_header=False)
     table.add_column(style="bold")
     table.add_column()
+
+    def row(label: str, value: str) -> None:
+        table.add_row(escape(label), value)  # "[m]" in a label is no rich markup
+
     if source["kind"] == "import":
         origin = source["xml"]
     else:
         fetch = source["fetch"]
         origin = fetch.get("path") or f"Overpass, {fetch.get('downloaded')}"
-    table.add_row("source", f"{source['kind']}: {origin}")
-    table.add_row("buildings / parts", f"{summary['buildings']} / {summary['parts']}")
-    table.add_row("height sources", ", ".join(f"{k} {v}" for k, v in
-                                               summary["height_sources"].items()))
-    table.add_row("built-up ratio", f"{summary['built_up_ratio']:.1%}")
-    table.add_row("height mean / p90 / max [m]",
-                  f"{scene.features['height_mean_m']:.1f} / {scene.features['height_p90_m']:.1f}"
-                  f" / {scene.features['height_max_m']:.1f}")
-    table.add_row("triangles", f"{summary['triangles']:,}")
-    table.add_row("base stations", "; ".join(f"{b.name} ({b.x_m:.0f}, {b.y_m:.0f}, {b.z_m:.0f})"
-                                              for b in scene.base_stations))
-    table.add_row("repairs and drops", ", ".join(
+    row("source", f"{source['kind']}: {origin}")
+    h = scene.half_size_m
+    lat, lon = scene.manifest["params"]["place"]["center"]
+    row("region [m]", f"{2 * h:g} x {2 * h:g} around ({lat:.5f}, {lon:.5f}), half-size {h:g}")
+    row("buildings / parts", f"{summary['buildings']} / {summary['parts']}")
+    row("height sources", ", ".join(f"{k} {v}" for k, v in summary["height_sources"].items()))
+    row("built-up ratio", f"{summary['built_up_ratio']:.1%}")
+    row("height mean / p90 / max [m]",
+        f"{scene.features['height_mean_m']:.1f} / {scene.features['height_p90_m']:.1f}"
+        f" / {scene.features['height_max_m']:.1f}")
+    row("triangles", f"{summary['triangles']:,}")
+    row("base stations", "; ".join(f"{b.name} ({b.x_m:.0f}, {b.y_m:.0f}, {b.z_m:.0f})"
+                                   for b in scene.base_stations))
+    row("repairs and drops", ", ".join(
         f"{k} {v}" for k, v in summary["counts"].items()
         if v and k.startswith(REPAIR_PREFIXES)) or "none")
     console.print(table)

@@ -12,6 +12,7 @@ import numpy as np
 import shapely
 
 from ..config import EpisodeParams
+from ..errors import SceneError
 
 __all__ = ["Obstacles", "sample_users", "initial_deployment", "invalid_placements"]
 
@@ -85,8 +86,9 @@ def sample_users(rng: np.random.Generator, obstacles: Obstacles, half_size_m: fl
         keep[keep] = ~obstacles.indoor(draw[keep])
         users = np.concatenate([users, draw[keep]])
     if len(users) < params.n_users:
-        raise ValueError(f"could not place {params.n_users} outdoor users in {max_rounds} "
-                         f"rounds: the region is almost all buildings.")
+        raise SceneError(f"could not place {params.n_users} outdoor users in {max_rounds} "
+                         f"rounds: the region is almost all buildings; pick a larger region "
+                         f"(--bbox) or lower episode.n_users.")
     return users[:params.n_users]
 
 

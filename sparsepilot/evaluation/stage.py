@@ -46,7 +46,8 @@ from .rollout import run_episode
 from .studies import Study, Variant
 from .tables import latex, markdown, mean_std_frame
 
-__all__ = ["EvalResult", "StudyTables", "evaluate_study", "study_tables", "check_inputs"]
+__all__ = ["EvalResult", "StudyTables", "evaluate_study", "study_tables", "check_inputs",
+           "training_half_size", "region_warnings"]
 
 # The sections an evaluation reads, recorded in its manifest.
 _SECTIONS = ("episode", "probing", "belief", "reward", "radio", "coverage", "sac", "eval",
@@ -55,10 +56,14 @@ _SECTIONS = ("episode", "probing", "belief", "reward", "radio", "coverage", "sac
 
 @dataclass(frozen=True)
 class EvalResult:
+    """A study's episodes and tables; ``warnings``: what the caller should tell the user
+    (:func:`region_warnings`), one sentence each."""
+
     study: str
     directory: Path
     episodes: pd.DataFrame
     tables: StudyTables
+    warnings: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -100,6 +105,93 @@ def check_inputs(artifacts: Path, cities, methods, seeds) -> dict[str, Any]:
                 f"seed-{seed}": sha256_file(require_model(method, artifacts, seed))
                 for seed in seeds}
     return inputs
+
+
+def _scene_half_size(scene_dir: Path) -> float | None:
+    """The region half-size [m] a scene artifact records, or None if it cannot be read."""
+    try:
+        return float(json.loads((scene_dir / "features.json").read_text(encoding="utf-8"))[
+            "region_half_size_m"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def training_half_size(manifest: dict[str, Any], artifacts: Path) -> tuple[float | None, str]:
+    """The region half-size [m] a model was trained on, and where that was found.
+
+    A training manifest (:func:`sparsepilot.agents.train.train_method`) records it
+    (``inputs.region_half_size_m``); one written before it did names the city and the
+    content hash of its scene (``inputs.city``, ``inputs.scene``), and the scene artifact
+    of that city, if its hash still matches, gives the region. ``(None, why)`` where
+    neither is there.
+    """
+    from ..scene.export import read_scene
+
+    inputs = manifest.get("inputs", {})
+    if inputs.get("region_half_size_m") is not None:
+        return float(inputs["region_half_size_m"]), "its training manifest"
+    city = inputs.get("city")
+    if city:
+        scene_dir = artifacts / "scenes" / str(city)
+        try:
+            if (scene_dir / "manifest.json").is_file() and read_scene(
+                    scene_dir).content_hash == inputs.get("scene"):
+                return _scene_half_size(scene_dir), f"its training scene {city!r}"
+        except ArtifactError:
+            pass
+    return None, (f"its training scene {city!r} is not in {artifacts / 'scenes'} as it was "
+                  f"trained (missing or rebuilt since)")
+
+
+def region_warnings(artifacts: Path, cities: list[str], methods, seeds: list[int],
+                    params: Params) -> list[str]:
+    """One warning per (trained model, city) whose region size differs from the region
+    the model was trained on, or cannot be compared with it.
+
+    A policy's observation gives positions divided by the region's half-size, while its
+    moves (``episode.max_dxy_m``, ``max_dz_m``) and the episode layout are in metres: in a
+    region of another size a normalised position means other metres, and a move covers
+    another share of the region, than in training.
+    """
+    from ..artifacts import model_dir
+
+    warnings: list[str] = []
+    models = dict.fromkeys(m.model for m in methods if m.learned)
+    for model in models:
+        trained: dict[float | None, list[int]] = {}
+        why: dict[float | None, str] = {}
+        for seed in seeds:
+            path = model_dir(artifacts, model, seed) / "manifest.json"
+            try:
+                manifest = json.loads(path.read_text(encoding="utf-8"))
+            except (OSError, ValueError):
+                manifest = {}
+            half, source = training_half_size(manifest, artifacts)
+            trained.setdefault(half, []).append(seed)
+            why.setdefault(half, source)
+        for city in cities:
+            half = _scene_half_size(artifacts / "scenes" / city)
+            if half is None:
+                continue
+            for trained_half, model_seeds in trained.items():
+                which = (f"the {model!r} model (training seed"
+                         f"{'s' if len(model_seeds) > 1 else ''} "
+                         f"{', '.join(map(str, model_seeds))})")
+                if trained_half is None:
+                    warnings.append(
+                        f"cannot compare the region of {city!r} (half-size {half:g} m) with "
+                        f"the one {which} was trained on: {why[None]}.")
+                elif abs(trained_half - half) > 1e-6:
+                    e = params.episode
+                    warnings.append(
+                        f"{city!r} is a {2 * half:g} m region (half-size {half:g} m), but "
+                        f"{which} was trained on a {2 * trained_half:g} m one (half-size "
+                        f"{trained_half:g} m, from {why[trained_half]}): its observation "
+                        f"divides positions by the half-size, so a normalised position here "
+                        f"stands for {half / trained_half:.2f} times the distance it did in "
+                        f"training, while its moves stay in metres (up to {e.max_dxy_m:g} m "
+                        f"across and {e.max_dz_m:g} m up a step).")
+    return warnings
 
 
 def _run_task(task: _Task, params: Params, artifacts: Path, episodes: int, seed: int,
@@ -268,9 +360,11 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
             raise ArtifactError(f"{source} has no episodes of {', '.join(m.name for m in chosen)}"
                                 f" in {', '.join(cities)}.")
         inputs = {"episodes": sha256_file(source)}
+        warnings = ()
     else:
         seeds = list(params.sac.seeds)
         inputs = check_inputs(artifacts, cities, chosen, seeds)
+        warnings = tuple(region_warnings(artifacts, cities, chosen, seeds, params))
         tasks = [_Task(study.name, c, m.name, v, k) for v in study.variants for c in cities
                  for m in chosen for k in (seeds if m.learned else [NO_SEED])]
         total = len(tasks) * episodes
@@ -317,4 +411,4 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
                                 "methods": [m.name for m in chosen],
                                 "train_seeds": list(params.sac.seeds), "jobs": jobs,
                                 "seconds": round(time.perf_counter() - start, 1)})
-    return EvalResult(study.name, out_dir, frame, tables)
+    return EvalResult(study.name, out_dir, frame, tables, warnings)

@@ -44,6 +44,16 @@ def grid_for(half_size_m: float, radio: RadioParams) -> RadioGrid:
     return RadioGrid(half_size_m, radio.cell_size_m, radio.rx_height_m)
 
 
+def _scene_grid(scene, radio: RadioParams) -> RadioGrid:
+    """The radio grid over a scene's region; an error names the scene. A ``--bbox`` scene
+    built with this ``radio.cell_size_m`` always has one
+    (:func:`sparsepilot.cities.snap_region`)."""
+    try:
+        return grid_for(scene.half_size_m, radio)
+    except RadioMapError as exc:
+        raise RadioMapError(f"scene {scene.name!r}: {exc}") from None
+
+
 def bs_transmitters(scene, radio: RadioParams) -> list[Transmitter]:
     return [Transmitter(bs.name, bs.position, "bs", radio.tx_power_dbm, radio.antenna_pattern,
                         radio.polarization) for bs in scene.base_stations]
@@ -68,8 +78,8 @@ def build_bs_maps(scene_dir: Path, cache_dir: Path, radio: RadioParams,
     if not scene.base_stations:
         raise RadioMapError(f"scene {scene.name!r} has no base station; its registry entry "
                             f"or the scene stage's site rule gives them.")
+    grid = _scene_grid(scene, radio)  # before the geometry: a misfit fails at once
     geometry = geometry_from_scene(scene)
-    grid = grid_for(scene.half_size_m, radio)
     cache = RadioMapCache(cache_dir)
     summary: dict[str, Any] = {"scene": scene.name, "scene_hash": geometry.content_hash,
                                "grid": {"n": grid.n, "cell_size_m": grid.cell_size_m}}
@@ -136,7 +146,7 @@ def radio_map_for(artifacts: Path, city: str, position: tuple[float, float, floa
                      radio.tx_power_dbm, radio.antenna_pattern, radio.polarization)
     bs_dir, uav_dir = cache_dirs(artifacts, city)
     radio_map = RadioMapCache(bs_dir if kind == "bs" else uav_dir).get(
-        solver_for(engine, radio, fidelity), geometry, tx, grid_for(scene.half_size_m, radio),
+        solver_for(engine, radio, fidelity), geometry, tx, _scene_grid(scene, radio),
         seed)
     return radio_map, scene
 
@@ -168,7 +178,7 @@ def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
 
     scene = read_scene(scene_dir)
     geometry = geometry_from_scene(scene)
-    provider = uav_provider(geometry, grid_for(scene.half_size_m, radio), radio, fidelity,
+    provider = uav_provider(geometry, _scene_grid(scene, radio), radio, fidelity,
                             RadioMapCache(cache_dir), seed, engine)
     points = lattice_points(provider, z_range_m)
     start = time.perf_counter()

@@ -80,7 +80,12 @@ class Scene:
 
 
 def scene_params_for(place: Place, params: SceneParams) -> SceneParams:
-    """The scene parameters with the place's own region size, where it has one (``--bbox``)."""
+    """The scene parameters with the place's own region size, where it has one (``--bbox``).
+
+    That size is used as the place gives it: ``sparsepilot scenes build`` has rounded it to
+    whole radio cells (:func:`sparsepilot.cities.snap_region`); from Python, make the place
+    with ``custom_place(..., cell_size_m=params.radio.cell_size_m)`` for the same.
+    """
     if place.region_half_size_m is None:
         return params
     return replace(params, region_half_size_m=place.region_half_size_m)
@@ -108,9 +113,7 @@ def clip_raw_to_fetch_area(raw: RawBuildings, place: Place, params: SceneParams
         extent = raw.extent
         shown = "no building geometry" if extent is None else (
             f"lat {extent[1]:.5f}..{extent[3]:.5f}, lon {extent[0]:.5f}..{extent[2]:.5f}")
-        centre = "" if extent is None else (
-            f" To build the area it does cover: --name NAME --center "
-            f"{(extent[1] + extent[3]) / 2:.4f},{(extent[0] + extent[2]) / 2:.4f}.")
+        centre = "" if extent is None else _covered_area_hint(extent, params.min_osm_coverage)
         raise OSMFileError(
             f"the OSM data ({raw.source.get('path', raw.source.get('kind'))}) covers "
             f"{coverage:.0%} of the {2 * params.region_half_size_m:.0f} m region around "
@@ -124,6 +127,30 @@ def clip_raw_to_fetch_area(raw: RawBuildings, place: Place, params: SceneParams
     return RawBuildings(tuple(raw.osm_type[i] for i in keep), tuple(raw.osm_id[i] for i in keep),
                         tuple(raw.tags[i] for i in keep), tuple(raw.geometry[i] for i in keep),
                         raw.source, counts)
+
+
+def _covered_area_hint(extent: tuple[float, float, float, float], min_coverage: float) -> str:
+    """How to build the area the data covers: a ``--bbox`` of its extent, rounded outward
+    to 1e-5 deg (about a metre); the scene stage makes the region of a box a square of
+    whole radio cells around it (:func:`sparsepilot.cities.snap_region`), so the
+    suggestion leads to a scene that also has radio maps."""
+    import math
+
+    lon_min, lat_min, lon_max, lat_max = extent
+    south, west = math.floor(lat_min * 1e5) / 1e5, math.floor(lon_min * 1e5) / 1e5
+    north, east = math.ceil(lat_max * 1e5) / 1e5, math.ceil(lon_max * 1e5) / 1e5
+    north, east = max(north, south + 1e-5), max(east, west + 1e-5)
+    hint = (f" To build the area it does cover: --name NAME --bbox "
+            f"{south:.5f},{west:.5f},{north:.5f},{east:.5f}")
+    x0, y0, x1, y1 = LocalFrame((south + north) / 2, (west + east) / 2).bounds_to_local(
+        (west, south, east, north))
+    share = (x1 - x0) * (y1 - y0) / max(x1 - x0, y1 - y0) ** 2  # of the square around it
+    if share < min_coverage:
+        # Below the share with a margin: rounding the region to whole cells grows it.
+        lower = max(math.floor(share * 800) / 1000, 0.001)
+        hint += (f" with --set scene.min_osm_coverage={lower:g} (the buildings span a "
+                 f"strip, {share:.0%} of the square region around it)")
+    return hint + "."
 
 
 def scene_from_raw(raw: RawBuildings, place: Place, params: SceneParams) -> Scene:
