@@ -22,8 +22,9 @@ from typing import Any
 
 from .errors import ArtifactError
 
-__all__ = ["MANIFEST", "sha256_bytes", "sha256_file", "atomic_directory", "write_manifest",
-           "read_manifest", "verify_artifact", "json_bytes", "model_dir"]
+__all__ = ["MANIFEST", "sha256_bytes", "sha256_file", "atomic_directory",
+           "atomic_write_bytes", "write_manifest", "read_manifest", "verify_artifact",
+           "json_bytes", "model_dir"]
 
 MANIFEST = "manifest.json"
 
@@ -73,6 +74,25 @@ def atomic_directory(final: str | Path) -> Iterator[Path]:
             os.replace(tmp, final)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` whole or not at all: a temporary sibling, flushed to disk,
+    renamed into place (readable by all, as an ordinary file)."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp-", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would hide a shared cache
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
         raise
 
 

@@ -14,6 +14,7 @@ from sparsepilot.propagation.cache import RadioMapCache, map_key
 from sparsepilot.propagation.geometry import SceneGeometry
 from sparsepilot.propagation.grid import RadioGrid
 from sparsepilot.propagation.materials import RadioMaterial
+from sparsepilot.propagation.radiomap import RadioMap
 from sparsepilot.propagation.solver import EmbreeSolver
 from sparsepilot.propagation.transmitter import Transmitter
 from sparsepilot.propagation.uav import UAVMapProvider
@@ -81,10 +82,69 @@ def test_corrupted_entry_is_recomputed_not_used(tmp_path, geometry, params):
     assert cache.recomputed_corrupt == 1 and not again.metadata.get("cached")
     np.testing.assert_allclose(again.path_gain, good.path_gain)
     assert RadioMapCache(tmp_path).get(solver, geometry, TX, GRID).metadata.get("cached")
-    path.with_suffix(".json").write_text("{broken")
+    (record_path,) = tmp_path.glob("*.json")
+    record_path.write_text("{broken")
     fresh = RadioMapCache(tmp_path)
     assert not fresh.get(solver, geometry, TX, GRID).metadata.get("cached")
     assert fresh.recomputed_corrupt == 1
+
+
+def _write_entries(directory: str, key: str, values: list[float], barrier) -> None:
+    """One writer process: the maps of ``values`` under one key each after the other (a
+    same-key writer race) and one map under a key of its own."""
+    cache = RadioMapCache(directory)
+    barrier.wait()
+    for value in values:
+        cache.put(key, _constant_map(value))
+    cache.put(_own_key(values[0]), _constant_map(values[0]))
+
+
+def _own_key(value: float) -> str:  # a key of its own (entries are named by 32 hex digits)
+    from sparsepilot.artifacts import sha256_bytes
+
+    return sha256_bytes(repr(value).encode())
+
+
+def _constant_map(value: float) -> RadioMap:
+    gain = np.full(GRID.shape, value, np.float32)
+    return RadioMap(GRID, TX, gain, np.zeros(GRID.shape, bool), (-140.0, -20.0),
+                    {"fidelity": "paper", "engine": "test"})
+
+
+def test_concurrent_writers_never_leave_an_entry_that_reads_wrong(tmp_path):
+    """Four processes write different maps under one key (as two Sionna runs of one key
+    would: its parallel sums differ in the last bits) and one key each, while this process
+    polls: every read is a whole map that some writer wrote, never corrupt."""
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")
+    key = "k" * 64
+    barrier = context.Barrier(5)
+    values = [[1e-9 * (w + 1) + 1e-12 * i for i in range(15)] for w in range(4)]
+    written = {v for vs in values for v in vs}
+    writers = [context.Process(target=_write_entries, args=(str(tmp_path), key, vs, barrier))
+               for vs in values]
+    for w in writers:
+        w.start()
+    reader = RadioMapCache(tmp_path)
+    barrier.wait()
+    seen = set()
+    while any(w.is_alive() for w in writers):
+        found = reader._load(key, "paper", TX, GRID, (-140.0, -20.0))
+        if found is not None:
+            gain = np.unique(found.path_gain)
+            assert len(gain) == 1 and float(gain[0]) in {np.float32(v) for v in written}
+            seen.add(float(gain[0]))
+    for w in writers:
+        w.join()
+        assert w.exitcode == 0
+    assert reader.recomputed_corrupt == 0 and seen
+    final = RadioMapCache(tmp_path)
+    assert final._load(key, "paper", TX, GRID, (-140.0, -20.0)) is not None
+    for vs in values:
+        own = final._load(_own_key(vs[0]), "paper", TX, GRID, (-140.0, -20.0))
+        assert np.all(own.path_gain == np.float32(vs[0]))
+    assert final.recomputed_corrupt == 0
 
 
 def test_uav_lattice_snaps_and_memoises(geometry, params):

@@ -2,11 +2,21 @@
 
 A map's key hashes everything that decides it: the scene's content hash, the engine and
 its version, the fidelity and radio parameters, the grid, the transmitter and the seed.
-Each entry is a ``<fidelity>-<key>.bin`` with a ``.json`` beside it recording
-the key, the transmitter, the metadata and the map file's SHA-256 (one small file per
-entry, so that a lattice of thousands of maps never rewrites an index). A read checks
-the hash: a corrupted or truncated entry is recomputed and rewritten, never used; a
-changed input changes the key, so a stale map is never found.
+Each entry is a record ``<fidelity>-<key>.json`` (the key, the transmitter, the metadata,
+and the name and SHA-256 of its data file) and the data ``<fidelity>-<key>.<sha>.bin``,
+named by its own content hash (one small file per entry, so that a lattice of thousands
+of maps never rewrites an index). A read checks the hash: a corrupted or truncated entry
+is recomputed and rewritten, never used; a changed input changes the key, so a stale map
+is never found.
+
+Concurrent writers (processes or nodes sharing the folder, computing the same key or
+others) never leave an entry that reads wrong. Each file is written whole under a
+temporary name and renamed into place (atomic on a POSIX file system), the data before
+the record that names it; and since a data file's name carries its hash, no writer ever
+replaces data that a record points to. A reader thus finds either no record or a record
+whose data file is complete and matches it. Two writers of one key (Sionna's parallel
+sums make its maps differ in the last bits from run to run) leave the record of the last
+rename, pointing to its own data; the other's data file is an orphan, never read.
 
 The data are raw little-endian arrays, not a zipped npz: the environment reads thousands
 of lattice maps, and inflating and unzipping them cost more than the rest of a step
@@ -19,15 +29,13 @@ from __future__ import annotations
 
 import io
 import json
-import os
-import tempfile
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..artifacts import json_bytes, sha256_bytes
+from ..artifacts import atomic_write_bytes, json_bytes, sha256_bytes
 from .geometry import SceneGeometry
 from .grid import RadioGrid
 from .radiomap import RadioMap
@@ -112,20 +120,6 @@ def _sionna_version() -> str:
     return f"{SIONNA_ENGINE_VERSION}/sionna-rt {version('sionna-rt')}"
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 would hide a shared cache from its users
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 class RadioMapCache:
     """Maps of one scene, computed once and verified on every read.
 
@@ -139,9 +133,8 @@ class RadioMapCache:
         self.directory = Path(directory)
         self.recomputed_corrupt = 0
 
-    def _paths(self, key: str, fidelity: str) -> tuple[Path, Path]:
-        stem = self.directory / f"{fidelity}-{key[:32]}"
-        return stem.with_suffix(".bin"), stem.with_suffix(".json")
+    def _record_path(self, key: str, fidelity: str) -> Path:
+        return self.directory / f"{fidelity}-{key[:32]}.json"
 
     def entries(self) -> list[dict[str, Any]]:
         """The records of every entry (for manifests and listings)."""
@@ -155,7 +148,7 @@ class RadioMapCache:
 
     def _load(self, key: str, fidelity: str, tx: Transmitter, grid: RadioGrid,
               clip: tuple[float, float]) -> RadioMap | None:
-        _, record_path = self._paths(key, fidelity)
+        record_path = self._record_path(key, fidelity)
         if not record_path.is_file():
             return None
         try:
@@ -190,12 +183,13 @@ class RadioMapCache:
     def put(self, key: str, radio_map: RadioMap) -> None:
         self.directory.mkdir(parents=True, exist_ok=True)
         data, layout = _encode(radio_map.path_gain, radio_map.indoor)
-        data_path, record_path = self._paths(key, radio_map.metadata["fidelity"])
-        _atomic_write(data_path, data)
-        data_path.with_suffix(".npz").unlink(missing_ok=True)  # an earlier version's entry
-        record = {"key": key, "file": data_path.name, "sha256": sha256_bytes(data),
+        digest = sha256_bytes(data)
+        record_path = self._record_path(key, radio_map.metadata["fidelity"])
+        data_path = record_path.with_suffix(f".{digest[:16]}.bin")
+        atomic_write_bytes(data_path, data)
+        record = {"key": key, "file": data_path.name, "sha256": digest,
                   "layout": layout,
                   "transmitter": {"name": radio_map.transmitter.name,
                                   **radio_map.transmitter.key()},
                   "metadata": radio_map.metadata}
-        _atomic_write(record_path, json_bytes(record))
+        atomic_write_bytes(record_path, json_bytes(record))

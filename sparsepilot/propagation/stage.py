@@ -8,11 +8,11 @@ from typing import Any
 
 import numpy as np
 
-from ..artifacts import json_bytes
+from ..artifacts import atomic_write_bytes, json_bytes
 from ..config import CoverageParams, RadioParams
 from ..errors import RadioMapError
 from ..scene.export import read_scene
-from .cache import RadioMapCache, _atomic_write
+from .cache import RadioMapCache
 from .geometry import geometry_from_scene
 from .grid import RadioGrid
 from .radiomap import RadioMap
@@ -126,7 +126,7 @@ def _write_stage_manifest(cache_dir: Path, scene, radio: RadioParams, coverage: 
     for row in (r for f in rows if isinstance(rows[f], dict) for r in rows[f].values()
                 if isinstance(r, dict)):
         row.pop("seconds", None)  # timings vary between runs; the manifest should not
-    _atomic_write(Path(cache_dir) / "manifest.json", json_bytes(manifest))
+    atomic_write_bytes(Path(cache_dir) / "manifest.json", json_bytes(manifest))
 
 
 def cache_dirs(artifacts: Path, city: str) -> tuple[Path, Path]:
