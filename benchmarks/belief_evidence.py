@@ -21,11 +21,11 @@ from pathlib import Path
 import numpy as np
 
 from sparsepilot.config import apply_overrides, load_params
-from sparsepilot.evaluation.methods import METHODS
 from sparsepilot.evaluation.metrics import paired_differences
 from sparsepilot.evaluation.stage import evaluate_study
 from sparsepilot.evaluation.stats import crossed_interval, t_interval
 from sparsepilot.evaluation.studies import Study
+from sparsepilot.methods import METHODS
 
 METHOD_ORDER = ("static", "sparsepilot-blind", "sparsepilot-random", "sparsepilot")
 #: (label, method, reference): each row of the paired table is method - reference.

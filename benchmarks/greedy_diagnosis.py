@@ -57,8 +57,8 @@ from scipy import stats
 from sparsepilot.agents.baselines import BASELINES, NetworkView, _towards
 from sparsepilot.config import load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
-from sparsepilot.evaluation.methods import METHODS
 from sparsepilot.evaluation.rollout import run_episode
+from sparsepilot.methods import METHODS
 from sparsepilot.propagation.stage import cache_dirs
 from sparsepilot.scene.export import read_scene
 

@@ -20,9 +20,9 @@ import numpy as np
 import pandas as pd
 
 from .errors import ArtifactError
-from .evaluation.methods import METHODS, SPEC_METHODS
 from .evaluation.metrics import NO_SEED, city_average, paired_differences
 from .evaluation.stats import VERDICTS, Interval, crossed_interval, t_interval, verdict
+from .methods import METHODS, SPEC_METHODS
 
 __all__ = ["Check", "reproduction_report"]
 

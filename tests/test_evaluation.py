@@ -12,7 +12,6 @@ from typer.testing import CliRunner
 
 from sparsepilot.cli import app
 from sparsepilot.errors import ArtifactError
-from sparsepilot.evaluation.methods import METHODS, check_methods
 from sparsepilot.evaluation.metrics import (
     episode_metrics,
     paired_differences,
@@ -23,6 +22,7 @@ from sparsepilot.evaluation.stage import evaluate_study
 from sparsepilot.evaluation.stats import crossed_interval, verdict
 from sparsepilot.evaluation.studies import studies_from_params
 from sparsepilot.logs import check_replay, read_log, replay_metrics
+from sparsepilot.methods import METHODS, check_methods
 
 BASELINES = ["static", "random", "greedy", "open-loop", "closed-loop"]
 

@@ -18,13 +18,14 @@ from sparsepilot.cli import app
 from sparsepilot.config import load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
 from sparsepilot.errors import ArtifactError
-from sparsepilot.evaluation.methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS, policy_for
+from sparsepilot.evaluation.methods import policy_for
 from sparsepilot.evaluation.metrics import episode_metrics
 from sparsepilot.evaluation.rollout import run_episode
 from sparsepilot.figures import FIGURES, make_probing_table, make_rss_maps
 from sparsepilot.figures.fidelity import fidelity_label
 from sparsepilot.figures.style import city_average, mean_std, read_episodes
 from sparsepilot.logs import EpisodeLogWriter
+from sparsepilot.methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
 from sparsepilot.propagation.stage import build_bs_maps, cache_dirs
 
 runner = CliRunner()

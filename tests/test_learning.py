@@ -11,8 +11,9 @@ import pytest
 
 from sparsepilot.agents.sac import train_sac
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
-from sparsepilot.evaluation.methods import METHODS, LearnedPolicy, policy_for
+from sparsepilot.evaluation.methods import LearnedPolicy, policy_for
 from sparsepilot.evaluation.rollout import run_episode
+from sparsepilot.methods import METHODS
 
 pytestmark = pytest.mark.slow
 

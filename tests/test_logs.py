@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 from sparsepilot.cli import app
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
 from sparsepilot.errors import ArtifactError
-from sparsepilot.evaluation.methods import METHODS, policy_for
+from sparsepilot.evaluation.methods import policy_for
 from sparsepilot.evaluation.metrics import METRICS, episode_metrics
 from sparsepilot.evaluation.rollout import run_episode
 from sparsepilot.logs import (
@@ -27,6 +27,7 @@ from sparsepilot.logs import (
     replay_metrics,
 )
 from sparsepilot.logs.schemas import SCHEMAS
+from sparsepilot.methods import METHODS
 
 runner = CliRunner()
 SEEDS = (3, 7)

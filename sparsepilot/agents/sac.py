@@ -15,19 +15,15 @@ import numpy as np
 import pandas as pd
 
 from ..config import SACParams
+from ..methods import trained_method
 
-__all__ = ["METHODS", "env_kwargs_for", "TrainingCurves", "train_sac"]
-
-#: method -> (observation, probing)
-METHODS = {"sparsepilot": ("belief", "ucb"), "sparsepilot-random": ("belief", "random"),
-           "raw-sac": ("full", "ucb")}
+__all__ = ["env_kwargs_for", "TrainingCurves", "train_sac"]
 
 
 def env_kwargs_for(method: str) -> dict[str, str]:
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; known: {', '.join(METHODS)}")
-    observation, probing = METHODS[method]
-    return {"observation": observation, "probing": probing}
+    """The environment a trained method learns in (:data:`sparsepilot.methods.TRAINED`)."""
+    m = trained_method(method)
+    return {"observation": m.observation, "probing": m.probing}
 
 
 @dataclass(frozen=True)

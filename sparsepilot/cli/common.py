@@ -9,6 +9,7 @@ from typing import Any
 
 import typer
 from rich.console import Console
+from rich.text import Text
 
 from ..cities import Place, custom_place, load_registry, place_from_registry
 from ..config import Params, apply_overrides, load_params
@@ -27,9 +28,19 @@ ARTIFACTS_OPTION = typer.Option(Path("artifacts"), "--artifacts",
                                 help="Root folder of the artifacts.", file_okay=False)
 
 
-THREADS_OPTION = typer.Option(1, "--threads", min=1, help="Torch threads: the paper's small "
-                              "networks run fastest on one, and more oversubscribe a "
-                              "machine shared with the radio engine.")
+def at_least(minimum: int) -> Callable[[int | None], int | None]:
+    """A typer callback refusing a count below ``minimum`` with a message that names the
+    value (typer's own ``min=`` names only the bound)."""
+    def check(value: int | None) -> int | None:
+        if value is not None and value < minimum:
+            raise typer.BadParameter(f"{value}; it must be at least {minimum}.")
+        return value
+    return check
+
+
+THREADS_OPTION = typer.Option(1, "--threads", callback=at_least(1), help="Torch threads: the "
+                              "paper's small networks run fastest on one, and more "
+                              "oversubscribe a machine shared with the radio engine.")
 
 
 def set_torch_threads(threads: int) -> None:
@@ -79,11 +90,31 @@ def env_path(variable: str) -> Path | None:
     return Path(value) if value else None
 
 
+def one_line(text: object) -> str:
+    """``text`` on one line: a message quoting a multi-line parser error stays one line."""
+    return " ".join(str(text).split())
+
+
+def print_error(message: object, label: str = "error:", style: str = "bold red") -> None:
+    """``label message`` on stderr, one line; the message as plain text, not rich markup
+    (which would swallow ``[low, high]`` or ``[dBm]``)."""
+    err_console.print(Text.assemble((label, style), " ", one_line(message)), soft_wrap=True)
+
+
+def yaml_problem(exc: Exception) -> str:
+    """A YAML parser error in a few words: what and where (its text spans lines)."""
+    problem = getattr(exc, "problem", None)
+    mark = getattr(exc, "problem_mark", None)
+    if problem and mark is not None:
+        return f"{problem} at line {mark.line + 1}, column {mark.column + 1}"
+    return one_line(exc)
+
+
 def guarded(fn: Callable[[], Any]) -> Any:
     """Run a command body; a user error prints one line and exits 1."""
     try:
         return fn()
     except SparsePilotError as exc:
-        err_console.print(f"[bold red]error:[/] {exc}", soft_wrap=True)
+        print_error(exc)
         raise typer.Exit(code=1) from None
 

@@ -16,6 +16,7 @@ from .common import (
     PROFILE_OPTION,
     SET_OPTION,
     THREADS_OPTION,
+    at_least,
     console,
     err_console,
     guarded,
@@ -43,10 +44,11 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
                                             "(default: the study's cities)."),
              methods: str | None = typer.Option(None, "--methods", help="Comma-separated "
                                                 "methods (default: the study's)."),
-             episodes: int | None = typer.Option(None, "--episodes", min=1,
+             episodes: int | None = typer.Option(None, "--episodes", callback=at_least(1),
                                                  help="(default: eval.episodes)"),
              seed: int | None = typer.Option(None, "--seed", help="(default: eval.seed)"),
-             jobs: int = typer.Option(1, "--jobs", min=1, help="Worker processes."),
+             jobs: int = typer.Option(1, "--jobs", callback=at_least(1),
+                                   help="Worker processes."),
              logs: bool = typer.Option(True, "--logs/--no-logs",
                                        help="Write MCAP episode logs to artifacts/logs/."),
              params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
@@ -58,7 +60,13 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
         from ..cities import load_registry
         from ..evaluation.stage import evaluate_study
         from ..evaluation.studies import STUDY_NAMES, studies_from_params
+        from ..methods import METHODS
 
+        names = [m.strip() for m in methods.split(",")] if methods else None
+        unknown = [n for n in names or () if n not in METHODS]
+        if unknown:
+            raise ConfigError(f"--methods {','.join(unknown)}: no such method; methods: "
+                              f"{', '.join(METHODS)}.")
         if study not in STUDY_NAMES:
             raise ConfigError(f"--study {study!r} is not one of {', '.join(STUDY_NAMES)}.")
         if all_cities and city:
@@ -74,7 +82,7 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
             task = bar.add_task(f"eval {study}", total=None)
             result = evaluate_study(
                 chosen, p, artifacts, cities=cities,
-                methods=[m.strip() for m in methods.split(",")] if methods else None,
+                methods=names,
                 episodes=episodes, seed=seed, jobs=jobs, logs=logs,
                 progress=lambda done, total: bar.update(task, completed=done, total=total))
         for caption, frame in result.tables.shown:

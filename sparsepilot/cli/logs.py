@@ -75,7 +75,9 @@ def replay(file: Path = FILE,
         try:
             frame = pd.read_parquet(path)
         except Exception as exc:  # pyarrow raises its own types for a damaged file
-            raise ArtifactError(f"cannot read the eval table {str(path)!r}: {exc}") from None
+            raise ArtifactError(f"cannot read the eval table {str(path)!r}, a damaged file "
+                                f"({type(exc).__name__}): run 'sparsepilot eval --study "
+                                f"{log.run['study']}' again, or pass --table.") from None
         replayed = replay_metrics(log)
         mismatches = check_replay(replayed, frame, tol)
         run = log.run

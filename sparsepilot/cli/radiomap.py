@@ -107,6 +107,8 @@ def show(city: str = CITY,
 
         p = params_from_options(params, set_, profile)
         position = parse_floats(tx, 3, "--tx", "0,0,120")
+        if kind not in ("uav", "bs"):
+            raise RadioMapError(f"--kind {kind!r} is not one of uav, bs.")
         modes = _fidelities(fidelity, p.radio.fidelity)
         if len(modes) != 1:
             raise RadioMapError("radiomap show draws one fidelity: --fidelity paper|converged.")

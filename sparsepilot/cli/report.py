@@ -8,8 +8,27 @@ from pathlib import Path
 import typer
 import yaml
 
-from ..errors import ConfigError
-from .common import ARTIFACTS_OPTION, console, guarded
+from ..errors import ArtifactError, ConfigError
+from .common import ARTIFACTS_OPTION, console, guarded, yaml_problem
+
+
+def _verify_inputs(artifacts: Path) -> None:
+    """Check every evaluation and trained model the report reads against its manifest, so
+    that a damaged one is an error naming it and the command that remakes it."""
+    from ..artifacts import MANIFEST, verify_artifact
+
+    remake = [(d, f"sparsepilot eval --study {d.name}")
+              for d in sorted(artifacts.glob("eval/*"))]
+    remake += [(d, f"sparsepilot train --method {d.parent.name} --seed "
+                   f"{d.name.removeprefix('seed-')}")
+               for d in sorted(artifacts.glob("models/*/seed-*"))]
+    for directory, command in remake:
+        if directory.name.startswith(".") or not (directory / MANIFEST).is_file():
+            continue  # an unfinished write, or no artifact: the report skips it
+        try:
+            verify_artifact(directory)
+        except ArtifactError as exc:
+            raise ArtifactError(f"{str(exc).rstrip('.')}: {command}.") from None
 
 
 def report(out: Path = typer.Option(Path("REPRODUCTION.md"), "--out", dir_okay=False,
@@ -30,8 +49,20 @@ def report(out: Path = typer.Option(Path("REPRODUCTION.md"), "--out", dir_okay=F
         if not paper.is_file():
             raise ConfigError(f"--paper {str(paper)!r} does not exist; it holds the paper's "
                               f"numbers (pipeline/paper.yaml in the repository).")
-        numbers = yaml.safe_load(paper.read_text(encoding="utf-8"))
+        try:
+            numbers = yaml.safe_load(paper.read_text(encoding="utf-8"))
+        except (yaml.YAMLError, UnicodeDecodeError) as exc:
+            raise ConfigError(f"--paper {str(paper)!r} is not valid YAML ({yaml_problem(exc)});"
+                              f" pass the repository's pipeline/paper.yaml.") from None
+        if not isinstance(numbers, dict):
+            raise ConfigError(f"--paper {str(paper)!r} must hold a mapping of the paper's "
+                              f"numbers, got {type(numbers).__name__}; pass the repository's "
+                              f"pipeline/paper.yaml.")
+        if not out.parent.is_dir():
+            raise ConfigError(f"--out {str(out)!r}: the folder {str(out.parent)!r} does not "
+                              f"exist; create it or write the report elsewhere.")
         text = notes.read_text(encoding="utf-8") if notes and notes.is_file() else ""
+        _verify_inputs(artifacts)
         markdown = reproduction_report(artifacts, figures, numbers, out.resolve().parent, text)
         tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
         tmp.write_text(markdown, encoding="utf-8")

@@ -7,14 +7,15 @@ from pathlib import Path
 import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-from ..agents.sac import METHODS
 from ..errors import ConfigError
+from ..methods import TRAINED
 from .common import (
     ARTIFACTS_OPTION,
     PARAMS_OPTION,
     PROFILE_OPTION,
     SET_OPTION,
     THREADS_OPTION,
+    at_least,
     console,
     guarded,
     params_from_options,
@@ -23,9 +24,10 @@ from .common import (
 
 
 def train(method: str = typer.Option("sparsepilot", "--method",
-                                     help=f"One of {', '.join(METHODS)}."),
+                                     help=f"One of {', '.join(TRAINED)}."),
           city: str | None = typer.Option(None, "--city", help="[default: sac.train_city]"),
-          steps: int | None = typer.Option(None, "--steps", help="[default: sac.total_steps]"),
+          steps: int | None = typer.Option(None, "--steps", callback=at_least(1),
+                                           help="[default: sac.total_steps]"),
           seed: list[int] = typer.Option([], "--seed", help="Train this seed (repeatable); "
                                          "default: every seed of sac.seeds."),
           params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
@@ -37,8 +39,8 @@ def train(method: str = typer.Option("sparsepilot", "--method",
         from ..agents.train import train_method
         from ..artifacts import model_dir
 
-        if method not in METHODS:
-            raise ConfigError(f"--method {method!r} is not one of {', '.join(METHODS)}.")
+        if method not in TRAINED:
+            raise ConfigError(f"--method {method!r} is not one of {', '.join(TRAINED)}.")
         p = params_from_options(params, set_, profile)
         set_torch_threads(threads)
         seeds = seed or list(p.sac.seeds)

@@ -1,13 +1,6 @@
-"""The methods compared in evaluation (SPEC section 6), each with what it may observe.
+"""Policies of the evaluated methods: a baseline, or a trained SAC model loaded per seed.
 
-A method is a policy (a baseline of :mod:`sparsepilot.agents.baselines`, or a trained SAC
-model) together with the environment it runs in (belief or full observation, which probing)
-and the feedback it consumes, which is what its measurement count charges:
-
-- ``none``: nothing reported (Static, Random);
-- ``probing``: the probed users only (the SparsePilot variants);
-- ``initial``: every user once, at the start (Open-loop);
-- ``full``: every user, every step (Greedy, Closed-loop, Raw SAC).
+The methods themselves (what each observes and consumes) are :mod:`sparsepilot.methods`.
 """
 
 from __future__ import annotations
@@ -20,82 +13,9 @@ import numpy as np
 from ..agents.baselines import BASELINES, NetworkView
 from ..artifacts import model_dir
 from ..errors import ArtifactError
+from ..methods import Method
 
-__all__ = ["Method", "METHODS", "SPEC_METHODS", "MAIN_METHODS", "MOTIVATION_METHODS",
-           "LearnedPolicy", "policy_for", "model_path", "require_model", "check_methods"]
-
-FEEDBACK = ("none", "probing", "initial", "full")
-
-
-@dataclass(frozen=True)
-class Method:
-    """One evaluated method.
-
-    Attributes
-    ----------
-    name, label
-        Key and the name printed in tables.
-    observation, probing
-        The environment it runs in.
-    baseline
-        Key of :data:`~sparsepilot.agents.baselines.BASELINES`, or None for a learned one.
-    model
-        The trained method whose ``artifacts/models/<model>/seed-<s>/model.zip`` it runs,
-        one evaluation per training seed.
-    feedback
-        What its measurement count charges (module docstring).
-    """
-
-    name: str
-    label: str
-    observation: str = "belief"
-    probing: str = "ucb"
-    baseline: str | None = None
-    model: str | None = None
-    feedback: str = "probing"
-
-    @property
-    def learned(self) -> bool:
-        return self.model is not None
-
-    def measurements(self, probed: int, n_users: int, steps: int) -> int:
-        """Reports this method consumed in an episode of ``steps`` steps."""
-        return {"none": 0, "probing": probed, "initial": n_users,
-                "full": n_users * steps}[self.feedback]
-
-
-_ALL = (
-    Method("static", "Static", baseline="static", feedback="none"),
-    Method("random", "Random", baseline="random", feedback="none"),
-    Method("greedy", "Greedy", baseline="greedy", feedback="full"),
-    Method("raw-sac", "Raw SAC", observation="full", model="raw-sac", feedback="full"),
-    Method("sparsepilot-random", "SparsePilot w/o UCB", probing="random",
-           model="sparsepilot-random"),
-    Method("sparsepilot-epsilon", "SparsePilot w/ eps-greedy", probing="epsilon-greedy",
-           model="sparsepilot"),
-    Method("sparsepilot", "SparsePilot", model="sparsepilot"),
-    # Ours, a diagnostic: the SparsePilot policy with its belief held at the prior, i.e.
-    # what it achieves from positions, scene features and time alone.
-    Method("sparsepilot-blind", "SparsePilot, no reports", observation="blind",
-           model="sparsepilot", feedback="none"),
-    Method("open-loop", "Open-loop", baseline="open-loop", feedback="initial"),
-    Method("closed-loop", "Closed-loop", baseline="closed-loop", feedback="full"),
-)
-METHODS: dict[str, Method] = {m.name: m for m in _ALL}
-#: The cross-city table's methods (SPEC section 6, without the motivation study's).
-#: SPEC section 6's methods (the motivation study's aside).
-SPEC_METHODS = ("static", "random", "greedy", "raw-sac", "sparsepilot-random",
-                "sparsepilot-epsilon", "sparsepilot")
-#: The cross-city table's methods: SPEC's, and what the belief is worth (no reports).
-MAIN_METHODS = SPEC_METHODS + ("sparsepilot-blind",)
-MOTIVATION_METHODS = ("static", "open-loop", "closed-loop")
-
-
-def check_methods(names) -> tuple[Method, ...]:
-    unknown = [n for n in names if n not in METHODS]
-    if unknown:
-        raise ValueError(f"unknown method(s) {', '.join(unknown)}; known: {', '.join(METHODS)}")
-    return tuple(METHODS[n] for n in names)
+__all__ = ["LearnedPolicy", "policy_for", "model_path", "require_model"]
 
 
 @dataclass
@@ -135,4 +55,10 @@ def policy_for(method: Method, artifacts: Path, seed: int):
     path = require_model(method, artifacts, seed)
     from stable_baselines3 import SAC
 
-    return LearnedPolicy(method.name, SAC.load(path, device="cpu"))
+    try:
+        model = SAC.load(path, device="cpu")
+    except Exception as exc:  # SB3, zipfile and torch raise their own types for a bad file
+        raise ArtifactError(f"cannot load the model {str(path)!r}: it is damaged or not a "
+                            f"SAC model ({type(exc).__name__}); train it again: sparsepilot "
+                            f"train --method {method.model} --seed {seed}") from None
+    return LearnedPolicy(method.name, model)

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 
 from ..env.network import LOAD_USERS, jain_index, load_variance, state_from_serving, user_loads
-from .methods import METHODS
+from ..methods import METHODS
 from .rollout import EpisodeRecord
 from .stats import crossed_interval, t_interval
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .methods import Method
+from ..methods import Method
 
 __all__ = ["StepRecord", "EpisodeRecord", "run_episode"]
 

@@ -27,13 +27,21 @@ from typing import Any
 
 import pandas as pd
 
-from ..artifacts import atomic_directory, json_bytes, sha256_bytes, sha256_file, write_manifest
+from ..artifacts import (
+    atomic_directory,
+    json_bytes,
+    read_manifest,
+    sha256_bytes,
+    sha256_file,
+    write_manifest,
+)
 from ..config import Params, apply_overrides
 from ..env.sparsepilot_env import SparsePilotEnv
 from ..errors import ArtifactError
+from ..methods import METHODS, check_methods
 from ..propagation.stage import cache_dirs
 from ..scene.export import read_scene
-from .methods import METHODS, check_methods, policy_for, require_model
+from .methods import policy_for, require_model
 from .metrics import (
     METRICS,
     NO_SEED,
@@ -97,8 +105,7 @@ def check_inputs(artifacts: Path, cities, methods, seeds) -> dict[str, Any]:
         if not (artifacts / "radiomaps" / city / "manifest.json").is_file():
             raise ArtifactError(f"no radio maps for {city!r} in {artifacts / 'radiomaps'}: "
                                 f"run 'sparsepilot radiomap build --city {city}' first.")
-        inputs["scenes"][city] = json.loads((scene_dir / "manifest.json").read_text())[
-            "files"]
+        inputs["scenes"][city] = read_manifest(scene_dir)["files"]
     for method in methods:
         if method.learned:
             inputs["models"][method.model] = {

@@ -13,7 +13,7 @@ from typing import Any
 
 from ..config import Params
 from ..env.imperfections import Imperfections
-from .methods import MAIN_METHODS, MOTIVATION_METHODS, SPEC_METHODS
+from ..methods import MAIN_METHODS, MOTIVATION_METHODS, SPEC_METHODS
 
 __all__ = ["Variant", "Study", "studies_from_params", "STUDY_NAMES"]
 

@@ -23,8 +23,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..errors import ArtifactError, SparsePilotError
-from ..evaluation.methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
 from ..evaluation.metrics import METRICS
+from ..methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
 
 __all__ = ["METHOD_ORDER", "METHOD_COLORS", "RSS_FLOOR_DBM", "DPI", "RC", "method_label",
            "method_color", "city_label", "city_color", "axis_label", "read_episodes",
@@ -107,7 +107,12 @@ def read_episodes(artifacts: Path, study: str, columns: Iterable[str] = ()) -> p
     make = f"run 'sparsepilot eval --study {study}' first"
     if not path.is_file():
         raise ArtifactError(f"no episodes of the {study} study at {str(path)!r}: {make}.")
-    frame = pd.read_parquet(path)
+    try:
+        frame = pd.read_parquet(path)
+    except Exception as exc:  # pyarrow raises its own types for a damaged file
+        raise ArtifactError(f"cannot read {str(path)!r}, a damaged file "
+                            f"({type(exc).__name__}): run 'sparsepilot eval --study {study}' "
+                            f"again.") from None
     frame.columns = frame.columns.str.replace(_UNIT_SUFFIX, "", regex=True)
     missing = [c for c in ("city", "method", "seed", *columns) if c not in frame.columns]
     if missing:

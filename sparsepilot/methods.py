@@ -1,0 +1,108 @@
+"""The one registry of methods (SPEC section 6): what each observes, how it probes, which
+model it runs, and what feedback it consumes.
+
+A method is a policy (a baseline of :mod:`sparsepilot.agents.baselines`, named by its key,
+or a trained SAC model) together with the environment it runs in (belief or full
+observation, which probing) and the feedback it consumes, which is what its measurement
+count charges:
+
+- ``none``: nothing reported (Static, Random);
+- ``probing``: the probed users only (the SparsePilot variants);
+- ``initial``: every user once, at the start (Open-loop);
+- ``full``: every user, every step (Greedy, Closed-loop, Raw SAC).
+
+Training (:mod:`sparsepilot.agents`) and evaluation read it from here; it imports nothing
+of the toolkit, so both can.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["Method", "METHODS", "TRAINED", "SPEC_METHODS", "MAIN_METHODS",
+           "MOTIVATION_METHODS", "FEEDBACK", "check_methods", "trained_method"]
+
+FEEDBACK = ("none", "probing", "initial", "full")
+
+
+@dataclass(frozen=True)
+class Method:
+    """One evaluated method.
+
+    Attributes
+    ----------
+    name, label
+        Key and the name printed in tables.
+    observation, probing
+        The environment it runs in.
+    baseline
+        Key of :data:`~sparsepilot.agents.baselines.BASELINES`, or None for a learned one.
+    model
+        The trained method whose ``artifacts/models/<model>/seed-<s>/model.zip`` it runs,
+        one evaluation per training seed.
+    feedback
+        What its measurement count charges (module docstring).
+    """
+
+    name: str
+    label: str
+    observation: str = "belief"
+    probing: str = "ucb"
+    baseline: str | None = None
+    model: str | None = None
+    feedback: str = "probing"
+
+    @property
+    def learned(self) -> bool:
+        return self.model is not None
+
+    def measurements(self, probed: int, n_users: int, steps: int) -> int:
+        """Reports this method consumed in an episode of ``steps`` steps."""
+        return {"none": 0, "probing": probed, "initial": n_users,
+                "full": n_users * steps}[self.feedback]
+
+
+_ALL = (
+    Method("static", "Static", baseline="static", feedback="none"),
+    Method("random", "Random", baseline="random", feedback="none"),
+    Method("greedy", "Greedy", baseline="greedy", feedback="full"),
+    Method("raw-sac", "Raw SAC", observation="full", model="raw-sac", feedback="full"),
+    Method("sparsepilot-random", "SparsePilot w/o UCB", probing="random",
+           model="sparsepilot-random"),
+    Method("sparsepilot-epsilon", "SparsePilot w/ eps-greedy", probing="epsilon-greedy",
+           model="sparsepilot"),
+    Method("sparsepilot", "SparsePilot", model="sparsepilot"),
+    # Ours, a diagnostic: the SparsePilot policy with its belief held at the prior, i.e.
+    # what it achieves from positions, scene features and time alone.
+    Method("sparsepilot-blind", "SparsePilot, no reports", observation="blind",
+           model="sparsepilot", feedback="none"),
+    Method("open-loop", "Open-loop", baseline="open-loop", feedback="initial"),
+    Method("closed-loop", "Closed-loop", baseline="closed-loop", feedback="full"),
+)
+METHODS: dict[str, Method] = {m.name: m for m in _ALL}
+#: The cross-city table's methods (SPEC section 6, without the motivation study's).
+#: SPEC section 6's methods (the motivation study's aside).
+SPEC_METHODS = ("static", "random", "greedy", "raw-sac", "sparsepilot-random",
+                "sparsepilot-epsilon", "sparsepilot")
+#: The cross-city table's methods: SPEC's, and what the belief is worth (no reports).
+MAIN_METHODS = SPEC_METHODS + ("sparsepilot-blind",)
+MOTIVATION_METHODS = ("static", "open-loop", "closed-loop")
+
+
+def check_methods(names) -> tuple[Method, ...]:
+    unknown = [n for n in names if n not in METHODS]
+    if unknown:
+        raise ValueError(f"unknown method(s) {', '.join(unknown)}; known: {', '.join(METHODS)}")
+    return tuple(METHODS[n] for n in names)
+
+
+#: The methods that train a model of their own (``sparsepilot train --method``).
+TRAINED = tuple(m.name for m in _ALL if m.model == m.name)
+
+
+def trained_method(name: str) -> Method:
+    """The method ``name`` if it trains a model of its own, else a ValueError naming them."""
+    if name not in TRAINED:
+        raise ValueError(f"unknown method {name!r} to train; known: {', '.join(TRAINED)}")
+    return METHODS[name]
+
