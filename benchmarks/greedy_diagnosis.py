@@ -54,7 +54,7 @@ import numpy as np
 from gymnasium.utils import seeding
 from scipy import stats
 
-from sparsepilot.agents.baselines import BASELINES, NetworkView, _towards
+from sparsepilot.agents.baselines import BASELINES, GreedyPolicy, NetworkView, _towards
 from sparsepilot.config import load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
 from sparsepilot.evaluation.rollout import run_episode
@@ -68,22 +68,6 @@ REFERENCE = "greedy-collapse"
 def _uncovered_centroid(view: NetworkView) -> np.ndarray | None:
     uncovered = view.users[~view.covered]
     return uncovered.mean(axis=0) if len(uncovered) else None
-
-
-@dataclass
-class Collapse:
-    """Every UAV straight to the centroid of the uncovered users."""
-
-    name: str = "greedy-collapse"
-
-    def reset(self, rng, view):
-        pass
-
-    def act(self, observation, view):
-        centroid = _uncovered_centroid(view)
-        if centroid is None:
-            return np.zeros(3 * len(view.uavs), np.float32)
-        return _towards(view, np.tile(centroid, (len(view.uavs), 1)))
 
 
 @dataclass
@@ -102,45 +86,6 @@ class Formation:
         shift = np.clip(centroid - view.uavs[:, :2].mean(axis=0), -view.limits[:2],
                         view.limits[:2])
         return _towards(view, view.uavs[:, :2] + shift)
-
-
-def separated_targets(uavs_xy: np.ndarray, centroid: np.ndarray, limits_xy: np.ndarray,
-                      separation: float, fractions: int = 101) -> np.ndarray:  # [M, 2]
-    """Each UAV's step towards the centroid (nearest first), stopping before it comes within
-    ``separation`` of a UAV placed before it (or closer to one than it already is)."""
-    full = uavs_xy + np.clip(centroid - uavs_xy, -limits_xy, limits_xy)
-    placed: list[np.ndarray] = []
-    targets = uavs_xy.copy()
-    s = np.linspace(0.0, 1.0, fractions)
-    for i in np.argsort(np.linalg.norm(uavs_xy - centroid, axis=1), kind="stable"):
-        path = uavs_xy[i] + s[:, None] * (full[i] - uavs_xy[i])
-        if placed:
-            gap = np.min(np.linalg.norm(path[:, None] - np.array(placed)[None], axis=2),
-                         axis=1)
-            free = np.cumprod(gap >= min(separation, gap[0]))  # gap[0]: where it is now
-            targets[i] = path[int(free.sum()) - 1]
-        else:
-            targets[i] = path[-1]
-        placed.append(targets[i])
-    return targets
-
-
-@dataclass
-class Separation:
-    """Towards the centroid, each UAV stopping ``separation`` m short of the ones ahead."""
-
-    separation: float = 250.0
-    name: str = "greedy-separation"
-
-    def reset(self, rng, view):
-        pass
-
-    def act(self, observation, view):
-        centroid = _uncovered_centroid(view)
-        if centroid is None:
-            return np.zeros(3 * len(view.uavs), np.float32)
-        return _towards(view, separated_targets(view.uavs[:, :2], centroid, view.limits[:2],
-                                                self.separation))
 
 
 @dataclass
@@ -243,9 +188,13 @@ def main() -> None:
         "static": (BASELINES["static"], "reference"),
         "open-loop": (BASELINES["open-loop"], "reference"),
         "greedy": (BASELINES["greedy"], "registered"),
-        "greedy-collapse": (Collapse, "text"),
+        # The registered Greedy with no separation is the literal reading (every UAV onto
+        # the centroid), ours before issue 11.
+        "greedy-collapse": (lambda: GreedyPolicy("greedy-collapse", separation_m=0.0),
+                            "text"),
         "greedy-formation": (Formation, "text"),
-        "greedy-separation": (lambda: Separation(args.separation), "text"),
+        "greedy-separation": (lambda: GreedyPolicy("greedy-separation",
+                                                   separation_m=args.separation), "text"),
         "greedy-nearest": (Nearest, "beyond text"),
     }
     chosen = args.variants or list(variants)
@@ -288,7 +237,7 @@ def main() -> None:
             env_z, greedy_rows = env, rows[REFERENCE][0]
         else:
             env_z = environment(params.replace("episode", initial_z_m=list(z)))
-            greedy_rows = run(env_z, Collapse)
+            greedy_rows = run(env_z, variants[REFERENCE][0])
         static = np.array([r["coverage"] for r in run(env_z, BASELINES["static"])])
         greedy = np.array([r["coverage"] for r in greedy_rows])
         mean, low, high = _ci(greedy - static)
@@ -297,7 +246,7 @@ def main() -> None:
 
     # Co-location: the collapsed Greedy's final point, held fixed; the five UAVs on it (as
     # Greedy leaves them) or at their start offsets around it (as the formation keeps them).
-    finals = [(s, run_episode(env, METHODS["greedy"], Collapse(), s)) for s in seeds
+    finals = [(s, run_episode(env, METHODS["greedy"], variants[REFERENCE][0](), s)) for s in seeds
               if args.colocation]
     print(f"\nco-location at the collapsed Greedy's final point, paired, {episodes} seeds")
     print(f"{'fidelity':<12} {'on one point %':>14} {'start offsets %':>15} "
