@@ -13,9 +13,11 @@ says, and checks:
 - a recursive listing (path and SHA-256 of every file, every folder, every link) of
   the case's whole tmp folder, the artifact root included, is the same before and after.
   The one difference allowed is the radio-map cache's own safe recomputation: new,
-  complete cache entries under ``radiomaps/<city>/`` (a record ``<fidelity>-<key>.json``
-  and the data ``<fidelity>-<key>.<sha256>.bin`` it names, hash checked) and a
-  ``radiomaps/<city>/uav/`` folder to hold them. No bad input here needs it today.
+  complete cache entries under ``radiomaps/<city>/`` (a data file
+  ``<fidelity>-<key32>.<sha16>.bin`` whose SHA-256 begins with the ``sha16`` of its name,
+  and the record ``<fidelity>-<key32>.json`` beside it) and a ``radiomaps/<city>/uav/``
+  folder to hold them; nothing removed, nothing else changed. No case here needs even
+  that today: each fails before a map is computed.
 """
 
 from __future__ import annotations
@@ -187,6 +189,12 @@ CASES = [
     case("scenes-import-scene-xml", "scenes", "import", "--name", "x", "--center", "35,-80",
          "--scene-xml", "{in}/missing.xml", *ART,
          fragments=("'--scene-xml'", "missing.xml", "does not exist"), usage=True),
+    case("scenes-import-scene-dir", "scenes", "import", "--city", "raleigh", "--scene-dir",
+         "{in}/nowhere", *ART, fragments=("'--scene-dir'", "in/nowhere", "does not exist"),
+         usage=True),
+    case("scenes-fetch-osm-dir", "scenes", "fetch", "--city", "raleigh", "--osm-dir",
+         "{in}/bad.yaml", *ART, fragments=("'--osm-dir'", "bad.yaml", "is a file"),
+         usage=True),
     case("scenes-import-mesh-removed", "scenes", "import", "--name", "x", "--center", "35,-80",
          "--scene-xml", "{in}/scene/scene.xml", *ART, copy_scene=True,
          damage=(("in/scene/meshes/wall.ply", _remove),), fragments=("wall.ply",)),
@@ -340,20 +348,33 @@ def _listing(root: Path) -> dict[str, str]:
 
 
 CACHE_ENTRY = re.compile(r"art/radiomaps/[^/]+/(uav/)?(paper|converged)-[0-9a-f]{32}"
-                         r"(\.json|\.(?P<sha>[0-9a-f]{64})\.bin)")
+                         r"(\.json|\.(?P<sha>[0-9a-f]{16})\.bin)")
 
 
 def _cache_recomputation(before: dict[str, str], after: dict[str, str]) -> set[str]:
-    """The changes the radio-map cache may make: new complete entries, and their folder."""
-    allowed = set()
-    for key in set(after) - set(before):
-        if re.fullmatch(r"art/radiomaps/[^/]+/uav/", key):
-            allowed.add(key)
-            continue
-        match = CACHE_ENTRY.fullmatch(key)
-        if match and (match["sha"] is None or match["sha"] == after[key]):
-            allowed.add(key)
-    return allowed
+    """The changes the radio-map cache may make: new complete entries (a data file whose
+    SHA-256 begins with the 16 hex digits in its name, and a record beside such a data
+    file), and the ``uav/`` folder that holds them. Nothing removed, nothing else changed."""
+    added = set(after) - set(before)
+    data = {key for key in added if (m := CACHE_ENTRY.fullmatch(key)) and m["sha"]
+            and after[key].startswith(m["sha"])}
+    stems = {key.split(".")[0] for key in data}
+    records = {key for key in added if CACHE_ENTRY.fullmatch(key) and key.endswith(".json")
+               and key.removesuffix(".json") in stems}
+    folders = {key for key in added if re.fullmatch(r"art/radiomaps/[^/]+/uav/", key)}
+    return data | records | folders
+
+
+def test_the_cache_allowance_is_narrow():
+    stem = "art/radiomaps/town/uav/paper-" + "a" * 32
+    good, bad = "1" * 64, "2" * 16
+    before = {"art/radiomaps/town/": "dir"}
+    after = {**before, "art/radiomaps/town/uav/": "dir", f"{stem}.{good[:16]}.bin": good,
+             f"{stem}.json": "r", f"{stem[:-1]}b.json": "r",  # a record without its data
+             f"{stem}.{bad}.bin": good[:-1] + "0",  # data that does not match its name
+             "art/radiomaps/town/.x.tmp-1": "t", "art/models/m/seed-0/": "dir"}
+    assert _cache_recomputation(before, after) == {
+        "art/radiomaps/town/uav/", f"{stem}.{good[:16]}.bin", f"{stem}.json"}
 
 
 def _message(result, usage: bool) -> str:

@@ -6,6 +6,7 @@ import inspect
 from pathlib import Path
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from ..errors import ArtifactError, ConfigError
@@ -48,7 +49,7 @@ def figures(only: list[str] = typer.Option([], "--only", help="Only this figure 
                 paths = make(artifacts, out, **kwargs)
             except ArtifactError as exc:
                 skipped.append(exc)
-                table.add_row(name, f"[yellow]skipped:[/] {exc}")
+                table.add_row(name, f"[yellow]skipped:[/] {escape(str(exc))}")
                 continue
             table.add_row(name, ", ".join(str(path) for path in paths))
         console.print(table)

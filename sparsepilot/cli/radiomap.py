@@ -54,7 +54,7 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
         with console.status(f"radio maps of {city}"):
             summary = build_bs_maps(artifacts / "scenes" / city, artifacts / "radiomaps" / city,
                                     p.radio, p.coverage, _fidelities(fidelity, p.radio.fidelity),
-                                    seed, report=lambda m: console.print(f"[dim]·[/] {m}"),
+                                    seed, report=lambda m: console.print(f"[dim]·[/] {escape(m)}"),
                                     engine=engine)
         table = Table(title=f"BS radio maps of {city}, {engine} engine (coverage at "
                             f"{p.coverage.threshold_dbm:g} dBm, outdoor cells)")

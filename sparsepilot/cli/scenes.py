@@ -31,10 +31,10 @@ from .common import (
     SET_OPTION,
     console,
     env_path,
-    err_console,
     guarded,
     params_from_options,
     place_from_options,
+    print_error,
 )
 
 app = typer.Typer(no_args_is_help=True, help="City scenes: OSM buildings or existing "
@@ -63,7 +63,7 @@ SOURCE = typer.Option(None, "--source", help="osm (download with osmnx), local (
 
 
 def _progress(message: str) -> None:
-    console.print(f"[dim]·[/] {message}")
+    console.print(f"[dim]·[/] {escape(message)}")
 
 
 @app.command("list")
@@ -145,8 +145,8 @@ def _warn_if_no_grid(half_size_m: float, cell_size_m: float) -> None:
     parameters cannot tile; a ``--bbox`` region always fits, being snapped."""
     problem = grid_misfit(half_size_m, cell_size_m)
     if problem is not None:
-        err_console.print(f"[yellow]warning:[/] the scene is built, but 'sparsepilot "
-                          f"radiomap build' will refuse it: {problem}", soft_wrap=True)
+        print_error(f"the scene is built, but 'sparsepilot radiomap build' will refuse it: "
+                    f"{problem}", "warning:", "yellow")
 
 
 @app.command("import")
