@@ -108,6 +108,29 @@ stages:
       outs:
         - artifacts/eval/${item}
 
+  theory:                           # issue 15: Lemma 1, Lemma 2 and Theorem 1 on rollouts
+    cmd: python benchmarks/theory_study.py --city ${train_city} --profile ${profile}
+      --artifacts artifacts
+    deps:
+      - artifacts/scenes/${train_city}
+      - artifacts/radiomaps/${train_city}
+      - artifacts/models
+      - benchmarks/theory_study.py
+      - sparsepilot/evaluation/theory.py
+      - pipeline/profiles/${profile}.yaml
+    params:
+      - pipeline/params.yaml:
+          - episode
+          - probing
+          - belief
+          - reward
+          - radio
+          - coverage
+          - eval
+          - sac.seeds
+    outs:
+      - artifacts/eval/theory
+
   figures:
     cmd: sparsepilot figures --out paper_figures --profile ${profile}
     deps:

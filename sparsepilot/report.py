@@ -36,6 +36,7 @@ _FIGURES = [  # file stem, caption
     ("robustness", "Robustness to RSS noise, report delay and localisation error"),
     ("fairness", "Jain's fairness and load variance"),
     ("fidelity", "Twin fidelity: coverage per method against the radio map's fidelity"),
+    ("theory", "The paper's theory (Lemma 1, Lemma 2, Theorem 1) measured on rollouts"),
 ]
 NOT_RUN = "not run"
 # Weakest last: a reversed part sinks a claim, a part that could not be tested leaves it
@@ -359,6 +360,14 @@ def _timings(artifacts: Path) -> list[str]:
     return lines
 
 
+def _theory(artifacts: Path) -> list[str]:
+    """The theory study's own tables (``benchmarks/theory_study.py``), as it wrote them."""
+    path = artifacts / "eval" / "theory" / "table.md"
+    if not path.is_file():
+        return ["The theory study has not run (`python benchmarks/theory_study.py`)."]
+    return path.read_text(encoding="utf-8").rstrip().splitlines()
+
+
 def _table(rows: list[list[str]]) -> list[str]:
     return ["| quantity | paper | ours (mean ± std across cities [95 % CI across seeds]) |",
             "| --- | --- | --- |", *(f"| {' | '.join(r)} |" for r in rows)]
@@ -440,6 +449,10 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         "## Twin fidelity (SPEC section 8)",
         "",
         *_fidelity(artifacts),
+        "",
+        "## The paper's theory, measured (issue 15)",
+        "",
+        *_theory(artifacts),
         "",
         "## Figures",
         "",

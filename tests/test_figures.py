@@ -144,7 +144,8 @@ def synthetic(tmp_path_factory) -> Path:
     return write_synthetic(tmp_path_factory.mktemp("figures") / "artifacts")
 
 
-PLOTS = [name for name in FIGURES if name not in ("rss_maps", "probing_table")]
+# The theory figure reads the theory study's own tables: tests/test_theory.py draws it.
+PLOTS = [name for name in FIGURES if name not in ("rss_maps", "probing_table", "theory")]
 
 
 @pytest.mark.parametrize("name", PLOTS)

@@ -21,11 +21,12 @@ from .motivation import make_motivation
 from .probing_table import make_probing_table
 from .robustness import make_robustness
 from .rss_maps import make_rss_maps
+from .theory import make_theory
 from .training import make_training
 
 __all__ = ["FIGURES", "make_rss_maps", "make_motivation", "make_training", "make_cross_city",
            "make_horizon", "make_budget", "make_robustness", "make_fairness",
-           "make_fidelity", "make_probing_table"]
+           "make_fidelity", "make_theory", "make_probing_table"]
 
 #: figure name -> function, in the paper's order.
 FIGURES: dict[str, Callable[..., list[Path]]] = {
@@ -38,5 +39,6 @@ FIGURES: dict[str, Callable[..., list[Path]]] = {
     "robustness": make_robustness,
     "fairness": make_fairness,
     "fidelity": make_fidelity,
+    "theory": make_theory,
     "probing_table": make_probing_table,
 }
