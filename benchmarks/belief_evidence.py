@@ -8,8 +8,8 @@ mean over seeds with its 95 % interval across seeds and each seed's mean, and th
 differences with their crossed seeds x episodes 95 % intervals.
 
     python benchmarks/belief_evidence.py                       # Raleigh, 20 episodes
-    python benchmarks/belief_evidence.py --artifacts A --set reward.load_users=covered
-
+    python benchmarks/belief_evidence.py --artifacts A --set reward.load_users=covered \
+        --against artifacts          # and the paired differences to the first run
 The episodes go to ``<artifacts>/eval/belief-evidence/`` (tables and logs as every study).
 """
 
@@ -19,6 +19,7 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from sparsepilot.config import apply_overrides, load_params
 from sparsepilot.evaluation.metrics import paired_differences
@@ -42,9 +43,15 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--profile", default=None)
     parser.add_argument("--set", dest="overrides", action="append", default=[])
+    parser.add_argument("--against", type=Path, default=None,
+                        help="artifacts of another evidence run: this run minus that one, "
+                             "paired by training seed and episode")
+    parser.add_argument("--methods", nargs="+", default=list(METHOD_ORDER),
+                        choices=METHOD_ORDER, help="a subset (e.g. without a model not trained)")
     args = parser.parse_args()
     params = apply_overrides(load_params(profile=args.profile), args.overrides)
-    study = Study("belief-evidence", "Belief evidence", METHOD_ORDER, (args.city,),
+    methods = [m for m in METHOD_ORDER if m in args.methods]
+    study = Study("belief-evidence", "Belief evidence", tuple(methods), (args.city,),
                   metrics=("coverage", "mean_rss_dbm", "measurements", "distinct_cells"))
     frame = evaluate_study(study, params, args.artifacts, episodes=args.episodes).episodes
     seeds = sorted(int(s) for s in frame["train_seed"].unique() if s >= 0)
@@ -53,7 +60,7 @@ def main() -> None:
     print("| method | coverage [%], mean over seeds [95 % CI] | per seed | distinct cells "
           "| measurements | load variance, all / covered [users²] |")
     print("| --- | --- | --- | --- | --- | --- |")
-    for method in METHOD_ORDER:
+    for method in methods:
         rows = frame[frame["method"] == method]
         per_seed = rows.groupby("train_seed")["coverage"].mean()
         interval = t_interval(per_seed.to_numpy())
@@ -66,9 +73,30 @@ def main() -> None:
     print("\n| paired difference, coverage [pp] | mean [95 % CI] | seeds x episodes |")
     print("| --- | --- | --- |")
     for label, method, reference in CONTRASTS:
+        if not {method, reference} <= set(methods):
+            continue
         table = paired_differences(frame, method, reference, "coverage", ["city", "seed"])
         interval = crossed_interval(table.to_numpy())
         print(f"| {label} | {interval} | {interval.seeds} x {interval.episodes} |")
+    if args.against is not None:
+        _against(frame, args.against / "eval" / study.name / "episodes.parquet", methods)
+
+
+def _against(frame: pd.DataFrame, path: Path, methods: list[str]) -> None:
+    """This run minus another one, per method and metric, paired by seed and episode."""
+    other = pd.read_parquet(path)
+    print(f"\n| this run - {path.parent.parent.parent} | metric | mean [95 % CI] | "
+          f"seeds x episodes |")
+    print("| --- | --- | --- | --- |")
+    for method in methods:
+        for metric in ("coverage", "load_variance_all", "fairness_all"):
+            a = frame[frame["method"] == method].set_index(["train_seed", "seed"])[metric]
+            b = other[other["method"] == method].set_index(["train_seed", "seed"])[metric]
+            table = (a - b).dropna().unstack("seed").dropna(axis=1)
+            if table.size:
+                interval = crossed_interval(table.to_numpy())
+                print(f"| {METHODS[method].label} | {metric} | {interval} | "
+                      f"{interval.seeds} x {interval.episodes} |")
 
 
 if __name__ == "__main__":
