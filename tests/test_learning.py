@@ -32,8 +32,8 @@ def test_short_sac_training_beats_random_on_an_easy_configuration(town, small, t
     seeds = range(10_000, 10_010)
     sac_return, sac_coverage = _mean_return(env, METHODS["sparsepilot"],
                                             LearnedPolicy("sparsepilot", model), seeds)
-    random_return, random_coverage = _mean_return(env, METHODS["random"],
-                                                  policy_for(METHODS["random"], tmp_path), seeds)
+    random = policy_for(METHODS["random"], tmp_path, -1)
+    random_return, random_coverage = _mean_return(env, METHODS["random"], random, seeds)
     assert sac_return > random_return + 5.0
     assert sac_coverage > random_coverage
     first, last = curves.episodes["episode_reward"].head(30), curves.episodes[
