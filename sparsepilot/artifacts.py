@@ -24,7 +24,7 @@ from .errors import ArtifactError
 
 __all__ = ["MANIFEST", "sha256_bytes", "sha256_file", "atomic_directory",
            "atomic_write_bytes", "write_manifest", "read_manifest", "verify_artifact",
-           "json_bytes", "model_dir"]
+           "json_bytes", "model_dir", "read_table"]
 
 MANIFEST = "manifest.json"
 
@@ -94,6 +94,18 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def read_table(path: str | Path, remake: str):
+    """A parquet table; a damaged one is an :class:`ArtifactError` that says ``remake``
+    (e.g. "run 'sparsepilot eval --study cross-city' again")."""
+    import pandas as pd
+
+    try:
+        return pd.read_parquet(path)
+    except Exception as exc:  # pyarrow raises its own types for a damaged file
+        raise ArtifactError(f"cannot read {str(path)!r}, a damaged file "
+                            f"({type(exc).__name__}): {remake}.") from None
 
 
 def write_manifest(directory: Path, *, stage: str, inputs: dict[str, Any],

@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
+from ..artifacts import read_table
 from ..errors import ArtifactError
 from .common import ARTIFACTS_OPTION, console, err_console, guarded
 
@@ -63,8 +64,6 @@ def replay(file: Path = FILE,
     """Recompute every episode's metrics from the log alone and compare with the eval table;
     exit 1 on any difference."""
     def body() -> None:
-        import pandas as pd
-
         from ..logs import check_replay, read_log, replay_metrics
 
         log = read_log(file)
@@ -72,12 +71,8 @@ def replay(file: Path = FILE,
         if not path.is_file():
             raise ArtifactError(f"no eval table at {str(path)!r}; run the eval stage or pass "
                                 f"--table.")
-        try:
-            frame = pd.read_parquet(path)
-        except Exception as exc:  # pyarrow raises its own types for a damaged file
-            raise ArtifactError(f"cannot read the eval table {str(path)!r}, a damaged file "
-                                f"({type(exc).__name__}): run 'sparsepilot eval --study "
-                                f"{log.run['study']}' again, or pass --table.") from None
+        frame = read_table(path, f"run 'sparsepilot eval --study {log.run['study']}' "
+                                 f"again, or pass --table")
         replayed = replay_metrics(log)
         mismatches = check_replay(replayed, frame, tol)
         run = log.run

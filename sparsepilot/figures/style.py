@@ -22,6 +22,7 @@ import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from ..artifacts import read_table
 from ..errors import ArtifactError, SparsePilotError
 from ..evaluation.metrics import METRICS
 from ..methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
@@ -107,12 +108,7 @@ def read_episodes(artifacts: Path, study: str, columns: Iterable[str] = ()) -> p
     make = f"run 'sparsepilot eval --study {study}' first"
     if not path.is_file():
         raise ArtifactError(f"no episodes of the {study} study at {str(path)!r}: {make}.")
-    try:
-        frame = pd.read_parquet(path)
-    except Exception as exc:  # pyarrow raises its own types for a damaged file
-        raise ArtifactError(f"cannot read {str(path)!r}, a damaged file "
-                            f"({type(exc).__name__}): run 'sparsepilot eval --study {study}' "
-                            f"again.") from None
+    frame = read_table(path, f"run 'sparsepilot eval --study {study}' again")
     frame.columns = frame.columns.str.replace(_UNIT_SUFFIX, "", regex=True)
     missing = [c for c in ("city", "method", "seed", *columns) if c not in frame.columns]
     if missing:
