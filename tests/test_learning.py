@@ -41,6 +41,7 @@ def test_short_sac_training_beats_random_on_an_easy_configuration(town, small, t
     random_return, random_coverage = _mean_return(env, METHODS["random"], random, seeds)
     assert sac_return > random_return + 5.0
     assert sac_coverage > random_coverage
-    first, last = curves.episodes["episode_reward"].head(30), curves.episodes[
-        "episode_reward"].tail(30)
-    assert last.mean() > first.mean()
+    # The training returns (stochastic actions, std ~15 per episode) rise: the first and
+    # the last 100 of the 300 episodes, the first 20 being SB3's random warm-up.
+    returns = curves.episodes["episode_reward"]
+    assert returns.tail(100).mean() > returns.head(100).mean()
