@@ -54,9 +54,10 @@ import numpy as np
 from gymnasium.utils import seeding
 from scipy import stats
 
-from sparsepilot.agents.baselines import BASELINES, GreedyPolicy, NetworkView, _towards
+from sparsepilot.agents.baselines import BASELINES, GreedyPolicy, _towards
 from sparsepilot.config import load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
+from sparsepilot.env.view import NetworkView
 from sparsepilot.evaluation.rollout import run_episode
 from sparsepilot.methods import METHODS
 from sparsepilot.propagation.stage import cache_dirs

@@ -14,18 +14,10 @@ from typing import Protocol
 
 import numpy as np
 
-__all__ = ["NetworkView", "Policy", "StaticPolicy", "RandomPolicy", "GreedyPolicy",
+from ..env.view import NetworkView
+
+__all__ = ["Policy", "StaticPolicy", "RandomPolicy", "GreedyPolicy",
            "OpenLoopPolicy", "ClosedLoopPolicy", "kmeans", "BASELINES"]
-
-
-@dataclass(frozen=True)
-class NetworkView:
-    """The privileged view of one step (local ENU [m])."""
-
-    uavs: np.ndarray  # [M, 3]
-    users: np.ndarray  # [N_u, 2]
-    covered: np.ndarray  # [N_u] bool
-    limits: np.ndarray  # [3] max |dx|, |dy|, |dz| per step [m]
 
 
 class Policy(Protocol):

@@ -39,6 +39,7 @@ from .episode import Obstacles, initial_deployment, invalid_placements, sample_u
 from .imperfections import Imperfections
 from .network import network_state
 from .reward import movement_cost, reward_terms
+from .view import NetworkView
 
 __all__ = ["SparsePilotEnv", "MAX_BS", "OBSERVATIONS"]
 
@@ -270,8 +271,6 @@ class SparsePilotEnv(gym.Env):
 
     def network_view(self):
         """The privileged view (users, coverage, UAVs) for the baselines allowed it."""
-        from ..agents.baselines import NetworkView
-
         return NetworkView(self._uavs.copy(), self._users.copy(),
                            self._state.best_rss_dbm >= self.params.coverage.threshold_dbm,
                            self._limits.copy())

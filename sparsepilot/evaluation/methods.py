@@ -10,8 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..agents.baselines import BASELINES, NetworkView
+from ..agents.baselines import BASELINES
 from ..artifacts import model_dir
+from ..env.view import NetworkView
 from ..errors import ArtifactError
 from ..methods import Method
 
