@@ -25,6 +25,7 @@ import yaml
 
 from .config import _pipeline_file
 from .errors import CityError
+from .frame import LocalFrame
 
 __all__ = ["BSSite", "SceneSource", "Place", "load_registry", "default_registry_path",
            "place_from_registry", "custom_place", "check_name", "snap_half_size",
@@ -190,8 +191,6 @@ def custom_place(name: str, *, center: tuple[float, float] | None = None,
             raise CityError(f"place {name!r}: --bbox {bbox} must be SOUTH,WEST,NORTH,EAST "
                             f"with south < north and west < east.")
         center = ((south + north) / 2, (west + east) / 2)
-        from .scene.frame import LocalFrame
-
         xmin, ymin, xmax, ymax = LocalFrame(*center).bounds_to_local((west, south, east, north))
         half = max(xmax - xmin, ymax - ymin) / 2
     lat, lon = _check_center(*center, name)

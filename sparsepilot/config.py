@@ -41,6 +41,7 @@ from pydantic.fields import FieldInfo
 from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError
+from .itu import ITU_PARAMETERS
 
 __all__ = [
     "SceneParams",
@@ -92,8 +93,6 @@ def _distinct(values: tuple) -> tuple:
 
 
 def _material(name: str) -> str:
-    from .propagation.materials import ITU_PARAMETERS
-
     if not name.startswith("itu_"):
         raise ValueError("an ITU-R P.2040 material name such as 'itu_concrete'")
     if name.removeprefix("itu_") not in ITU_PARAMETERS:

@@ -1,7 +1,7 @@
 """Tiny OSM extracts written by the tests themselves (no network, no shared data).
 
 Geometry is described in local metres (east, north) around a centre and converted to
-WGS84 with the exact inverse of :class:`sparsepilot.scene.frame.LocalFrame`, so areas
+WGS84 with the exact inverse of :class:`sparsepilot.frame.LocalFrame`, so areas
 computed back in that frame match the metres given here (up to the 1e-7 deg precision of
 OSM coordinates, about 1 cm).
 
@@ -24,7 +24,7 @@ from xml.sax.saxutils import quoteattr
 
 from pyproj import Transformer
 
-from sparsepilot.scene.frame import LocalFrame
+from sparsepilot.frame import LocalFrame
 
 __all__ = ["LAT0", "LON0", "MALFORMED_OSM", "OSMBuilder", "rect_coords", "row_of_boxes",
            "write_malformed"]

@@ -21,8 +21,8 @@ from sparsepilot.agents.train import train_method
 from sparsepilot.cities import custom_place, snap_half_size, snap_region
 from sparsepilot.cli import app
 from sparsepilot.errors import CityError, RadioMapError
+from sparsepilot.frame import LocalFrame
 from sparsepilot.propagation.grid import RadioGrid, cells_fit, grid_misfit
-from sparsepilot.scene.frame import LocalFrame
 
 runner = CliRunner()
 

@@ -12,8 +12,8 @@ from pyproj import Transformer
 from typer.testing import CliRunner
 
 from sparsepilot.cli import app
+from sparsepilot.frame import LocalFrame
 from sparsepilot.scene.export import read_scene
-from sparsepilot.scene.frame import LocalFrame
 
 LAT0, LON0 = 35.0, -80.0
 runner = CliRunner()

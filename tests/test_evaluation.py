@@ -18,10 +18,11 @@ from sparsepilot.evaluation.metrics import (
     paired_table,
     summary_table,
 )
+from sparsepilot.evaluation.replay import check_replay, replay_metrics
 from sparsepilot.evaluation.stage import evaluate_study
 from sparsepilot.evaluation.stats import crossed_interval, verdict
 from sparsepilot.evaluation.studies import studies_from_params
-from sparsepilot.logs import check_replay, read_log, replay_metrics
+from sparsepilot.logs import read_log
 from sparsepilot.methods import METHODS, check_methods
 
 BASELINES = ["static", "random", "greedy", "open-loop", "closed-loop"]

@@ -18,14 +18,9 @@ from sparsepilot.env.sparsepilot_env import SparsePilotEnv
 from sparsepilot.errors import ArtifactError
 from sparsepilot.evaluation.methods import policy_for
 from sparsepilot.evaluation.metrics import METRICS, episode_metrics
+from sparsepilot.evaluation.replay import check_replay, replay_metrics
 from sparsepilot.evaluation.rollout import run_episode
-from sparsepilot.logs import (
-    EpisodeLogWriter,
-    check_replay,
-    log_channels,
-    read_log,
-    replay_metrics,
-)
+from sparsepilot.logs import EpisodeLogWriter, log_channels, read_log
 from sparsepilot.logs.schemas import SCHEMAS
 from sparsepilot.methods import METHODS
 

@@ -15,9 +15,9 @@ from osm_fixtures import LAT0, LON0, MALFORMED_OSM, OSMBuilder, row_of_boxes, wr
 
 from sparsepilot.cities import Place
 from sparsepilot.errors import NoBuildingsError, OSMFileError
+from sparsepilot.frame import LocalFrame
 from sparsepilot.scene.build import clip_raw_to_fetch_area
 from sparsepilot.scene.footprints import footprints_from_raw
-from sparsepilot.scene.frame import LocalFrame
 from sparsepilot.scene.osm import (
     OSM_DIR_ENV,
     RawBuildings,

@@ -64,7 +64,8 @@ def replay(file: Path = FILE,
     """Recompute every episode's metrics from the log alone and compare with the eval table;
     exit 1 on any difference."""
     def body() -> None:
-        from ..logs import check_replay, read_log, replay_metrics
+        from ..evaluation.replay import check_replay, replay_metrics
+        from ..logs import read_log
 
         log = read_log(file)
         path = table or default_table(artifacts, log.run)

@@ -8,7 +8,7 @@ import pandas as pd
 
 from ..env.network import LOAD_USERS, jain_index, load_variance, state_from_serving, user_loads
 from ..methods import METHODS
-from .rollout import EpisodeRecord
+from ..records import EpisodeRecord
 from .stats import crossed_interval, t_interval
 
 __all__ = ["METRICS", "NO_SEED", "episode_metrics", "summary_table", "city_average",

@@ -28,7 +28,7 @@ import numpy as np
 from mcap.writer import Writer
 
 from ..errors import ArtifactError
-from ..evaluation.rollout import EpisodeRecord, StepRecord
+from ..records import EpisodeRecord, StepRecord
 from ..scene.mesh import GROUND
 from .schemas import RUN_KEYS, SCHEMAS, TOPIC_SCHEMAS
 

@@ -13,35 +13,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import RadioMapError
+from ..itu import ITU_PARAMETERS
 
-__all__ = ["ITU_PARAMETERS", "RadioMaterial", "fresnel_coefficients", "slab_coefficients"]
+__all__ = ["RadioMaterial", "fresnel_coefficients", "slab_coefficients"]
 
 EPSILON_0 = 8.8541878128e-12  # [F/m]
 SPEED_OF_LIGHT = 299_792_458.0  # [m/s]
-
-#: ``(f_min, f_max) [GHz] -> (a, b, c, d)`` per material: ITU-R P.2040 Table 3, the bands
-#: below 100 GHz that Sionna RT uses.
-ITU_PARAMETERS = {
-    "vacuum": {(0.001, 100.0): (1.0, 0.0, 0.0, 0.0)},
-    "concrete": {(1.0, 100.0): (5.24, 0.0, 0.0462, 0.7822)},
-    "brick": {(1.0, 40.0): (3.91, 0.0, 0.0238, 0.16)},
-    "plasterboard": {(1.0, 100.0): (2.73, 0.0, 0.0085, 0.9395)},
-    "wood": {(0.001, 100.0): (1.99, 0.0, 0.0047, 1.0718)},
-    "glass": {(0.1, 100.0): (6.31, 0.0, 0.0036, 1.3394)},
-    "ceiling_board": {(1.0, 100.0): (1.48, 0.0, 0.0011, 1.0750)},
-    "chipboard": {(1.0, 100.0): (2.58, 0.0, 0.0217, 0.7800)},
-    "plywood": {(1.0, 40.0): (2.71, 0.0, 0.33, 0.0)},
-    "marble": {(1.0, 60.0): (7.074, 0.0, 0.0055, 0.9262)},
-    "floorboard": {(50.0, 100.0): (3.66, 0.0, 0.0044, 1.3515)},
-    "vinyl_tile": {(1.0, 40.0): (3.62, 0.0, 0.0051, 0.8422)},
-    "carpet_tile": {(1.0, 40.0): (2.08, 0.0, 0.0009, 0.8200)},
-    "asphalt_concrete": {(1.0, 40.0): (4.83, 0.0, 0.0108, 1.3969)},
-    "metal": {(1.0, 100.0): (1.0, 0.0, 1e7, 0.0)},
-    "very_dry_ground": {(1.0, 10.0): (3.0, 0.0, 0.00015, 2.52)},
-    "medium_dry_ground": {(1.0, 10.0): (15.0, -0.1, 0.035, 1.63)},
-    "wet_ground": {(1.0, 10.0): (30.0, -0.4, 0.15, 1.30)},
-}
-
 
 @dataclass(frozen=True)
 class RadioMaterial:

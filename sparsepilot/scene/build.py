@@ -12,9 +12,9 @@ import shapely
 from ..cities import Place
 from ..config import SceneParams
 from ..errors import OSMFileError
+from ..frame import LocalFrame
 from .features import scene_features
 from .footprints import Footprints, footprints_from_raw
-from .frame import LocalFrame
 from .importer import footprints_from_scene_xml
 from .mesh import SceneMesh, mesh_from_parts
 from .osm import RawBuildings

@@ -20,7 +20,7 @@ from shapely.strtree import STRtree
 
 from ..config import SceneParams
 from ..errors import NoBuildingsError
-from .frame import LocalFrame
+from ..frame import LocalFrame
 from .heights import height_from_tags
 from .osm import RawBuildings
 

@@ -27,7 +27,7 @@ from shapely.geometry import LineString, MultiPolygon, Polygon
 from shapely.ops import polygonize, unary_union
 
 from ..errors import NoBuildingsError, OSMFileError, OSMUnavailableError
-from .frame import LocalFrame
+from ..frame import LocalFrame
 
 __all__ = [
     "OSM_SUFFIXES",

@@ -11,6 +11,7 @@ from ..artifacts import atomic_directory, read_manifest, sha256_file, write_mani
 from ..cities import Place
 from ..config import SceneParams
 from ..errors import OSMUnavailableError, SceneImportError
+from ..frame import LocalFrame
 from .build import (
     Scene,
     clip_raw_to_fetch_area,
@@ -19,7 +20,6 @@ from .build import (
     scene_params_for,
 )
 from .export import read_raw_buildings, write_raw_buildings, write_scene
-from .frame import LocalFrame
 from .osm import (
     OSM_DIR_ENV,
     RawBuildings,
