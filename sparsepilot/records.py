@@ -26,7 +26,8 @@ class StepRecord:
     probed_users: tuple[int, ...]  # user indices that reported
     reported_rss_dbm: tuple[float, ...]  # what they reported (noise, delay included) [dBm]
     distinct_cells: int  # cells probed at least once in the episode, this probe included
-    belief: np.ndarray  # [N_g, N_g, 3] the belief the action saw (after this probe)
+    belief: np.ndarray  # [N_g, N_g, 3] the belief after this probe (what a belief observation
+    #                     shows the action; a blind one shows the prior instead)
     best_rss_dbm: np.ndarray  # [N_u] hidden best RSS [dBm]
     serving: np.ndarray  # [N_u] index of the serving transmitter (UAVs, then BSs)
     coverage: float

@@ -49,7 +49,7 @@ def _episode(rng, method: str, city: str, seed: int, train_seed: int, coverage: 
             "coverage_gain": cov - initial, "initial_coverage": initial,
             "mean_rss_dbm": rss, "p10_rss_dbm": rss - 25, "reward": cov / 10 + rng.normal(),
             "fairness": float(np.clip(0.45 + cov / 200 + rng.normal(0, 0.05), 0, 1)),
-            "load_variance": float(abs(0.004 - cov / 25_000 + rng.normal(0, 3e-4))),
+            "load_variance": float(abs(250 - 2.5 * cov + rng.normal(0, 15))),  # [users^2]
             "measurements": measurements,
             "measurement_share": measurements / (N_USERS * HORIZON), "invalid": 0.0}
 

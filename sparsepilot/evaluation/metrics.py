@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..env.network import LOAD_USERS, jain_index, load_variance, state_from_serving, user_loads
+from ..env.network import LOAD_USERS, state_from_serving
 from ..methods import METHODS
 from ..records import EpisodeRecord
 from .stats import crossed_interval, t_interval
@@ -39,15 +39,13 @@ def episode_metrics(record: EpisodeRecord, threshold_dbm: float, percentile: flo
     ``distinct_cells``: probing cells probed at least once in the episode.
     """
     final = record.steps[-1]
-    state = state_from_serving(final.best_rss_dbm, final.serving, record.n_transmitters,
-                               threshold_dbm, percentile, floor_dbm=floor_dbm,
-                               load_users=load_users)
-    by_definition = {}
-    for users in LOAD_USERS:
-        loads = user_loads(final.best_rss_dbm, final.serving, record.n_transmitters,
-                           threshold_dbm, floor_dbm, users)
-        by_definition[f"fairness_{users}"] = jain_index(loads)
-        by_definition[f"load_variance_{users}"] = load_variance(loads)
+    states = {users: state_from_serving(final.best_rss_dbm, final.serving,
+                                        record.n_transmitters, threshold_dbm, percentile,
+                                        floor_dbm=floor_dbm, load_users=users)
+              for users in LOAD_USERS}
+    state = states[load_users]
+    by_definition = {f"{name}_{users}": getattr(states[users], name)
+                     for users in LOAD_USERS for name in ("fairness", "load_variance")}
     n_users, steps = len(record.users), len(record.steps)
     measurements = METHODS[record.method].measurements(record.probing_measurements, n_users,
                                                        steps)

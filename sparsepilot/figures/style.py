@@ -51,8 +51,7 @@ RC = {"font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9, "legend.fontsiz
       "axes.spines.right": False, "axes.grid": True, "axes.axisbelow": True,
       "grid.alpha": 0.3, "errorbar.capsize": 2.5, "pdf.fonttype": 42}
 #: Units for the metrics METRICS leaves without one: every axis names its unit.
-_UNITS = {"reward": "-", "fairness": "0-1", "load_variance": "(user share)²",
-          "measurements": "reports/episode"}
+_UNITS = {"reward": "-", "fairness": "0-1", "measurements": "reports/episode"}
 # The eval stage's columns may carry their unit ("coverage [%]"); figures use the bare key.
 _UNIT_SUFFIX = r"\s*\[[^\]]*\]$"
 
