@@ -93,6 +93,7 @@ sac:
   ent_coef: auto                    # paper
   train_city: raleigh               # paper
   seeds: [0, 1, 2]                  # ours: one model per seed; tables give the 95 % interval across them
+  checkpoint_every: 2000            # ours: steps between training checkpoints (taken at an episode's end); a rerun resumes from the last
 
 eval:
   episodes: 20                      # paper

@@ -334,6 +334,7 @@ class SACParams:
     train_city: Name
     seeds: Annotated[tuple[Index, ...], NonEmpty, AfterValidator(_distinct)]
     # one trained model per seed, every one evaluated
+    checkpoint_every: Count  # [steps] training state saved this often (agents/sac.py)
 
     @model_validator(mode="after")
     def _between_fields(self) -> SACParams:
