@@ -48,3 +48,7 @@ class RadioMapError(SparsePilotError):
 
 class ArtifactError(SparsePilotError):
     """An artifact is missing, corrupted, or stale."""
+
+
+class TaskFailedError(SparsePilotError):
+    """A stage's task could not finish: its worker died more often than it is retried."""

@@ -1,0 +1,345 @@
+"""Executors: a stage's tasks run serially, on local processes, or on a Ray cluster.
+
+A stage (training, evaluation, a UAV lattice, the fidelity study's maps) splits its work
+into tasks: a module-level function applied to one task value and to the stage's shared
+inputs (a scene, its BS maps, the parameters), returning its result to the driver, which
+alone writes artifacts. Tasks read no artifact written by another task and keep no state
+between calls, so every engine gives the same results in the same order:
+
+- :class:`SerialExecutor`: in the driver's process, one after the other;
+- :class:`ProcessExecutor`: ``jobs`` local worker processes (``--jobs N``);
+- :class:`RayExecutor`: Ray Core tasks on a cluster (``--ray``, ``--ray-address``), one
+  CPU each; the shared inputs go into Ray's object store once and each node fetches them
+  once, not once per task, and no shared file system is assumed between nodes.
+
+A task whose worker dies (killed, out of memory, a lost node) is run again, up to
+``max_retries`` times; its result does not depend on the attempt. A task that raises an
+exception is not retried: the exception is a bug or a bad input, and running it again
+would raise it again. Either way the stage fails with one error naming the task, before
+its driver writes anything.
+
+Ray is the cluster engine because its tasks are exactly this model (pure functions,
+results returned to the driver, an object store for inputs shared by many tasks, retries
+of tasks whose worker died) and it runs unchanged from one laptop to many nodes; the
+process pool covers one machine without the extra dependency.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import threading
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+from .errors import ConfigError, TaskFailedError
+
+__all__ = ["Executor", "SerialExecutor", "ProcessExecutor", "RayExecutor", "TaskFailedError",
+           "KillOnce", "executor_from", "EXECUTORS"]
+
+EXECUTORS = ("serial", "processes", "ray")
+
+
+@dataclass(frozen=True)
+class KillOnce:
+    """A fault to inject, for tests: the first attempt of the task named ``task`` kills its
+    own worker process (SIGKILL) ``after_s`` seconds into the task, or when it returns if
+    that comes first. ``marker`` (a file, created by that attempt) makes it happen once
+    across processes and retries; it must be on a file system the workers share."""
+
+    task: str
+    marker: Path
+    after_s: float = 0.2
+
+    def arm(self, name: str) -> Callable[[], None]:
+        """Start the fault for task ``name``; return what to call when the task returns."""
+        if name != self.task:
+            return lambda: None
+        try:
+            Path(self.marker).touch(exist_ok=False)
+        except FileExistsError:
+            return lambda: None
+        timer = threading.Timer(self.after_s, _kill_self)
+        timer.daemon = True
+        timer.start()
+        return _kill_self
+
+
+def _kill_self() -> None:
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def _call(fn: Callable[[Any, Any], Any], name: str, task: Any, shared: Any,
+          fault: KillOnce | None) -> Any:
+    finished = fault.arm(name) if fault else (lambda: None)
+    result = fn(task, shared)
+    finished()
+    return result
+
+
+# The process pool's workers receive the shared inputs once, through the pool's
+# initializer, and keep them here for the tasks they run (a worker serves one stage).
+_WORKER_SHARED: Any = None
+
+
+def _init_worker(shared: Any) -> None:
+    global _WORKER_SHARED
+    _WORKER_SHARED = shared
+    _one_thread()
+
+
+def _call_in_worker(fn, name, task, fault):
+    return _call(fn, name, task, _WORKER_SHARED, fault)
+
+
+def _one_thread() -> None:
+    """One torch thread per worker: the workers are the parallelism."""
+    try:
+        import torch
+    except ImportError:
+        return
+    torch.set_num_threads(1)
+
+
+Progress = Callable[[int], None]
+
+
+class Executor(Protocol):
+    """Runs ``fn(task, shared)`` for every task; returns the results in task order."""
+
+    kind: str
+    workers: int
+
+    def map(self, fn: Callable[[Any, Any], Any], tasks: Sequence[Any], *,
+            names: Sequence[str], shared: Any = None,
+            progress: Progress = lambda done: None) -> list[Any]:
+        """Run the tasks.
+
+        Parameters
+        ----------
+        fn
+            A module-level function ``fn(task, shared) -> result`` (picklable by reference).
+        tasks
+            One value per task; each is sent to its worker.
+        names
+            One name per task, unique, for progress and errors (e.g. "raleigh sparsepilot
+            seed 0").
+        shared
+            Inputs every task reads, sent once per worker.
+        progress
+            Called with the number of tasks done after each completes.
+
+        Raises
+        ------
+        TaskFailedError
+            If a task's worker died more than ``max_retries`` times.
+        Exception
+            What a task raised, as it raised it.
+        """
+        ...
+
+    def describe(self) -> dict[str, Any]:
+        """What a manifest records: the kind, the worker count (and Ray's address)."""
+        ...
+
+
+def _check(tasks: Sequence[Any], names: Sequence[str]) -> None:
+    if len(names) != len(tasks) or len(set(names)) != len(names):
+        raise ValueError("names must give each task one unique name")
+
+
+@dataclass(frozen=True)
+class SerialExecutor:
+    """Every task in the driver's process, in order (no retries: a death is the driver's)."""
+
+    kind: str = "serial"
+    workers: int = 1
+
+    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None):
+        _check(tasks, names)
+        results = []
+        for task in tasks:
+            results.append(fn(task, shared))
+            progress(len(results))
+        return results
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": self.kind, "workers": self.workers}
+
+
+@dataclass(frozen=True)
+class ProcessExecutor:
+    """``jobs`` local worker processes (started with ``spawn``: a fresh interpreter, so
+    neither torch's nor Embree's threads are forked). When a worker dies the pool breaks;
+    the tasks it had not finished are resubmitted to a new pool."""
+
+    jobs: int
+    max_retries: int = 2
+    fault: KillOnce | None = None
+    kind: str = "processes"
+
+    def __post_init__(self) -> None:
+        if self.jobs < 1:
+            raise ConfigError(f"--jobs {self.jobs} is invalid: give at least one worker.")
+
+    @property
+    def workers(self) -> int:
+        return self.jobs
+
+    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None):
+        _check(tasks, names)
+        results: dict[int, Any] = {}
+        deaths = [0] * len(tasks)
+        context = multiprocessing.get_context("spawn")
+        while len(results) < len(tasks):
+            todo = [i for i in range(len(tasks)) if i not in results]
+            with ProcessPoolExecutor(min(self.jobs, len(todo)), mp_context=context,
+                                     initializer=_init_worker, initargs=(shared,)) as pool:
+                futures = {pool.submit(_call_in_worker, fn, names[i], tasks[i], self.fault): i
+                           for i in todo}
+                broken = self._collect(futures, results, progress)
+            for i in broken:
+                deaths[i] += 1
+                if deaths[i] > self.max_retries:
+                    raise TaskFailedError(
+                        f"task {names[i]!r} failed: its worker process died "
+                        f"{deaths[i]} times (killed, or out of memory); nothing was "
+                        f"written. Run the stage again, with fewer --jobs if memory is short.")
+        return [results[i] for i in range(len(tasks))]
+
+    @staticmethod
+    def _collect(futures, results, progress) -> list[int]:
+        """Gather results until done or the pool breaks; the tasks left unfinished by a
+        broken pool (their worker, or a neighbour's, died)."""
+        pending, broken = set(futures), []
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for future in done:
+                try:
+                    results[futures[future]] = future.result()
+                except BrokenProcessPool:
+                    broken.append(futures[future])
+                    continue
+                except BaseException:
+                    for other in pending:
+                        other.cancel()
+                    raise
+                progress(len(results))
+        return sorted(broken)
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": self.kind, "workers": self.jobs}
+
+
+@dataclass(frozen=True)
+class RayExecutor:
+    """Ray Core tasks, one CPU each, on the cluster at ``address`` (``None``: the one
+    ``RAY_ADDRESS`` names, else a local one of ``jobs`` CPUs started here).
+
+    Every node needs this package installed (the same version): tasks are functions of
+    it, sent by reference.
+    """
+
+    address: str | None = None
+    jobs: int | None = None
+    max_retries: int = 2
+    fault: KillOnce | None = None
+    kind: str = "ray"
+
+    @property
+    def workers(self) -> int:
+        ray = self._ray()
+        return int(ray.cluster_resources().get("CPU", 1))
+
+    @staticmethod
+    def _import():
+        try:
+            import ray
+        except ImportError:
+            raise ConfigError("the Ray executor needs Ray: pip install 'sparsepilot[ray]' "
+                              "(or choose --jobs N for local processes).") from None
+        return ray
+
+    def _ray(self):
+        ray = self._import()
+        if not ray.is_initialized():
+            address = self.address or os.environ.get("RAY_ADDRESS")
+            kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
+                                      "configure_logging": False}
+            if address:
+                kwargs["address"] = address
+            else:
+                kwargs["num_cpus"] = self.jobs or os.cpu_count()
+            try:
+                ray.init(**kwargs)
+            except (ConnectionError, RuntimeError, ValueError) as exc:
+                raise ConfigError(f"cannot reach the Ray cluster at {address!r} ({exc}); "
+                                  f"start it with 'ray start --head' or fix --ray-address."
+                                  ) from None
+        return ray
+
+    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None):
+        _check(tasks, names)
+        ray = self._ray()
+        remote = ray.remote(num_cpus=1, max_retries=self.max_retries)(_call_with_one_thread)
+        shared_ref = ray.put(shared)
+        refs = [remote.options(name=names[i]).remote(fn, names[i], task, shared_ref,
+                                                     self.fault)
+                for i, task in enumerate(tasks)]
+        index = {ref: i for i, ref in enumerate(refs)}
+        results: dict[int, Any] = {}
+        pending = list(refs)
+        try:
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                for ref in done:
+                    results[index[ref]] = self._get(ray, ref, names[index[ref]])
+                    progress(len(results))
+        except BaseException:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+            raise
+        return [results[i] for i in range(len(tasks))]
+
+    def _get(self, ray, ref, name: str) -> Any:
+        try:
+            return ray.get(ref)
+        except ray.exceptions.RayTaskError as exc:
+            cause = exc.cause
+            raise (cause if isinstance(cause, BaseException) else exc) from None
+        except (ray.exceptions.WorkerCrashedError, ray.exceptions.NodeDiedError,
+                ray.exceptions.OutOfMemoryError, ray.exceptions.TaskUnschedulableError
+                ) as exc:
+            raise TaskFailedError(
+                f"task {name!r} failed: its Ray worker died {self.max_retries + 1} times "
+                f"({type(exc).__name__}); nothing was written. Run the stage again, or "
+                f"check the cluster's nodes with 'ray status'.") from None
+
+    def describe(self) -> dict[str, Any]:
+        ray = self._ray()
+        return {"kind": self.kind, "workers": self.workers,
+                "nodes": len([n for n in ray.nodes() if n.get("Alive")]),
+                "address": self.address or os.environ.get("RAY_ADDRESS") or "local"}
+
+
+def _call_with_one_thread(fn, name, task, shared, fault):
+    _one_thread()
+    return _call(fn, name, task, shared, fault)
+
+
+def executor_from(kind: str = "serial", jobs: int = 1, address: str | None = None,
+                  max_retries: int = 2) -> Executor:
+    """The executor of ``kind`` ("serial", "processes", "ray")."""
+    if kind == "serial":
+        return SerialExecutor()
+    if kind == "processes":
+        return ProcessExecutor(jobs, max_retries)
+    if kind == "ray":
+        RayExecutor._import()
+        return RayExecutor(address, jobs if jobs > 1 else None, max_retries)
+    raise ConfigError(f"executor kind {kind!r} is not one of {', '.join(EXECUTORS)}.")

@@ -1,0 +1,151 @@
+"""The executors: same results in task order, shared inputs, retries of dead workers,
+one error naming a task that cannot finish."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+from required import skip_or_fail
+
+from sparsepilot.errors import ConfigError, TaskFailedError
+from sparsepilot.executor import (
+    KillOnce,
+    ProcessExecutor,
+    RayExecutor,
+    SerialExecutor,
+    executor_from,
+)
+
+
+def square_plus(task: int, shared: dict) -> dict:
+    """A pure task: its value from the task and the shared inputs only."""
+    rng = np.random.default_rng(task)
+    return {"task": task, "value": task * task + shared["offset"],
+            "draw": float(rng.random()), "pid": os.getpid()}
+
+
+def slow_square(task: int, shared: dict) -> dict:
+    import time
+
+    time.sleep(0.5)
+    return square_plus(task, shared)
+
+
+def fails_on_three(task: int, shared: dict) -> int:
+    if task == 3:
+        raise ConfigError("task 3 is a bad input")
+    return task
+
+
+SHARED = {"offset": 7, "big": np.arange(100_000)}
+TASKS = list(range(6))
+NAMES = [f"t{i}" for i in TASKS]
+
+
+def _values(results):
+    return [(r["task"], r["value"], r["draw"]) for r in results]
+
+
+@pytest.fixture(scope="module")
+def ray_cluster():
+    try:
+        import ray
+    except ImportError:
+        skip_or_fail("ray is not installed (pip install 'sparsepilot[ray]')")
+    # The tasks are this module's functions: Ray's workers import it from here.
+    here = os.path.dirname(__file__)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
+             configure_logging=False, runtime_env={"env_vars": {"PYTHONPATH": here}})
+    yield ray
+    ray.shutdown()
+
+
+def _engines(ray_cluster=None):
+    engines = [SerialExecutor(), ProcessExecutor(2)]
+    if ray_cluster is not None:
+        engines.append(RayExecutor())
+    return engines
+
+
+def test_every_engine_gives_the_serial_results_in_order(ray_cluster):
+    serial = SerialExecutor().map(square_plus, TASKS, names=NAMES, shared=SHARED)
+    assert [r["value"] for r in serial] == [t * t + 7 for t in TASKS]
+    for engine in _engines(ray_cluster)[1:]:
+        done: list[int] = []
+        results = engine.map(square_plus, TASKS, names=NAMES, shared=SHARED,
+                             progress=done.append)
+        assert _values(results) == _values(serial), engine.kind
+        assert done == list(range(1, len(TASKS) + 1))
+
+
+def test_process_workers_are_other_processes():
+    results = ProcessExecutor(2).map(slow_square, TASKS, names=NAMES, shared=SHARED)
+    pids = {r["pid"] for r in results}
+    assert os.getpid() not in pids and len(pids) == 2
+
+
+def test_a_killed_process_worker_is_retried_with_the_same_result(tmp_path):
+    serial = SerialExecutor().map(slow_square, TASKS, names=NAMES, shared=SHARED)
+    fault = KillOnce("t2", tmp_path / "killed", after_s=0.1)
+    results = ProcessExecutor(2, fault=fault).map(slow_square, TASKS, names=NAMES,
+                                                   shared=SHARED)
+    assert (tmp_path / "killed").exists()  # the worker did die once
+    assert _values(results) == _values(serial)
+
+
+def test_a_killed_ray_worker_is_retried_with_the_same_result(ray_cluster, tmp_path):
+    serial = SerialExecutor().map(slow_square, TASKS, names=NAMES, shared=SHARED)
+    fault = KillOnce("t4", tmp_path / "killed", after_s=0.1)
+    results = RayExecutor(fault=fault).map(slow_square, TASKS, names=NAMES, shared=SHARED)
+    assert (tmp_path / "killed").exists()
+    assert _values(results) == _values(serial)
+
+
+@pytest.mark.parametrize("engine", ["processes", "ray"])
+def test_a_task_whose_retries_run_out_fails_naming_it(engine, request):
+    if engine == "ray":
+        request.getfixturevalue("ray_cluster")
+        executor = RayExecutor(max_retries=1, fault=_AlwaysKill("t1"))
+    else:
+        executor = ProcessExecutor(2, max_retries=1, fault=_AlwaysKill("t1"))
+    with pytest.raises(TaskFailedError, match=r"task 't1' failed: its .*died 2 times"):
+        executor.map(square_plus, TASKS, names=NAMES, shared=SHARED)
+
+
+class _AlwaysKill(KillOnce):
+    """Every attempt of the task dies when it returns (retries cannot save it)."""
+
+    def __init__(self, task: str) -> None:
+        super().__init__(task, marker=None)  # type: ignore[arg-type]
+
+    def arm(self, name):
+        from sparsepilot.executor import _kill_self
+
+        return _kill_self if name == self.task else (lambda: None)
+
+
+@pytest.mark.parametrize("engine", ["serial", "processes", "ray"])
+def test_a_task_that_raises_fails_the_map_with_its_error(engine, request):
+    if engine == "ray":
+        request.getfixturevalue("ray_cluster")
+    executor = {"serial": SerialExecutor, "processes": lambda: ProcessExecutor(2),
+                "ray": RayExecutor}[engine]()
+    with pytest.raises(ConfigError, match="task 3 is a bad input"):
+        executor.map(fails_on_three, TASKS, names=NAMES)
+
+
+def test_names_must_be_one_per_task_and_unique():
+    with pytest.raises(ValueError, match="unique name"):
+        SerialExecutor().map(square_plus, [1, 2], names=["a", "a"], shared=SHARED)
+
+
+def test_executor_from_names_and_bad_kinds():
+    assert executor_from().describe() == {"kind": "serial", "workers": 1}
+    assert executor_from("processes", jobs=3).describe() == {"kind": "processes",
+                                                             "workers": 3}
+    with pytest.raises(ConfigError, match="'cluster' is not one of serial, processes, ray"):
+        executor_from("cluster")
+    with pytest.raises(ConfigError, match="--jobs 0 is invalid"):
+        executor_from("processes", jobs=0)
