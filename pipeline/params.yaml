@@ -111,3 +111,9 @@ studies:                            # SPEC section 7; each study's points (ours 
   motivation_cities: [raleigh, atlanta, boston]  # paper
   fidelity_samples: [100000, 1000000, 10000000]  # SPEC section 8, plus converged mode
   fidelity_cities: [raleigh]        # ours: 10M-sample maps cost ~1 s each
+
+executor:                           # ours: how stages run their tasks; changes no result
+  kind: processes                   # serial, processes (local) or ray (a cluster)
+  jobs: 2                           # local worker processes (or CPUs of a local Ray cluster)
+  address: ""                       # Ray: "" = $RAY_ADDRESS, else a local cluster
+  max_retries: 2                    # reruns of a task whose worker died

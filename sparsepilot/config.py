@@ -54,6 +54,7 @@ __all__ = [
     "SACParams",
     "EvalParams",
     "StudiesParams",
+    "ExecutorParams",
     "Params",
     "AntennaPattern",
     "Polarization",
@@ -366,6 +367,17 @@ class StudiesParams:
     fidelity_cities: Names
 
 
+@_section("executor")
+class ExecutorParams:
+    """How the stages run their tasks (:mod:`sparsepilot.executor`); no result depends on
+    it, so no stage's DVC parameters, manifest hash or run name includes it."""
+
+    kind: Literal["serial", "processes", "ray"]  # executor.EXECUTORS
+    jobs: Count  # local worker processes (kind processes); CPUs of a local Ray cluster
+    address: str  # a Ray cluster ("" : $RAY_ADDRESS, else a local one)
+    max_retries: Index  # reruns of a task whose worker died
+
+
 @_section(None)
 class Params:
     """All parameters of the pipeline, one attribute per ``params.yaml`` section."""
@@ -380,6 +392,7 @@ class Params:
     sac: SACParams
     eval: EvalParams
     studies: StudiesParams
+    executor: ExecutorParams
 
     @model_validator(mode="after")
     def _between_sections(self) -> Params:
