@@ -2,12 +2,20 @@
 
 Queries go straight to embreex (``EmbreeScene.run``), batched, float32; occlusion tests
 of finite segments use ``query="OCCLUDED"`` with per-ray distances (trimesh's
-``intersects_any`` would ignore the segment's length).
+``intersects_any`` would ignore the segment's length). Embree releases the GIL while it
+traces, so a large batch is cut into contiguous slices traced by a few threads at once
+(``SPARSEPILOT_RAY_THREADS``, default: the CPUs this process may use, at most 8) and
+put back together in order: the answer is the same as one thread's.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import os
+import threading
+from collections import deque
+from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -20,6 +28,56 @@ __all__ = ["SceneGeometry", "SURFACE_OFFSET_M", "geometry_from_scene"]
 
 #: Rays leaving a surface start this far off it [m], against self-intersection.
 SURFACE_OFFSET_M = 2e-3
+# Batches smaller than this many rays per thread are traced in the caller's thread.
+_RAYS_PER_THREAD = 8_192
+# cast_slices: slices of at least this many rays, at most this many slices per thread.
+_SLICE_RAYS, _SLICES_PER_THREAD = 8_192, 4
+# Queries of the indoor mask with at least this many points are remembered (a grid's
+# cells: every map of a scene asks for the same mask); the last few are kept.
+_MEMO_MIN_POINTS, _MEMO_SIZE = 1_024, 2
+
+
+def ray_threads() -> int:
+    """Threads that share a batch of rays: ``SPARSEPILOT_RAY_THREADS`` or the CPUs this
+    process may run on (at most 8)."""
+    value = os.environ.get("SPARSEPILOT_RAY_THREADS", "")
+    if value.strip():
+        return max(1, int(value))
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cpus = os.cpu_count() or 1
+    return max(1, min(cpus, 8))
+
+
+_POOL: dict[str, object] = {}
+_POOL_LOCK, _MEMO_LOCK = threading.Lock(), threading.Lock()
+
+
+def _pool(threads: int) -> ThreadPoolExecutor:
+    """The process's tracing threads (a forked child makes its own)."""
+    with _POOL_LOCK:
+        if _POOL.get("pid") != os.getpid() or _POOL.get("threads") != threads:
+            _POOL.update(pid=os.getpid(), threads=threads,
+                         pool=ThreadPoolExecutor(threads, thread_name_prefix="embree"))
+        return _POOL["pool"]
+
+
+def split_run(scene, origins: np.ndarray, directions: np.ndarray, **kwargs):
+    """``scene.run`` on contiguous float32 rays, split over :func:`ray_threads`."""
+    n = len(origins)
+    threads = min(ray_threads(), n // _RAYS_PER_THREAD)
+    if threads <= 1:
+        return scene.run(origins, directions, **kwargs)
+    bounds = np.linspace(0, n, threads + 1).astype(np.int64)
+    dists = kwargs.pop("dists", None)
+    futures = [_pool(threads).submit(scene.run, origins[a:b], directions[a:b], **kwargs,
+                                     **({} if dists is None else {"dists": dists[a:b]}))
+               for a, b in zip(bounds[:-1], bounds[1:])]
+    parts = [f.result() for f in futures]
+    if isinstance(parts[0], dict):
+        return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    return np.concatenate([np.asarray(p) for p in parts])
 
 
 @dataclass(frozen=True, eq=False)
@@ -42,6 +100,7 @@ class SceneGeometry:
     materials: tuple[RadioMaterial, ...]
     content_hash: str = ""
     scene_xml: str = ""  # the Sionna/Mitsuba XML of the same scene, for the Sionna engine
+    _indoor_memo: list = field(default_factory=list, init=False, repr=False, compare=False)
 
     @classmethod
     def from_mesh(cls, mesh: SceneMesh, ground: RadioMaterial, building: RadioMaterial,
@@ -71,13 +130,82 @@ class SceneGeometry:
         TriangleMesh(bvh, self.vertices[self.faces].astype(np.float32))
         return bvh
 
+    @cached_property
+    def triangle_material(self) -> np.ndarray:  # [n_f] int32, contiguous, read-only
+        """``material_index`` as the compiled kernels read it."""
+        index = np.ascontiguousarray(self.material_index, np.int32)
+        index.setflags(write=False)
+        return index
+
+    def cast(self, origins: np.ndarray, directions: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray]:
+        """Embree's first hit along rays given as contiguous float32 ``[n, 3]`` arrays:
+        ``(tfar, triangle)``, float32 and int32 as Embree returns them, triangle -1 on
+        a miss (where ``tfar`` is meaningless)."""
+        if len(origins) == 0:
+            return np.zeros(0, np.float32), np.zeros(0, np.int32)
+        out = split_run(self.scene, origins, directions, output=1)
+        return out["tfar"], out["primID"]
+
+    def cast_slices(self, origins: np.ndarray, directions: np.ndarray
+                    ) -> Iterator[tuple[int, int, np.ndarray, np.ndarray]]:
+        """:meth:`cast` in consecutive slices ``(start, stop, tfar, triangle)``, yielded
+        in order as they are ready.
+
+        The tracing threads (all but one of :func:`ray_threads`) take slices off a
+        queue; so does the caller's thread whenever the next slice in order is not
+        ready, so that it traces instead of waiting and works on each slice (between
+        the ``yield``s) while the others trace. One slice, traced here, with one thread.
+        """
+        n = len(origins)
+        threads = ray_threads()
+        slices = min(n // _SLICE_RAYS, _SLICES_PER_THREAD * threads)
+        if threads <= 1 or slices <= 1:
+            yield (0, n, *self.cast(origins, directions))
+            return
+        bounds = np.linspace(0, n, slices + 1).astype(np.int64).tolist()
+        todo = deque(range(slices))
+        done: list = [None] * slices
+        ready = [threading.Event() for _ in range(slices)]
+
+        def trace_one() -> bool:
+            try:
+                i = todo.popleft()
+            except IndexError:
+                return False
+            a, b = bounds[i], bounds[i + 1]
+            try:
+                done[i] = self.scene.run(origins[a:b], directions[a:b], output=1)
+            except BaseException as exc:  # handed to the caller's thread
+                done[i] = exc
+            ready[i].set()
+            return True
+
+        def work() -> None:
+            while trace_one():
+                pass
+
+        helpers = [_pool(threads - 1).submit(work) for _ in range(threads - 1)]
+        try:
+            for i in range(slices):
+                while not ready[i].is_set():
+                    if not trace_one():
+                        ready[i].wait()
+                if isinstance(done[i], BaseException):
+                    raise done[i]
+                yield bounds[i], bounds[i + 1], done[i]["tfar"], done[i]["primID"]
+        finally:
+            todo.clear()
+            for helper in helpers:  # none still reads the caller's arrays
+                helper.result()
+
     def intersect(self, origins: np.ndarray, directions: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray]:
         """First hit along rays: ``(t [m], triangle)``, ``(inf, -1)`` on a miss."""
         if len(origins) == 0:
             return np.zeros(0), np.zeros(0, np.int64)
-        out = self.scene.run(np.ascontiguousarray(origins, np.float32),
-                             np.ascontiguousarray(directions, np.float32), output=1)
+        out = split_run(self.scene, np.ascontiguousarray(origins, np.float32),
+                   np.ascontiguousarray(directions, np.float32), output=1)
         prim = out["primID"].astype(np.int64)
         t = np.where(prim >= 0, out["tfar"].astype(np.float64), np.inf)
         return t, prim
@@ -89,13 +217,33 @@ class SceneGeometry:
         delta = targets - origins
         dist = np.linalg.norm(delta, axis=1)
         d = delta / np.maximum(dist, 1e-12)[:, None]
-        hit = self.scene.run(np.ascontiguousarray(origins, np.float32),
-                             np.ascontiguousarray(d, np.float32), query="OCCLUDED",
-                             dists=np.ascontiguousarray(dist, np.float32))
+        hit = split_run(self.scene, np.ascontiguousarray(origins, np.float32),
+                   np.ascontiguousarray(d, np.float32), query="OCCLUDED",
+                   dists=np.ascontiguousarray(dist, np.float32))
         return np.asarray(hit) >= 0
 
     def indoor_mask(self, points: np.ndarray) -> np.ndarray:  # [n] bool
-        """Whether each point lies under (or on) a building surface, inside a footprint."""
+        """Whether each point lies under (or on) a building surface, inside a footprint.
+
+        Large queries are remembered (each map of a scene asks for its grid's cells):
+        the last few point sets and their answers; the answer is a fresh array either
+        way.
+        """
+        points = np.asarray(points)
+        if len(points) < _MEMO_MIN_POINTS:
+            return self._indoor(points)
+        memo = self._indoor_memo
+        with _MEMO_LOCK:
+            known = next((mask for seen, mask in memo if seen.shape == points.shape
+                          and np.array_equal(seen, points)), None)
+        if known is None:
+            known = self._indoor(points)
+            with _MEMO_LOCK:
+                memo.insert(0, (np.array(points), known))
+                del memo[_MEMO_SIZE:]
+        return known.copy()
+
+    def _indoor(self, points: np.ndarray) -> np.ndarray:
         top = np.column_stack([points[:, :2], np.full(len(points), 5000.0)])
         down = np.tile([0.0, 0.0, -1.0], (len(points), 1))
         t, prim = self.intersect(top, down)

@@ -104,9 +104,15 @@ class RadioGrid:
         return -self.half_size_m + (np.arange(self.n) + 0.5) * self.cell_size_m
 
     def cell_points(self) -> np.ndarray:  # [n * n, 3], row-major over [iy, ix]
-        """Cell centres at the grid height."""
+        """Cell centres at the grid height (a fresh copy of the grid's own)."""
+        return self._cell_points.copy()
+
+    @cached_property
+    def _cell_points(self) -> np.ndarray:
         y, x = np.meshgrid(self.centers, self.centers, indexing="ij")
-        return np.column_stack([x.ravel(), y.ravel(), np.full(x.size, self.height_m)])
+        points = np.column_stack([x.ravel(), y.ravel(), np.full(x.size, self.height_m)])
+        points.setflags(write=False)
+        return points
 
     def flat_index(self, xy: np.ndarray) -> np.ndarray:  # [m] int64, -1 outside
         """Flat cell index ``iy * n + ix`` of points ``xy`` [m, 2]; -1 outside the region."""

@@ -25,6 +25,7 @@ deterministic, agree ray for ray.
 
 from __future__ import annotations
 
+import threading
 from functools import lru_cache
 
 import numpy as np
@@ -33,7 +34,8 @@ from ..config import RadioParams
 from .antenna import field_world, rotation_matrix
 from .geometry import SURFACE_OFFSET_M, SceneGeometry
 from .grid import RadioGrid
-from .interaction import reflect, surface_coefficients, transmit
+from .interaction import slab_tables
+from .kernels import settle, trace_slice
 from .transmitter import Transmitter
 
 __all__ = ["fibonacci_directions", "paper_path_gain"]
@@ -58,65 +60,102 @@ def fibonacci_directions(n: int) -> np.ndarray:  # [n, 3], read-only
 
 
 @lru_cache(maxsize=8)
-def _initial_field(n: int, pattern: str, orientation: tuple[float, float, float],
-                   polarization: str) -> np.ndarray:  # [n, 3] complex, read-only
-    e = field_world(fibonacci_directions(n), pattern, rotation_matrix(*orientation),
-                    polarization)
-    e.setflags(write=False)
-    return e
+def _initial_rays(n: int, pattern: str, orientation: tuple[float, float, float],
+                  polarization: str, downwards: bool
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The first generation's directions (float64 and float32) and fields, all of the
+    lattice or only the rays that leave downwards. Private and never written (left
+    writable: numba compiles read-only arrays as another type)."""
+    d = fibonacci_directions(n)
+    e = field_world(d, pattern, rotation_matrix(*orientation), polarization)
+    if downwards:
+        down = np.flatnonzero(d[:, 2] < 0)
+        d, e = d[down], e[down]
+    rays = (np.array(d), np.ascontiguousarray(d, np.float32), np.ascontiguousarray(e))
+    return rays
+
+
+class _Buffers(threading.local):
+    """Two generations of rays and a deposit buffer, reused between maps (per thread)."""
+
+    def __init__(self) -> None:
+        self.size, self.cells = 0, 0
+
+    def get(self, n: int, cells: int):
+        if n > self.size:
+            self.size = n
+            self.rays = [(np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3), complex),
+                          np.empty((n, 3), np.float32), np.empty((n, 3), np.float32))
+                         for _ in range(2)]
+        if cells != self.cells:
+            self.cells, self.acc = cells, np.empty(cells)
+        return self.rays, self.acc
+
+
+_BUFFERS = _Buffers()
+_NO_DRAWS = np.zeros(0)
 
 
 def paper_path_gain(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
                     radio: RadioParams, seed: int, samples: int | None = None
                     ) -> tuple[np.ndarray, dict[str, int]]:
-    """Monte-Carlo path gain ``[n_y, n_x]`` (linear) and ray statistics."""
+    """Monte-Carlo path gain ``[n_y, n_x]`` (linear) and ray statistics.
+
+    Embree casts each depth's rays in one batch, in slices over the tracing threads
+    (:meth:`SceneGeometry.cast_slices`); the work between two casts is compiled
+    (:func:`.kernels.trace_slice`), and runs on each slice while the next is traced.
+    The draws come from ``numpy.random.Generator(seed)``, one per ray that hits the
+    scene, in ray order.
+    """
     n = samples or radio.samples_per_tx
     rng = np.random.default_rng(seed)
     wavelength = 299_792_458.0 / radio.carrier_frequency_hz
     weight = 4 * np.pi / n * (wavelength / (4 * np.pi)) ** 2 / grid.cell_area_m2
-    d = fibonacci_directions(n)
-    e = _initial_field(n, tx.pattern, tx.orientation, tx.polarization)
-    o = np.broadcast_to(np.asarray(tx.position, np.float64), (n, 3))
+    # Rays leaving upwards from above every building and the plane meet nothing.
+    downwards = bool(tx.position[2] > max(geometry.top_z, grid.height_m))
+    d0, d0_32, e0 = _initial_rays(n, tx.pattern, tuple(tx.orientation), tx.polarization,
+                                  downwards)
+    m = len(d0)
+    (current, following), acc = _BUFFERS.get(m, grid.n * grid.n)
+    o, _, _, o32, _ = current
+    o[:m] = np.asarray(tx.position, np.float64)
+    o32[:m] = o[:m]
+    o, d, e, o32, d32 = o[:m], d0, e0, o32[:m], d0_32
+    normals, material = geometry.normals, geometry.triangle_material
+    tables = slab_tables(geometry.materials, radio.carrier_frequency_hz)
     gain = np.zeros(grid.n * grid.n)
     stats = {"rays": n, "segments": 0, "deposits": 0}
-    if tx.position[2] > max(geometry.top_z, grid.height_m):
-        # Rays leaving upwards from above every building and the plane meet nothing.
-        down = np.flatnonzero(d[:, 2] < 0)
-        o, d, e = o[down], d[down], e[down]
+    deposited = False
     for depth in range(radio.max_depth + 1):
-        t_hit, prim = geometry.intersect(o, d)
         stats["segments"] += len(o)
-        if depth > 0 or radio.los:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t_plane = (grid.height_m - o[:, 2]) / d[:, 2]
-            crossing = np.flatnonzero((t_plane > 0) & (t_plane < t_hit))
-            dc = d[crossing]
-            cell = grid.flat_index(o[crossing] + t_plane[crossing, None] * dc)
-            inside = cell >= 0
-            ec = e[crossing]
-            power = (ec.real ** 2 + ec.imag ** 2).sum(axis=1) / np.abs(dc[:, 2])
-            gain += np.bincount(cell[inside], weights=power[inside] * weight,
-                                minlength=gain.size)
-            stats["deposits"] += int(inside.sum())
-        keep = np.flatnonzero(prim >= 0)
-        if depth == radio.max_depth or len(keep) == 0:
+        last = depth == radio.max_depth
+        deposit = depth > 0 or radio.los
+        # The first depth that deposits adds to the zeros of gain; later ones in a
+        # buffer added to it after (the sums numpy's bincount formed, in that order).
+        into = gain
+        if deposited:
+            into = acc
+            acc[:] = 0.0
+        o_out, d_out, e_out, o32_out, d32_out = following
+        front, back = 0, len(o_out)
+        for a, b, tfar, prim in geometry.cast_slices(o32, d32):
+            # One draw per ray that hits, in ray order (slice by slice: the same stream).
+            hits = 0 if last else int(np.count_nonzero(prim >= 0))
+            u = rng.random(hits) if hits else _NO_DRAWS
+            count, front, back = trace_slice(
+                o[a:b], d[a:b], e[a:b], tfar, prim, deposit, grid.height_m,
+                grid.half_size_m, grid.cell_size_m, grid.n, weight, into, u, normals,
+                material, tables, radio.specular_reflection, radio.refraction,
+                SURFACE_OFFSET_M, o_out, d_out, e_out, front, back)
+            stats["deposits"] += count
+        if deposited:
+            gain += acc
+        deposited = deposited or deposit
+        if last:
             break
-        o, d, e, t_hit, prim = o[keep], d[keep], e[keep], t_hit[keep], prim[keep]
-        c = surface_coefficients(geometry, prim, d, radio.carrier_frequency_hz)
-        p_reflect = c.reflectance if radio.specular_reflection else np.zeros(len(d))
-        p_refract = c.transmittance if radio.refraction else np.zeros(len(d))
-        total = p_reflect + p_refract
-        pr = np.divide(p_reflect, total, out=np.zeros_like(total), where=total > 0)
-        u = rng.random(len(d))
-        reflected = np.flatnonzero((u < pr) & (total > 0))
-        refracted = np.flatnonzero((u >= pr) & (total > 0) & (pr < 1))
-        hit = o + t_hit[:, None] * d
-        c_r, c_t = c.take(reflected), c.take(refracted)
-        e_r, d_r = reflect(e[reflected], d[reflected], c_r)
-        e_t = transmit(e[refracted], d[refracted], c_t)
-        e = np.concatenate([e_r / np.sqrt(pr[reflected])[:, None],
-                            e_t / np.sqrt(1.0 - pr[refracted])[:, None]])
-        d = np.concatenate([d_r / np.linalg.norm(d_r, axis=1, keepdims=True), d[refracted]])
-        o = np.concatenate([hit[reflected] + SURFACE_OFFSET_M * c_r.normal,
-                            hit[refracted] - SURFACE_OFFSET_M * c_t.normal])
+        m = settle(o_out, d_out, e_out, o32_out, d32_out, front, back)
+        if m == 0:
+            break
+        o, d, e, o32, d32 = o_out[:m], d_out[:m], e_out[:m], o32_out[:m], d32_out[:m]
+        current, following = following, current
     return gain.reshape(grid.shape), stats

@@ -1,0 +1,262 @@
+"""Compiled per-ray work between the Embree casts (numba, cached on disk).
+
+The paper estimator casts one batch of rays per depth with Embree; everything between
+two casts runs here, one ray at a time, with no Python objects: the crossing of the
+measurement plane and the deposit into its cell, the surface's TE/TM coefficients
+(tabulated slab coefficients, :func:`.interaction.slab_tables`), the field's update on
+reflection or refraction, the reflect/refract draw with its reweighting, and the
+compaction of the rays that go on into the next generation's arrays (float64, plus the
+float32 copies Embree reads).
+
+The arithmetic follows the numpy implementation it replaces operation for operation:
+sums of three terms left to right, complex products as numpy's SIMD loop forms them
+(with a fused multiply-add, :func:`_cmul`), complex over real as a product with the
+reciprocal. One exception, for speed: the reflect/refract probabilities take
+``|z|^2 = re^2 + im^2`` where numpy went through ``|z|`` (:func:`_abs2`). The same rays
+take the same paths and reach the same cells; the maps agree with the numpy estimator's
+to float rounding (1e-14 relative on the shared scenes; ``tests/test_kernels.py``).
+
+Compiled once per machine: ``cache=True`` keeps the machine code next to this file
+(``__pycache__``); the first call after an install or an edit pays the compile.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from llvmlite import ir
+from numba import njit, types
+from numba.core.extending import intrinsic
+
+__all__ = ["trace_slice", "settle"]
+
+_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+
+@intrinsic
+def _fma(typingctx, a, b, c):
+    """``a * b + c`` rounded once (LLVM's fma: the instruction where the CPU has it)."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        d = ir.DoubleType()
+        fn = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d, d, d]))
+        return builder.call(fn, args)
+
+    return sig, codegen
+
+
+@njit(inline="always", **_JIT)
+def _cmul(a, b):
+    """``a * b`` as numpy's complex multiply loop forms it."""
+    return complex(_fma(a.real, b.real, -(a.imag * b.imag)),
+                   _fma(a.real, b.imag, a.imag * b.real))
+
+
+@njit(inline="always", **_JIT)
+def _abs2(z):
+    """``|z|^2``. (numpy's ``np.abs(z) ** 2`` goes through ``larger * sqrt(1 + (smaller /
+    larger)^2)``, a few ulp away and a third of the kernel's time where copied.)"""
+    return z.real * z.real + z.imag * z.imag
+
+
+@njit(inline="always", **_JIT)
+def _lerp(table, i, c, g, f):
+    a, b = table[i, c], table[i + 1, c]
+    return complex(a.real * g, a.imag * g) + complex(b.real * f, b.imag * f)
+
+
+@njit(inline="always", **_JIT)
+def _coefficients(table, cos_theta):
+    """``(r_te, r_tm, t_te, t_tm)`` interpolated in an ``[m, 4]`` table over cos(theta)."""
+    x = cos_theta * float(table.shape[0] - 1)
+    i = min(int(x), table.shape[0] - 2)
+    f = x - i
+    g = 1.0 - f
+    return (_lerp(table, i, 0, g, f), _lerp(table, i, 1, g, f), _lerp(table, i, 2, g, f),
+            _lerp(table, i, 3, g, f))
+
+
+@njit(inline="always", **_JIT)
+def _frame(normal, dx, dy, dz):
+    """The normal facing the wave, cos(theta) and the TE unit vector ``s``."""
+    nx, ny, nz = normal[0], normal[1], normal[2]
+    facing = nx * dx + ny * dy + nz * dz
+    if facing > 0.0:  # -sign(facing), a grazing hit (0) keeps the normal
+        nx, ny, nz = -nx, -ny, -nz
+    cos_theta = -(nx * dx + ny * dy + nz * dz)
+    cos_theta = min(max(cos_theta, 0.0), 1.0)
+    sx, sy, sz = dy * nz - dz * ny, dz * nx - dx * nz, dx * ny - dy * nx
+    norm = math.sqrt(sx * sx + sy * sy + sz * sz)
+    if not norm > 1e-9:  # normal incidence: TE is any direction in the surface
+        bx, by = (1.0, 0.0) if abs(nx) < 0.9 else (0.0, 1.0)
+        sx, sy, sz = ny * 0.0 - nz * by, nz * bx - nx * 0.0, nx * by - ny * bx
+        norm = math.sqrt(sx * sx + sy * sy + sz * sz)
+    return nx, ny, nz, cos_theta, sx / norm, sy / norm, sz / norm
+
+
+@njit(inline="always", **_JIT)
+def _project(e0, e1, e2, ax, ay, az):
+    """``e . a`` for a complex field and a real vector, summed left to right."""
+    return complex(e0.real * ax + e1.real * ay + e2.real * az,
+                   e0.imag * ax + e1.imag * ay + e2.imag * az)
+
+
+@njit(inline="always", **_JIT)
+def _combine(a, b, sx, sy, sz, px, py, pz, scale, out, k):
+    """``out[k] = (a s + b p) * scale`` componentwise."""
+    out[k, 0] = complex((a.real * sx + b.real * px) * scale, (a.imag * sx + b.imag * px) * scale)
+    out[k, 1] = complex((a.real * sy + b.real * py) * scale, (a.imag * sy + b.imag * py) * scale)
+    out[k, 2] = complex((a.real * sz + b.real * pz) * scale, (a.imag * sz + b.imag * pz) * scale)
+
+
+@njit(**_JIT)
+def _deposit(o, d, e, tfar, prim, plane_z, half, cell, n_side, weight, acc):
+    """Add each ray's crossing of the plane (before its hit) to the cell it crosses."""
+    count = 0
+    for i in range(o.shape[0]):
+        t_hit = np.float64(tfar[i]) if prim[i] >= 0 else np.inf
+        dz = d[i, 2]
+        t = (plane_z - o[i, 2]) / dz
+        if not (t > 0.0 and t < t_hit):
+            continue
+        x = o[i, 0] + t * d[i, 0]
+        y = o[i, 1] + t * d[i, 1]
+        # The region is closed: its upper edge belongs to the last cell (as in Sionna).
+        fx = n_side - 1.0 if x == half else math.floor((x + half) / cell)
+        fy = n_side - 1.0 if y == half else math.floor((y + half) / cell)
+        if not (0.0 <= fx < n_side and 0.0 <= fy < n_side):
+            continue
+        e0, e1, e2 = e[i, 0], e[i, 1], e[i, 2]
+        power = (e0.real * e0.real + e0.imag * e0.imag) + \
+            (e1.real * e1.real + e1.imag * e1.imag) + (e2.real * e2.real + e2.imag * e2.imag)
+        acc[int(fy) * n_side + int(fx)] += power / abs(dz) * weight
+        count += 1
+    return count
+
+
+@njit(**_JIT)
+def _settle(a, front, back, end):
+    """Rows ``back..end-1`` of ``a``, reversed, moved to start at row ``front``."""
+    count = end - back
+    if back >= front + count:  # apart: one pass
+        for r in range(count):
+            for c in range(a.shape[1]):
+                a[front + r, c] = a[end - 1 - r, c]
+        return
+    lo, hi = back, end - 1
+    while lo < hi:
+        for c in range(a.shape[1]):
+            a[lo, c], a[hi, c] = a[hi, c], a[lo, c]
+        lo += 1
+        hi -= 1
+    if back != front:
+        for r in range(count):
+            for c in range(a.shape[1]):
+                a[front + r, c] = a[back + r, c]
+
+
+@njit(**_JIT)
+def trace_slice(o, d, e, tfar, prim, deposit, plane_z, half, cell, n_side, weight, acc,
+                u, normals, material, tables, specular, refraction, offset,
+                o_out, d_out, e_out, front, back):
+    """One depth of the paper estimator for consecutive rays, after their cast.
+
+    A depth's rays may come in several slices, in order (the next slice is traced while
+    this one runs); ``front`` and ``back`` carry the next generation's ends over.
+
+    Parameters
+    ----------
+    o, d, e
+        The rays' origins, unit directions ``[m, 3]`` and fields ``[m, 3]`` (complex).
+    tfar, prim
+        Embree's answer for each ray (float32 distance, int32 triangle, -1 on a miss).
+    deposit
+        Whether this depth's plane crossings count (line of sight only with ``los``).
+    plane_z, half, cell, n_side, weight, acc
+        The grid and the weight of a crossing; crossings are added to ``acc`` [n * n].
+    u
+        One uniform draw per ray that hits the scene, in ray order; empty where this
+        depth is the last (no next generation).
+    normals, material, tables
+        Unit normal and material of each triangle, slab tables ``[materials, m, 4]``
+        (:func:`.interaction.slab_tables`).
+    specular, refraction, offset
+        The mechanisms, and how far off the surface the next rays start [m].
+    o_out, d_out, e_out, front, back
+        The next generation: reflected rays are written forward from row ``front``,
+        refracted ones backward from row ``back - 1`` (:func:`settle` puts them after
+        the reflected ones, in ray order).
+
+    Returns
+    -------
+    (deposits, front, back)
+    """
+    deposits = 0
+    if deposit:
+        deposits = _deposit(o, d, e, tfar, prim, plane_z, half, cell, n_side, weight, acc)
+    if u.shape[0] == 0:
+        return deposits, front, back
+    j = 0
+    for i in range(o.shape[0]):
+        p = prim[i]
+        if p < 0:
+            continue
+        dx, dy, dz = d[i, 0], d[i, 1], d[i, 2]
+        nx, ny, nz, cos_theta, sx, sy, sz = _frame(normals[p], dx, dy, dz)
+        r_te, r_tm, t_te, t_tm = _coefficients(tables[material[p]], cos_theta)
+        p_reflect = _abs2(r_te) + _abs2(r_tm) if specular else 0.0
+        p_refract = _abs2(t_te) + _abs2(t_tm) if refraction else 0.0
+        total = p_reflect + p_refract
+        pr = p_reflect / total if total > 0.0 else 0.0
+        draw = u[j]
+        j += 1
+        if not total > 0.0:
+            continue
+        reflected = draw < pr
+        if not reflected and not pr < 1.0:
+            continue
+        e0, e1, e2 = e[i, 0], e[i, 1], e[i, 2]
+        e_s = _project(e0, e1, e2, sx, sy, sz)
+        px, py, pz = sy * dz - sz * dy, sz * dx - sx * dz, sx * dy - sy * dx
+        e_p = _project(e0, e1, e2, px, py, pz)
+        t = np.float64(tfar[i])
+        hx, hy, hz = o[i, 0] + t * dx, o[i, 1] + t * dy, o[i, 2] + t * dz
+        if reflected:
+            c = 2.0 * cos_theta
+            ox, oy, oz = dx + c * nx, dy + c * ny, dz + c * nz
+            qx, qy, qz = sy * oz - sz * oy, sz * ox - sx * oz, sx * oy - sy * ox
+            _combine(_cmul(r_te, e_s), _cmul(r_tm, e_p), sx, sy, sz, qx, qy, qz,
+                     1.0 / math.sqrt(pr), e_out, front)
+            norm = math.sqrt(ox * ox + oy * oy + oz * oz)
+            d_out[front, 0], d_out[front, 1], d_out[front, 2] = ox / norm, oy / norm, oz / norm
+            o_out[front, 0] = hx + offset * nx
+            o_out[front, 1] = hy + offset * ny
+            o_out[front, 2] = hz + offset * nz
+            front += 1
+        else:
+            back -= 1
+            _combine(_cmul(t_te, e_s), _cmul(t_tm, e_p), sx, sy, sz, px, py, pz,
+                     1.0 / math.sqrt(1.0 - pr), e_out, back)
+            d_out[back, 0], d_out[back, 1], d_out[back, 2] = dx, dy, dz
+            o_out[back, 0] = hx - offset * nx
+            o_out[back, 1] = hy - offset * ny
+            o_out[back, 2] = hz - offset * nz
+    return deposits, front, back
+
+
+@njit(**_JIT)
+def settle(o_out, d_out, e_out, o32, d32, front, back):
+    """The next generation in order (reflected rays, then refracted ones), with the
+    float32 copies for Embree; returns its size."""
+    end = o_out.shape[0]
+    for a in (o_out, d_out):
+        _settle(a, front, back, end)
+    _settle(e_out, front, back, end)
+    m = front + end - back
+    for r in range(m):
+        for c in range(3):
+            o32[r, c] = np.float32(o_out[r, c])
+            d32[r, c] = np.float32(d_out[r, c])
+    return m
