@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.config import apply_overrides, load_params
 from sparsepilot.evaluation.metrics import paired_differences
 from sparsepilot.evaluation.stage import evaluate_study
@@ -79,13 +80,15 @@ def main() -> None:
         interval = crossed_interval(table.to_numpy())
         print(f"| {label} | {interval} | {interval.seeds} x {interval.episodes} |")
     if args.against is not None:
-        _against(frame, args.against / "eval" / study.name / "episodes.parquet", methods)
+        _against(frame, ArtifactLayout(args.against), study.name, methods)
 
 
-def _against(frame: pd.DataFrame, path: Path, methods: list[str]) -> None:
-    """This run minus another one, per method and metric, paired by seed and episode."""
-    other = pd.read_parquet(path)
-    print(f"\n| this run - {path.parent.parent.parent} | metric | mean [95 % CI] | "
+def _against(frame: pd.DataFrame, other_run: ArtifactLayout, study: str,
+             methods: list[str]) -> None:
+    """This run minus another one (its artifacts root), per method and metric, paired by
+    seed and episode."""
+    other = pd.read_parquet(other_run.require_eval(study))
+    print(f"\n| this run - {other_run.root} | metric | mean [95 % CI] | "
           f"seeds x episodes |")
     print("| --- | --- | --- | --- |")
     for method in methods:

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from sparsepilot.agents.sac import train_sac
+from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.config import load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
-from sparsepilot.propagation.stage import cache_dirs
 from sparsepilot.scene.export import read_scene
 
 
@@ -31,9 +31,10 @@ def main() -> None:
     parser.add_argument("--train-steps", type=int, default=2000, help="0: only env.step")
     args = parser.parse_args()
     params = load_params()
-    scene = read_scene(args.artifacts / "scenes" / "raleigh")
-    bs_dir, uav_dir = cache_dirs(args.artifacts, "raleigh")
-    env = SparsePilotEnv(scene, params, cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir))
+    layout = ArtifactLayout(args.artifacts)
+    scene = read_scene(layout.require_scene("raleigh"))
+    env = SparsePilotEnv(scene, params, cache_dir=str(layout.radiomaps("raleigh")),
+                         uav_cache_dir=str(layout.uav_maps("raleigh")))
     rng = np.random.default_rng(0)
     times, episode = [], 0
     while len(times) < 300:

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.cities import load_registry
 from sparsepilot.config import load_params
 from sparsepilot.propagation.cache import RadioMapCache
@@ -40,7 +41,7 @@ from sparsepilot.propagation.stage import (
     uav_transmitter,
 )
 from sparsepilot.scene.export import read_scene
-from sparsepilot.scene.stage import ArtifactLayout, import_scene
+from sparsepilot.scene.stage import import_scene
 
 POSITIONS = [(37.0, -52.0, 60.0), (-210.0, 140.0, 100.0), (160.0, 220.0, 140.0),
              (-90.0, -260.0, 180.0), (250.0, -120.0, 200.0)]
@@ -223,7 +224,7 @@ def main() -> None:
               for city in ("raleigh", "boston")}
     scene, geometry, grid = scenes["raleigh"]
     _scaling_table(scene, geometry, args, params.radio)
-    _env_query(scene, geometry, grid, params, tmp / "radiomaps")
+    _env_query(scene, geometry, grid, params, layout.uav_maps(scene.name))
     _lattice_error(geometry, grid, params, args.quick)
 
 

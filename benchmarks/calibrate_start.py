@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
+from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.config import load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
-from sparsepilot.propagation.stage import cache_dirs
 from sparsepilot.scene.export import read_scene
 
 
@@ -34,6 +34,7 @@ def main() -> None:
                         help="pairs: low high low high ...")
     args = parser.parse_args()
     base = load_params()
+    layout = ArtifactLayout(args.artifacts)
     heights = list(zip(args.z[::2], args.z[1::2], strict=True))
     print(f"{'radius':>7} {'spread':>7} {'z':>9} " + " ".join(f"{c:>22}" for c in args.cities)
           + f" {'all':>8}")
@@ -42,9 +43,9 @@ def main() -> None:
                               initial_z_m=list(z))
         cells, everything = [], []
         for city in args.cities:
-            env = SparsePilotEnv(read_scene(args.artifacts / "scenes" / city), params,
-                                 cache_dir=str(cache_dirs(args.artifacts, city)[0]),
-                                 uav_cache_dir=str(cache_dirs(args.artifacts, city)[1]))
+            env = SparsePilotEnv(read_scene(layout.require_scene(city)), params,
+                                 cache_dir=str(layout.radiomaps(city)),
+                                 uav_cache_dir=str(layout.uav_maps(city)))
             seeds = range(base.eval.seed, base.eval.seed + args.episodes)
             coverage = np.array([env.reset(seed=s)[1]["coverage"] for s in seeds]) * 100
             everything.append(coverage.mean())

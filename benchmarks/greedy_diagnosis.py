@@ -55,12 +55,12 @@ from gymnasium.utils import seeding
 from scipy import stats
 
 from sparsepilot.agents.baselines import BASELINES, GreedyPolicy, _towards
+from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.config import load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
 from sparsepilot.env.view import NetworkView
 from sparsepilot.evaluation.rollout import run_episode
 from sparsepilot.methods import METHODS
-from sparsepilot.propagation.stage import cache_dirs
 from sparsepilot.scene.export import read_scene
 
 REFERENCE = "greedy-collapse"
@@ -168,8 +168,9 @@ def main() -> None:
     episodes = args.episodes or params.eval.episodes
     first = params.eval.seed if args.seed is None else args.seed
     seeds = range(first, first + episodes)
-    scene = read_scene(args.artifacts / "scenes" / args.city)
-    bs_dir, uav_dir = cache_dirs(args.artifacts, args.city)
+    layout = ArtifactLayout(args.artifacts)
+    scene = read_scene(layout.require_scene(args.city))
+    bs_dir, uav_dir = layout.radiomaps(args.city), layout.uav_maps(args.city)
     scratch = None
     if args.fidelity and args.fidelity != params.radio.fidelity:
         scratch = tempfile.TemporaryDirectory(prefix="greedy-diagnosis-")

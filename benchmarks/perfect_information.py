@@ -69,16 +69,15 @@ import argparse
 import time
 from collections import defaultdict
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
+from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.config import load_params
 from sparsepilot.env.episode import invalid_placements
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
 from sparsepilot.evaluation import oracle
 from sparsepilot.evaluation.stats import t_interval
-from sparsepilot.propagation.stage import cache_dirs
 from sparsepilot.scene.export import read_scene
 
 
@@ -178,11 +177,11 @@ def _row(name: str, values, scale: float = 100.0, unit: str = "%") -> str:
 
 def run_city(city: str, args, params) -> None:
     start = time.perf_counter()
-    artifacts = Path(args.artifacts)
-    scene = read_scene(artifacts / "scenes" / city)
-    bs_dir, uav_dir = cache_dirs(artifacts, city)
+    layout = ArtifactLayout(args.artifacts)
+    scene = read_scene(layout.require_scene(city))
     env = SparsePilotEnv(scene, params, probing="ucb", observation="belief",
-                         cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir),
+                         cache_dir=str(layout.radiomaps(city)),
+                         uav_cache_dir=str(layout.uav_maps(city)),
                          fidelity=args.fidelity)
     e = params.episode
     m, horizon = e.n_uavs, e.horizon

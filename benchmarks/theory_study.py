@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from sparsepilot.artifacts import atomic_directory
+from sparsepilot.artifacts import ArtifactLayout, atomic_directory
 from sparsepilot.config import apply_overrides, load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
 from sparsepilot.errors import ArtifactError
@@ -47,7 +47,6 @@ from sparsepilot.evaluation.theory import (
 )
 from sparsepilot.figures.theory import PROBING_ORDER, make_theory
 from sparsepilot.methods import METHODS
-from sparsepilot.propagation.stage import cache_dirs
 from sparsepilot.scene.export import read_scene
 
 #: (method, belief shown to its policy)
@@ -75,8 +74,9 @@ def _row_ci(row, fmt: str = "{:.3f}") -> str:
 
 def run(args, params) -> tuple[list, dict]:
     c = Constants.from_params(params, args.delta)
-    scene = read_scene(args.artifacts / "scenes" / args.city)
-    bs_dir, uav_dir = cache_dirs(args.artifacts, args.city)
+    layout = ArtifactLayout(args.artifacts)
+    scene = read_scene(layout.require_scene(args.city))
+    bs_dir, uav_dir = layout.radiomaps(args.city), layout.uav_maps(args.city)
     envs, policies, episodes, skipped = {}, {}, [], []
     for train_seed in args.seeds:
         for name, belief in RUNS:
@@ -249,7 +249,7 @@ def main() -> None:
     args.seeds = list(params.sac.seeds) if args.seeds is None else args.seeds
     args.seed = params.eval.seed if args.seed is None else args.seed
     args.episodes = args.episodes or params.eval.episodes
-    out = args.out or args.artifacts / "eval" / "theory"
+    out = args.out or ArtifactLayout(args.artifacts).eval("theory")
     start = time.perf_counter()
     episodes, info = run(args, params)
     c = info["constants"]

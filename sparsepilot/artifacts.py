@@ -1,10 +1,26 @@
-"""Versioned artifacts: atomic directory writes, content hashes and manifests.
+"""The artifact store: where every stage's output lives, how it is written, and what a
+missing one tells the user.
+
+Layout (:class:`ArtifactLayout`, under one root, ``artifacts/`` by default)::
+
+    osm/<place>/                 fetched OSM buildings, or the record of an existing scene
+    scenes/<city>/               a scene: footprints, mesh, Mitsuba XML, features, manifest
+    radiomaps/<city>/            the city's BS maps (the radio-map stage's output; DVC tracks)
+    uav-maps/<city>/             the UAV-map memo training and evaluation fill (safe to delete)
+    models/<method>/seed-<s>/    one trained model, its training curves and manifest
+    eval/<study>/                a study's episodes, tables and manifest
+    logs/<study>/                a study's MCAP episode logs
+    views/<city>/                the pictures of ``sparsepilot radiomap show`` and ``compare``
+    experiments/<name>/          a whole artifact root of its own, for a side experiment
 
 Every stage writes its outputs into a temporary sibling directory and renames it into
-place only when all files are written, so an interrupted or failed run never leaves a
+place only when all files are written (:func:`atomic_directory`); a single file goes the
+same way (:func:`atomic_file`), so an interrupted or failed run never leaves a
 half-written artifact. The manifest records the hashes of the inputs, the parameters
 read, the package version, and the hash of every file written, so a corrupted or stale
-artifact is detected by :func:`verify_artifact`.
+artifact is detected by :func:`verify_artifact`. An artifact a stage needs but cannot find
+is an :class:`~sparsepilot.errors.ArtifactError` naming the command that makes it
+(``ArtifactLayout.require_*``).
 """
 
 from __future__ import annotations
@@ -14,24 +30,206 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Iterator
+import uuid
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 from .errors import ArtifactError
 
-__all__ = ["MANIFEST", "sha256_bytes", "sha256_file", "atomic_directory",
-           "atomic_write_bytes", "write_manifest", "read_manifest", "verify_artifact",
-           "json_bytes", "model_dir", "read_table"]
+__all__ = ["MANIFEST", "MODEL_FILE", "EPISODES_FILE", "ArtifactLayout", "train_command",
+           "eval_command", "run_first", "sha256_bytes", "sha256_file", "atomic_directory",
+           "atomic_file", "atomic_write_bytes", "write_manifest", "read_manifest",
+           "verify_artifact", "json_bytes", "read_table"]
 
 MANIFEST = "manifest.json"
+#: A trained model's SB3 archive, in its ``models/<method>/seed-<s>/`` folder.
+MODEL_FILE = "model.zip"
+#: A study's table of episodes (one row per episode), in its ``eval/<study>/`` folder.
+EPISODES_FILE = "episodes.parquet"
+#: Studies made by a benchmark script rather than by ``sparsepilot eval``.
+_SCRIPT_STUDIES = {"theory": "python benchmarks/theory_study.py",
+                   "belief-evidence": "python benchmarks/belief_evidence.py"}
 
 
-def model_dir(artifacts: str | Path, method: str, seed: int) -> Path:
-    """``<artifacts>/models/<method>/seed-<seed>``: one trained model, its curves, manifest."""
-    return Path(artifacts) / "models" / method / f"seed-{int(seed)}"
+def train_command(method: str, seed: int | None = None) -> str:
+    """The command that trains ``method`` (one ``seed``, or every seed of ``sac.seeds``)."""
+    return f"sparsepilot train --method {method}" + ("" if seed is None else f" --seed {seed}")
+
+
+def eval_command(study: str) -> str:
+    """The command that writes ``study``'s ``eval/`` and ``logs/`` folders."""
+    return _SCRIPT_STUDIES.get(study, f"sparsepilot eval --study {study}")
+
+
+def run_first(what: str, command: str) -> ArtifactError:
+    """``"<what>: run '<command>' first."``: the error for an input a stage lacks."""
+    return ArtifactError(f"{what}: run '{command}' first.")
+
+
+@dataclass(frozen=True)
+class ArtifactLayout:
+    """Every artifact's place under one root; nothing else builds an artifact path.
+
+    The path methods only name a place (nothing is created or checked); the ``require_*``
+    methods check that a stage's input is there and otherwise raise an
+    :class:`~sparsepilot.errors.ArtifactError` naming the command that makes it; the
+    listings (:meth:`studies`, :meth:`trained_methods`, :meth:`model_seeds`) say what is
+    there.
+
+    Attributes
+    ----------
+    root
+        The artifacts folder (``--artifacts``, ``artifacts/`` by default).
+    """
+
+    root: Path
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "root", Path(self.root))  # a str root is a common slip
+
+    # --- places ---------------------------------------------------------------------------
+    def osm(self, name: str) -> Path:
+        """``osm/<name>/``: a place's fetched OSM buildings (GeoParquet, WGS84) and query, or
+        the record of the existing scene it imports."""
+        return self.root / "osm" / name
+
+    def scene(self, city: str) -> Path:
+        """``scenes/<city>/``: a scene artifact (footprints, mesh, XML, features, BS sites)."""
+        return self.root / "scenes" / city
+
+    def radiomaps(self, city: str) -> Path:
+        """``radiomaps/<city>/``: the city's BS-map cache and the radio-map stage's manifest."""
+        return self.root / "radiomaps" / city
+
+    def uav_maps(self, city: str) -> Path:
+        """``uav-maps/<city>/``: the UAV-map cache that training and evaluation fill as UAVs
+        move, or ``radiomap build --uav-lattice`` precomputes; a memo, safe to delete."""
+        return self.root / "uav-maps" / city
+
+    def models(self, method: str) -> Path:
+        """``models/<method>/``: one folder per training seed (:meth:`model`)."""
+        return self.root / "models" / method
+
+    def model(self, method: str, seed: int) -> Path:
+        """``models/<method>/seed-<seed>/``: one trained model (:data:`MODEL_FILE`), its
+        curves (``episodes.csv``, ``updates.csv``) and manifest."""
+        return self.models(method) / f"seed-{int(seed)}"
+
+    def eval(self, study: str) -> Path:
+        """``eval/<study>/``: a study's episodes (:data:`EPISODES_FILE`), tables, manifest."""
+        return self.root / "eval" / study
+
+    def episodes(self, study: str) -> Path:
+        """``eval/<study>/episodes.parquet``: one row per episode of the study."""
+        return self.eval(study) / EPISODES_FILE
+
+    def logs(self, study: str) -> Path:
+        """``logs/<study>/``: one MCAP episode log per (city, method, variant, seed)."""
+        return self.root / "logs" / study
+
+    def views(self, city: str) -> Path:
+        """``views/<city>/``: pictures drawn on request (``radiomap show``, ``compare``)."""
+        return self.root / "views" / city
+
+    def experiments(self, name: str) -> ArtifactLayout:
+        """``experiments/<name>/``: the artifact root of a side experiment (a whole layout
+        of its own, e.g. a run with other parameters to compare against)."""
+        return ArtifactLayout(self.root / "experiments" / name)
+
+    # --- listings -------------------------------------------------------------------------
+    def studies(self) -> list[str]:
+        """The studies with an ``eval/`` folder, by name (unfinished writes, hidden, left
+        out)."""
+        return _names(self.root / "eval")
+
+    def trained_methods(self) -> list[str]:
+        """The methods with a ``models/`` folder, by name."""
+        return _names(self.root / "models")
+
+    def model_seeds(self, method: str) -> list[int]:
+        """The training seeds of ``method`` with a model folder, ascending."""
+        names = (n.removeprefix("seed-") for n in _names(self.models(method))
+                 if n.startswith("seed-"))
+        return sorted(int(n) for n in names if n.isdigit())
+
+    # --- inputs a stage needs -------------------------------------------------------------
+    def require_scene(self, city: str) -> Path:
+        """:meth:`scene`, or an error naming the command that builds it."""
+        path = self.scene(city)
+        if not (path / MANIFEST).is_file():
+            raise ArtifactError(f"no scene for {city!r} in {path}: run 'sparsepilot scenes "
+                                f"build --city {city}' (or 'scenes import') first.")
+        return path
+
+    def require_radiomaps(self, city: str) -> Path:
+        """:meth:`radiomaps` with the radio-map stage's manifest, or an error naming the
+        command that computes the BS maps."""
+        path = self.radiomaps(city)
+        if not (path / MANIFEST).is_file():
+            raise run_first(f"no radio maps for {city!r} in {path}",
+                            f"sparsepilot radiomap build --city {city}")
+        return path
+
+    def require_model(self, method: str, seed: int, *, needed_by: str | None = None) -> Path:
+        """``models/<method>/seed-<seed>/model.zip``, or an error naming the command that
+        trains it; ``needed_by`` names who needs it (default: ``method 'method'``)."""
+        path = self.model(method, seed) / MODEL_FILE
+        if not path.is_file():
+            who = needed_by or f"method {method!r}"
+            raise run_first(f"{who} needs the trained model {path}", train_command(method, seed))
+        return path
+
+    def require_trained(self, method: str) -> list[int]:
+        """:meth:`model_seeds`, or an error naming the command that trains ``method`` where
+        no seed is trained."""
+        seeds = self.model_seeds(method)
+        if not seeds:
+            raise run_first(f"no trained {method!r} in {self.models(method)}",
+                            train_command(method))
+        return seeds
+
+    def require_training_curves(self, method: str, seed: int) -> tuple[Path, Path]:
+        """A trained model's ``episodes.csv`` (episode returns) and ``updates.csv`` (losses),
+        or an error naming the command that trains it."""
+        folder = self.model(method, seed)
+        paths = (folder / "episodes.csv", folder / "updates.csv")
+        for path in paths:
+            if not path.is_file():
+                raise run_first(f"no training curve at {path}", train_command(method, seed))
+        return paths
+
+    def require_eval(self, study: str, file: str = EPISODES_FILE, *,
+                     needed_by: str | None = None) -> Path:
+        """``eval/<study>/<file>``, or an error naming the command that runs ``study``;
+        ``needed_by`` names who reads it (a derived study, the report)."""
+        path = self.eval(study) / file
+        if not path.is_file():
+            what = (f"{needed_by} reads {path}" if needed_by else
+                    f"no {file} of the {study} study in {path.parent}")
+            raise run_first(what, eval_command(study))
+        return path
+
+    def require_logs(self, study: str, patterns: Iterable[str]) -> list[Path]:
+        """The episode logs in ``logs/<study>/`` whose names match one of ``patterns``
+        (globs), sorted; an error naming the command that writes them where none does."""
+        folder, patterns = self.logs(study), list(patterns)
+        found = sorted({p for pattern in patterns for p in folder.glob(pattern)})
+        if not found:
+            raise run_first(f"no episode log like {', '.join(patterns)} in {folder} (the "
+                            f"{study} study writes them)", eval_command(study))
+        return found
+
+
+def _names(folder: Path) -> list[str]:
+    """The sub-folders of ``folder`` by name, sorted; none if it does not exist. A hidden
+    one is a write in progress (:func:`atomic_directory`)."""
+    if not folder.is_dir():
+        return []
+    return sorted(p.name for p in folder.iterdir() if p.is_dir() and not p.name.startswith("."))
 
 
 def sha256_bytes(data: bytes) -> str:
@@ -77,23 +275,48 @@ def atomic_directory(final: str | Path) -> Iterator[Path]:
         raise
 
 
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` whole or not at all: a temporary sibling, flushed to disk,
-    renamed into place (readable by all, as an ordinary file)."""
+@contextmanager
+def atomic_file(path: str | Path) -> Iterator[BinaryIO]:
+    """Yield a binary file that replaces ``path`` whole, or not at all.
+
+    The file is a temporary sibling of ``path`` (hidden, named uniquely per writer, so
+    concurrent writers of one path never share it), created with the mode ``open`` gives
+    (``0o666`` less the umask: readable by all, like any artifact; ``mkstemp``'s ``0600``
+    would hide a shared cache from other users). On a clean exit it is flushed to disk and
+    renamed onto ``path`` (atomic on a POSIX file system: a reader sees the old file or
+    the new one); on an exception it is removed and ``path`` is left as it was. The folder
+    of ``path`` is created if missing.
+
+    Parameters
+    ----------
+    path
+        The file to write (replaced if it exists).
+
+    Yields
+    ------
+    BinaryIO
+        The temporary file, open for writing; keep it open as long as the write lasts
+        (e.g. a log written episode by episode).
+    """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.tmp-", dir=path.parent)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:12]}")
+    fh = open(tmp, "xb")  # outside the try: a name that is not ours is never removed
     try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
+        with fh:
+            yield fh
             fh.flush()
             os.fsync(fh.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would hide a shared cache
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` whole or not at all (:func:`atomic_file`)."""
+    with atomic_file(path) as fh:
+        fh.write(data)
 
 
 def read_table(path: str | Path, remake: str):

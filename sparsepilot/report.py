@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .errors import ArtifactError
+from .artifacts import MANIFEST, ArtifactLayout, eval_command
 from .evaluation.metrics import NO_SEED, city_average, paired_differences
 from .evaluation.stats import VERDICTS, Interval, crossed_interval, t_interval, verdict
 from .methods import METHODS, SPEC_METHODS
@@ -65,7 +65,8 @@ class Check:
 
 
 def _episodes(artifacts: Path, study: str) -> pd.DataFrame | None:
-    path = artifacts / "eval" / study / "episodes.parquet"
+    """A study's episodes, or None where it has not run."""
+    path = ArtifactLayout(artifacts).episodes(study)
     if not path.is_file():
         return None
     frame = pd.read_parquet(path)
@@ -74,18 +75,15 @@ def _episodes(artifacts: Path, study: str) -> pd.DataFrame | None:
 
 
 def _manifest(path: Path) -> dict[str, Any] | None:
-    path = path / "manifest.json"
+    path = path / MANIFEST
     return json.loads(path.read_text()) if path.is_file() else None
 
 
 def _models(artifacts: Path, method: str) -> list[tuple[int, dict[str, Any]]]:
     """``(training seed, manifest)`` of each trained model of ``method``, by seed."""
-    found = []
-    for path in (artifacts / "models" / method).glob("seed-*"):
-        manifest = _manifest(path)
-        if manifest and path.name[5:].isdigit():
-            found.append((int(path.name[5:]), manifest))
-    return sorted(found, key=lambda pair: pair[0])
+    layout = ArtifactLayout(artifacts)
+    found = [(seed, _manifest(layout.model(method, seed))) for seed in layout.model_seeds(method)]
+    return [(seed, manifest) for seed, manifest in found if manifest]
 
 
 def _average(frame: pd.DataFrame, key: str, metric: str) -> pd.DataFrame:
@@ -343,28 +341,27 @@ def _fidelity(artifacts: Path) -> list[str]:
 
 
 def _timings(artifacts: Path) -> list[str]:
+    layout = ArtifactLayout(artifacts)
     lines = ["| stage | wall time | notes |", "| --- | --- | --- |"]
-    models = artifacts / "models"
-    for method in sorted(p.name for p in models.iterdir() if p.is_dir()) \
-            if models.is_dir() else []:
+    for method in layout.trained_methods():
         for seed, m in _models(artifacts, method):
             s = m["summary"]
             lines.append(f"| train {method} (seed {seed}) | {s['seconds'] / 60:.1f} min | "
                          f"{s['steps']} steps, {s['steps_per_second']:.1f} steps/s |")
-    for study in sorted((artifacts / "eval").glob("*")) if (artifacts / "eval").is_dir() else []:
-        m = _manifest(study)
+    for study in layout.studies():
+        m = _manifest(layout.eval(study))
         if m and "seconds" in m["summary"]:
             s = m["summary"]
-            lines.append(f"| eval {study.name} | {s['seconds'] / 60:.1f} min | {s['episodes']} "
+            lines.append(f"| eval {study} | {s['seconds'] / 60:.1f} min | {s['episodes']} "
                          f"episodes, {len(s['cities'])} cities, {s.get('jobs', 1)} job(s) |")
     return lines
 
 
 def _theory(artifacts: Path) -> list[str]:
     """The theory study's own tables (``benchmarks/theory_study.py``), as it wrote them."""
-    path = artifacts / "eval" / "theory" / "table.md"
+    path = ArtifactLayout(artifacts).eval("theory") / "table.md"
     if not path.is_file():
-        return ["The theory study has not run (`python benchmarks/theory_study.py`)."]
+        return [f"The theory study has not run (`{eval_command('theory')}`)."]
     return path.read_text(encoding="utf-8").rstrip().splitlines()
 
 
@@ -401,10 +398,8 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
     notes
         Prose on what differs from the paper (its own section where given).
     """
-    cross = _manifest(artifacts / "eval" / "cross-city")
-    if cross is None:
-        raise ArtifactError(f"no cross-city evaluation in {artifacts / 'eval'}: run "
-                            f"'sparsepilot eval --all-cities' first.")
+    cross = json.loads(ArtifactLayout(artifacts).require_eval(
+        "cross-city", MANIFEST, needed_by="the report").read_text())
     rows, checks = _headline(artifacts, paper)
     for part in (_horizon, _budget, _robustness, _probing):
         more_rows, more_checks = part(artifacts, paper)

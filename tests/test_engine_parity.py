@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from required import skip_or_fail
 
+from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.cities import load_registry
 from sparsepilot.errors import RadioMapError
 from sparsepilot.propagation.geometry import geometry_from_scene
@@ -22,7 +23,7 @@ from sparsepilot.propagation.sionna_engine import SionnaSolver, check_sionna
 from sparsepilot.propagation.solver import EmbreeSolver
 from sparsepilot.propagation.stage import grid_for, uav_transmitter
 from sparsepilot.scene.export import read_scene
-from sparsepilot.scene.stage import ArtifactLayout, import_scene
+from sparsepilot.scene.stage import import_scene
 
 
 @pytest.fixture(scope="module")

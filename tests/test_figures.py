@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from sparsepilot.artifacts import model_dir
+from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.cli import app
 from sparsepilot.config import load_params
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
@@ -26,7 +26,7 @@ from sparsepilot.figures.fidelity import fidelity_label
 from sparsepilot.figures.style import city_average, mean_std, read_episodes
 from sparsepilot.logs import EpisodeLogWriter
 from sparsepilot.methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
-from sparsepilot.propagation.stage import build_bs_maps, cache_dirs
+from sparsepilot.propagation.stage import build_bs_maps
 
 runner = CliRunner()
 #: Coverage [%] a method reaches on average: the paper's ordering (SPEC 7).
@@ -122,7 +122,7 @@ def write_synthetic(artifacts: Path, episodes: int = 3, cities=("raleigh", "bost
     rng = np.random.default_rng(1)
     for (method, final), seed in itertools.product((("sparsepilot", 6.0),
                                                     ("sparsepilot-random", 4.5)), TRAIN_SEEDS):
-        folder = model_dir(artifacts, method, seed)
+        folder = ArtifactLayout(artifacts).model(method, seed)
         folder.mkdir(parents=True, exist_ok=True)
         steps = np.arange(HORIZON, training_steps + 1, HORIZON)
         progress = 1 - np.exp(-steps / (training_steps / 4))
@@ -248,7 +248,8 @@ def logged(tmp_path_factory, town, small):
     and Greedy for two seeds, from real episodes."""
     artifacts = tmp_path_factory.mktemp("rss") / "artifacts"
     shutil.copytree(town.directory, artifacts / "scenes" / "town")
-    bs_dir, uav_dir = cache_dirs(artifacts, "town")
+    layout = ArtifactLayout(artifacts)
+    bs_dir, uav_dir = layout.radiomaps("town"), layout.uav_maps("town")
     build_bs_maps(town.directory, bs_dir, small.radio, small.coverage, ["paper"])
     env = SparsePilotEnv(town, small, cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir))
     run = {"study": "cross-city", "city": "town", "variant": "default", "train_seed": -1,

@@ -16,13 +16,14 @@ import trimesh
 from required import skip_or_fail
 from test_mesh import is_closed  # noqa: E402  (tests/ is on sys.path under pytest)
 
+from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.cities import custom_place, load_registry
 from sparsepilot.scene.export import read_scene
 from sparsepilot.scene.importer import footprints_from_scene_xml, material_kind
 from sparsepilot.scene.mesh import GROUND, SceneMesh
 from sparsepilot.scene.osm import raw_buildings_from_file
 from sparsepilot.scene.sites import auto_bs_sites
-from sparsepilot.scene.stage import ArtifactLayout, build_scene, import_scene
+from sparsepilot.scene.stage import build_scene, import_scene
 
 SHARED = Path(os.environ.get("SPARSEPILOT_SHARED",
                             Path(__file__).resolve().parents[2] / "shared"))

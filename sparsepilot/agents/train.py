@@ -9,11 +9,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from ..artifacts import atomic_directory, model_dir, write_manifest
+from ..artifacts import MODEL_FILE, ArtifactLayout, atomic_directory, write_manifest
 from ..config import Params
 from ..env.sparsepilot_env import SparsePilotEnv
-from ..errors import ArtifactError
-from ..propagation.stage import cache_dirs
 from ..scene.export import read_scene
 from .sac import env_kwargs_for, train_sac
 
@@ -27,21 +25,18 @@ def train_method(method: str, city: str, params: Params, artifacts: Path, seed: 
                  steps: int | None = None,
                  progress: Callable[[int], None] = lambda step: None) -> dict[str, Any]:
     """Train ``method`` in ``city`` with ``seed`` (SAC's and its environment's) and write
-    the model, its curves and a manifest to :func:`~sparsepilot.artifacts.model_dir`."""
-    scene_dir = artifacts / "scenes" / city
-    if not scene_dir.is_dir():
-        raise ArtifactError(f"no scene for {city!r} in {scene_dir}: run 'sparsepilot scenes "
-                            f"build --city {city}' (or 'scenes import') first.")
-    scene = read_scene(scene_dir)
-    bs_dir, uav_dir = cache_dirs(artifacts, city)
-    env = SparsePilotEnv(scene, params, cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir),
-                         **env_kwargs_for(method))
+    the model, its curves and a manifest to ``<artifacts>/models/<method>/seed-<seed>/``
+    (:meth:`~sparsepilot.artifacts.ArtifactLayout.model`)."""
+    layout = ArtifactLayout(artifacts)
+    scene = read_scene(layout.require_scene(city))
+    env = SparsePilotEnv(scene, params, cache_dir=str(layout.radiomaps(city)),
+                         uav_cache_dir=str(layout.uav_maps(city)), **env_kwargs_for(method))
     start = time.perf_counter()
     model, curves = train_sac(env, params.sac, seed, steps, progress)
     seconds = time.perf_counter() - start
     steps = steps or params.sac.total_steps
-    with atomic_directory(model_dir(artifacts, method, seed)) as tmp:
-        model.save(tmp / "model.zip")
+    with atomic_directory(layout.model(method, seed)) as tmp:
+        model.save(tmp / MODEL_FILE)
         curves.episodes.to_csv(tmp / "episodes.csv", index=False)
         curves.updates.to_csv(tmp / "updates.csv", index=False)
         summary = {"steps": steps, "seconds": round(seconds, 1),

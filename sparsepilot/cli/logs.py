@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from ..artifacts import read_table
+from ..artifacts import ArtifactLayout, eval_command, read_table
 from ..errors import ArtifactError
 from .common import ARTIFACTS_OPTION, console, err_console, guarded
 
@@ -21,7 +21,7 @@ RUN_FIELDS = ("study", "city", "method", "variant", "threshold_dbm", "percentile
 
 def default_table(artifacts: Path, run: dict) -> Path:
     """Where the eval stage writes the episodes of ``run``'s study."""
-    return artifacts / "eval" / run["study"] / "episodes.parquet"
+    return ArtifactLayout(artifacts).episodes(run["study"])
 
 
 @app.command("show")
@@ -72,8 +72,8 @@ def replay(file: Path = FILE,
         if not path.is_file():
             raise ArtifactError(f"no eval table at {str(path)!r}; run the eval stage or pass "
                                 f"--table.")
-        frame = read_table(path, f"run 'sparsepilot eval --study {log.run['study']}' "
-                                 f"again, or pass --table")
+        frame = read_table(path, f"run '{eval_command(log.run['study'])}' again, or pass "
+                                 f"--table")
         replayed = replay_metrics(log)
         mismatches = check_replay(replayed, frame, tol)
         run = log.run

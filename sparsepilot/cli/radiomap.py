@@ -9,8 +9,9 @@ from rich.markup import escape
 from rich.progress import Progress, TimeElapsedColumn
 from rich.table import Table
 
+from ..artifacts import ArtifactLayout
 from ..errors import RadioMapError
-from ..propagation.stage import build_bs_maps, build_uav_lattice, cache_dirs
+from ..propagation.stage import build_bs_maps, build_uav_lattice
 from .common import (
     ARTIFACTS_OPTION,
     PARAMS_OPTION,
@@ -51,17 +52,20 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
     """Compute the city's BS maps (and the UAV lattice) into artifacts/radiomaps/<city>/."""
     def body() -> None:
         p = params_from_options(params, set_, profile)
+        fidelities = _fidelities(fidelity, p.radio.fidelity)  # refused before the scene is read
+        layout = ArtifactLayout(artifacts)
+        scene_dir = layout.require_scene(city)
         with console.status(f"radio maps of {city}"):
-            summary = build_bs_maps(artifacts / "scenes" / city, artifacts / "radiomaps" / city,
-                                    p.radio, p.coverage, _fidelities(fidelity, p.radio.fidelity),
-                                    seed, report=lambda m: console.print(f"[dim]·[/] {escape(m)}"),
+            summary = build_bs_maps(scene_dir, layout.radiomaps(city), p.radio, p.coverage,
+                                    fidelities, seed,
+                                    report=lambda m: console.print(f"[dim]·[/] {escape(m)}"),
                                     engine=engine)
         table = Table(title=f"BS radio maps of {city}, {engine} engine (coverage at "
                             f"{p.coverage.threshold_dbm:g} dBm, outdoor cells)")
         for column in ("fidelity", "transmitter", "coverage", "cells reached", "time [s]",
                        "cached"):
             table.add_column(escape(column))  # "[s]" is no rich markup
-        for mode in _fidelities(fidelity, p.radio.fidelity):
+        for mode in fidelities:
             for name, row in summary[mode].items():
                 table.add_row(mode, name, f"{row['coverage_share']:.1%}",
                               f"{row.get('reached_share', float('nan')):.1%}"
@@ -70,7 +74,7 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
                               "yes" if row.get("cached") else "")
         console.print(table)
         if uav_lattice:
-            for mode in _fidelities(fidelity, p.radio.fidelity):
+            for mode in fidelities:
                 with Progress(*Progress.get_default_columns(), TimeElapsedColumn(),
                               console=console) as progress:
                     task = progress.add_task(f"UAV lattice, {mode}", total=None)
@@ -79,8 +83,8 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
                         progress.update(task, completed=done, total=total)
 
                     lattice = build_uav_lattice(
-                        artifacts / "scenes" / city, cache_dirs(artifacts, city)[1], p.radio,
-                        p.episode.uav_z_range_m, mode, seed, progress=advance, engine=engine)
+                        scene_dir, layout.uav_maps(city), p.radio, p.episode.uav_z_range_m,
+                        mode, seed, progress=advance, engine=engine)
                 console.print(f"UAV lattice ({mode}): {lattice['points']} maps at "
                               f"{lattice['quantum_m'][0]:g} m x {lattice['quantum_m'][1]:g} m "
                               f"in {lattice['seconds']:.0f} s")
@@ -114,7 +118,7 @@ def show(city: str = CITY,
             raise RadioMapError("radiomap show draws one fidelity: --fidelity paper|converged.")
         radio_map, scene = radio_map_for(artifacts, city, position, kind, p.radio, modes[0],
                                          seed, engine)
-        path = out or artifacts / "views" / city / (
+        path = out or ArtifactLayout(artifacts).views(city) / (
             f"show-{engine}-{modes[0]}-{kind}-" + "_".join(f"{v:g}" for v in position) + ".png")
         write_radio_map_png(radio_map, scene, path, p.coverage.threshold_dbm)
         share = radio_map.coverage_share(p.coverage.threshold_dbm)
@@ -137,25 +141,29 @@ def compare(city: str = CITY,
     """Both engines, both fidelities, against a many-seed Sionna reference: PNG and table."""
     def body() -> None:
         import csv
+        import io
 
+        from ..artifacts import atomic_write_bytes
         from ..propagation.compare import compare_engines
         from ..propagation.plot import write_comparison_png
         from ..scene.export import read_scene
 
         p = params_from_options(params, set_, profile)
         position = parse_floats(tx, 3, "--tx", "0,0,120")
+        layout = ArtifactLayout(artifacts)
+        scene_dir = layout.require_scene(city)
         with console.status(f"comparing engines on {city}"):
-            result = compare_engines(artifacts / "scenes" / city, p.radio, p.coverage,
-                                     position, reference_samples, reference_seeds, seed)
-        out = artifacts / "views" / city / "compare"
+            result = compare_engines(scene_dir, p.radio, p.coverage, position,
+                                     reference_samples, reference_seeds, seed)
+        out = layout.views(city) / "compare"
         stem = "uav_" + "_".join(f"{v:g}" for v in position)
-        write_comparison_png(result.maps, read_scene(artifacts / "scenes" / city),
-                             out / f"{stem}.png", p.coverage.threshold_dbm)
-        columns = list(result.rows[0])
-        with open(out / f"{stem}.csv", "w", newline="", encoding="utf-8") as fh:
-            writer = csv.DictWriter(fh, fieldnames=columns)
-            writer.writeheader()
-            writer.writerows(result.rows)
+        write_comparison_png(result.maps, read_scene(scene_dir), out / f"{stem}.png",
+                             p.coverage.threshold_dbm)
+        table = io.StringIO(newline="")
+        writer = csv.DictWriter(table, fieldnames=list(result.rows[0]))
+        writer.writeheader()
+        writer.writerows(result.rows)
+        atomic_write_bytes(out / f"{stem}.csv", table.getvalue().encode("utf-8"))
         table = Table(title=f"{city}: engines against Sionna at {reference_seeds} x "
                             f"{reference_samples:,} samples (the 10M row: one seed against "
                             f"the mean of the others)")

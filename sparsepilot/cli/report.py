@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import typer
@@ -15,16 +14,15 @@ from .common import ARTIFACTS_OPTION, console, guarded, yaml_problem
 def _verify_inputs(artifacts: Path) -> None:
     """Check every evaluation and trained model the report reads against its manifest, so
     that a damaged one is an error naming it and the command that remakes it."""
-    from ..artifacts import MANIFEST, verify_artifact
+    from ..artifacts import MANIFEST, ArtifactLayout, eval_command, train_command, verify_artifact
 
-    remake = [(d, f"sparsepilot eval --study {d.name}")
-              for d in sorted(artifacts.glob("eval/*"))]
-    remake += [(d, f"sparsepilot train --method {d.parent.name} --seed "
-                   f"{d.name.removeprefix('seed-')}")
-               for d in sorted(artifacts.glob("models/*/seed-*"))]
+    layout = ArtifactLayout(artifacts)
+    remake = [(layout.eval(study), eval_command(study)) for study in layout.studies()]
+    remake += [(layout.model(method, seed), train_command(method, seed))
+               for method in layout.trained_methods() for seed in layout.model_seeds(method)]
     for directory, command in remake:
-        if directory.name.startswith(".") or not (directory / MANIFEST).is_file():
-            continue  # an unfinished write, or no artifact: the report skips it
+        if not (directory / MANIFEST).is_file():
+            continue  # no artifact: the report skips it
         try:
             verify_artifact(directory)
         except ArtifactError as exc:
@@ -44,6 +42,7 @@ def report(out: Path = typer.Option(Path("REPRODUCTION.md"), "--out", dir_okay=F
     """Write the reproduction report: the paper's numbers beside ours, the shape checks,
     the figures and the run times."""
     def body() -> None:
+        from ..artifacts import atomic_write_bytes
         from ..report import reproduction_report
 
         if not paper.is_file():
@@ -64,8 +63,6 @@ def report(out: Path = typer.Option(Path("REPRODUCTION.md"), "--out", dir_okay=F
         text = notes.read_text(encoding="utf-8") if notes and notes.is_file() else ""
         _verify_inputs(artifacts)
         markdown = reproduction_report(artifacts, figures, numbers, out.resolve().parent, text)
-        tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-        tmp.write_text(markdown, encoding="utf-8")
-        os.replace(tmp, out)
+        atomic_write_bytes(out, markdown.encode("utf-8"))
         console.print(f"wrote {out}")
     guarded(body)

@@ -10,6 +10,7 @@ from rich.markup import escape
 from rich.progress import Progress, TimeElapsedColumn
 from rich.table import Table
 
+from ..artifacts import ArtifactLayout
 from ..cities import Place, load_registry, snap_region
 from ..errors import CityError, ConfigError, SceneImportError
 from ..propagation.grid import grid_misfit
@@ -18,7 +19,6 @@ from ..scene.footprints import REPAIR_PREFIXES
 from ..scene.osm import OSM_DIR_ENV
 from ..scene.stage import (
     SOURCES,
-    ArtifactLayout,
     build_scene,
     fetch_osm,
     import_scene,
@@ -131,11 +131,12 @@ def build(city: str | None = CITY, name: str | None = NAME,
         # A --bbox region is rounded up to whole radio cells (sparsepilot.cities).
         place = snap_region(place_from_options(city, name, center, bbox, default_height),
                             p.radio.cell_size_m)
+        layout = ArtifactLayout(artifacts)
         with console.status(f"building {place.name}"):
-            scene, _ = build_scene(place, p.scene, ArtifactLayout(artifacts), osm_file=osm_file,
+            scene, _ = build_scene(place, p.scene, layout, osm_file=osm_file,
                                    osm_dir=env_path(OSM_DIR_ENV), refetch=refetch,
                                    report=_progress)
-        _print_summary(ArtifactLayout(artifacts).scene(place.name))
+        _print_summary(layout.scene(place.name))
         _warn_if_no_grid(scene.half_size_m, p.radio.cell_size_m)
     guarded(body)
 
@@ -209,7 +210,7 @@ def show(city: str = typer.Option(..., "--city", help="Scene name (a city or a -
          ) -> None:
     """Print a built scene's summary and the path of its preview."""
     def body() -> None:
-        directory = ArtifactLayout(artifacts).scene(city)
+        directory = ArtifactLayout(artifacts).require_scene(city)
         if as_json:
             manifest = read_scene(directory).manifest
             console.print_json(json.dumps(manifest["summary"]))

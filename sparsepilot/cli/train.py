@@ -37,7 +37,7 @@ def train(method: str = typer.Option("sparsepilot", "--method",
     artifacts/models/<method>/seed-<seed>/."""
     def body() -> None:
         from ..agents.train import train_method
-        from ..artifacts import model_dir
+        from ..artifacts import MODEL_FILE, ArtifactLayout
 
         if method not in TRAINED:
             raise ConfigError(f"--method {method!r} is not one of {', '.join(TRAINED)}.")
@@ -62,6 +62,6 @@ def train(method: str = typer.Option("sparsepilot", "--method",
                           f"{s['seconds']:.0f} s ({s['steps_per_second']:.0f} steps/s), "
                           f"{s['episodes']} episodes, mean return of the last 20: "
                           f"{s['final_mean_reward_last_20']}")
-            console.print(f"model: {model_dir(artifacts, method, one) / 'model.zip'}",
+            console.print(f"model: {ArtifactLayout(artifacts).model(method, one) / MODEL_FILE}",
                           soft_wrap=True)
     guarded(body)

@@ -11,12 +11,12 @@ from pathlib import Path
 import numpy as np
 
 from ..agents.baselines import BASELINES
-from ..artifacts import model_dir
+from ..artifacts import ArtifactLayout, train_command
 from ..env.view import NetworkView
 from ..errors import ArtifactError
 from ..methods import Method
 
-__all__ = ["LearnedPolicy", "policy_for", "model_path", "require_model"]
+__all__ = ["LearnedPolicy", "policy_for"]
 
 
 @dataclass
@@ -34,32 +34,19 @@ class LearnedPolicy:
         return action
 
 
-def model_path(method: Method, artifacts: Path, seed: int) -> Path:
-    """The trained model ``method`` runs for training seed ``seed``."""
-    return model_dir(artifacts, method.model, seed) / "model.zip"
-
-
-def require_model(method: Method, artifacts: Path, seed: int) -> Path:
-    """:func:`model_path`, or an error naming the command that trains it."""
-    path = model_path(method, artifacts, seed)
-    if not path.is_file():
-        raise ArtifactError(f"method {method.name!r} needs the trained model {path}: run "
-                            f"'sparsepilot train --method {method.model} --seed {seed}' first.")
-    return path
-
-
 def policy_for(method: Method, artifacts: Path, seed: int):
     """A fresh policy for ``method``; a learned one loads its model for training seed
-    ``seed`` from ``artifacts``."""
+    ``seed`` from ``artifacts`` (the root; unused by a baseline)."""
     if method.baseline is not None:
         return BASELINES[method.baseline]()
-    path = require_model(method, artifacts, seed)
+    path = ArtifactLayout(artifacts).require_model(method.model, seed,
+                                                   needed_by=f"method {method.name!r}")
     from stable_baselines3 import SAC
 
     try:
         model = SAC.load(path, device="cpu")
     except Exception as exc:  # SB3, zipfile and torch raise their own types for a bad file
         raise ArtifactError(f"cannot load the model {str(path)!r}: it is damaged or not a "
-                            f"SAC model ({type(exc).__name__}); train it again: sparsepilot "
-                            f"train --method {method.model} --seed {seed}") from None
+                            f"SAC model ({type(exc).__name__}); train it again: "
+                            f"{train_command(method.model, seed)}") from None
     return LearnedPolicy(method.name, model)

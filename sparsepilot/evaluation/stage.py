@@ -28,6 +28,9 @@ from typing import Any
 import pandas as pd
 
 from ..artifacts import (
+    EPISODES_FILE,
+    MANIFEST,
+    ArtifactLayout,
     atomic_directory,
     json_bytes,
     read_manifest,
@@ -39,9 +42,8 @@ from ..config import Params, apply_overrides
 from ..env.sparsepilot_env import SparsePilotEnv
 from ..errors import ArtifactError
 from ..methods import METHODS, check_methods
-from ..propagation.stage import cache_dirs
 from ..scene.export import read_scene
-from .methods import policy_for, require_model
+from .methods import policy_for
 from .metrics import (
     METRICS,
     NO_SEED,
@@ -96,20 +98,17 @@ def _file_name(task: _Task) -> str:
 def check_inputs(artifacts: Path, cities, methods, seeds) -> dict[str, Any]:
     """The scene hashes and model hashes an evaluation reads; a missing one names the stage
     that makes it (nothing is trained, built or downloaded here)."""
+    layout = ArtifactLayout(artifacts)
     inputs: dict[str, Any] = {"scenes": {}, "models": {}}
     for city in cities:
-        scene_dir = artifacts / "scenes" / city
-        if not (scene_dir / "manifest.json").is_file():
-            raise ArtifactError(f"no scene for {city!r} in {scene_dir}: run 'sparsepilot "
-                                f"scenes build --city {city}' (or 'scenes import') first.")
-        if not (artifacts / "radiomaps" / city / "manifest.json").is_file():
-            raise ArtifactError(f"no radio maps for {city!r} in {artifacts / 'radiomaps'}: "
-                                f"run 'sparsepilot radiomap build --city {city}' first.")
+        scene_dir = layout.require_scene(city)
+        layout.require_radiomaps(city)
         inputs["scenes"][city] = read_manifest(scene_dir)["files"]
     for method in methods:
         if method.learned:
             inputs["models"][method.model] = {
-                f"seed-{seed}": sha256_file(require_model(method, artifacts, seed))
+                f"seed-{seed}": sha256_file(layout.require_model(
+                    method.model, seed, needed_by=f"method {method.name!r}"))
                 for seed in seeds}
     return inputs
 
@@ -138,16 +137,17 @@ def training_half_size(manifest: dict[str, Any], artifacts: Path) -> tuple[float
     if inputs.get("region_half_size_m") is not None:
         return float(inputs["region_half_size_m"]), "its training manifest"
     city = inputs.get("city")
-    if city:
-        scene_dir = artifacts / "scenes" / str(city)
-        try:
-            if (scene_dir / "manifest.json").is_file() and read_scene(
-                    scene_dir).content_hash == inputs.get("scene"):
-                return _scene_half_size(scene_dir), f"its training scene {city!r}"
-        except ArtifactError:
-            pass
-    return None, (f"its training scene {city!r} is not in {artifacts / 'scenes'} as it was "
-                  f"trained (missing or rebuilt since)")
+    if not city:
+        return None, "its training manifest names neither the region nor the city"
+    scene_dir = ArtifactLayout(artifacts).scene(str(city))
+    try:
+        if (scene_dir / MANIFEST).is_file() and read_scene(
+                scene_dir).content_hash == inputs.get("scene"):
+            return _scene_half_size(scene_dir), f"its training scene {city!r}"
+    except ArtifactError:
+        pass
+    return None, (f"its training scene {city!r} is not in {scene_dir} as it was trained "
+                  f"(missing or rebuilt since)")
 
 
 def region_warnings(artifacts: Path, cities: list[str], methods, seeds: list[int],
@@ -160,15 +160,14 @@ def region_warnings(artifacts: Path, cities: list[str], methods, seeds: list[int
     region of another size a normalised position means other metres, and a move covers
     another share of the region, than in training.
     """
-    from ..artifacts import model_dir
-
+    layout = ArtifactLayout(artifacts)
     warnings: list[str] = []
     models = dict.fromkeys(m.model for m in methods if m.learned)
     for model in models:
         trained: dict[float | None, list[int]] = {}
         why: dict[float | None, str] = {}
         for seed in seeds:
-            path = model_dir(artifacts, model, seed) / "manifest.json"
+            path = layout.model(model, seed) / MANIFEST
             try:
                 manifest = json.loads(path.read_text(encoding="utf-8"))
             except (OSError, ValueError):
@@ -177,7 +176,7 @@ def region_warnings(artifacts: Path, cities: list[str], methods, seeds: list[int
             trained.setdefault(half, []).append(seed)
             why.setdefault(half, source)
         for city in cities:
-            half = _scene_half_size(artifacts / "scenes" / city)
+            half = _scene_half_size(layout.scene(city))
             if half is None:
                 continue
             for trained_half, model_seeds in trained.items():
@@ -206,11 +205,12 @@ def _run_task(task: _Task, params: Params, artifacts: Path, episodes: int, seed:
               ) -> list[dict[str, Any]]:
     method = METHODS[task.method]
     p = apply_overrides(params, list(task.variant.overrides))
-    scene = read_scene(artifacts / "scenes" / task.city)
-    bs_dir, uav_dir = cache_dirs(artifacts, task.city)
+    layout = ArtifactLayout(artifacts)
+    scene = read_scene(layout.scene(task.city))
     env = SparsePilotEnv(scene, p, probing=method.probing, observation=method.observation,
                          imperfections=task.variant.imperfections,
-                         cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir))
+                         cache_dir=str(layout.radiomaps(task.city)),
+                         uav_cache_dir=str(layout.uav_maps(task.city)))
     policy = policy_for(method, artifacts, task.train_seed)
     log = contextlib.nullcontext()
     if log_dir is not None:
@@ -353,13 +353,11 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
     chosen = check_methods(methods or study.methods)
     episodes = episodes or params.eval.episodes
     seed = params.eval.seed if seed is None else seed
-    out_dir = artifacts / "eval" / study.name
+    layout = ArtifactLayout(artifacts)
+    out_dir = layout.eval(study.name)
     start = time.perf_counter()
     if study.derived_from is not None:
-        source = artifacts / "eval" / study.derived_from / "episodes.parquet"
-        if not source.is_file():
-            raise ArtifactError(f"the {study.name} study reads {source}: run 'sparsepilot "
-                                f"eval --study {study.derived_from}' first.")
+        source = layout.require_eval(study.derived_from, needed_by=f"the {study.name} study")
         frame = pd.read_parquet(source)
         frame = frame[frame["method"].isin([m.name for m in chosen])
                       & frame["city"].isin(cities)].assign(study=study.name)
@@ -383,7 +381,7 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
             done += n
             progress(done, total)
 
-        logs_out = (atomic_directory(artifacts / "logs" / study.name) if logs
+        logs_out = (atomic_directory(layout.logs(study.name)) if logs
                     else contextlib.nullcontext())
         with logs_out as log_dir:
             if jobs <= 1:
@@ -406,7 +404,7 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
                                                            ).reset_index(drop=True)
     tables = study_tables(study, frame)
     with atomic_directory(out_dir) as tmp:
-        frame.to_parquet(tmp / "episodes.parquet", index=False)
+        frame.to_parquet(tmp / EPISODES_FILE, index=False)
         for name, table in tables.data.items():
             table.to_csv(tmp / f"{name}.csv", index=False)
         (tmp / "tables.md").write_text(tables.markdown, encoding="utf-8")

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import ArtifactError
-from .style import atomic_write
+from ..artifacts import ArtifactLayout, atomic_write_bytes
 
 __all__ = ["make_probing_table"]
 
@@ -21,12 +20,11 @@ def make_probing_table(artifacts: Path, out_dir: Path) -> list[Path]:
     list of Path
         The two copies.
     """
-    source = Path(artifacts) / "eval" / "probing"
-    missing = [source / f"tables.{ext}" for ext in ("md", "tex")
-               if not (source / f"tables.{ext}").is_file()]
-    if missing:
-        raise ArtifactError(f"no probing table at {str(missing[0])!r}: run 'sparsepilot eval "
-                            f"--study probing' first.")
-    return [atomic_write(Path(out_dir) / f"probing_table.{ext}",
-                         lambda fh, ext=ext: fh.write((source / f"tables.{ext}").read_bytes()))
-            for ext in ("md", "tex")]
+    layout = ArtifactLayout(artifacts)
+    sources = {ext: layout.require_eval("probing", f"tables.{ext}") for ext in ("md", "tex")}
+    paths = []
+    for ext, source in sources.items():
+        path = Path(out_dir) / f"probing_table.{ext}"
+        atomic_write_bytes(path, source.read_bytes())
+        paths.append(path)
+    return paths

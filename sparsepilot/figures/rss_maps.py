@@ -14,12 +14,13 @@ import numpy as np
 from matplotlib.collections import PolyCollection
 from matplotlib.lines import Line2D
 
+from ..artifacts import ArtifactLayout
 from ..config import Params, load_params
 from ..errors import ArtifactError
 from ..logs import read_log
 from ..propagation.cache import RadioMapCache
 from ..propagation.geometry import geometry_from_scene
-from ..propagation.stage import bs_transmitters, cache_dirs, grid_for, solver_for, uav_provider
+from ..propagation.stage import bs_transmitters, grid_for, solver_for, uav_provider
 from ..scene.export import read_scene
 from .style import add_note, city_label, method_label, new_figure, savefig, styled, title_legend
 
@@ -43,21 +44,16 @@ class Deployment:
     coverage: float
 
 
-def _logs(artifacts: Path) -> tuple[str, dict[str, Path]]:
-    """The city drawn and its cross-city log per shown method."""
-    folder = Path(artifacts) / "logs" / "cross-city"
-    make = "run 'sparsepilot eval --study cross-city' first (it writes the logs)"
+def _logs(layout: ArtifactLayout) -> tuple[str, dict[str, Path]]:
+    """The city drawn and its cross-city log per shown method (a baseline's log, named
+    ``<city>__<method>__default.mcap``)."""
     found: dict[str, dict[str, Path]] = {}
-    for path in sorted(folder.glob("*__*__default.mcap")):
+    for path in layout.require_logs("cross-city", [f"*__{m}__default.mcap"
+                                                   for m in SHOWN_METHODS]):
         city, method, _ = path.stem.split("__")
         found.setdefault(city, {})[method] = path
-    usable = {c: {m: logs[m] for m in SHOWN_METHODS if m in logs} for c, logs in found.items()}
-    usable = {c: logs for c, logs in usable.items() if logs}
-    if not usable:
-        raise ArtifactError(f"no cross-city episode log of {', '.join(SHOWN_METHODS)} in "
-                            f"{str(folder)!r}: {make}.")
-    city = PREFERRED_CITY if PREFERRED_CITY in usable else next(iter(usable))
-    return city, usable[city]
+    city = PREFERRED_CITY if PREFERRED_CITY in found else next(iter(found))
+    return city, {m: found[city][m] for m in SHOWN_METHODS if m in found[city]}  # panel order
 
 
 def _deployments(logs: dict[str, Path], seed: int | None) -> tuple[int, float, np.ndarray,
@@ -115,16 +111,13 @@ def make_rss_maps(artifacts: Path, out_dir: Path, params: Params | None = None,
     list of Path
         ``<out_dir>/rss_maps.pdf`` and ``.png``.
     """
-    artifacts = Path(artifacts)
+    layout = ArtifactLayout(artifacts)
     params = params or load_params()
     radio = params.radio
-    city, logs = _logs(artifacts)
+    city, logs = _logs(layout)
     seed, threshold, users, panels = _deployments(logs, seed)
-    scene = read_scene(artifacts / "scenes" / city)
-    bs_dir, uav_dir = cache_dirs(artifacts, city)
-    if not (bs_dir / "manifest.json").is_file():
-        raise ArtifactError(f"no radio maps for {city!r} in {str(bs_dir)!r}: run "
-                            f"'sparsepilot radiomap build --city {city}' first.")
+    scene = read_scene(layout.require_scene(city))
+    bs_dir, uav_dir = layout.require_radiomaps(city), layout.uav_maps(city)
     geometry, grid = geometry_from_scene(scene), grid_for(scene.half_size_m, radio)
     solver = solver_for("embree", radio, radio.fidelity)
     bs_maps = [RadioMapCache(bs_dir).get(solver, geometry, tx, grid, seed=0)

@@ -8,13 +8,10 @@ building them never touches a global backend or leaks open figures.
 from __future__ import annotations
 
 import functools
-import os
 import textwrap
-import uuid
 from collections.abc import Callable, Iterable, Sequence
 from contextlib import suppress
 from pathlib import Path
-from typing import BinaryIO
 
 import matplotlib
 import numpy as np
@@ -22,7 +19,7 @@ import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from ..artifacts import read_table
+from ..artifacts import ArtifactLayout, atomic_file, eval_command, read_table
 from ..errors import ArtifactError, SparsePilotError
 from ..evaluation.metrics import METRICS
 from ..methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
@@ -31,7 +28,7 @@ __all__ = ["METHOD_ORDER", "METHOD_COLORS", "RSS_FLOOR_DBM", "DPI", "RC", "metho
            "method_color", "city_label", "city_color", "axis_label", "read_episodes",
            "episodes_note", "mean_std", "city_average", "spread_summary", "single_method",
            "ordered", "styled", "new_figure", "grouped_bars", "error_lines", "title_legend",
-           "method_legend", "add_note", "city_bar_panels", "atomic_write", "savefig"]
+           "method_legend", "add_note", "city_bar_panels", "savefig"]
 
 #: Every figure lists methods in this order: baselines first, SparsePilot last (SPEC 6).
 METHOD_ORDER = tuple(dict.fromkeys(MAIN_METHODS + MOTIVATION_METHODS + tuple(METHODS)))
@@ -103,11 +100,9 @@ def read_episodes(artifacts: Path, study: str, columns: Iterable[str] = ()) -> p
     ArtifactError
         If the file is missing or lacks one of ``columns``, naming the command that makes it.
     """
-    path = Path(artifacts) / "eval" / study / "episodes.parquet"
-    make = f"run 'sparsepilot eval --study {study}' first"
-    if not path.is_file():
-        raise ArtifactError(f"no episodes of the {study} study at {str(path)!r}: {make}.")
-    frame = read_table(path, f"run 'sparsepilot eval --study {study}' again")
+    path = ArtifactLayout(artifacts).require_eval(study)
+    make = f"run '{eval_command(study)}' first"
+    frame = read_table(path, f"run '{eval_command(study)}' again")
     frame.columns = frame.columns.str.replace(_UNIT_SUFFIX, "", regex=True)
     missing = [c for c in ("city", "method", "seed", *columns) if c not in frame.columns]
     if missing:
@@ -257,30 +252,18 @@ def add_note(fig: Figure, text: str) -> None:
     fig.supxlabel(textwrap.fill(text, width), fontsize=7.5, color="#444444")
 
 
-def atomic_write(path: Path, write: Callable[[BinaryIO], None]) -> Path:
-    """Write ``path`` through ``write(fh)`` to a temporary name in its folder, then rename
-    it, so that a reader never sees a half-written file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # Opened with open(), not mkstemp: the file gets the umask's mode, not 0600.
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-    try:
-        with open(tmp, "xb") as fh:
-            write(fh)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
-
-
 def savefig(fig: Figure, out_dir: Path, name: str) -> list[Path]:
-    """Write ``<out_dir>/<name>.pdf`` and ``.png`` (dpi :data:`DPI`), each atomically;
-    without timestamps, so that an unchanged figure gives unchanged files."""
-    return [atomic_write(Path(out_dir) / f"{name}.{fmt}", lambda fh, fmt=fmt, meta=meta:
-                         fig.savefig(fh, format=fmt, dpi=DPI, metadata=meta,
-                                     bbox_inches="tight", pad_inches=0.08))
-            for fmt, meta in (("pdf", {"CreationDate": None}), ("png", {"Software": None}))]
+    """Write ``<out_dir>/<name>.pdf`` and ``.png`` (dpi :data:`DPI`), each atomically
+    (:func:`~sparsepilot.artifacts.atomic_file`); without timestamps, so that an unchanged
+    figure gives unchanged files."""
+    paths = []
+    for fmt, meta in (("pdf", {"CreationDate": None}), ("png", {"Software": None})):
+        path = Path(out_dir) / f"{name}.{fmt}"
+        with atomic_file(path) as fh:
+            fig.savefig(fh, format=fmt, dpi=DPI, metadata=meta, bbox_inches="tight",
+                        pad_inches=0.08)
+        paths.append(path)
+    return paths
 
 
 def city_bar_panels(frame: pd.DataFrame, metrics: Sequence[str], title: str,

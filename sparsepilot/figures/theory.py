@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import ArtifactError
+from ..artifacts import ArtifactLayout, eval_command, run_first
 from ..evaluation.theory import DELTA, hoeffding_radius, interval_by
 from .style import add_note, method_color, new_figure, savefig, styled
 
@@ -29,12 +29,12 @@ _TABLES = ("lemma1", "lemma2", "theorem1")
 
 
 def _read(source: Path) -> dict[str, pd.DataFrame]:
+    """The study's tables in ``source``; a missing one names the script that writes them."""
     frames = {}
     for name in _TABLES:
         path = source / f"{name}.parquet"
         if not path.is_file():
-            raise ArtifactError(f"no {name} table at {str(path)!r}: run 'python "
-                                f"benchmarks/theory_study.py' first.")
+            raise run_first(f"no {name} table at {path}", eval_command("theory"))
         frames[name] = pd.read_parquet(path)
     return frames
 
@@ -164,7 +164,7 @@ def make_theory(artifacts: Path, out_dir: Path, source: Path | None = None,
     list of Path
         ``<out_dir>/theory.pdf`` and ``.png``.
     """
-    source = Path(source) if source else Path(artifacts) / "eval" / "theory"
+    source = Path(source) if source else ArtifactLayout(artifacts).eval("theory")
     frames = _read(source)
     run = {}
     if (source / "run.json").is_file():

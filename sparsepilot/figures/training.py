@@ -11,7 +11,7 @@ import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.ticker import EngFormatter, FuncFormatter
 
-from ..artifacts import read_manifest
+from ..artifacts import ArtifactLayout, read_manifest, train_command
 from ..errors import ArtifactError, SparsePilotError
 from .style import (
     add_note,
@@ -32,29 +32,17 @@ TRAINED = {"sparsepilot": "UCB probing", "sparsepilot-random": "random probing"}
 WINDOW = 20
 
 
-def _seed_dirs(artifacts: Path, method: str) -> list[Path]:
-    dirs = sorted((Path(artifacts) / "models" / method).glob("seed-*"),
-                  key=lambda d: int(d.name.removeprefix("seed-")))
-    if not dirs:
-        raise ArtifactError(f"no trained {method!r} in {Path(artifacts) / 'models' / method}: "
-                            f"run 'sparsepilot train --method {method}' first.")
-    return dirs
-
-
-def _curves(folder: Path, method: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+def _curves(layout: ArtifactLayout, method: str, seed: int
+            ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """One seed's episode returns and losses."""
     frames = []
-    for name, columns in (("episodes.csv", ["step", "episode_reward"]),
-                          ("updates.csv", ["step", "actor_loss", "critic_loss"])):
-        path = folder / name
-        if not path.is_file():
-            raise ArtifactError(f"no training curve at {str(path)!r}: run 'sparsepilot train "
-                                f"--method {method}' first.")
+    for path, columns in zip(layout.require_training_curves(method, seed),
+                             (["step", "episode_reward"], ["step", "actor_loss", "critic_loss"])):
         frame = pd.read_csv(path)
         missing = [c for c in columns if c not in frame.columns]
         if missing:
             raise ArtifactError(f"{str(path)!r} lacks the column(s) {', '.join(missing)}: run "
-                                f"'sparsepilot train --method {method}' again.")
+                                f"'{train_command(method, seed)}' again.")
         frames.append(frame.sort_values("step"))
     return frames[0], frames[1]
 
@@ -77,11 +65,12 @@ def _seed_curves(ax: Axes, curves: list[tuple[pd.Series, pd.Series]], color: str
 def _training_city(artifacts: Path) -> str:
     """``" in Raleigh"``: where the models were trained, from their manifests ("" if
     they do not say)."""
+    layout = ArtifactLayout(artifacts)
     cities = []
     for method in TRAINED:
-        for folder in (Path(artifacts) / "models" / method).glob("seed-*"):
+        for seed in layout.model_seeds(method):
             with suppress(SparsePilotError, OSError, KeyError, TypeError):
-                cities.append(read_manifest(folder)["inputs"]["city"])
+                cities.append(read_manifest(layout.model(method, seed))["inputs"]["city"])
     cities = list(dict.fromkeys(cities))
     return " in " + " / ".join(city_label(c) for c in cities) if cities else ""
 
@@ -96,7 +85,8 @@ def make_training(artifacts: Path, out_dir: Path) -> list[Path]:
     list of Path
         ``<out_dir>/training.pdf`` and ``.png``.
     """
-    curves = {method: [_curves(d, method) for d in _seed_dirs(artifacts, method)]
+    layout = ArtifactLayout(artifacts)
+    curves = {method: [_curves(layout, method, seed) for seed in layout.require_trained(method)]
               for method in TRAINED}
     fig, axes = new_figure(1, 3, (10.0, 3.3))
     counts = []

@@ -19,14 +19,14 @@ from __future__ import annotations
 import base64
 import json
 import math
-import os
-import tempfile
+from contextlib import ExitStack
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 from mcap.writer import Writer
 
+from ..artifacts import atomic_file
 from ..errors import ArtifactError
 from ..records import EpisodeRecord, StepRecord
 from ..scene.mesh import GROUND
@@ -172,8 +172,9 @@ def step_message(index: int, seed: int, step: StepRecord) -> dict[str, Any]:
 class EpisodeLogWriter:
     """Context manager writing one run's episodes to an MCAP file.
 
-    The file is written next to ``path`` under a temporary name and renamed into place on a
-    clean exit; on an exception it is removed, so no half-written log is ever left.
+    The file is written through :func:`~sparsepilot.artifacts.atomic_file`, held open for
+    the writer's lifetime: a temporary sibling renamed into place on a clean exit and
+    removed on an exception, so no half-written log is ever left.
 
     Parameters
     ----------
@@ -207,48 +208,30 @@ class EpisodeLogWriter:
                     "half_size_m": float(run["half_size_m"]), "grid_size": int(run["grid_size"])}
         self.episodes = 0
         self._next_s = 0  # start of the next episode [s of synthetic time]
-        self._tmp: Path | None = None
-        self._file = None
+        self._open = ExitStack()  # holds the atomic file from __enter__ to __exit__
         self._writer: Writer | None = None
         self._channels: dict[str, int] = {}
 
     # --- context -------------------------------------------------------------------------
     def __enter__(self) -> EpisodeLogWriter:
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.tmp-", dir=self.path.parent)
-        self._tmp, self._file = Path(tmp), os.fdopen(fd, "wb")
-        try:
-            self._start()
-        except BaseException:
-            self._discard()
-            raise
+        with ExitStack() as opening:  # a failed start discards the file at once
+            file = opening.enter_context(atomic_file(self.path))
+            self._start(file)
+            self._open = opening.pop_all()
         return self
 
-    def __exit__(self, exc_type, exc, tb) -> None:
+    def __exit__(self, exc_type, exc, tb) -> bool:
+        """Finish the log and move it into place, or, on an exception, discard it."""
         if exc_type is not None:
-            self._discard()
-            return
-        try:
+            return self._open.__exit__(exc_type, exc, tb)
+        with self._open:  # an error while finishing discards the file too
             self._writer.finish()
-            self._file.close()
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(self._tmp, 0o666 & ~umask)  # mkstemp makes it private; logs are not
-            os.replace(self._tmp, self.path)
-        except BaseException:
-            self._discard()
-            raise
+        return False
 
-    def _discard(self) -> None:
-        if self._file is not None and not self._file.closed:
-            self._file.close()
-        if self._tmp is not None:
-            self._tmp.unlink(missing_ok=True)
-
-    def _start(self) -> None:
+    def _start(self, file: BinaryIO) -> None:
         from .. import __version__
 
-        self._writer = Writer(self._file)
+        self._writer = Writer(file)
         self._writer.start(profile=PROFILE, library=f"sparsepilot {__version__}")
         schema_ids: dict[str, int] = {}
         for topic, name in TOPIC_SCHEMAS.items():

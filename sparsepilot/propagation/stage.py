@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ..artifacts import atomic_write_bytes, json_bytes
+from ..artifacts import MANIFEST, ArtifactLayout, atomic_write_bytes, json_bytes
 from ..config import CoverageParams, RadioParams
 from ..errors import RadioMapError
 from ..scene.export import read_scene
@@ -20,7 +20,7 @@ from .solver import EmbreeSolver
 from .transmitter import Transmitter
 from .uav import UAVMapProvider
 
-__all__ = ["ENGINES", "solver_for", "grid_for", "bs_transmitters", "uav_transmitter", "cache_dirs",
+__all__ = ["ENGINES", "solver_for", "grid_for", "bs_transmitters", "uav_transmitter",
            "build_bs_maps", "radio_map_for", "uav_provider", "lattice_points",
            "build_uav_lattice"]
 
@@ -126,26 +126,21 @@ def _write_stage_manifest(cache_dir: Path, scene, radio: RadioParams, coverage: 
     for row in (r for f in rows if isinstance(rows[f], dict) for r in rows[f].values()
                 if isinstance(r, dict)):
         row.pop("seconds", None)  # timings vary between runs; the manifest should not
-    atomic_write_bytes(Path(cache_dir) / "manifest.json", json_bytes(manifest))
-
-
-def cache_dirs(artifacts: Path, city: str) -> tuple[Path, Path]:
-    """The radio-map caches of a city: BS maps (the radio-map stage's output, which DVC
-    tracks) and UAV maps (a memo that training and evaluation fill as UAVs move, or that
-    ``radiomap build --uav-lattice`` precomputes; safe to delete)."""
-    return artifacts / "radiomaps" / city, artifacts / "uav-maps" / city
+    atomic_write_bytes(Path(cache_dir) / MANIFEST, json_bytes(manifest))
 
 
 def radio_map_for(artifacts: Path, city: str, position: tuple[float, float, float],
                   kind: str, radio: RadioParams, fidelity: str, seed: int = 0,
                   engine: str = "embree"):
-    """One transmitter's map over a built scene, through the cache; and the scene."""
-    scene = read_scene(artifacts / "scenes" / city)
+    """One transmitter's map over a built scene, through the city's cache (BS maps with
+    the BS maps, any other kind with the UAV maps); and the scene."""
+    layout = ArtifactLayout(artifacts)
+    scene = read_scene(layout.require_scene(city))
     geometry = geometry_from_scene(scene)
     tx = Transmitter(f"{kind}-show", tuple(float(v) for v in position), kind,
                      radio.tx_power_dbm, radio.antenna_pattern, radio.polarization)
-    bs_dir, uav_dir = cache_dirs(artifacts, city)
-    radio_map = RadioMapCache(bs_dir if kind == "bs" else uav_dir).get(
+    cache_dir = layout.radiomaps(city) if kind == "bs" else layout.uav_maps(city)
+    radio_map = RadioMapCache(cache_dir).get(
         solver_for(engine, radio, fidelity), geometry, tx, _scene_grid(scene, radio),
         seed)
     return radio_map, scene

@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..artifacts import atomic_directory, read_manifest, sha256_file, write_manifest
+from ..artifacts import (
+    MANIFEST,
+    ArtifactLayout,
+    atomic_directory,
+    read_manifest,
+    sha256_file,
+    write_manifest,
+)
 from ..cities import Place
 from ..config import SceneParams
 from ..errors import OSMUnavailableError, SceneImportError
@@ -28,8 +34,7 @@ from .osm import (
     raw_buildings_from_osmnx,
 )
 
-__all__ = ["ArtifactLayout", "SOURCES", "fetch_osm", "record_scene_source", "build_scene",
-           "import_scene"]
+__all__ = ["SOURCES", "fetch_osm", "record_scene_source", "build_scene", "import_scene"]
 
 #: Where a scene comes from: an OSM download (osmnx), local OSM files, or an existing
 #: Sionna/Mitsuba scene.
@@ -41,19 +46,6 @@ Report = Callable[[str], None]
 
 def _silent(_: str) -> None:
     pass
-
-
-@dataclass(frozen=True)
-class ArtifactLayout:
-    """Where the scene stage keeps its artifacts under an ``artifacts/`` root."""
-
-    root: Path
-
-    def osm(self, name: str) -> Path:
-        return self.root / "osm" / name
-
-    def scene(self, name: str) -> Path:
-        return self.root / "scenes" / name
 
 
 def _raw_for(place: Place, params: SceneParams, osm_file: Path | None, osm_dir: Path | None,
@@ -132,11 +124,11 @@ def build_scene(place: Place, params: SceneParams, layout: ArtifactLayout, *,
     an existing scene (:func:`record_scene_source`) imports that scene.
     """
     cached = layout.osm(place.name)
-    if not refetch and osm_file is None and (cached / "manifest.json").is_file():
+    if not refetch and osm_file is None and (cached / MANIFEST).is_file():
         xml_path = _recorded_scene_xml(cached)
         if xml_path is not None:
             return import_scene(place, params, layout, xml_path, report=report)
-    if refetch or osm_file is not None or not (cached / "manifest.json").is_file():
+    if refetch or osm_file is not None or not (cached / MANIFEST).is_file():
         fetch_osm(place, params, layout, osm_file=osm_file, osm_dir=osm_dir, report=report)
     else:
         report(f"using the cached OSM fetch in {cached}")
