@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from .artifacts import MANIFEST, ArtifactLayout, eval_command
-from .evaluation.metrics import NO_SEED, city_average, paired_differences
+from .evaluation.metrics import NO_SEED, city_average, city_spread, paired_differences
 from .evaluation.stats import VERDICTS, Interval, crossed_interval, t_interval, verdict
 from .methods import METHODS, SPEC_METHODS
 
@@ -87,14 +87,15 @@ def _models(artifacts: Path, method: str) -> list[tuple[int, dict[str, Any]]]:
 
 
 def _average(frame: pd.DataFrame, key: str, metric: str) -> pd.DataFrame:
-    """Per ``key``: the cross-city average (``mean``, over training seeds), the std across
-    the per-city means (``std``) and the 95 % interval across seeds (``low``, ``high``;
-    NaN with one seed, e.g. a baseline)."""
+    """Per ``key``: the cross-city average (``mean``, over training seeds,
+    :func:`~.evaluation.metrics.city_average`), the std across the per-city means (``std``,
+    :func:`~.evaluation.metrics.city_spread`) and the 95 % interval across seeds (``low``,
+    ``high``; NaN with one seed, e.g. a baseline)."""
     per_seed = city_average(frame, [key], [metric])
     intervals = {k: t_interval(g.to_numpy()) for k, g in per_seed.groupby(key)[metric]}
     out = pd.DataFrame({k: [i.mean, i.low, i.high] for k, i in intervals.items()},
                        index=["mean", "low", "high"]).T
-    out["std"] = frame.groupby([key, "city"])[metric].mean().groupby(level=0).std(ddof=1)
+    out["std"] = city_spread(frame, [key], [metric]).set_index(key)[metric]
     return out
 
 

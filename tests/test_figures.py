@@ -23,7 +23,7 @@ from sparsepilot.evaluation.metrics import episode_metrics
 from sparsepilot.evaluation.rollout import run_episode
 from sparsepilot.figures import FIGURES, make_probing_table, make_rss_maps
 from sparsepilot.figures.fidelity import fidelity_label
-from sparsepilot.figures.style import city_average, mean_std, read_episodes
+from sparsepilot.figures.style import cross_city_mean_std, mean_std, read_episodes
 from sparsepilot.logs import EpisodeLogWriter
 from sparsepilot.methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
 from sparsepilot.propagation.stage import build_bs_maps
@@ -203,13 +203,17 @@ def test_unit_suffixed_columns_are_read(synthetic, tmp_path):
 
 def test_summaries():
     frame = pd.DataFrame({"city": ["a", "a", "b", "b"], "method": ["m"] * 4,
-                          "coverage": [10.0, 20.0, 30.0, 50.0]})
+                          "train_seed": -1, "coverage": [10.0, 20.0, 30.0, 50.0]})
     per_city = mean_std(frame, ["city", "method"], "coverage")
     assert per_city["mean"].tolist() == [15.0, 40.0]
     assert per_city["std"].round(4).tolist() == [7.0711, 14.1421]
-    avg = city_average(frame, ["method"], "coverage")
+    avg = cross_city_mean_std(frame, ["method"], "coverage")
     assert avg.loc[0, "mean"] == 27.5 and avg.loc[0, "n"] == 2
     assert avg.loc[0, "std"] == pytest.approx(np.std([15.0, 40.0], ddof=1))
+    # With training seeds: the eval tables' average, the mean over seeds of each seed's
+    # mean over cities (here seed 0: (10 + 30) / 2, seed 1: (20 + 50) / 2).
+    seeded = frame.assign(train_seed=[0, 1, 0, 1])
+    assert cross_city_mean_std(seeded, ["method"], "coverage").loc[0, "mean"] == 27.5
     assert [fidelity_label("paper", n) for n in (100_000, 1_000_000, 10_000_000, 2_500_000)
             ] == ["100k", "1M", "10M", "2.5M"]
     assert fidelity_label("converged", 0) == "converged"

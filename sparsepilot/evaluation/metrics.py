@@ -12,7 +12,7 @@ from ..records import EpisodeRecord
 from .stats import crossed_interval, t_interval
 
 __all__ = ["METRICS", "NO_SEED", "episode_metrics", "summary_table", "city_average",
-           "cross_city_table", "paired_differences", "paired_table"]
+           "city_spread", "cross_city_table", "paired_differences", "paired_table"]
 
 #: metric column -> (label, unit, format)
 METRICS = {
@@ -100,10 +100,34 @@ def summary_table(episodes: pd.DataFrame, keys=("city", "method"), confidence: f
 
 def city_average(episodes: pd.DataFrame, keys, metrics) -> pd.DataFrame:
     """The cross-city average: per ``keys`` and training seed, the mean over cities of the
-    per-city means of ``metrics`` (one definition for the tables, figures and report)."""
+    per-city means of ``metrics`` (one definition for the tables, figures and report).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``keys``, ``train_seed`` and one per metric (in the metric's unit), in the
+        order the groups first appear.
+    """
     keys = list(keys)
     per_city = episodes.groupby(keys + ["train_seed", "city"], sort=False)[list(metrics)].mean()
     return per_city.groupby(level=list(range(len(keys) + 1)), sort=False).mean().reset_index()
+
+
+def city_spread(episodes: pd.DataFrame, keys, metrics) -> pd.DataFrame:
+    """How far the cities lie apart around :func:`city_average`: per ``keys``, the std
+    (``ddof=1``; NaN for one city) across the per-city means of ``metrics`` (each over
+    every training seed's episodes), as the paper's tables give it.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``keys``, one per metric (the std, in the metric's unit) and ``cities``
+        (how many city means), in the order the groups first appear.
+    """
+    keys = list(keys)
+    per_city = episodes.groupby(keys + ["city"], sort=False)[list(metrics)].mean()
+    by_key = per_city.groupby(level=list(range(len(keys))), sort=False)
+    return by_key.std(ddof=1).assign(cities=by_key.size()).reset_index()
 
 
 def cross_city_table(episodes: pd.DataFrame, extra_keys=(), confidence: float = 0.95
@@ -114,12 +138,9 @@ def cross_city_table(episodes: pd.DataFrame, extra_keys=(), confidence: float = 
     keys = list(extra_keys) + ["method"]
     metrics = [m for m in METRICS if m in episodes]
     out = _seed_summary(city_average(episodes, keys, metrics), keys, metrics, confidence)
-    per_city = episodes.groupby(keys + ["city"], sort=False)[metrics].mean()
-    std = per_city.groupby(level=list(range(len(keys))), sort=False).std(ddof=1)
-    out = out.merge(std.add_suffix("_std").reset_index(), on=keys, how="left")
-    out["cities"] = per_city.groupby(level=list(range(len(keys))), sort=False).size(
-    ).to_numpy()
-    return out
+    spread = city_spread(episodes, keys, metrics)
+    return out.merge(spread.rename(columns={m: f"{m}_std" for m in metrics}), on=keys,
+                     how="left")
 
 
 def paired_differences(frame: pd.DataFrame, method: str, reference: str, metric: str,

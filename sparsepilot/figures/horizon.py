@@ -6,9 +6,9 @@ from pathlib import Path
 
 from .style import (
     add_note,
-    city_average,
     city_color,
     city_label,
+    cross_city_mean_std,
     episodes_note,
     error_lines,
     mean_std,
@@ -48,7 +48,7 @@ def make_horizon(artifacts: Path, out_dir: Path) -> list[Path]:
                    {"color": city_color(c), "linestyle": "--"}) for c in shown]
         if len(cities) > 1:
             series.insert(0, (f"average of {len(cities)} cities",
-                              city_average(frame, ["horizon"], metric),
+                              cross_city_mean_std(frame, ["horizon"], metric),
                               {"color": "black", "linewidth": 2}))
         error_lines(ax, series, "horizon", metric, dodge=0.07)
         ax.set_xlabel("horizon T [steps]")

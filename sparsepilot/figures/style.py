@@ -1,5 +1,6 @@
 """What every figure shares: method colours and order, labels with units, the eval tables'
-summaries, grouped bars and error-bar lines, the caption note, and an atomic save.
+summaries (the cross-city average is :func:`~sparsepilot.evaluation.metrics.city_average`'s),
+grouped bars and error-bar lines, the caption note, and an atomic save.
 
 Figures are drawn on :class:`matplotlib.figure.Figure` objects directly (no pyplot), so that
 building them never touches a global backend or leaks open figures.
@@ -21,12 +22,12 @@ from matplotlib.figure import Figure
 
 from ..artifacts import ArtifactLayout, atomic_file, eval_command, read_table
 from ..errors import ArtifactError, SparsePilotError
-from ..evaluation.metrics import METRICS
+from ..evaluation.metrics import METRICS, NO_SEED, city_average, city_spread
 from ..methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
 
 __all__ = ["METHOD_ORDER", "METHOD_COLORS", "RSS_FLOOR_DBM", "DPI", "RC", "method_label",
            "method_color", "city_label", "city_color", "axis_label", "read_episodes",
-           "episodes_note", "mean_std", "city_average", "spread_summary", "single_method",
+           "episodes_note", "mean_std", "cross_city_mean_std", "spread_summary", "single_method",
            "ordered", "styled", "new_figure", "grouped_bars", "error_lines", "title_legend",
            "method_legend", "add_note", "city_bar_panels", "savefig"]
 
@@ -93,7 +94,9 @@ def axis_label(metric: str) -> str:
 
 
 def read_episodes(artifacts: Path, study: str, columns: Iterable[str] = ()) -> pd.DataFrame:
-    """A study's ``episodes.parquet``, with unit suffixes dropped from the column names.
+    """A study's ``episodes.parquet``, with unit suffixes dropped from the column names
+    (and a table written before models had seeds read as one seed each, as the report
+    reads it).
 
     Raises
     ------
@@ -104,6 +107,8 @@ def read_episodes(artifacts: Path, study: str, columns: Iterable[str] = ()) -> p
     make = f"run '{eval_command(study)}' first"
     frame = read_table(path, f"run '{eval_command(study)}' again")
     frame.columns = frame.columns.str.replace(_UNIT_SUFFIX, "", regex=True)
+    if "train_seed" not in frame:
+        frame["train_seed"] = NO_SEED
     missing = [c for c in ("city", "method", "seed", *columns) if c not in frame.columns]
     if missing:
         raise ArtifactError(f"{str(path)!r} lacks the column(s) {', '.join(missing)}: "
@@ -130,20 +135,26 @@ def mean_std(frame: pd.DataFrame, keys: Sequence[str], metric: str) -> pd.DataFr
     return out.fillna({"std": 0.0}).reset_index()
 
 
-def city_average(frame: pd.DataFrame, keys: Sequence[str], metric: str) -> pd.DataFrame:
-    """Per ``keys`` group: the mean over cities of the per-city means and the std across
-    those city means (how the paper's tables average; ``n`` counts cities)."""
-    per_city = frame.groupby([*keys, "city"], sort=False)[metric].mean().reset_index()
-    return mean_std(per_city, keys, metric)
+def cross_city_mean_std(frame: pd.DataFrame, keys: Sequence[str], metric: str
+                        ) -> pd.DataFrame:
+    """:func:`mean_std` of the cross-city average: per ``keys`` group, ``mean`` (the
+    eval tables' cross-city average, :func:`~sparsepilot.evaluation.metrics.city_average`,
+    over training seeds), ``std`` across the city means (0 for one city,
+    :func:`~sparsepilot.evaluation.metrics.city_spread`) and ``n`` (cities)."""
+    keys = list(keys)
+    mean = city_average(frame, keys, [metric]).groupby(keys, sort=False)[metric].mean()
+    spread = city_spread(frame, keys, [metric]).set_index(keys)
+    out = pd.DataFrame({"mean": mean, "std": spread[metric], "n": spread["cities"]})
+    return out.fillna({"std": 0.0}).reset_index()
 
 
 def spread_summary(frame: pd.DataFrame, keys: Sequence[str], metric: str
                    ) -> tuple[pd.DataFrame, str]:
-    """:func:`mean_std` for one city, :func:`city_average` for several; and what the std is
-    across, for the figure's note."""
+    """:func:`mean_std` for one city, :func:`cross_city_mean_std` for several; and what the
+    std is across, for the figure's note."""
     cities = frame["city"].nunique()
     if cities > 1:
-        return city_average(frame, keys, metric), f"std across the {cities} city means"
+        return cross_city_mean_std(frame, keys, metric), f"std across the {cities} city means"
     return mean_std(frame, keys, metric), "std across episodes"
 
 
@@ -291,7 +302,7 @@ def city_bar_panels(frame: pd.DataFrame, metrics: Sequence[str], title: str,
     for ax, metric in zip(axes.flat, metrics):
         table = mean_std(frame, ["city", "method"], metric)
         if average:
-            table = pd.concat([table, city_average(frame, ["method"], metric).assign(
+            table = pd.concat([table, cross_city_mean_std(frame, ["method"], metric).assign(
                 city="average")])
         grouped_bars(ax, table, "city", groups, methods, metric, labels, separate_last=average)
     method_legend(fig, methods, title, ncol=min(len(methods), 4 if stacked else len(methods)))
