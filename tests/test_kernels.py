@@ -20,7 +20,12 @@ from sparsepilot.propagation.grid import RadioGrid
 from sparsepilot.propagation.interaction import reflect, slab_tables, surface_coefficients, transmit
 from sparsepilot.propagation.kernels import settle, trace_slice
 from sparsepilot.propagation.materials import RadioMaterial, slab_coefficients
-from sparsepilot.propagation.paper import _initial_rays, paper_path_gain
+from sparsepilot.propagation.paper import (
+    _first_cast,
+    _initial_rays,
+    fibonacci_directions,
+    paper_path_gain,
+)
 from sparsepilot.propagation.transmitter import Transmitter
 from sparsepilot.scene.mesh import SceneMesh, extrude_parts, ground_plane
 
@@ -277,3 +282,25 @@ def test_threaded_casts_and_the_indoor_memo(town, monkeypatch):
     assert first.any() and not first.all()
     first[:] = False  # the caller's copy
     np.testing.assert_array_equal(town.indoor_mask(points), town._indoor(points))
+
+
+def test_first_rays_culled_above_the_horizon_miss_everything(town):
+    """The first generation's upward rays steeper than every triangle around the
+    transmitter are not cast: each of them, cast, meets nothing."""
+    n = 20_000
+    d32 = fibonacci_directions(n).astype(np.float32)
+    rng = np.random.default_rng(5)
+    culled_any = 0
+    for z in (5.0, 13.0, 31.0, 46.0, 59.0, 61.0, 100.0):
+        x, y = rng.uniform(-190, 190, 2)
+        if town.indoor_mask(np.array([[x, y, z]]))[0]:
+            continue
+        tx = Transmitter("tx", (float(x), float(y), z), "uav", 44.0)
+        index = _first_cast(town, tx, n)
+        culled = np.setdiff1d(np.arange(n), np.arange(n) if index is None else index)
+        assert np.all(d32[culled, 2] > 0)
+        _, prim = town.cast(np.tile(np.float32([x, y, z]), (len(culled), 1)),
+                            np.ascontiguousarray(d32[culled]))
+        assert np.all(prim < 0)
+        culled_any += len(culled)
+    assert culled_any > n  # most upward rays are culled

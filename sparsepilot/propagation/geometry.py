@@ -131,6 +131,22 @@ class SceneGeometry:
         return bvh
 
     @cached_property
+    def _by_top(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Triangles' tops, descending, with their xy bounding boxes in that order."""
+        tri = self.vertices[self.faces]
+        top = tri[:, :, 2].max(axis=1)
+        order = np.argsort(-top, kind="stable")
+        return (np.ascontiguousarray(top[order]),
+                np.ascontiguousarray(tri[order, :, :2].min(axis=1)),
+                np.ascontiguousarray(tri[order, :, :2].max(axis=1)))
+
+    def tall_triangles(self, z: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(top, xy_min, xy_max)`` of the triangles that reach above height ``z``."""
+        top, lo, hi = self._by_top
+        k = int(np.searchsorted(-top, -z, side="left"))
+        return top[:k], lo[:k], hi[:k]
+
+    @cached_property
     def triangle_material(self) -> np.ndarray:  # [n_f] int32, contiguous, read-only
         """``material_index`` as the compiled kernels read it."""
         index = np.ascontiguousarray(self.material_index, np.int32)

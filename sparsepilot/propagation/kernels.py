@@ -29,7 +29,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.core.extending import intrinsic
 
-__all__ = ["trace_slice", "settle"]
+__all__ = ["trace_slice", "settle", "horizon"]
 
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -260,3 +260,55 @@ def settle(o_out, d_out, e_out, o32, d32, front, back):
             o32[r, c] = np.float32(o_out[r, c])
             d32[r, c] = np.float32(d_out[r, c])
     return m
+
+
+@njit(**_JIT)
+def horizon(top, lo, hi, x0, y0, z0, margin, slope):
+    """The steepest upward slope (``dz / |d_xy|``) at which a ray from ``(x0, y0, z0)``
+    can still meet a triangle, per azimuth sector (``slope`` [sectors], sector ``s``
+    spanning azimuths ``-pi + 2 pi [s, s + 1) / sectors``); -1 where none can.
+
+    Conservative, from each triangle's xy box (``lo``, ``hi``) and top, enlarged by
+    ``margin`` [m] (and its azimuth span by 1e-5 rad): a ray steeper than its sector's
+    slope passes over everything. Triangles whose box holds the origin leave no sector
+    free (infinite slope everywhere).
+    """
+    sectors = slope.shape[0]
+    slope[:] = -1.0
+    width = 2.0 * math.pi / sectors
+    for k in range(top.shape[0]):
+        x_lo, y_lo = lo[k, 0] - margin, lo[k, 1] - margin
+        x_hi, y_hi = hi[k, 0] + margin, hi[k, 1] + margin
+        gx = max(x_lo - x0, 0.0, x0 - x_hi)
+        gy = max(y_lo - y0, 0.0, y0 - y_hi)
+        r = math.sqrt(gx * gx + gy * gy)
+        if r <= 0.0:
+            slope[:] = np.inf
+            return
+        s = (top[k] + margin - z0) / r
+        # The azimuths of a box seen from outside it: within (-pi, pi) of a corner's.
+        a0 = math.atan2(y_lo - y0, x_lo - x0)
+        a_min, a_max = 0.0, 0.0
+        for cx, cy in ((x_hi, y_lo), (x_lo, y_hi), (x_hi, y_hi)):
+            da = math.atan2(cy - y0, cx - x0) - a0
+            if da > math.pi:
+                da -= 2.0 * math.pi
+            elif da < -math.pi:
+                da += 2.0 * math.pi
+            a_min, a_max = min(a_min, da), max(a_max, da)
+        first = int(math.floor((a0 + a_min - 1e-5 + math.pi) / width))
+        last = int(math.floor((a0 + a_max + 1e-5 + math.pi) / width))
+        for j in range(first, last + 1):
+            i = j % sectors
+            if s > slope[i]:
+                slope[i] = s
+
+
+@njit(**_JIT)
+def passes_over(sector, ray_slope, slope):
+    """Which rays (their sector and slope, :func:`horizon`) need casting: all but the
+    upward ones steeper than their sector's horizon."""
+    keep = np.empty(sector.shape[0], np.bool_)
+    for i in range(sector.shape[0]):
+        keep[i] = not ray_slope[i] > slope[sector[i]]
+    return keep

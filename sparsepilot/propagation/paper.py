@@ -35,7 +35,7 @@ from .antenna import field_world, rotation_matrix
 from .geometry import SURFACE_OFFSET_M, SceneGeometry
 from .grid import RadioGrid
 from .interaction import slab_tables
-from .kernels import settle, trace_slice
+from .kernels import horizon, passes_over, settle, trace_slice
 from .transmitter import Transmitter
 
 __all__ = ["fibonacci_directions", "paper_path_gain"]
@@ -73,6 +73,55 @@ def _initial_rays(n: int, pattern: str, orientation: tuple[float, float, float],
         d, e = d[down], e[down]
     rays = (np.array(d), np.ascontiguousarray(d, np.float32), np.ascontiguousarray(e))
     return rays
+
+
+#: Azimuth sectors of the first generation's horizon (:func:`.kernels.horizon`), and the
+#: margin [m] by which it is widened against float32 rounding in Embree.
+_SECTORS, _HORIZON_MARGIN_M = 512, 0.05
+
+
+@lru_cache(maxsize=8)
+def _lattice_slopes(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each lattice direction's azimuth sector and upward slope ``dz / |d_xy|`` (-1 for
+    directions not upwards, infinite straight up)."""
+    d = fibonacci_directions(n)
+    azimuth = np.arctan2(d[:, 1], d[:, 0])
+    sector = np.clip(np.floor((azimuth + np.pi) / (2 * np.pi / _SECTORS)), 0, _SECTORS - 1)
+    with np.errstate(divide="ignore"):
+        slope = np.where(d[:, 2] > 0, d[:, 2] / np.hypot(d[:, 0], d[:, 1]), -1.0)
+    return sector.astype(np.int64), slope
+
+
+def _first_cast(geometry: SceneGeometry, tx: Transmitter, n: int) -> np.ndarray | None:
+    """The first generation's rays that may meet the scene, or None for all: rays
+    leaving upwards more steeply than every triangle around them are known misses."""
+    x0, y0, z0 = (float(v) for v in tx.position)
+    top, lo, hi = geometry.tall_triangles(z0 - _HORIZON_MARGIN_M)
+    slope = np.empty(_SECTORS)
+    horizon(top, lo, hi, x0, y0, z0, _HORIZON_MARGIN_M, slope)
+    keep = passes_over(*_lattice_slopes(n), slope)
+    return None if keep.all() else np.flatnonzero(keep)
+
+
+def _cast(geometry: SceneGeometry, o32: np.ndarray, d32: np.ndarray,
+          index: np.ndarray | None):
+    """:meth:`SceneGeometry.cast_slices` over a generation's rays; with ``index`` only
+    those rays are cast (their origins: the first rows of ``o32``), the others are
+    misses. Slices ``(start, stop, tfar, triangle)`` cover all rays, in order."""
+    if index is None:
+        yield from geometry.cast_slices(o32, d32)
+        return
+    m, start = len(d32), 0
+    if len(index) == 0:
+        yield 0, m, np.zeros(m, np.float32), np.full(m, -1, np.int32)
+        return
+    for a, b, tfar, prim in geometry.cast_slices(o32[:len(index)], d32[index]):
+        stop = int(index[b - 1]) + 1 if b < len(index) else m
+        all_tfar = np.zeros(stop - start, np.float32)
+        all_prim = np.full(stop - start, -1, np.int32)
+        all_tfar[index[a:b] - start], all_prim[index[a:b] - start] = tfar, prim
+        yield start, stop, all_tfar, all_prim
+        start = stop
 
 
 class _Buffers(threading.local):
@@ -138,7 +187,9 @@ def paper_path_gain(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
             acc[:] = 0.0
         o_out, d_out, e_out, o32_out, d32_out = following
         front, back = 0, len(o_out)
-        for a, b, tfar, prim in geometry.cast_slices(o32, d32):
+        # The first generation leaves one point: its steep upward rays pass over all.
+        index = None if depth > 0 or downwards else _first_cast(geometry, tx, n)
+        for a, b, tfar, prim in _cast(geometry, o32, d32, index):
             # One draw per ray that hits, in ray order (slice by slice: the same stream).
             hits = 0 if last else int(np.count_nonzero(prim >= 0))
             u = rng.random(hits) if hits else _NO_DRAWS
