@@ -1,9 +1,9 @@
 """The compiled per-ray kernels (sparsepilot.propagation.kernels) against numpy.
 
-The oracles: the numpy surface coefficients, reflection and transmission the converged
-mode uses (``propagation.interaction``), the closed-form slab coefficients
-(``materials.slab_coefficients``), and the paper estimator as it was written in numpy
-before it was compiled (``_numpy_paper_path_gain`` below, kept here only as the oracle).
+The oracles: the closed-form slab coefficients (``materials.slab_coefficients``), and
+the numpy implementation the kernels replaced (surface coefficients, reflection,
+transmission and the whole paper estimator, as they were in sparsepilot <= embree-3),
+kept here only as the oracle.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import shapely
 from sparsepilot.propagation import geometry as geometry_module
 from sparsepilot.propagation.geometry import SURFACE_OFFSET_M, SceneGeometry
 from sparsepilot.propagation.grid import RadioGrid
-from sparsepilot.propagation.interaction import reflect, slab_tables, surface_coefficients, transmit
-from sparsepilot.propagation.kernels import settle, trace_slice
+from sparsepilot.propagation.interaction import _COS_GRID, slab_tables
+from sparsepilot.propagation.kernels import reflect_fields, settle, straight_step, trace_slice
 from sparsepilot.propagation.materials import RadioMaterial, slab_coefficients
 from sparsepilot.propagation.paper import (
     _first_cast,
@@ -34,6 +34,77 @@ LAMBDA = 299_792_458.0 / F
 GROUND = RadioMaterial("itu_medium_dry_ground", 1.0)
 CONCRETE = RadioMaterial("itu_concrete", 0.2)
 
+
+# --- the numpy oracle (propagation/interaction.py as it was) -----------------------------
+
+@dataclasses.dataclass(frozen=True)
+class Coefficients:
+    normal: np.ndarray  # [n, 3], facing the incoming wave
+    cos_theta: np.ndarray  # [n]
+    s: np.ndarray  # [n, 3]
+    r_te: np.ndarray  # [n] complex
+    r_tm: np.ndarray
+    t_te: np.ndarray
+    t_tm: np.ndarray
+
+    def take(self, index):
+        return Coefficients(*(getattr(self, f)[index] for f in
+                              ("normal", "cos_theta", "s", "r_te", "r_tm", "t_te", "t_tm")))
+
+    @property
+    def reflectance(self):
+        return np.abs(self.r_te) ** 2 + np.abs(self.r_tm) ** 2
+
+    @property
+    def transmittance(self):
+        return np.abs(self.t_te) ** 2 + np.abs(self.t_tm) ** 2
+
+
+def surface_coefficients(geometry, triangles, directions, frequency_hz):
+    normal = geometry.normals[triangles]
+    facing = np.sum(normal * directions, axis=1)
+    normal = normal * -np.sign(np.where(facing == 0, -1.0, facing))[:, None]
+    cos_theta = np.clip(-np.sum(normal * directions, axis=1), 0.0, 1.0)
+    s = np.cross(directions, normal)
+    norm = np.linalg.norm(s, axis=1)
+    fallback = np.cross(normal, np.where(np.abs(normal[:, :1]) < 0.9, [[1.0, 0, 0]],
+                                         [[0, 1.0, 0]]))
+    s = np.where(norm[:, None] > 1e-9, s, fallback)
+    s /= np.linalg.norm(s, axis=1, keepdims=True)
+    coefficients = [np.zeros(len(triangles), complex) for _ in range(4)]
+    tables = slab_tables(geometry.materials, frequency_hz)
+    kinds = geometry.material_index[triangles]
+    for k in range(len(geometry.materials)):
+        sel = kinds == k
+        if sel.any():
+            table = tables[k].T  # [4, m]
+            x = cos_theta[sel] * (len(_COS_GRID) - 1)
+            i = np.minimum(x.astype(np.int64), len(_COS_GRID) - 2)
+            f = x - i
+            values = table[:, i] * (1 - f) + table[:, i + 1] * f
+            for out, value in zip(coefficients, values):
+                out[sel] = value
+    return Coefficients(normal, cos_theta, s, *coefficients)
+
+
+def _components(field, directions, c):
+    p_in = np.cross(c.s, directions)
+    return (np.einsum("ij,ij->i", field, c.s), np.einsum("ij,ij->i", field, p_in), p_in)
+
+
+def reflect(field, directions, c):
+    e_s, e_p, _ = _components(field, directions, c)
+    out = directions + 2.0 * c.cos_theta[:, None] * c.normal
+    p_out = np.cross(c.s, out)
+    return (c.r_te * e_s)[:, None] * c.s + (c.r_tm * e_p)[:, None] * p_out, out
+
+
+def transmit(field, directions, c):
+    e_s, e_p, p_in = _components(field, directions, c)
+    return (c.t_te * e_s)[:, None] * c.s + (c.t_tm * e_p)[:, None] * p_in
+
+
+# --- the kernels ---------------------------------------------------------------------------
 
 def _town(half=200.0) -> SceneGeometry:
     boxes = [(-80, -60, -40, -20, 30.0), (30, 20, 70, 90, 45.0), (-20, 60, 10, 80, 12.0),
@@ -136,6 +207,18 @@ def test_coefficients_match_the_closed_form_slab(town):
         top = np.max(expected / scale)
         assert top > 1e-3  # not all vanishingly small
         np.testing.assert_allclose(power / scale, expected / scale, atol=1e-5 * top)
+
+
+def test_slab_tables_interpolate_the_closed_form_within_1e5():
+    cos = np.random.default_rng(6).uniform(0.0, 1.0, 5000)
+    tables = slab_tables((GROUND, CONCRETE), F)
+    for k, material in enumerate((GROUND, CONCRETE)):
+        exact = np.array(slab_coefficients(cos, material.permittivity(F),
+                                           material.thickness_m, LAMBDA))
+        interpolated = np.array([np.interp(cos, _COS_GRID, tables[k, :, c].real) + 1j *
+                                 np.interp(cos, _COS_GRID, tables[k, :, c].imag)
+                                 for c in range(4)])
+        assert np.max(np.abs(interpolated - exact)) < 1e-5
 
 
 def test_mechanisms_switch_the_draw(town):
@@ -304,3 +387,39 @@ def test_first_rays_culled_above_the_horizon_miss_everything(town):
         assert np.all(prim < 0)
         culled_any += len(culled)
     assert culled_any > n  # most upward rays are culled
+
+
+def test_converged_kernels_match_the_numpy_reference(town):
+    """reflect_fields and straight_step (one slab crossing) against interaction.py as
+    it was."""
+    o, d, e, tfar, prim = _random_hits(town, 3000, seed=8)
+    c = surface_coefficients(town, prim.astype(np.int64), d, F)
+    tables = slab_tables(town.materials, F)
+    e_out, d_out = np.empty_like(e), np.empty_like(d)
+    reflect_fields(prim.astype(np.int64), d, e, town.normals, town.triangle_material,
+                   tables, e_out, d_out)
+    e_ref, d_ref = reflect(e, d, c)
+    np.testing.assert_allclose(e_out, e_ref, rtol=1e-13, atol=1e-15)
+    np.testing.assert_array_equal(d_out, d_ref)
+    # Receivers 10 m beyond each hit: the path crosses the slab and goes on.
+    m = len(o)
+    active, remaining = np.arange(m), tfar.astype(np.float64) + 10.0
+    o2, e2 = o.copy(), e.copy()
+    gain = np.zeros(m)
+    o32, d32 = np.zeros((m, 3), np.float32), np.zeros((m, 3), np.float32)
+    k = straight_step(active, tfar, prim, True, False, o2, d, e2, remaining.copy(),
+                      remaining, LAMBDA, gain, town.normals, town.triangle_material,
+                      tables, SURFACE_OFFSET_M, active, o32, d32)
+    assert k == m and not gain.any()
+    np.testing.assert_allclose(e2, transmit(e, d, c), rtol=1e-13, atol=1e-15)
+    step = tfar.astype(np.float64) + SURFACE_OFFSET_M
+    np.testing.assert_array_equal(o2, o + step[:, None] * d)
+    np.testing.assert_array_equal(o32, o2.astype(np.float32))
+    # Arrived (the hit beyond the receiver): the free-space gain of |E|^2.
+    gain[:] = 0
+    straight_step(np.arange(m), tfar, prim, True, False, o.copy(), d, e.copy(),
+                  tfar.astype(np.float64) - 1.0, np.full(m, 50.0), LAMBDA, gain,
+                  town.normals, town.triangle_material, tables, SURFACE_OFFSET_M,
+                  np.arange(m), o32, d32)
+    np.testing.assert_allclose(gain, np.sum(np.abs(e) ** 2, axis=1) *
+                               (LAMBDA / (4 * np.pi * 50.0)) ** 2, rtol=1e-14)

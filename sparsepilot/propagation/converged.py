@@ -30,7 +30,8 @@ from ..errors import RadioMapError
 from .antenna import field_world
 from .geometry import SURFACE_OFFSET_M, SceneGeometry
 from .grid import RadioGrid
-from .interaction import reflect, surface_coefficients, transmit
+from .interaction import slab_tables
+from .kernels import reflect_fields, straight_step
 from .paper import fibonacci_directions
 from .transmitter import Transmitter
 
@@ -62,29 +63,39 @@ def _straight(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
     origin = np.asarray(tx.position, float)
     delta = points - origin
     length = np.linalg.norm(delta, axis=1)
-    d = delta / np.maximum(length, 1e-9)[:, None]
-    e = field_world(d, tx.pattern, tx.rotation, tx.polarization)
-    gain = np.zeros(len(points))
-    active = np.arange(len(points))
-    o = np.broadcast_to(origin, points.shape).copy()
+    d = np.ascontiguousarray(delta / np.maximum(length, 1e-9)[:, None])
+    e = np.ascontiguousarray(field_world(d, tx.pattern, tx.rotation, tx.polarization))
+    n = len(points)
+    gain = np.zeros(n)
+    active = np.arange(n)
+    o = np.array(np.broadcast_to(origin, points.shape))
     remaining = length.copy()
+    o32, d32 = np.ascontiguousarray(o, np.float32), np.ascontiguousarray(d, np.float32)
+    tables = slab_tables(geometry.materials, radio.carrier_frequency_hz)
     for crossings in range(radio.max_depth + 1):
-        t, prim = geometry.intersect(o[active], d[active])
-        clear = t >= remaining[active] - 1e-6
-        if crossings > 0 or radio.los:
-            done = active[clear]
-            gain[done] = np.sum(np.abs(e[done]) ** 2, axis=1) * _free_space(length[done],
-                                                                            wavelength)
-        blocked = ~clear
-        if crossings == radio.max_depth or not radio.refraction or not blocked.any():
+        tfar, prim = geometry.cast(o32[:len(active)], d32[:len(active)])
+        last = crossings == radio.max_depth or not radio.refraction
+        # The paths that go on are compacted in place (into active, o32, d32).
+        k = straight_step(active, tfar, prim, crossings > 0 or radio.los, last, o, d, e,
+                          remaining, length, wavelength, gain, geometry.normals,
+                          geometry.triangle_material, tables, SURFACE_OFFSET_M, active,
+                          o32, d32)
+        if k == 0:
             break
-        active, t, prim = active[blocked], t[blocked], prim[blocked]
-        c = surface_coefficients(geometry, prim, d[active], radio.carrier_frequency_hz)
-        e[active] = transmit(e[active], d[active], c)
-        step = t + SURFACE_OFFSET_M
-        o[active] += step[:, None] * d[active]
-        remaining[active] -= step
+        active = active[:k]
     return gain
+
+
+def _reflect(geometry: SceneGeometry, triangles: np.ndarray, d: np.ndarray, e: np.ndarray,
+             frequency_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """Fields ``e`` along unit ``d`` specularly reflected off ``triangles``: the
+    reflected ``(field, direction)`` (:func:`.kernels.reflect_fields`)."""
+    e_out, d_out = np.empty((len(d), 3), complex), np.empty((len(d), 3))
+    reflect_fields(np.ascontiguousarray(triangles, np.int64), np.ascontiguousarray(d),
+                   np.ascontiguousarray(e, complex), geometry.normals,
+                   geometry.triangle_material, slab_tables(geometry.materials, frequency_hz),
+                   e_out, d_out)
+    return e_out, d_out
 
 
 def _ground_reflection(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
@@ -106,9 +117,8 @@ def _ground_reflection(geometry: SceneGeometry, tx: Transmitter, points: np.ndar
     d_in /= np.linalg.norm(d_in, axis=1, keepdims=True)
     e = field_world(d_in, tx.pattern, tx.rotation, tx.polarization)
     ground_triangle = int(np.flatnonzero(geometry.material_index == 0)[0])
-    c = surface_coefficients(geometry, np.full(int(ok.sum()), ground_triangle), d_in,
-                             radio.carrier_frequency_hz)
-    e_r, _ = reflect(e, d_in, c)
+    e_r, _ = _reflect(geometry, np.full(int(ok.sum()), ground_triangle), d_in, e,
+                      radio.carrier_frequency_hz)
     length = np.linalg.norm(points[ok] - image, axis=1)
     gain[ok] = np.sum(np.abs(e_r) ** 2, axis=1) * _free_space(length, wavelength)
     return gain
@@ -209,14 +219,12 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
     d_in = wall_point[clear] - origin
     d_in /= np.linalg.norm(d_in, axis=1, keepdims=True)
     e = field_world(d_in, tx.pattern, tx.rotation, tx.polarization)
-    c = surface_coefficients(geometry, wall_ids[clear], d_in, radio.carrier_frequency_hz)
-    e, d_out = reflect(e, d_in, c)
+    e, d_out = _reflect(geometry, wall_ids[clear], d_in, e, radio.carrier_frequency_hz)
     if via_ground:
         d_out /= np.linalg.norm(d_out, axis=1, keepdims=True)
         ground_triangle = np.full(int(clear.sum()),
                                   int(np.flatnonzero(geometry.material_index == 0)[0]))
-        e, _ = reflect(e, d_out, surface_coefficients(geometry, ground_triangle, d_out,
-                                                      radio.carrier_frequency_hz))
+        e, _ = _reflect(geometry, ground_triangle, d_out, e, radio.carrier_frequency_hz)
     length = np.linalg.norm(p[clear] - src[clear], axis=1)
     np.add.at(gain, cells[clear],
               np.sum(np.abs(e) ** 2, axis=1) * _free_space(length, wavelength))

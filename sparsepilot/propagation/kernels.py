@@ -29,7 +29,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.core.extending import intrinsic
 
-__all__ = ["trace_slice", "settle", "horizon"]
+__all__ = ["trace_slice", "settle", "horizon", "passes_over", "straight_step", "reflect_fields"]
 
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -312,3 +312,73 @@ def passes_over(sector, ray_slope, slope):
     for i in range(sector.shape[0]):
         keep[i] = not ray_slope[i] > slope[sector[i]]
     return keep
+
+
+# --- converged fidelity ------------------------------------------------------------------
+
+@njit(**_JIT)
+def straight_step(active, tfar, prim, deposit, last, o, d, e, remaining, length,
+                  wavelength, gain, normals, material, tables, offset, next_active, o32,
+                  d32):
+    """One crossing of the straight paths (converged fidelity), after its cast.
+
+    ``active`` indexes the paths still travelling (``tfar``, ``prim``: Embree's answer
+    for each). A path whose hit lies beyond its receiver (``remaining`` [m], 1 um of
+    slack) arrives: with ``deposit`` its gain is ``|E|^2 (lambda / 4 pi L)^2``. Unless
+    ``last``, a blocked path crosses the slab it hit: its field is multiplied by the
+    slab's transmission coefficients and it goes on ``offset`` past the hit. Returns how
+    many go on, written to ``next_active`` with their float32 origins and directions.
+    """
+    k = 0
+    for j in range(active.shape[0]):
+        i = active[j]
+        t = np.float64(tfar[j]) if prim[j] >= 0 else np.inf
+        if t >= remaining[i] - 1e-6:
+            if deposit:
+                e0, e1, e2 = e[i, 0], e[i, 1], e[i, 2]
+                f = wavelength / (4.0 * math.pi * max(length[i], 1e-3))
+                gain[i] = (_abs2(e0) + _abs2(e1) + _abs2(e2)) * (f * f)
+            continue
+        if last:
+            continue
+        dx, dy, dz = d[i, 0], d[i, 1], d[i, 2]
+        p = prim[j]
+        _, _, _, cos_theta, sx, sy, sz = _frame(normals[p], dx, dy, dz)
+        _, _, t_te, t_tm = _coefficients(tables[material[p]], cos_theta)
+        e0, e1, e2 = e[i, 0], e[i, 1], e[i, 2]
+        px, py, pz = sy * dz - sz * dy, sz * dx - sx * dz, sx * dy - sy * dx
+        _combine(_cmul(t_te, _project(e0, e1, e2, sx, sy, sz)),
+                 _cmul(t_tm, _project(e0, e1, e2, px, py, pz)), sx, sy, sz, px, py, pz,
+                 1.0, e, i)
+        step = t + offset
+        o[i, 0] += step * dx
+        o[i, 1] += step * dy
+        o[i, 2] += step * dz
+        remaining[i] -= step
+        next_active[k] = i
+        for c in range(3):
+            o32[k, c] = np.float32(o[i, c])
+            d32[k, c] = np.float32(d[i, c])
+        k += 1
+    return k
+
+
+@njit(**_JIT)
+def reflect_fields(prim, d, e, normals, material, tables, e_out, d_out):
+    """Specular reflection of fields ``e`` travelling along unit ``d`` off triangles
+    ``prim``: ``e_out = r_te e_s s + r_tm e_p (s x k_r)`` and ``d_out = k_r = d + 2
+    cos(theta) n`` (unit where ``d`` is)."""
+    for i in range(d.shape[0]):
+        dx, dy, dz = d[i, 0], d[i, 1], d[i, 2]
+        p = prim[i]
+        nx, ny, nz, cos_theta, sx, sy, sz = _frame(normals[p], dx, dy, dz)
+        r_te, r_tm, _, _ = _coefficients(tables[material[p]], cos_theta)
+        e0, e1, e2 = e[i, 0], e[i, 1], e[i, 2]
+        px, py, pz = sy * dz - sz * dy, sz * dx - sx * dz, sx * dy - sy * dx
+        c = 2.0 * cos_theta
+        ox, oy, oz = dx + c * nx, dy + c * ny, dz + c * nz
+        qx, qy, qz = sy * oz - sz * oy, sz * ox - sx * oz, sx * oy - sy * ox
+        _combine(_cmul(r_te, _project(e0, e1, e2, sx, sy, sz)),
+                 _cmul(r_tm, _project(e0, e1, e2, px, py, pz)), sx, sy, sz, qx, qy, qz,
+                 1.0, e_out, i)
+        d_out[i, 0], d_out[i, 1], d_out[i, 2] = ox, oy, oz
