@@ -18,6 +18,7 @@ from pathlib import Path
 from sparsepilot.config import load_params
 from sparsepilot.evaluation.stage import evaluate_study
 from sparsepilot.evaluation.studies import studies_from_params
+from sparsepilot.executor import executor_from
 
 
 def main() -> None:
@@ -34,7 +35,9 @@ def main() -> None:
             (root / stage).symlink_to(real / stage)
         start = time.perf_counter()
         result = evaluate_study(studies_from_params(params)["cross-city"], params, root,
-                                episodes=args.episodes, jobs=args.jobs)
+                                episodes=args.episodes,
+                                executor=executor_from("processes" if args.jobs > 1 else "serial",
+                                                       args.jobs))
         seconds = time.perf_counter() - start
     n = len(result.episodes)
     print(f"eval --all-cities: {n} episodes ({result.episodes['city'].nunique()} cities x "

@@ -3,6 +3,7 @@ one error naming a task that cannot finish."""
 
 from __future__ import annotations
 
+import json
 import os
 
 import numpy as np
@@ -149,3 +150,92 @@ def test_executor_from_names_and_bad_kinds():
         executor_from("cluster")
     with pytest.raises(ConfigError, match="--jobs 0 is invalid"):
         executor_from("processes", jobs=0)
+
+
+# --- a stage on every engine ------------------------------------------------------------
+
+STAGE_METHODS = ["static", "random", "greedy"]
+TABLES = ("episodes.parquet", "summary.csv", "paired.csv")
+
+
+@pytest.fixture(scope="module")
+def town_artifacts(town, small):
+    from sparsepilot.propagation.stage import build_bs_maps
+
+    root = town.directory.parents[1]
+    build_bs_maps(town.directory, root / "radiomaps" / "town", small.radio, small.coverage,
+                  ["paper"])
+    return root
+
+
+def _study_run(root, small, executor, tmp_path, name):
+    """The cross-city study on the town into a copy of the artifacts whose UAV-map memo
+    starts empty; its tables' bytes and the memo's entries."""
+    import shutil
+
+    from sparsepilot.evaluation.stage import evaluate_study
+    from sparsepilot.evaluation.studies import studies_from_params
+
+    copy = tmp_path / name
+    shutil.copytree(root / "scenes", copy / "scenes")
+    shutil.copytree(root / "radiomaps", copy / "radiomaps")
+    study = studies_from_params(small)["cross-city"]
+    result = evaluate_study(study, small, copy, cities=["town"], methods=STAGE_METHODS,
+                            episodes=2, seed=70, executor=executor)
+    tables = {f: (result.directory / f).read_bytes() for f in TABLES}
+    memo = copy / "uav-maps" / "town"
+    # An entry: its data file's bytes and its record but the time it took to compute.
+    entries = {p.name: (p.read_bytes() if p.suffix == ".bin" else
+                        {k: v for k, v in json.loads(p.read_text()).items() if k != "metadata"}
+                        | {"metadata": {k: v for k, v in json.loads(p.read_text())[
+                            "metadata"].items() if k != "seconds"}})
+               for p in sorted(memo.iterdir())}
+    manifest = json.loads((result.directory / "manifest.json").read_text())
+    return tables, entries, manifest
+
+
+def test_a_study_gives_identical_tables_and_cache_on_every_engine(town_artifacts, small,
+                                                                   tmp_path, ray_cluster):
+    serial, memo, manifest = _study_run(town_artifacts, small, SerialExecutor(), tmp_path,
+                                        "serial")
+    assert manifest["summary"]["executor"] == {"kind": "serial", "workers": 1}
+    assert memo  # the episodes did compute UAV maps
+    for name, engine in (("processes", ProcessExecutor(2)), ("ray", RayExecutor())):
+        tables, entries, manifest = _study_run(town_artifacts, small, engine, tmp_path, name)
+        assert manifest["summary"]["executor"]["kind"] == name
+        for f in TABLES:
+            assert tables[f] == serial[f], (name, f)
+        assert entries == memo, name
+
+
+@pytest.mark.parametrize("engine", ["processes", "ray"])
+def test_a_killed_shard_is_rerun_and_the_tables_are_unchanged(town_artifacts, small,
+                                                               tmp_path, engine, request):
+    serial, _, _ = _study_run(town_artifacts, small, SerialExecutor(), tmp_path, "serial")
+    fault = KillOnce("cross-city town random default", tmp_path / "killed", after_s=0.5)
+    if engine == "ray":
+        request.getfixturevalue("ray_cluster")
+        executor = RayExecutor(fault=fault)
+    else:
+        executor = ProcessExecutor(2, fault=fault)
+    tables, _, _ = _study_run(town_artifacts, small, executor, tmp_path, engine)
+    assert (tmp_path / "killed").exists()
+    assert tables == serial
+
+
+def test_a_stage_whose_retries_run_out_writes_nothing(town_artifacts, small, tmp_path):
+    import shutil
+
+    from sparsepilot.evaluation.stage import evaluate_study
+    from sparsepilot.evaluation.studies import studies_from_params
+
+    copy = tmp_path / "art"
+    shutil.copytree(town_artifacts / "scenes", copy / "scenes")
+    shutil.copytree(town_artifacts / "radiomaps", copy / "radiomaps")
+    study = studies_from_params(small)["cross-city"]
+    executor = ProcessExecutor(2, max_retries=1,
+                               fault=_AlwaysKill("cross-city town greedy default"))
+    with pytest.raises(TaskFailedError, match="'cross-city town greedy default' failed"):
+        evaluate_study(study, small, copy, cities=["town"], methods=STAGE_METHODS,
+                       episodes=2, seed=70, executor=executor)
+    assert not (copy / "eval").exists() and not (copy / "logs").exists()

@@ -43,6 +43,30 @@ THREADS_OPTION = typer.Option(1, "--threads", callback=at_least(1), help="Torch 
                               "oversubscribe a machine shared with the radio engine.")
 
 
+JOBS_OPTION = typer.Option(None, "--jobs", callback=at_least(1), help="Local worker "
+                           "processes, one task each (1: in this process) [default: "
+                           "executor.kind and executor.jobs of params.yaml].")
+RAY_OPTION = typer.Option(False, "--ray", help="Run the tasks on the Ray cluster "
+                          "$RAY_ADDRESS names (none: a local one); needs sparsepilot[ray].")
+RAY_ADDRESS_OPTION = typer.Option(None, "--ray-address", help="Run the tasks on the Ray "
+                                  "cluster at this address, e.g. 10.0.0.1:6379.")
+
+
+def executor_from_options(params, jobs: int | None, ray: bool, ray_address: str | None):
+    """The executor the options choose, else the one of ``params.executor``."""
+    from ..executor import executor_from
+
+    e = params.executor
+    if ray or ray_address:
+        kind = "ray"
+    elif jobs is not None:
+        kind = "serial" if jobs == 1 else "processes"
+    else:
+        kind = e.kind
+    return executor_from(kind, jobs or e.jobs, ray_address or e.address or None,
+                         e.max_retries)
+
+
 def set_torch_threads(threads: int) -> None:
     import torch
 

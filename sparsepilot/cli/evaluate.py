@@ -12,13 +12,17 @@ from rich.table import Table
 from ..errors import ConfigError
 from .common import (
     ARTIFACTS_OPTION,
+    JOBS_OPTION,
     PARAMS_OPTION,
     PROFILE_OPTION,
+    RAY_ADDRESS_OPTION,
+    RAY_OPTION,
     SET_OPTION,
     THREADS_OPTION,
     at_least,
     console,
     err_console,
+    executor_from_options,
     guarded,
     params_from_options,
     set_torch_threads,
@@ -47,8 +51,8 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
              episodes: int | None = typer.Option(None, "--episodes", callback=at_least(1),
                                                  help="(default: eval.episodes)"),
              seed: int | None = typer.Option(None, "--seed", help="(default: eval.seed)"),
-             jobs: int = typer.Option(1, "--jobs", callback=at_least(1),
-                                   help="Worker processes."),
+             jobs: int | None = JOBS_OPTION, ray: bool = RAY_OPTION,
+             ray_address: str | None = RAY_ADDRESS_OPTION,
              logs: bool = typer.Option(True, "--logs/--no-logs",
                                        help="Write MCAP episode logs to artifacts/logs/."),
              params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
@@ -74,6 +78,7 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
         # A --city may be any place with a scene artifact (also one built with --name).
         p = params_from_options(params, set_, profile)
         set_torch_threads(threads)
+        executor = executor_from_options(p, jobs, ray, ray_address)
         chosen = studies_from_params(p)[study]
         cities = list(load_registry()) if all_cities else (city or None)
         with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
@@ -83,7 +88,7 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
             result = evaluate_study(
                 chosen, p, artifacts, cities=cities,
                 methods=names,
-                episodes=episodes, seed=seed, jobs=jobs, logs=logs,
+                episodes=episodes, seed=seed, executor=executor, logs=logs,
                 progress=lambda done, total: bar.update(task, completed=done, total=total))
         for caption, frame in result.tables.shown:
             console.print(_rich_table(frame, caption))

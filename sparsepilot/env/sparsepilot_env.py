@@ -14,6 +14,7 @@ informed a decision. Randomness comes only from ``reset(seed=...)`` through
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,6 +33,7 @@ from ..probing import (
 )
 from ..propagation.cache import RadioMapCache
 from ..propagation.geometry import geometry_from_scene
+from ..propagation.radiomap import RadioMap
 from ..propagation.stage import bs_transmitters, grid_for, solver_for, uav_provider
 from ..scene.export import SceneArtifact
 from ..scene.features import normalised_features
@@ -81,6 +83,10 @@ class SparsePilotEnv(gym.Env):
         does not hold; None: ``cache_dir`` holds both.
     engine, fidelity
         Radio engine and fidelity; None takes ``radio.fidelity``.
+    bs_maps
+        The BS maps by value, one per base station in the scene's order (what a stage's
+        driver sends its tasks, so that a worker needs no copy of the cache); None: from
+        ``cache_dir``. Maps of other transmitters or another grid are an error.
     """
 
     metadata = {"render_modes": []}
@@ -89,7 +95,8 @@ class SparsePilotEnv(gym.Env):
                  observation: str = "belief", imperfections: Imperfections = Imperfections(),
                  cache_dir: str | None = None, uav_cache_dir: str | None = None,
                  engine: str = "embree",
-                 fidelity: str | None = None, radio_seed: int = 0) -> None:
+                 fidelity: str | None = None, radio_seed: int = 0,
+                 bs_maps: Sequence[RadioMap] | None = None) -> None:
         if observation not in OBSERVATIONS:
             raise ValueError(f"observation {observation!r} is not one of {OBSERVATIONS}")
         self.scene, self.params, self.observation_kind = scene, params, observation
@@ -104,7 +111,7 @@ class SparsePilotEnv(gym.Env):
         for k, bs in enumerate(stations):
             self.bs_positions[k], self.bs_mask[k] = bs.position, 1.0
         self._radio = self._make_radio(cache_dir, uav_cache_dir or cache_dir, engine,
-                                       fidelity or params.radio.fidelity, radio_seed)
+                                       fidelity or params.radio.fidelity, radio_seed, bs_maps)
         e, m = params.episode, params.episode.n_uavs
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(3 * m,), dtype=np.float32)
         low, high = self._bounds()
@@ -114,15 +121,23 @@ class SparsePilotEnv(gym.Env):
                                         ).as_array().ravel()  # what "blind" always sees
 
     # --- radio ---------------------------------------------------------------------------
-    def _make_radio(self, cache_dir, uav_cache_dir, engine, fidelity, seed) -> _Radio:
+    def _make_radio(self, cache_dir, uav_cache_dir, engine, fidelity, seed, bs_maps) -> _Radio:
         radio = self.params.radio
         geometry = geometry_from_scene(self.scene)
         grid = grid_for(self.half, radio)
         cache = RadioMapCache(cache_dir) if cache_dir else None
         uav_cache = RadioMapCache(uav_cache_dir) if uav_cache_dir else None
         solver = solver_for(engine, radio, fidelity)
-        bs = tuple(self._bs_map(cache, uav_cache, solver, geometry, tx, grid, seed)
-                   for tx in bs_transmitters(self.scene, radio))
+        transmitters = bs_transmitters(self.scene, radio)
+        if bs_maps is not None:
+            bs = tuple(bs_maps)
+            if [m.transmitter.key() for m in bs] != [tx.key() for tx in transmitters] or any(
+                    m.grid != grid or m.metadata.get("fidelity") != fidelity for m in bs):
+                raise ValueError(f"bs_maps are not the {fidelity} maps of the base stations "
+                                 f"of scene {self.scene.name!r} on its grid")
+        else:
+            bs = tuple(self._bs_map(cache, uav_cache, solver, geometry, tx, grid, seed)
+                       for tx in transmitters)
         return _Radio(uav_provider(geometry, grid, radio, fidelity, uav_cache, seed, engine), bs,
                       grid)
 

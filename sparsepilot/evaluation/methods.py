@@ -5,6 +5,7 @@ The methods themselves (what each observes and consumes) are :mod:`sparsepilot.m
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -16,7 +17,7 @@ from ..env.view import NetworkView
 from ..errors import ArtifactError
 from ..methods import Method
 
-__all__ = ["LearnedPolicy", "policy_for"]
+__all__ = ["LearnedPolicy", "policy_for", "policy_from_model"]
 
 
 @dataclass
@@ -41,12 +42,21 @@ def policy_for(method: Method, artifacts: Path, seed: int):
         return BASELINES[method.baseline]()
     path = ArtifactLayout(artifacts).require_model(method.model, seed,
                                                    needed_by=f"method {method.name!r}")
+    return policy_from_model(method, path.read_bytes(), seed, str(path))
+
+
+def policy_from_model(method: Method, model: bytes | None, seed: int, source: str):
+    """A fresh policy for ``method`` from its model's bytes (``model.zip``, as a stage's
+    driver sends them to its tasks; None for a baseline); ``source`` names the file in
+    an error."""
+    if method.baseline is not None:
+        return BASELINES[method.baseline]()
     from stable_baselines3 import SAC
 
     try:
-        model = SAC.load(path, device="cpu")
+        loaded = SAC.load(io.BytesIO(model), device="cpu")
     except Exception as exc:  # SB3, zipfile and torch raise their own types for a bad file
-        raise ArtifactError(f"cannot load the model {str(path)!r}: it is damaged or not a "
+        raise ArtifactError(f"cannot load the model {source!r}: it is damaged or not a "
                             f"SAC model ({type(exc).__name__}); train it again: "
                             f"{train_command(method.model, seed)}") from None
-    return LearnedPolicy(method.name, model)
+    return LearnedPolicy(method.name, loaded)

@@ -18,9 +18,9 @@ import contextlib
 import dataclasses
 import json
 import re
+import tempfile
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -32,6 +32,7 @@ from ..artifacts import (
     MANIFEST,
     ArtifactLayout,
     atomic_directory,
+    atomic_write_bytes,
     json_bytes,
     read_manifest,
     sha256_bytes,
@@ -41,9 +42,14 @@ from ..artifacts import (
 from ..config import Params, apply_overrides
 from ..env.sparsepilot_env import SparsePilotEnv
 from ..errors import ArtifactError
+from ..executor import Executor, SerialExecutor
 from ..methods import METHODS, check_methods
-from ..scene.export import read_scene
-from .methods import policy_for
+from ..propagation.cache import RadioMapCache
+from ..propagation.geometry import geometry_from_scene
+from ..propagation.radiomap import RadioMap
+from ..propagation.stage import bs_transmitters, grid_for, solver_for
+from ..scene.export import SceneArtifact, read_scene
+from .methods import policy_from_model
 from .metrics import (
     METRICS,
     NO_SEED,
@@ -77,19 +83,50 @@ class EvalResult:
 
 
 @dataclass(frozen=True)
-class _Task:
+class _Shard:
+    """One task of a study: a (city, method, variant, training seed)'s episodes."""
+
     study: str
     city: str
     method: str
     variant: Variant
     train_seed: int = NO_SEED
 
+    @property
+    def name(self) -> str:
+        seed = "" if self.train_seed == NO_SEED else f" seed {self.train_seed}"
+        return f"{self.study} {self.city} {self.method} {self.variant.name}{seed}"
+
+
+@dataclass(frozen=True)
+class _Inputs:
+    """What every shard of a study reads, sent once per worker: values, not paths, except
+    the UAV-map memo (content-addressed: a worker that cannot reach it computes the maps
+    again into its own copy, which changes no result)."""
+
+    params: Params
+    episodes: int
+    seed: int
+    logs: bool
+    scenes: dict[str, SceneArtifact]
+    bs_maps: dict[tuple[str, str], tuple[RadioMap, ...] | None]  # (city, variant)
+    models: dict[tuple[str, int], tuple[bytes, str]]  # (model, seed) -> model.zip, its path
+    memo: dict[str, str]  # city -> UAV-map memo folder
+
+
+@dataclass(frozen=True)
+class _ShardResult:
+    rows: list[dict[str, Any]]
+    log: bytes | None  # the shard's MCAP log
+
 
 def params_hash(params: Params) -> str:
-    return sha256_bytes(json_bytes(params.to_dict()))[:16]
+    """What the episodes depend on: every section but how they were run."""
+    data = {k: v for k, v in params.to_dict().items() if k != "executor"}
+    return sha256_bytes(json_bytes(data))[:16]
 
 
-def _file_name(task: _Task) -> str:
+def _file_name(task: _Shard) -> str:
     seed = "" if task.train_seed == NO_SEED else f"__seed-{task.train_seed}"
     return re.sub(r"[^A-Za-z0-9._=,-]", "-",
                   f"{task.city}__{task.method}__{task.variant.name}{seed}")
@@ -200,49 +237,86 @@ def region_warnings(artifacts: Path, cities: list[str], methods, seeds: list[int
     return warnings
 
 
-def _run_task(task: _Task, params: Params, artifacts: Path, episodes: int, seed: int,
-              log_dir: Path | None, progress: Callable[[int], None] = lambda n: None
-              ) -> list[dict[str, Any]]:
+def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
+    """A shard's episodes (and its log), from its inputs alone."""
     method = METHODS[task.method]
-    p = apply_overrides(params, list(task.variant.overrides))
-    layout = ArtifactLayout(artifacts)
-    scene = read_scene(layout.scene(task.city))
+    p = apply_overrides(inputs.params, list(task.variant.overrides))
+    scene = inputs.scenes[task.city]
     env = SparsePilotEnv(scene, p, probing=method.probing, observation=method.observation,
                          imperfections=task.variant.imperfections,
-                         cache_dir=str(layout.radiomaps(task.city)),
-                         uav_cache_dir=str(layout.uav_maps(task.city)))
-    policy = policy_for(method, artifacts, task.train_seed)
-    log = contextlib.nullcontext()
-    if log_dir is not None:
-        from .. import __version__
-        from ..logs.writer import EpisodeLogWriter
+                         uav_cache_dir=inputs.memo[task.city],
+                         bs_maps=inputs.bs_maps[(task.city, task.variant.name)])
+    model, source = inputs.models.get((method.model, task.train_seed), (None, ""))
+    policy = policy_from_model(method, model, task.train_seed, source)
+    with tempfile.TemporaryDirectory(prefix="sparsepilot-log-") as scratch:
+        log = contextlib.nullcontext()
+        path = Path(scratch) / "episodes.mcap"
+        if inputs.logs:
+            from .. import __version__
+            from ..logs.writer import EpisodeLogWriter
 
-        run = {"study": task.study, "city": task.city, "method": task.method,
-               "variant": task.variant.name, "train_seed": task.train_seed,
-               "params_hash": params_hash(p), "code_version": __version__,
-               "threshold_dbm": p.coverage.threshold_dbm,
-               "percentile": float(p.reward.percentile),
-               "rss_floor_dbm": p.radio.rss_clip_dbm[0], "load_users": p.reward.load_users,
-               "half_size_m": scene.half_size_m, "grid_size": p.probing.grid_size}
-        log = EpisodeLogWriter(log_dir / f"{_file_name(task)}.mcap", scene=scene, run=run)
-    rows = []
-    with log as writer:
-        for e in range(episodes):
-            record = run_episode(env, method, policy, seed + e)
-            metrics = episode_metrics(record, p.coverage.threshold_dbm, p.reward.percentile,
-                                      floor_dbm=p.radio.rss_clip_dbm[0],
-                                      load_users=p.reward.load_users)
-            if writer is not None:
-                writer.write_episode(record, metrics)
-            rows.append({"study": task.study, "city": task.city, "method": task.method,
-                         "variant": task.variant.name, **task.variant.values,
-                         "train_seed": task.train_seed, "seed": seed + e, **metrics})
-            progress(1)
-    return rows
+            run = {"study": task.study, "city": task.city, "method": task.method,
+                   "variant": task.variant.name, "train_seed": task.train_seed,
+                   "params_hash": params_hash(p), "code_version": __version__,
+                   "threshold_dbm": p.coverage.threshold_dbm,
+                   "percentile": float(p.reward.percentile),
+                   "rss_floor_dbm": p.radio.rss_clip_dbm[0],
+                   "load_users": p.reward.load_users,
+                   "half_size_m": scene.half_size_m, "grid_size": p.probing.grid_size}
+            log = EpisodeLogWriter(path, scene=scene, run=run)
+        rows = []
+        with log as writer:
+            for e in range(inputs.episodes):
+                record = run_episode(env, method, policy, inputs.seed + e)
+                metrics = episode_metrics(record, p.coverage.threshold_dbm,
+                                          p.reward.percentile,
+                                          floor_dbm=p.radio.rss_clip_dbm[0],
+                                          load_users=p.reward.load_users)
+                if writer is not None:
+                    writer.write_episode(record, metrics)
+                rows.append({"study": task.study, "city": task.city, "method": task.method,
+                             "variant": task.variant.name, **task.variant.values,
+                             "train_seed": task.train_seed, "seed": inputs.seed + e,
+                             **metrics})
+        return _ShardResult(rows, path.read_bytes() if inputs.logs else None)
 
 
-def _run_task_quietly(args) -> list[dict[str, Any]]:
-    return _run_task(*args)
+def _bs_maps(layout: ArtifactLayout, scene: SceneArtifact, params: Params
+             ) -> tuple[RadioMap, ...] | None:
+    """The scene's BS maps under ``params`` from the radio-map stage's cache or the memo,
+    or None if some are in neither (a shard computes those)."""
+    radio = params.radio
+    geometry = geometry_from_scene(scene)
+    grid = grid_for(scene.half_size_m, radio)
+    solver = solver_for("embree", radio, radio.fidelity)
+    caches = [RadioMapCache(layout.radiomaps(scene.name)), RadioMapCache(
+        layout.uav_maps(scene.name))]
+    maps = []
+    for tx in bs_transmitters(scene, radio):
+        found = next((m for c in caches if (m := c.find(solver, geometry, tx, grid))
+                      is not None), None)
+        if found is None:
+            return None
+        maps.append(found)
+    return tuple(maps)
+
+
+def _inputs(layout: ArtifactLayout, tasks: list[_Shard], params: Params, episodes: int,
+            seed: int, logs: bool) -> _Inputs:
+    scenes = {t.city: read_scene(layout.scene(t.city)) for t in tasks}
+    variants = {(t.city, t.variant.name): t.variant for t in tasks}
+    bs_maps = {key: _bs_maps(layout, scenes[key[0]],
+                             apply_overrides(params, list(v.overrides)))
+               for key, v in variants.items()}
+    models = {}
+    for t in tasks:
+        method = METHODS[t.method]
+        if method.learned and (method.model, t.train_seed) not in models:
+            path = layout.require_model(method.model, t.train_seed,
+                                        needed_by=f"method {method.name!r}")
+            models[(method.model, t.train_seed)] = (path.read_bytes(), str(path))
+    memo = {city: str(layout.uav_maps(city).resolve()) for city in scenes}
+    return _Inputs(params, episodes, seed, logs, scenes, bs_maps, models, memo)
 
 
 def _display(frame: pd.DataFrame, index: list[str], metrics) -> pd.DataFrame:
@@ -332,9 +406,9 @@ def _metrics_json(study: Study, tables: dict[str, pd.DataFrame]) -> dict[str, An
 
 def evaluate_study(study: Study, params: Params, artifacts: Path, *,
                    cities: list[str] | None = None, methods: list[str] | None = None,
-                   episodes: int | None = None, seed: int | None = None, jobs: int = 1,
-                   logs: bool = True, progress: Callable[[int, int], None] = lambda d, t: None
-                   ) -> EvalResult:
+                   episodes: int | None = None, seed: int | None = None,
+                   executor: Executor | None = None, logs: bool = True,
+                   progress: Callable[[int, int], None] = lambda d, t: None) -> EvalResult:
     """Run (or, for a derived study, read) ``study``'s episodes; write its tables and logs.
 
     Parameters
@@ -344,13 +418,15 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
     episodes, seed
         Episodes per (city, method, variant) and the first seed (``eval.*`` by default);
         episode ``e`` uses ``seed + e`` for every method, so the differences are paired.
-    jobs
-        Worker processes, one (city, method, variant, training seed) task each.
+    executor
+        Runs one task per (city, method, variant, training seed) (default: serial); every
+        executor gives the same tables.
     progress
-        Called with (episodes done, episodes in all).
+        Called with (episodes done, episodes in all), as tasks finish.
     """
     cities = list(cities or study.cities or params.eval.cities)
     chosen = check_methods(methods or study.methods)
+    executor = executor or SerialExecutor()
     episodes = episodes or params.eval.episodes
     seed = params.eval.seed if seed is None else seed
     layout = ArtifactLayout(artifacts)
@@ -370,38 +446,18 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
         seeds = list(params.sac.seeds)
         inputs = check_inputs(artifacts, cities, chosen, seeds)
         warnings = tuple(region_warnings(artifacts, cities, chosen, seeds, params))
-        tasks = [_Task(study.name, c, m.name, v, k) for v in study.variants for c in cities
+        tasks = [_Shard(study.name, c, m.name, v, k) for v in study.variants for c in cities
                  for m in chosen for k in (seeds if m.learned else [NO_SEED])]
-        total = len(tasks) * episodes
-        done = 0
-        rows: list[dict[str, Any]] = []
-
-        def advance(n: int) -> None:
-            nonlocal done
-            done += n
-            progress(done, total)
-
-        logs_out = (atomic_directory(layout.logs(study.name)) if logs
-                    else contextlib.nullcontext())
-        with logs_out as log_dir:
-            if jobs <= 1:
-                for task in tasks:
-                    rows += _run_task(task, params, artifacts, episodes, seed, log_dir, advance)
-            else:
-                with ProcessPoolExecutor(jobs) as pool:
-                    futures = [pool.submit(_run_task_quietly,
-                                           (t, params, artifacts, episodes, seed, log_dir))
-                               for t in tasks]
-                    for future in as_completed(futures):
-                        rows += future.result()
-                        advance(episodes)
-        order = {(t.city, t.method, t.variant.name, t.train_seed): i
-                 for i, t in enumerate(tasks)}
-        frame = pd.DataFrame(rows)
-        frame["_order"] = [order[k] for k in zip(frame["city"], frame["method"],
-                                                  frame["variant"], frame["train_seed"])]
-        frame = frame.sort_values(["_order", "seed"]).drop(columns="_order"
-                                                           ).reset_index(drop=True)
+        shared = _inputs(layout, tasks, params, episodes, seed, logs)
+        results = executor.map(_run_shard, tasks, names=[t.name for t in tasks], shared=shared,
+                               progress=lambda done: progress(done * episodes,
+                                                              len(tasks) * episodes))
+        # Only the driver writes: the logs, then the tables.
+        if logs:
+            with atomic_directory(layout.logs(study.name)) as log_dir:
+                for task, result in zip(tasks, results):
+                    atomic_write_bytes(log_dir / f"{_file_name(task)}.mcap", result.log)
+        frame = pd.DataFrame([row for result in results for row in result.rows])
     tables = study_tables(study, frame)
     with atomic_directory(out_dir) as tmp:
         frame.to_parquet(tmp / EPISODES_FILE, index=False)
@@ -414,6 +470,7 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
                        params={k: dataclasses.asdict(getattr(params, k)) for k in _SECTIONS},
                        summary={"episodes": len(frame), "cities": cities,
                                 "methods": [m.name for m in chosen],
-                                "train_seeds": list(params.sac.seeds), "jobs": jobs,
+                                "train_seeds": list(params.sac.seeds),
+                                "executor": executor.describe(),
                                 "seconds": round(time.perf_counter() - start, 1)})
     return EvalResult(study.name, out_dir, frame, tables, warnings)

@@ -177,10 +177,15 @@ class RadioMapCache:
         if cached is not None:
             return cached
         radio_map = solver(geometry, tx, grid, seed)
-        self.put(key, radio_map)
-        return radio_map
+        data, layout = self.put(key, radio_map)
+        # What later reads will see (the stored precision), so that a run that computed
+        # a map and one that read it go on identically.
+        gain, indoor = _decode(data, layout, grid.shape)
+        return RadioMap(grid, tx, gain, indoor, radio_map.rss_clip_dbm,
+                        radio_map.metadata)
 
-    def put(self, key: str, radio_map: RadioMap) -> None:
+    def put(self, key: str, radio_map: RadioMap) -> tuple[bytes, dict[str, Any]]:
+        """Store ``radio_map`` under ``key``; return its encoded data and layout."""
         self.directory.mkdir(parents=True, exist_ok=True)
         data, layout = _encode(radio_map.path_gain, radio_map.indoor)
         digest = sha256_bytes(data)
@@ -193,3 +198,4 @@ class RadioMapCache:
                                   **radio_map.transmitter.key()},
                   "metadata": radio_map.metadata}
         atomic_write_bytes(record_path, json_bytes(record))
+        return data, layout
