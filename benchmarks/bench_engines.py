@@ -14,7 +14,7 @@ share of raw Embree throughput our engine uses: the rays it casts for one map, c
 again by a bare ``EmbreeScene.run`` in the same run, over the map's time.
 
     python benchmarks/bench_engines.py [--shared ../shared] [--seeds 10] [--samples 1e7]
-    python benchmarks/bench_engines.py --paper-only [--repeats 7] [--threads N]
+    python benchmarks/bench_engines.py --paper-only [--repeats 7] [--threads N] [--converged]
 """
 
 from __future__ import annotations
@@ -89,11 +89,13 @@ def paper_only(args, params, layout) -> None:
     print(f"paper maps at {radio.samples_per_tx:,} samples, median of {args.repeats}, ours "
           f"with {threads} tracing thread(s) (SPARSEPILOT_RAY_THREADS); 'map' is the whole "
           "solver call (with the indoor mask), 'est' the estimator alone (the solver's own "
-          "'seconds'); raw: the same rays by bare EmbreeScene.run calls, on one thread "
+          "'seconds'); cast: the rays our map casts; raw: the same rays by bare "
+          "EmbreeScene.run calls, on one thread "
           f"(raw 1) and split over {threads} (raw {threads})")
     print(f"{'scene':8} {'z [m]':>5} {'ours map':>9} {'sionna map':>10} {'ratio':>6} "
-          f"{'ours est':>9} {'sionna est':>10} {'ratio':>6} {'segments':>9} {'raw 1':>7} "
-          f"{'Mray/s':>7} {'share':>6} {f'raw {threads}':>7} {'share':>6}")
+          f"{'ours est':>9} {'sionna est':>10} {'ratio':>6} {'cast':>9} {'raw 1':>7} "
+          f"{'Mray/s':>7} {'share':>6} {f'raw {threads}':>7} {'share':>6}"
+          + (f" {'converged':>9}" if args.converged else ""))
     for city in CITIES:
         scene = read_scene(layout.scene(city))
         geometry = geometry_from_scene(scene)
@@ -118,11 +120,17 @@ def paper_only(args, params, layout) -> None:
                 split_run(scene, o, d, **kw) for o, d, kw in batches], args.repeats)
             m = {k: statistics.median(v) for k, v in calls.items()}
             e = {k: statistics.median(v) for k, v in estimator.items()}
+            converged = ""
+            if args.converged:
+                seconds = _median_seconds(
+                    lambda s=ours.with_fidelity("converged"), g=geometry, t=tx, c=grid:
+                    s(g, t, c), args.repeats)
+                converged = f" {seconds:9.3f}"
             print(f"{city:8} {z:5.0f} {m['ours']:9.4f} {m['sionna']:10.4f} "
                   f"{m['ours'] / m['sionna']:5.2f}x {e['ours']:9.4f} {e['sionna']:10.4f} "
                   f"{e['ours'] / e['sionna']:5.2f}x {segments:9,d} {raw1:7.4f} "
                   f"{segments / raw1 / 1e6:7.2f} {raw1 / e['ours']:6.1%} {raw_t:7.4f} "
-                  f"{raw_t / e['ours']:6.1%}", flush=True)
+                  f"{raw_t / e['ours']:6.1%}{converged}", flush=True)
     print("\nshare: raw Embree time of the same rays over our estimator's time, i.e. our "
           "segments/s over bare Embree's (target >= 40 %); ratio: ours over Sionna's "
           "(target <= 0.7x).")
@@ -154,6 +162,8 @@ def main() -> None:
                         help="time only the 100k paper maps, ours against Sionna's")
     parser.add_argument("--repeats", type=int, default=7,
                         help="timings per map with --paper-only (the median is printed)")
+    parser.add_argument("--converged", action="store_true",
+                        help="with --paper-only: also time our converged map (s/map)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=None,
                         help="our tracing threads (sets SPARSEPILOT_RAY_THREADS)")

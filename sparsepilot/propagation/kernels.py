@@ -29,7 +29,8 @@ from llvmlite import ir
 from numba import njit, types
 from numba.core.extending import intrinsic
 
-__all__ = ["trace_slice", "settle", "horizon", "passes_over", "straight_step", "reflect_fields"]
+__all__ = ["trace_slice", "settle", "horizon", "passes_over", "crosses_plane", "straight_step",
+           "reflect_fields"]
 
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -134,6 +135,23 @@ def _deposit(o, d, e, tfar, prim, plane_z, half, cell, n_side, weight, acc):
         acc[int(fy) * n_side + int(fx)] += power / abs(dz) * weight
         count += 1
     return count
+
+
+@njit(**_JIT)
+def crosses_plane(o, d, plane_z, half, cell, n_side):
+    """Which rays cross the plane inside the region somewhere ahead (whatever they hit):
+    at the last depth, the only ones whose hit matters."""
+    keep = np.empty(o.shape[0], np.bool_)
+    for i in range(o.shape[0]):
+        t = (plane_z - o[i, 2]) / d[i, 2]
+        keep[i] = False
+        if t > 0.0 and t < np.inf:
+            x = o[i, 0] + t * d[i, 0]
+            y = o[i, 1] + t * d[i, 1]
+            fx = n_side - 1.0 if x == half else math.floor((x + half) / cell)
+            fy = n_side - 1.0 if y == half else math.floor((y + half) / cell)
+            keep[i] = 0.0 <= fx < n_side and 0.0 <= fy < n_side
+    return keep
 
 
 @njit(**_JIT)

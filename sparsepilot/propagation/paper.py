@@ -35,7 +35,7 @@ from .antenna import field_world, rotation_matrix
 from .geometry import SURFACE_OFFSET_M, SceneGeometry
 from .grid import RadioGrid
 from .interaction import slab_tables
-from .kernels import horizon, passes_over, settle, trace_slice
+from .kernels import crosses_plane, horizon, passes_over, settle, trace_slice
 from .transmitter import Transmitter
 
 __all__ = ["fibonacci_directions", "paper_path_gain"]
@@ -104,10 +104,11 @@ def _first_cast(geometry: SceneGeometry, tx: Transmitter, n: int) -> np.ndarray 
 
 
 def _cast(geometry: SceneGeometry, o32: np.ndarray, d32: np.ndarray,
-          index: np.ndarray | None):
+          index: np.ndarray | None, one_origin: bool):
     """:meth:`SceneGeometry.cast_slices` over a generation's rays; with ``index`` only
-    those rays are cast (their origins: the first rows of ``o32``), the others are
-    misses. Slices ``(start, stop, tfar, triangle)`` cover all rays, in order."""
+    those rays are cast, the others count as misses (``one_origin``: all rows of
+    ``o32`` are the same). Slices ``(start, stop, tfar, triangle)`` cover all rays, in
+    order."""
     if index is None:
         yield from geometry.cast_slices(o32, d32)
         return
@@ -115,7 +116,8 @@ def _cast(geometry: SceneGeometry, o32: np.ndarray, d32: np.ndarray,
     if len(index) == 0:
         yield 0, m, np.zeros(m, np.float32), np.full(m, -1, np.int32)
         return
-    for a, b, tfar, prim in geometry.cast_slices(o32[:len(index)], d32[index]):
+    origins = o32[:len(index)] if one_origin else o32[index]
+    for a, b, tfar, prim in geometry.cast_slices(origins, d32[index]):
         stop = int(index[b - 1]) + 1 if b < len(index) else m
         all_tfar = np.zeros(stop - start, np.float32)
         all_prim = np.full(stop - start, -1, np.int32)
@@ -187,9 +189,18 @@ def paper_path_gain(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
             acc[:] = 0.0
         o_out, d_out, e_out, o32_out, d32_out = following
         front, back = 0, len(o_out)
-        # The first generation leaves one point: its steep upward rays pass over all.
-        index = None if depth > 0 or downwards else _first_cast(geometry, tx, n)
-        for a, b, tfar, prim in _cast(geometry, o32, d32, index):
+        # Known without a cast: the first generation's steep upward rays pass over all;
+        # at the last depth, only the hits of rays that cross the plane matter.
+        index = None
+        if depth == 0 and not downwards:
+            index = _first_cast(geometry, tx, n)
+        if last:
+            keep = crosses_plane(o, d, grid.height_m, grid.half_size_m, grid.cell_size_m,
+                                 grid.n) if deposit else np.zeros(len(o), bool)
+            if index is not None:
+                keep[np.setdiff1d(np.arange(len(o)), index)] = False
+            index = None if keep.all() else np.flatnonzero(keep)
+        for a, b, tfar, prim in _cast(geometry, o32, d32, index, depth == 0):
             # One draw per ray that hits, in ray order (slice by slice: the same stream).
             hits = 0 if last else int(np.count_nonzero(prim >= 0))
             u = rng.random(hits) if hits else _NO_DRAWS
