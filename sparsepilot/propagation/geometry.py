@@ -55,9 +55,10 @@ _POOL_LOCK, _MEMO_LOCK = threading.Lock(), threading.Lock()
 
 
 def _pool(threads: int) -> ThreadPoolExecutor:
-    """The process's tracing threads (a forked child makes its own)."""
+    """The process's tracing threads, at least ``threads`` of them (a forked child makes
+    its own; a pool outgrown is left to idle, as another thread may still use it)."""
     with _POOL_LOCK:
-        if _POOL.get("pid") != os.getpid() or _POOL.get("threads") != threads:
+        if _POOL.get("pid") != os.getpid() or _POOL.get("threads", 0) < threads:
             _POOL.update(pid=os.getpid(), threads=threads,
                          pool=ThreadPoolExecutor(threads, thread_name_prefix="embree"))
         return _POOL["pool"]
@@ -71,10 +72,15 @@ def split_run(scene, origins: np.ndarray, directions: np.ndarray, **kwargs):
         return scene.run(origins, directions, **kwargs)
     bounds = np.linspace(0, n, threads + 1).astype(np.int64)
     dists = kwargs.pop("dists", None)
-    futures = [_pool(threads).submit(scene.run, origins[a:b], directions[a:b], **kwargs,
-                                     **({} if dists is None else {"dists": dists[a:b]}))
-               for a, b in zip(bounds[:-1], bounds[1:])]
-    parts = [f.result() for f in futures]
+
+    def part(a: int, b: int):
+        extra = {} if dists is None else {"dists": dists[a:b]}
+        return scene.run(origins[a:b], directions[a:b], **kwargs, **extra)
+
+    pool = _pool(threads - 1)
+    futures = [pool.submit(part, a, b) for a, b in zip(bounds[:-2], bounds[1:-1])]
+    last = part(bounds[-2], bounds[-1])  # the caller's share
+    parts = [f.result() for f in futures] + [last]
     if isinstance(parts[0], dict):
         return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
     return np.concatenate([np.asarray(p) for p in parts])
