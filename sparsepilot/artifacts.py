@@ -119,6 +119,12 @@ class ArtifactLayout:
         curves (``episodes.csv``, ``updates.csv``) and manifest."""
         return self.models(method) / f"seed-{int(seed)}"
 
+    def checkpoint(self, method: str, seed: int) -> Path:
+        """``checkpoints/<method>/seed-<seed>/``: the newest state of a training in progress
+        (:func:`sparsepilot.agents.sac.train_sac`), removed once its model is written; kept
+        apart from ``models/``, which DVC clears before it reruns the training stage."""
+        return self.root / "checkpoints" / method / f"seed-{int(seed)}"
+
     def eval(self, study: str) -> Path:
         """``eval/<study>/``: a study's episodes (:data:`EPISODES_FILE`), tables, manifest."""
         return self.root / "eval" / study

@@ -239,3 +239,70 @@ def test_a_stage_whose_retries_run_out_writes_nothing(town_artifacts, small, tmp
         evaluate_study(study, small, copy, cities=["town"], methods=STAGE_METHODS,
                        episodes=2, seed=70, executor=executor)
     assert not (copy / "eval").exists() and not (copy / "logs").exists()
+
+
+# --- training on the executor -----------------------------------------------------------
+
+TRAIN_STEPS = 200  # SB3 learns from step 101 (learning_starts = 100)
+
+
+def _parameters(model_dir):
+    from stable_baselines3 import SAC
+
+    return SAC.load(model_dir / "model.zip", device="cpu").policy.state_dict()
+
+
+def _trained(root, method, seed):
+    from sparsepilot.artifacts import ArtifactLayout
+
+    d = ArtifactLayout(root).model(method, seed)
+    return _parameters(d), (d / "episodes.csv").read_bytes(), (d / "updates.csv").read_bytes()
+
+
+def _same_training(a, b):
+    import torch
+
+    assert a[0].keys() == b[0].keys()
+    assert all(torch.equal(a[0][k], b[0][k]) for k in a[0])
+    assert a[1:] == b[1:]
+
+
+@pytest.fixture(scope="module")
+def tiny(small):
+    return small.replace("sac", net_arch=(32, 32), batch_size=32, checkpoint_every=40)
+
+
+def _train_copy(town_artifacts, tiny, tmp_path, name, executor, seeds=(0, 1)):
+    import shutil
+
+    from sparsepilot.agents.train import train_models
+
+    copy = tmp_path / name
+    shutil.copytree(town_artifacts / "scenes", copy / "scenes")
+    shutil.copytree(town_artifacts / "radiomaps", copy / "radiomaps")
+    if (town_artifacts / "uav-maps").exists():  # maps read, not computed: see train_sac
+        shutil.copytree(town_artifacts / "uav-maps", copy / "uav-maps")
+    train_models("sparsepilot", "town", tiny, copy, list(seeds), TRAIN_STEPS, executor)
+    return copy
+
+
+def test_trainings_on_processes_and_a_killed_one_resumed_match_serial(town_artifacts, tiny,
+                                                                      tmp_path):
+    # Warm the shared UAV-map memo first, so that every run below reads the same maps.
+    _train_copy(town_artifacts, tiny, tmp_path, "warm", SerialExecutor())
+    import shutil
+
+    shutil.copytree(tmp_path / "warm" / "uav-maps", town_artifacts / "uav-maps",
+                    dirs_exist_ok=True)
+    serial = _train_copy(town_artifacts, tiny, tmp_path, "serial", SerialExecutor())
+    pool = _train_copy(town_artifacts, tiny, tmp_path, "pool", ProcessExecutor(2))
+    fault = KillOnce("train sparsepilot seed 1", tmp_path / "killed", after_s=2.0)
+    killed = _train_copy(town_artifacts, tiny, tmp_path, "killed", ProcessExecutor(2,
+                                                                               fault=fault))
+    assert (tmp_path / "killed").exists()
+    for seed in (0, 1):
+        _same_training(_trained(pool, "sparsepilot", seed), _trained(serial, "sparsepilot",
+                                                                     seed))
+        _same_training(_trained(killed, "sparsepilot", seed), _trained(serial, "sparsepilot",
+                                                                       seed))
+    assert not (killed / "checkpoints" / "sparsepilot" / "seed-1").exists()  # superseded

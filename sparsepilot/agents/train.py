@@ -1,55 +1,142 @@
-"""The training stage: a method trained in a city with one seed, to
-``artifacts/models/<method>/seed-<seed>/``."""
+"""The training stage: a method trained in a city, one model per seed, to
+``artifacts/models/<method>/seed-<seed>/``.
+
+Each seed is one task of the executor (:mod:`sparsepilot.executor`): it gets the scene
+and its BS maps by value, trains, and returns the model's bytes and curves to the driver,
+which alone writes the model folders. A training checkpoints into
+``artifacts/checkpoints/<method>/seed-<seed>/`` as it goes, so a retried or rerun task
+resumes from its newest checkpoint (where its worker can reach that folder: the same
+node, or a shared file system) instead of from zero.
+"""
 
 from __future__ import annotations
 
 import dataclasses
+import io
+import shutil
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import pandas as pd
 
 from ..artifacts import MODEL_FILE, ArtifactLayout, atomic_directory, write_manifest
 from ..config import Params
 from ..env.sparsepilot_env import SparsePilotEnv
-from ..scene.export import read_scene
+from ..executor import Executor, SerialExecutor
+from ..propagation.radiomap import RadioMap
+from ..propagation.stage import bs_maps_for
+from ..scene.export import SceneArtifact, read_scene
 from .sac import env_kwargs_for, train_sac
 
-__all__ = ["train_method"]
+__all__ = ["train_method", "train_models"]
 
 # The sections a trained model depends on, recorded in its manifest.
 _SECTIONS = ("sac", "episode", "probing", "belief", "reward", "radio", "coverage")
 
 
-def train_method(method: str, city: str, params: Params, artifacts: Path, seed: int,
-                 steps: int | None = None,
-                 progress: Callable[[int], None] = lambda step: None) -> dict[str, Any]:
-    """Train ``method`` in ``city`` with ``seed`` (SAC's and its environment's) and write
-    the model, its curves and a manifest to ``<artifacts>/models/<method>/seed-<seed>/``
-    (:meth:`~sparsepilot.artifacts.ArtifactLayout.model`)."""
-    layout = ArtifactLayout(artifacts)
-    scene = read_scene(layout.require_scene(city))
-    env = SparsePilotEnv(scene, params, cache_dir=str(layout.radiomaps(city)),
-                         uav_cache_dir=str(layout.uav_maps(city)), **env_kwargs_for(method))
+@dataclass(frozen=True)
+class _Job:
+    method: str
+    seed: int
+    steps: int
+    checkpoint_dir: str
+
+    @property
+    def name(self) -> str:
+        return f"train {self.method} seed {self.seed}"
+
+
+@dataclass(frozen=True)
+class _Inputs:
+    params: Params
+    scene: SceneArtifact
+    bs_maps: tuple[RadioMap, ...] | None
+    memo: str  # the UAV-map memo folder (content-addressed)
+
+
+@dataclass(frozen=True)
+class _Trained:
+    model: bytes  # model.zip
+    episodes: pd.DataFrame
+    updates: pd.DataFrame
+    seconds: float
+    radio_maps_fetched: int
+
+
+def _train(job: _Job, inputs: _Inputs,
+           progress: Callable[[int], None] = lambda step: None) -> _Trained:
+    env = SparsePilotEnv(inputs.scene, inputs.params, uav_cache_dir=inputs.memo,
+                         bs_maps=inputs.bs_maps, **env_kwargs_for(job.method))
     start = time.perf_counter()
-    model, curves = train_sac(env, params.sac, seed, steps, progress)
-    seconds = time.perf_counter() - start
-    steps = steps or params.sac.total_steps
-    with atomic_directory(layout.model(method, seed)) as tmp:
-        model.save(tmp / MODEL_FILE)
-        curves.episodes.to_csv(tmp / "episodes.csv", index=False)
-        curves.updates.to_csv(tmp / "updates.csv", index=False)
-        summary = {"steps": steps, "seconds": round(seconds, 1),
-                   "steps_per_second": round(steps / seconds, 1),
-                   "episodes": len(curves.episodes),
+    model, curves = train_sac(env, inputs.params.sac, job.seed, job.steps, progress,
+                              checkpoint_dir=Path(job.checkpoint_dir))
+    buffer = io.BytesIO()
+    model.save(buffer)
+    return _Trained(buffer.getvalue(), curves.episodes, curves.updates,
+                    time.perf_counter() - start, env.radio_maps_fetched)
+
+
+def _train_task(job: _Job, inputs: _Inputs) -> _Trained:
+    return _train(job, inputs)
+
+
+def _write(layout: ArtifactLayout, job: _Job, city: str, scene: SceneArtifact,
+           params: Params, trained: _Trained) -> dict[str, Any]:
+    with atomic_directory(layout.model(job.method, job.seed)) as tmp:
+        (tmp / MODEL_FILE).write_bytes(trained.model)
+        trained.episodes.to_csv(tmp / "episodes.csv", index=False)
+        trained.updates.to_csv(tmp / "updates.csv", index=False)
+        summary = {"steps": job.steps, "seconds": round(trained.seconds, 1),
+                   "steps_per_second": round(job.steps / trained.seconds, 1),
+                   "episodes": len(trained.episodes),
                    "final_mean_reward_last_20": float(
-                       curves.episodes["episode_reward"].tail(20).mean())
-                   if len(curves.episodes) else None,
-                   "radio_maps_fetched": env.radio_maps_fetched}
+                       trained.episodes["episode_reward"].tail(20).mean())
+                   if len(trained.episodes) else None,
+                   "radio_maps_fetched": trained.radio_maps_fetched}
         manifest = write_manifest(tmp, stage="train",
                                   inputs={"scene": scene.content_hash, "city": city,
                                           "region_half_size_m": scene.half_size_m,
-                                          "method": method, "seed": seed},
+                                          "method": job.method, "seed": job.seed},
                                   params={k: dataclasses.asdict(getattr(params, k))
                                           for k in _SECTIONS}, summary=summary)
+    shutil.rmtree(job.checkpoint_dir, ignore_errors=True)  # the model supersedes it
     return manifest
+
+
+def _prepare(method: str, city: str, params: Params, artifacts: Path, seeds: Sequence[int],
+             steps: int | None) -> tuple[ArtifactLayout, SceneArtifact, list[_Job], _Inputs]:
+    layout = ArtifactLayout(artifacts)
+    scene = read_scene(layout.require_scene(city))
+    steps = steps or params.sac.total_steps
+    jobs = [_Job(method, int(s), steps, str(layout.checkpoint(method, s).resolve()))
+            for s in seeds]
+    inputs = _Inputs(params, scene, bs_maps_for(layout, city, scene, params.radio),
+                     str(layout.uav_maps(city).resolve()))
+    return layout, scene, jobs, inputs
+
+
+def train_models(method: str, city: str, params: Params, artifacts: Path,
+                 seeds: Sequence[int], steps: int | None = None,
+                 executor: Executor | None = None,
+                 progress: Callable[[int], None] = lambda done: None) -> list[dict[str, Any]]:
+    """Train ``method`` in ``city`` once per seed (SAC's and its environment's), one task
+    each on ``executor`` (default: serial); write each model, its curves and a manifest
+    to ``<artifacts>/models/<method>/seed-<seed>/`` and return the manifests in seed
+    order. ``progress`` is called with the number of seeds done."""
+    executor = executor or SerialExecutor()
+    layout, scene, jobs, inputs = _prepare(method, city, params, artifacts, seeds, steps)
+    trained = executor.map(_train_task, jobs, names=[j.name for j in jobs], shared=inputs,
+                           progress=progress)
+    return [_write(layout, job, city, scene, params, t) for job, t in zip(jobs, trained)]
+
+
+def train_method(method: str, city: str, params: Params, artifacts: Path, seed: int,
+                 steps: int | None = None,
+                 progress: Callable[[int], None] = lambda step: None) -> dict[str, Any]:
+    """Train one seed here, reporting ``progress`` per SAC step (what a single training
+    from the command line shows); otherwise as :func:`train_models`."""
+    layout, scene, jobs, inputs = _prepare(method, city, params, artifacts, [seed], steps)
+    return _write(layout, jobs[0], city, scene, params, _train(jobs[0], inputs, progress))

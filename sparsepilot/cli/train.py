@@ -11,12 +11,16 @@ from ..errors import ConfigError
 from ..methods import TRAINED
 from .common import (
     ARTIFACTS_OPTION,
+    JOBS_OPTION,
     PARAMS_OPTION,
     PROFILE_OPTION,
+    RAY_ADDRESS_OPTION,
+    RAY_OPTION,
     SET_OPTION,
     THREADS_OPTION,
     at_least,
     console,
+    executor_from_options,
     guarded,
     params_from_options,
     set_torch_threads,
@@ -31,12 +35,13 @@ def train(method: str = typer.Option("sparsepilot", "--method",
           seed: list[int] = typer.Option([], "--seed", help="Train this seed (repeatable); "
                                          "default: every seed of sac.seeds."),
           params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
-          set_: list[str] = SET_OPTION,
+          set_: list[str] = SET_OPTION, jobs: int | None = JOBS_OPTION,
+          ray: bool = RAY_OPTION, ray_address: str | None = RAY_ADDRESS_OPTION,
           threads: int = THREADS_OPTION, artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Train a SAC agent (SparsePilot, w/o UCB, or Raw SAC), one model per seed, into
     artifacts/models/<method>/seed-<seed>/."""
     def body() -> None:
-        from ..agents.train import train_method
+        from ..agents.train import train_method, train_models
         from ..artifacts import MODEL_FILE, ArtifactLayout
 
         if method not in TRAINED:
@@ -47,16 +52,29 @@ def train(method: str = typer.Option("sparsepilot", "--method",
         bad = [s for s in seeds if s < 0]
         if bad:
             raise ConfigError(f"--seed {bad[0]} is invalid: seeds are integers >= 0.")
-        total = steps or p.sac.total_steps
-        for one in seeds:
-            with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
-                          TextColumn("{task.completed}/{task.total} steps"),
-                          TimeElapsedColumn(), TimeRemainingColumn(),
-                          console=console) as progress:
-                task = progress.add_task(f"training {method}, seed {one}", total=total)
-                manifest = train_method(
-                    method, city or p.sac.train_city, p, artifacts, one, steps,
-                    progress=lambda step, task=task: progress.update(task, completed=step))
+        executor = executor_from_options(p, jobs, ray, ray_address)
+        where = city or p.sac.train_city
+        columns = (TextColumn("[bold]{task.description}"), BarColumn(),
+                   TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
+                   TimeRemainingColumn())
+        if executor.kind == "serial" or (executor.kind == "processes" and len(seeds) == 1):
+            # One training at a time, here: a bar of its steps.
+            manifests = []
+            for one in seeds:
+                with Progress(*columns, console=console) as bar:
+                    task = bar.add_task(f"training {method}, seed {one} (steps)",
+                                        total=steps or p.sac.total_steps)
+                    manifests.append(train_method(
+                        method, where, p, artifacts, one, steps,
+                        progress=lambda step, task=task: bar.update(task, completed=step)))
+        else:
+            with Progress(*columns, console=console) as bar:
+                task = bar.add_task(f"training {method}, {len(seeds)} seeds on "
+                                    f"{executor.kind} (seeds)", total=len(seeds))
+                manifests = train_models(
+                    method, where, p, artifacts, seeds, steps, executor,
+                    progress=lambda done: bar.update(task, completed=done))
+        for one, manifest in zip(seeds, manifests):
             s = manifest["summary"]
             console.print(f"trained {method}, seed {one}: {s['steps']} steps in "
                           f"{s['seconds']:.0f} s ({s['steps_per_second']:.0f} steps/s), "

@@ -44,10 +44,8 @@ from ..env.sparsepilot_env import SparsePilotEnv
 from ..errors import ArtifactError
 from ..executor import Executor, SerialExecutor
 from ..methods import METHODS, check_methods
-from ..propagation.cache import RadioMapCache
-from ..propagation.geometry import geometry_from_scene
 from ..propagation.radiomap import RadioMap
-from ..propagation.stage import bs_transmitters, grid_for, solver_for
+from ..propagation.stage import bs_maps_for
 from ..scene.export import SceneArtifact, read_scene
 from .methods import policy_from_model
 from .metrics import (
@@ -281,32 +279,12 @@ def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
         return _ShardResult(rows, path.read_bytes() if inputs.logs else None)
 
 
-def _bs_maps(layout: ArtifactLayout, scene: SceneArtifact, params: Params
-             ) -> tuple[RadioMap, ...] | None:
-    """The scene's BS maps under ``params`` from the radio-map stage's cache or the memo,
-    or None if some are in neither (a shard computes those)."""
-    radio = params.radio
-    geometry = geometry_from_scene(scene)
-    grid = grid_for(scene.half_size_m, radio)
-    solver = solver_for("embree", radio, radio.fidelity)
-    caches = [RadioMapCache(layout.radiomaps(scene.name)), RadioMapCache(
-        layout.uav_maps(scene.name))]
-    maps = []
-    for tx in bs_transmitters(scene, radio):
-        found = next((m for c in caches if (m := c.find(solver, geometry, tx, grid))
-                      is not None), None)
-        if found is None:
-            return None
-        maps.append(found)
-    return tuple(maps)
-
-
 def _inputs(layout: ArtifactLayout, tasks: list[_Shard], params: Params, episodes: int,
             seed: int, logs: bool) -> _Inputs:
     scenes = {t.city: read_scene(layout.scene(t.city)) for t in tasks}
     variants = {(t.city, t.variant.name): t.variant for t in tasks}
-    bs_maps = {key: _bs_maps(layout, scenes[key[0]],
-                             apply_overrides(params, list(v.overrides)))
+    bs_maps = {key: bs_maps_for(layout, key[0], scenes[key[0]],
+                             apply_overrides(params, list(v.overrides)).radio)
                for key, v in variants.items()}
     models = {}
     for t in tasks:

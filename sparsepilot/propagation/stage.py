@@ -22,7 +22,7 @@ from .uav import UAVMapProvider
 
 __all__ = ["ENGINES", "solver_for", "grid_for", "bs_transmitters", "uav_transmitter",
            "build_bs_maps", "radio_map_for", "uav_provider", "lattice_points",
-           "build_uav_lattice"]
+           "build_uav_lattice", "bs_maps_for"]
 
 
 ENGINES = ("embree", "sionna")
@@ -185,3 +185,22 @@ def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
             "quantum_m": [provider.quantum_xy_m, provider.quantum_z_m],
             "seconds": round(time.perf_counter() - start, 1),
             "recomputed_corrupt_entries": provider.cache.recomputed_corrupt}
+
+
+def bs_maps_for(layout: ArtifactLayout, city: str, scene, radio: RadioParams
+                ) -> tuple[RadioMap, ...] | None:
+    """The BS maps of ``city``'s scene under ``radio`` from the radio-map stage's cache or the memo,
+    to send to a stage's tasks by value; None if some are in neither (a task computes
+    those into its memo)."""
+    geometry = geometry_from_scene(scene)
+    grid = grid_for(scene.half_size_m, radio)
+    solver = solver_for("embree", radio, radio.fidelity)
+    caches = [RadioMapCache(layout.radiomaps(city)), RadioMapCache(layout.uav_maps(city))]
+    maps = []
+    for tx in bs_transmitters(scene, radio):
+        found = next((m for c in caches if (m := c.find(solver, geometry, tx, grid))
+                      is not None), None)
+        if found is None:
+            return None
+        maps.append(found)
+    return tuple(maps)
