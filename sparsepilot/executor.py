@@ -117,7 +117,8 @@ class Executor(Protocol):
 
     def map(self, fn: Callable[[Any, Any], Any], tasks: Sequence[Any], *,
             names: Sequence[str], shared: Any = None,
-            progress: Progress = lambda done: None) -> list[Any]:
+            progress: Progress = lambda done: None,
+            on_result: Callable[[int, Any], None] | None = None) -> list[Any]:
         """Run the tasks.
 
         Parameters
@@ -133,6 +134,10 @@ class Executor(Protocol):
             Inputs every task reads, sent once per worker.
         progress
             Called with the number of tasks done after each completes.
+        on_result
+            Called in the driver with (task index, result) as each task completes, in the
+            order they complete; the list returned then holds None, so that results too
+            big to hold together (a lattice of radio maps) are written one by one.
 
         Raises
         ------
@@ -148,6 +153,14 @@ class Executor(Protocol):
         ...
 
 
+def _deliver(index: int, result: Any, on_result: Callable[[int, Any], None] | None) -> Any:
+    """The result to keep: ``result``, or None once ``on_result`` has taken it."""
+    if on_result is None:
+        return result
+    on_result(index, result)
+    return None
+
+
 def _check(tasks: Sequence[Any], names: Sequence[str]) -> None:
     if len(names) != len(tasks) or len(set(names)) != len(names):
         raise ValueError("names must give each task one unique name")
@@ -160,11 +173,12 @@ class SerialExecutor:
     kind: str = "serial"
     workers: int = 1
 
-    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None):
+    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None,
+            on_result=None):
         _check(tasks, names)
         results = []
-        for task in tasks:
-            results.append(fn(task, shared))
+        for i, task in enumerate(tasks):
+            results.append(_deliver(i, fn(task, shared), on_result))
             progress(len(results))
         return results
 
@@ -191,7 +205,8 @@ class ProcessExecutor:
     def workers(self) -> int:
         return self.jobs
 
-    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None):
+    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None,
+            on_result=None):
         _check(tasks, names)
         results: dict[int, Any] = {}
         deaths = [0] * len(tasks)
@@ -202,7 +217,7 @@ class ProcessExecutor:
                                      initializer=_init_worker, initargs=(shared,)) as pool:
                 futures = {pool.submit(_call_in_worker, fn, names[i], tasks[i], self.fault): i
                            for i in todo}
-                broken = self._collect(futures, results, progress)
+                broken = self._collect(futures, results, progress, on_result)
             for i in broken:
                 deaths[i] += 1
                 if deaths[i] > self.max_retries:
@@ -213,17 +228,18 @@ class ProcessExecutor:
         return [results[i] for i in range(len(tasks))]
 
     @staticmethod
-    def _collect(futures, results, progress) -> list[int]:
+    def _collect(futures, results, progress, on_result) -> list[int]:
         """Gather results until done or the pool breaks; the tasks left unfinished by a
         broken pool (their worker, or a neighbour's, died)."""
         pending, broken = set(futures), []
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
+                i = futures[future]
                 try:
-                    results[futures[future]] = future.result()
+                    results[i] = _deliver(i, future.result(), on_result)
                 except BrokenProcessPool:
-                    broken.append(futures[future])
+                    broken.append(i)
                     continue
                 except BaseException:
                     for other in pending:
@@ -283,7 +299,8 @@ class RayExecutor:
                                   ) from None
         return ray
 
-    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None):
+    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None,
+            on_result=None):
         _check(tasks, names)
         ray = self._ray()
         remote = ray.remote(num_cpus=1, max_retries=self.max_retries)(_call_with_one_thread)
@@ -298,7 +315,8 @@ class RayExecutor:
             while pending:
                 done, pending = ray.wait(pending, num_returns=1)
                 for ref in done:
-                    results[index[ref]] = self._get(ray, ref, names[index[ref]])
+                    i = index[ref]
+                    results[i] = _deliver(i, self._get(ray, ref, names[i]), on_result)
                     progress(len(results))
         except BaseException:
             for ref in pending:

@@ -306,3 +306,25 @@ def test_trainings_on_processes_and_a_killed_one_resumed_match_serial(town_artif
         _same_training(_trained(killed, "sparsepilot", seed), _trained(serial, "sparsepilot",
                                                                        seed))
     assert not (killed / "checkpoints" / "sparsepilot" / "seed-1").exists()  # superseded
+
+
+def test_a_uav_lattice_gives_the_same_cache_on_every_engine(town, small, tmp_path,
+                                                            ray_cluster):
+    from sparsepilot.propagation.stage import build_uav_lattice
+
+    coarse = small.replace("radio", uav_lattice_xy_m=250.0, uav_lattice_z_m=60.0,
+                           samples_per_tx=5_000)
+    caches = {}
+    for engine in (SerialExecutor(), ProcessExecutor(2), RayExecutor()):
+        cache = tmp_path / engine.kind
+        seen: list[int] = []
+        summary = build_uav_lattice(town.directory, cache, coarse.radio, (60.0, 120.0),
+                                    "paper", executor=engine, points_per_task=7,
+                                    progress=lambda done, total: seen.append(done))
+        assert summary["computed"] == summary["points"] and seen[-1] == summary["points"]
+        caches[engine.kind] = {p.name: p.read_bytes() for p in sorted(cache.glob("*.bin"))}
+    assert len(caches["serial"]) == summary["points"] > 7
+    assert caches["processes"] == caches["serial"] == caches["ray"]
+    again = build_uav_lattice(town.directory, tmp_path / "serial", coarse.radio, (60.0, 120.0),
+                              "paper", executor=SerialExecutor())
+    assert again["computed"] == 0  # a rerun computes only what is missing

@@ -14,10 +14,14 @@ from ..errors import RadioMapError
 from ..propagation.stage import build_bs_maps, build_uav_lattice
 from .common import (
     ARTIFACTS_OPTION,
+    JOBS_OPTION,
     PARAMS_OPTION,
     PROFILE_OPTION,
+    RAY_ADDRESS_OPTION,
+    RAY_OPTION,
     SET_OPTION,
     console,
+    executor_from_options,
     guarded,
     params_from_options,
     parse_floats,
@@ -47,7 +51,8 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
           uav_lattice: bool = typer.Option(False, "--uav-lattice",
                                            help="Also precompute every UAV lattice map."),
           params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
-          set_: list[str] = SET_OPTION,
+          set_: list[str] = SET_OPTION, jobs: int | None = JOBS_OPTION,
+          ray: bool = RAY_OPTION, ray_address: str | None = RAY_ADDRESS_OPTION,
           artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Compute the city's BS maps (and the UAV lattice) into artifacts/radiomaps/<city>/."""
     def body() -> None:
@@ -84,7 +89,8 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
 
                     lattice = build_uav_lattice(
                         scene_dir, layout.uav_maps(city), p.radio, p.episode.uav_z_range_m,
-                        mode, seed, progress=advance, engine=engine)
+                        mode, seed, progress=advance, engine=engine,
+                        executor=executor_from_options(p, jobs, ray, ray_address))
                 console.print(f"UAV lattice ({mode}): {lattice['points']} maps at "
                               f"{lattice['quantum_m'][0]:g} m x {lattice['quantum_m'][1]:g} m "
                               f"in {lattice['seconds']:.0f} s")

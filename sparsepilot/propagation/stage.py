@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -11,8 +12,9 @@ import numpy as np
 from ..artifacts import MANIFEST, ArtifactLayout, atomic_write_bytes, json_bytes
 from ..config import CoverageParams, RadioParams
 from ..errors import RadioMapError
-from ..scene.export import read_scene
-from .cache import RadioMapCache
+from ..executor import Executor, SerialExecutor
+from ..scene.export import SceneArtifact, read_scene
+from .cache import RadioMapCache, map_key
 from .geometry import geometry_from_scene
 from .grid import RadioGrid
 from .radiomap import RadioMap
@@ -164,27 +166,71 @@ def lattice_points(provider: UAVMapProvider, z_range_m: tuple[float, float]) -> 
     return sorted(points)
 
 
+@dataclass(frozen=True)
+class _LatticeInputs:
+    scene: SceneArtifact
+    radio: RadioParams
+    fidelity: str
+    seed: int
+    engine: str
+
+
+def _lattice_maps(points: tuple[tuple[float, float, float], ...], inputs: _LatticeInputs
+                  ) -> list[RadioMap]:
+    """The maps of some lattice points (a task of :func:`build_uav_lattice`)."""
+    geometry = geometry_from_scene(inputs.scene)
+    provider = uav_provider(geometry, _scene_grid(inputs.scene, inputs.radio), inputs.radio,
+                            inputs.fidelity, None, inputs.seed, inputs.engine)
+    return [provider.solver(geometry, provider.transmitter_at(p), provider.grid, inputs.seed)
+            for p in points]
+
+
 def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
                       z_range_m: tuple[float, float], fidelity: str, seed: int = 0,
                       progress: Callable[[int, int], None] = lambda done, total: None,
-                      engine: str = "embree") -> dict[str, Any]:
-    """Precompute every UAV lattice map into the cache; report counts and time."""
+                      engine: str = "embree", executor: Executor | None = None,
+                      points_per_task: int = 32) -> dict[str, Any]:
+    """Precompute every UAV lattice map into the cache; report counts and time.
+
+    The maps not yet cached are computed ``points_per_task`` to a task on ``executor``
+    (default: serial); each comes back to the driver, which stores it as it arrives.
+    """
     import time
 
+    executor = executor or SerialExecutor()
     scene = read_scene(scene_dir)
     geometry = geometry_from_scene(scene)
-    provider = uav_provider(geometry, _scene_grid(scene, radio), radio, fidelity,
-                            RadioMapCache(cache_dir), seed, engine)
+    cache = RadioMapCache(cache_dir)
+    provider = uav_provider(geometry, _scene_grid(scene, radio), radio, fidelity, cache, seed,
+                            engine)
     points = lattice_points(provider, z_range_m)
     start = time.perf_counter()
-    for k, point in enumerate(points):
-        provider.map_at(np.array(point))
-        provider._memory.clear()  # building, not serving: keep memory flat
-        progress(k + 1, len(points))
-    return {"fidelity": fidelity, "points": len(points),
+
+    def key(point) -> str:
+        return map_key(geometry.content_hash, provider.solver, provider.transmitter_at(point),
+                       provider.grid, seed, geometry.materials)
+
+    todo = [p for p in points if cache.find(provider.solver, geometry,
+                                            provider.transmitter_at(p), provider.grid,
+                                            seed) is None]
+    chunks = [tuple(todo[i:i + points_per_task]) for i in range(0, len(todo), points_per_task)]
+    done = len(points) - len(todo)
+    progress(done, len(points))
+
+    def store(index: int, maps: list[RadioMap]) -> None:
+        nonlocal done
+        for point, radio_map in zip(chunks[index], maps):
+            cache.put(key(point), radio_map)
+        done += len(maps)
+        progress(done, len(points))
+
+    executor.map(_lattice_maps, chunks, names=[f"lattice {scene.name} {fidelity} {i}"
+                                               for i in range(len(chunks))],
+                 shared=_LatticeInputs(scene, radio, fidelity, seed, engine), on_result=store)
+    return {"fidelity": fidelity, "points": len(points), "computed": len(todo),
             "quantum_m": [provider.quantum_xy_m, provider.quantum_z_m],
-            "seconds": round(time.perf_counter() - start, 1),
-            "recomputed_corrupt_entries": provider.cache.recomputed_corrupt}
+            "seconds": round(time.perf_counter() - start, 1), "executor": executor.describe(),
+            "recomputed_corrupt_entries": cache.recomputed_corrupt}
 
 
 def bs_maps_for(layout: ArtifactLayout, city: str, scene, radio: RadioParams

@@ -78,6 +78,11 @@ class UAVMapProvider:
             self._outside[rounded] = tuple(float(v) for v in snapped)
         return self._outside[rounded]
 
+    def transmitter_at(self, point: tuple[float, float, float]) -> Transmitter:
+        """The UAV transmitter at lattice point ``point`` [m] (:meth:`snap`)."""
+        return Transmitter(f"uav@{point}", point, self.template.kind, self.template.power_dbm,
+                           self.template.pattern, self.template.polarization)
+
     def map_at(self, position: np.ndarray) -> RadioMap:
         key = self.snap(position)
         if key in self._memory:
@@ -85,8 +90,7 @@ class UAVMapProvider:
             self.hits += 1
             return self._memory[key]
         self.misses += 1
-        tx = Transmitter(f"uav@{key}", key, self.template.kind, self.template.power_dbm,
-                         self.template.pattern, self.template.polarization)
+        tx = self.transmitter_at(key)
         radio_map = (self.cache.get(self.solver, self.geometry, tx, self.grid, self.seed)
                      if self.cache is not None else
                      self.solver(self.geometry, tx, self.grid, self.seed))
