@@ -31,7 +31,7 @@ from .antenna import field_world
 from .geometry import SURFACE_OFFSET_M, SceneGeometry
 from .grid import RadioGrid
 from .interaction import slab_tables
-from .kernels import reflect_fields, straight_step
+from .kernels import footprint_hits, reflect_fields, straight_step
 from .paper import fibonacci_directions
 from .transmitter import Transmitter
 
@@ -184,22 +184,15 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
     if len(cand_cell) == 0:
         return gain
     # A receiver sees the wall's reflection when it lies in the wall's footprint, the
-    # central projection of the (clipped) wall triangle from the image onto the plane.
-    q = points[cand_cell, :2]
-    f = footprint[cand_wall]  # [c, 3, 2]
-    edge = [(f[:, (k + 1) % 3, 0] - f[:, k, 0]) * (q[:, 1] - f[:, k, 1]) -
-            (f[:, (k + 1) % 3, 1] - f[:, k, 1]) * (q[:, 0] - f[:, k, 0]) for k in range(3)]
-    inside = ((edge[0] >= 0) & (edge[1] >= 0) & (edge[2] >= 0)) | \
-        ((edge[0] <= 0) & (edge[1] <= 0) & (edge[2] <= 0))
-    cand_wall, cand_cell = cand_wall[inside], cand_cell[inside]
-    p, src, pn = points[cand_cell], source[cand_wall], plane_n[cand_wall]
-    seg = p - src
-    s = np.einsum("ij,ij->i", plane_v[cand_wall] - src, pn) / np.einsum("ij,ij->i", seg, pn)
-    ok = (s > 0) & (s < 1)
-    if not ok.any():
+    # central projection of the (clipped) wall triangle from the image onto the plane,
+    # and the segment from the image to it crosses the wall's plane.
+    ok, s = footprint_hits(points, np.ascontiguousarray(footprint), source, plane_n,
+                           plane_v, cand_wall, cand_cell)
+    if not len(ok):
         return gain
-    p, src, s, cells = p[ok], src[ok], s[ok], cand_cell[ok]
-    n, wall_ids = normal[cand_wall[ok]], walls[cand_wall[ok]]
+    cand_wall, cells = cand_wall[ok], cand_cell[ok]
+    p, src = points[cells], source[cand_wall]
+    n, wall_ids = normal[cand_wall], walls[cand_wall]
     hit = src + s[:, None] * (p - src)  # on the (unfolded) wall
     wall_point = hit * flip if via_ground else hit
     lifted = wall_point + SURFACE_OFFSET_M * n
@@ -226,9 +219,8 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
                                   int(np.flatnonzero(geometry.material_index == 0)[0]))
         e, _ = _reflect(geometry, ground_triangle, d_out, e, radio.carrier_frequency_hz)
     length = np.linalg.norm(p[clear] - src[clear], axis=1)
-    np.add.at(gain, cells[clear],
-              np.sum(np.abs(e) ** 2, axis=1) * _free_space(length, wavelength))
-    return gain
+    return np.bincount(cells[clear], np.sum(np.abs(e) ** 2, axis=1) *
+                       _free_space(length, wavelength), minlength=len(points))
 
 
 def _near(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray, radio: RadioParams,

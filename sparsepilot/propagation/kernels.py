@@ -30,7 +30,7 @@ from numba import njit, types
 from numba.core.extending import intrinsic
 
 __all__ = ["trace_slice", "settle", "horizon", "passes_over", "crosses_plane", "straight_step",
-           "reflect_fields"]
+           "reflect_fields", "footprint_hits"]
 
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -400,3 +400,37 @@ def reflect_fields(prim, d, e, normals, material, tables, e_out, d_out):
                  _cmul(r_tm, _project(e0, e1, e2, px, py, pz)), sx, sy, sz, qx, qy, qz,
                  1.0, e_out, i)
         d_out[i, 0], d_out[i, 1], d_out[i, 2] = ox, oy, oz
+
+
+@njit(**_JIT)
+def footprint_hits(points, footprint, source, plane_n, plane_v, cand_wall, cand_cell):
+    """Candidates ``(cand_wall[j], cand_cell[j])`` whose receiver lies in the wall's
+    footprint triangle (``footprint`` [w, 3, 2], either orientation) and whose segment
+    from the image ``source`` crosses the wall's plane (``plane_n``, ``plane_v``) between
+    them: their indices ``j``, in order, and where along the segment (``s`` in (0, 1))."""
+    keep = np.empty(cand_cell.shape[0], np.int64)
+    where = np.empty(cand_cell.shape[0])
+    k = 0
+    for j in range(cand_cell.shape[0]):
+        w, c = cand_wall[j], cand_cell[j]
+        qx, qy = points[c, 0], points[c, 1]
+        pos, neg = True, True
+        for v in range(3):
+            u = (v + 1) % 3
+            edge = (footprint[w, u, 0] - footprint[w, v, 0]) * (qy - footprint[w, v, 1]) - \
+                (footprint[w, u, 1] - footprint[w, v, 1]) * (qx - footprint[w, v, 0])
+            pos = pos and edge >= 0
+            neg = neg and edge <= 0
+        if not (pos or neg):
+            continue
+        num = (plane_v[w, 0] - source[w, 0]) * plane_n[w, 0] + \
+            (plane_v[w, 1] - source[w, 1]) * plane_n[w, 1] + \
+            (plane_v[w, 2] - source[w, 2]) * plane_n[w, 2]
+        den = (points[c, 0] - source[w, 0]) * plane_n[w, 0] + \
+            (points[c, 1] - source[w, 1]) * plane_n[w, 1] + \
+            (points[c, 2] - source[w, 2]) * plane_n[w, 2]
+        s = num / den
+        if s > 0 and s < 1:
+            keep[k], where[k] = j, s
+            k += 1
+    return keep[:k], where[:k]
