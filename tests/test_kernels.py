@@ -18,7 +18,13 @@ from sparsepilot.propagation import geometry as geometry_module
 from sparsepilot.propagation.geometry import SURFACE_OFFSET_M, SceneGeometry
 from sparsepilot.propagation.grid import RadioGrid
 from sparsepilot.propagation.interaction import _COS_GRID, slab_tables
-from sparsepilot.propagation.kernels import reflect_fields, settle, straight_step, trace_slice
+from sparsepilot.propagation.kernels import (
+    footprint_hits,
+    reflect_fields,
+    settle,
+    straight_step,
+    trace_slice,
+)
 from sparsepilot.propagation.materials import RadioMaterial, slab_coefficients
 from sparsepilot.propagation.paper import (
     _first_cast,
@@ -423,3 +429,29 @@ def test_converged_kernels_match_the_numpy_reference(town):
                   np.arange(m), o32, d32)
     np.testing.assert_allclose(gain, np.sum(np.abs(e) ** 2, axis=1) *
                                (LAMBDA / (4 * np.pi * 50.0)) ** 2, rtol=1e-14)
+
+
+def test_footprint_hits_match_the_numpy_reference():
+    rng = np.random.default_rng(9)
+    w, m, c = 40, 500, 6000
+    points = np.column_stack([rng.uniform(-100, 100, (m, 2)), np.full(m, 1.5)])
+    footprint = rng.uniform(-100, 100, (w, 3, 2))
+    source = np.column_stack([rng.uniform(-100, 100, (w, 2)), rng.uniform(10, 60, w)])
+    plane_n = rng.normal(size=(w, 3))
+    plane_n /= np.linalg.norm(plane_n, axis=1, keepdims=True)
+    plane_v = source + rng.uniform(-30, 30, (w, 3))
+    cand_wall, cand_cell = rng.integers(0, w, c), rng.integers(0, m, c)
+    keep, s = footprint_hits(points, footprint, source, plane_n, plane_v, cand_wall,
+                             cand_cell)
+    q, f = points[cand_cell, :2], footprint[cand_wall]
+    edge = [(f[:, (k + 1) % 3, 0] - f[:, k, 0]) * (q[:, 1] - f[:, k, 1]) -
+            (f[:, (k + 1) % 3, 1] - f[:, k, 1]) * (q[:, 0] - f[:, k, 0]) for k in range(3)]
+    inside = ((edge[0] >= 0) & (edge[1] >= 0) & (edge[2] >= 0)) | \
+        ((edge[0] <= 0) & (edge[1] <= 0) & (edge[2] <= 0))
+    src, pn = source[cand_wall], plane_n[cand_wall]
+    s_ref = np.einsum("ij,ij->i", plane_v[cand_wall] - src, pn) / \
+        np.einsum("ij,ij->i", points[cand_cell] - src, pn)
+    expected = np.flatnonzero(inside & (s_ref > 0) & (s_ref < 1))
+    assert 50 < len(expected) < c
+    np.testing.assert_array_equal(keep, expected)
+    np.testing.assert_allclose(s, s_ref[expected], rtol=1e-14)  # einsum sums its own way
