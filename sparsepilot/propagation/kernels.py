@@ -138,6 +138,35 @@ def _deposit(o, d, e, tfar, prim, plane_z, half, cell, n_side, weight, acc):
 
 
 @njit(**_JIT)
+def fill_rows(a, a32, x, y, z):
+    """Every row of ``a`` (float64) and ``a32`` (float32) set to ``(x, y, z)``."""
+    x32, y32, z32 = np.float32(x), np.float32(y), np.float32(z)
+    for i in range(a.shape[0]):
+        a[i, 0], a[i, 1], a[i, 2] = x, y, z
+        a32[i, 0], a32[i, 1], a32[i, 2] = x32, y32, z32
+
+
+@njit(**_JIT)
+def take_rows(src, index, out):
+    """``out[:len(index)] = src[index]`` for ``[n, 3]`` rows; returns that view."""
+    for j in range(index.shape[0]):
+        i = index[j]
+        out[j, 0], out[j, 1], out[j, 2] = src[i, 0], src[i, 1], src[i, 2]
+    return out[:index.shape[0]]
+
+
+@njit(**_JIT)
+def spread_hits(index, tfar, prim, all_tfar, all_prim, start, stop):
+    """Rows ``start..stop-1`` of ``all_prim`` set to -1 but for the cast rays
+    (``index``, ``tfar``, ``prim``: their answers), whose answers are written."""
+    for i in range(start, stop):
+        all_prim[i] = -1
+    for j in range(index.shape[0]):
+        all_tfar[index[j]] = tfar[j]
+        all_prim[index[j]] = prim[j]
+
+
+@njit(**_JIT)
 def crosses_plane(o, d, plane_z, half, cell, n_side):
     """Which rays cross the plane inside the region somewhere ahead (whatever they hit):
     at the last depth, the only ones whose hit matters."""

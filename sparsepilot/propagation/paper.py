@@ -35,7 +35,16 @@ from .antenna import field_world, rotation_matrix
 from .geometry import SURFACE_OFFSET_M, SceneGeometry
 from .grid import RadioGrid
 from .interaction import slab_tables
-from .kernels import crosses_plane, horizon, passes_over, settle, trace_slice
+from .kernels import (
+    crosses_plane,
+    fill_rows,
+    horizon,
+    passes_over,
+    settle,
+    spread_hits,
+    take_rows,
+    trace_slice,
+)
 from .transmitter import Transmitter
 
 __all__ = ["fibonacci_directions", "paper_path_gain"]
@@ -104,25 +113,25 @@ def _first_cast(geometry: SceneGeometry, tx: Transmitter, n: int) -> np.ndarray 
 
 
 def _cast(geometry: SceneGeometry, o32: np.ndarray, d32: np.ndarray,
-          index: np.ndarray | None, one_origin: bool):
+          index: np.ndarray | None, one_origin: bool, scratch):
     """:meth:`SceneGeometry.cast_slices` over a generation's rays; with ``index`` only
     those rays are cast, the others count as misses (``one_origin``: all rows of
     ``o32`` are the same). Slices ``(start, stop, tfar, triangle)`` cover all rays, in
-    order."""
+    order (views of ``scratch``'s arrays where ``index`` is given)."""
     if index is None:
         yield from geometry.cast_slices(o32, d32)
         return
     m, start = len(d32), 0
+    o_cast, d_cast, all_tfar, all_prim = scratch
     if len(index) == 0:
-        yield 0, m, np.zeros(m, np.float32), np.full(m, -1, np.int32)
+        all_prim[:m] = -1
+        yield 0, m, all_tfar[:m], all_prim[:m]
         return
-    origins = o32[:len(index)] if one_origin else o32[index]
-    for a, b, tfar, prim in geometry.cast_slices(origins, d32[index]):
+    origins = o32[:len(index)] if one_origin else take_rows(o32, index, o_cast)
+    for a, b, tfar, prim in geometry.cast_slices(origins, take_rows(d32, index, d_cast)):
         stop = int(index[b - 1]) + 1 if b < len(index) else m
-        all_tfar = np.zeros(stop - start, np.float32)
-        all_prim = np.full(stop - start, -1, np.int32)
-        all_tfar[index[a:b] - start], all_prim[index[a:b] - start] = tfar, prim
-        yield start, stop, all_tfar, all_prim
+        spread_hits(index[a:b], tfar, prim, all_tfar, all_prim, start, stop)
+        yield start, stop, all_tfar[start:stop], all_prim[start:stop]
         start = stop
 
 
@@ -138,9 +147,12 @@ class _Buffers(threading.local):
             self.rays = [(np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3), complex),
                           np.empty((n, 3), np.float32), np.empty((n, 3), np.float32))
                          for _ in range(2)]
+            # For the casts of a subset of a generation (_cast).
+            self.scratch = (np.empty((n, 3), np.float32), np.empty((n, 3), np.float32),
+                            np.empty(n, np.float32), np.empty(n, np.int32))
         if cells != self.cells:
             self.cells, self.acc = cells, np.empty(cells)
-        return self.rays, self.acc
+        return self.rays, self.acc, self.scratch
 
 
 _BUFFERS = _Buffers()
@@ -167,10 +179,9 @@ def paper_path_gain(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
     d0, d0_32, e0 = _initial_rays(n, tx.pattern, tuple(tx.orientation), tx.polarization,
                                   downwards)
     m = len(d0)
-    (current, following), acc = _BUFFERS.get(m, grid.n * grid.n)
+    (current, following), acc, scratch = _BUFFERS.get(m, grid.n * grid.n)
     o, _, _, o32, _ = current
-    o[:m] = np.asarray(tx.position, np.float64)
-    o32[:m] = o[:m]
+    fill_rows(o[:m], o32[:m], *(float(v) for v in tx.position))
     o, d, e, o32, d32 = o[:m], d0, e0, o32[:m], d0_32
     normals, material = geometry.normals, geometry.triangle_material
     tables = slab_tables(geometry.materials, radio.carrier_frequency_hz)
@@ -200,7 +211,7 @@ def paper_path_gain(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
             if index is not None:
                 keep[np.setdiff1d(np.arange(len(o)), index)] = False
             index = None if keep.all() else np.flatnonzero(keep)
-        for a, b, tfar, prim in _cast(geometry, o32, d32, index, depth == 0):
+        for a, b, tfar, prim in _cast(geometry, o32, d32, index, depth == 0, scratch):
             # One draw per ray that hits, in ray order (slice by slice: the same stream).
             hits = 0 if last else int(np.count_nonzero(prim >= 0))
             u = rng.random(hits) if hits else _NO_DRAWS
