@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -189,11 +189,14 @@ def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
                       z_range_m: tuple[float, float], fidelity: str, seed: int = 0,
                       progress: Callable[[int, int], None] = lambda done, total: None,
                       engine: str = "embree", executor: Executor | None = None,
-                      points_per_task: int = 32) -> dict[str, Any]:
+                      points_per_task: int = 32,
+                      only: Sequence[tuple[float, float, float]] | None = None
+                      ) -> dict[str, Any]:
     """Precompute every UAV lattice map into the cache; report counts and time.
 
     The maps not yet cached are computed ``points_per_task`` to a task on ``executor``
     (default: serial); each comes back to the driver, which stores it as it arrives.
+    ``only``: these lattice points instead of every one (a measured subset).
     """
     import time
 
@@ -203,7 +206,7 @@ def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
     cache = RadioMapCache(cache_dir)
     provider = uav_provider(geometry, _scene_grid(scene, radio), radio, fidelity, cache, seed,
                             engine)
-    points = lattice_points(provider, z_range_m)
+    points = list(only) if only is not None else lattice_points(provider, z_range_m)
     start = time.perf_counter()
 
     def key(point) -> str:
