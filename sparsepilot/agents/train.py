@@ -84,7 +84,7 @@ def _train_task(job: _Job, inputs: _Inputs) -> _Trained:
 
 
 def _write(layout: ArtifactLayout, job: _Job, city: str, scene: SceneArtifact,
-           params: Params, trained: _Trained) -> dict[str, Any]:
+           params: Params, trained: _Trained, executor: dict[str, Any]) -> dict[str, Any]:
     with atomic_directory(layout.model(job.method, job.seed)) as tmp:
         (tmp / MODEL_FILE).write_bytes(trained.model)
         trained.episodes.to_csv(tmp / "episodes.csv", index=False)
@@ -95,7 +95,7 @@ def _write(layout: ArtifactLayout, job: _Job, city: str, scene: SceneArtifact,
                    "final_mean_reward_last_20": float(
                        trained.episodes["episode_reward"].tail(20).mean())
                    if len(trained.episodes) else None,
-                   "radio_maps_fetched": trained.radio_maps_fetched}
+                   "radio_maps_fetched": trained.radio_maps_fetched, "executor": executor}
         manifest = write_manifest(tmp, stage="train",
                                   inputs={"scene": scene.content_hash, "city": city,
                                           "region_half_size_m": scene.half_size_m,
@@ -130,7 +130,8 @@ def train_models(method: str, city: str, params: Params, artifacts: Path,
     layout, scene, jobs, inputs = _prepare(method, city, params, artifacts, seeds, steps)
     trained = executor.map(_train_task, jobs, names=[j.name for j in jobs], shared=inputs,
                            progress=progress)
-    return [_write(layout, job, city, scene, params, t) for job, t in zip(jobs, trained)]
+    return [_write(layout, job, city, scene, params, t, executor.describe())
+            for job, t in zip(jobs, trained)]
 
 
 def train_method(method: str, city: str, params: Params, artifacts: Path, seed: int,
@@ -139,4 +140,5 @@ def train_method(method: str, city: str, params: Params, artifacts: Path, seed: 
     """Train one seed here, reporting ``progress`` per SAC step (what a single training
     from the command line shows); otherwise as :func:`train_models`."""
     layout, scene, jobs, inputs = _prepare(method, city, params, artifacts, [seed], steps)
-    return _write(layout, jobs[0], city, scene, params, _train(jobs[0], inputs, progress))
+    return _write(layout, jobs[0], city, scene, params, _train(jobs[0], inputs, progress),
+                  SerialExecutor().describe())
