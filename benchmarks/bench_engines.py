@@ -9,9 +9,15 @@ For the shared Raleigh and Boston scenes and UAVs at 60, 120 and 200 m:
   10M, in less time).
 
 With ``--paper-only`` only the 100k paper maps are timed (no 10M references), each the
-median of ``--repeats`` calls, ours and Sionna's interleaved in the same run, with the
+median of ``--repeats`` calls, ours and Sionna's alternating in the same run, with the
 share of raw Embree throughput our engine uses: the rays it casts for one map, cast
 again by a bare ``EmbreeScene.run`` in the same run, over the map's time.
+
+Each engine is timed in blocks of back-to-back calls (the first call of a block not
+counted), with a pause between blocks: a Sionna call leaves Dr.Jit's workers busy for a
+few tens of ms after it returns (measured: a bare Embree cast right after one takes
+twice as long, and as long as ever 50 ms later), which would land on whatever is timed
+next; within a block each engine pays for its own.
 
     python benchmarks/bench_engines.py [--shared ../shared] [--seeds 10] [--samples 1e7]
     python benchmarks/bench_engines.py --paper-only [--repeats 7] [--threads N] [--converged]
@@ -43,6 +49,8 @@ from sparsepilot.scene.stage import ArtifactLayout, import_scene
 HEIGHTS = (60.0, 120.0, 200.0)
 CITIES = ("raleigh", "boston")
 POSITION_XY = (37.0, -52.0)
+# --paper-only: calls per engine in a row, and the pause between blocks [s].
+_BLOCK, _PAUSE_S = 3, 0.2
 
 
 class _RecordingScene:
@@ -86,7 +94,8 @@ def paper_only(args, params, layout) -> None:
     check_sionna()
     radio = params.radio
     threads = ray_threads()
-    print(f"paper maps at {radio.samples_per_tx:,} samples, median of {args.repeats}, ours "
+    print(f"paper maps at {radio.samples_per_tx:,} samples, median of "
+          f"{-(-args.repeats // _BLOCK) * _BLOCK} (blocks of {_BLOCK}), ours "
           f"with {threads} tracing thread(s) (SPARSEPILOT_RAY_THREADS); 'map' is the whole "
           "solver call (with the indoor mask), 'est' the estimator alone (the solver's own "
           "'seconds'); cast: the rays our map casts; raw: the same rays by bare "
@@ -106,12 +115,16 @@ def paper_only(args, params, layout) -> None:
             ours(geometry, tx, grid, args.seed), sionna(geometry, tx, grid, args.seed)  # warm
             calls = {"ours": [], "sionna": []}
             estimator = {"ours": [], "sionna": []}
-            for _ in range(args.repeats):  # interleaved: both see the same load
+            blocks = -(-args.repeats // _BLOCK)
+            for _ in range(blocks):  # alternating blocks: both see the same load
                 for name, solver in (("ours", ours), ("sionna", sionna)):
-                    start = time.perf_counter()
-                    radio_map = solver(geometry, tx, grid, args.seed)
-                    calls[name].append(time.perf_counter() - start)
-                    estimator[name].append(radio_map.metadata["seconds"])
+                    time.sleep(_PAUSE_S)
+                    for k in range(_BLOCK + 1):
+                        start = time.perf_counter()
+                        radio_map = solver(geometry, tx, grid, args.seed)
+                        if k:  # the first call of a block may pay for the other engine
+                            calls[name].append(time.perf_counter() - start)
+                            estimator[name].append(radio_map.metadata["seconds"])
             batches = _rays_of_one_map(geometry, tx, grid, radio, args.seed)
             segments = sum(len(o) for o, _, _ in batches)
             raw1 = _median_seconds(lambda scene=geometry.scene, batches=batches: [
