@@ -98,7 +98,9 @@ def _call_in_worker(fn, name, task, fault):
 
 
 def _one_thread() -> None:
-    """One torch thread per worker: the workers are the parallelism."""
+    """One torch thread and one ray-tracing thread per worker: the workers are the
+    parallelism (:func:`sparsepilot.propagation.geometry.ray_threads`)."""
+    os.environ["SPARSEPILOT_RAY_THREADS"] = "1"
     try:
         import torch
     except ImportError:

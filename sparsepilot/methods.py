@@ -76,6 +76,10 @@ _ALL = (
     # what it achieves from positions, scene features and time alone.
     Method("sparsepilot-blind", "SparsePilot, no reports", observation="blind",
            model="sparsepilot", feedback="none"),
+    # Ours, the fair "no information" twin of the belief-value study: trained, as well as
+    # evaluated, with its belief held at the prior.
+    Method("sparsepilot-noinfo", "SparsePilot trained without reports", observation="blind",
+           model="sparsepilot-noinfo", feedback="none"),
     Method("open-loop", "Open-loop", baseline="open-loop", feedback="initial"),
     Method("closed-loop", "Closed-loop", baseline="closed-loop", feedback="full"),
 )

@@ -320,7 +320,7 @@ def test_a_uav_lattice_gives_the_same_cache_on_every_engine(town, small, tmp_pat
         seen: list[int] = []
         summary = build_uav_lattice(town.directory, cache, coarse.radio, (60.0, 120.0),
                                     "paper", executor=engine, points_per_task=7,
-                                    progress=lambda done, total: seen.append(done))
+                                    progress=lambda done, total, seen=seen: seen.append(done))
         assert summary["computed"] == summary["points"] and seen[-1] == summary["points"]
         caches[engine.kind] = {p.name: p.read_bytes() for p in sorted(cache.glob("*.bin"))}
     assert len(caches["serial"]) == summary["points"] > 7
