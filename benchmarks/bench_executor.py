@@ -1,5 +1,9 @@
 """The executors against serial, in the same run (issue 13 targets).
 
+The serial baseline traces rays on one thread (``SPARSEPILOT_RAY_THREADS=1``), as each
+worker does; a serial run with the default tracing threads (every CPU) is shown beside it,
+since that is what ``--jobs 1`` gives on this machine.
+
 - ``eval --study cross-city`` on two cities, serial and on 2 local worker processes
   (target: at least 1.7x faster), each from a cold UAV-map memo;
 - Ray's overhead per task: the same study on a one-CPU local Ray cluster against serial,
@@ -17,6 +21,8 @@ It needs the cities' scenes and BS maps and the trained models of sac.seeds in
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import shutil
 import tempfile
 import time
@@ -31,6 +37,20 @@ from sparsepilot.evaluation.studies import studies_from_params
 from sparsepilot.executor import ProcessExecutor, RayExecutor, SerialExecutor
 from sparsepilot.methods import METHODS
 from sparsepilot.propagation.stage import build_uav_lattice, lattice_points, uav_provider
+
+
+@contextlib.contextmanager
+def _ray_threads(value: str | None):
+    """Tracing threads of this process: ``value`` (None: the default, every CPU)."""
+    old = os.environ.pop("SPARSEPILOT_RAY_THREADS", None)
+    if value is not None:
+        os.environ["SPARSEPILOT_RAY_THREADS"] = value
+    try:
+        yield
+    finally:
+        os.environ.pop("SPARSEPILOT_RAY_THREADS", None)
+        if old is not None:
+            os.environ["SPARSEPILOT_RAY_THREADS"] = old
 
 
 def _copy(artifacts: Path, cities: list[str], root: Path) -> Path:
@@ -72,10 +92,17 @@ def _lattice(executor, args, params, scratch: Path, name: str) -> tuple[float, i
     subset = points[::max(1, len(points) // args.lattice_points)][:args.lattice_points]
     start = time.perf_counter()
     summary = build_uav_lattice(layout.scene("raleigh"), scratch / name, params.radio, z,
-                                "paper", executor=executor, points_per_task=8, only=subset)
+                                "paper", executor=executor, only=subset)
     seconds = time.perf_counter() - start
     assert summary["computed"] == len(subset)
     return seconds, len(points), len(subset)
+
+
+def _default_threads() -> int:
+    from sparsepilot.propagation.geometry import ray_threads
+
+    with _ray_threads(None):
+        return ray_threads()
 
 
 def _makespan(tasks: list[float], workers: int) -> float:
@@ -145,18 +172,24 @@ def main() -> None:
     per_episode, per_map = None, None
     try:
         if "eval" not in args.skip:
-            serial, reference, per_task = _eval(SerialExecutor(), args, params, methods,
-                                                scratch, "serial")
+            with _ray_threads("1"):
+                serial, reference, per_task = _eval(SerialExecutor(), args, params, methods,
+                                                    scratch, "serial")
+            with _ray_threads(None):
+                threaded, _, _ = _eval(SerialExecutor(), args, params, methods, scratch,
+                                       "serial-threads")
             pool, result, _ = _eval(ProcessExecutor(2), args, params, methods, scratch,
                                     "processes")
             same = result.episodes.equals(reference.episodes)
             per_episode = serial / len(reference.episodes)
-            print(f"eval cross-city, {len(per_task)} tasks: serial {serial:.1f} s, "
-                  f"2 processes {pool:.1f} s: {serial / pool:.2f}x (target >= 1.7x); "
-                  f"same episodes: {same}")
+            print(f"eval cross-city, {len(per_task)} tasks: serial {serial:.1f} s (with "
+                  f"{_default_threads()} tracing threads {threaded:.1f} s), 2 processes "
+                  f"{pool:.1f} s: {serial / pool:.2f}x (target >= 1.7x; {threaded / pool:.2f}x "
+                  f"the threaded serial run); same episodes: {same}", flush=True)
         if "ray" not in args.skip:
-            serial, reference, per_task = _eval(SerialExecutor(), args, params, methods,
-                                                scratch, "serial-ray")
+            with _ray_threads("1"):
+                serial, reference, per_task = _eval(SerialExecutor(), args, params, methods,
+                                                    scratch, "serial-ray")
             import ray
 
             ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False,
@@ -170,14 +203,21 @@ def main() -> None:
                   f"{100 * overhead / median:.1f} % of the median task ({median:.2f} s; "
                   f"target <= 5 %); same episodes: {result.episodes.equals(reference.episodes)}")
         if "lattice" not in args.skip:
-            serial, total, n = _lattice(SerialExecutor(), args, params, scratch, "l-serial")
+            with _ray_threads("1"):
+                serial, total, n = _lattice(SerialExecutor(), args, params, scratch,
+                                            "l-serial")
+            with _ray_threads(None):
+                threaded, _, _ = _lattice(SerialExecutor(), args, params, scratch,
+                                          "l-threads")
             per_map = serial / n
             pool, _, _ = _lattice(ProcessExecutor(2), args, params, scratch, "l-pool")
             print(f"Raleigh UAV lattice, {n} of {total} paper maps: serial {serial:.1f} s "
-                  f"({serial / n:.3f} s/map), 2 processes {pool:.1f} s: {serial / pool:.2f}x "
-                  f"(target >= 1.7x); whole lattice extrapolated: serial "
-                  f"{serial / n * total / 60:.1f} min, 2 processes "
-                  f"{pool / n * total / 60:.1f} min")
+                  f"({serial / n:.3f} s/map; with {_default_threads()} tracing threads "
+                  f"{threaded:.1f} s), 2 processes {pool:.1f} s: {serial / pool:.2f}x "
+                  f"(target >= 1.7x; {threaded / pool:.2f}x the threaded run); whole "
+                  f"lattice extrapolated: serial {serial / n * total / 60:.1f} min, threaded "
+                  f"{threaded / n * total / 60:.1f} min, 2 processes "
+                  f"{pool / n * total / 60:.1f} min", flush=True)
         if per_episode is not None:
             _projection(params, layout, per_episode, per_map)
     finally:

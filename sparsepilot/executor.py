@@ -29,6 +29,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import sys
 import threading
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -99,13 +100,13 @@ def _call_in_worker(fn, name, task, fault):
 
 def _one_thread() -> None:
     """One torch thread and one ray-tracing thread per worker: the workers are the
-    parallelism (:func:`sparsepilot.propagation.geometry.ray_threads`)."""
+    parallelism (:func:`sparsepilot.propagation.geometry.ray_threads`). Torch is not
+    imported for it (a task that needs none starts faster): set before the import, the
+    variable gives torch one thread; after it, ``set_num_threads`` does."""
     os.environ["SPARSEPILOT_RAY_THREADS"] = "1"
-    try:
-        import torch
-    except ImportError:
-        return
-    torch.set_num_threads(1)
+    os.environ["OMP_NUM_THREADS"] = "1"
+    if "torch" in sys.modules:
+        sys.modules["torch"].set_num_threads(1)
 
 
 Progress = Callable[[int], None]
@@ -307,7 +308,9 @@ class RayExecutor:
         ray = self._ray()
         remote = ray.remote(num_cpus=1, max_retries=self.max_retries)(_call_with_one_thread)
         shared_ref = ray.put(shared)
-        refs = [remote.options(name=names[i]).remote(fn, names[i], task, shared_ref,
+        # In a list, the reference reaches the task unresolved: a worker then fetches and
+        # unpickles the shared inputs once for all the tasks it runs, not once per task.
+        refs = [remote.options(name=names[i]).remote(fn, names[i], task, [shared_ref],
                                                      self.fault)
                 for i, task in enumerate(tasks)]
         index = {ref: i for i, ref in enumerate(refs)}
@@ -347,9 +350,20 @@ class RayExecutor:
                 "address": self.address or os.environ.get("RAY_ADDRESS") or "local"}
 
 
-def _call_with_one_thread(fn, name, task, shared, fault):
+# A Ray worker's copy of the stage's shared inputs, by object reference: the newest only
+# (a worker serves one stage at a time), so that memory stays bounded.
+_RAY_SHARED: dict[str, Any] = {}
+
+
+def _call_with_one_thread(fn, name, task, shared_box, fault):
+    import ray
+
     _one_thread()
-    return _call(fn, name, task, shared, fault)
+    ref = shared_box[0]
+    if ref.hex() not in _RAY_SHARED:
+        _RAY_SHARED.clear()
+        _RAY_SHARED[ref.hex()] = ray.get(ref)
+    return _call(fn, name, task, _RAY_SHARED[ref.hex()], fault)
 
 
 def executor_from(kind: str = "serial", jobs: int = 1, address: str | None = None,

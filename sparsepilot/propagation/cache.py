@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import io
 import json
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -120,6 +120,24 @@ def _sionna_version() -> str:
     return f"{SIONNA_ENGINE_VERSION}/sionna-rt {version('sionna-rt')}"
 
 
+@dataclass(frozen=True)
+class EncodedMap:
+    """A cache entry's content: the key, the encoded data and layout (:func:`_encode`),
+    the transmitter and the map's metadata."""
+
+    key: str
+    data: bytes
+    layout: dict[str, Any]
+    transmitter: dict[str, Any]
+    metadata: dict[str, Any]
+
+    @classmethod
+    def of(cls, key: str, radio_map: RadioMap) -> EncodedMap:
+        data, layout = _encode(radio_map.path_gain, radio_map.indoor)
+        return cls(key, data, layout, {"name": radio_map.transmitter.name,
+                                       **radio_map.transmitter.key()}, radio_map.metadata)
+
+
 class RadioMapCache:
     """Maps of one scene, computed once and verified on every read.
 
@@ -177,25 +195,27 @@ class RadioMapCache:
         if cached is not None:
             return cached
         radio_map = solver(geometry, tx, grid, seed)
-        data, layout = self.put(key, radio_map)
+        entry = self.put(key, radio_map)
         # What later reads will see (the stored precision), so that a run that computed
         # a map and one that read it go on identically.
-        gain, indoor = _decode(data, layout, grid.shape)
+        gain, indoor = _decode(entry.data, entry.layout, grid.shape)
         return RadioMap(grid, tx, gain, indoor, radio_map.rss_clip_dbm,
                         radio_map.metadata)
 
-    def put(self, key: str, radio_map: RadioMap) -> tuple[bytes, dict[str, Any]]:
-        """Store ``radio_map`` under ``key``; return its encoded data and layout."""
+    def put(self, key: str, radio_map: RadioMap) -> EncodedMap:
+        """Store ``radio_map`` under ``key``; return the entry as stored."""
+        entry = EncodedMap.of(key, radio_map)
+        self.store(entry)
+        return entry
+
+    def store(self, entry: EncodedMap) -> None:
+        """Write an entry encoded elsewhere (a worker's, so that the driver only writes)."""
         self.directory.mkdir(parents=True, exist_ok=True)
-        data, layout = _encode(radio_map.path_gain, radio_map.indoor)
-        digest = sha256_bytes(data)
-        record_path = self._record_path(key, radio_map.metadata["fidelity"])
+        digest = sha256_bytes(entry.data)
+        record_path = self._record_path(entry.key, entry.metadata["fidelity"])
         data_path = record_path.with_suffix(f".{digest[:16]}.bin")
-        atomic_write_bytes(data_path, data)
-        record = {"key": key, "file": data_path.name, "sha256": digest,
-                  "layout": layout,
-                  "transmitter": {"name": radio_map.transmitter.name,
-                                  **radio_map.transmitter.key()},
-                  "metadata": radio_map.metadata}
+        atomic_write_bytes(data_path, entry.data)
+        record = {"key": entry.key, "file": data_path.name, "sha256": digest,
+                  "layout": entry.layout, "transmitter": entry.transmitter,
+                  "metadata": entry.metadata}
         atomic_write_bytes(record_path, json_bytes(record))
-        return data, layout

@@ -14,8 +14,8 @@ from ..config import CoverageParams, RadioParams
 from ..errors import RadioMapError
 from ..executor import Executor, SerialExecutor
 from ..scene.export import SceneArtifact, read_scene
-from .cache import RadioMapCache, map_key
-from .geometry import geometry_from_scene
+from .cache import EncodedMap, RadioMapCache, map_key
+from .geometry import SceneGeometry, geometry_from_scene
 from .grid import RadioGrid
 from .radiomap import RadioMap
 from .solver import EmbreeSolver
@@ -166,6 +166,18 @@ def lattice_points(provider: UAVMapProvider, z_range_m: tuple[float, float]) -> 
     return sorted(points)
 
 
+# A worker's Embree scene of the lattice it is computing, by scene hash: built once per
+# worker, not once per task (the newest only, so that memory stays bounded).
+_GEOMETRY: dict[str, SceneGeometry] = {}
+
+
+def _worker_geometry(scene: SceneArtifact) -> SceneGeometry:
+    if scene.content_hash not in _GEOMETRY:
+        _GEOMETRY.clear()
+        _GEOMETRY[scene.content_hash] = geometry_from_scene(scene)
+    return _GEOMETRY[scene.content_hash]
+
+
 @dataclass(frozen=True)
 class _LatticeInputs:
     scene: SceneArtifact
@@ -176,13 +188,20 @@ class _LatticeInputs:
 
 
 def _lattice_maps(points: tuple[tuple[float, float, float], ...], inputs: _LatticeInputs
-                  ) -> list[RadioMap]:
-    """The maps of some lattice points (a task of :func:`build_uav_lattice`)."""
-    geometry = geometry_from_scene(inputs.scene)
+                  ) -> list[EncodedMap]:
+    """The cache entries of some lattice points (a task of :func:`build_uav_lattice`),
+    encoded here: the driver only writes them."""
+    geometry = _worker_geometry(inputs.scene)
     provider = uav_provider(geometry, _scene_grid(inputs.scene, inputs.radio), inputs.radio,
                             inputs.fidelity, None, inputs.seed, inputs.engine)
-    return [provider.solver(geometry, provider.transmitter_at(p), provider.grid, inputs.seed)
-            for p in points]
+    entries = []
+    for point in points:
+        tx = provider.transmitter_at(point)
+        key = map_key(geometry.content_hash, provider.solver, tx, provider.grid, inputs.seed,
+                      geometry.materials)
+        entries.append(EncodedMap.of(key, provider.solver(geometry, tx, provider.grid,
+                                                         inputs.seed)))
+    return entries
 
 
 def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
@@ -209,10 +228,6 @@ def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
     points = list(only) if only is not None else lattice_points(provider, z_range_m)
     start = time.perf_counter()
 
-    def key(point) -> str:
-        return map_key(geometry.content_hash, provider.solver, provider.transmitter_at(point),
-                       provider.grid, seed, geometry.materials)
-
     todo = [p for p in points if cache.find(provider.solver, geometry,
                                             provider.transmitter_at(p), provider.grid,
                                             seed) is None]
@@ -220,11 +235,11 @@ def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
     done = len(points) - len(todo)
     progress(done, len(points))
 
-    def store(index: int, maps: list[RadioMap]) -> None:
+    def store(index: int, entries: list[EncodedMap]) -> None:
         nonlocal done
-        for point, radio_map in zip(chunks[index], maps):
-            cache.put(key(point), radio_map)
-        done += len(maps)
+        for entry in entries:
+            cache.store(entry)
+        done += len(entries)
         progress(done, len(points))
 
     executor.map(_lattice_maps, chunks, names=[f"lattice {scene.name} {fidelity} {i}"
