@@ -131,6 +131,42 @@ stages:
     outs:
       - artifacts/eval/theory
 
+  belief-value:                     # issue 15: the belief's value per configuration
+    foreach: ${belief_value}
+    do:
+      cmd: python benchmarks/belief_value.py --config ${item} --profile ${profile}
+        --artifacts artifacts
+      deps:
+        - artifacts/scenes/${train_city}
+        - artifacts/radiomaps/${train_city}
+        - artifacts/models/sparsepilot
+        - benchmarks/belief_value.py
+        - pipeline/profiles
+        - sparsepilot/agents
+        - sparsepilot/env
+        - sparsepilot/probing
+      params:
+        - pipeline/params.yaml:
+            - sac
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+            - eval
+      outs:
+        - artifacts/experiments/belief-value-${item}/models
+        - artifacts/eval/belief-value/${item}
+
+  belief-value-summary:
+    cmd: python benchmarks/belief_value.py --summarise --artifacts artifacts
+    deps:
+      - artifacts/eval/belief-value
+      - benchmarks/belief_value.py
+    outs:
+      - artifacts/eval/belief-value-summary
+
   figures:
     cmd: sparsepilot figures --out paper_figures --profile ${profile}
     deps:

@@ -52,7 +52,9 @@ MODEL_FILE = "model.zip"
 EPISODES_FILE = "episodes.parquet"
 #: Studies made by a benchmark script rather than by ``sparsepilot eval``.
 _SCRIPT_STUDIES = {"theory": "python benchmarks/theory_study.py",
-                   "belief-evidence": "python benchmarks/belief_evidence.py"}
+                   "belief-evidence": "python benchmarks/belief_evidence.py",
+                   "belief-value": "python benchmarks/belief_value.py --config default",
+                   "belief-value-summary": "python benchmarks/belief_value.py --summarise"}
 
 
 def train_command(method: str, seed: int | None = None) -> str:

@@ -289,3 +289,24 @@ def test_rss_maps_needs_the_radio_cache(logged, small, tmp_path):
     shutil.copytree(logged / "scenes", artifacts / "scenes")
     with pytest.raises(ArtifactError, match="sparsepilot radiomap build --city town"):
         make_rss_maps(artifacts, tmp_path / "out", params=small)
+
+
+def test_belief_value_figure_draws_every_configuration(tmp_path):
+    import pandas as pd
+
+    from sparsepilot.errors import ArtifactError
+    from sparsepilot.figures.belief_value import make_belief_value
+
+    with pytest.raises(ArtifactError, match="belief_value.py --summarise"):
+        make_belief_value(tmp_path, tmp_path / "out")
+    rows = [{"config": c, "contrast": "x", "method": "sparsepilot", "reference": r,
+             "mean_pp": m, "low_pp": m - 3, "high_pp": m + 3, "seeds": 2, "episodes": 20,
+             "verdict": "within noise"}
+            for c, m in (("default", -2.0), ("one-hotspot", 4.0))
+            for r in ("sparsepilot-noinfo", "sparsepilot-blind")]
+    source = tmp_path / "eval" / "belief-value-summary"
+    source.mkdir(parents=True)
+    pd.DataFrame(rows).to_csv(source / "values.csv", index=False)
+    paths = make_belief_value(tmp_path, tmp_path / "out")
+    assert [p.name for p in paths] == ["belief_value.pdf", "belief_value.png"]
+    assert all(p.stat().st_size > 1000 for p in paths)

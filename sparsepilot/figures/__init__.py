@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+from .belief_value import make_belief_value
 from .budget import make_budget
 from .cross_city import make_cross_city
 from .fairness import make_fairness
@@ -26,7 +27,7 @@ from .training import make_training
 
 __all__ = ["FIGURES", "make_rss_maps", "make_motivation", "make_training", "make_cross_city",
            "make_horizon", "make_budget", "make_robustness", "make_fairness",
-           "make_fidelity", "make_theory", "make_probing_table"]
+           "make_fidelity", "make_theory", "make_belief_value", "make_probing_table"]
 
 #: figure name -> function, in the paper's order.
 FIGURES: dict[str, Callable[..., list[Path]]] = {
@@ -40,5 +41,6 @@ FIGURES: dict[str, Callable[..., list[Path]]] = {
     "fairness": make_fairness,
     "fidelity": make_fidelity,
     "theory": make_theory,
+    "belief_value": make_belief_value,
     "probing_table": make_probing_table,
 }
