@@ -28,6 +28,7 @@ stages:
       cmd: sparsepilot scenes build --city ${item} --profile ${profile}
       deps:
         - artifacts/osm/${item}
+        - sparsepilot/scene
         - pipeline/cities.yaml
         - pipeline/profiles/${profile}.yaml
       params:
@@ -42,6 +43,7 @@ stages:
       cmd: sparsepilot radiomap build --city ${item} --profile ${profile}
       deps:
         - artifacts/scenes/${item}
+        - sparsepilot/propagation
         - pipeline/profiles/${profile}.yaml
       params:
         - pipeline/params.yaml:
@@ -57,6 +59,10 @@ stages:
       deps:
         - artifacts/scenes/${train_city}
         - artifacts/radiomaps/${train_city}
+        - sparsepilot/agents
+        - sparsepilot/env
+        - sparsepilot/probing
+        - sparsepilot/propagation
         - pipeline/profiles/${profile}.yaml
       params:
         - pipeline/params.yaml:
@@ -78,6 +84,11 @@ stages:
         - artifacts/scenes
         - artifacts/radiomaps
         - artifacts/models
+        - sparsepilot/evaluation
+        - sparsepilot/agents
+        - sparsepilot/env
+        - sparsepilot/probing
+        - sparsepilot/propagation
         - pipeline/profiles/${profile}.yaml
       params:
         - pipeline/params.yaml:
@@ -112,6 +123,8 @@ stages:
     cmd: python benchmarks/theory_study.py --city ${train_city} --profile ${profile}
       --artifacts artifacts
     deps:
+      - sparsepilot/env
+      - sparsepilot/probing
       - artifacts/scenes/${train_city}
       - artifacts/radiomaps/${train_city}
       - artifacts/models
