@@ -1,7 +1,8 @@
 """Content-addressed radio-map cache under ``artifacts/radiomaps/<city>/``.
 
-A map's key hashes everything that decides it: the scene's content hash, the engine and
-its version, the fidelity and radio parameters, the grid, the transmitter and the seed.
+A map's key hashes everything that decides it: the scene's content hash and materials,
+the solver's own part (its ``cache_key()``: engine and version, fidelity, radio
+parameters), the grid, the transmitter and, for a sampled map, the seed.
 Each entry is a record ``<fidelity>-<key>.json`` (the key, the transmitter, the metadata,
 and the name and SHA-256 of its data file) and the data ``<fidelity>-<key>.<sha>.bin``,
 named by its own content hash (one small file per entry, so that a lattice of thousands
@@ -39,37 +40,25 @@ from ..artifacts import atomic_write_bytes, json_bytes, sha256_bytes
 from .geometry import SceneGeometry
 from .grid import RadioGrid
 from .radiomap import RadioMap
-from .sionna_engine import SIONNA_ENGINE_VERSION
-from .solver import ENGINE_VERSION
+from .solver import RadioSolver
 from .transmitter import Transmitter
 
 __all__ = ["RadioMapCache", "map_key"]
 
 
-def map_key(scene_hash: str, solver: Any, tx: Transmitter, grid: RadioGrid, seed: int,
-            materials: tuple = ()) -> str:
-    """The cache key of a map (hex SHA-256); ``materials`` are the scene's radio materials."""
-    radio = asdict(solver.radio)
-    # Power and clipping change the RSS read from a map, not the path gain it stores.
-    for name in ("fidelity", "uav_lattice_xy_m", "uav_lattice_z_m", "tx_power_dbm",
-                 "rss_clip_dbm"):
-        radio.pop(name)
-    if solver.mode != "paper":
-        radio.pop("samples_per_tx")
-    else:
-        radio.pop("converged_subsamples")
-    sionna = solver.engine == "sionna"
-    reference = ({"samples": solver.reference_samples, "seeds": solver.reference_seeds}
-                 if sionna and solver.mode != "paper" else None)
+def map_key(scene_hash: str, solver: RadioSolver, tx: Transmitter, grid: RadioGrid,
+            seed: int, materials: tuple = ()) -> str:
+    """The cache key of a map (hex SHA-256); ``materials`` are the scene's radio materials.
+
+    The solver's part is its :meth:`~.solver.RadioSolver.cache_key`, whatever the engine;
+    the seed counts only for a solver whose maps are sampled (``solver.seeded``).
+    """
     transmitter = tx.key()
-    transmitter.pop("power_dbm")
+    transmitter.pop("power_dbm")  # changes the RSS read from a map, not its path gain
     return sha256_bytes(json_bytes({
-        "scene": scene_hash, "materials": [(m.name, m.thickness_m) for m in materials],
-        "engine": solver.engine, "reference": reference,
-        "engine_version": _sionna_version() if sionna else ENGINE_VERSION,
-        "fidelity": solver.mode, "radio": radio, "grid": asdict(grid), "tx": transmitter,
-        # Only Embree's converged maps are deterministic; Sionna's reference is sampled.
-        "seed": seed if solver.mode == "paper" or sionna else None}))
+        **solver.cache_key(), "scene": scene_hash,
+        "materials": [(m.name, m.thickness_m) for m in materials],
+        "grid": asdict(grid), "tx": transmitter, "seed": seed if solver.seeded else None}))
 
 
 def _encode(path_gain: np.ndarray, indoor: np.ndarray) -> tuple[bytes, dict[str, Any]]:
@@ -112,12 +101,6 @@ def _decode_legacy_npz(data: bytes, shape: tuple[int, int]) -> tuple[np.ndarray,
     if gain.shape != shape or indoor.shape != shape:
         raise ValueError("shape mismatch")
     return gain, indoor
-
-
-def _sionna_version() -> str:
-    from importlib.metadata import version
-
-    return f"{SIONNA_ENGINE_VERSION}/sionna-rt {version('sionna-rt')}"
 
 
 @dataclass(frozen=True)
@@ -181,14 +164,14 @@ class RadioMapCache:
             return None
         return RadioMap(grid, tx, gain, indoor, clip, dict(record["metadata"], cached=True))
 
-    def find(self, solver: Any, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
-             seed: int = 0) -> RadioMap | None:
+    def find(self, solver: RadioSolver, geometry: SceneGeometry, tx: Transmitter,
+             grid: RadioGrid, seed: int = 0) -> RadioMap | None:
         """The map if the cache holds it intact, else None (nothing is computed)."""
         key = map_key(geometry.content_hash, solver, tx, grid, seed, geometry.materials)
         return self._load(key, solver.mode, tx, grid, solver.radio.rss_clip_dbm)
 
-    def get(self, solver: Any, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
-            seed: int = 0) -> RadioMap:
+    def get(self, solver: RadioSolver, geometry: SceneGeometry, tx: Transmitter,
+            grid: RadioGrid, seed: int = 0) -> RadioMap:
         """The map from the cache, or computed (and stored) if absent or corrupted."""
         key = map_key(geometry.content_hash, solver, tx, grid, seed, geometry.materials)
         cached = self._load(key, solver.mode, tx, grid, solver.radio.rss_clip_dbm)

@@ -63,8 +63,9 @@ def compare_engines(scene_dir: Path, radio: RadioParams, coverage: CoverageParam
     embree(geometry, tx, grid, seed)
     embree.with_fidelity("converged")(geometry, tx, grid, seed)
     sionna(geometry, tx, grid, seed)
-    sionna_10m = SionnaSolver(dataclasses.replace(radio, samples_per_tx=reference_samples),
-                              "paper", _scenes=sionna._scenes)
+    # The same loaded scenes (sionna.scenes) at the reference's sample count.
+    sionna_10m = dataclasses.replace(sionna, radio=dataclasses.replace(
+        radio, samples_per_tx=reference_samples))
     runs = {"embree / paper": (embree, seed), "sionna / paper": (sionna, seed),
             "embree / converged": (embree.with_fidelity("converged"), seed),
             f"sionna / paper at {reference_samples:,}": (sionna_10m, seed)}

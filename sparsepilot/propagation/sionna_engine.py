@@ -8,15 +8,17 @@ Dr.Jit finds the library by itself, or through ``DRJIT_LIBLLVM_PATH``.
 
 Fidelity ``paper`` is Sionna's radio map at ``samples_per_tx``; ``converged`` is the
 reference of the parity study: the mean of ``reference_seeds`` maps at
-``reference_samples`` each.
+``reference_samples`` each. The Sionna scenes a solver has loaded, and the per-call state
+Sionna keeps on them, live in one explicit object, :class:`SionnaScenes`.
 """
 
 from __future__ import annotations
 
 import re
+import threading
 import time
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -25,10 +27,14 @@ from ..errors import RadioMapError
 from .geometry import SceneGeometry
 from .grid import RadioGrid
 from .radiomap import RadioMap
-from .solver import check_transmitter
+from .solver import check_transmitter, map_rss_at, radio_key
 from .transmitter import Transmitter
 
-__all__ = ["SionnaSolver", "check_sionna", "SIONNA_ENGINE_VERSION"]
+if TYPE_CHECKING:
+    from .cache import RadioMapCache
+
+__all__ = ["SionnaSolver", "SionnaScenes", "check_sionna", "sionna_engine_version",
+           "SIONNA_ENGINE_VERSION"]
 
 SIONNA_ENGINE_VERSION = "sionna-1"
 _INSTALL = ('the fix: pip install -e ".[sionna]" and, on a CPU, Debian\'s LLVM 19 '
@@ -72,9 +78,93 @@ def check_sionna() -> str:
     return version("sionna-rt")
 
 
+def sionna_engine_version() -> str:
+    """What of the Sionna engine decides its maps: this wrapper's version and sionna-rt's."""
+    from importlib.metadata import version
+
+    return f"{SIONNA_ENGINE_VERSION}/sionna-rt {version('sionna-rt')}"
+
+
+class SionnaScenes:
+    """The Sionna scenes that :class:`SionnaSolver` calls trace in: each loaded once.
+
+    Sionna RT holds a call's carrier, antenna arrays and transmitters on its ``Scene``,
+    so a solver cannot trace without setting them there; loading a scene costs far more
+    than a map, so it is kept. This object is where that state lives, in the open: one
+    ``(Scene, RadioMapSolver)`` per scene, keyed by the geometry's content hash and XML
+    path (a rebuilt scene, a new hash, is loaded afresh). :meth:`path_gain` sets the
+    whole per-call state (carrier, both arrays, the one transmitter) and traces under
+    one lock, so that no map depends on an earlier call, on the order of calls, or on
+    another solver sharing these scenes (threads included); a scene's geometry and
+    materials are never changed.
+
+    Every scene loaded stays until :meth:`clear`. A solver and the solvers derived from
+    it (``with_fidelity``, ``dataclasses.replace``) share one; a pickled copy (a solver
+    sent to another process) arrives empty and loads its own.
+    """
+
+    def __init__(self) -> None:
+        self._loaded: dict[tuple[str, str], tuple[Any, Any]] = {}
+        self._lock = threading.Lock()
+
+    def __len__(self) -> int:
+        return len(self._loaded)
+
+    def __getstate__(self) -> dict:
+        return {}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__()
+
+    def clear(self) -> None:
+        with self._lock:
+            self._loaded.clear()
+
+    def _get(self, geometry: SceneGeometry):  # under the lock
+        key = (geometry.content_hash, geometry.scene_xml)
+        if key not in self._loaded:
+            check_sionna()
+            import sionna.rt as rt
+
+            self._loaded[key] = (rt.load_scene(geometry.scene_xml), rt.RadioMapSolver())
+        return self._loaded[key]
+
+    def path_gain(self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
+                  radio: RadioParams, samples: int, seed: int) -> np.ndarray:
+        """Sionna's path gain ``[n_y, n_x]`` of ``tx`` over ``grid`` at ``samples``."""
+        if not geometry.scene_xml:
+            raise RadioMapError("the Sionna engine needs the scene XML: build the geometry "
+                                "with geometry_from_scene from a scene artifact.")
+        import sionna.rt as rt
+
+        with self._lock:
+            scene, solver = self._get(geometry)
+            scene.frequency = radio.carrier_frequency_hz
+            scene.tx_array = rt.PlanarArray(num_rows=1, num_cols=1, pattern=tx.pattern,
+                                            polarization=tx.polarization)
+            scene.rx_array = rt.PlanarArray(num_rows=1, num_cols=1, pattern="iso",
+                                            polarization=tx.polarization)
+            for name in list(scene.transmitters):
+                scene.remove(name)
+            scene.add(rt.Transmitter(tx.name, position=list(tx.position),
+                                     orientation=list(tx.orientation),
+                                     power_dbm=tx.power_dbm))
+            size = 2 * grid.half_size_m
+            rm = solver(scene, center=[0.0, 0.0, grid.height_m], orientation=[0.0, 0.0, 0.0],
+                        size=[size, size], cell_size=[grid.cell_size_m, grid.cell_size_m],
+                        samples_per_tx=int(samples), max_depth=radio.max_depth,
+                        los=radio.los, specular_reflection=radio.specular_reflection,
+                        refraction=radio.refraction, seed=int(seed))
+            return np.array(rm.path_gain, dtype=np.float64)[0]  # [n_y, n_x]
+
+
 @dataclass(frozen=True)
 class SionnaSolver:
     """Sionna RT's ``RadioMapSolver`` on the scene XML the scene stage writes.
+
+    A :class:`~.solver.RadioSolver`. Its only state is :attr:`scenes`, the Sionna scenes
+    it has loaded (:class:`SionnaScenes`), which it shares with the solvers derived from
+    it; it takes no part in equality or the cache key.
 
     Parameters
     ----------
@@ -84,6 +174,9 @@ class SionnaSolver:
         ``"paper"`` or ``"converged"`` (the many-seed reference); None: ``radio.fidelity``.
     reference_samples, reference_seeds
         The reference: mean of this many maps of this many samples.
+    scenes
+        Where the Sionna scenes are loaded and traced; pass one to share it between
+        solvers built apart.
     """
 
     radio: RadioParams
@@ -91,61 +184,40 @@ class SionnaSolver:
     reference_samples: int = 10_000_000
     reference_seeds: int = 10
     engine: str = "sionna"
-    _scenes: dict = field(default_factory=dict, compare=False, repr=False)
+    scenes: SionnaScenes = field(default_factory=SionnaScenes, compare=False, repr=False)
 
     @property
     def mode(self) -> str:
         return self.fidelity or self.radio.fidelity
 
+    @property
+    def seeded(self) -> bool:
+        """Both fidelities sample (the reference is a mean of sampled maps)."""
+        return True
+
+    def cache_key(self) -> dict[str, Any]:
+        reference = ({"samples": self.reference_samples, "seeds": self.reference_seeds}
+                     if self.mode != "paper" else None)
+        return {"engine": self.engine, "engine_version": sionna_engine_version(),
+                "fidelity": self.mode, "radio": radio_key(self.radio, self.mode),
+                "reference": reference}
+
     def with_fidelity(self, fidelity: str) -> SionnaSolver:
-        return replace(self, fidelity=fidelity, _scenes=self._scenes)
-
-    def _scene(self, xml: str):
-        if xml not in self._scenes:
-            check_sionna()
-            import sionna.rt as rt
-
-            self._scenes[xml] = (rt.load_scene(xml), rt.RadioMapSolver())
-        return self._scenes[xml]
-
-    def _path_gain(self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
-                   samples: int, seed: int) -> np.ndarray:
-        import sionna.rt as rt
-
-        if not geometry.scene_xml:
-            raise RadioMapError("the Sionna engine needs the scene XML: build the geometry "
-                                "with geometry_from_scene from a scene artifact.")
-        scene, solver = self._scene(geometry.scene_xml)
-        # The scene is shared between calls (and solvers): set everything that varies.
-        scene.frequency = self.radio.carrier_frequency_hz
-        scene.tx_array = rt.PlanarArray(num_rows=1, num_cols=1, pattern=tx.pattern,
-                                        polarization=tx.polarization)
-        scene.rx_array = rt.PlanarArray(num_rows=1, num_cols=1, pattern="iso",
-                                        polarization=tx.polarization)
-        for name in list(scene.transmitters):
-            scene.remove(name)
-        scene.add(rt.Transmitter(tx.name, position=list(tx.position),
-                                 orientation=list(tx.orientation), power_dbm=tx.power_dbm))
-        r = self.radio
-        size = 2 * grid.half_size_m
-        rm = solver(scene, center=[0.0, 0.0, grid.height_m], orientation=[0.0, 0.0, 0.0],
-                    size=[size, size], cell_size=[grid.cell_size_m, grid.cell_size_m],
-                    samples_per_tx=int(samples), max_depth=r.max_depth, los=r.los,
-                    specular_reflection=r.specular_reflection, refraction=r.refraction,
-                    seed=int(seed))
-        return np.array(rm.path_gain, dtype=np.float64)[0]  # [n_y, n_x]
+        return replace(self, fidelity=fidelity)
 
     def __call__(self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
                  seed: int = 0) -> RadioMap:
         check_transmitter(geometry, tx, grid)
         start = time.perf_counter()
         if self.mode == "paper":
-            gain = self._path_gain(geometry, tx, grid, self.radio.samples_per_tx, seed)
+            gain = self.scenes.path_gain(geometry, tx, grid, self.radio,
+                                         self.radio.samples_per_tx, seed)
             samples, seeds = self.radio.samples_per_tx, 1
         else:
             seeds = self.reference_seeds
-            gain = np.mean([self._path_gain(geometry, tx, grid, self.reference_samples,
-                                            seed * seeds + k) for k in range(seeds)], axis=0)
+            gain = np.mean([self.scenes.path_gain(geometry, tx, grid, self.radio,
+                                                  self.reference_samples, seed * seeds + k)
+                            for k in range(seeds)], axis=0)
             samples = self.reference_samples
         seconds = time.perf_counter() - start
         indoor = geometry.indoor_mask(grid.cell_points()).reshape(grid.shape)
@@ -159,6 +231,8 @@ class SionnaSolver:
         return RadioMap(grid, tx, gain, indoor, self.radio.rss_clip_dbm, metadata)
 
     def rss_at(self, geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-               grid: RadioGrid, seed: int = 0) -> np.ndarray:
-        """RSS at receivers, read from the cell each lies in (as the paper reads users)."""
-        return self(geometry, tx, grid, seed).rss_at(points)
+               grid: RadioGrid, seed: int = 0, cache: RadioMapCache | None = None
+               ) -> np.ndarray:  # [m] [dBm]
+        """RSS at receivers, read from the cell each lies in (as the paper reads users)
+        of the map, which comes from ``cache`` where one is given."""
+        return map_rss_at(self, geometry, tx, points, grid, seed, cache)
