@@ -214,20 +214,39 @@ class ProcessExecutor:
         results: dict[int, Any] = {}
         deaths = [0] * len(tasks)
         context = multiprocessing.get_context("spawn")
+        isolate = False  # one worker at a time, so that a death names its own task
         while len(results) < len(tasks):
             todo = [i for i in range(len(tasks)) if i not in results]
-            with ProcessPoolExecutor(min(self.jobs, len(todo)), mp_context=context,
-                                     initializer=_init_worker, initargs=(shared,)) as pool:
-                futures = {pool.submit(_call_in_worker, fn, names[i], tasks[i], self.fault): i
-                           for i in todo}
+            workers = 1 if isolate else min(self.jobs, len(todo))
+            pool = ProcessPoolExecutor(workers, mp_context=context,
+                                       initializer=_init_worker, initargs=(shared,))
+            broken: list[int] = []
+            try:
+                futures = {}
+                for i in todo:
+                    futures[pool.submit(_call_in_worker, fn, names[i], tasks[i],
+                                        self.fault)] = i
                 broken = self._collect(futures, results, progress, on_result)
-            for i in broken:
+            except BrokenProcessPool:  # broken while the tasks were being submitted
+                broken = [i for i in todo if i not in results]
+            finally:
+                if broken:
+                    # A broken pool's surviving workers are ended first: its shutdown would
+                    # otherwise wait on them for ever (CPython's pool joins every worker).
+                    for process in list((pool._processes or {}).values()):
+                        process.terminate()
+                pool.shutdown(wait=True, cancel_futures=True)
+            # With one worker the task that died is the first unfinished one; with more,
+            # any unfinished task may have been on the dead worker.
+            for i in broken[:1] if workers == 1 else broken:
                 deaths[i] += 1
-                if deaths[i] > self.max_retries:
-                    raise TaskFailedError(
-                        f"task {names[i]!r} failed: its worker process died "
-                        f"{deaths[i]} times (killed, or out of memory); nothing was "
-                        f"written. Run the stage again, with fewer --jobs if memory is short.")
+            over = [i for i in broken if deaths[i] > self.max_retries]
+            if over and workers == 1:
+                raise TaskFailedError(
+                    f"task {names[over[0]]!r} failed: its worker process died "
+                    f"{deaths[over[0]]} times (killed, or out of memory); nothing was "
+                    f"written. Run the stage again, with fewer --jobs if memory is short.")
+            isolate = isolate or bool(over)
         return [results[i] for i in range(len(tasks))]
 
     @staticmethod
