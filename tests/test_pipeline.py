@@ -98,3 +98,20 @@ def test_a_second_repro_is_a_no_op(project):
     assert "up to date" in status, status
     again = _run(["dvc", "repro"], project)
     assert "Running stage" not in again, again
+
+
+def test_a_code_change_reruns_exactly_the_stages_that_depend_on_it(project):
+    import json
+
+    reward = project / "sparsepilot" / "env" / "reward.py"
+    original = reward.read_text()
+    reward.write_text(original + "\n# touched\n")
+    try:
+        changed = set(json.loads(_run(["dvc", "status", "--json"], project)))
+    finally:
+        reward.write_text(original)
+    stages = {name.split("@")[0] for name in changed}
+    # The reward shapes training and every rollout; scenes, maps and figures do not move
+    # until those outputs do.
+    assert {"train", "eval", "theory", "belief-value"} <= stages, stages
+    assert not stages & {"fetch", "scene", "radiomap", "table", "figures", "report"}, stages
