@@ -144,8 +144,10 @@ def synthetic(tmp_path_factory) -> Path:
     return write_synthetic(tmp_path_factory.mktemp("figures") / "artifacts")
 
 
-# The theory figure reads the theory study's own tables: tests/test_theory.py draws it.
-PLOTS = [name for name in FIGURES if name not in ("rss_maps", "probing_table", "theory")]
+# The theory and belief-value figures read their studies' own tables: tests/test_theory.py
+# draws the one, test_belief_value_figure_draws_every_configuration below the other.
+PLOTS = [name for name in FIGURES
+         if name not in ("rss_maps", "probing_table", "theory", "belief_value")]
 
 
 @pytest.mark.parametrize("name", PLOTS)
