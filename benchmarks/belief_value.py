@@ -31,7 +31,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from sparsepilot.agents.train import train_models
+from sparsepilot.agents.train import MODEL_SECTIONS, train_models
 from sparsepilot.artifacts import ArtifactLayout, atomic_directory, atomic_write_bytes, json_bytes
 from sparsepilot.config import Params, load_params
 from sparsepilot.evaluation.metrics import paired_differences
@@ -44,8 +44,6 @@ PROFILES = Path(__file__).resolve().parents[1] / "pipeline" / "profiles"
 PREFIX = "belief-value-"
 METHODS = ("static", "sparsepilot-blind", "sparsepilot-noinfo", "sparsepilot")
 TRAINED = ("sparsepilot", "sparsepilot-noinfo")
-# The sections a model depends on (agents/train.py records them in its manifest).
-SECTIONS = ("sac", "episode", "probing", "belief", "reward", "radio", "coverage")
 CONTRASTS = (("value of the belief (SparsePilot - trained without reports)", "sparsepilot",
               "sparsepilot-noinfo"),
              ("SparsePilot - its policy given no reports", "sparsepilot", "sparsepilot-blind"))
@@ -79,6 +77,11 @@ def _root(main: ArtifactLayout, config: str) -> ArtifactLayout:
     return layout
 
 
+def _executor(params: Params):
+    e = params.executor
+    return executor_from(e.kind, e.jobs, e.address or None, e.max_retries)
+
+
 def _same_inputs(manifest_path: Path, params: Params, city: str, steps: int) -> bool:
     try:
         manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
@@ -86,7 +89,7 @@ def _same_inputs(manifest_path: Path, params: Params, city: str, steps: int) -> 
         return False
     # As the manifest holds them: JSON (tuples read back as lists).
     wanted = json.loads(json.dumps({k: dataclasses.asdict(getattr(params, k))
-                                    for k in SECTIONS}))
+                                    for k in MODEL_SECTIONS}))
     for section in (manifest.get("params", {}), wanted):
         section.get("sac", {}).pop("seeds", None)  # one model is one seed
         section.get("sac", {}).pop("checkpoint_every", None)  # changes no result
@@ -97,8 +100,7 @@ def _same_inputs(manifest_path: Path, params: Params, city: str, steps: int) -> 
 def _train(layout: ArtifactLayout, main: ArtifactLayout, params: Params, city: str) -> dict:
     """Train what is missing; link models the main artifacts already hold for these inputs.
     The seconds each training took, per method."""
-    executor = executor_from(params.executor.kind, params.executor.jobs,
-                             params.executor.address or None, params.executor.max_retries)
+    executor = _executor(params)
     steps = params.sac.total_steps
     seconds: dict[str, list[float]] = {}
     for method in TRAINED:
@@ -158,8 +160,7 @@ def run(config: str, profile: str | None, seeds: list[int] | None, episodes: int
                   metrics=("coverage", "mean_rss_dbm", "measurements", "distinct_cells"))
     start = time.perf_counter()
     result = evaluate_study(study, params, layout.root, episodes=episodes,
-                            executor=executor_from(params.executor.kind, params.executor.jobs,
-                                                   params.executor.address or None))
+                            executor=_executor(params))
     eval_s = time.perf_counter() - start
     timing = {"config": config, "train_seconds": round(train_s, 1),
               "trainings": trained, "eval_seconds": round(eval_s, 1)}

@@ -42,3 +42,14 @@ def town(tmp_path_factory, small):
     directory = tmp_path_factory.mktemp("artifacts") / "scenes" / "town"
     write_scene(Scene(place, small.scene, footprints, stations, {"kind": "test"}), directory, {})
     return read_scene(directory)
+
+
+@pytest.fixture(scope="session")
+def town_artifacts(town, small):
+    """The artifacts root of the town: its scene and its paper-fidelity BS maps."""
+    from sparsepilot.propagation.stage import build_bs_maps
+
+    root = town.directory.parents[1]
+    build_bs_maps(town.directory, root / "radiomaps" / "town", small.radio, small.coverage,
+                  ["paper"])
+    return root

@@ -29,13 +29,8 @@ BASELINES = ["static", "random", "greedy", "open-loop", "closed-loop"]
 
 
 @pytest.fixture(scope="module")
-def artifacts(town, small):
-    from sparsepilot.propagation.stage import build_bs_maps
-
-    root = town.directory.parents[1]
-    build_bs_maps(town.directory, root / "radiomaps" / "town", small.radio, small.coverage,
-                  ["paper"])
-    return root
+def artifacts(town_artifacts):
+    return town_artifacts
 
 
 @pytest.fixture(scope="module")

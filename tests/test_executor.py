@@ -158,16 +158,6 @@ STAGE_METHODS = ["static", "random", "greedy"]
 TABLES = ("episodes.parquet", "summary.csv", "paired.csv")
 
 
-@pytest.fixture(scope="module")
-def town_artifacts(town, small):
-    from sparsepilot.propagation.stage import build_bs_maps
-
-    root = town.directory.parents[1]
-    build_bs_maps(town.directory, root / "radiomaps" / "town", small.radio, small.coverage,
-                  ["paper"])
-    return root
-
-
 def _study_run(root, small, executor, tmp_path, name):
     """The cross-city study on the town into a copy of the artifacts whose UAV-map memo
     starts empty; its tables' bytes and the memo's entries."""

@@ -31,10 +31,10 @@ from ..propagation.stage import bs_maps_for
 from ..scene.export import SceneArtifact, read_scene
 from .sac import env_kwargs_for, train_sac
 
-__all__ = ["train_method", "train_models"]
+__all__ = ["train_method", "train_models", "MODEL_SECTIONS"]
 
 # The sections a trained model depends on, recorded in its manifest.
-_SECTIONS = ("sac", "episode", "probing", "belief", "reward", "radio", "coverage")
+MODEL_SECTIONS = ("sac", "episode", "probing", "belief", "reward", "radio", "coverage")
 
 
 @dataclass(frozen=True)
@@ -79,10 +79,6 @@ def _train(job: _Job, inputs: _Inputs,
                     time.perf_counter() - start, env.radio_maps_fetched)
 
 
-def _train_task(job: _Job, inputs: _Inputs) -> _Trained:
-    return _train(job, inputs)
-
-
 def _write(layout: ArtifactLayout, job: _Job, city: str, scene: SceneArtifact,
            params: Params, trained: _Trained, executor: dict[str, Any]) -> dict[str, Any]:
     with atomic_directory(layout.model(job.method, job.seed)) as tmp:
@@ -101,7 +97,7 @@ def _write(layout: ArtifactLayout, job: _Job, city: str, scene: SceneArtifact,
                                           "region_half_size_m": scene.half_size_m,
                                           "method": job.method, "seed": job.seed},
                                   params={k: dataclasses.asdict(getattr(params, k))
-                                          for k in _SECTIONS}, summary=summary)
+                                          for k in MODEL_SECTIONS}, summary=summary)
     shutil.rmtree(job.checkpoint_dir, ignore_errors=True)  # the model supersedes it
     return manifest
 
@@ -128,7 +124,7 @@ def train_models(method: str, city: str, params: Params, artifacts: Path,
     order. ``progress`` is called with the number of seeds done."""
     executor = executor or SerialExecutor()
     layout, scene, jobs, inputs = _prepare(method, city, params, artifacts, seeds, steps)
-    trained = executor.map(_train_task, jobs, names=[j.name for j in jobs], shared=inputs,
+    trained = executor.map(_train, jobs, names=[j.name for j in jobs], shared=inputs,
                            progress=progress)
     return [_write(layout, job, city, scene, params, t, executor.describe())
             for job, t in zip(jobs, trained)]

@@ -131,20 +131,19 @@ def _file_name(task: _Shard) -> str:
 
 
 def check_inputs(artifacts: Path, cities, methods, seeds) -> dict[str, Any]:
-    """The scene hashes and model hashes an evaluation reads; a missing one names the stage
-    that makes it (nothing is trained, built or downloaded here)."""
+    """The scene hashes an evaluation reads, once every scene, radio-map stage and model it
+    needs is there; a missing one names the stage that makes it (nothing is trained, built
+    or downloaded here). The models' hashes come from the bytes its tasks are sent."""
     layout = ArtifactLayout(artifacts)
-    inputs: dict[str, Any] = {"scenes": {}, "models": {}}
+    inputs: dict[str, Any] = {"scenes": {}}
     for city in cities:
         scene_dir = layout.require_scene(city)
         layout.require_radiomaps(city)
         inputs["scenes"][city] = read_manifest(scene_dir)["files"]
     for method in methods:
         if method.learned:
-            inputs["models"][method.model] = {
-                f"seed-{seed}": sha256_file(layout.require_model(
-                    method.model, seed, needed_by=f"method {method.name!r}"))
-                for seed in seeds}
+            for seed in seeds:
+                layout.require_model(method.model, seed, needed_by=f"method {method.name!r}")
     return inputs
 
 
@@ -281,7 +280,8 @@ def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
 
 def _inputs(layout: ArtifactLayout, tasks: list[_Shard], params: Params, episodes: int,
             seed: int, logs: bool) -> _Inputs:
-    scenes = {t.city: read_scene(layout.scene(t.city)) for t in tasks}
+    scenes = {city: read_scene(layout.scene(city)) for city in dict.fromkeys(t.city
+                                                                             for t in tasks)}
     variants = {(t.city, t.variant.name): t.variant for t in tasks}
     bs_maps = {key: bs_maps_for(layout, key[0], scenes[key[0]],
                              apply_overrides(params, list(v.overrides)).radio)
@@ -427,6 +427,9 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
         tasks = [_Shard(study.name, c, m.name, v, k) for v in study.variants for c in cities
                  for m in chosen for k in (seeds if m.learned else [NO_SEED])]
         shared = _inputs(layout, tasks, params, episodes, seed, logs)
+        inputs["models"] = {}
+        for (model, train_seed), (data, _) in shared.models.items():
+            inputs["models"].setdefault(model, {})[f"seed-{train_seed}"] = sha256_bytes(data)
         results = executor.map(_run_shard, tasks, names=[t.name for t in tasks], shared=shared,
                                progress=lambda done: progress(done * episodes,
                                                               len(tasks) * episodes))
