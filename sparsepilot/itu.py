@@ -1,7 +1,8 @@
 """ITU-R P.2040 radio materials, as data: what the configuration validates material names
-against and what :mod:`sparsepilot.propagation.materials` computes permittivities from."""
+against and what :mod:`sparsepilot.propagation.materials` computes permittivities from;
+and which OSM material tags are one of them (what the scene stage gives each surface)."""
 
-__all__ = ["ITU_PARAMETERS"]
+__all__ = ["ITU_PARAMETERS", "OSM_MATERIALS", "itu_name", "osm_material"]
 
 #: ``(f_min, f_max) [GHz] -> (a, b, c, d)`` per material: ITU-R P.2040 Table 3, the bands
 #: below 100 GHz that Sionna RT uses.
@@ -25,3 +26,32 @@ ITU_PARAMETERS = {
     "medium_dry_ground": {(1.0, 10.0): (15.0, -0.1, 0.035, 1.63)},
     "wet_ground": {(1.0, 10.0): (30.0, -0.4, 0.15, 1.30)},
 }
+
+#: OSM ``building:material`` / ``roof:material`` values that are one of the ITU materials
+#: above (https://wiki.openstreetmap.org/wiki/Key:building:material). Anything else
+#: (stone, plaster, tiles, ...) has no ITU counterpart and gets the scene's default.
+OSM_MATERIALS = {
+    "concrete": "concrete", "reinforced_concrete": "concrete", "cement_block": "concrete",
+    "cement": "concrete", "brick": "brick", "bricks": "brick", "glass": "glass",
+    "metal": "metal", "metal_plates": "metal", "steel": "metal", "aluminium": "metal",
+    "aluminum": "metal", "tin": "metal", "copper": "metal", "zinc": "metal",
+    "wood": "wood", "timber": "wood", "timber_framing": "wood", "wooden": "wood",
+    "marble": "marble", "plywood": "plywood", "plasterboard": "plasterboard",
+}
+
+
+def itu_name(material: str) -> str | None:
+    """``itu_<kind>`` of a material spelt with or without a prefix (``mat-itu_brick``,
+    ``itu_brick``, ``brick``), None if it is no ITU material."""
+    name = material.strip().lower()
+    for prefix in ("mat-", "mat_", "itu_", "itu-"):
+        name = name.removeprefix(prefix)
+    return f"itu_{name}" if name in ITU_PARAMETERS and name != "vacuum" else None
+
+
+def osm_material(value: str | None) -> str | None:
+    """``itu_<kind>`` of an OSM material tag's value (the first of ``a;b``), or None."""
+    if not value:
+        return None
+    kind = OSM_MATERIALS.get(value.split(";")[0].strip().lower())
+    return f"itu_{kind}" if kind else None

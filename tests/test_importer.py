@@ -1,4 +1,5 @@
-"""Importing Mitsuba/Sionna scenes: classification, twins, terrain, absurd geometry."""
+"""Importing Mitsuba/Sionna scenes: classification, twins, terrain, absurd geometry; and
+the surface materials of imported and OSM scenes, as both engines see them."""
 
 from __future__ import annotations
 
@@ -27,16 +28,19 @@ def _blosm_meshes(polygon, z0: float, z1: float) -> tuple[SceneMesh, SceneMesh]:
 
 
 def write_scene(directory: Path, buildings, *, ground: float | None = None,
-                extra: list[tuple[str, str, SceneMesh]] = ()) -> Path:
-    """Write a Blender-export style scene; ``buildings`` = [(name, polygon, z0, z1)]."""
+                extra: list[tuple[str, str, SceneMesh]] = (),
+                materials: dict[str, tuple[str, str]] | None = None) -> Path:
+    """Write a Blender-export style scene; ``buildings`` = [(name, polygon, z0, z1)];
+    ``materials``: a building's (wall, roof) material ids, default concrete walls and
+    metal roofs."""
     (directory / "meshes").mkdir(parents=True)
     shapes = []
     for name, polygon, z0, z1 in buildings:
         walls, roof = _blosm_meshes(polygon, z0, z1)
+        wall_id, roof_id = (materials or {}).get(name, ("mat-itu_concrete", "mat-itu_metal"))
         for part, mesh in (("wall", walls), ("roof", roof)):
             (directory / "meshes" / f"{name}-{part}.ply").write_bytes(ply_bytes(mesh, False))
-            shapes.append((f"{name}-{part}", "mat-itu_concrete" if part == "wall"
-                           else "mat-itu_metal"))
+            shapes.append((f"{name}-{part}", wall_id if part == "wall" else roof_id))
     if ground is not None:
         plane = SceneMesh(np.array([[-ground, -ground, 0], [ground, -ground, 0],
                                     [ground, ground, 0], [-ground, ground, 0]], float),
@@ -329,3 +333,163 @@ def test_shape_whose_material_has_no_id_is_an_unknown_material(tmp_path, params)
     imported = _import(xml, params)
     assert imported.counts["material_unknown"] == 2
     assert len(imported.footprints.parts) == 2
+
+
+# --- surface materials ------------------------------------------------------------------
+
+
+def _material_scene(directory: Path) -> Path:
+    """Brick walls under a metal roof, glass under glass, and walls of no ITU material
+    (the default's) under a wood roof; the middle one touches the first."""
+    return write_scene(directory, [("a", shapely.box(-60, -20, -20, 20), 0.0, 20.0),
+                                   ("b", shapely.box(-20, -20, 10, 20), 0.0, 35.0),
+                                   ("c", shapely.box(40, 0, 80, 40), 0.0, 10.0)],
+                       ground=300.0,
+                       materials={"a": ("mat-itu_brick", "mat-itu_metal"),
+                                  "b": ("mat-itu_glass", "mat-itu_glass"),
+                                  "c": ("mat-unobtainium", "itu_wood")})
+
+
+def _by_ref(parts) -> dict[str, tuple[str, str]]:
+    return {r.split("-")[0]: (w, f) for r, w, f in
+            zip(parts["ref"], parts["wall_material"], parts["roof_material"])}
+
+
+def test_imported_surfaces_keep_their_material(tmp_path, params):
+    imported = _import(_material_scene(tmp_path), params)
+    assert _by_ref(imported.footprints.parts) == {
+        "a": ("itu_brick", "itu_metal"), "b": ("itu_glass", "itu_glass"),
+        # Walls of no ITU material get the scene's default (concrete), counted.
+        "c": (params.scene.building_material, "itu_wood")}
+    assert imported.counts["material_unknown"] == 1
+
+
+def test_a_roof_without_walls_of_its_own_gives_its_material_to_them(tmp_path, params):
+    _, roof = _blosm_meshes(shapely.box(0, 0, 30, 30), 0.0, 15.0)
+    path = write_scene(tmp_path, [("a", shapely.box(-60, -20, -20, 20), 0.0, 20.0)],
+                       extra=[("lid", "mat-itu_marble", roof)])
+    parts = _import(path, params).footprints.parts
+    assert _by_ref(parts)["lid#1"] == ("itu_marble", "itu_marble")
+
+
+def test_surface_materials_reach_the_scene_artifact_and_both_engines(tmp_path, params):
+    """Each surface's material is in the mesh (scene.ply's ``radio_material``), the
+    manifest's table, the Sionna XML (one mesh per surface kind and material) and the
+    Embree engine's geometry."""
+    from sparsepilot.cities import Place
+    from sparsepilot.propagation.geometry import geometry_from_scene
+    from sparsepilot.scene.build import scene_from_scene_xml
+    from sparsepilot.scene.export import read_scene
+    from sparsepilot.scene.export import write_scene as write_artifact
+    from sparsepilot.scene.mesh import GROUND, read_ply
+
+    place = Place("mixed", "mixed", "test", (35.0, -80.0), DEFAULT_H, ())
+    scene = scene_from_scene_xml(_material_scene(tmp_path / "in"), place, params.scene)
+    write_artifact(scene, tmp_path / "out", {})
+    artifact = read_scene(tmp_path / "out")
+    default = params.scene.building_material
+    table = artifact.radio_materials()
+    assert [name for name, _ in table] == [params.scene.ground_material, default, "itu_brick",
+                                           "itu_glass", "itu_metal", "itu_wood"]
+    assert {t for _, t in table[1:]} == {params.scene.building_thickness_m}
+    summary = artifact.manifest["summary"]
+    assert summary["materials"]["wall"] == {default: 1, "itu_brick": 1, "itu_glass": 1}
+    meshes = sorted(p.name for p in (tmp_path / "out" / "meshes").iterdir())
+    assert meshes == ["ground.ply", "roof-glass.ply", "roof-metal.ply", "roof-wood.ply",
+                      "wall-brick.ply", "wall-glass.ply", "wall.ply"]
+    xml = (tmp_path / "out" / "scene.xml").read_text()
+    for name, _ in table[1:]:
+        assert f'id="mat-{name}"' in xml
+    assert 'value="meshes/wall-brick.ply"/>\n    <boolean name="face_normals" value="true"/>' \
+        '\n    <ref id="mat-itu_brick"' in xml
+    # Each file holds the faces of its kind and material; the Embree view agrees.
+    mesh = read_ply(tmp_path / "out" / "scene.ply")
+    geometry = geometry_from_scene(artifact)
+    assert [m.name for m in geometry.materials] == [name for name, _ in table]
+    np.testing.assert_array_equal(geometry.material_index, mesh.radio)
+    assert set(mesh.radio[mesh.material == GROUND]) == {0}
+    brick = table.index(("itu_brick", params.scene.building_thickness_m))
+    walls = read_ply(tmp_path / "out" / "meshes" / "wall-brick.ply")
+    assert walls.n_triangles == int(np.sum((mesh.material == WALL) & (mesh.radio == brick)))
+    parts = artifact.footprints.parts
+    a = parts[parts["ref"].str.startswith("a-")]["footprint"].iloc[0]
+    np.testing.assert_allclose([*walls.vertices[:, :2].min(0), *walls.vertices[:, :2].max(0)],
+                               a.bounds, atol=1e-3)  # building a's walls
+
+
+def test_a_scene_of_the_default_material_is_written_as_before(town, params):
+    """An OSM or synthetic scene without other materials: ground, wall and roof meshes of
+    the two default materials, as scenes were written before materials per surface."""
+    from sparsepilot.scene.export import scene_xml
+
+    xml = (town.directory / "scene.xml").read_text()
+    assert xml == scene_xml(params.scene)  # materials only: the region does not matter
+    assert sorted(p.name for p in (town.directory / "meshes").iterdir()) == [
+        "ground.ply", "roof.ply", "wall.ply"]
+    assert town.radio_materials() == ((params.scene.ground_material,
+                                       params.scene.ground_thickness_m),
+                                      (params.scene.building_material,
+                                       params.scene.building_thickness_m))
+
+
+def test_a_scene_written_before_materials_per_surface_still_reads(tmp_path, town, params):
+    """No table in the manifest, no ``radio_material`` in scene.ply: ground and building
+    materials from its parameters, as before."""
+    import json
+    import shutil
+
+    from sparsepilot.artifacts import sha256_file
+    from sparsepilot.propagation.geometry import geometry_from_scene
+    from sparsepilot.scene.export import read_scene
+    from sparsepilot.scene.mesh import GROUND
+
+    old = tmp_path / "old"
+    shutil.copytree(town.directory, old)
+    mesh = town.mesh()
+    (old / "scene.ply").write_bytes(ply_bytes(SceneMesh(mesh.vertices, mesh.faces,
+                                                        mesh.material), True))
+    manifest = json.loads((old / "manifest.json").read_text())
+    del manifest["summary"]["radio_materials"]
+    manifest["files"]["scene.ply"] = sha256_file(old / "scene.ply")
+    (old / "manifest.json").write_text(json.dumps(manifest))
+    artifact = read_scene(old)
+    assert artifact.mesh().radio is None
+    geometry = geometry_from_scene(artifact)
+    assert [m.name for m in geometry.materials] == [params.scene.ground_material,
+                                                   params.scene.building_material]
+    np.testing.assert_array_equal(geometry.material_index, (mesh.material != GROUND))
+    np.testing.assert_array_equal(geometry_from_scene(town).material_index,
+                                  geometry.material_index)
+
+
+def test_osm_material_tags_map_onto_itu_materials(tmp_path, params):
+    from osm_fixtures import OSMBuilder
+
+    from sparsepilot.frame import LocalFrame
+    from sparsepilot.scene.footprints import footprints_from_raw
+    from sparsepilot.scene.osm import raw_buildings_from_file
+
+    osm = OSMBuilder()
+    brick = osm.rect(-100, -100, -60, -60, {"building": "yes", "building:material": "brick"})
+    stone = osm.rect(-40, -100, 0, -60, {"building": "yes", "building:material": "stone"})
+    plain = osm.rect(20, -100, 60, -60, {"building": "yes"})
+    glass = osm.rect(-100, 0, -60, 40, {"building": "yes", "building:material": "Glass;steel",
+                                        "roof:material": "metal"})
+    outline = osm.rect(0, 0, 60, 60, {"building": "yes", "building:material": "wood",
+                                      "roof:material": "tiles"})
+    part = osm.rect(10, 10, 30, 30, {"building:part": "yes", "height": "20"})
+    raw = raw_buildings_from_file(osm.write(tmp_path / "data.osm"))
+    fp = footprints_from_raw(raw, LocalFrame(osm.lat0, osm.lon0), params.scene, 7.5)
+    default = params.scene.building_material
+    got = {r: (w, f) for r, w, f in zip(fp.parts["ref"], fp.parts["wall_material"],
+                                       fp.parts["roof_material"])}
+    assert got[f"way/{brick}"] == ("itu_brick", "itu_brick")
+    assert got[f"way/{stone}"] == (default, default)  # stone: no ITU material
+    assert got[f"way/{plain}"] == (default, default)
+    assert got[f"way/{glass}"] == ("itu_glass", "itu_metal")
+    # roof:material=tiles has no ITU counterpart: the roof takes the walls' material; the
+    # part, untagged, takes its outline's.
+    assert got[f"way/{outline}"] == ("itu_wood", "itu_wood")
+    assert got[f"way/{part}"] == ("itu_wood", "itu_wood")
+    assert fp.counts["material_tag_itu"] == 4 and fp.counts["material_tag_not_itu"] == 1
+    assert fp.counts["material_untagged"] == 1

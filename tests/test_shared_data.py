@@ -85,7 +85,10 @@ def _check_scene_artifact(directory, params) -> None:
     root = ET.parse(directory / "scene.xml").getroot()
     materials = {b.get("id"): b.find("string[@name='type']").get("value")
                  for b in root.iter("bsdf")}
-    assert set(materials.values()) == {"concrete", "medium_dry_ground"}
+    # The ground's and every material of a wall or roof (Raleigh: brick and metal).
+    used = scene.manifest["summary"]["materials"]
+    assert set(materials.values()) == {m.removeprefix("itu_") for m in (
+        params.scene.ground_material, *used["wall"], *used["roof"])}
     total = 0
     for shape in root.iter("shape"):
         assert shape.find("ref").get("id") in materials
@@ -181,4 +184,6 @@ def test_scene_xml_loads_in_sionna(tmp_path, params):
             skip_or_fail(f"Dr.Jit LLVM backend unavailable: {exc}")
         raise
     names = {o.radio_material.name for o in scene.objects.values()}
-    assert names == {"itu_concrete", "itu_medium_dry_ground"}
+    # Raleigh's own materials: brick walls, metal roofs (its two concrete plazas are
+    # lower than a building and dropped).
+    assert names == {"itu_brick", "itu_metal", "itu_medium_dry_ground"}

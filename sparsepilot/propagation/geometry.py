@@ -276,15 +276,20 @@ class SceneGeometry:
 
 def geometry_from_scene(scene) -> SceneGeometry:
     """The engine's view of a scene artifact (:class:`sparsepilot.scene.export.SceneArtifact`):
-    its mesh, with the materials and slab thicknesses its manifest records."""
-    p = scene.manifest["params"]["scene"]
-    try:
-        ground = RadioMaterial(p["ground_material"], p["ground_thickness_m"])
-        building = RadioMaterial(p["building_material"], p["building_thickness_m"])
-    except KeyError as exc:
-        raise ArtifactError(f"the scene in {str(scene.directory)!r} was written by an older "
-                            f"version (no {exc.args[0]!r}); rebuild it with 'sparsepilot "
-                            f"scenes build' or 'scenes import'.") from None
-    return SceneGeometry.from_mesh(scene.mesh(), ground, building,
-                                   content_hash=scene.content_hash,
-                                   scene_xml=str(scene.directory.resolve() / "scene.xml"))
+    its mesh, each surface with the radio material and slab thickness the scene records
+    (a scene written before surfaces had materials of their own: its ground and
+    building materials)."""
+    materials = tuple(RadioMaterial(name, thickness)
+                      for name, thickness in scene.radio_materials())
+    mesh = scene.mesh()
+    if mesh.radio is None:
+        index = np.where(mesh.material == GROUND, 0, 1)
+    elif len(mesh.radio) and int(mesh.radio.max()) >= len(materials):
+        raise ArtifactError(f"the scene in {str(scene.directory)!r} gives a surface radio "
+                            f"material {int(mesh.radio.max())} of {len(materials)}; rebuild it "
+                            f"with 'sparsepilot scenes build' or 'scenes import'.")
+    else:
+        index = mesh.radio
+    return SceneGeometry(mesh.vertices, mesh.faces, np.asarray(index, np.int8), materials,
+                         content_hash=scene.content_hash,
+                         scene_xml=str(scene.directory.resolve() / "scene.xml"))

@@ -56,10 +56,25 @@ class Scene:
         return self.params.region_half_size_m
 
     @cached_property
+    def radio_materials(self) -> tuple[tuple[str, float], ...]:
+        """The scene's radio materials ``(itu name, slab thickness [m])``, the index of
+        :attr:`SceneMesh.radio`: the ground's, ``scene.building_material``, then every
+        other material of a wall or roof, sorted. Every building material has the slab
+        thickness ``scene.building_thickness_m``."""
+        p, parts = self.params, self.footprints.parts
+        used = set(parts["wall_material"]) | set(parts["roof_material"])
+        others = sorted(used - {p.building_material})
+        return ((p.ground_material, p.ground_thickness_m),
+                *((m, p.building_thickness_m) for m in [p.building_material, *others]))
+
+    @cached_property
     def mesh(self) -> SceneMesh:
         parts = self.footprints.parts
+        index = {name: i for i, (name, _) in enumerate(self.radio_materials)}
         return mesh_from_parts(self.footprints.polygons(), parts["base_m"].to_numpy(),
-                               parts["height_m"].to_numpy(), self.params.region_bounds)
+                               parts["height_m"].to_numpy(), self.params.region_bounds,
+                               parts["wall_material"].map(index).to_numpy(),
+                               parts["roof_material"].map(index).to_numpy())
 
     @cached_property
     def features(self) -> dict[str, Any]:
@@ -67,15 +82,22 @@ class Scene:
 
     @property
     def summary(self) -> dict[str, Any]:
-        """Counts for the manifest and ``scenes show``."""
+        """Counts for the manifest and ``scenes show``; ``radio_materials``, the table
+        the mesh's per-face ``radio_material`` indexes; ``materials``, parts per wall
+        and per roof material."""
+        parts = self.footprints.parts
         return {
             "buildings": self.footprints.n_buildings,
-            "parts": len(self.footprints.parts),
+            "parts": len(parts),
             "height_sources": self.footprints.height_sources,
             "built_up_ratio": self.features["built_up_ratio"],
             "triangles": self.mesh.n_triangles,
             "base_stations": len(self.base_stations),
             "counts": self.counts,
+            "radio_materials": [{"name": n, "thickness_m": t} for n, t in self.radio_materials],
+            "materials": {surface: {k: int(v) for k, v in
+                                    sorted(parts[f"{surface}_material"].value_counts().items())}
+                          for surface in ("wall", "roof")},
         }
 
 

@@ -2,9 +2,13 @@
 
 Layout::
 
-    scene.ply          every triangle, with a face property ``material`` (0 ground, 1 wall, 2 roof)
-    scene.xml          Mitsuba/Sionna RT scene over meshes/
-    meshes/ground.ply  meshes/wall.ply  meshes/roof.ply
+    scene.ply          every triangle, with face properties ``material`` (0 ground, 1 wall,
+                       2 roof) and ``radio_material`` (index into the manifest's
+                       ``summary.radio_materials``)
+    scene.xml          Mitsuba/Sionna RT scene over meshes/, one ITU material per surface
+    meshes/ground.ply  meshes/wall.ply  meshes/roof.ply: the surfaces of the default
+                       building material; meshes/wall-<kind>.ply, roof-<kind>.ply: those of
+                       another (e.g. wall-brick.ply)
     buildings.parquet  one row per part: footprint (WKB, local ENU), base, height, source
     features.json      phi_scene, raw values with units
     base_stations.json resolved BS antennas
@@ -33,7 +37,7 @@ from ..errors import ArtifactError
 from .build import Scene
 from .features import FEATURE_NAMES
 from .footprints import PART_COLUMNS, Footprints
-from .mesh import GROUND, MATERIAL_NAMES, ROOF, WALL, SceneMesh, ply_bytes, read_ply
+from .mesh import GROUND, MATERIAL_NAMES, SceneMesh, ply_bytes, read_ply
 from .osm import RawBuildings
 from .preview import write_preview
 from .sites import BaseStation
@@ -44,8 +48,39 @@ __all__ = ["SCENE_STAGE", "OSM_STAGE", "scene_xml", "write_scene", "SceneArtifac
 SCENE_STAGE = "scene"
 
 
-def scene_xml(params: SceneParams) -> str:
-    """The Mitsuba 3 scene of Sionna RT (>= 1.0): ITU radio materials over the PLY meshes."""
+def _mesh_name(role: int, material: str, default: str) -> str:
+    """``wall``, ``roof``, ``ground`` for the default materials; ``wall-brick`` else."""
+    name = MATERIAL_NAMES[role]
+    return name if material == default or role == GROUND else \
+        f"{name}-{material.removeprefix('itu_')}"
+
+
+def _surfaces(mesh: SceneMesh, radio_materials: tuple[tuple[str, float], ...],
+              params: SceneParams) -> list[tuple[str, int, int]]:
+    """``(mesh name, role, radio material index)`` of every non-empty surface group, in
+    role then table order; a mesh without radio materials has the two of old."""
+    if mesh.radio is None:
+        return [(MATERIAL_NAMES[role], role, int(role != GROUND)) for role in MATERIAL_NAMES]
+    present = set(zip(mesh.material.tolist(), mesh.radio.tolist()))
+    return [(_mesh_name(role, radio_materials[k][0], params.building_material), role, k)
+            for role in MATERIAL_NAMES for k in range(len(radio_materials))
+            if (role, k) in present]
+
+
+def scene_xml(params: SceneParams, radio_materials: tuple[tuple[str, float], ...] | None = None,
+              surfaces: list[tuple[str, int, int]] | None = None) -> str:
+    """The Mitsuba 3 scene of Sionna RT (>= 1.0): ITU radio materials over the PLY meshes.
+
+    ``radio_materials``: ``(itu name, thickness [m])``, the ground's first; ``surfaces``:
+    ``(mesh name, role, material index)`` (:func:`_surfaces`). Without them: ground,
+    walls and roofs of the scene's two default materials.
+    """
+    if radio_materials is None:
+        radio_materials = ((params.ground_material, params.ground_thickness_m),
+                           (params.building_material, params.building_thickness_m))
+    if surfaces is None:
+        surfaces = [(MATERIAL_NAMES[role], role, int(role != GROUND)) for role in MATERIAL_NAMES]
+
     def material(mat: str, thickness: float) -> str:
         kind = mat.removeprefix("itu_")
         return (f'  <bsdf type="itu-radio-material" id={quoteattr("mat-" + mat)}>\n'
@@ -60,13 +95,12 @@ def scene_xml(params: SceneParams) -> str:
                 f'    <ref id={quoteattr("mat-" + mat)} name="bsdf"/>\n'
                 f'  </shape>\n')
 
-    building, ground = params.building_material, params.ground_material
+    used = sorted({k for _, _, k in surfaces})
+    # Building materials first, then the ground's (the order of scenes written before).
+    order = [k for k in used if k != 0] + [k for k in used if k == 0]
     return ('<?xml version="1.0" encoding="utf-8"?>\n<scene version="2.1.0">\n'
-            + material(building, params.building_thickness_m)
-            + material(ground, params.ground_thickness_m)
-            + shape(MATERIAL_NAMES[GROUND], ground)
-            + shape(MATERIAL_NAMES[WALL], building)
-            + shape(MATERIAL_NAMES[ROOF], building)
+            + "".join(material(*radio_materials[k]) for k in order)
+            + "".join(shape(name, radio_materials[k][0]) for name, _, k in surfaces)
             + "</scene>\n")
 
 
@@ -101,10 +135,13 @@ def write_scene(scene: Scene, directory: str | Path, inputs: dict[str, Any]) -> 
         (tmp / "meshes").mkdir()
         mesh = scene.mesh
         (tmp / "scene.ply").write_bytes(ply_bytes(mesh, with_material=True))
-        for material, name in MATERIAL_NAMES.items():
-            (tmp / "meshes" / f"{name}.ply").write_bytes(
-                ply_bytes(mesh.select(material), with_material=False))
-        (tmp / "scene.xml").write_text(scene_xml(params), encoding="utf-8")
+        surfaces = _surfaces(mesh, scene.radio_materials, params)
+        for name, role, k in surfaces:
+            (tmp / "meshes" / f"{name}.ply").write_bytes(ply_bytes(
+                mesh.select(role, k if mesh.radio is not None else None),
+                with_material=False))
+        (tmp / "scene.xml").write_text(scene_xml(params, scene.radio_materials, surfaces),
+                                       encoding="utf-8")
         pq.write_table(_parts_table(scene.footprints), tmp / "buildings.parquet",
                        compression="zstd")
         (tmp / "features.json").write_bytes(json_bytes(
@@ -150,7 +187,31 @@ class SceneArtifact:
                                         ("scene.ply", "buildings.parquet", "base_stations.json")}))
 
     def mesh(self) -> SceneMesh:
+        """The scene's mesh; its ``radio`` indexes :meth:`radio_materials` (None in a
+        scene written before surfaces had materials of their own)."""
         return read_ply(self.directory / "scene.ply")
+
+    def radio_materials(self) -> tuple[tuple[str, float], ...]:
+        """``(itu name, slab thickness [m])`` per radio material, the ground's first: the
+        manifest's table, or for a scene written before it, the ground and building
+        materials of its parameters (index 0 ground, 1 every building surface).
+
+        Raises
+        ------
+        ArtifactError
+            For a scene older still, whose parameters name no materials.
+        """
+        table = self.manifest["summary"].get("radio_materials")
+        if table is not None:
+            return tuple((m["name"], float(m["thickness_m"])) for m in table)
+        p = self.manifest["params"]["scene"]
+        try:
+            return ((p["ground_material"], float(p["ground_thickness_m"])),
+                    (p["building_material"], float(p["building_thickness_m"])))
+        except KeyError as exc:
+            raise ArtifactError(f"the scene in {str(self.directory)!r} was written by an "
+                                f"older version (no {exc.args[0]!r}); rebuild it with "
+                                f"'sparsepilot scenes build' or 'scenes import'.") from None
 
 
 def read_scene(directory: str | Path) -> SceneArtifact:

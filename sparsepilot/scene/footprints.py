@@ -21,6 +21,7 @@ from shapely.strtree import STRtree
 from ..config import SceneParams
 from ..errors import NoBuildingsError
 from ..frame import LocalFrame
+from ..itu import osm_material
 from .heights import height_from_tags
 from .osm import RawBuildings
 
@@ -32,7 +33,7 @@ REPAIR_PREFIXES = ("repaired_", "dropped_", "clipped_", "exploded_", "outlines_r
 
 #: Columns of the parts table, in ``buildings.parquet`` order.
 PART_COLUMNS = ("part_id", "building_id", "ref", "is_part", "footprint", "base_m", "height_m",
-                "height_source", "area_m2", "source_material")
+                "height_source", "area_m2", "source_material", "wall_material", "roof_material")
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,9 @@ class Footprints:
     ----------
     parts
         One row per prism, columns :data:`PART_COLUMNS`; ``footprint`` holds shapely
-        Polygons, ``height_m``/``base_m`` are above ground [m].
+        Polygons, ``height_m``/``base_m`` are above ground [m]; ``wall_material`` and
+        ``roof_material`` are the ITU materials of its walls and of its roof (and floor),
+        ``itu_<kind>``; ``source_material`` is what the input said.
     counts
         What cleaning did: repairs, drops and their reasons.
     """
@@ -81,7 +84,8 @@ def clean_parts(records: list[dict[str, Any]], params: SceneParams) -> Footprint
     records
         Dicts with keys ``building_key`` (any sortable id of the building), ``ref``,
         ``is_part``, ``geometry`` (local ENU [m]), ``base_m``, ``height_m``,
-        ``height_source``, ``source_material``.
+        ``height_source``, ``source_material``, and optionally ``wall_material`` and
+        ``roof_material`` (``itu_<kind>``; missing or None: ``params.building_material``).
     params
         The scene section (region, sliver thresholds).
 
@@ -144,6 +148,10 @@ def clean_parts(records: list[dict[str, Any]], params: SceneParams) -> Footprint
         "height_source": [str(r["height_source"]) for r in rows],
         "area_m2": shapely.area(np.array([r["geometry"] for r in rows], dtype=object)),
         "source_material": [str(r["source_material"]) for r in rows],
+        "wall_material": [str(r.get("wall_material") or params.building_material)
+                          for r in rows],
+        "roof_material": [str(r.get("roof_material") or params.building_material)
+                          for r in rows],
     }, columns=list(PART_COLUMNS))
     return Footprints(parts, dict(sorted(counts.items())))
 
@@ -156,6 +164,13 @@ def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParam
     Simple 3D Buildings rule), so no volume is counted twice; what of the outline the
     parts leave uncovered is kept at the outline's height. Parts without a height of
     their own take their outline's.
+
+    Walls get the ITU material of ``building:material`` where it is one
+    (:data:`sparsepilot.itu.OSM_MATERIALS`), roofs that of ``roof:material``, else the
+    walls'; a part without a tag of its own takes its outline's; the rest get
+    ``params.building_material``. ``counts`` has ``material_tag_itu`` (walls from a tag),
+    ``material_tag_not_itu`` (a tag with no ITU counterpart) and ``material_untagged``,
+    per part kept.
     """
     counts: Counter[str] = Counter(raw.counts)
     local = frame.to_local(np.array(raw.geometry, dtype=object))
@@ -175,6 +190,16 @@ def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParam
                                   parent_height_m=parent)
         counts.update(f"repaired_tag_{key}" for key in result.repaired)
         return result
+
+    def materials(i: int, parent: dict[str, Any] | None = None) -> dict[str, Any]:
+        """Walls' and roof's materials from the tags (a part's, else its outline's)."""
+        tags, parent = raw.tags[i], parent or {}
+        tag = tags.get("building:material") or parent.get("tag")
+        roof_tag = tags.get("roof:material") or parent.get("roof_tag")
+        walls = osm_material(tag)
+        return {"tag": tag, "roof_tag": roof_tag,
+                "source_material": f"osm:{tag}" if tag else "osm",
+                "wall_material": walls, "roof_material": osm_material(roof_tag) or walls}
 
     def usable(geom: Any) -> bool:
         return geom is not None and not geom.is_empty
@@ -198,6 +223,7 @@ def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParam
     records: list[dict[str, Any]] = []
     for i in outlines:
         h = heights(i)
+        m = materials(i)
         if i in children:
             counts["outlines_replaced_by_parts"] += 1
             covered = shapely.union_all([shapely.make_valid(local[c]) for c in children[i]])
@@ -208,19 +234,25 @@ def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParam
         if i not in children or geom.area >= params.min_footprint_area_m2:
             records.append({"building_key": ref(i), "ref": ref(i), "is_part": False,
                             "geometry": geom, "base_m": h.base_m, "height_m": h.height_m,
-                            "height_source": h.source, "source_material": "osm"})
+                            "height_source": h.source, **m})
         for c in children.get(i, []):
             parent_height = h.height_m if h.source != "default" else None
             hc = heights(c, parent_height)
             records.append({"building_key": ref(i), "ref": ref(c), "is_part": True,
                             "geometry": local[c], "base_m": hc.base_m, "height_m": hc.height_m,
-                            "height_source": hc.source, "source_material": "osm"})
+                            "height_source": hc.source, **materials(c, m)})
     for i in parts:
         if i not in parent_of:
             h = heights(i)
             records.append({"building_key": ref(i), "ref": ref(i), "is_part": True,
                             "geometry": local[i], "base_m": h.base_m, "height_m": h.height_m,
-                            "height_source": h.source, "source_material": "osm"})
+                            "height_source": h.source, **materials(i)})
     cleaned = clean_parts(records, params)
     counts.update(cleaned.counts)
+    source = cleaned.parts["source_material"]
+    tagged = source != "osm"
+    itu = tagged & source.str.removeprefix("osm:").map(lambda v: osm_material(v) is not None)
+    counts["material_tag_itu"] = int(itu.sum())
+    counts["material_tag_not_itu"] = int((tagged & ~itu).sum())
+    counts["material_untagged"] = int((~tagged).sum())
     return Footprints(cleaned.parts, dict(sorted(counts.items())))

@@ -10,8 +10,12 @@ Choices (documented in the README):
 
 - vegetation and forest meshes are dropped (the radio twin models no foliage), as are
   water surfaces; ground meshes are replaced by our ground plane over the region;
-- every other mesh is a building; its material is recorded, unknown kinds counted, and
-  the rebuilt scene uses ``scene.building_material`` (ITU concrete) throughout;
+- every other mesh is a building; its material is recorded and unknown kinds counted.
+  The rebuilt scene keeps each surface's ITU material: a part's roof (and floor) that of
+  the mesh its roof comes from, its walls that of most of the wall area along its
+  outline (within 1 m; Blosm exports a building's walls and roof as separate meshes,
+  Raleigh's of brick and metal), the roof's where no wall is found; a material that is
+  no ITU material gets ``scene.building_material`` (ITU concrete);
 - parts that coincide with an earlier part (footprint IoU above 0.9, e.g. Boston's
   ``None_buildings_001-*`` twins of ``None_buildings-*``) are dropped, the first kept;
 - geometry above ``scene.max_building_height_m`` (Atlanta's 2,320 m artefact) keeps its
@@ -44,21 +48,21 @@ from shapely.strtree import STRtree
 from ..artifacts import sha256_file
 from ..config import SceneParams
 from ..errors import SceneImportError
+from ..itu import ITU_PARAMETERS, itu_name
 from .footprints import Footprints, clean_parts
 from .mesh import SceneMesh, read_ply
 
 __all__ = ["ITU_MATERIALS", "ImportedScene", "footprints_from_scene_xml", "material_kind"]
 
 #: ITU-R P.2040 material names as Sionna RT spells them (without the ``itu_`` prefix).
-ITU_MATERIALS = ("concrete", "brick", "plasterboard", "wood", "glass", "ceiling_board",
-                 "chipboard", "floorboard", "metal", "marble", "very_dry_ground",
-                 "medium_dry_ground", "wet_ground")
+ITU_MATERIALS = tuple(name for name in ITU_PARAMETERS if name != "vacuum")
 _VEGETATION = re.compile(r"forest|vegetation|tree|grass|park|foliage", re.IGNORECASE)
 _WATER = re.compile(r"water", re.IGNORECASE)
 _GROUND_NAME = re.compile(r"(^|[^a-z])(plane|ground|terrain)([^a-z]|$)", re.IGNORECASE)
 _DUPLICATE_IOU = 0.9
 _ROOF_NORMAL_Z = 0.5
 _GROUND_RADIUS_M = 25.0
+_WALL_DISTANCE_M = 1.0
 
 
 def _normalise_material(material_id: str) -> str:
@@ -315,6 +319,7 @@ def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
                         "height_source": "default", "source_material": materials[shape]})
         counts["repaired_absurd_geometry"] += 1
 
+    _set_materials(records, mesh, owner, materials, ~absurd)
     records = _drop_duplicates(records, counts)
     for k, rec in enumerate(records):
         # One roof component is one building: Blosm draws each OSM building (or part) as
@@ -351,6 +356,35 @@ def _record(mesh: SceneMesh, faces: np.ndarray, ref: str, material: str
     return {"ref": ref, "geometry": outline,
             "top_z": float(tri[:, :, 2].max()), "height_source": "mesh",
             "source_material": material}
+
+
+def _set_materials(records: list[dict[str, Any]], mesh: SceneMesh, owner: np.ndarray,
+                   materials: list[str], sane: np.ndarray) -> None:
+    """Each part's ``roof_material`` (its roof mesh's) and ``wall_material``: the material
+    with the most wall area (faces steeper than a roof's) whose centres lie within
+    ``_WALL_DISTANCE_M`` of the part's outline, the roof's where there is none; None
+    (the scene's default) for a material that is no ITU material."""
+    v = mesh.vertices[mesh.faces]  # [n_f, 3, 3]
+    normal = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+    norm = np.linalg.norm(normal, axis=1)
+    wall = np.flatnonzero(sane & (norm > 1e-9) & (np.abs(normal[:, 2]) <= _ROOF_NORMAL_Z * norm))
+    kinds = np.array(materials, dtype=object)[owner[wall]]
+    # buffer(0): a polygon or multipolygon, whose boundary is its rings.
+    outlines = shapely.boundary(shapely.buffer(np.array([r["geometry"] for r in records],
+                                                        dtype=object), 0))
+    if len(wall):
+        centres = shapely.points(v[wall].mean(axis=1)[:, :2])
+        near_part, near_face = STRtree(centres).query(outlines, predicate="dwithin",
+                                                      distance=_WALL_DISTANCE_M)
+    else:
+        near_part = near_face = np.zeros(0, np.int64)
+    area: dict[int, Counter[str]] = {}
+    for i, j in zip(near_part.tolist(), near_face.tolist()):
+        area.setdefault(i, Counter())[kinds[j]] += float(norm[wall[j]])
+    for i, rec in enumerate(records):
+        own = rec["source_material"]
+        walls = max(sorted(area[i]), key=area[i].get) if i in area else own
+        rec["wall_material"], rec["roof_material"] = itu_name(walls), itu_name(own)
 
 
 def _set_heights(records: list[dict[str, Any]], mesh: SceneMesh, sane: np.ndarray,
