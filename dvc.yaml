@@ -3,50 +3,57 @@
 # and lists exactly the parameters it reads.
 vars:
   - pipeline/run.yaml
+  # The city list and the training city have one source, the parameters: the cities
+  # built are eval.cities of params.yaml (a profile may evaluate fewer of them).
+  - pipeline/params.yaml:sac,eval
 
 stages:
   fetch:
-    foreach: ${cities}
+    foreach: ${eval.cities}
     do:
       cmd: sparsepilot scenes fetch --city ${item} --source ${scenes.source} ${scenes.args}
         --profile ${profile}
       deps:
         - pipeline/cities.yaml
-        - pipeline/profiles/${profile}.yaml
       params:
         - pipeline/params.yaml:
             - scene.region_half_size_m
             - scene.fetch_margin_m
             - scene.overpass_date
             - scene.min_osm_coverage
+        - pipeline/profiles/${profile}.yaml:
+            - scene
       outs:
         - artifacts/osm/${item}
 
   scene:
-    foreach: ${cities}
+    foreach: ${eval.cities}
     do:
       cmd: sparsepilot scenes build --city ${item} --profile ${profile}
       deps:
         - artifacts/osm/${item}
         - sparsepilot/scene
         - pipeline/cities.yaml
-        - pipeline/profiles/${profile}.yaml
       params:
         - pipeline/params.yaml:
+            - scene
+        - pipeline/profiles/${profile}.yaml:
             - scene
       outs:
         - artifacts/scenes/${item}
 
   radiomap:
-    foreach: ${cities}
+    foreach: ${eval.cities}
     do:
       cmd: sparsepilot radiomap build --city ${item} --profile ${profile}
       deps:
         - artifacts/scenes/${item}
         - sparsepilot/propagation
-        - pipeline/profiles/${profile}.yaml
       params:
         - pipeline/params.yaml:
+            - radio
+            - coverage
+        - pipeline/profiles/${profile}.yaml:
             - radio
             - coverage
       outs:
@@ -55,17 +62,24 @@ stages:
   train:                            # every seed of sac.seeds (the profile's), one model each
     foreach: ${methods}
     do:
-      cmd: sparsepilot train --method ${item} --city ${train_city} --profile ${profile}
+      cmd: sparsepilot train --method ${item} --city ${sac.train_city} --profile ${profile}
       deps:
-        - artifacts/scenes/${train_city}
-        - artifacts/radiomaps/${train_city}
+        - artifacts/scenes/${sac.train_city}
+        - artifacts/radiomaps/${sac.train_city}
         - sparsepilot/agents
         - sparsepilot/env
         - sparsepilot/probing
         - sparsepilot/propagation
-        - pipeline/profiles/${profile}.yaml
       params:
         - pipeline/params.yaml:
+            - sac
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+        - pipeline/profiles/${profile}.yaml:
             - sac
             - episode
             - probing
@@ -89,7 +103,6 @@ stages:
         - sparsepilot/env
         - sparsepilot/probing
         - sparsepilot/propagation
-        - pipeline/profiles/${profile}.yaml
       params:
         - pipeline/params.yaml:
             - episode
@@ -101,6 +114,16 @@ stages:
             - eval
             - studies
             - sac.seeds
+        - pipeline/profiles/${profile}.yaml:
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+            - eval
+            - studies
+            - sac
       outs:
         - artifacts/eval/${item}
         - artifacts/logs/${item}:
@@ -112,25 +135,25 @@ stages:
       cmd: sparsepilot eval --study ${item} --profile ${profile}
       deps:
         - artifacts/eval/cross-city/episodes.parquet
-        - pipeline/profiles/${profile}.yaml
       params:
         - pipeline/params.yaml:
+            - eval
+        - pipeline/profiles/${profile}.yaml:
             - eval
       outs:
         - artifacts/eval/${item}
 
   theory:                           # issue 15: Lemma 1, Lemma 2 and Theorem 1 on rollouts
-    cmd: python benchmarks/theory_study.py --city ${train_city} --profile ${profile}
+    cmd: python benchmarks/theory_study.py --city ${sac.train_city} --profile ${profile}
       --artifacts artifacts
     deps:
       - sparsepilot/env
       - sparsepilot/probing
-      - artifacts/scenes/${train_city}
-      - artifacts/radiomaps/${train_city}
+      - artifacts/scenes/${sac.train_city}
+      - artifacts/radiomaps/${sac.train_city}
       - artifacts/models
       - benchmarks/theory_study.py
       - sparsepilot/evaluation/theory.py
-      - pipeline/profiles/${profile}.yaml
     params:
       - pipeline/params.yaml:
           - episode
@@ -141,6 +164,15 @@ stages:
           - coverage
           - eval
           - sac.seeds
+      - pipeline/profiles/${profile}.yaml:
+          - episode
+          - probing
+          - belief
+          - reward
+          - radio
+          - coverage
+          - eval
+          - sac
     outs:
       - artifacts/eval/theory
 
@@ -150,8 +182,8 @@ stages:
       cmd: python benchmarks/belief_value.py --config ${item} --profile ${profile}
         --artifacts artifacts
       deps:
-        - artifacts/scenes/${train_city}
-        - artifacts/radiomaps/${train_city}
+        - artifacts/scenes/${sac.train_city}
+        - artifacts/radiomaps/${sac.train_city}
         - artifacts/models/sparsepilot
         - benchmarks/belief_value.py
         - pipeline/profiles
@@ -160,6 +192,15 @@ stages:
         - sparsepilot/probing
       params:
         - pipeline/params.yaml:
+            - sac
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+            - eval
+        - pipeline/profiles/${profile}.yaml:
             - sac
             - episode
             - probing
@@ -186,10 +227,12 @@ stages:
       - artifacts/eval
       - artifacts/models
       - artifacts/logs/cross-city
-      - artifacts/radiomaps/${train_city}
+      - artifacts/radiomaps/${sac.train_city}
       - sparsepilot/figures
     params:
       - pipeline/params.yaml:
+          - radio
+      - pipeline/profiles/${profile}.yaml:
           - radio
     outs:
       - paper_figures:
@@ -216,6 +259,11 @@ metrics:
   - artifacts/eval/robustness/metrics.json
 
 plots:
+  - cross_city:                     # the cross-city bars: each method's coverage averaged over the cities
+      template: bar_horizontal
+      x: coverage_mean
+      y:
+        artifacts/eval/cross-city/average.csv: method
   - training_reward:
       template: linear
       x: step

@@ -1,18 +1,18 @@
 # What `dvc repro` runs (dvc.yaml reads this file as its variables).
 # profile: full = the paper's settings; quick = a first run in minutes (pipeline/profiles/).
 profile: full
-# The cities whose scenes and radio maps are built (the evaluated ones are eval.cities of
-# the profile's parameters; the quick profile evaluates Raleigh and Boston).
-cities: [raleigh, atlanta, boston, chicago, los_angeles, san_francisco, seattle]
-train_city: raleigh                 # = sac.train_city
+# The cities built and the training city are eval.cities and sac.train_city of
+# pipeline/params.yaml (dvc.yaml reads them there; the quick profile evaluates two of them).
 methods: [sparsepilot, sparsepilot-random, raw-sac]
 studies: [cross-city, motivation, horizon, budget, robustness, fidelity]
 tables: [probing, fairness]         # studies read from the cross-city episodes
 # The belief-value study's configurations (pipeline/profiles/belief-value-<name>.yaml;
 # default: none over the profile), each trained for two seeds of sac.seeds.
-belief_value: [default, one-hotspot]
+belief_value: [default, one-hotspot, uniform]
 # Where scenes come from: osm (download with osmnx, online), local (OSM files: add
-# "--osm-dir DIR" to args) or scene (existing Sionna scenes: "--scene-dir DIR").
+# "--osm-dir DIR" to args) or scene (existing Sionna scenes: "--scene-dir DIR"). The
+# committed dvc.lock came from the shared Sionna scenes, offline; a user without them sets
+# source: osm and args: "".
 scenes:
-  source: osm
-  args: ""
+  source: scene
+  args: "--scene-dir ../shared/scenes"

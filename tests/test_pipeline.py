@@ -43,9 +43,13 @@ def project(tmp_path_factory) -> Path:
             (root / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(REPO / name, root / name)
     run = yaml.safe_load((root / "pipeline" / "run.yaml").read_text())
-    run.update(profile="quick", cities=["raleigh", "boston"],
-               scenes={"source": "scene", "args": f"--scene-dir {SCENES}"})
+    run.update(profile="quick", scenes={"source": "scene", "args": f"--scene-dir {SCENES}"})
     (root / "pipeline" / "run.yaml").write_text(yaml.safe_dump(run))
+    # The cities built are eval.cities of params.yaml (dvc.yaml reads them there).
+    params_file = root / "pipeline" / "params.yaml"
+    params_file.write_text(params_file.read_text().replace(
+        "cities: [raleigh, atlanta, boston, chicago, los_angeles, san_francisco, seattle]",
+        "cities: [raleigh, boston]"))
     for args in (["git", "init", "-q"], ["git", "add", "-A"],
                  ["git", "-c", "user.name=ci", "-c", "user.email=ci@example.org", "commit",
                   "-qm", "pipeline test"]):
@@ -89,7 +93,7 @@ def test_metrics_and_plots_are_declared(project):
     shown = _run(["dvc", "metrics", "show"], project)
     assert "cross-city/metrics.json" in shown
     plots = _run(["dvc", "plots", "show", "--json"], project)
-    for name in ("training_reward", "training_losses", "horizon", "budget", "robustness"):
+    for name in ("cross_city", "training_reward", "training_losses", "horizon", "budget", "robustness"):
         assert name in plots, name
 
 
@@ -98,6 +102,22 @@ def test_a_second_repro_is_a_no_op(project):
     assert "up to date" in status, status
     again = _run(["dvc", "repro"], project)
     assert "Running stage" not in again, again
+
+
+def test_a_profile_value_is_a_dvc_parameter(project):
+    import json
+
+    profile = project / "pipeline" / "profiles" / "quick.yaml"
+    original = profile.read_text()
+    profile.write_text(original.replace("total_steps: 1000", "total_steps: 999"))
+    try:
+        diff = json.loads(_run(["dvc", "params", "diff", "--json"], project))
+        changed = set(json.loads(_run(["dvc", "status", "--json"], project)))
+    finally:
+        profile.write_text(original)
+    assert diff["pipeline/profiles/quick.yaml"]["sac.total_steps"] == {"old": 1000, "new": 999}
+    stages = {name.split("@")[0] for name in changed}
+    assert "train" in stages and not stages & {"fetch", "scene", "radiomap"}, stages
 
 
 def test_a_code_change_reruns_exactly_the_stages_that_depend_on_it(project):

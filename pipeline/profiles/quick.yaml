@@ -1,6 +1,14 @@
 # A first run in minutes: short training, few episodes, coarse sweeps, cheaper radio maps
 # (30k samples, a 200 m x 40 m UAV lattice). Numbers from this profile show that the pipeline
 # works end to end, not what the paper reports.
+# Every section is listed (empty where params.yaml's values hold): DVC reads each stage's
+# sections from the profile (see full.yaml).
+scene: {}
+coverage: {}
+episode: {}
+probing: {}
+belief: {}
+reward: {}
 radio:
   samples_per_tx: 30000
   uav_lattice_xy_m: 200.0
