@@ -246,6 +246,7 @@ stages:
       - paper_figures
       - pipeline/paper.yaml
       - pipeline/differences.md
+      - pipeline/previous/REPRODUCTION.md
       - sparsepilot/report.py
     outs:
       - REPRODUCTION.md:

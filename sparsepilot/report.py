@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -24,7 +25,7 @@ from .evaluation.metrics import NO_SEED, city_average, city_spread, paired_diffe
 from .evaluation.stats import VERDICTS, Interval, crossed_interval, t_interval, verdict
 from .methods import METHODS, SPEC_METHODS
 
-__all__ = ["Check", "reproduction_report"]
+__all__ = ["Check", "previous_values", "reproduction_report"]
 
 _FIGURES = [  # file stem, caption
     ("rss_maps", "Dense RSS maps of one scene under different UAV deployments"),
@@ -366,9 +367,40 @@ def _theory(artifacts: Path) -> list[str]:
     return path.read_text(encoding="utf-8").rstrip().splitlines()
 
 
-def _table(rows: list[list[str]]) -> list[str]:
-    return ["| quantity | paper | ours (mean ± std across cities [95 % CI across seeds]) |",
-            "| --- | --- | --- |", *(f"| {' | '.join(r)} |" for r in rows)]
+def previous_values(markdown: str) -> tuple[str, dict[str, str]]:
+    """The headline numbers of an earlier report this module wrote.
+
+    Parameters
+    ----------
+    markdown
+        That report's text (e.g. ``pipeline/previous/REPRODUCTION.md``).
+
+    Returns
+    -------
+    label, values
+        When and how it was made (its date and setting, from its first paragraph) and its
+        "ours" column by quantity. A report without a headline table gives no values.
+    """
+    head = markdown.split("## ", 1)[0]
+    date = re.search(r"\((\d{4}-\d{2}-\d{2}),", head)
+    label = date.group(1) if date else "an earlier run"
+    section = markdown.split("## The paper's headline numbers beside ours", 1)
+    values: dict[str, str] = {}
+    if len(section) == 2:
+        for line in section[1].split("\n## ", 1)[0].splitlines():
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            if len(cells) >= 3 and cells[0] not in ("quantity", "---"):
+                values[cells[0]] = cells[2]
+    return label, values
+
+
+def _table(rows: list[list[str]], previous: tuple[str, dict[str, str]] | None) -> list[str]:
+    header = "| quantity | paper | ours (mean ± std across cities [95 % CI across seeds]) |"
+    if previous is None:
+        return [header, "| --- | --- | --- |", *(f"| {' | '.join(r)} |" for r in rows)]
+    label, values = previous
+    return [f"{header} previously ({label}) |", "| --- | --- | --- | --- |",
+            *(f"| {' | '.join(r)} | {values.get(r[0], '–')} |" for r in rows)]
 
 
 def _trained(artifacts: Path) -> str:
@@ -383,7 +415,8 @@ def _trained(artifacts: Path) -> str:
 
 
 def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any],
-                        out_dir: Path, notes: str = "") -> str:
+                        out_dir: Path, notes: str = "",
+                        previous: tuple[str, dict[str, str]] | None = None) -> str:
     """The report's Markdown.
 
     Parameters
@@ -398,6 +431,9 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         The folder the report is written to.
     notes
         Prose on what differs from the paper (its own section where given).
+    previous
+        An earlier report's headline numbers (:func:`previous_values`), shown beside
+        today's so that a reader sees what changed; ``None``: no such column.
     """
     cross = json.loads(ArtifactLayout(artifacts).require_eval(
         "cross-city", MANIFEST, needed_by="the report").read_text())
@@ -426,9 +462,13 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         "## The paper's headline numbers beside ours",
         "",
         "Our twin is not the authors' (their meshes, user layouts and BS sites are "
-        "unpublished), so absolute numbers differ; SPEC section 7 asks for the shape.",
+        "unpublished), so absolute numbers differ; SPEC section 7 asks for the shape."
+        + ("" if previous is None else
+           f" The last column is the report committed on {previous[0]}, before the paper's "
+           f"Algorithm 1 loop and the training seeds (one seed, the old loop; std across "
+           f"cities only)."),
         "",
-        *_table(rows),
+        *_table(rows, previous),
         "",
         "## The shape",
         "",

@@ -4,6 +4,7 @@ the numbers they print, the headline table's intervals and the models' manifests
 from __future__ import annotations
 
 import json
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -12,7 +13,7 @@ import pytest
 import yaml
 
 from sparsepilot.evaluation.metrics import NO_SEED
-from sparsepilot.report import reproduction_report
+from sparsepilot.report import previous_values, reproduction_report
 
 PAPER = yaml.safe_load((Path(__file__).parents[1] / "pipeline" / "paper.yaml").read_text())
 LEARNED = {"sparsepilot", "sparsepilot-random", "sparsepilot-epsilon", "sparsepilot-blind",
@@ -170,6 +171,23 @@ def test_headline_table_intervals_across_seeds(artifacts):
     greedy = next(x for x in md.splitlines() if x.startswith("| cross-city coverage, Greedy"))
     ours = greedy.split(" | ")[2]
     assert "±" in ours and "[" not in ours  # a baseline has no seeds to vary
+
+
+def test_previous_values_stand_beside_todays(artifacts):
+    write(artifacts, "cross-city", methods(CLEAR))
+    earlier = reproduction_report(artifacts, artifacts / "figures", PAPER, artifacts)
+    label, values = previous_values(earlier)
+    assert values["cross-city coverage, SparsePilot [%]"] == next(
+        x for x in earlier.splitlines()
+        if x.startswith("| cross-city coverage, SparsePilot [")).split(" | ")[2].rstrip(" |")
+    old = {k: "12.34 ± 5.67" for k in values} | {"cross-city coverage, Greedy [%]": "9.99"}
+    md = reproduction_report(artifacts, artifacts / "figures", PAPER, artifacts,
+                             previous=("2026-12-12", old))
+    greedy = next(x for x in md.splitlines() if x.startswith("| cross-city coverage, Greedy"))
+    assert greedy.rstrip(" |").endswith("| 9.99")
+    assert "previously (2026-12-12)" in md and "committed on 2026-12-12" in md
+    assert label == datetime.now(UTC).strftime("%Y-%m-%d")
+    assert previous_values("# a report without its table\n") == ("an earlier run", {})
 
 
 def test_one_training_seed(artifacts):

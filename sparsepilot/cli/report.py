@@ -38,12 +38,16 @@ def report(out: Path = typer.Option(Path("REPRODUCTION.md"), "--out", dir_okay=F
            notes: Path | None = typer.Option(Path("pipeline/differences.md"), "--notes",
                                              dir_okay=False,
                                              help="Prose on what differs from the paper."),
+           previous: Path | None = typer.Option(
+               Path("pipeline/previous/REPRODUCTION.md"), "--previous", dir_okay=False,
+               help="An earlier report whose headline numbers are shown beside today's "
+                    "(skipped where the file is absent)."),
            artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Write the reproduction report: the paper's numbers beside ours, the shape checks,
     the figures and the run times."""
     def body() -> None:
         from ..artifacts import atomic_write_bytes
-        from ..report import reproduction_report
+        from ..report import previous_values, reproduction_report
 
         if not paper.is_file():
             raise ConfigError(f"--paper {str(paper)!r} does not exist; it holds the paper's "
@@ -62,7 +66,10 @@ def report(out: Path = typer.Option(Path("REPRODUCTION.md"), "--out", dir_okay=F
                               f"exist; create it or write the report elsewhere.")
         text = notes.read_text(encoding="utf-8") if notes and notes.is_file() else ""
         _verify_inputs(artifacts)
-        markdown = reproduction_report(artifacts, figures, numbers, out.resolve().parent, text)
+        earlier = (previous_values(previous.read_text(encoding="utf-8"))
+                   if previous and previous.is_file() else None)
+        markdown = reproduction_report(artifacts, figures, numbers, out.resolve().parent, text,
+                                       earlier)
         atomic_write_bytes(out, markdown.encode("utf-8"))
         console.print(f"wrote {out}")
     guarded(body)
