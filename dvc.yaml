@@ -15,6 +15,16 @@ stages:
         --profile ${profile}
       deps:
         - pipeline/cities.yaml
+        - sparsepilot/scene
+        - sparsepilot/propagation/__init__.py
+        - sparsepilot/propagation/grid.py
+        - sparsepilot/cli/scenes.py
+        - sparsepilot/cli/common.py
+        - sparsepilot/artifacts.py
+        - sparsepilot/cities.py
+        - sparsepilot/config.py
+        - sparsepilot/frame.py
+        - sparsepilot/itu.py
       params:
         - pipeline/params.yaml:
             - scene.region_half_size_m
@@ -32,8 +42,17 @@ stages:
       cmd: sparsepilot scenes build --city ${item} --profile ${profile}
       deps:
         - artifacts/osm/${item}
-        - sparsepilot/scene
         - pipeline/cities.yaml
+        - sparsepilot/scene
+        - sparsepilot/propagation/__init__.py
+        - sparsepilot/propagation/grid.py
+        - sparsepilot/cli/scenes.py
+        - sparsepilot/cli/common.py
+        - sparsepilot/artifacts.py
+        - sparsepilot/cities.py
+        - sparsepilot/config.py
+        - sparsepilot/frame.py
+        - sparsepilot/itu.py
       params:
         - pipeline/params.yaml:
             - scene
@@ -49,6 +68,14 @@ stages:
       deps:
         - artifacts/scenes/${item}
         - sparsepilot/propagation
+        - sparsepilot/scene
+        - sparsepilot/cli/radiomap.py
+        - sparsepilot/cli/common.py
+        - sparsepilot/artifacts.py
+        - sparsepilot/cities.py
+        - sparsepilot/config.py
+        - sparsepilot/frame.py
+        - sparsepilot/itu.py
       params:
         - pipeline/params.yaml:
             - radio
@@ -70,6 +97,15 @@ stages:
         - sparsepilot/env
         - sparsepilot/probing
         - sparsepilot/propagation
+        - sparsepilot/scene
+        - sparsepilot/methods.py
+        - sparsepilot/cli/train.py
+        - sparsepilot/cli/common.py
+        - sparsepilot/artifacts.py
+        - sparsepilot/cities.py
+        - sparsepilot/config.py
+        - sparsepilot/frame.py
+        - sparsepilot/itu.py
       params:
         - pipeline/params.yaml:
             - sac
@@ -103,6 +139,17 @@ stages:
         - sparsepilot/env
         - sparsepilot/probing
         - sparsepilot/propagation
+        - sparsepilot/scene
+        - sparsepilot/logs
+        - sparsepilot/methods.py
+        - sparsepilot/records.py
+        - sparsepilot/cli/evaluate.py
+        - sparsepilot/cli/common.py
+        - sparsepilot/artifacts.py
+        - sparsepilot/cities.py
+        - sparsepilot/config.py
+        - sparsepilot/frame.py
+        - sparsepilot/itu.py
       params:
         - pipeline/params.yaml:
             - episode
@@ -135,6 +182,22 @@ stages:
       cmd: sparsepilot eval --study ${item} --profile ${profile}
       deps:
         - artifacts/eval/cross-city/episodes.parquet
+        - sparsepilot/evaluation
+        - sparsepilot/agents
+        - sparsepilot/env
+        - sparsepilot/probing
+        - sparsepilot/propagation
+        - sparsepilot/scene
+        - sparsepilot/logs
+        - sparsepilot/methods.py
+        - sparsepilot/records.py
+        - sparsepilot/cli/evaluate.py
+        - sparsepilot/cli/common.py
+        - sparsepilot/artifacts.py
+        - sparsepilot/cities.py
+        - sparsepilot/config.py
+        - sparsepilot/frame.py
+        - sparsepilot/itu.py
       params:
         - pipeline/params.yaml:
             - eval
@@ -147,13 +210,25 @@ stages:
     cmd: python benchmarks/theory_study.py --city ${sac.train_city} --profile ${profile}
       --artifacts artifacts
     deps:
-      - sparsepilot/env
-      - sparsepilot/probing
       - artifacts/scenes/${sac.train_city}
       - artifacts/radiomaps/${sac.train_city}
       - artifacts/models
       - benchmarks/theory_study.py
-      - sparsepilot/evaluation/theory.py
+      - sparsepilot/agents
+      - sparsepilot/env
+      - sparsepilot/evaluation
+      - sparsepilot/logs
+      - sparsepilot/probing
+      - sparsepilot/propagation
+      - sparsepilot/scene
+      - sparsepilot/methods.py
+      - sparsepilot/records.py
+      - sparsepilot/figures
+      - sparsepilot/artifacts.py
+      - sparsepilot/cities.py
+      - sparsepilot/config.py
+      - sparsepilot/frame.py
+      - sparsepilot/itu.py
     params:
       - pipeline/params.yaml:
           - episode
@@ -189,7 +264,18 @@ stages:
         - pipeline/profiles
         - sparsepilot/agents
         - sparsepilot/env
+        - sparsepilot/evaluation
+        - sparsepilot/logs
         - sparsepilot/probing
+        - sparsepilot/propagation
+        - sparsepilot/scene
+        - sparsepilot/methods.py
+        - sparsepilot/records.py
+        - sparsepilot/artifacts.py
+        - sparsepilot/cities.py
+        - sparsepilot/config.py
+        - sparsepilot/frame.py
+        - sparsepilot/itu.py
       params:
         - pipeline/params.yaml:
             - sac
@@ -218,6 +304,20 @@ stages:
     deps:
       - artifacts/eval/belief-value
       - benchmarks/belief_value.py
+      - sparsepilot/agents
+      - sparsepilot/env
+      - sparsepilot/evaluation
+      - sparsepilot/logs
+      - sparsepilot/probing
+      - sparsepilot/propagation
+      - sparsepilot/scene
+      - sparsepilot/methods.py
+      - sparsepilot/records.py
+      - sparsepilot/artifacts.py
+      - sparsepilot/cities.py
+      - sparsepilot/config.py
+      - sparsepilot/frame.py
+      - sparsepilot/itu.py
     outs:
       - artifacts/eval/belief-value-summary
 
@@ -229,6 +329,20 @@ stages:
       - artifacts/logs/cross-city
       - artifacts/radiomaps/${sac.train_city}
       - sparsepilot/figures
+      - sparsepilot/env
+      - sparsepilot/evaluation
+      - sparsepilot/logs
+      - sparsepilot/propagation
+      - sparsepilot/scene
+      - sparsepilot/methods.py
+      - sparsepilot/records.py
+      - sparsepilot/cli/figures.py
+      - sparsepilot/cli/common.py
+      - sparsepilot/artifacts.py
+      - sparsepilot/cities.py
+      - sparsepilot/config.py
+      - sparsepilot/frame.py
+      - sparsepilot/itu.py
     params:
       - pipeline/params.yaml:
           - radio
@@ -248,6 +362,17 @@ stages:
       - pipeline/differences.md
       - pipeline/previous/REPRODUCTION.md
       - sparsepilot/report.py
+      - sparsepilot/env
+      - sparsepilot/evaluation
+      - sparsepilot/methods.py
+      - sparsepilot/records.py
+      - sparsepilot/cli/report.py
+      - sparsepilot/cli/common.py
+      - sparsepilot/artifacts.py
+      - sparsepilot/cities.py
+      - sparsepilot/config.py
+      - sparsepilot/frame.py
+      - sparsepilot/itu.py
     outs:
       - REPRODUCTION.md:
           cache: false

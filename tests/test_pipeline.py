@@ -123,15 +123,19 @@ def test_a_profile_value_is_a_dvc_parameter(project):
 def test_a_code_change_reruns_exactly_the_stages_that_depend_on_it(project):
     import json
 
-    reward = project / "sparsepilot" / "env" / "reward.py"
-    original = reward.read_text()
-    reward.write_text(original + "\n# touched\n")
-    try:
-        changed = set(json.loads(_run(["dvc", "status", "--json"], project)))
-    finally:
-        reward.write_text(original)
-    stages = {name.split("@")[0] for name in changed}
-    # The reward shapes training and every rollout; scenes, maps and figures do not move
-    # until those outputs do.
+    def touched(path: str) -> set[str]:
+        file = project / path
+        original = file.read_text()
+        file.write_text(original + "\n# touched\n")
+        try:
+            changed = set(json.loads(_run(["dvc", "status", "--json"], project)))
+        finally:
+            file.write_text(original)
+        return {name.split("@")[0] for name in changed}
+
+    # The reward shapes training and every rollout (and the stages importing the env);
+    # scenes and maps do not move. Each stage's code is its imports (tests/test_dvc_deps.py).
+    stages = touched("sparsepilot/env/reward.py")
     assert {"train", "eval", "theory", "belief-value"} <= stages, stages
-    assert not stages & {"fetch", "scene", "radiomap", "table", "figures", "report"}, stages
+    assert not stages & {"fetch", "scene", "radiomap"}, stages
+    assert touched("sparsepilot/report.py") == {"report"}
