@@ -21,6 +21,11 @@ next; within a block each engine pays for its own.
 
     python benchmarks/bench_engines.py [--shared ../shared] [--seeds 10] [--samples 1e7]
     python benchmarks/bench_engines.py --paper-only [--repeats 7] [--threads N] [--converged]
+    python benchmarks/bench_engines.py --sweep [--repeats 5]
+
+``--sweep`` gives maps per second at 100k, 1M and 10M samples (Raleigh, 120 m): ours and
+Sionna RT on the CPU, and Sionna RT on a GPU where Dr.Jit finds a CUDA device (issue 16,
+section 4); without one that column stays empty and says so.
 """
 
 from __future__ import annotations
@@ -149,6 +154,54 @@ def paper_only(args, params, layout) -> None:
           "(target <= 0.7x).")
 
 
+def _cuda_available() -> bool:
+    import drjit as dr
+
+    return bool(dr.has_backend(dr.JitBackend.CUDA))
+
+
+def sweep(args, params, layout) -> None:
+    """Maps per second at 100k, 1M and 10M samples, Raleigh, UAV at 120 m: ours and Sionna
+    RT on this CPU and, where Dr.Jit finds a CUDA device, Sionna RT on the GPU (its
+    ``cuda_ad_mono_polarized`` variant); both CPU engines alternate in the same run."""
+    check_sionna()
+    import mitsuba as mi
+
+    scene = read_scene(layout.scene("raleigh"))
+    geometry = geometry_from_scene(scene)
+    tx = uav_transmitter((*POSITION_XY, 120.0), params.radio)
+    cuda = _cuda_available()
+    print("paper maps per second, Raleigh, UAV at 120 m, median of "
+          f"{args.repeats} (one warm-up call each); GPU: "
+          + ("Sionna RT on the CUDA variant" if cuda else
+             "no CUDA device on this machine, row left empty"))
+    print(f"{'samples':>11} {'ours CPU':>9} {'Sionna CPU':>11} {'ours/Sionna':>12} "
+          f"{'Sionna GPU':>11}")
+    for samples in (100_000, 1_000_000, 10_000_000):
+        radio = dataclasses.replace(params.radio, samples_per_tx=samples)
+        grid = grid_for(scene.half_size_m, radio)
+        rates = {}
+        for name, solver in (("ours", EmbreeSolver(radio, "paper")),
+                             ("sionna", SionnaSolver(radio, "paper"))):
+            solver(geometry, tx, grid, args.seed)
+            rates[name] = 1.0 / _median_seconds(
+                lambda s=solver, g=grid: s(geometry, tx, g, args.seed), args.repeats)
+        gpu = "—"
+        if cuda:
+            cpu_variant = mi.variant()
+            mi.set_variant("cuda_ad_mono_polarized")
+            try:
+                on_gpu = SionnaSolver(radio, "paper")
+                on_gpu(geometry, tx, grid, args.seed)
+                seconds = _median_seconds(lambda s=on_gpu, g=grid: s(geometry, tx, g, args.seed),
+                                          args.repeats)
+                gpu = f"{1.0 / seconds:.2f}"
+            finally:
+                mi.set_variant(cpu_variant)
+        print(f"{samples:11,d} {rates['ours']:9.2f} {rates['sionna']:11.2f} "
+              f"{rates['sionna'] / rates['ours']:11.2f}x {gpu:>11}", flush=True)
+
+
 def full(args, params, layout) -> None:
     print(f"{'scene':8} {'z [m]':>5} {'run':34} {'s/map':>7} {'med|d|':>7} {'p90|d|':>7} "
           f"{'agree':>6} {'reached':>8} {'cover':>6}")
@@ -177,6 +230,9 @@ def main() -> None:
                         help="timings per map with --paper-only (the median is printed)")
     parser.add_argument("--converged", action="store_true",
                         help="with --paper-only: also time our converged map (s/map)")
+    parser.add_argument("--sweep", action="store_true",
+                        help="maps per second at 100k, 1M and 10M samples (Raleigh, 120 m): "
+                             "ours and Sionna on the CPU, Sionna on a GPU where one is found")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=None,
                         help="our tracing threads (sets SPARSEPILOT_RAY_THREADS)")
@@ -190,7 +246,9 @@ def main() -> None:
         place = registry[city]
         import_scene(place, params.scene, layout,
                      args.shared / "scenes" / place.scene.folder / place.scene.xml)
-    if args.paper_only:
+    if args.sweep:
+        sweep(args, params, layout)
+    elif args.paper_only:
         paper_only(args, params, layout)
     else:
         full(args, params, layout)
