@@ -251,6 +251,43 @@ stages:
     outs:
       - artifacts/eval/theory
 
+  perfect-information:              # issue 15: the best blind deployment and the per-episode oracle
+    cmd: python benchmarks/perfect_information.py --profile ${profile} --artifacts artifacts
+      --out artifacts/eval/perfect-information
+    deps:
+      - artifacts/scenes
+      - artifacts/radiomaps
+      - benchmarks/perfect_information.py
+      - sparsepilot/env
+      - sparsepilot/evaluation
+      - sparsepilot/probing
+      - sparsepilot/propagation
+      - sparsepilot/scene
+      - sparsepilot/artifacts.py
+      - sparsepilot/cities.py
+      - sparsepilot/config.py
+      - sparsepilot/frame.py
+      - sparsepilot/itu.py
+    params:
+      - pipeline/params.yaml:
+          - episode
+          - probing
+          - belief
+          - reward
+          - radio
+          - coverage
+          - eval
+      - pipeline/profiles/${profile}.yaml:
+          - episode
+          - probing
+          - belief
+          - reward
+          - radio
+          - coverage
+          - eval
+    outs:
+      - artifacts/eval/perfect-information
+
   belief-value:                     # issue 15: the belief's value per configuration
     foreach: ${belief_value}
     do:

@@ -57,22 +57,34 @@ s at paper fidelity) at every episode's user cells, so the RSS is exactly what t
 environment's hidden state reads for a UAV at that position. Raleigh at 50 m: ~15,000
 candidates, ~30 s (without ``--exact``).
 
+With ``--out DIR`` (the DVC stage ``perfect-information``: ``artifacts/eval/
+perfect-information``) the per-episode coverages are also written, for the report's
+cross-city table, where the best fixed deployment flown within the limits is the baseline
+the paper lacks: ``episodes.csv`` (one row per city and evaluation episode, a column per
+deployment above), ``summary.csv`` (per city and deployment: the mean and its 95 %
+interval over episodes), ``average.csv`` (per deployment, the mean over the cities and its
+spread), ``placements.csv`` (the fixed sets, per city), ``table.md`` and a manifest.
+
     nice -n 10 python benchmarks/perfect_information.py [--city raleigh ...]
         [--episodes 20] [--train-episodes 100] [--train-seed 5000] [--lattice-xy 50]
         [--lattice-z 20] [--fidelity paper|converged] [--profile NAME]
-        [--exact [--time-limit 120]]
+        [--exact [--time-limit 120]] [--out DIR]
+
+``--city`` defaults to every evaluated city (``eval.cities`` of the profile).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 from collections import defaultdict
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
-from sparsepilot.artifacts import ArtifactLayout
+from sparsepilot.artifacts import ArtifactLayout, atomic_directory, write_manifest
 from sparsepilot.config import load_params
 from sparsepilot.env.episode import invalid_placements
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
@@ -175,7 +187,9 @@ def _row(name: str, values, scale: float = 100.0, unit: str = "%") -> str:
     return f"  {name:<52} {i.mean:7.1f} {unit:<2} [{i.low:6.1f}, {i.high:6.1f}]"
 
 
-def run_city(city: str, args, params) -> None:
+def run_city(city: str, args, params) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Print the city's table; return its per-episode coverages (a column per deployment)
+    and its fixed placements."""
     start = time.perf_counter()
     layout = ArtifactLayout(args.artifacts)
     scene = read_scene(layout.require_scene(city))
@@ -298,6 +312,13 @@ def run_city(city: str, args, params) -> None:
         print(f"  {name} [m]: {where}; training mean {100 * placement.coverage:.1f} %")
     print(f"  run time {time.perf_counter() - start:.0f} s; maps read {maps['maps']} "
           f"(of which computed, not in the memo: {maps['computed']})")
+    episodes = pd.DataFrame({"city": city, "seed": [ep.seed for ep in evaluation],
+                             **{k: v for k, v in r.items() if not k.startswith("flown_")}})
+    placements = pd.DataFrame(
+        [{"city": city, "placement": name, "uav": i, "x_m": x, "y_m": y, "z_m": z}
+         for name, placement in (("fixed", fixed), ("fixed_reach", fixed_reach))
+         for i, (x, y, z) in enumerate(candidates[placement.indices])])
+    return episodes, placements
 
 
 def _targets(candidates: np.ndarray, indices: np.ndarray) -> np.ndarray:
@@ -305,16 +326,70 @@ def _targets(candidates: np.ndarray, indices: np.ndarray) -> np.ndarray:
     return np.where(indices[:, None] >= 0, candidates[np.maximum(indices, 0)], np.nan)
 
 
+#: The deployments written to ``--out``, in the table's order, with their names.
+DEPLOYMENTS = {"bs": "BSs alone", "static": "Static (the start)",
+               "fixed_flown": "best fixed deployment, flown within the limits (blind)",
+               "fixed_reach": "best fixed deployment, reachable from every start (blind)",
+               "fixed": "best fixed placement, movement limits ignored (blind)",
+               "oracle_reach": "per-episode oracle, reachable (perfect information)",
+               "oracle": "per-episode oracle, limits ignored (perfect information)"}
+
+
+def write_tables(out, episodes: pd.DataFrame, placements: pd.DataFrame, args,
+                 params) -> None:
+    """The tables of ``--out``, written into place at once (only the driver writes)."""
+    keys = [k for k in DEPLOYMENTS if k in episodes]
+    rows = []
+    for (city, key), values in episodes.melt(["city", "seed"], keys).groupby(
+            ["city", "variable"], sort=False)["value"]:
+        i = t_interval(values.to_numpy() * 100)
+        rows.append({"city": city, "deployment": key, "coverage_mean": i.mean,
+                     "coverage_low": i.low, "coverage_high": i.high})
+    summary = pd.DataFrame(rows)
+    by_city = summary.pivot(index="city", columns="deployment", values="coverage_mean")
+    average = pd.DataFrame({"deployment": keys,
+                            "coverage_mean": [by_city[k].mean() for k in keys],
+                            "coverage_std": [by_city[k].std(ddof=1) if len(by_city) > 1
+                                             else 0.0 for k in keys]})
+    lines = [f"Coverage [%] over {episodes.groupby('city').size().iloc[0]} evaluation "
+             f"episodes per city (95 % interval over episodes), fixed deployments optimised "
+             f"on {args.train_episodes} other episodes (seeds from {args.train_seed}).", "",
+             "| deployment | " + " | ".join(by_city.index) + " | average |",
+             "| --- |" + " --- |" * (len(by_city) + 1)]
+    for key in keys:
+        cells = [f"{by_city.loc[c, key]:.1f}" for c in by_city.index]
+        mean = average.set_index("deployment").loc[key]
+        lines.append(f"| {DEPLOYMENTS[key]} | " + " | ".join(cells)
+                     + f" | {mean.coverage_mean:.1f} ± {mean.coverage_std:.1f} |")
+    with atomic_directory(out) as tmp:
+        episodes.to_csv(tmp / "episodes.csv", index=False)
+        summary.to_csv(tmp / "summary.csv", index=False)
+        average.to_csv(tmp / "average.csv", index=False)
+        placements.to_csv(tmp / "placements.csv", index=False)
+        (tmp / "table.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+        write_manifest(tmp, stage="perfect-information",
+                       inputs={"cities": sorted(episodes["city"].unique())},
+                       params={"episode": dataclasses.asdict(params.episode),
+                               "radio": dataclasses.asdict(params.radio),
+                               "coverage": dataclasses.asdict(params.coverage),
+                               "eval": dataclasses.asdict(params.eval)},
+                       summary={"train_episodes": args.train_episodes,
+                                "train_seed": args.train_seed,
+                                "lattice_m": [args.lattice_xy, args.lattice_z]})
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--city", nargs="+", default=["raleigh"])
+    parser.add_argument("--city", nargs="+", default=None,
+                        help="cities (default: eval.cities of the profile)")
     parser.add_argument("--episodes", type=int, default=None,
                         help="evaluation episodes (default eval.episodes)")
     parser.add_argument("--train-episodes", type=int, default=100)
     parser.add_argument("--train-seed", type=int, default=5000,
                         help="training episodes of the fixed placement use seeds from this")
-    parser.add_argument("--lattice-xy", type=float, default=50.0,
-                        help="candidates' horizontal spacing [m] (default 50: the map lattice)")
+    parser.add_argument("--lattice-xy", type=float, default=None,
+                        help="candidates' horizontal spacing [m] (default "
+                             "radio.uav_lattice_xy_m: the map lattice)")
     parser.add_argument("--lattice-z", type=float, default=None,
                         help="candidates' vertical spacing [m] (default radio.uav_lattice_z_m)")
     parser.add_argument("--fidelity", default=None, help="radio fidelity (default radio.fidelity)")
@@ -325,14 +400,19 @@ def main() -> None:
     parser.add_argument("--time-limit", type=float, default=120.0,
                         help="per-episode limit of each exact (MILP) oracle [s]")
     parser.add_argument("--artifacts", default="artifacts")
+    parser.add_argument("--out", default=None,
+                        help="also write the per-episode coverages and tables here")
     args = parser.parse_args()
     params = load_params(profile=args.profile)
     if args.fidelity:
         params = params.replace("radio", fidelity=args.fidelity)
     args.episodes = args.episodes or params.eval.episodes
+    args.lattice_xy = args.lattice_xy or params.radio.uav_lattice_xy_m
     args.lattice_z = args.lattice_z or params.radio.uav_lattice_z_m
-    for city in args.city:
-        run_city(city, args, params)
+    results = [run_city(city, args, params) for city in (args.city or params.eval.cities)]
+    if args.out:
+        write_tables(args.out, pd.concat([e for e, _ in results], ignore_index=True),
+                     pd.concat([p for _, p in results], ignore_index=True), args, params)
 
 
 if __name__ == "__main__":

@@ -160,6 +160,24 @@ def _ordering(frame: pd.DataFrame | None, study: str, methods: list[str], metric
                             for a, b in zip(methods, methods[1:])])
 
 
+#: Rows of the perfect-information stage beside the methods: the baseline the paper lacks
+#: (what five UAVs spread well buy without any information) and the most information buys.
+_DEPLOYMENTS = {"fixed_flown": "best fixed deployment, flown within the limits (blind)",
+                "oracle_reach": "per-episode oracle within the limits (perfect information)"}
+
+
+def _deployments(artifacts: Path) -> list[list[str]]:
+    """The cross-city rows of ``benchmarks/perfect_information.py --out`` (DVC stage
+    ``perfect-information``), where it has run: mean ± std across the cities."""
+    path = ArtifactLayout(artifacts).eval("perfect-information") / "average.csv"
+    if not path.is_file():
+        return []
+    table = pd.read_csv(path).set_index("deployment")
+    return [[f"cross-city coverage, {name} [%]", "–",
+             f"{table.loc[key, 'coverage_mean']:.2f} ± {table.loc[key, 'coverage_std']:.2f}"]
+            for key, name in _DEPLOYMENTS.items() if key in table.index]
+
+
 def _headline(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], list[Check]]:
     rows: list[list[str]] = []
     cross = _episodes(artifacts, "cross-city")
@@ -177,6 +195,7 @@ def _headline(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], 
                      _fmt(_row(cov, method))])
     rows.append(["cross-city coverage, Static [%]", f"~{paper['static_coverage_pct']:g}",
                  _fmt(_row(cov, "static"))])
+    rows += _deployments(artifacts)
     sp = cross[cross["method"] == "sparsepilot"]
     claim = "about 3 % of the full-observation measurement budget"
     if len(sp):

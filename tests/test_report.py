@@ -190,6 +190,21 @@ def test_previous_values_stand_beside_todays(artifacts):
     assert previous_values("# a report without its table\n") == ("an earlier run", {})
 
 
+def test_the_best_fixed_deployment_stands_in_the_cross_city_table(artifacts):
+    write(artifacts, "cross-city", methods(CLEAR))
+    assert "best fixed deployment" not in report(artifacts)  # the stage has not run
+    folder = artifacts / "eval" / "perfect-information"
+    folder.mkdir(parents=True)
+    pd.DataFrame({"deployment": ["static", "fixed_flown", "oracle_reach"],
+                  "coverage_mean": [25.0, 86.25, 97.5], "coverage_std": [4.0, 1.5, 0.5]}
+                 ).to_csv(folder / "average.csv", index=False)
+    lines = report(artifacts).splitlines()
+    fixed = next(x for x in lines if "best fixed deployment, flown within the limits" in x)
+    assert [c.strip(" |") for c in fixed.split(" | ")[1:3]] == ["–", "86.25 ± 1.50"]
+    assert any("per-episode oracle within the limits" in x and "97.50 ± 0.50" in x
+               for x in lines)
+
+
 def test_one_training_seed(artifacts):
     write(artifacts, "cross-city", methods(CLEAR, seeds=(0,)))
     write_model(artifacts, "sparsepilot", 0)
