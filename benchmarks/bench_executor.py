@@ -105,7 +105,7 @@ def _default_threads() -> int:
         return ray_threads()
 
 
-def _makespan(tasks: list[float], workers: int) -> float:
+def makespan(tasks: list[float], workers: int) -> float:
     """Longest-processing-time-first schedule of ``tasks`` [s] on ``workers``."""
     loads = [0.0] * workers
     for t in sorted(tasks, reverse=True):
@@ -145,7 +145,7 @@ def _projection(params, layout: ArtifactLayout, per_episode: float, per_map: flo
     print(f"{'stage':26} {'tasks':>6} " + " ".join(f"{f'{k} node(s)':>12}" for k in nodes))
     totals = dict.fromkeys(nodes, 0.0)
     for stage, tasks in stages.items():
-        spans = {k: _makespan(tasks, k * workers_per_node) for k in nodes}
+        spans = {k: makespan(tasks, k * workers_per_node) for k in nodes}
         for k in nodes:
             totals[k] += spans[k]
         print(f"{stage:26} {len(tasks):>6} " + " ".join(f"{spans[k] / 3600:>10.2f} h"
