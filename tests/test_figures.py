@@ -160,6 +160,24 @@ def test_figure_writes_pdf_and_png(synthetic, tmp_path, name):
     assert sorted(p.name for p in tmp_path.iterdir()) == [f"{name}.pdf", f"{name}.png"]
 
 
+def test_cross_city_marks_the_best_fixed_deployment(synthetic, tmp_path):
+    from sparsepilot.figures.cross_city import make_cross_city
+
+    without = make_cross_city(synthetic, tmp_path / "without")[1].read_bytes()
+    artifacts = tmp_path / "artifacts"
+    shutil.copytree(synthetic, artifacts)
+    folder = artifacts / "eval" / "perfect-information"
+    folder.mkdir(parents=True)
+    pd.DataFrame({"city": ["raleigh", "boston"] * 2,
+                  "deployment": ["fixed_flown"] * 2 + ["oracle"] * 2,
+                  "coverage_mean": [88.3, 84.2, 98.4, 97.6]}
+                 ).to_csv(folder / "summary.csv", index=False)
+    with_line = make_cross_city(artifacts, tmp_path / "with")[1].read_bytes()
+    assert with_line != without  # drawn where the stage has run, and only there
+    (folder / "summary.csv").write_text("city,deployment,coverage_mean\nraleigh,fixed_flown,88\n")
+    assert make_cross_city(artifacts, tmp_path / "partial")[1].read_bytes() == without
+
+
 def test_probing_table_is_copied(synthetic, tmp_path):
     paths = make_probing_table(synthetic, tmp_path)
     assert [p.name for p in paths] == ["probing_table.md", "probing_table.tex"]

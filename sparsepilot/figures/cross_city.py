@@ -4,14 +4,37 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pandas as pd
+
+from ..artifacts import ArtifactLayout
 from .style import city_bar_panels, read_episodes, savefig, styled
 
 __all__ = ["make_cross_city"]
 
+#: The perfect-information stage's deployment drawn over the bars: the baseline the paper
+#: lacks, what five UAVs spread well buy knowing nothing about the episode.
+_BASELINE, _BASELINE_LABEL = "fixed_flown", "best fixed deployment, flown (blind)"
+
+
+def _baseline(artifacts: Path, cities: list[str]) -> list[float] | None:
+    """Its coverage [%] per city and averaged over them, in the figure's group order;
+    ``None`` where the stage has not run for every city."""
+    folder = ArtifactLayout(artifacts).eval("perfect-information")
+    if not (folder / "summary.csv").is_file():
+        return None
+    summary = pd.read_csv(folder / "summary.csv")
+    by_city = summary[summary["deployment"] == _BASELINE].set_index("city")["coverage_mean"]
+    if not set(cities) <= set(by_city.index):
+        return None
+    values = [float(by_city[c]) for c in cities]
+    return values + ([sum(values) / len(values)] if len(cities) > 1 else [])
+
 
 @styled
 def make_cross_city(artifacts: Path, out_dir: Path) -> list[Path]:
-    """Coverage and mean RSS per city and the cross-city average (study ``cross-city``).
+    """Coverage and mean RSS per city and the cross-city average (study ``cross-city``),
+    with the best fixed deployment flown within the limits marked on the coverage panel
+    where ``benchmarks/perfect_information.py --out`` has run.
 
     Returns
     -------
@@ -21,4 +44,14 @@ def make_cross_city(artifacts: Path, out_dir: Path) -> list[Path]:
     frame = read_episodes(artifacts, "cross-city", ["coverage", "mean_rss_dbm"])
     fig = city_bar_panels(frame, ["coverage", "mean_rss_dbm"],
                           "Cross-city evaluation (policies trained in Raleigh)", average=True)
+    baseline = _baseline(artifacts, list(dict.fromkeys(frame["city"])))
+    if baseline is not None:
+        ax = fig.axes[0]
+        for i, value in enumerate(baseline):
+            ax.hlines(value, i - 0.45, i + 0.45, colors="#111111", linestyles="--",
+                      linewidth=1.1, zorder=5)
+        # Labelled on the first line itself: the method legend above holds bars only.
+        ax.annotate(_BASELINE_LABEL, (-0.45, baseline[0]), xytext=(0, 3),
+                    textcoords="offset points", fontsize="small", va="bottom")
+        ax.set_ylim(top=max(ax.get_ylim()[1], max(baseline) + 12))
     return savefig(fig, out_dir, "cross_city")
