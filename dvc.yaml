@@ -1,6 +1,8 @@
-# `dvc repro` regenerates every table and figure of the paper from OSM data (or local OSM
-# files, or existing scenes: pipeline/run.yaml). Every stage is one `sparsepilot` command
-# and lists exactly the parameters it reads.
+# `dvc repro` regenerates every table and figure of the paper from the shared Sionna scenes
+# (or OSM data, or local OSM files: pipeline/run.yaml). Every stage is one `sparsepilot`
+# command or benchmark script; it lists the parameter sections it reads, from params.yaml and
+# from the profile (which names every section), and exactly the package code its command
+# imports (tests/test_dvc_deps.py), so that a change reruns what depends on it and no more.
 vars:
   - pipeline/run.yaml
   # The city list and the training city have one source, the parameters: the cities
