@@ -115,7 +115,8 @@ def test_a_profile_value_is_a_dvc_parameter(project):
         changed = set(json.loads(_run(["dvc", "status", "--json"], project)))
     finally:
         profile.write_text(original)
-    assert diff["pipeline/profiles/quick.yaml"]["sac.total_steps"] == {"old": 1000, "new": 999}
+    shown = diff["pipeline/profiles/quick.yaml"]["sac.total_steps"]
+    assert (shown["old"], shown["new"]) == (1000, 999)
     stages = {name.split("@")[0] for name in changed}
     assert "train" in stages and not stages & {"fetch", "scene", "radiomap"}, stages
 
