@@ -367,8 +367,14 @@ def _timings(artifacts: Path) -> list[str]:
     for method in layout.trained_methods():
         for seed, m in _models(artifacts, method):
             s = m["summary"]
+            resumed = s.get("resumed_from_step", 0)
+            rate = (f"{s['steps_per_second']:.1f} steps/s" if s.get("steps_per_second")
+                    else "no step left to train")
+            note = (f"{s['steps']} steps, {rate}" if not resumed else
+                    f"resumed at step {resumed:,} of {s['steps']:,}: this time and "
+                    f"{rate} are the rest's")
             lines.append(f"| train {method} (seed {seed}) | {s['seconds'] / 60:.1f} min | "
-                         f"{s['steps']} steps, {s['steps_per_second']:.1f} steps/s |")
+                         f"{note} |")
     for study in layout.studies():
         m = _manifest(layout.eval(study))
         if m and "seconds" in m["summary"]:

@@ -93,6 +93,7 @@ def test_a_killed_training_resumes_where_it_stopped(town, tiny, maps, uninterrup
         resumed = _train(town, tiny, maps, checkpoint_dir=tmp_path, seen=seen)
     assert seen == list(range(151, STEPS + 1))
     _assert_same(resumed, uninterrupted)
+    assert (resumed[1].resumed_from_step, uninterrupted[1].resumed_from_step) == (150, 0)
     assert len(resumed[1].episodes) == STEPS // tiny.episode.horizon
     assert resumed[1].updates["step"].tolist() == list(range(102, STEPS + 1))
     # A finished training leaves its final state: a rerun returns it without training.
@@ -101,6 +102,7 @@ def test_a_killed_training_resumes_where_it_stopped(town, tiny, maps, uninterrup
     again = _train(town, tiny, maps, checkpoint_dir=tmp_path, seen=seen)
     assert seen == []
     _assert_same(again, uninterrupted)
+    assert again[1].resumed_from_step == STEPS
 
 
 def test_a_checkpoint_of_other_inputs_is_not_resumed(town, tiny, maps, uninterrupted,

@@ -205,6 +205,18 @@ def test_the_best_fixed_deployment_stands_in_the_cross_city_table(artifacts):
                for x in lines)
 
 
+def test_a_resumed_training_says_its_time_is_the_rests(artifacts):
+    write(artifacts, "cross-city", methods(CLEAR))
+    write_model(artifacts, "sparsepilot", 0)
+    manifest = artifacts / "models" / "sparsepilot" / "seed-0" / "manifest.json"
+    data = json.loads(manifest.read_text())
+    data["summary"] |= {"resumed_from_step": 14_000, "seconds": 90.0, "steps_per_second": 66.7}
+    manifest.write_text(json.dumps(data))
+    line = next(x for x in report(artifacts).splitlines()
+                if x.startswith("| train sparsepilot (seed 0)"))
+    assert "resumed at step 14,000 of 200,000" in line and "1.5 min" in line
+
+
 def test_one_training_seed(artifacts):
     write(artifacts, "cross-city", methods(CLEAR, seeds=(0,)))
     write_model(artifacts, "sparsepilot", 0)

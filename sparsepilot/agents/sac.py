@@ -120,6 +120,9 @@ class TrainingCurves:
 
     episodes: pd.DataFrame  # step, episode_reward, coverage, measurements
     updates: pd.DataFrame  # step, actor_loss, critic_loss, ent_coef
+    #: The steps a checkpoint held when this call began (0: trained from the start), so
+    #: that the time the call took is not read as the whole training's.
+    resumed_from_step: int = 0
 
 
 class _ReplayableReset(gym.Wrapper):
@@ -249,7 +252,7 @@ def train_sac(env, sac: SACParams, seed: int, steps: int | None = None,
                     reset_num_timesteps=done == 0)
     updates = pd.DataFrame(recorder.updates).drop_duplicates("step") if recorder.updates \
         else pd.DataFrame(columns=_UPDATE_COLUMNS)
-    return model, TrainingCurves(pd.DataFrame(recorder.episodes), updates)
+    return model, TrainingCurves(pd.DataFrame(recorder.episodes), updates, done)
 
 
 # --- checkpoints -----------------------------------------------------------------------------

@@ -62,8 +62,9 @@ class _Trained:
     model: bytes  # model.zip
     episodes: pd.DataFrame
     updates: pd.DataFrame
-    seconds: float
+    seconds: float  # this call's, from resumed_from_step on
     radio_maps_fetched: int
+    resumed_from_step: int
 
 
 def _train(job: _Job, inputs: _Inputs,
@@ -76,7 +77,8 @@ def _train(job: _Job, inputs: _Inputs,
     buffer = io.BytesIO()
     model.save(buffer)
     return _Trained(buffer.getvalue(), curves.episodes, curves.updates,
-                    time.perf_counter() - start, env.radio_maps_fetched)
+                    time.perf_counter() - start, env.radio_maps_fetched,
+                    curves.resumed_from_step)
 
 
 def _write(layout: ArtifactLayout, job: _Job, city: str, scene: SceneArtifact,
@@ -85,8 +87,11 @@ def _write(layout: ArtifactLayout, job: _Job, city: str, scene: SceneArtifact,
         (tmp / MODEL_FILE).write_bytes(trained.model)
         trained.episodes.to_csv(tmp / "episodes.csv", index=False)
         trained.updates.to_csv(tmp / "updates.csv", index=False)
+        trained_here = job.steps - trained.resumed_from_step
         summary = {"steps": job.steps, "seconds": round(trained.seconds, 1),
-                   "steps_per_second": round(job.steps / trained.seconds, 1),
+                   "resumed_from_step": trained.resumed_from_step,
+                   "steps_per_second": (round(trained_here / trained.seconds, 1)
+                                        if trained_here else None),
                    "episodes": len(trained.episodes),
                    "final_mean_reward_last_20": float(
                        trained.episodes["episode_reward"].tail(20).mean())
