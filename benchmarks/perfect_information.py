@@ -351,9 +351,10 @@ def write_tables(out, episodes: pd.DataFrame, placements: pd.DataFrame, args,
                             "coverage_mean": [by_city[k].mean() for k in keys],
                             "coverage_std": [by_city[k].std(ddof=1) if len(by_city) > 1
                                              else 0.0 for k in keys]})
-    lines = [f"Coverage [%] over {episodes.groupby('city').size().iloc[0]} evaluation "
-             f"episodes per city (95 % interval over episodes), fixed deployments optimised "
-             f"on {args.train_episodes} other episodes (seeds from {args.train_seed}).", "",
+    lines = [f"Coverage [%], the mean over {episodes.groupby('city').size().iloc[0]} "
+             f"evaluation episodes per city (their 95 % intervals: summary.csv) and over the "
+             f"cities ± the std across them; fixed deployments optimised on "
+             f"{args.train_episodes} other episodes (seeds from {args.train_seed}).", "",
              "| deployment | " + " | ".join(by_city.index) + " | average |",
              "| --- |" + " --- |" * (len(by_city) + 1)]
     for key in keys:
