@@ -38,6 +38,7 @@ _FIGURES = [  # file stem, caption
     ("fairness", "Jain's fairness and load variance"),
     ("fidelity", "Twin fidelity: coverage per method against the radio map's fidelity"),
     ("theory", "The paper's theory (Lemma 1, Lemma 2, Theorem 1) measured on rollouts"),
+    ("belief_value", "The value of the belief per configuration"),
 ]
 NOT_RUN = "not run"
 # Weakest last: a reversed part sinks a claim, a part that could not be tested leaves it
@@ -384,11 +385,11 @@ def _timings(artifacts: Path) -> list[str]:
     return lines
 
 
-def _theory(artifacts: Path) -> list[str]:
-    """The theory study's own tables (``benchmarks/theory_study.py``), as it wrote them."""
-    path = ArtifactLayout(artifacts).eval("theory") / "table.md"
+def _own_table(artifacts: Path, folder: str, what: str, command: str) -> list[str]:
+    """A study's own Markdown table (``eval/<folder>/table.md``), as its script wrote it."""
+    path = ArtifactLayout(artifacts).eval(folder) / "table.md"
     if not path.is_file():
-        return [f"The theory study has not run (`{eval_command('theory')}`)."]
+        return [f"The {what} has not run (`{command}`)."]
     return path.read_text(encoding="utf-8").rstrip().splitlines()
 
 
@@ -513,7 +514,22 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         "",
         "## The paper's theory, measured (issue 15)",
         "",
-        *_theory(artifacts),
+        *_own_table(artifacts, "theory", "theory study", eval_command("theory")),
+        "",
+        "## What a belief can be worth (issue 15)",
+        "",
+        "The value of perfect information: the best blind deployments and the per-episode "
+        "oracles, in every evaluated city (DVC stage `perfect-information`).",
+        "",
+        *_own_table(artifacts, "perfect-information", "perfect-information stage",
+                    "python benchmarks/perfect_information.py --out "
+                    "artifacts/eval/perfect-information"),
+        "",
+        "The value of the belief: SparsePilot against its twin trained and evaluated without "
+        "reports, per configuration (DVC stages `belief-value`, `belief-value-summary`).",
+        "",
+        *_own_table(artifacts, "belief-value-summary", "belief-value study",
+                    eval_command("belief-value-summary")),
         "",
         "## Figures",
         "",

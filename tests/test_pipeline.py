@@ -93,7 +93,8 @@ def test_metrics_and_plots_are_declared(project):
     shown = _run(["dvc", "metrics", "show"], project)
     assert "cross-city/metrics.json" in shown
     plots = _run(["dvc", "plots", "show", "--json"], project)
-    for name in ("cross_city", "training_reward", "training_losses", "horizon", "budget", "robustness"):
+    for name in ("cross_city", "training_reward", "training_losses", "horizon", "budget",
+                 "robustness"):
         assert name in plots, name
 
 

@@ -198,7 +198,10 @@ def test_the_best_fixed_deployment_stands_in_the_cross_city_table(artifacts):
     pd.DataFrame({"deployment": ["static", "fixed_flown", "oracle_reach"],
                   "coverage_mean": [25.0, 86.25, 97.5], "coverage_std": [4.0, 1.5, 0.5]}
                  ).to_csv(folder / "average.csv", index=False)
+    (folder / "table.md").write_text("| deployment | raleigh |\n| --- | --- |\n| x | 1 |\n")
     lines = report(artifacts).splitlines()
+    section = "\n".join(lines[lines.index("## What a belief can be worth (issue 15)"):])
+    assert "| x | 1 |" in section and "The belief-value study has not run" in section
     fixed = next(x for x in lines if "best fixed deployment, flown within the limits" in x)
     assert [c.strip(" |") for c in fixed.split(" | ")[1:3]] == ["–", "86.25 ± 1.50"]
     assert any("per-episode oracle within the limits" in x and "97.50 ± 0.50" in x
