@@ -175,7 +175,7 @@ def sweep(args, params, layout) -> None:
           f"{args.repeats} (one warm-up call each); GPU: "
           + ("Sionna RT on the CUDA variant" if cuda else
              "no CUDA device on this machine, row left empty"))
-    print(f"{'samples':>11} {'ours CPU':>9} {'Sionna CPU':>11} {'ours/Sionna':>12} "
+    print(f"{'samples':>11} {'ours CPU':>9} {'Sionna CPU':>11} {'time ours/Sionna':>17} "
           f"{'Sionna GPU':>11}")
     for samples in (100_000, 1_000_000, 10_000_000):
         radio = dataclasses.replace(params.radio, samples_per_tx=samples)
@@ -199,7 +199,7 @@ def sweep(args, params, layout) -> None:
             finally:
                 mi.set_variant(cpu_variant)
         print(f"{samples:11,d} {rates['ours']:9.2f} {rates['sionna']:11.2f} "
-              f"{rates['sionna'] / rates['ours']:11.2f}x {gpu:>11}", flush=True)
+              f"{rates['sionna'] / rates['ours']:16.2f}x {gpu:>11}", flush=True)
 
 
 def full(args, params, layout) -> None:
