@@ -22,10 +22,13 @@ next; within a block each engine pays for its own.
     python benchmarks/bench_engines.py [--shared ../shared] [--seeds 10] [--samples 1e7]
     python benchmarks/bench_engines.py --paper-only [--repeats 7] [--threads N] [--converged]
     python benchmarks/bench_engines.py --sweep [--repeats 5]
+        [--sionna-variant llvm_ad_mono_polarized | cuda_ad_mono_polarized]
 
-``--sweep`` gives maps per second at 100k, 1M and 10M samples (Raleigh, 120 m): ours and
-Sionna RT on the CPU, and Sionna RT on a GPU where Dr.Jit finds a CUDA device (issue 16,
-section 4); without one that column stays empty and says so.
+``--sweep`` gives maps per second at 100k, 1M and 10M samples (Raleigh, 120 m), ours on
+the CPU and Sionna RT's on Mitsuba's ``--sionna-variant`` (the CPU by default; on a GPU
+machine run it again with ``cuda_ad_mono_polarized`` for Sionna on the GPU, issue 16,
+section 4). Sionna RT takes the GPU whenever one exists unless a variant is set before it
+is imported, so every mode here sets one first.
 """
 
 from __future__ import annotations
@@ -154,29 +157,20 @@ def paper_only(args, params, layout) -> None:
           "(target <= 0.7x).")
 
 
-def _cuda_available() -> bool:
-    import drjit as dr
-
-    return bool(dr.has_backend(dr.JitBackend.CUDA))
-
-
 def sweep(args, params, layout) -> None:
-    """Maps per second at 100k, 1M and 10M samples, Raleigh, UAV at 120 m: ours and Sionna
-    RT on this CPU and, where Dr.Jit finds a CUDA device, Sionna RT on the GPU (its
-    ``cuda_ad_mono_polarized`` variant); both CPU engines alternate in the same run."""
+    """Maps per second at 100k, 1M and 10M samples, Raleigh, UAV at 120 m: ours on this CPU
+    and Sionna RT in the Mitsuba variant chosen before it was imported (``--sionna-variant``:
+    ``llvm_ad_mono_polarized``, the CPU, by default; ``cuda_ad_mono_polarized`` on a GPU).
+    Each engine is timed in its own block per sample count."""
     check_sionna()
     import mitsuba as mi
 
     scene = read_scene(layout.scene("raleigh"))
     geometry = geometry_from_scene(scene)
     tx = uav_transmitter((*POSITION_XY, 120.0), params.radio)
-    cuda = _cuda_available()
-    print("paper maps per second, Raleigh, UAV at 120 m, median of "
-          f"{args.repeats} (one warm-up call each); GPU: "
-          + ("Sionna RT on the CUDA variant" if cuda else
-             "no CUDA device on this machine, row left empty"))
-    print(f"{'samples':>11} {'ours CPU':>9} {'Sionna CPU':>11} {'time ours/Sionna':>17} "
-          f"{'Sionna GPU':>11}")
+    print(f"paper maps per second, Raleigh, UAV at 120 m, median of {args.repeats} (one "
+          f"warm-up call each); ours on the CPU, Sionna RT on Mitsuba's {mi.variant()}")
+    print(f"{'samples':>11} {'ours':>9} {'Sionna':>9} {'time ours/Sionna':>17}")
     for samples in (100_000, 1_000_000, 10_000_000):
         radio = dataclasses.replace(params.radio, samples_per_tx=samples)
         grid = grid_for(scene.half_size_m, radio)
@@ -186,20 +180,8 @@ def sweep(args, params, layout) -> None:
             solver(geometry, tx, grid, args.seed)
             rates[name] = 1.0 / _median_seconds(
                 lambda s=solver, g=grid: s(geometry, tx, g, args.seed), args.repeats)
-        gpu = "—"
-        if cuda:
-            cpu_variant = mi.variant()
-            mi.set_variant("cuda_ad_mono_polarized")
-            try:
-                on_gpu = SionnaSolver(radio, "paper")
-                on_gpu(geometry, tx, grid, args.seed)
-                seconds = _median_seconds(lambda s=on_gpu, g=grid: s(geometry, tx, g, args.seed),
-                                          args.repeats)
-                gpu = f"{1.0 / seconds:.2f}"
-            finally:
-                mi.set_variant(cpu_variant)
-        print(f"{samples:11,d} {rates['ours']:9.2f} {rates['sionna']:11.2f} "
-              f"{rates['sionna'] / rates['ours']:16.2f}x {gpu:>11}", flush=True)
+        print(f"{samples:11,d} {rates['ours']:9.2f} {rates['sionna']:9.2f} "
+              f"{rates['sionna'] / rates['ours']:16.2f}x", flush=True)
 
 
 def full(args, params, layout) -> None:
@@ -231,12 +213,19 @@ def main() -> None:
     parser.add_argument("--converged", action="store_true",
                         help="with --paper-only: also time our converged map (s/map)")
     parser.add_argument("--sweep", action="store_true",
-                        help="maps per second at 100k, 1M and 10M samples (Raleigh, 120 m): "
-                             "ours and Sionna on the CPU, Sionna on a GPU where one is found")
+                        help="maps per second at 100k, 1M and 10M samples (Raleigh, 120 m), "
+                             "ours and Sionna's")
+    parser.add_argument("--sionna-variant", default="llvm_ad_mono_polarized",
+                        help="the Mitsuba variant Sionna RT runs on, set before it is "
+                             "imported (cuda_ad_mono_polarized: the GPU)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=None,
                         help="our tracing threads (sets SPARSEPILOT_RAY_THREADS)")
     args = parser.parse_args()
+    import mitsuba as mi
+
+    # Sionna RT takes the GPU whenever one exists unless a variant is set before its import.
+    mi.set_variant(args.sionna_variant)
     if args.threads is not None:
         os.environ["SPARSEPILOT_RAY_THREADS"] = str(args.threads)
     params = load_params()

@@ -41,12 +41,14 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import re
+import shutil
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
+from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.cities import load_registry
 from sparsepilot.config import load_params
 from sparsepilot.propagation.geometry import geometry_from_scene
@@ -56,26 +58,27 @@ from sparsepilot.propagation.sionna_engine import SionnaSolver, check_sionna
 from sparsepilot.propagation.solver import EmbreeSolver
 from sparsepilot.propagation.stage import grid_for, uav_transmitter
 from sparsepilot.scene.export import read_scene
-from sparsepilot.scene.stage import ArtifactLayout, import_scene
+from sparsepilot.scene.stage import import_scene
 
 CITY = "raleigh"
 POSITIONS = ((37.0, -52.0, 60.0), (37.0, -52.0, 120.0), (37.0, -52.0, 200.0))
 ORIGINAL_THICKNESS_M = 0.1  # what Sionna RT gives a material of the shared XML
 
 
-def _variant_xml(scene_xml: Path, folder: Path, name: str, *, thickness: float | None = None,
+def _variant_xml(scene_xml: Path, scene_params, name: str, *, thickness: float | None = None,
                  concrete: bool = False) -> Path:
     """A copy of our scene XML (beside its meshes) with every slab ``thickness`` [m] and/or
-    every building surface ITU concrete."""
+    every building surface ITU concrete (``scene.building_thickness_m`` thick)."""
     text = scene_xml.read_text(encoding="utf-8")
     if thickness is not None:
         text = re.sub(r'(<float name="thickness" value=")[^"]*(")', rf"\g<1>{thickness}\g<2>",
                       text)
     if concrete:
-        text = re.sub(r'<ref id="mat-itu_(?!medium_dry_ground)[a-z_]+"',
-                      '<ref id="mat-itu_concrete"', text)
+        ground = scene_params.ground_material.removeprefix("itu_")
+        text = re.sub(rf'<ref id="mat-itu_(?!{ground}")[a-z_]+"', '<ref id="mat-itu_concrete"',
+                      text)
         if 'id="mat-itu_concrete"' not in text.split("<shape", 1)[0]:
-            slab = thickness if thickness is not None else 0.2
+            slab = thickness if thickness is not None else scene_params.building_thickness_m
             text = text.replace("<shape", '<bsdf type="itu-radio-material" id="mat-itu_concrete">'
                                 '<string name="type" value="concrete"/><float name="thickness" '
                                 f'value="{slab}"/></bsdf>\n  <shape', 1)
@@ -109,16 +112,17 @@ def _figures(radio_map: RadioMap, reference: RadioMap, threshold: float) -> dict
 def _wedges(args, radio, geometry, grid, threshold: float) -> None:
     tx = uav_transmitter(POSITIONS[0], radio)
     ours = EmbreeSolver(radio, "converged")(geometry, tx, grid, 0)
-    weak = ours.reached & (ours.rss_dbm < -100.0) & ~ours.indoor
+    outdoor = ~ours.indoor
+    weak = ours.reached & (ours.rss_dbm < -100.0) & outdoor
     print(f"Raleigh, all concrete, UAV at {POSITIONS[0]}; our converged map reaches "
-          f"{weak.mean():.1%} of cells at < -100 dBm\n")
+          f"{weak.sum() / outdoor.sum():.1%} of outdoor cells at < -100 dBm\n")
     print(f"{'Sionna samples':>15} {'reached':>8} {'ours alone':>11} {'its dBm':>8} "
           f"{'of ours < -100 dBm, Sionna reaches':>36}")
     for samples in args.wedge_samples:
         sionna = SionnaSolver(dataclasses.replace(radio, samples_per_tx=int(samples)), "paper")
         radio_map = sionna(geometry, tx, grid, 0)
         f = _figures(ours, radio_map, threshold)
-        print(f"{samples:15,.0f} {radio_map.reached[~ours.indoor].mean():8.1%} "
+        print(f"{samples:15,.0f} {radio_map.reached[outdoor].mean():8.1%} "
               f"{f['alone']:11.1%} {f['alone_dbm']:8.1f} "
               f"{(radio_map.reached & weak).sum() / max(weak.sum(), 1):36.1%}", flush=True)
 
@@ -138,18 +142,25 @@ def main() -> None:
     params = load_params()
     radio = dataclasses.replace(params.radio, antenna_pattern="iso")
     threshold = params.coverage.threshold_dbm
-    layout = ArtifactLayout(Path(tempfile.mkdtemp()))
+    scratch = Path(tempfile.mkdtemp(prefix="converged-gap-"))
+    try:
+        _run(args, params, radio, ArtifactLayout(scratch), threshold)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _run(args, params, radio, layout: ArtifactLayout, threshold: float) -> None:
     place = load_registry()[CITY]
     original_xml = args.shared / "scenes" / place.scene.folder / place.scene.xml
     import_scene(place, params.scene, layout, original_xml)
     scene = read_scene(layout.scene(CITY))
     ours = geometry_from_scene(scene)
     xml = Path(ours.scene_xml)
-    thin = _variant_geometry(ours, _variant_xml(xml, xml.parent, "thin",
+    thin = _variant_geometry(ours, _variant_xml(xml, params.scene, "thin",
                                                 thickness=ORIGINAL_THICKNESS_M),
                              "thin", thickness=ORIGINAL_THICKNESS_M)
-    concrete = _variant_geometry(ours, _variant_xml(xml, xml.parent, "concrete", concrete=True),
-                                 "concrete", concrete=True)
+    concrete = _variant_geometry(ours, _variant_xml(xml, params.scene, "concrete",
+                                                    concrete=True), "concrete", concrete=True)
     original = dataclasses.replace(ours, scene_xml=str(original_xml.resolve()),
                                    content_hash=f"{ours.content_hash}-original")
     grid = grid_for(scene.half_size_m, radio)

@@ -2,13 +2,15 @@
 projection to 4 and 16 Ray nodes from the measured tasks (issue 16 targets).
 
 A stage's wall time is the time between its outputs being written and the previous
-stage's (DVC runs one stage at a time; ``dvc.lock`` lists the stages, the outputs'
-manifests carry the time they were written); the first stage starts at ``--start`` (the
-driver's first timestamp). The projection schedules each stage's tasks, longest first, on
-nodes of ``--workers`` workers, stage after stage: a training stage's tasks are its seeds
-(each model's own measured time); an evaluation stage's are its shards (city x method x
-variant x training seed), each taken as the stage's time x workers / shards, which assumes
-the shards were balanced on the workers that ran them; any other stage is one task.
+stage's (DVC runs one stage at a time; ``dvc.lock`` lists the stages; an output's time is
+its manifest's ``created``, else its newest file's modification time); the first stage
+starts at ``--start`` (the driver's first timestamp), and a stage written before it (not
+rerun) is left out. The projection schedules each stage's tasks, longest first, on nodes
+of ``--workers`` workers, stage after stage: a training stage's tasks are its seeds (each
+model's own measured time, a resumed one's scaled up to the whole training from the rest's
+rate, and marked); an evaluation stage's are its shards (city x method x variant x
+training seed), each taken as the stage's time x workers / shards, which assumes the
+shards were balanced on the workers that ran them; any other stage is one task.
 
     python benchmarks/full_run_times.py --artifacts ../run/artifacts --lock ../run/dvc.lock
         --start 2026-12-15T07:52:00Z [--workers 2]
@@ -30,8 +32,12 @@ NODES = (1, 4, 16)
 
 
 def _written(path: Path) -> float | None:
-    """When a stage's output was written [s since the epoch]: its manifest's, else its own."""
+    """When a stage's output was written [s since the epoch]: its manifest's ``created``,
+    else its newest file's modification time."""
     if path.is_dir() and (path / MANIFEST).is_file():
+        created = json.loads((path / MANIFEST).read_text()).get("created")
+        if created:
+            return datetime.fromisoformat(created.replace("Z", "+00:00")).timestamp()
         return (path / MANIFEST).stat().st_mtime
     if path.is_dir():
         files = [f.stat().st_mtime for f in path.rglob("*") if f.is_file()]
@@ -42,8 +48,12 @@ def _written(path: Path) -> float | None:
 def _tasks(stage: str, outs: list[Path], seconds: float, workers: int) -> list[float]:
     """The stage's tasks [s] (see the module's docstring)."""
     if stage.startswith("train@"):
-        models = [json.loads((d / MANIFEST).read_text())["summary"]["seconds"]
-                  for d in sorted(outs[0].glob("seed-*")) if (d / MANIFEST).is_file()]
+        models = []
+        for folder in sorted(outs[0].glob("seed-*")):
+            if (folder / MANIFEST).is_file():
+                s = json.loads((folder / MANIFEST).read_text())["summary"]
+                rest = s["steps"] - s.get("resumed_from_step", 0)
+                models.append(s["seconds"] * s["steps"] / rest if rest else 0.0)
         return models or [seconds]
     if stage.startswith("eval@") and (outs[0] / MANIFEST).is_file():
         manifest = json.loads((outs[0] / MANIFEST).read_text())
@@ -66,13 +76,14 @@ def main() -> None:
     root = args.lock.resolve().parent
     lock = yaml.safe_load(args.lock.read_text())["stages"]
     done = []
+    start = datetime.fromisoformat(args.start.replace("Z", "+00:00")).timestamp()
     for stage, entry in lock.items():
         outs = [root / o["path"] for o in entry.get("outs", [])]
         times = [t for t in (_written(o) for o in outs) if t is not None]
-        if times:
+        if times and max(times) >= start:
             done.append((max(times), stage, outs))
     done.sort()
-    previous = datetime.fromisoformat(args.start.replace("Z", "+00:00")).timestamp()
+    previous = start
     totals = dict.fromkeys(NODES, 0.0)
     print(f"{'stage':34} {'wall':>9} {'tasks':>6} "
           + " ".join(f"{f'{k} node(s)':>11}" for k in NODES))
@@ -82,6 +93,10 @@ def main() -> None:
         previous = written
         wall += seconds
         tasks = _tasks(stage, outs, seconds, args.workers)
+        resumed = stage.startswith("train@") and any(
+            json.loads((f / MANIFEST).read_text())["summary"].get("resumed_from_step")
+            for f in outs[0].glob("seed-*") if (f / MANIFEST).is_file())
+        stage += " (resumed)" if resumed else ""
         spans = {k: makespan(tasks, k * args.workers) for k in NODES}
         for k in NODES:
             totals[k] += spans[k]

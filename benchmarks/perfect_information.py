@@ -46,8 +46,8 @@ buys, oracle - oracle (reachable) what the movement limits cost. The reachable p
 are checked by flying them: each UAV is driven to its position within the limits for T
 steps in the environment itself, whose final coverage must equal the one computed here.
 
-Candidates: the UAV lattice's points at ``--lattice-xy`` m horizontally (default 50 m, the
-environment's own map lattice ``radio.uav_lattice_xy_m``: every map a UAV can be served)
+Candidates: the UAV lattice's points at ``--lattice-xy`` m horizontally (default the
+environment's own map lattice ``radio.uav_lattice_xy_m``, 50 m: every map a UAV can be served)
 over the whole region, and at the lattice's altitudes (``--lattice-z``, default
 ``radio.uav_lattice_z_m`` = 20 m: 60..220 m) inside ``episode.uav_z_range_m``; positions
 inside a footprint below its roof plus the safety margin (invalid placements, penalised by
@@ -61,12 +61,14 @@ With ``--out DIR`` (the DVC stage ``perfect-information``: ``artifacts/eval/
 perfect-information``) the per-episode coverages are also written, for the report's
 cross-city table, where the best fixed deployment flown within the limits is the baseline
 the paper lacks: ``episodes.csv`` (one row per city and evaluation episode, a column per
-deployment above), ``summary.csv`` (per city and deployment: the mean and its 95 %
-interval over episodes), ``average.csv`` (per deployment, the mean over the cities and its
-spread), ``placements.csv`` (the fixed sets, per city), ``table.md`` and a manifest.
+deployment of :data:`DEPLOYMENTS`, its coverage as a share), ``summary.csv`` (per city
+and deployment: its name, the mean coverage [%] and its 95 % interval over episodes),
+``average.csv`` (per deployment: its name, the mean over the cities [%] and the std
+across them, NaN for one city), ``placements.csv`` (the fixed sets, per city),
+``table.md`` and a manifest (the scenes' hashes and the run time).
 
     nice -n 10 python benchmarks/perfect_information.py [--city raleigh ...]
-        [--episodes 20] [--train-episodes 100] [--train-seed 5000] [--lattice-xy 50]
+        [--episodes 20] [--train-episodes 100] [--train-seed 5000] [--lattice-xy M]
         [--lattice-z 20] [--fidelity paper|converged] [--profile NAME]
         [--exact [--time-limit 120]] [--out DIR]
 
@@ -313,7 +315,7 @@ def run_city(city: str, args, params) -> tuple[pd.DataFrame, pd.DataFrame]:
     print(f"  run time {time.perf_counter() - start:.0f} s; maps read {maps['maps']} "
           f"(of which computed, not in the memo: {maps['computed']})")
     episodes = pd.DataFrame({"city": city, "seed": [ep.seed for ep in evaluation],
-                             **{k: v for k, v in r.items() if not k.startswith("flown_")}})
+                             **{k: r[k] for k in DEPLOYMENTS if k in r}})
     placements = pd.DataFrame(
         [{"city": city, "placement": name, "uav": i, "x_m": x, "y_m": y, "z_m": z}
          for name, placement in (("fixed", fixed), ("fixed_reach", fixed_reach))
@@ -335,22 +337,21 @@ DEPLOYMENTS = {"bs": "BSs alone", "static": "Static (the start)",
                "oracle": "per-episode oracle, limits ignored (perfect information)"}
 
 
-def write_tables(out, episodes: pd.DataFrame, placements: pd.DataFrame, args,
-                 params) -> None:
+def write_tables(out, episodes: pd.DataFrame, placements: pd.DataFrame, args, params,
+                 scenes: dict[str, str], seconds: float) -> None:
     """The tables of ``--out``, written into place at once (only the driver writes)."""
     keys = [k for k in DEPLOYMENTS if k in episodes]
     rows = []
     for (city, key), values in episodes.melt(["city", "seed"], keys).groupby(
             ["city", "variable"], sort=False)["value"]:
         i = t_interval(values.to_numpy() * 100)
-        rows.append({"city": city, "deployment": key, "coverage_mean": i.mean,
-                     "coverage_low": i.low, "coverage_high": i.high})
+        rows.append({"city": city, "deployment": key, "name": DEPLOYMENTS[key],
+                     "coverage_mean": i.mean, "coverage_low": i.low, "coverage_high": i.high})
     summary = pd.DataFrame(rows)
     by_city = summary.pivot(index="city", columns="deployment", values="coverage_mean")
-    average = pd.DataFrame({"deployment": keys,
+    average = pd.DataFrame({"deployment": keys, "name": [DEPLOYMENTS[k] for k in keys],
                             "coverage_mean": [by_city[k].mean() for k in keys],
-                            "coverage_std": [by_city[k].std(ddof=1) if len(by_city) > 1
-                                             else 0.0 for k in keys]})
+                            "coverage_std": [by_city[k].std(ddof=1) for k in keys]})
     lines = [f"Coverage [%], the mean over {episodes.groupby('city').size().iloc[0]} "
              f"evaluation episodes per city (their 95 % intervals: summary.csv) and over the "
              f"cities ± the std across them; fixed deployments optimised on "
@@ -360,8 +361,9 @@ def write_tables(out, episodes: pd.DataFrame, placements: pd.DataFrame, args,
     for key in keys:
         cells = [f"{by_city.loc[c, key]:.1f}" for c in by_city.index]
         mean = average.set_index("deployment").loc[key]
+        spread = "" if np.isnan(mean.coverage_std) else f" ± {mean.coverage_std:.1f}"
         lines.append(f"| {DEPLOYMENTS[key]} | " + " | ".join(cells)
-                     + f" | {mean.coverage_mean:.1f} ± {mean.coverage_std:.1f} |")
+                     + f" | {mean.coverage_mean:.1f}{spread} |")
     with atomic_directory(out) as tmp:
         episodes.to_csv(tmp / "episodes.csv", index=False)
         summary.to_csv(tmp / "summary.csv", index=False)
@@ -369,14 +371,15 @@ def write_tables(out, episodes: pd.DataFrame, placements: pd.DataFrame, args,
         placements.to_csv(tmp / "placements.csv", index=False)
         (tmp / "table.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
         write_manifest(tmp, stage="perfect-information",
-                       inputs={"cities": sorted(episodes["city"].unique())},
+                       inputs={"cities": sorted(episodes["city"].unique()), "scenes": scenes},
                        params={"episode": dataclasses.asdict(params.episode),
                                "radio": dataclasses.asdict(params.radio),
                                "coverage": dataclasses.asdict(params.coverage),
                                "eval": dataclasses.asdict(params.eval)},
                        summary={"train_episodes": args.train_episodes,
                                 "train_seed": args.train_seed,
-                                "lattice_m": [args.lattice_xy, args.lattice_z]})
+                                "lattice_m": [args.lattice_xy, args.lattice_z],
+                                "seconds": round(seconds, 1)})
 
 
 def main() -> None:
@@ -410,10 +413,15 @@ def main() -> None:
     args.episodes = args.episodes or params.eval.episodes
     args.lattice_xy = args.lattice_xy or params.radio.uav_lattice_xy_m
     args.lattice_z = args.lattice_z or params.radio.uav_lattice_z_m
-    results = [run_city(city, args, params) for city in (args.city or params.eval.cities)]
+    start = time.perf_counter()
+    cities = args.city or params.eval.cities
+    results = [run_city(city, args, params) for city in cities]
     if args.out:
+        layout = ArtifactLayout(args.artifacts)
+        scenes = {c: read_scene(layout.require_scene(c)).content_hash for c in cities}
         write_tables(args.out, pd.concat([e for e, _ in results], ignore_index=True),
-                     pd.concat([p for _, p in results], ignore_index=True), args, params)
+                     pd.concat([p for _, p in results], ignore_index=True), args, params,
+                     scenes, time.perf_counter() - start)
 
 
 if __name__ == "__main__":

@@ -81,7 +81,8 @@ def main() -> None:
     layout = ArtifactLayout(args.artifacts)
     episodes = args.episodes or params.eval.episodes
     seeds = [params.eval.seed + e for e in range(episodes)]
-    print(f"{args.method}, {args.city}; logs of the {args.study} study")
+    print(f"{args.city}: every method's logs of the {args.study} study (for comparison), "
+          f"then {args.method} rolled out")
     print(f"{'run':44} {'z [m]':>6} {'pair [m]':>9} {'centre [m]':>11} {'|a|':>5}  "
           f"coverage after each step [%]")
     for path in sorted(layout.logs(args.study).glob(f"{args.city}__*.mcap")):

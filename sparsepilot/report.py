@@ -161,10 +161,10 @@ def _ordering(frame: pd.DataFrame | None, study: str, methods: list[str], metric
                             for a, b in zip(methods, methods[1:])])
 
 
-#: Rows of the perfect-information stage beside the methods: the baseline the paper lacks
-#: (what five UAVs spread well buy without any information) and the most information buys.
-_DEPLOYMENTS = {"fixed_flown": "best fixed deployment, flown within the limits (blind)",
-                "oracle_reach": "per-episode oracle within the limits (perfect information)"}
+#: The perfect-information stage's rows beside the methods (its average.csv names them):
+#: the baseline the paper lacks, what five UAVs spread well buy without any information,
+#: and the most information buys.
+_DEPLOYMENTS = ("fixed_flown", "oracle_reach")
 
 
 def _deployments(artifacts: Path) -> list[list[str]]:
@@ -174,9 +174,14 @@ def _deployments(artifacts: Path) -> list[list[str]]:
     if not path.is_file():
         return []
     table = pd.read_csv(path).set_index("deployment")
-    return [[f"cross-city coverage, {name} [%]", "–",
-             f"{table.loc[key, 'coverage_mean']:.2f} ± {table.loc[key, 'coverage_std']:.2f}"]
-            for key, name in _DEPLOYMENTS.items() if key in table.index]
+    rows = []
+    for key in _DEPLOYMENTS:
+        if key in table.index:
+            row = table.loc[key]
+            spread = "" if pd.isna(row["coverage_std"]) else f" ± {row['coverage_std']:.2f}"
+            rows.append([f"cross-city coverage, {row['name']} [%]", "–",
+                         f"{row['coverage_mean']:.2f}{spread}"])
+    return rows
 
 
 def _headline(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], list[Check]]:
@@ -369,11 +374,14 @@ def _timings(artifacts: Path) -> list[str]:
         for seed, m in _models(artifacts, method):
             s = m["summary"]
             resumed = s.get("resumed_from_step", 0)
-            rate = (f"{s['steps_per_second']:.1f} steps/s" if s.get("steps_per_second")
-                    else "no step left to train")
-            note = (f"{s['steps']} steps, {rate}" if not resumed else
-                    f"resumed at step {resumed:,} of {s['steps']:,}: this time and "
-                    f"{rate} are the rest's")
+            rate = f"{s['steps_per_second']:.1f} steps/s" if s.get("steps_per_second") else ""
+            if not resumed:
+                note = f"{s['steps']:,} steps, {rate}"
+            elif resumed >= s["steps"]:
+                note = f"{s['steps']:,} steps, read back from its final checkpoint"
+            else:
+                note = (f"resumed at step {resumed:,} of {s['steps']:,}: this time and "
+                        f"{rate} are the rest's")
             lines.append(f"| train {method} (seed {seed}) | {s['seconds'] / 60:.1f} min | "
                          f"{note} |")
     for study in layout.studies():
@@ -404,8 +412,9 @@ def previous_values(markdown: str) -> tuple[str, dict[str, str]]:
     Returns
     -------
     label, values
-        When and how it was made (its date and setting, from its first paragraph) and its
-        "ours" column by quantity. A report without a headline table gives no values.
+        The date it was generated on (from its first paragraph; "an earlier run" where it
+        gives none) and its "ours" column by quantity. A report without a headline table
+        gives no values.
     """
     head = markdown.split("## ", 1)[0]
     date = re.search(r"\((\d{4}-\d{2}-\d{2}),", head)
@@ -490,9 +499,8 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         "Our twin is not the authors' (their meshes, user layouts and BS sites are "
         "unpublished), so absolute numbers differ; SPEC section 7 asks for the shape."
         + ("" if previous is None else
-           f" The last column is the report committed on {previous[0]}, before the paper's "
-           f"Algorithm 1 loop and the training seeds (one seed, the old loop; std across "
-           f"cities only)."),
+           f" The last column is the earlier report's (`--previous`, generated on "
+           f"{previous[0]}; README: what it was run with), so that what changed shows."),
         "",
         *_table(rows, previous),
         "",

@@ -32,16 +32,11 @@ def _module_file(name: str) -> Path | None:
     return path.with_suffix(".py") if path.with_suffix(".py").is_file() else None
 
 
-def _package_of(path: Path) -> list[str]:
-    parts = list(path.relative_to(REPO).with_suffix("").parts)
-    return parts if path.name == "__init__.py" else parts[:-1]
-
-
 def _imports(path: Path) -> set[str]:
+    """Every ``sparsepilot`` module ``path`` imports, anywhere in it (a ``TYPE_CHECKING``
+    import included: the closure may hold a module too many, never one too few)."""
     out: set[str] = set()
-    package = _package_of(path)
-    if package and package[-1] == "__init__":
-        package = package[:-1]
+    package = list(path.relative_to(REPO).with_suffix("").parts)[:-1]
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.Import):
             out |= {a.name for a in node.names if a.name.startswith("sparsepilot")}

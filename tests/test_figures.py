@@ -170,11 +170,13 @@ def test_cross_city_marks_the_best_fixed_deployment(synthetic, tmp_path):
     folder.mkdir(parents=True)
     pd.DataFrame({"city": ["raleigh", "boston"] * 2,
                   "deployment": ["fixed_flown"] * 2 + ["oracle"] * 2,
+                  "name": ["best fixed deployment, flown (blind)"] * 2 + ["oracle"] * 2,
                   "coverage_mean": [88.3, 84.2, 98.4, 97.6]}
                  ).to_csv(folder / "summary.csv", index=False)
     with_line = make_cross_city(artifacts, tmp_path / "with")[1].read_bytes()
     assert with_line != without  # drawn where the stage has run, and only there
-    (folder / "summary.csv").write_text("city,deployment,coverage_mean\nraleigh,fixed_flown,88\n")
+    (folder / "summary.csv").write_text("city,deployment,name,coverage_mean\n"
+                                        "raleigh,fixed_flown,fixed,88\n")
     assert make_cross_city(artifacts, tmp_path / "partial")[1].read_bytes() == without
 
 

@@ -47,9 +47,10 @@ def project(tmp_path_factory) -> Path:
     (root / "pipeline" / "run.yaml").write_text(yaml.safe_dump(run))
     # The cities built are eval.cities of params.yaml (dvc.yaml reads them there).
     params_file = root / "pipeline" / "params.yaml"
-    params_file.write_text(params_file.read_text().replace(
-        "cities: [raleigh, atlanta, boston, chicago, los_angeles, san_francisco, seattle]",
-        "cities: [raleigh, boston]"))
+    text = params_file.read_text()
+    seven = "cities: [raleigh, atlanta, boston, chicago, los_angeles, san_francisco, seattle]"
+    assert seven in text, "eval.cities of params.yaml changed: update this test"
+    params_file.write_text(text.replace(seven, "cities: [raleigh, boston]"))
     for args in (["git", "init", "-q"], ["git", "add", "-A"],
                  ["git", "-c", "user.name=ci", "-c", "user.email=ci@example.org", "commit",
                   "-qm", "pipeline test"]):

@@ -185,7 +185,7 @@ def test_previous_values_stand_beside_todays(artifacts):
                              previous=("2026-12-12", old))
     greedy = next(x for x in md.splitlines() if x.startswith("| cross-city coverage, Greedy"))
     assert greedy.rstrip(" |").endswith("| 9.99")
-    assert "previously (2026-12-12)" in md and "committed on 2026-12-12" in md
+    assert "previously (2026-12-12)" in md and "generated on 2026-12-12" in md
     assert label == datetime.now(UTC).strftime("%Y-%m-%d")
     assert previous_values("# a report without its table\n") == ("an earlier run", {})
 
@@ -196,6 +196,8 @@ def test_the_best_fixed_deployment_stands_in_the_cross_city_table(artifacts):
     folder = artifacts / "eval" / "perfect-information"
     folder.mkdir(parents=True)
     pd.DataFrame({"deployment": ["static", "fixed_flown", "oracle_reach"],
+                  "name": ["Static", "best fixed deployment, flown within the limits (blind)",
+                           "per-episode oracle, reachable (perfect information)"],
                   "coverage_mean": [25.0, 86.25, 97.5], "coverage_std": [4.0, 1.5, 0.5]}
                  ).to_csv(folder / "average.csv", index=False)
     (folder / "table.md").write_text("| deployment | raleigh |\n| --- | --- |\n| x | 1 |\n")
@@ -204,8 +206,7 @@ def test_the_best_fixed_deployment_stands_in_the_cross_city_table(artifacts):
     assert "| x | 1 |" in section and "The belief-value study has not run" in section
     fixed = next(x for x in lines if "best fixed deployment, flown within the limits" in x)
     assert [c.strip(" |") for c in fixed.split(" | ")[1:3]] == ["–", "86.25 ± 1.50"]
-    assert any("per-episode oracle within the limits" in x and "97.50 ± 0.50" in x
-               for x in lines)
+    assert any("per-episode oracle, reachable" in x and "97.50 ± 0.50" in x for x in lines)
 
 
 def test_a_resumed_training_says_its_time_is_the_rests(artifacts):

@@ -1,6 +1,8 @@
 # A first run in minutes: short training, few episodes, coarse sweeps, cheaper radio maps
 # (30k samples, a 200 m x 40 m UAV lattice). Numbers from this profile show that the pipeline
-# works end to end, not what the paper reports.
+# works end to end, not what the paper reports. Under `dvc repro` the scenes and maps of
+# every city of params.yaml's eval.cities are still built (dvc.yaml reads the list there);
+# this profile evaluates two of them.
 # Every section is listed (empty where params.yaml's values hold): DVC reads each stage's
 # sections from the profile (see full.yaml).
 scene: {}

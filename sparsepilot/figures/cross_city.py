@@ -11,23 +11,24 @@ from .style import city_bar_panels, read_episodes, savefig, styled
 
 __all__ = ["make_cross_city"]
 
-#: The perfect-information stage's deployment drawn over the bars: the baseline the paper
-#: lacks, what five UAVs spread well buy knowing nothing about the episode.
-_BASELINE, _BASELINE_LABEL = "fixed_flown", "best fixed deployment, flown (blind)"
+#: The perfect-information stage's deployment drawn over the bars (its summary.csv names
+#: it): the baseline the paper lacks, what five UAVs spread well buy knowing nothing.
+_BASELINE = "fixed_flown"
 
 
-def _baseline(artifacts: Path, cities: list[str]) -> list[float] | None:
-    """Its coverage [%] per city and averaged over them, in the figure's group order;
-    ``None`` where the stage has not run for every city."""
+def _baseline(artifacts: Path, cities: list[str]) -> tuple[str, list[float]] | None:
+    """Its name and its coverage [%] per city and averaged over them, in the figure's group
+    order; ``None`` where the stage has not run for every city."""
     folder = ArtifactLayout(artifacts).eval("perfect-information")
     if not (folder / "summary.csv").is_file():
         return None
     summary = pd.read_csv(folder / "summary.csv")
-    by_city = summary[summary["deployment"] == _BASELINE].set_index("city")["coverage_mean"]
-    if not set(cities) <= set(by_city.index):
+    rows = summary[summary["deployment"] == _BASELINE].set_index("city")
+    if not set(cities) <= set(rows.index):
         return None
-    values = [float(by_city[c]) for c in cities]
-    return values + ([sum(values) / len(values)] if len(cities) > 1 else [])
+    values = [float(rows.loc[c, "coverage_mean"]) for c in cities]
+    return (str(rows["name"].iloc[0]),
+            values + ([sum(values) / len(values)] if len(cities) > 1 else []))
 
 
 @styled
@@ -44,14 +45,15 @@ def make_cross_city(artifacts: Path, out_dir: Path) -> list[Path]:
     frame = read_episodes(artifacts, "cross-city", ["coverage", "mean_rss_dbm"])
     fig = city_bar_panels(frame, ["coverage", "mean_rss_dbm"],
                           "Cross-city evaluation (policies trained in Raleigh)", average=True)
-    baseline = _baseline(artifacts, list(dict.fromkeys(frame["city"])))
-    if baseline is not None:
+    found = _baseline(artifacts, list(dict.fromkeys(frame["city"])))
+    if found is not None:
+        label, baseline = found
         ax = fig.axes[0]
         for i, value in enumerate(baseline):
             ax.hlines(value, i - 0.45, i + 0.45, colors="#111111", linestyles="--",
                       linewidth=1.1, zorder=5)
         # Labelled on the first line itself: the method legend above holds bars only.
-        ax.annotate(_BASELINE_LABEL, (-0.45, baseline[0]), xytext=(0, 3),
+        ax.annotate(label, (-0.45, baseline[0]), xytext=(0, 3),
                     textcoords="offset points", fontsize="small", va="bottom")
         ax.set_ylim(top=max(ax.get_ylim()[1], max(baseline) + 12))
     return savefig(fig, out_dir, "cross_city")
