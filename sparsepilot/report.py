@@ -388,8 +388,12 @@ def _timings(artifacts: Path) -> list[str]:
         m = _manifest(layout.eval(study))
         if m and "seconds" in m["summary"]:
             s = m["summary"]
-            lines.append(f"| eval {study} | {s['seconds'] / 60:.1f} min | {s['episodes']} "
-                         f"episodes, {len(s['cities'])} cities, {s.get('jobs', 1)} job(s) |")
+            cities = s.get("cities", m.get("inputs", {}).get("cities", []))
+            workers = s.get("executor", {}).get("workers", 1)
+            notes = ([f"{s['episodes']} episodes"] if "episodes" in s else []) + [
+                f"{len(cities)} cities", f"{workers} worker{'s' * (workers != 1)}"]
+            lines.append(f"| eval {study} | {s['seconds'] / 60:.1f} min | "
+                         f"{', '.join(notes)} |")
     return lines
 
 

@@ -201,7 +201,11 @@ def test_the_best_fixed_deployment_stands_in_the_cross_city_table(artifacts):
                   "coverage_mean": [25.0, 86.25, 97.5], "coverage_std": [4.0, 1.5, 0.5]}
                  ).to_csv(folder / "average.csv", index=False)
     (folder / "table.md").write_text("| deployment | raleigh |\n| --- | --- |\n| x | 1 |\n")
+    manifest = {"inputs": {"cities": ["raleigh", "boston"]},
+                "summary": {"seconds": 300.0}}
+    (folder / "manifest.json").write_text(json.dumps(manifest))
     lines = report(artifacts).splitlines()
+    assert "| eval perfect-information | 5.0 min | 2 cities, 1 worker |" in lines
     section = "\n".join(lines[lines.index("## What a belief can be worth (issue 15)"):])
     assert "| x | 1 |" in section and "The belief-value study has not run" in section
     fixed = next(x for x in lines if "best fixed deployment, flown within the limits" in x)
