@@ -3,7 +3,7 @@ projection to 4 and 16 Ray nodes from the measured tasks (issue 16 targets).
 
 A stage's wall time is the time between its outputs being written and the previous
 stage's (DVC runs one stage at a time; ``dvc.lock`` lists the stages; an output's time is
-its manifest's ``created``, else its newest file's modification time); the first stage
+its manifest's modification time, else its newest file's); the first stage
 starts at ``--start`` (the driver's first timestamp), and a stage written before it (not
 rerun) is left out. The projection schedules each stage's tasks, longest first, on nodes
 of ``--workers`` workers, stage after stage: a training stage's tasks are its seeds (each
@@ -32,12 +32,9 @@ NODES = (1, 4, 16)
 
 
 def _written(path: Path) -> float | None:
-    """When a stage's output was written [s since the epoch]: its manifest's ``created``,
-    else its newest file's modification time."""
+    """When a stage's output was written [s since the epoch]: its manifest's modification
+    time, else its newest file's."""
     if path.is_dir() and (path / MANIFEST).is_file():
-        created = json.loads((path / MANIFEST).read_text()).get("created")
-        if created:
-            return datetime.fromisoformat(created.replace("Z", "+00:00")).timestamp()
         return (path / MANIFEST).stat().st_mtime
     if path.is_dir():
         files = [f.stat().st_mtime for f in path.rglob("*") if f.is_file()]

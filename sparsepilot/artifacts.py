@@ -34,7 +34,6 @@ import uuid
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, BinaryIO
 
@@ -54,7 +53,9 @@ EPISODES_FILE = "episodes.parquet"
 _SCRIPT_STUDIES = {"theory": "python benchmarks/theory_study.py",
                    "belief-evidence": "python benchmarks/belief_evidence.py",
                    "belief-value": "python benchmarks/belief_value.py --config default",
-                   "belief-value-summary": "python benchmarks/belief_value.py --summarise"}
+                   "belief-value-summary": "python benchmarks/belief_value.py --summarise",
+                   "perfect-information": "python benchmarks/perfect_information.py --out "
+                                          "artifacts/eval/perfect-information"}
 
 
 def train_command(method: str, seed: int | None = None) -> str:
@@ -343,7 +344,10 @@ def write_manifest(directory: Path, *, stage: str, inputs: dict[str, Any],
                    params: dict[str, Any], summary: dict[str, Any]) -> dict[str, Any]:
     """Write ``manifest.json`` for the files already in ``directory``.
 
-    Only ``created`` varies between two runs on the same inputs.
+    It holds no time of day, so that a stage whose outputs are themselves deterministic
+    (a scene, its BS maps) rebuilds byte for byte: DVC then sees the same hash and reruns
+    nothing after it, e.g. on a machine that pulled the trained models but rebuilt the
+    scenes. Timings (``summary["seconds"]``) belong only to stages whose outputs vary anyway.
     """
     from . import __version__
 
@@ -352,7 +356,6 @@ def write_manifest(directory: Path, *, stage: str, inputs: dict[str, Any],
     manifest = {
         "stage": stage,
         "package_version": __version__,
-        "created": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "inputs": inputs,
         "params": params,
         "summary": summary,

@@ -534,8 +534,7 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         "oracles, in every evaluated city (DVC stage `perfect-information`).",
         "",
         *_own_table(artifacts, "perfect-information", "perfect-information stage",
-                    "python benchmarks/perfect_information.py --out "
-                    "artifacts/eval/perfect-information"),
+                    eval_command("perfect-information")),
         "",
         "The value of the belief: SparsePilot against its twin trained and evaluated without "
         "reports, per configuration (DVC stages `belief-value`, `belief-value-summary`).",

@@ -57,7 +57,7 @@ def test_manifest_records_version_and_is_canonical(tmp_path):
         write_manifest(tmp, stage="s", inputs={"b": 1, "a": 2}, params={}, summary={})
     text = (tmp_path / "a" / "manifest.json").read_text()
     data = json.loads(text)
-    assert data["package_version"] and data["created"].endswith("Z")
+    assert data["package_version"] and "created" not in data  # no time of day
     assert list(data["inputs"]) == ["a", "b"]  # sorted keys: equal content, equal bytes
 
 

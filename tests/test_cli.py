@@ -98,13 +98,8 @@ def test_rebuild_is_byte_identical(tmp_path, osm):
     a, b = tmp_path / "a" / "scenes" / "town", tmp_path / "b" / "scenes" / "town"
     files = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
     assert files == sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
-    for rel in files:
-        if rel.name == "manifest.json":
-            ma, mb = (json.loads((d / rel).read_text()) for d in (a, b))
-            ma.pop("created"), mb.pop("created")
-            assert ma == mb
-        else:
-            assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
+    for rel in files:  # the manifest too: DVC must see the same hash
+        assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
 
 
 def test_show_and_list(tmp_path, osm):

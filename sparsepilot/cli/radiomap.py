@@ -75,7 +75,7 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
                 table.add_row(mode, name, f"{row['coverage_share']:.1%}",
                               f"{row.get('reached_share', float('nan')):.1%}"
                               if "reached_share" in row else "",
-                              f"{row['seconds']:.2f}" if "seconds" in row else "",
+                              f"{row['seconds']:.2f}" if row.get("seconds") is not None else "",
                               "yes" if row.get("cached") else "")
         console.print(table)
         if uav_lattice:

@@ -198,7 +198,9 @@ class RadioMapCache:
         record_path = self._record_path(entry.key, entry.metadata["fidelity"])
         data_path = record_path.with_suffix(f".{digest[:16]}.bin")
         atomic_write_bytes(data_path, entry.data)
+        # No timing in the record: the BS maps' folder is a stage output that must rebuild
+        # byte for byte (see artifacts.write_manifest).
         record = {"key": entry.key, "file": data_path.name, "sha256": digest,
                   "layout": entry.layout, "transmitter": entry.transmitter,
-                  "metadata": entry.metadata}
+                  "metadata": {k: v for k, v in entry.metadata.items() if k != "seconds"}}
         atomic_write_bytes(record_path, json_bytes(record))

@@ -96,7 +96,7 @@ def build_bs_maps(scene_dir: Path, cache_dir: Path, radio: RadioParams,
             maps.append(radio_map)
             rows[tx.name] = {"coverage_share": round(radio_map.coverage_share(
                 coverage.threshold_dbm), 4), "reached_share": round(float(
-                    radio_map.reached.mean()), 4), "seconds": radio_map.metadata["seconds"],
+                    radio_map.reached.mean()), 4), "seconds": radio_map.metadata.get("seconds"),
                 "cached": bool(radio_map.metadata.get("cached", False))}
         best = np.max([m.rss_dbm for m in maps], axis=0)
         outdoor = ~maps[0].indoor
