@@ -1,26 +1,27 @@
-"""The full profile's run time per stage, from a finished (or partial) `dvc repro`, and the
-projection to 4 and 16 Ray nodes from the measured tasks (issue 16 targets).
+"""The full profile's run time per stage, from the timestamped logs of a `dvc repro`
+(``benchmarks/repro_timed.sh``; one log per sitting, in order, where the run was cut short
+and resumed), and the projection to 4 and 16 Ray nodes from the measured tasks (issue 16
+targets).
 
-A stage's wall time is the time between its outputs being written and the previous
-stage's (DVC runs one stage at a time; ``dvc.lock`` lists the stages; an output's time is
-its manifest's modification time, else its newest file's); the first stage
-starts at ``--start`` (the driver's first timestamp), and a stage written before it (not
-rerun) is left out. The projection schedules each stage's tasks, longest first, on nodes
-of ``--workers`` workers, stage after stage: a training stage's tasks are its seeds (each
-model's own measured time, a resumed one's scaled up to the whole training from the rest's
-rate, and marked); an evaluation stage's are its shards (city x method x variant x
-training seed), each taken as the stage's time x workers / shards, which assumes the
-shards were balanced on the workers that ran them; any other stage is one task.
+A stage's wall time runs from DVC's "Running stage" line to its next "Updating lock file"
+line; a stage cut short and run again later counts every sitting's time (and is marked).
+The projection schedules each stage's tasks, longest first, on nodes of ``--workers``
+workers, stage after stage: a training stage's tasks are its seeds (each model's own
+measured time, from its manifest; a resumed one's scaled up to the whole training from the
+rest's rate, and marked); an evaluation stage's are its shards (city x method x variant x
+training seed), each taken as the stage's time x workers / shards, which assumes the shards
+were balanced on the workers that ran them; any other stage is one task.
 
-    python benchmarks/full_run_times.py --artifacts ../run/artifacts --lock ../run/dvc.lock
-        --start 2026-12-15T07:52:00Z [--workers 2]
+    python benchmarks/full_run_times.py pipeline/run-logs/*.log [--artifacts artifacts]
+        [--lock dvc.lock] [--workers 2]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-from datetime import UTC, datetime
+import re
+from datetime import datetime
 from pathlib import Path
 
 import yaml
@@ -29,17 +30,36 @@ from bench_executor import makespan
 from sparsepilot.artifacts import MANIFEST
 
 NODES = (1, 4, 16)
+_LINE = re.compile(r"^(\S+Z) (.*)$")
+_RUNNING = re.compile(r"Running stage '([^']+)'")
 
 
-def _written(path: Path) -> float | None:
-    """When a stage's output was written [s since the epoch]: its manifest's modification
-    time, else its newest file's."""
-    if path.is_dir() and (path / MANIFEST).is_file():
-        return (path / MANIFEST).stat().st_mtime
-    if path.is_dir():
-        files = [f.stat().st_mtime for f in path.rglob("*") if f.is_file()]
-        return max(files) if files else None
-    return path.stat().st_mtime if path.exists() else None
+def stage_seconds(lines: list[str]) -> dict[str, tuple[float, int]]:
+    """Each finished stage's wall time [s] and the number of sittings it ran in, from the
+    logs' lines in order (a new "driver start" ends a sitting)."""
+    finished: dict[str, float] = {}
+    sittings: dict[str, int] = {}
+    cut_short: dict[str, float] = {}  # time spent in sittings that ended mid-stage
+    running: tuple[str, float] | None = None
+    last = 0.0
+    for line in lines:
+        match = _LINE.match(line)
+        if not match:
+            continue
+        when = datetime.fromisoformat(match[1].replace("Z", "+00:00")).timestamp()
+        text = match[2]
+        started = _RUNNING.search(text)
+        if running is not None and (started or text == "driver start"):
+            cut_short[running[0]] = cut_short.get(running[0], 0.0) + last - running[1]
+            running = None
+        if started:
+            running = (started[1], when)
+            sittings[started[1]] = sittings.get(started[1], 0) + 1
+        elif text.startswith("Updating lock file") and running is not None:
+            finished[running[0]] = cut_short.pop(running[0], 0.0) + when - running[1]
+            running = None
+        last = when
+    return {stage: (seconds, sittings[stage]) for stage, seconds in finished.items()}
 
 
 def _tasks(stage: str, outs: list[Path], seconds: float, workers: int) -> list[float]:
@@ -64,47 +84,35 @@ def _tasks(stage: str, outs: list[Path], seconds: float, workers: int) -> list[f
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
-    parser.add_argument("--lock", type=Path, default=Path("dvc.lock"))
-    parser.add_argument("--start", required=True,
-                        help="when the run began, ISO 8601 (the driver's first timestamp)")
+    parser.add_argument("logs", type=Path, nargs="+",
+                        help="the timestamped logs of benchmarks/repro_timed.sh, in order")
+    parser.add_argument("--lock", type=Path, default=Path("dvc.lock"),
+                        help="the run's lock file (its stages' outputs, beside it)")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     root = args.lock.resolve().parent
     lock = yaml.safe_load(args.lock.read_text())["stages"]
-    done = []
-    start = datetime.fromisoformat(args.start.replace("Z", "+00:00")).timestamp()
-    for stage, entry in lock.items():
-        outs = [root / o["path"] for o in entry.get("outs", [])]
-        times = [t for t in (_written(o) for o in outs) if t is not None]
-        if times and max(times) >= start:
-            done.append((max(times), stage, outs))
-    done.sort()
-    previous = start
+    lines = [line for log in args.logs for line in log.read_text().splitlines()]
+    stages = stage_seconds(lines)
     totals = dict.fromkeys(NODES, 0.0)
-    print(f"{'stage':34} {'wall':>9} {'tasks':>6} "
+    print(f"{'stage':40} {'wall':>9} {'tasks':>6} "
           + " ".join(f"{f'{k} node(s)':>11}" for k in NODES))
     wall = 0.0
-    for written, stage, outs in done:
-        seconds = written - previous
-        previous = written
+    for stage, (seconds, sittings) in stages.items():
         wall += seconds
-        tasks = _tasks(stage, outs, seconds, args.workers)
-        resumed = stage.startswith("train@") and any(
-            json.loads((f / MANIFEST).read_text())["summary"].get("resumed_from_step")
-            for f in outs[0].glob("seed-*") if (f / MANIFEST).is_file())
-        stage += " (resumed)" if resumed else ""
+        outs = [root / out["path"] for out in lock.get(stage, {}).get("outs", [])]
+        tasks = _tasks(stage, outs, seconds, args.workers) if outs else [seconds]
         spans = {k: makespan(tasks, k * args.workers) for k in NODES}
         for k in NODES:
             totals[k] += spans[k]
-        print(f"{stage:34} {seconds / 60:7.1f} m {len(tasks):>6} "
+        label = stage + (f" ({sittings} sittings)" if sittings > 1 else "")
+        print(f"{label:40} {seconds / 60:7.1f} m {len(tasks):>6} "
               + " ".join(f"{spans[k] / 60:9.1f} m" for k in NODES))
-    print(f"{'total (' + str(len(done)) + ' stages)':34} {wall / 3600:7.2f} h {'':>6} "
+    print(f"{'total (' + str(len(stages)) + ' stages)':40} {wall / 3600:7.2f} h {'':>6} "
           + " ".join(f"{totals[k] / 3600:9.2f} h" for k in NODES))
-    print(f"\nmeasured here with {args.workers} local workers; the node columns schedule the "
+    print(f"\nmeasured with {args.workers} local workers; the node columns schedule the "
           f"same tasks on nodes of {args.workers} workers (1 node: the tasks packed as a "
-          f"perfect local run would, so it can be below the measured wall time); run at "
-          f"{datetime.now(UTC):%Y-%m-%dT%H:%MZ}")
+          f"perfect local run would, so it can be below the measured wall time)")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# `dvc repro`, target by target, every output line timestamped (UTC), each target pushed
+# to the DVC remote when it is done: the run that made the committed dvc.lock. A run cut
+# short (a session's end) resumes where it stopped: DVC skips what its lock holds, a
+# training resumes from its newest checkpoint, and `dvc pull` restores pushed targets on a
+# fresh clone. `benchmarks/full_run_times.py` reads the log for each stage's wall time.
+#
+#   benchmarks/repro_timed.sh > run.log 2>&1          # every target of dvc.yaml, in order
+#   TARGETS="train@sparsepilot eval@cross-city" benchmarks/repro_timed.sh > run.log 2>&1
+set -uo pipefail
+cd "$(dirname "$0")/.."
+TARGETS=${TARGETS:-"train@sparsepilot train@sparsepilot-random train@raw-sac eval@cross-city
+table eval@horizon eval@motivation eval@budget eval@robustness theory perfect-information
+belief-value belief-value-summary eval@fidelity figures report"}
+stamp() { while IFS= read -r line; do printf '%s %s\n' "$(date -u +%FT%TZ)" "$line"; done; }
+{
+  echo "driver start"
+  for target in $TARGETS; do
+    echo "target $target"
+    dvc repro "$target" 2>&1 || { echo "FAILED $target"; exit 1; }
+    echo "done $target"
+    dvc push "$target" 2>&1 | tail -1
+  done
+  dvc repro 2>&1 && echo "all done"
+} | stamp

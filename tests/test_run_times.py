@@ -1,0 +1,31 @@
+"""The wall times of a `dvc repro` read from its timestamped logs
+(``benchmarks/full_run_times.py``), across sittings cut short."""
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from full_run_times import stage_seconds  # noqa: E402
+
+
+def _log(*entries: tuple[str, str]) -> list[str]:
+    return [f"2026-12-21T{clock}Z {text}" for clock, text in entries]
+
+
+def test_a_stage_runs_from_its_start_to_its_lock_update():
+    lines = _log(("10:00:00", "driver start"), ("10:00:05", "Running stage 'scene@a':"),
+                 ("10:00:20", "Updating lock file 'dvc.lock'"),
+                 ("10:00:21", "Stage 'scene@b' didn't change, skipping"),
+                 ("10:00:22", "Updating lock file 'dvc.lock'"),
+                 ("10:00:30", "Running stage 'train@x':"), ("10:10:30", "step 100"),
+                 ("10:12:30", "Updating lock file 'dvc.lock'"))
+    assert stage_seconds(lines) == {"scene@a": (15.0, 1), "train@x": (720.0, 1)}
+
+
+def test_a_stage_cut_short_counts_every_sitting():
+    first = _log(("10:00:00", "driver start"), ("10:00:00", "Running stage 'train@x':"),
+                 ("10:40:00", "step 12000"))  # the sitting ends here
+    second = _log(("12:00:00", "driver start"), ("12:00:10", "Running stage 'train@x':"),
+                  ("12:20:10", "Updating lock file 'dvc.lock'"),
+                  ("12:20:15", "Running stage 'eval@y':"))  # cut short, never finished
+    assert stage_seconds(first + second) == {"train@x": (3600.0, 2)}
