@@ -8,7 +8,7 @@ studies: [cross-city, motivation, horizon, budget, robustness, fidelity]
 tables: [probing, fairness]         # studies read from the cross-city episodes
 # The belief-value study's configurations (pipeline/profiles/belief-value-<name>.yaml;
 # default: none over the profile), each trained for two seeds of sac.seeds.
-belief_value: [default, one-hotspot, uniform, two-hotspots, paper-1m]
+belief_value: [default, one-hotspot, uniform, two-hotspots, paper-1m, scattered-start]
 # Where scenes come from: osm (download with osmnx, online), local (OSM files: add
 # "--osm-dir DIR" to args) or scene (existing Sionna scenes: "--scene-dir DIR"). The
 # committed dvc.lock came from the shared Sionna scenes, offline; a user without them sets
