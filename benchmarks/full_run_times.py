@@ -8,11 +8,11 @@ line; a stage cut short and run again later counts every sitting's time (and is 
 The projection schedules each stage's tasks, longest first, on nodes of ``--workers``
 workers, stage after stage: a training stage's tasks are its seeds (each model's own
 measured time, from its manifest; a resumed one's scaled up to the whole training from the
-rest's rate, and marked); an evaluation stage's are its shards (city x method x variant x
+rest's rate); an evaluation stage's are its shards (city x method x variant x
 training seed), each taken as the stage's time x workers / shards, which assumes the shards
 were balanced on the workers that ran them; any other stage is one task.
 
-    python benchmarks/full_run_times.py pipeline/run-logs/*.log [--artifacts artifacts]
+    python benchmarks/full_run_times.py pipeline/run-logs/*.log
         [--lock dvc.lock] [--workers 2]
 """
 

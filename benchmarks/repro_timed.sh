@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # `dvc repro`, target by target, every output line timestamped (UTC), each target pushed
-# to the DVC remote when it is done: the run that made the committed dvc.lock. A run cut
-# short (a session's end) resumes where it stopped: DVC skips what its lock holds, a
-# training resumes from its newest checkpoint, and `dvc pull` restores pushed targets on a
-# fresh clone. `benchmarks/full_run_times.py` reads the log for each stage's wall time.
+# to the default DVC remote when it is done, where one is set: the run that made the
+# committed dvc.lock. A run cut short resumes where it stopped: DVC skips what its lock
+# holds, a training resumes from its newest checkpoint, and `dvc pull` restores pushed
+# targets on another machine. `benchmarks/full_run_times.py` reads the log for each stage's wall time.
 #
 #   benchmarks/repro_timed.sh > run.log 2>&1          # every target of dvc.yaml, in order
 #   TARGETS="train@sparsepilot eval@cross-city" benchmarks/repro_timed.sh > run.log 2>&1
@@ -19,7 +19,7 @@ stamp() { while IFS= read -r line; do printf '%s %s\n' "$(date -u +%FT%TZ)" "$li
     echo "target $target"
     dvc repro "$target" 2>&1 || { echo "FAILED $target"; exit 1; }
     echo "done $target"
-    dvc push "$target" 2>&1 | tail -1
+    if dvc remote default >/dev/null 2>&1; then dvc push "$target" 2>&1 | tail -1; fi
   done
   dvc repro 2>&1 && echo "all done"
 } | stamp
