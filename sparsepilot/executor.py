@@ -31,6 +31,7 @@ import os
 import signal
 import sys
 import threading
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -88,10 +89,24 @@ def _call(fn: Callable[[Any, Any], Any], name: str, task: Any, shared: Any,
 _WORKER_SHARED: Any = None
 
 
-def _init_worker(shared: Any) -> None:
+def _init_worker(shared: Any, driver_pid: int) -> None:
     global _WORKER_SHARED
     _WORKER_SHARED = shared
     _one_thread()
+    _exit_with_driver(driver_pid)
+
+
+def _exit_with_driver(driver_pid: int, every_s: float = 1.0) -> None:
+    """End this worker when its driver is gone. A driver killed outright (SIGKILL, a
+    session's end) cannot shut its pool down, and its workers would go on computing for
+    nobody, holding the CPUs a rerun needs; the pool's own check notices only between
+    tasks, and a training task lasts minutes. Polling the parent id works on every POSIX
+    system, unlike Linux's parent-death signal, which follows the thread that spawned."""
+    def watch() -> None:
+        while os.getppid() == driver_pid:
+            time.sleep(every_s)
+        os._exit(1)
+    threading.Thread(target=watch, name="driver-watch", daemon=True).start()
 
 
 def _call_in_worker(fn, name, task, fault):
@@ -219,7 +234,8 @@ class ProcessExecutor:
             todo = [i for i in range(len(tasks)) if i not in results]
             workers = 1 if isolate else min(self.jobs, len(todo))
             pool = ProcessPoolExecutor(workers, mp_context=context,
-                                       initializer=_init_worker, initargs=(shared,))
+                                       initializer=_init_worker,
+                                       initargs=(shared, os.getpid()))
             broken: list[int] = []
             try:
                 futures = {}

@@ -5,6 +5,11 @@ from __future__ import annotations
 
 import json
 import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -28,10 +33,13 @@ def square_plus(task: int, shared: dict) -> dict:
 
 
 def slow_square(task: int, shared: dict) -> dict:
-    import time
-
     time.sleep(0.5)
     return square_plus(task, shared)
+
+
+def sleeps_after_writing_its_pid(task: str, shared: dict) -> None:
+    Path(task).write_text(str(os.getpid()))
+    time.sleep(120)
 
 
 def fails_on_three(task: int, shared: dict) -> int:
@@ -85,6 +93,46 @@ def test_process_workers_are_other_processes():
     results = ProcessExecutor(2).map(slow_square, TASKS, names=NAMES, shared=SHARED)
     pids = {r["pid"] for r in results}
     assert os.getpid() not in pids and len(pids) == 2
+
+
+def _running(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except FileNotFoundError:
+        return False
+    return state not in ("Z", "X")
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads process states from /proc")
+def test_workers_end_when_their_driver_is_killed(tmp_path):
+    """A driver killed outright leaves no worker computing for nobody."""
+    pid_file = tmp_path / "worker.pid"
+    driver = subprocess.Popen([sys.executable, "-c", (
+        "import sys; sys.path.insert(0, sys.argv[1]);"
+        "from sparsepilot.executor import ProcessExecutor;"
+        "from test_executor import sleeps_after_writing_its_pid as task;"
+        "ProcessExecutor(1).map(task, [sys.argv[2]], names=['sleeper'])"),
+        str(Path(__file__).parent), str(pid_file)])
+    worker = None
+    try:
+        for _ in range(600):
+            if pid_file.exists() and pid_file.read_text():
+                worker = int(pid_file.read_text())
+                break
+            assert driver.poll() is None, "the driver ended before its task started"
+            time.sleep(0.1)
+        assert worker is not None, "the task never started"
+        driver.kill()
+        driver.wait()
+        for _ in range(300):
+            if not _running(worker):
+                break
+            time.sleep(0.1)
+        assert not _running(worker), f"worker {worker} outlived its killed driver"
+    finally:
+        driver.kill()
+        if worker is not None and _running(worker):
+            os.kill(worker, signal.SIGKILL)
 
 
 def test_a_killed_process_worker_is_retried_with_the_same_result(tmp_path):
