@@ -14,7 +14,7 @@ import pandas as pd
 from ..artifacts import ArtifactLayout, eval_command, run_first
 from .style import add_note, method_color, new_figure, savefig, styled
 
-__all__ = ["make_belief_value"]
+__all__ = ["make_belief_value", "axis_limit_pp"]
 
 #: contrast reference -> (legend label, colour of the method)
 _REFERENCES = {"sparsepilot-noinfo": ("against the policy trained without reports",
@@ -38,22 +38,51 @@ def make_belief_value(artifacts: Path, out_dir: Path) -> list[Path]:
         raise run_first(f"no belief-value table at {path}", eval_command("belief-value-summary"))
     values = pd.read_csv(path)
     configs = list(dict.fromkeys(values["config"]))
+    limit = axis_limit_pp(values)
     fig, axes = new_figure(1, 1, (6.4, 1.2 + 0.55 * len(configs)))
     ax = axes[0, 0]
     offsets = np.linspace(-0.15, 0.15, len(_REFERENCES))
     for offset, (reference, (label, colour)) in zip(offsets, _REFERENCES.items()):
         rows = values[values["reference"] == reference].set_index("config").reindex(configs)
         y = np.arange(len(configs)) + offset
-        ax.errorbar(rows["mean_pp"], y, xerr=[rows["mean_pp"] - rows["low_pp"],
-                                              rows["high_pp"] - rows["mean_pp"]],
+        low, high = rows["low_pp"].clip(-limit, limit), rows["high_pp"].clip(-limit, limit)
+        ax.errorbar(rows["mean_pp"], y, xerr=[rows["mean_pp"] - low, high - rows["mean_pp"]],
                     fmt="o", color=method_color(colour), capsize=3, label=label)
+        # An interval wider than the axis ends in an arrow at the edge, its end printed.
+        for yi, end in zip(y, rows["low_pp"]):
+            if end < -limit:
+                _mark_clipped(ax, -limit, yi, end, method_color(colour))
+        for yi, end in zip(y, rows["high_pp"]):
+            if end > limit:
+                _mark_clipped(ax, limit, yi, end, method_color(colour))
+    ax.set_xlim(-limit, limit)
     ax.axvline(0.0, color="#444444", linewidth=0.8)
     ax.set_yticks(range(len(configs)), [c.replace("-", " ") for c in configs])
     ax.invert_yaxis()
     ax.set_xlabel("SparsePilot's coverage minus the twin's [pp]")
-    ax.legend(loc="best", fontsize=7.5)
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, fontsize=7.5,
+              frameon=False)
     per = values.iloc[0]
     add_note(fig, f"Paired by episode and training seed ({int(per['seeds'])} seeds x "
                   f"{int(per['episodes'])} episodes per configuration); bars: 95 % intervals "
-                  f"of the crossed seeds x episodes design. Right of zero, the belief pays.")
+                  f"of the crossed seeds x episodes design (an arrow: past the axis, its end "
+                  f"printed). Right of zero, the belief pays.")
     return savefig(fig, out_dir, "belief_value")
+
+
+def axis_limit_pp(values: pd.DataFrame) -> float:
+    """Half-width of the figure's axis [pp]: 10 % past the widest interval end that a
+    difference of two coverage shares can reach (|end| <= 100 pp), and at least 5 pp. With
+    two seeds an interval's degrees of freedom can fall below one and its ends far past
+    100 pp; drawn to scale, that one interval would flatten every other."""
+    ends = np.abs(values[["mean_pp", "low_pp", "high_pp"]].to_numpy(float).ravel())
+    reachable = ends[np.isfinite(ends) & (ends <= 100.0)]
+    return max(5.0, 1.1 * float(reachable.max(initial=0.0)))
+
+
+def _mark_clipped(ax, edge: float, y: float, end: float, colour: str) -> None:
+    ax.annotate(f"{end:+.0f}", xy=(edge, y), xytext=(-4 if edge > 0 else 4, 4),
+                textcoords="offset points", ha="right" if edge > 0 else "left",
+                fontsize=7, color=colour)
+    ax.plot([edge], [y], marker=">" if edge > 0 else "<", color=colour, markersize=6,
+            clip_on=False)
