@@ -301,17 +301,6 @@ def test_rss_maps_from_logs(logged, small, tmp_path):
     assert [p.name for p in paths] == ["rss_maps.pdf", "rss_maps.png"]
     assert all(p.stat().st_size > 1000 for p in paths)
 
-
-def test_belief_value_axis_ignores_interval_ends_no_coverage_difference_can_reach():
-    import pandas as pd
-
-    from sparsepilot.figures.belief_value import axis_limit_pp
-
-    values = pd.DataFrame({"mean_pp": [2.0, -8.0], "low_pp": [-228.7, -12.8],
-                           "high_pp": [232.5, 40.0]})
-    assert axis_limit_pp(values) == pytest.approx(44.0)
-    assert axis_limit_pp(values.assign(high_pp=[1.0, 1.0], low_pp=[0.0, -1.0],
-                                       mean_pp=[0.5, 0.0])) == 5.0
     make_rss_maps(logged, tmp_path, params=small, seed=6)
     with pytest.raises(ArtifactError, match="no episode of seed 99"):
         make_rss_maps(logged, tmp_path, params=small, seed=99)
@@ -344,3 +333,15 @@ def test_belief_value_figure_draws_every_configuration(tmp_path):
     paths = make_belief_value(tmp_path, tmp_path / "out")
     assert [p.name for p in paths] == ["belief_value.pdf", "belief_value.png"]
     assert all(p.stat().st_size > 1000 for p in paths)
+
+
+def test_belief_value_axis_ignores_interval_ends_no_coverage_difference_can_reach():
+    import pandas as pd
+
+    from sparsepilot.figures.belief_value import axis_limit_pp
+
+    values = pd.DataFrame({"mean_pp": [2.0, -8.0], "low_pp": [-228.7, -12.8],
+                           "high_pp": [232.5, 40.0]})
+    assert axis_limit_pp(values) == pytest.approx(44.0)
+    assert axis_limit_pp(values.assign(high_pp=[1.0, 1.0], low_pp=[0.0, -1.0],
+                                       mean_pp=[0.5, 0.0])) == 5.0
