@@ -10,7 +10,8 @@ workers, stage after stage: a training stage's tasks are its seeds (each model's
 measured time, from its manifest; a resumed one's scaled up to the whole training from the
 rest's rate); an evaluation stage's are its shards (city x method x variant x
 training seed), each taken as the stage's time x workers / shards, which assumes the shards
-were balanced on the workers that ran them; any other stage is one task.
+were balanced on the workers that ran them; a belief-value configuration's are its
+trainings and its evaluation (its ``timing.json``); any other stage is one task.
 
     python benchmarks/full_run_times.py pipeline/run-logs/*.log
         [--lock dvc.lock] [--workers 2]
@@ -72,6 +73,13 @@ def _tasks(stage: str, outs: list[Path], seconds: float, workers: int) -> list[f
                 rest = s["steps"] - s.get("resumed_from_step", 0)
                 models.append(s["seconds"] * s["steps"] / rest if rest else 0.0)
         return models or [seconds]
+    timing = next((o / "timing.json" for o in outs if (o / "timing.json").is_file()), None)
+    if stage.startswith("belief-value@") and timing is not None:
+        # Its trainings (two seeds of each model, run in parallel) are tasks as a training
+        # stage's are; its short evaluation is one more.
+        record = json.loads(timing.read_text())
+        return [t for runs in record["trainings"].values() for t in runs] + [
+            record["eval_seconds"]]
     if stage.startswith("eval@") and (outs[0] / MANIFEST).is_file():
         manifest = json.loads((outs[0] / MANIFEST).read_text())
         logs = outs[1] if len(outs) > 1 else None

@@ -222,12 +222,15 @@ def _study_run(root, small, executor, tmp_path, name):
                             episodes=2, seed=70, executor=executor)
     tables = {f: (result.directory / f).read_bytes() for f in TABLES}
     memo = copy / "uav-maps" / "town"
-    # An entry: its data file's bytes and its record but the time it took to compute.
+    # An entry: its data file's bytes and its record but the time it took to compute. A
+    # worker killed mid-write leaves its hidden temporary file, which no reader opens.
+    files = sorted(memo.iterdir())
+    assert all(".tmp-" in p.name for p in files if p.name.startswith("."))
     entries = {p.name: (p.read_bytes() if p.suffix == ".bin" else
                         {k: v for k, v in json.loads(p.read_text()).items() if k != "metadata"}
                         | {"metadata": {k: v for k, v in json.loads(p.read_text())[
                             "metadata"].items() if k != "seconds"}})
-               for p in sorted(memo.iterdir())}
+               for p in files if not p.name.startswith(".")}
     manifest = json.loads((result.directory / "manifest.json").read_text())
     return tables, entries, manifest
 

@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-from full_run_times import stage_seconds  # noqa: E402
+from full_run_times import _tasks, stage_seconds  # noqa: E402
 
 
 def _log(*entries: tuple[str, str]) -> list[str]:
@@ -29,3 +29,17 @@ def test_a_stage_cut_short_counts_every_sitting():
                   ("12:20:10", "Updating lock file 'dvc.lock'"),
                   ("12:20:15", "Running stage 'eval@y':"))  # cut short, never finished
     assert stage_seconds(first + second) == {"train@x": (3600.0, 2)}
+
+
+def test_a_belief_value_configuration_is_its_trainings_and_its_evaluation(tmp_path):
+    import json
+
+    results = tmp_path / "eval" / "belief-value" / "uniform"
+    results.mkdir(parents=True)
+    (results / "timing.json").write_text(json.dumps(
+        {"eval_seconds": 12.0, "trainings": {"sparsepilot": [790.0, 796.0],
+                                             "sparsepilot-noinfo": [728.0, 730.0]}}))
+    models = tmp_path / "experiments" / "belief-value-uniform" / "models"
+    assert sorted(_tasks("belief-value@uniform", [results, models], 1560.0, 2)) == [
+        12.0, 728.0, 730.0, 790.0, 796.0]
+    assert _tasks("belief-value@uniform", [models], 1560.0, 2) == [1560.0]
