@@ -73,13 +73,14 @@ def _tasks(stage: str, outs: list[Path], seconds: float, workers: int) -> list[f
                 rest = s["steps"] - s.get("resumed_from_step", 0)
                 models.append(s["seconds"] * s["steps"] / rest if rest else 0.0)
         return models or [seconds]
-    timing = next((o / "timing.json" for o in outs if (o / "timing.json").is_file()), None)
-    if stage.startswith("belief-value@") and timing is not None:
+    if stage.startswith("belief-value@"):
         # Its trainings (two seeds of each model, run in parallel) are tasks as a training
         # stage's are; its short evaluation is one more.
-        record = json.loads(timing.read_text())
-        return [t for runs in record["trainings"].values() for t in runs] + [
-            record["eval_seconds"]]
+        for timing in (o / "timing.json" for o in outs if (o / "timing.json").is_file()):
+            record = json.loads(timing.read_text())
+            return [t for runs in record["trainings"].values() for t in runs] + [
+                record["eval_seconds"]]
+        return [seconds]
     if stage.startswith("eval@") and (outs[0] / MANIFEST).is_file():
         manifest = json.loads((outs[0] / MANIFEST).read_text())
         logs = outs[1] if len(outs) > 1 else None

@@ -300,7 +300,6 @@ def test_rss_maps_from_logs(logged, small, tmp_path):
     paths = make_rss_maps(logged, tmp_path, params=small)
     assert [p.name for p in paths] == ["rss_maps.pdf", "rss_maps.png"]
     assert all(p.stat().st_size > 1000 for p in paths)
-
     make_rss_maps(logged, tmp_path, params=small, seed=6)
     with pytest.raises(ArtifactError, match="no episode of seed 99"):
         make_rss_maps(logged, tmp_path, params=small, seed=99)

@@ -49,12 +49,10 @@ def make_belief_value(artifacts: Path, out_dir: Path) -> list[Path]:
         ax.errorbar(rows["mean_pp"], y, xerr=[rows["mean_pp"] - low, high - rows["mean_pp"]],
                     fmt="o", color=method_color(colour), capsize=3, label=label)
         # An interval wider than the axis ends in an arrow at the edge, its end printed.
-        for yi, end in zip(y, rows["low_pp"]):
-            if end < -limit:
-                _mark_clipped(ax, -limit, yi, end, method_color(colour))
-        for yi, end in zip(y, rows["high_pp"]):
-            if end > limit:
-                _mark_clipped(ax, limit, yi, end, method_color(colour))
+        for edge, ends in ((-limit, rows["low_pp"]), (limit, rows["high_pp"])):
+            for yi, end in zip(y, ends):
+                if abs(end) > limit:
+                    _mark_clipped(ax, edge, yi, end, method_color(colour))
     ax.set_xlim(-limit, limit)
     ax.axvline(0.0, color="#444444", linewidth=0.8)
     ax.set_yticks(range(len(configs)), [c.replace("-", " ") for c in configs])
