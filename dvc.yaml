@@ -290,6 +290,48 @@ stages:
     outs:
       - artifacts/eval/perfect-information
 
+  belief-value-models:              # issue 15: the belief-value study's trainings
+    foreach: ${belief_value}
+    do:
+      cmd: python benchmarks/belief_value_models.py --config ${item} --profile ${profile}
+        --artifacts artifacts
+      deps:
+        - artifacts/scenes/${sac.train_city}
+        - artifacts/radiomaps/${sac.train_city}
+        - artifacts/models/sparsepilot
+        - benchmarks/belief_value_models.py
+        - pipeline/profiles
+        - sparsepilot/agents
+        - sparsepilot/env
+        - sparsepilot/probing
+        - sparsepilot/propagation
+        - sparsepilot/scene
+        - sparsepilot/methods.py
+        - sparsepilot/artifacts.py
+        - sparsepilot/cities.py
+        - sparsepilot/config.py
+        - sparsepilot/frame.py
+        - sparsepilot/itu.py
+      params:
+        - pipeline/params.yaml:
+            - sac
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+        - pipeline/profiles/${profile}.yaml:
+            - sac
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+      outs:
+        - artifacts/experiments/belief-value-${item}/models
+
   belief-value:                     # issue 15: the belief's value per configuration
     foreach: ${belief_value}
     do:
@@ -298,8 +340,9 @@ stages:
       deps:
         - artifacts/scenes/${sac.train_city}
         - artifacts/radiomaps/${sac.train_city}
-        - artifacts/models/sparsepilot
+        - artifacts/experiments/belief-value-${item}/models
         - benchmarks/belief_value.py
+        - benchmarks/belief_value_models.py
         - pipeline/profiles
         - sparsepilot/agents
         - sparsepilot/env
@@ -335,7 +378,6 @@ stages:
             - coverage
             - eval
       outs:
-        - artifacts/experiments/belief-value-${item}/models
         - artifacts/eval/belief-value/${item}
 
   belief-value-summary:
@@ -343,6 +385,7 @@ stages:
     deps:
       - artifacts/eval/belief-value
       - benchmarks/belief_value.py
+      - benchmarks/belief_value_models.py
       - sparsepilot/agents
       - sparsepilot/env
       - sparsepilot/evaluation

@@ -1,19 +1,15 @@
 """The belief-value study (issue 15, section 3): SparsePilot against its no-information
 twin, trained and evaluated with its belief held at the prior, per configuration.
 
-A configuration is a profile over ``pipeline/params.yaml``
-(``pipeline/profiles/belief-value-<name>.yaml``, also usable alone as ``--profile
-belief-value-<name>``; ``default`` has no overrides), applied here over ``--profile``.
-For one configuration this trains SparsePilot and ``sparsepilot-noinfo`` for every seed
-of ``--seeds`` (the executor of ``params.yaml``; a model already trained on the same
-inputs, here or in the main ``artifacts/models``, is reused; the models go to
-``<artifacts>/experiments/belief-value-<name>/models``), evaluates both, the
-evaluation-only "no reports" variant and Static on the same paired episodes of the
-training city, and writes the tables to ``<artifacts>/eval/belief-value/<name>/``.
-``--summarise`` reads every configuration's episodes and writes the study's table
-(``<artifacts>/eval/belief-value-summary/``: ``table.md``, ``values.csv``,
-``coverage.csv``).
+A configuration is a profile over ``pipeline/params.yaml`` (see
+``benchmarks/belief_value_models.py``, which trains its models). For one configuration this
+evaluates SparsePilot, ``sparsepilot-noinfo``, the evaluation-only "no reports" variant and
+Static on the same paired episodes of the training city and writes the tables to
+``<artifacts>/eval/belief-value/<name>/``. ``--summarise`` reads every configuration's
+episodes and writes the study's table (``<artifacts>/eval/belief-value-summary/``:
+``table.md``, ``values.csv``, ``coverage.csv``).
 
+    python benchmarks/belief_value_models.py --config one-hotspot [--seeds 0 1]
     python benchmarks/belief_value.py --config one-hotspot [--seeds 0 1] [--episodes 20]
     python benchmarks/belief_value.py --summarise
 """
@@ -21,108 +17,24 @@ training city, and writes the tables to ``<artifacts>/eval/belief-value/<name>/`
 from __future__ import annotations
 
 import argparse
-import dataclasses
-import json
-import os
 import shutil
 import time
 from pathlib import Path
 
 import pandas as pd
-import yaml
+from belief_value_models import TRAINED, configurations, executor_of, layout_of, params_of
 
-from sparsepilot.agents.train import MODEL_SECTIONS, train_models
-from sparsepilot.artifacts import ArtifactLayout, atomic_directory, atomic_write_bytes, json_bytes
-from sparsepilot.config import Params, load_params
+from sparsepilot.artifacts import (ArtifactLayout, atomic_directory, atomic_write_bytes,
+                                   json_bytes, run_first)
 from sparsepilot.evaluation.metrics import paired_differences
 from sparsepilot.evaluation.stage import evaluate_study
 from sparsepilot.evaluation.stats import Interval, crossed_interval
 from sparsepilot.evaluation.studies import Study
-from sparsepilot.executor import executor_from
 
-PROFILES = Path(__file__).resolve().parents[1] / "pipeline" / "profiles"
-PREFIX = "belief-value-"
 METHODS = ("static", "sparsepilot-blind", "sparsepilot-noinfo", "sparsepilot")
-TRAINED = ("sparsepilot", "sparsepilot-noinfo")
 CONTRASTS = (("value of the belief (SparsePilot - trained without reports)", "sparsepilot",
               "sparsepilot-noinfo"),
              ("SparsePilot - its policy given no reports", "sparsepilot", "sparsepilot-blind"))
-
-
-def configurations() -> list[str]:
-    """``default`` and every ``belief-value-<name>`` profile."""
-    return ["default"] + sorted(p.stem[len(PREFIX):] for p in PROFILES.glob(f"{PREFIX}*.yaml"))
-
-
-def _params(config: str, profile: str | None, seeds: list[int] | None) -> Params:
-    """The profile's parameters with the configuration's overrides over them; ``seeds``
-    (default: the first two of ``sac.seeds``)."""
-    params = load_params(profile=profile)
-    if config != "default":
-        changes = yaml.safe_load((PROFILES / f"{PREFIX}{config}.yaml").read_text()) or {}
-        for section, values in changes.items():
-            params = params.replace(section, **values)
-    return params.replace("sac", seeds=tuple(seeds or params.sac.seeds[:2]))
-
-
-def _root(main: ArtifactLayout, config: str) -> ArtifactLayout:
-    """The configuration's artifacts: its own models and tables, the main scenes, BS maps
-    and UAV-map memo (content-addressed, so shared safely)."""
-    layout = main.experiments(f"{PREFIX}{config}")
-    layout.root.mkdir(parents=True, exist_ok=True)
-    for name in ("scenes", "radiomaps", "uav-maps"):
-        link = layout.root / name
-        if not link.exists():
-            os.symlink(os.path.relpath(main.root / name, layout.root), link)
-    return layout
-
-
-def _executor(params: Params):
-    e = params.executor
-    return executor_from(e.kind, e.jobs, e.address or None, e.max_retries)
-
-
-def _same_inputs(manifest_path: Path, params: Params, city: str, steps: int) -> bool:
-    try:
-        manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return False
-    # As the manifest holds them: JSON (tuples read back as lists).
-    wanted = json.loads(json.dumps({k: dataclasses.asdict(getattr(params, k))
-                                    for k in MODEL_SECTIONS}))
-    for section in (manifest.get("params", {}), wanted):
-        section.get("sac", {}).pop("seeds", None)  # one model is one seed
-        section.get("sac", {}).pop("checkpoint_every", None)  # changes no result
-    return (manifest.get("params") == wanted and manifest.get("inputs", {}).get("city") == city
-            and manifest.get("summary", {}).get("steps") == steps)
-
-
-def _train(layout: ArtifactLayout, main: ArtifactLayout, params: Params, city: str) -> dict:
-    """Train what is missing; link models the main artifacts already hold for these inputs.
-    The seconds each training took, per method."""
-    executor = _executor(params)
-    steps = params.sac.total_steps
-    seconds: dict[str, list[float]] = {}
-    for method in TRAINED:
-        todo = []
-        for seed in params.sac.seeds:
-            here = layout.model(method, seed)
-            if _same_inputs(here / "manifest.json", params, city, steps):
-                continue
-            there = main.model(method, seed)
-            if _same_inputs(there / "manifest.json", params, city, steps):
-                here.parent.mkdir(parents=True, exist_ok=True)
-                if here.is_symlink():
-                    here.unlink()
-                os.symlink(os.path.relpath(there, here.parent), here)
-                continue
-            todo.append(seed)
-        if todo:
-            print(f"training {method}, seeds {todo}, {steps} steps ({executor.kind})",
-                  flush=True)
-            manifests = train_models(method, city, params, layout.root, todo, steps, executor)
-            seconds[method] = [m["summary"]["seconds"] for m in manifests]
-    return seconds
 
 
 def _pays(interval: Interval) -> str:
@@ -149,26 +61,27 @@ def _contrasts(frame: pd.DataFrame) -> list[dict]:
 
 def run(config: str, profile: str | None, seeds: list[int] | None, episodes: int | None,
         main: ArtifactLayout) -> None:
-    params = _params(config, profile, seeds)
+    params = params_of(config, profile, seeds)
     episodes = episodes or params.eval.episodes
     city = params.sac.train_city
-    layout = _root(main, config)
-    start = time.perf_counter()
-    trained = _train(layout, main, params, city)
-    train_s = time.perf_counter() - start
+    layout = layout_of(main, config)
+    for method in TRAINED:
+        for seed in params.sac.seeds:
+            if not (layout.model(method, seed) / "manifest.json").is_file():
+                raise SystemExit(str(run_first(
+                    f"the {config!r} configuration has no {method} model for seed {seed}",
+                    f"python benchmarks/belief_value_models.py --config {config}")))
     study = Study("belief-value", f"Belief value ({config})", METHODS, (city,),
                   metrics=("coverage", "mean_rss_dbm", "measurements", "distinct_cells"))
     start = time.perf_counter()
     result = evaluate_study(study, params, layout.root, episodes=episodes,
-                            executor=_executor(params))
+                            executor=executor_of(params))
     eval_s = time.perf_counter() - start
-    timing = {"config": config, "train_seconds": round(train_s, 1),
-              "trainings": trained, "eval_seconds": round(eval_s, 1)}
     with atomic_directory(main.eval("belief-value") / config) as tmp:
         shutil.copytree(result.directory, tmp, dirs_exist_ok=True)
-        atomic_write_bytes(tmp / "timing.json", json_bytes(timing))
-    print(f"{config}: trained in {train_s / 60:.1f} min {trained}, evaluated in "
-          f"{eval_s / 60:.1f} min")
+        atomic_write_bytes(tmp / "timing.json",
+                           json_bytes({"config": config, "eval_seconds": round(eval_s, 1)}))
+    print(f"{config}: evaluated in {eval_s / 60:.1f} min")
     for row in _contrasts(result.episodes):
         print(f"  {row['contrast']}: {row['mean_pp']:+.2f} [{row['low_pp']:+.2f}, "
               f"{row['high_pp']:+.2f}] pp ({row['seeds']} seeds x {row['episodes']} "

@@ -10,8 +10,11 @@ workers, stage after stage: a training stage's tasks are its seeds (each model's
 measured time, from its manifest; a resumed one's scaled up to the whole training from the
 rest's rate); an evaluation stage's are its shards (city x method x variant x
 training seed), each taken as the stage's time x workers / shards, which assumes the shards
-were balanced on the workers that ran them; a belief-value configuration's are its
-trainings and its evaluation (its ``timing.json``); any other stage is one task.
+were balanced on the workers that ran them; a belief-value configuration's trainings
+(``belief-value-models@``) are its models as a training stage's are, less those linked from
+the main run, and its evaluation is one task, with the trainings its ``timing.json`` names
+where a run from before the two were separate stages trained inside it; any other stage is
+one task.
 
     python benchmarks/full_run_times.py pipeline/run-logs/*.log
         [--lock dvc.lock] [--workers 2]
@@ -65,20 +68,19 @@ def stage_seconds(lines: list[str]) -> dict[str, tuple[float, int]]:
 
 def _tasks(stage: str, outs: list[Path], seconds: float, workers: int) -> list[float]:
     """The stage's tasks [s] (see the module's docstring)."""
-    if stage.startswith("train@"):
+    if stage.startswith(("train@", "belief-value-models@")):
         models = []
-        for folder in sorted(outs[0].glob("seed-*")):
-            if (folder / MANIFEST).is_file():
+        pattern = "seed-*" if stage.startswith("train@") else "*/seed-*"  # [method/]seed
+        for folder in sorted(outs[0].glob(pattern)):
+            if (folder / MANIFEST).is_file() and not folder.is_symlink():
                 s = json.loads((folder / MANIFEST).read_text())["summary"]
                 rest = s["steps"] - s.get("resumed_from_step", 0)
                 models.append(s["seconds"] * s["steps"] / rest if rest else 0.0)
         return models or [seconds]
     if stage.startswith("belief-value@"):
-        # Its trainings (two seeds of each model, run in parallel) are tasks as a training
-        # stage's are; its short evaluation is one more.
         for timing in (o / "timing.json" for o in outs if (o / "timing.json").is_file()):
             record = json.loads(timing.read_text())
-            return [t for runs in record["trainings"].values() for t in runs] + [
+            return [t for runs in record.get("trainings", {}).values() for t in runs] + [
                 record["eval_seconds"]]
         return [seconds]
     if stage.startswith("eval@") and (outs[0] / MANIFEST).is_file():

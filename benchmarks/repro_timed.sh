@@ -11,7 +11,8 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 TARGETS=${TARGETS:-"train@sparsepilot train@sparsepilot-random train@raw-sac eval@cross-city
 table eval@horizon eval@motivation eval@budget eval@robustness theory perfect-information
-belief-value belief-value-summary eval@fidelity figures report"}
+belief-value-models belief-value belief-value-summary eval@fidelity figures
+report"}
 stamp() { while IFS= read -r line; do printf '%s %s\n' "$(date -u +%FT%TZ)" "$line"; done; }
 {
   echo "driver start"

@@ -9,12 +9,12 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from belief_value import _params, configurations  # noqa: E402
+from belief_value_models import configurations, params_of  # noqa: E402
 
 
 @pytest.mark.parametrize("config", configurations())
 def test_a_configuration_overrides_valid_parameters(config):
-    params = _params(config, "full", None)
+    params = params_of(config, "full", None)
     assert params.sac.seeds == params.sac.seeds[:2]
     if config != "default":
         changes = yaml.safe_load((ROOT / "pipeline" / "profiles"

@@ -2,7 +2,8 @@
 
 A stage's code is what its command imports of the package, followed statically through
 every ``import`` (the lazy ones inside functions included): the CLI module of a
-``sparsepilot`` command, or the script of a ``python benchmarks/...`` one. Each such module
+``sparsepilot`` command, or the script of a ``python benchmarks/...`` one (and the
+scripts beside it that it imports). Each such module
 must lie under one of the stage's ``deps`` (a file or a folder), so that changing it marks
 the stage; and each code dep must hold one of them, so that changing something the stage
 does not run leaves it alone. Modules that decide no result are exempt: the package's
@@ -40,6 +41,9 @@ def _imports(path: Path) -> set[str]:
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.Import):
             out |= {a.name for a in node.names if a.name.startswith("sparsepilot")}
+        elif (isinstance(node, ast.ImportFrom) and package == ["benchmarks"] and node.module
+              and _module_file(f"benchmarks.{node.module}")):
+            out.add(f"benchmarks.{node.module}")  # a script's sibling, on its sys.path
         elif isinstance(node, ast.ImportFrom):
             base = package[:len(package) - node.level + 1] if node.level else []
             module = ".".join(base + ([node.module] if node.module else []))
@@ -102,6 +106,14 @@ def test_a_stage_declares_exactly_the_code_it_runs(stage, cmd, deps):
     spurious = [d for d in deps if d.startswith(("sparsepilot/", "benchmarks/"))
                 and not any(_covers(d, p) for p in code)]
     assert not spurious, f"{stage}: declares code it does not run: {spurious}"
+
+
+def test_the_closure_follows_a_script_to_its_siblings():
+    # The belief-value evaluation takes its configurations from the trainings' script.
+    code = code_of(REPO / "benchmarks" / "belief_value.py")
+    assert {"benchmarks/belief_value_models.py", "sparsepilot/agents/train.py"} <= code
+    assert "sparsepilot/evaluation/stats.py" not in code_of(
+        REPO / "benchmarks" / "belief_value_models.py")
 
 
 def test_the_closure_follows_lazy_imports():

@@ -43,3 +43,27 @@ def test_a_belief_value_configuration_is_its_trainings_and_its_evaluation(tmp_pa
     assert sorted(_tasks("belief-value@uniform", [results, models], 1560.0, 2)) == [
         12.0, 728.0, 730.0, 790.0, 796.0]
     assert _tasks("belief-value@uniform", [models], 1560.0, 2) == [1560.0]
+
+
+def test_a_belief_value_configurations_trainings_are_its_own_models(tmp_path):
+    import json
+    import os
+
+    models = tmp_path / "experiments" / "belief-value-default" / "models"
+    for method, seed, seconds in (("sparsepilot-noinfo", 0, 730.0),
+                                  ("sparsepilot-noinfo", 1, 728.0)):
+        folder = models / method / f"seed-{seed}"
+        folder.mkdir(parents=True)
+        (folder / "manifest.json").write_text(json.dumps(
+            {"summary": {"seconds": seconds, "steps": 20000}}))
+    main = tmp_path / "models" / "sparsepilot" / "seed-0"
+    main.mkdir(parents=True)
+    (main / "manifest.json").write_text(json.dumps({"summary": {"seconds": 3000.0,
+                                                                "steps": 20000}}))
+    (models / "sparsepilot").mkdir()
+    os.symlink(main, models / "sparsepilot" / "seed-0")  # the main run's: not this stage's
+    assert sorted(_tasks("belief-value-models@default", [models], 760.0, 2)) == [728.0, 730.0]
+    results = tmp_path / "eval" / "belief-value" / "default"
+    results.mkdir(parents=True)
+    (results / "timing.json").write_text(json.dumps({"eval_seconds": 14.0}))
+    assert _tasks("belief-value@default", [results], 20.0, 2) == [14.0]
