@@ -12,9 +12,10 @@ rest's rate); an evaluation stage's are its shards (city x method x variant x
 training seed), each taken as the stage's time x workers / shards, which assumes the shards
 were balanced on the workers that ran them; a belief-value configuration's trainings
 (``belief-value-models@``) are its models as a training stage's are, less those linked from
-the main run, and its evaluation is one task, with the trainings its ``timing.json`` names
-where a run from before the two were separate stages trained inside it; any other stage is
-one task.
+the main run; any other stage is one task. A belief-value-models stage the logs do not
+show (its trainings ran inside ``belief-value@`` before the two were separate stages, and
+``dvc commit`` recorded them) takes its time from its models' manifests, scheduled on the
+local workers, and is marked so.
 
     python benchmarks/full_run_times.py pipeline/run-logs/*.log
         [--lock dvc.lock] [--workers 2]
@@ -77,12 +78,6 @@ def _tasks(stage: str, outs: list[Path], seconds: float, workers: int) -> list[f
                 rest = s["steps"] - s.get("resumed_from_step", 0)
                 models.append(s["seconds"] * s["steps"] / rest if rest else 0.0)
         return models or [seconds]
-    if stage.startswith("belief-value@"):
-        for timing in (o / "timing.json" for o in outs if (o / "timing.json").is_file()):
-            record = json.loads(timing.read_text())
-            return [t for runs in record.get("trainings", {}).values() for t in runs] + [
-                record["eval_seconds"]]
-        return [seconds]
     if stage.startswith("eval@") and (outs[0] / MANIFEST).is_file():
         manifest = json.loads((outs[0] / MANIFEST).read_text())
         logs = outs[1] if len(outs) > 1 else None
@@ -105,6 +100,12 @@ def main() -> None:
     lock = yaml.safe_load(args.lock.read_text())["stages"]
     lines = [line for log in args.logs for line in log.read_text().splitlines()]
     stages = stage_seconds(lines)
+    for stage in lock:
+        if stage.startswith("belief-value-models@") and stage not in stages:
+            outs = [root / out["path"] for out in lock[stage].get("outs", [])]
+            tasks = _tasks(stage, outs, 0.0, args.workers)
+            if sum(tasks):
+                stages[stage] = (makespan(tasks, args.workers), 0)
     totals = dict.fromkeys(NODES, 0.0)
     print(f"{'stage':40} {'wall':>9} {'tasks':>6} "
           + " ".join(f"{f'{k} node(s)':>11}" for k in NODES))
@@ -116,7 +117,8 @@ def main() -> None:
         spans = {k: makespan(tasks, k * args.workers) for k in NODES}
         for k in NODES:
             totals[k] += spans[k]
-        label = stage + (f" ({sittings} sittings)" if sittings > 1 else "")
+        label = stage + (f" ({sittings} sittings)" if sittings > 1
+                         else " (manifests)" if sittings == 0 else "")
         print(f"{label:40} {seconds / 60:7.1f} m {len(tasks):>6} "
               + " ".join(f"{spans[k] / 60:9.1f} m" for k in NODES))
     print(f"{'total (' + str(len(stages)) + ' stages)':40} {wall / 3600:7.2f} h {'':>6} "

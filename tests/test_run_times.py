@@ -31,20 +31,6 @@ def test_a_stage_cut_short_counts_every_sitting():
     assert stage_seconds(first + second) == {"train@x": (3600.0, 2)}
 
 
-def test_a_belief_value_configuration_is_its_trainings_and_its_evaluation(tmp_path):
-    import json
-
-    results = tmp_path / "eval" / "belief-value" / "uniform"
-    results.mkdir(parents=True)
-    (results / "timing.json").write_text(json.dumps(
-        {"eval_seconds": 12.0, "trainings": {"sparsepilot": [790.0, 796.0],
-                                             "sparsepilot-noinfo": [728.0, 730.0]}}))
-    models = tmp_path / "experiments" / "belief-value-uniform" / "models"
-    assert sorted(_tasks("belief-value@uniform", [results, models], 1560.0, 2)) == [
-        12.0, 728.0, 730.0, 790.0, 796.0]
-    assert _tasks("belief-value@uniform", [models], 1560.0, 2) == [1560.0]
-
-
 def test_a_belief_value_configurations_trainings_are_its_own_models(tmp_path):
     import json
     import os
@@ -65,5 +51,35 @@ def test_a_belief_value_configurations_trainings_are_its_own_models(tmp_path):
     assert sorted(_tasks("belief-value-models@default", [models], 760.0, 2)) == [728.0, 730.0]
     results = tmp_path / "eval" / "belief-value" / "default"
     results.mkdir(parents=True)
-    (results / "timing.json").write_text(json.dumps({"eval_seconds": 14.0}))
-    assert _tasks("belief-value@default", [results], 20.0, 2) == [14.0]
+    assert _tasks("belief-value@default", [results], 20.0, 2) == [20.0]  # one evaluation
+
+
+def test_trainings_recorded_by_dvc_commit_are_timed_from_their_manifests(tmp_path):
+    import json
+    import subprocess
+
+    import yaml
+
+    models = tmp_path / "artifacts" / "experiments" / "belief-value-uniform" / "models"
+    for method, seed, seconds in (("sparsepilot", 0, 800.0), ("sparsepilot", 1, 790.0),
+                                  ("sparsepilot-noinfo", 0, 730.0),
+                                  ("sparsepilot-noinfo", 1, 700.0)):
+        (models / method / f"seed-{seed}").mkdir(parents=True)
+        (models / method / f"seed-{seed}" / "manifest.json").write_text(json.dumps(
+            {"summary": {"seconds": seconds, "steps": 20000}}))
+    lock = tmp_path / "dvc.lock"
+    lock.write_text(yaml.safe_dump({"schema": "2.0", "stages": {
+        "belief-value-models@uniform": {"outs": [
+            {"path": "artifacts/experiments/belief-value-uniform/models"}]},
+        "belief-value@uniform": {"outs": [{"path": "artifacts/eval/belief-value/uniform"}]}}}))
+    log = tmp_path / "run.log"
+    log.write_text("\n".join(_log(("10:00:00", "driver start"),
+                                  ("10:00:05", "Running stage 'belief-value@uniform':"),
+                                  ("10:00:25", "Updating lock file 'dvc.lock'"))) + "\n")
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "full_run_times.py"
+    out = subprocess.run([sys.executable, str(script), str(log), "--lock", str(lock)],
+                         capture_output=True, text=True, check=True).stdout
+    row = next(line for line in out.splitlines() if line.startswith("belief-value-models@"))
+    # Two workers: 800 + 700 and 790 + 730 s, the longer 1520 s = 25.3 min.
+    assert "(manifests)" in row and row.split()[2] == "25.3", row
+    assert "total (2 stages)" in out
