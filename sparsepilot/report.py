@@ -364,7 +364,25 @@ def _fidelity(artifacts: Path) -> list[str]:
     lines += ["", f"Mean coverage [%] per method ({episodes} episodes per training seed, "
               f"{', '.join(sorted(frame['city'].unique()))}). The ranking of the "
               f"methods is {'the same' if same else 'not the same'} at every fidelity."]
+    pairs = [(a, b) for a, b in _FIDELITY_PAIRS if {a, b} <= set(cov.columns)]
+    if pairs:
+        lines += ["", "| radio maps | " + " | ".join(f"{_label(a)} − {_label(b)}"
+                                                     for a, b in pairs) + " |",
+                  "| --- |" + " --- |" * len(pairs)]
+        for variant in cov.index:
+            rows = frame[frame["variant"] == variant]
+            cells = [_signed(crossed_interval(paired_differences(
+                rows, a, b, "coverage", _EPISODE).to_numpy()), 2) for a, b in pairs]
+            lines.append(f"| {variant} | " + " | ".join(cells) + " |")
+        lines += ["", "Paired coverage differences [pp] with their 95 % intervals over "
+                      "training seeds and episodes."]
     return lines
+
+
+#: The fidelity study's contrasts: what learning buys over the heuristics, and what the
+#: probing strategy buys, at each fidelity of the maps.
+_FIDELITY_PAIRS = (("sparsepilot", "raw-sac"), ("sparsepilot", "sparsepilot-random"),
+                   ("sparsepilot", "greedy"), ("sparsepilot", "static"))
 
 
 def _timings(artifacts: Path) -> list[str]:

@@ -346,3 +346,22 @@ def test_no_cross_city_run_is_an_error(artifacts):
 
     with pytest.raises(ArtifactError, match="cross-city"):
         report(artifacts)
+
+
+def test_the_fidelity_section_pairs_the_methods_at_each_fidelity(tmp_path):
+    from sparsepilot.report import _fidelity
+
+    # At the sparse maps SparsePilot leads Greedy by 10 pp; at the converged ones by 1.
+    sparse = methods({"sparsepilot": 10.0, "raw-sac": 3.0, "greedy": 0.0, "static": -20.0})
+    dense = methods({"sparsepilot": 41.0, "raw-sac": 40.5, "greedy": 40.0, "static": 20.0})
+    write(tmp_path, "fidelity", pd.concat([sparse.assign(variant="paper-100000"),
+                                           dense.assign(variant="converged")]))
+    lines = _fidelity(tmp_path)
+    header = next(line for line in lines if "SparsePilot − Greedy" in line)
+    column = header.strip("| ").split(" | ").index("SparsePilot − Greedy")
+    intervals = {cells[0]: cells[column] for line in lines
+                 if line.startswith("| ") and "[" in line
+                 for cells in [line.strip("| ").split(" | ")]}
+    assert set(intervals) == {"paper-100000", "converged"}
+    assert intervals["paper-100000"].startswith("+10.")
+    assert intervals["converged"].startswith("+1.")
