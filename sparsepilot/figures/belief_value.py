@@ -16,6 +16,9 @@ from .style import add_note, method_color, new_figure, savefig, styled
 
 __all__ = ["make_belief_value", "axis_limit_pp"]
 
+#: configurations whose name does not read as a label
+_CONFIG_LABELS = {"paper-1m": "1M-sample maps"}
+
 #: contrast reference -> (legend label, colour of the method)
 _REFERENCES = {"sparsepilot-noinfo": ("against the policy trained without reports",
                                       "sparsepilot"),
@@ -55,7 +58,8 @@ def make_belief_value(artifacts: Path, out_dir: Path) -> list[Path]:
                     _mark_clipped(ax, edge, yi, end, method_color(colour))
     ax.set_xlim(-limit, limit)
     ax.axvline(0.0, color="#444444", linewidth=0.8)
-    ax.set_yticks(range(len(configs)), [c.replace("-", " ") for c in configs])
+    ax.set_yticks(range(len(configs)), [_CONFIG_LABELS.get(c, c.replace("-", " "))
+                                         for c in configs])
     ax.invert_yaxis()
     ax.set_xlabel("SparsePilot's coverage minus the twin's [pp]")
     ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, fontsize=7.5,
