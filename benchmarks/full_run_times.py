@@ -18,7 +18,7 @@ show (its trainings ran inside ``belief-value@`` before the two were separate st
 local workers, and is marked so.
 
     python benchmarks/full_run_times.py pipeline/run-logs/*.log
-        [--lock dvc.lock] [--workers 2]
+        [--lock dvc.lock] [--workers 2] [--ended LOG=TIME ...]
 """
 
 from __future__ import annotations
@@ -41,7 +41,8 @@ _RUNNING = re.compile(r"Running stage '([^']+)'")
 
 def stage_seconds(lines: list[str]) -> dict[str, tuple[float, int]]:
     """Each finished stage's wall time [s] and the number of sittings it ran in, from the
-    logs' lines in order (a new "driver start" ends a sitting)."""
+    logs' lines in order (a new "driver start" ends a sitting; a stage run again after it
+    finished counts its last run)."""
     finished: dict[str, float] = {}
     sittings: dict[str, int] = {}
     cut_short: dict[str, float] = {}  # time spent in sittings that ended mid-stage
@@ -58,6 +59,8 @@ def stage_seconds(lines: list[str]) -> dict[str, tuple[float, int]]:
             cut_short[running[0]] = cut_short.get(running[0], 0.0) + last - running[1]
             running = None
         if started:
+            if started[1] in finished:  # run again (its code changed): that run replaces it
+                sittings[started[1]] = 0
             running = (started[1], when)
             sittings[started[1]] = sittings.get(started[1], 0) + 1
         elif text.startswith("Updating lock file") and running is not None:
@@ -88,6 +91,24 @@ def _tasks(stage: str, outs: list[Path], seconds: float, workers: int) -> list[f
     return [seconds]
 
 
+def _ended(values: list[str], logs: list[Path]) -> dict[Path, list[str]]:
+    """``--ended`` as a closing log line per log (a line that starts or ends nothing)."""
+    out: dict[Path, list[str]] = {}
+    known = {log.resolve() for log in logs}
+    for value in values:
+        log, _, when = value.partition("=")
+        path = Path(log).resolve()
+        if path not in known:
+            raise SystemExit(f"--ended {value!r}: {log!r} is not one of the logs given.")
+        try:
+            stamp = datetime.fromisoformat(when.replace("Z", "+00:00"))
+        except ValueError:
+            raise SystemExit(f"--ended {value!r}: {when!r} is not a UTC time like "
+                             f"2026-12-21T17:27:05Z.") from None
+        out[path] = [f"{stamp.strftime('%Y-%m-%dT%H:%M:%SZ')} sitting ended (--ended)"]
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("logs", type=Path, nargs="+",
@@ -95,10 +116,16 @@ def main() -> None:
     parser.add_argument("--lock", type=Path, default=Path("dvc.lock"),
                         help="the run's lock file (its stages' outputs, beside it)")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--ended", action="append", default=[], metavar="LOG=TIME",
+                        help="when the sitting of LOG (one of the logs) ended, where it was "
+                             "killed mid-stage before it logged that (UTC, ISO 8601; e.g. "
+                             "from the last file the stage wrote); repeatable")
     args = parser.parse_args()
     root = args.lock.resolve().parent
     lock = yaml.safe_load(args.lock.read_text())["stages"]
-    lines = [line for log in args.logs for line in log.read_text().splitlines()]
+    ended = _ended(args.ended, args.logs)
+    lines = [line for log in args.logs
+             for line in log.read_text().splitlines() + ended.get(log.resolve(), [])]
     stages = stage_seconds(lines)
     for stage in lock:
         if stage.startswith("belief-value-models@") and stage not in stages:

@@ -31,6 +31,43 @@ def test_a_stage_cut_short_counts_every_sitting():
     assert stage_seconds(first + second) == {"train@x": (3600.0, 2)}
 
 
+def test_a_stage_run_again_counts_its_last_run():
+    first = _log(("10:00:00", "driver start"), ("10:00:00", "Running stage 'theory':"),
+                 ("10:00:30", "Updating lock file 'dvc.lock'"))
+    second = _log(("12:00:00", "driver start"), ("12:00:10", "Running stage 'theory':"),
+                  ("12:00:25", "Updating lock file 'dvc.lock'"))
+    assert stage_seconds(first + second) == {"theory": (15.0, 1)}
+
+
+def test_a_sitting_killed_mid_stage_ends_where_ended_says(tmp_path):
+    import subprocess
+
+    import yaml
+
+    cut = tmp_path / "1.log"
+    cut.write_text("\n".join(_log(("10:00:00", "driver start"),
+                                  ("10:00:00", "Running stage 'eval@y':"))) + "\n")
+    rest = tmp_path / "2.log"
+    rest.write_text("\n".join(_log(("12:00:00", "driver start"),
+                                   ("12:00:00", "Running stage 'eval@y':"),
+                                   ("12:10:00", "Updating lock file 'dvc.lock'"))) + "\n")
+    lock = tmp_path / "dvc.lock"
+    lock.write_text(yaml.safe_dump({"stages": {"eval@y": {"outs": []}}}))
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "full_run_times.py"
+
+    def wall(*extra: str) -> str:
+        out = subprocess.run([sys.executable, str(script), str(cut), str(rest), "--lock",
+                              str(lock), *extra], capture_output=True, text=True, check=True)
+        return next(line for line in out.stdout.splitlines()
+                    if line.startswith("eval@y")).split()[3]
+
+    assert wall() == "10.0"  # the first sitting's end unknown: nothing counted for it
+    assert wall("--ended", f"{cut}=2026-12-21T10:50:00Z") == "60.0"
+    bad = subprocess.run([sys.executable, str(script), str(cut), "--lock", str(lock),
+                          "--ended", f"{cut}=yesterday"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "'yesterday' is not a UTC time" in bad.stderr
+
+
 def test_a_belief_value_configurations_trainings_are_its_own_models(tmp_path):
     import json
     import os
