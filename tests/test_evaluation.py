@@ -162,6 +162,26 @@ def test_crossed_interval_by_hand_and_its_coverage():
     assert verdict(crossed_interval(table - m)) == "within noise"
 
 
+def test_crossed_interval_dof_never_below_its_smallest_mean_square():
+    # Two seeds apart by 4 pp over a noisy residual: MS_s + MS_e - MS_r is small beside the
+    # squares Satterthwaite divides by, so its raw degrees of freedom fall below one (0.49
+    # here, a t quantile of 190); the interval uses the seeds' one.
+    rng = np.random.default_rng(1)
+    table = np.array([[4.0], [0.0]]) + rng.normal(0, 12, (2, 20))
+    s, e = table.shape
+    m = table.mean()
+    ms_s = e * np.sum((table.mean(1) - m) ** 2)
+    ms_e = s * np.sum((table.mean(0) - m) ** 2) / (e - 1)
+    resid = table - table.mean(1, keepdims=True) - table.mean(0, keepdims=True) + m
+    ms_r = np.sum(resid ** 2) / (e - 1)
+    combined = max(ms_s + ms_e - ms_r, ms_r)
+    raw = combined ** 2 / (ms_s ** 2 + ms_e ** 2 / (e - 1) + ms_r ** 2 / (e - 1))
+    assert raw < 1
+    interval = crossed_interval(table)
+    assert interval.dof == 1
+    assert interval.high - m == pytest.approx(stats.t.ppf(0.975, 1) * np.sqrt(combined / (s * e)))
+
+
 def test_episode_metrics_from_a_record(town, small):
     from sparsepilot.env.sparsepilot_env import SparsePilotEnv
     from sparsepilot.evaluation.methods import policy_for

@@ -74,7 +74,8 @@ def crossed_interval(table, confidence: float = 0.95) -> Interval:
     Model: ``x_se = mu + a_s + b_e + e_se`` with independent seed, episode and residual
     effects. With the mean squares ``MS_s``, ``MS_e``, ``MS_r`` of the two-way table,
     ``Var(mean) = (MS_s + MS_e - MS_r) / (S E)`` (each effect's share of its mean square
-    taken out of the residual), with Satterthwaite's degrees of freedom. ``S = 1`` gives the
+    taken out of the residual), with Satterthwaite's degrees of freedom, floored at the
+    smallest mean square's (``min(S, E) - 1``). ``S = 1`` gives the
     paired t interval over episodes, ``E = 1`` the t interval over seeds.
     """
     x = np.asarray(table, float)
@@ -96,6 +97,10 @@ def crossed_interval(table, confidence: float = 0.95) -> Interval:
     terms = [(ms_s, s - 1), (ms_e, e - 1), (ms_r, (s - 1) * (e - 1))]
     denominator = sum(ms ** 2 / df for ms, df in terms)
     dof = combined ** 2 / denominator if denominator > 0 else np.inf
+    # The residual's subtraction can push Satterthwaite's value below every mean square's
+    # own degrees of freedom (below one with two seeds, a t quantile past 20); no
+    # component is estimated on fewer than the smallest of them, the conservative floor.
+    dof = max(dof, min(df for _, df in terms))
     return _interval(mean, combined / (s * e), dof, confidence, s, e)
 
 
