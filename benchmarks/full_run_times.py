@@ -10,7 +10,8 @@ workers, stage after stage: a training stage's tasks are its seeds (each model's
 measured time, from its manifest; a resumed one's scaled up to the whole training from the
 rest's rate); an evaluation stage's are its shards (city x method x variant x
 training seed), each taken as the stage's time x workers / shards, which assumes the shards
-were balanced on the workers that ran them; a belief-value configuration's trainings
+were balanced on the workers that ran them; the perfect-information study's are its
+cities (each one's seconds, from its manifest); a belief-value configuration's trainings
 (``belief-value-models@``) are its models as a training stage's are, less those linked from
 the main run; any other stage is one task. A belief-value-models stage the logs do not
 show (its trainings ran inside ``belief-value@`` before the two were separate stages, and
@@ -81,6 +82,9 @@ def _tasks(stage: str, outs: list[Path], seconds: float, workers: int) -> list[f
                 rest = s["steps"] - s.get("resumed_from_step", 0)
                 models.append(s["seconds"] * s["steps"] / rest if rest else 0.0)
         return models or [seconds]
+    if stage == "perfect-information" and (outs[0] / MANIFEST).is_file():
+        cities = json.loads((outs[0] / MANIFEST).read_text())["summary"].get("city_seconds")
+        return list(cities.values()) if cities else [seconds]
     if stage.startswith("eval@") and (outs[0] / MANIFEST).is_file():
         manifest = json.loads((outs[0] / MANIFEST).read_text())
         logs = outs[1] if len(outs) > 1 else None

@@ -72,7 +72,9 @@ across them, NaN for one city), ``placements.csv`` (the fixed sets, per city),
         [--lattice-z 20] [--fidelity paper|converged] [--profile NAME]
         [--exact [--time-limit 120]] [--out DIR]
 
-``--city`` defaults to every evaluated city (``eval.cities`` of the profile).
+``--city`` defaults to every evaluated city (``eval.cities`` of the profile). Each city is
+one task of the executor of the profile (``executor:`` in ``params.yaml``); the driver
+prints the tables and alone writes ``--out``, whose manifest records each city's seconds.
 """
 
 from __future__ import annotations
@@ -92,6 +94,7 @@ from sparsepilot.env.episode import invalid_placements
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
 from sparsepilot.evaluation import oracle
 from sparsepilot.evaluation.stats import t_interval
+from sparsepilot.executor import executor_from
 from sparsepilot.scene.export import read_scene
 
 
@@ -105,6 +108,16 @@ class Episode:
     starts: np.ndarray  # [M, 3] [m]
     base: np.ndarray  # [N_u] bool, covered by the BSs
     static: float  # coverage of the initial deployment (the env's own)
+
+
+@dataclass(frozen=True)
+class CityResult:
+    """What one city's task returns to the driver, which alone prints and writes."""
+
+    episodes: pd.DataFrame  # a row per evaluation episode, a column per deployment
+    placements: pd.DataFrame  # the fixed sets [m]
+    table: str  # the city's printed table
+    seconds: float
 
 
 def candidate_positions(env: SparsePilotEnv, xy_m: float, z_m: float) -> np.ndarray:
@@ -189,10 +202,11 @@ def _row(name: str, values, scale: float = 100.0, unit: str = "%") -> str:
     return f"  {name:<52} {i.mean:7.1f} {unit:<2} [{i.low:6.1f}, {i.high:6.1f}]"
 
 
-def run_city(city: str, args, params) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Print the city's table; return its per-episode coverages (a column per deployment)
-    and its fixed placements."""
+def run_city(city: str, shared: tuple) -> CityResult:
+    """One city, a task of the executor (``shared``: the arguments and the parameters)."""
+    args, params = shared
     start = time.perf_counter()
+    lines: list[str] = []
     layout = ArtifactLayout(args.artifacts)
     scene = read_scene(layout.require_scene(city))
     env = SparsePilotEnv(scene, params, probing="ucb", observation="belief",
@@ -206,9 +220,6 @@ def run_city(city: str, args, params) -> tuple[pd.DataFrame, pd.DataFrame]:
     candidates = candidate_positions(env, args.lattice_xy, args.lattice_z)
     evaluation = [read_episode(env, params.eval.seed + k) for k in range(args.episodes)]
     training = [read_episode(env, args.train_seed + k) for k in range(args.train_episodes)]
-    overlap = {ep.seed for ep in evaluation} & {ep.seed for ep in training}
-    if overlap:
-        raise SystemExit(f"training and evaluation seeds overlap: {sorted(overlap)[:5]}")
     covers, maps = covers_per_episode(env, candidates, evaluation + training)
     cov_eval, cov_train = covers[:len(evaluation)], covers[len(evaluation):]
 
@@ -254,18 +265,19 @@ def run_city(city: str, args, params) -> tuple[pd.DataFrame, pd.DataFrame]:
             rows[key].append(value)
     r = {k: np.array(v) for k, v in rows.items()}
 
-    print(f"\n{city}: fidelity {env._radio.provider.solver.mode}, profile "
-          f"{args.profile or 'paper'}, {len(evaluation)} evaluation episodes (seeds "
-          f"{evaluation[0].seed}..{evaluation[-1].seed}), fixed placements optimised on "
-          f"{len(training)} others ({training[0].seed}..{training[-1].seed})")
-    print(f"  candidates: {len(candidates)} (lattice {args.lattice_xy:g} m x "
-          f"{args.lattice_z:g} m, z {e.uav_z_range_m}, invalid placements dropped); "
-          f"{int(everywhere.sum())} reachable from every start; each episode's UAVs reach "
-          f"{100 * r['reach_share'].mean():.0f} % of them (T = {horizon}, "
-          f"{e.max_dxy_m:g} m / {e.max_dz_m:g} m a step)"
-          + (f"; MILP optimality proved in {proved}/{len(evaluation)} episodes"
-             if args.exact else ""))
-    print(f"  {'coverage (mean over episodes)':<52} {'mean':>7}    {'95 % t interval':>16}")
+    lines.append(f"\n{city}: fidelity {env._radio.provider.solver.mode}, profile "
+                 f"{args.profile or 'paper'}, {len(evaluation)} evaluation episodes (seeds "
+                 f"{evaluation[0].seed}..{evaluation[-1].seed}), fixed placements optimised on "
+                 f"{len(training)} others ({training[0].seed}..{training[-1].seed})")
+    lines.append(f"  candidates: {len(candidates)} (lattice {args.lattice_xy:g} m x "
+                 f"{args.lattice_z:g} m, z {e.uav_z_range_m}, invalid placements dropped); "
+                 f"{int(everywhere.sum())} reachable from every start; each episode's UAVs reach "
+                 f"{100 * r['reach_share'].mean():.0f} % of them (T = {horizon}, "
+                 f"{e.max_dxy_m:g} m / {e.max_dz_m:g} m a step)"
+                 + (f"; MILP optimality proved in {proved}/{len(evaluation)} episodes"
+                    if args.exact else ""))
+    lines.append(f"  {'coverage (mean over episodes)':<52} {'mean':>7}    "
+                 f"{'95 % t interval':>16}")
     for name, key in (("BSs alone", "bs"), ("Static (initial deployment)", "static"),
                       ("best fixed placement", "fixed"),
                       ("  greedy alone, no swaps", "fixed_greedy"),
@@ -278,8 +290,8 @@ def run_city(city: str, args, params) -> tuple[pd.DataFrame, pd.DataFrame]:
                       ("  greedy assignment alone", "oracle_reach_greedy"),
                       ("  exact (MILP)", "oracle_reach_exact")):
         if key in r:
-            print(_row(name, r[key]))
-    print(f"  {'paired gaps':<52} {'mean':>7}    {'95 % t interval':>16}")
+            lines.append(_row(name, r[key]))
+    lines.append(f"  {'paired gaps':<52} {'mean':>7}    {'95 % t interval':>16}")
     for name, a, b in (("VALUE OF PERFECT INFORMATION: oracle - fixed", "oracle", "fixed"),
                        ("  with the exact oracle: exact oracle - fixed", "oracle_exact",
                         "fixed"),
@@ -301,26 +313,27 @@ def run_city(city: str, args, params) -> tuple[pd.DataFrame, pd.DataFrame]:
                         "oracle_reach"),
                        ("fixed - BSs alone", "fixed", "bs")):
         if a in r and b in r:
-            print(_row(name, r[a] - r[b], unit="pp"))
+            lines.append(_row(name, r[a] - r[b], unit="pp"))
     for name, key, flown in (("fixed, reachable from all", "fixed_reach", "flown_fixed_reach"),
                              ("oracle, reachable", "oracle_reach", "flown_oracle_reach")):
         worst = np.nanmax(np.abs(r[flown] - r[key])) * 100
-        print(f"  flown in the env ({name}): {np.nanmean(r[flown]) * 100:.1f} %, largest "
-              f"difference to the computed coverage {worst:.2f} pp")
+        lines.append(f"  flown in the env ({name}): {np.nanmean(r[flown]) * 100:.1f} %, "
+                     f"largest difference to the computed coverage {worst:.2f} pp")
     for name, placement in (("best fixed placement", fixed),
                             ("best fixed placement, reachable from all", fixed_reach)):
         where = "; ".join(f"({x:+.0f}, {y:+.0f}, {z:.0f})"
                           for x, y, z in candidates[placement.indices])
-        print(f"  {name} [m]: {where}; training mean {100 * placement.coverage:.1f} %")
-    print(f"  run time {time.perf_counter() - start:.0f} s; maps read {maps['maps']} "
-          f"(of which computed, not in the memo: {maps['computed']})")
+        lines.append(f"  {name} [m]: {where}; training mean "
+                     f"{100 * placement.coverage:.1f} %")
+    lines.append(f"  run time {time.perf_counter() - start:.0f} s; maps read {maps['maps']} "
+                 f"(of which computed, not in the memo: {maps['computed']})")
     episodes = pd.DataFrame({"city": city, "seed": [ep.seed for ep in evaluation],
                              **{k: r[k] for k in DEPLOYMENTS if k in r}})
     placements = pd.DataFrame(
         [{"city": city, "placement": name, "uav": i, "x_m": x, "y_m": y, "z_m": z}
          for name, placement in (("fixed", fixed), ("fixed_reach", fixed_reach))
          for i, (x, y, z) in enumerate(candidates[placement.indices])])
-    return episodes, placements
+    return CityResult(episodes, placements, "\n".join(lines), time.perf_counter() - start)
 
 
 def _targets(candidates: np.ndarray, indices: np.ndarray) -> np.ndarray:
@@ -337,9 +350,11 @@ DEPLOYMENTS = {"bs": "BSs alone", "static": "Static (the start)",
                "oracle": "per-episode oracle, limits ignored (perfect information)"}
 
 
-def write_tables(out, episodes: pd.DataFrame, placements: pd.DataFrame, args, params,
-                 scenes: dict[str, str], seconds: float) -> None:
+def write_tables(out, results: list[CityResult], args, params, scenes: dict[str, str],
+                 seconds: float, executor: dict) -> None:
     """The tables of ``--out``, written into place at once (only the driver writes)."""
+    episodes = pd.concat([r.episodes for r in results], ignore_index=True)
+    placements = pd.concat([r.placements for r in results], ignore_index=True)
     keys = [k for k in DEPLOYMENTS if k in episodes]
     rows = []
     for (city, key), values in episodes.melt(["city", "seed"], keys).groupby(
@@ -379,7 +394,9 @@ def write_tables(out, episodes: pd.DataFrame, placements: pd.DataFrame, args, pa
                        summary={"train_episodes": args.train_episodes,
                                 "train_seed": args.train_seed,
                                 "lattice_m": [args.lattice_xy, args.lattice_z],
-                                "seconds": round(seconds, 1)})
+                                "seconds": round(seconds, 1), "executor": executor,
+                                "city_seconds": {r.episodes["city"].iloc[0]:
+                                                 round(r.seconds, 1) for r in results}})
 
 
 def main() -> None:
@@ -413,15 +430,24 @@ def main() -> None:
     args.episodes = args.episodes or params.eval.episodes
     args.lattice_xy = args.lattice_xy or params.radio.uav_lattice_xy_m
     args.lattice_z = args.lattice_z or params.radio.uav_lattice_z_m
+    overlap = (set(range(params.eval.seed, params.eval.seed + args.episodes))
+               & set(range(args.train_seed, args.train_seed + args.train_episodes)))
+    if overlap:
+        raise SystemExit(f"--train-seed {args.train_seed}: its episodes' seeds overlap the "
+                         f"evaluation's ({sorted(overlap)[:5]}...); give one past "
+                         f"{params.eval.seed + args.episodes - 1}.")
     start = time.perf_counter()
-    cities = args.city or params.eval.cities
-    results = [run_city(city, args, params) for city in cities]
+    cities = list(args.city or params.eval.cities)
+    e = params.executor
+    executor = executor_from(e.kind, e.jobs, e.address or None, e.max_retries)
+    results = executor.map(run_city, cities, names=cities, shared=(args, params))
+    for result in results:
+        print(result.table)
     if args.out:
         layout = ArtifactLayout(args.artifacts)
         scenes = {c: read_scene(layout.require_scene(c)).content_hash for c in cities}
-        write_tables(args.out, pd.concat([e for e, _ in results], ignore_index=True),
-                     pd.concat([p for _, p in results], ignore_index=True), args, params,
-                     scenes, time.perf_counter() - start)
+        write_tables(args.out, results, args, params, scenes, time.perf_counter() - start,
+                     executor.describe())
 
 
 if __name__ == "__main__":

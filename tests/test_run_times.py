@@ -120,3 +120,15 @@ def test_trainings_recorded_by_dvc_commit_are_timed_from_their_manifests(tmp_pat
     # Two workers: 800 + 700 and 790 + 730 s, the longer 1520 s = 25.3 min.
     assert "(manifests)" in row and row.split()[2] == "25.3", row
     assert "total (2 stages)" in out
+
+
+def test_the_perfect_information_study_is_a_task_per_city(tmp_path):
+    import json
+
+    out = tmp_path / "eval" / "perfect-information"
+    out.mkdir(parents=True)
+    (out / "manifest.json").write_text(json.dumps(
+        {"summary": {"seconds": 700.0, "city_seconds": {"raleigh": 400.0, "boston": 290.0}}}))
+    assert _tasks("perfect-information", [out], 710.0, 2) == [400.0, 290.0]
+    (out / "manifest.json").write_text(json.dumps({"summary": {"seconds": 1416.0}}))
+    assert _tasks("perfect-information", [out], 1416.0, 2) == [1416.0]  # one process
