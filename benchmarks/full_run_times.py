@@ -11,9 +11,9 @@ measured time, from its manifest; a resumed one's scaled up to the whole trainin
 rest's rate); an evaluation stage's are its shards (city x method x variant x
 training seed), each taken as the stage's time x workers / shards, which assumes the shards
 were balanced on the workers that ran them; the perfect-information study's are its
-cities (each one's seconds, from its manifest); a belief-value configuration's trainings
-(``belief-value-models@``) are its models as a training stage's are, less those linked from
-the main run; any other stage is one task. A belief-value-models stage the logs do not
+cities (each one's seconds, from its manifest, where that manifest is the logged run's);
+a belief-value configuration's trainings (``belief-value-models@``) are its models as a
+training stage's are, less those linked from the main run; any other stage is one task. A belief-value-models stage the logs do not
 show (its trainings ran inside ``belief-value@`` before the two were separate stages, and
 ``dvc commit`` recorded them) takes its time from its models' manifests, scheduled on the
 local workers, and is marked so.
@@ -83,8 +83,11 @@ def _tasks(stage: str, outs: list[Path], seconds: float, workers: int) -> list[f
                 models.append(s["seconds"] * s["steps"] / rest if rest else 0.0)
         return models or [seconds]
     if stage == "perfect-information" and (outs[0] / MANIFEST).is_file():
-        cities = json.loads((outs[0] / MANIFEST).read_text())["summary"].get("city_seconds")
-        return list(cities.values()) if cities else [seconds]
+        summary = json.loads((outs[0] / MANIFEST).read_text())["summary"]
+        cities = summary.get("city_seconds")
+        # Only the run the logs timed: an output from another run says nothing of its tasks.
+        same_run = abs(summary.get("seconds", 0.0) - seconds) <= max(0.1 * seconds, 30.0)
+        return list(cities.values()) if cities and same_run else [seconds]
     if stage.startswith("eval@") and (outs[0] / MANIFEST).is_file():
         manifest = json.loads((outs[0] / MANIFEST).read_text())
         logs = outs[1] if len(outs) > 1 else None

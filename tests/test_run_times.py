@@ -130,5 +130,7 @@ def test_the_perfect_information_study_is_a_task_per_city(tmp_path):
     (out / "manifest.json").write_text(json.dumps(
         {"summary": {"seconds": 700.0, "city_seconds": {"raleigh": 400.0, "boston": 290.0}}}))
     assert _tasks("perfect-information", [out], 710.0, 2) == [400.0, 290.0]
+    # The logs timed an earlier run (in one process) than the one whose output is here.
+    assert _tasks("perfect-information", [out], 1416.0, 2) == [1416.0]
     (out / "manifest.json").write_text(json.dumps({"summary": {"seconds": 1416.0}}))
     assert _tasks("perfect-information", [out], 1416.0, 2) == [1416.0]  # one process
