@@ -567,7 +567,11 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         png = figures_dir / f"{stem}.png"
         if png.is_file():
             lines += [f"**{caption}**", "", f"![{caption}]({os.path.relpath(png, out_dir)})", ""]
-    lines += ["## Run times on this machine", "", *_timings(artifacts), ""]
+    lines += ["## Run times on this machine", "",
+              "Each artifact's own time, from its manifest: that of the run that wrote it. An "
+              "evaluation run again on filled UAV-map caches takes a fraction of its first "
+              "run; the full run's time per stage, from its logs, is in the README.", "",
+              *_timings(artifacts), ""]
     if notes:
         lines += ["## What differs and why", "", notes.strip(), ""]
     return "\n".join(lines)
