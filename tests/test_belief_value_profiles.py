@@ -28,3 +28,14 @@ def test_a_configuration_overrides_valid_parameters(config):
 def test_the_pipeline_runs_every_configuration():
     run = yaml.safe_load((ROOT / "pipeline" / "run.yaml").read_text())
     assert sorted(run["belief_value"]) == sorted(configurations())
+
+
+def test_an_evaluation_without_its_models_names_the_stage_that_trains_them(tmp_path):
+    from belief_value import run
+
+    from sparsepilot.artifacts import ArtifactLayout
+
+    with pytest.raises(SystemExit, match=r"no sparsepilot model for seed 0: run 'python "
+                                         r"benchmarks/belief_value_models.py --config uniform'"):
+        run("uniform", "quick", None, 1, ArtifactLayout(tmp_path))
+    assert not (tmp_path / "eval").exists()  # nothing half-written
