@@ -13,10 +13,11 @@ training seed), each taken as the stage's time x workers / shards, which assumes
 were balanced on the workers that ran them; the perfect-information study's are its
 cities (each one's seconds, from its manifest, where that manifest is the logged run's);
 a belief-value configuration's trainings (``belief-value-models@``) are its models as a
-training stage's are, less those linked from the main run; any other stage is one task. A belief-value-models stage the logs do not
-show (its trainings ran inside ``belief-value@`` before the two were separate stages, and
-``dvc commit`` recorded them) takes its time from its models' manifests, scheduled on the
-local workers, and is marked so.
+training stage's are, less those linked from the main run; any other stage is one task.
+A belief-value-models stage the logs do not show (its trainings ran inside
+``belief-value@`` before the two were separate stages, and ``dvc commit`` recorded them)
+takes its time from its models' manifests, scheduled on the local workers, and is marked
+so.
 
     python benchmarks/full_run_times.py pipeline/run-logs/*.log
         [--lock dvc.lock] [--workers 2] [--ended LOG=TIME ...]

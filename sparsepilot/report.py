@@ -133,10 +133,15 @@ def _compare(frame: pd.DataFrame, a, b, metric: str, name: str, unit: str = "pp"
     table = paired_differences(frame, a, b, metric, _EPISODE)
     if table.size == 0:
         return NOT_RUN, f"{name}: no paired episodes"
-    interval = crossed_interval(table.to_numpy())
+    interval = _paired(table)
     unit = f" {unit}" if unit else ""
     return verdict(interval), (f"{name}: {_signed(interval, digits)}{unit} "
                                f"{_shape(interval, bool((table.index != NO_SEED).any()))}")
+
+
+def _paired(table: pd.DataFrame) -> Interval:
+    """The crossed interval of a table of paired differences ``[seeds, episodes]``."""
+    return crossed_interval(table.to_numpy())
 
 
 def _combine(claim: str, parts: list[tuple[str, str]]) -> Check:
@@ -269,7 +274,7 @@ def _budget(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], li
     low = (y.iloc[:, mid] - y.iloc[:, 0]) / max(x.iloc[mid] - x.iloc[0], 1e-9)
     high = (y.iloc[:, end] - y.iloc[:, mid]) / max(x.iloc[end] - x.iloc[mid], 1e-9)
     table = (low - high).unstack(_EPISODE).dropna(axis=1)
-    interval = crossed_interval(table.to_numpy())
+    interval = _paired(table)
     seeded = bool((table.index != NO_SEED).any())
     return rows, [Check(claim, verdict(interval),
                         f"coverage per extra report: {low.mean():.3f} pp from {x.iloc[0]:.1f} "
@@ -371,8 +376,8 @@ def _fidelity(artifacts: Path) -> list[str]:
                   "| --- |" + " --- |" * len(pairs)]
         for variant in cov.index:
             rows = frame[frame["variant"] == variant]
-            cells = [_signed(crossed_interval(paired_differences(
-                rows, a, b, "coverage", _EPISODE).to_numpy()), 2) for a, b in pairs]
+            cells = [_signed(_paired(paired_differences(rows, a, b, "coverage", _EPISODE)),
+                             2) for a, b in pairs]
             lines.append(f"| {variant} | " + " | ".join(cells) + " |")
         lines += ["", "Paired coverage differences [pp] with their 95 % intervals over "
                       "training seeds and episodes."]

@@ -3,10 +3,10 @@
 A stage's code is what its command imports of the package, followed statically through
 every ``import`` (the lazy ones inside functions included): the CLI module of a
 ``sparsepilot`` command, or the script of a ``python benchmarks/...`` one (and the
-scripts beside it that it imports). Each such module
-must lie under one of the stage's ``deps`` (a file or a folder), so that changing it marks
-the stage; and each code dep must hold one of them, so that changing something the stage
-does not run leaves it alone. Modules that decide no result are exempt: the package's
+scripts beside it that it imports). Each such module must lie under one of the stage's
+``deps`` (a file or a folder), so that changing it marks the stage; and each code dep
+must hold one of them, so that changing something the stage does not run leaves it alone.
+Modules that decide no result are exempt: the package's
 ``__init__`` (its version), the errors (messages) and the executor (how tasks are spread,
 byte-identical results: tests/test_executor.py).
 """

@@ -75,8 +75,8 @@ def make_belief_value(artifacts: Path, out_dir: Path) -> list[Path]:
 def axis_limit_pp(values: pd.DataFrame) -> float:
     """Half-width of the figure's axis [pp]: 10 % past the widest interval end that a
     difference of two coverage shares can reach (|end| <= 100 pp), and at least 5 pp. With
-    two seeds an interval's degrees of freedom can fall below one and its ends far past
-    100 pp; drawn to scale, that one interval would flatten every other."""
+    two seeds an interval rests on one degree of freedom and its ends can lie past 100 pp;
+    drawn to scale, that one interval would flatten every other."""
     ends = np.abs(values[["mean_pp", "low_pp", "high_pp"]].to_numpy(float).ravel())
     reachable = ends[np.isfinite(ends) & (ends <= 100.0)]
     return max(5.0, 1.1 * float(reachable.max(initial=0.0)))
