@@ -1,6 +1,7 @@
-"""The DVC pipeline end to end, offline, with the quick profile on Raleigh and Boston.
+"""The DVC pipeline end to end, offline: the quickstart project (the quick profile).
 
-A copy of the repository runs ``dvc repro`` from the shared Sionna scenes: every figure
+A copy of the repository (:func:`sparsepilot.quickstart.quickstart_project`) runs
+``dvc repro`` from the shared Sionna scenes: every figure
 and table must appear, and a second ``dvc repro`` must do nothing. Slow (minutes):
 marked ``slow``; skipped without DVC or the shared scenes.
 """
@@ -17,6 +18,7 @@ import yaml
 from required import skip_or_fail
 
 from sparsepilot.figures import FIGURES
+from sparsepilot.quickstart import quickstart_project
 
 pytestmark = pytest.mark.slow
 
@@ -36,25 +38,7 @@ def project(tmp_path_factory) -> Path:
         skip_or_fail("dvc or git is not installed")
     if not SCENES.is_dir():
         skip_or_fail(f"shared scenes not present: {SCENES}")
-    root = tmp_path_factory.mktemp("pipeline") / "repo"
-    files = _run(["git", "ls-files", "-co", "--exclude-standard"], REPO).split()
-    for name in files:
-        if (REPO / name).is_file():
-            (root / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(REPO / name, root / name)
-    run = yaml.safe_load((root / "pipeline" / "run.yaml").read_text())
-    run.update(profile="quick", scenes={"source": "scene", "args": f"--scene-dir {SCENES}"})
-    (root / "pipeline" / "run.yaml").write_text(yaml.safe_dump(run))
-    # The cities built are eval.cities of params.yaml (dvc.yaml reads them there).
-    params_file = root / "pipeline" / "params.yaml"
-    text = params_file.read_text()
-    seven = "cities: [raleigh, atlanta, boston, chicago, los_angeles, san_francisco, seattle]"
-    assert seven in text, "eval.cities of params.yaml changed: update this test"
-    params_file.write_text(text.replace(seven, "cities: [raleigh, boston]"))
-    for args in (["git", "init", "-q"], ["git", "add", "-A"],
-                 ["git", "-c", "user.name=ci", "-c", "user.email=ci@example.org", "commit",
-                  "-qm", "pipeline test"]):
-        _run(args, root)
+    root = quickstart_project(REPO, tmp_path_factory.mktemp("pipeline") / "repo", SCENES).root
     _run(["dvc", "repro"], root)
     return root
 

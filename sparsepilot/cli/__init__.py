@@ -10,6 +10,7 @@ import typer
 from .evaluate import evaluate
 from .figures import figures
 from .logs import app as logs_app
+from .quickstart import quickstart
 from .radiomap import app as radiomap_app
 from .report import report
 from .scenes import app as scenes_app
@@ -18,6 +19,7 @@ from .train import train
 app = typer.Typer(name="sparsepilot", no_args_is_help=True, add_completion=False,
                   help="SparsePilot reproduction toolkit: scenes, radio maps, training, "
                        "evaluation and the paper's figures.")
+app.command("quickstart")(quickstart)
 app.add_typer(scenes_app, name="scenes")
 app.add_typer(radiomap_app, name="radiomap")
 app.add_typer(logs_app, name="logs")
