@@ -13,8 +13,8 @@
 #   Boston, which has one BS in the paper, the anchor (0, 0)), fixed here so that an OSM
 #   build of the same city uses the same sites; tests/test_shared_data.py checks that
 #   the rule still gives them and that each antenna stands on such a roof. (Chicago bs1
-#   and Seattle bs2 moved in issue 12: their earlier points lay under taller towers, so
-#   the antennas stood on 67 m and 62 m roofs.)
+#   and Seattle bs2 are not their first points: those lay under taller towers, so the
+#   antennas stood on 67 m and 62 m roofs.)
 #   `ref` names the roof in the imported scene.
 # scene: where the scene of this area comes from when it is imported rather than built
 #   from OSM (folder and XML under the directory in $SPARSEPILOT_SCENE_DIR).

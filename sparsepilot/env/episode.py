@@ -112,7 +112,7 @@ def initial_deployment(rng: np.random.Generator, half_size_m: float,
 
 def invalid_placements(positions: np.ndarray, obstacles: Obstacles,
                        params: EpisodeParams) -> np.ndarray:  # [M] bool
-    """Inside a footprint and below its top plus the safety margin (SPEC section 2)."""
+    """Inside a footprint and below its top plus the safety margin (the paper's Sec. III-A)."""
     positions = np.asarray(positions, float)
     roof = obstacles.roof_at(positions[:, :2])
     return (roof > 0) & (positions[:, 2] < roof + params.safety_margin_m)

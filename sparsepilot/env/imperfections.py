@@ -1,4 +1,4 @@
-"""Feedback imperfections for the robustness study (SPEC section 7).
+"""Feedback imperfections for the robustness study (the paper's Sec. V-D).
 
 Applied to what probed users report, never to the hidden state that scores the episode.
 """

@@ -1,4 +1,4 @@
-"""Network state from the hidden RSS: coverage, percentiles, loads, fairness (SPEC 2, 5, 7)."""
+"""Network state from the hidden RSS: coverage, percentiles, loads, fairness."""
 
 from __future__ import annotations
 

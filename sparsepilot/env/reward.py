@@ -1,4 +1,4 @@
-"""The reward of SPEC section 5, term by term.
+"""The paper's reward (Sec. III-D), term by term.
 
 ``R_t = w_c dC + w_p dp + w_mu dr + w_C C + w_P (p - r_tar) - w_L L - w_M M - w_I I``
 with C the coverage ratio, p the k-th percentile and r the mean of the best RSS [dBm],

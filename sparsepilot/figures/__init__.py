@@ -1,4 +1,4 @@
-"""The paper's figures (SPEC section 7), each made from artifacts alone.
+"""The paper's figures (its Sec. V), each made from artifacts alone.
 
 Every figure function has the signature ``make_<name>(artifacts, out_dir) -> list[Path]``:
 it reads ``artifacts/`` (eval episodes, training curves, episode logs, the radio-map cache),

@@ -1,4 +1,4 @@
-"""Probing budget: coverage against the measurements it costs (SPEC 7)."""
+"""Probing budget: coverage against the measurements it costs (the paper's Sec. V-C)."""
 
 from __future__ import annotations
 

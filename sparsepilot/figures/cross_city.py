@@ -1,4 +1,4 @@
-"""Cross-city evaluation: every method in every city, trained in Raleigh (SPEC 7)."""
+"""Cross-city evaluation: every method in every city, trained in Raleigh (the paper's Sec. V-B)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Fairness: Jain's index and load variance of the final deployments, per city (SPEC 7)."""
+"""Fairness: Jain's index and load variance of the final deployments, per city (the paper's Sec. V-F)."""
 
 from __future__ import annotations
 

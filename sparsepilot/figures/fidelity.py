@@ -1,4 +1,4 @@
-"""Twin fidelity: the methods under radio maps of different fidelity (SPEC 8)."""
+"""Twin fidelity: the methods under radio maps of different fidelity (docs/design.md)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Horizon: coverage and probing cost against the episode length T (SPEC 7)."""
+"""Horizon: coverage and probing cost against the episode length T (the paper's Sec. V-C)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Motivation: static vs open-loop vs closed-loop deployment, per city (SPEC 7)."""
+"""Motivation: static vs open-loop vs closed-loop deployment, per city (the paper's Sec. II)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The probing ablation's table, copied from the eval stage (SPEC 7)."""
+"""The probing ablation's table, copied from the eval stage (the paper's Sec. V-E)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Robustness: coverage and mean RSS under imperfect probing feedback (SPEC 7)."""
+"""Robustness: coverage and mean RSS under imperfect probing feedback (the paper's Sec. V-D)."""
 
 from __future__ import annotations
 

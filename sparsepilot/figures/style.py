@@ -31,7 +31,7 @@ __all__ = ["METHOD_ORDER", "METHOD_COLORS", "RSS_FLOOR_DBM", "DPI", "RC", "metho
            "ordered", "styled", "new_figure", "grouped_bars", "error_lines", "title_legend",
            "method_legend", "add_note", "city_bar_panels", "savefig"]
 
-#: Every figure lists methods in this order: baselines first, SparsePilot last (SPEC 6).
+#: Every figure lists methods in this order: baselines first, SparsePilot last.
 METHOD_ORDER = tuple(dict.fromkeys(MAIN_METHODS + MOTIVATION_METHODS + tuple(METHODS)))
 #: Okabe-Ito colours (colour-blind safe), one per method, the same in every figure.
 METHOD_COLORS = {

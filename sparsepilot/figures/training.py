@@ -1,4 +1,4 @@
-"""Training curves: UCB against random probing, in the training city (SPEC 7), each
+"""Training curves: UCB against random probing, in the training city (the paper's Sec. V-A), each
 training seed and their mean."""
 
 from __future__ import annotations
