@@ -46,11 +46,11 @@ import numpy as np
 from sparsepilot.cities import load_registry
 from sparsepilot.config import load_params
 from sparsepilot.propagation.compare import compare_engines
+from sparsepilot.propagation.embree_engine import EmbreeSolver
+from sparsepilot.propagation.factory import grid_for, uav_transmitter
 from sparsepilot.propagation.geometry import geometry_from_scene, ray_threads, split_run
 from sparsepilot.propagation.paper import paper_path_gain
 from sparsepilot.propagation.sionna_engine import SionnaSolver, check_sionna
-from sparsepilot.propagation.solver import EmbreeSolver
-from sparsepilot.propagation.stage import grid_for, uav_transmitter
 from sparsepilot.scene.export import read_scene
 from sparsepilot.scene.stage import ArtifactLayout, import_scene
 

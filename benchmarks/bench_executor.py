@@ -36,7 +36,8 @@ from sparsepilot.evaluation.stage import evaluate_study
 from sparsepilot.evaluation.studies import studies_from_params
 from sparsepilot.executor import ProcessExecutor, RayExecutor, SerialExecutor
 from sparsepilot.methods import METHODS
-from sparsepilot.propagation.stage import build_uav_lattice, lattice_points, uav_provider
+from sparsepilot.propagation.factory import uav_provider
+from sparsepilot.propagation.lattice import build_uav_lattice, lattice_points
 
 
 @contextlib.contextmanager
@@ -77,8 +78,8 @@ def _eval(executor, args, params, methods, scratch: Path, name: str):
 
 def _lattice(executor, args, params, scratch: Path, name: str) -> tuple[float, int, int]:
     """Seconds for the first ``--lattice-points`` lattice points of Raleigh, cold."""
+    from sparsepilot.propagation.factory import grid_for
     from sparsepilot.propagation.geometry import geometry_from_scene
-    from sparsepilot.propagation.stage import grid_for
     from sparsepilot.scene.export import read_scene
 
     layout = ArtifactLayout(args.artifacts)

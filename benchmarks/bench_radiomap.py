@@ -30,16 +30,16 @@ from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.cities import load_registry
 from sparsepilot.config import load_params
 from sparsepilot.propagation.cache import RadioMapCache
-from sparsepilot.propagation.geometry import geometry_from_scene
-from sparsepilot.propagation.paper import paper_path_gain
-from sparsepilot.propagation.solver import EmbreeSolver
-from sparsepilot.propagation.stage import (
+from sparsepilot.propagation.embree_engine import EmbreeSolver
+from sparsepilot.propagation.factory import (
     bs_transmitters,
     grid_for,
-    lattice_points,
     uav_provider,
     uav_transmitter,
 )
+from sparsepilot.propagation.geometry import geometry_from_scene
+from sparsepilot.propagation.lattice import lattice_points
+from sparsepilot.propagation.paper import paper_path_gain
 from sparsepilot.scene.export import read_scene
 from sparsepilot.scene.stage import import_scene
 

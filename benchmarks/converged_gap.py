@@ -51,12 +51,12 @@ import numpy as np
 from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.cities import load_registry
 from sparsepilot.config import load_params
+from sparsepilot.propagation.embree_engine import EmbreeSolver
+from sparsepilot.propagation.factory import grid_for, uav_transmitter
 from sparsepilot.propagation.geometry import geometry_from_scene
 from sparsepilot.propagation.materials import RadioMaterial
 from sparsepilot.propagation.radiomap import RadioMap
 from sparsepilot.propagation.sionna_engine import SionnaSolver, check_sionna
-from sparsepilot.propagation.solver import EmbreeSolver
-from sparsepilot.propagation.stage import grid_for, uav_transmitter
 from sparsepilot.scene.export import read_scene
 from sparsepilot.scene.stage import import_scene
 

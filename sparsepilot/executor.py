@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-import signal
 import sys
 import threading
 import time
@@ -36,48 +35,27 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, Protocol
 
 from .errors import ConfigError, TaskFailedError
 
 __all__ = ["Executor", "SerialExecutor", "ProcessExecutor", "RayExecutor", "TaskFailedError",
-           "KillOnce", "executor_from", "EXECUTORS"]
+           "Fault", "executor_from", "EXECUTORS"]
 
 EXECUTORS = ("serial", "processes", "ray")
 
 
-@dataclass(frozen=True)
-class KillOnce:
-    """A fault to inject, for tests: the first attempt of the task named ``task`` kills its
-    own worker process (SIGKILL) ``after_s`` seconds into the task, or when it returns if
-    that comes first. ``marker`` (a file, created by that attempt) makes it happen once
-    across processes and retries; it must be on a file system the workers share."""
-
-    task: str
-    marker: Path
-    after_s: float = 0.2
+class Fault(Protocol):
+    """A fault to inject into tasks, for tests (``tests/faults.py``): armed as each task
+    starts, in the worker that runs it. It must pickle, to reach the workers."""
 
     def arm(self, name: str) -> Callable[[], None]:
         """Start the fault for task ``name``; return what to call when the task returns."""
-        if name != self.task:
-            return lambda: None
-        try:
-            Path(self.marker).touch(exist_ok=False)
-        except FileExistsError:
-            return lambda: None
-        timer = threading.Timer(self.after_s, _kill_self)
-        timer.daemon = True
-        timer.start()
-        return _kill_self
-
-
-def _kill_self() -> None:
-    os.kill(os.getpid(), signal.SIGKILL)
+        ...
 
 
 def _call(fn: Callable[[Any, Any], Any], name: str, task: Any, shared: Any,
-          fault: KillOnce | None) -> Any:
+          fault: Fault | None) -> Any:
     finished = fault.arm(name) if fault else (lambda: None)
     result = fn(task, shared)
     finished()
@@ -97,8 +75,8 @@ def _init_worker(shared: Any, driver_pid: int) -> None:
 
 
 def _exit_with_driver(driver_pid: int, every_s: float = 1.0) -> None:
-    """End this worker when its driver is gone. A driver killed outright (SIGKILL, a
-    session's end) cannot shut its pool down, and its workers would go on computing for
+    """End this worker when its driver is gone. A driver killed outright (SIGKILL, its
+    terminal closed) cannot shut its pool down, and its workers would go on computing for
     nobody, holding the CPUs a rerun needs; the pool's own check notices only between
     tasks, and a training task lasts minutes. Polling the parent id works on every POSIX
     system, unlike Linux's parent-death signal, which follows the thread that spawned."""
@@ -212,7 +190,7 @@ class ProcessExecutor:
 
     jobs: int
     max_retries: int = 2
-    fault: KillOnce | None = None
+    fault: Fault | None = None
     kind: str = "processes"
 
     def __post_init__(self) -> None:
@@ -302,7 +280,7 @@ class RayExecutor:
     address: str | None = None
     jobs: int | None = None
     max_retries: int = 2
-    fault: KillOnce | None = None
+    fault: Fault | None = None
     kind: str = "ray"
 
     @property

@@ -18,10 +18,10 @@ from required import skip_or_fail
 from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.cities import load_registry
 from sparsepilot.errors import RadioMapError
+from sparsepilot.propagation.embree_engine import EmbreeSolver
+from sparsepilot.propagation.factory import grid_for, uav_transmitter
 from sparsepilot.propagation.geometry import geometry_from_scene
 from sparsepilot.propagation.sionna_engine import SionnaSolver, check_sionna
-from sparsepilot.propagation.solver import EmbreeSolver
-from sparsepilot.propagation.stage import grid_for, uav_transmitter
 from sparsepilot.scene.export import read_scene
 from sparsepilot.scene.stage import import_scene
 

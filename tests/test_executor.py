@@ -13,11 +13,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from faults import KillOnce, kill_self
 from required import skip_or_fail
 
 from sparsepilot.errors import ConfigError, TaskFailedError
 from sparsepilot.executor import (
-    KillOnce,
     ProcessExecutor,
     RayExecutor,
     SerialExecutor,
@@ -170,9 +170,7 @@ class _AlwaysKill(KillOnce):
         super().__init__(task, marker=None)  # type: ignore[arg-type]
 
     def arm(self, name):
-        from sparsepilot.executor import _kill_self
-
-        return _kill_self if name == self.task else (lambda: None)
+        return kill_self if name == self.task else (lambda: None)
 
 
 @pytest.mark.parametrize("engine", ["serial", "processes", "ray"])
@@ -351,7 +349,7 @@ def test_trainings_on_processes_and_a_killed_one_resumed_match_serial(town_artif
 
 def test_a_uav_lattice_gives_the_same_cache_on_every_engine(town, small, tmp_path,
                                                             ray_cluster):
-    from sparsepilot.propagation.stage import build_uav_lattice
+    from sparsepilot.propagation.lattice import build_uav_lattice
 
     coarse = small.replace("radio", uav_lattice_xy_m=250.0, uav_lattice_z_m=60.0,
                            samples_per_tx=5_000)

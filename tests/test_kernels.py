@@ -1,9 +1,8 @@
 """The compiled per-ray kernels (sparsepilot.propagation.kernels) against numpy.
 
 The oracles: the closed-form slab coefficients (``materials.slab_coefficients``), and
-the numpy implementation the kernels replaced (surface coefficients, reflection,
-transmission and the whole paper estimator, as they were in sparsepilot <= embree-3),
-kept here only as the oracle.
+a numpy implementation of the same work (surface coefficients, reflection, transmission
+and the whole paper estimator), kept here only as the oracle.
 """
 
 from __future__ import annotations

@@ -10,11 +10,11 @@ import shapely
 
 from sparsepilot.errors import RadioMapError
 from sparsepilot.propagation.antenna import field_world, rotation_matrix, tr38901_gain_db
+from sparsepilot.propagation.embree_engine import EmbreeSolver
 from sparsepilot.propagation.geometry import SceneGeometry
 from sparsepilot.propagation.grid import RadioGrid
 from sparsepilot.propagation.materials import RadioMaterial, fresnel_coefficients, slab_coefficients
 from sparsepilot.propagation.paper import fibonacci_directions, paper_path_gain
-from sparsepilot.propagation.solver import EmbreeSolver
 from sparsepilot.propagation.transmitter import Transmitter
 from sparsepilot.scene.mesh import GROUND, SceneMesh, extrude_parts, ground_plane
 

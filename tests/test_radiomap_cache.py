@@ -11,11 +11,11 @@ from typer.testing import CliRunner
 
 from sparsepilot.cli import app
 from sparsepilot.propagation.cache import RadioMapCache, map_key
+from sparsepilot.propagation.embree_engine import EmbreeSolver
 from sparsepilot.propagation.geometry import SceneGeometry
 from sparsepilot.propagation.grid import RadioGrid
 from sparsepilot.propagation.materials import RadioMaterial
 from sparsepilot.propagation.radiomap import RadioMap
-from sparsepilot.propagation.solver import EmbreeSolver
 from sparsepilot.propagation.transmitter import Transmitter
 from sparsepilot.propagation.uav import UAVMapProvider
 from sparsepilot.scene.mesh import SceneMesh, extrude_parts, ground_plane
@@ -179,8 +179,8 @@ def test_maps_cached_by_one_process_are_found_by_another(town, small, tmp_path):
     import subprocess
     import sys
 
+    from sparsepilot.propagation.factory import grid_for, uav_provider
     from sparsepilot.propagation.geometry import geometry_from_scene
-    from sparsepilot.propagation.stage import grid_for, uav_provider
 
     script = f"""
 import numpy as np
@@ -188,7 +188,7 @@ from sparsepilot.config import load_params
 from sparsepilot.scene.export import read_scene
 from sparsepilot.propagation.cache import RadioMapCache
 from sparsepilot.propagation.geometry import geometry_from_scene
-from sparsepilot.propagation.stage import grid_for, uav_provider
+from sparsepilot.propagation.factory import grid_for, uav_provider
 p = load_params().replace("radio", samples_per_tx=20_000)
 scene = read_scene({str(town.directory)!r})
 provider = uav_provider(geometry_from_scene(scene), grid_for(scene.half_size_m, p.radio),

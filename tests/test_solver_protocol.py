@@ -1,13 +1,19 @@
-"""The one solver interface (issue 14, section 3): both engines implement
-:class:`RadioSolver`, the cache keys on ``cache_key()`` alone (keys of existing entries
-unchanged), paper-mode ``rss_at`` is served from the cache, and the Sionna engine's state
-is one explicit object."""
+"""The one solver interface: both engines implement :class:`RadioSolver` and are found by
+name in the registry (Sionna's loaded only when asked for), the cache keys on
+``cache_key()`` alone (keys of existing entries unchanged) and the solver contract does
+not import the cache, paper-mode ``rss_at`` is served from the cache, and the Sionna
+engine's state is one explicit object."""
 
 from __future__ import annotations
 
+import ast
 import dataclasses
+import graphlib
 import pickle
+import subprocess
+import sys
 from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,14 +22,17 @@ from required import skip_or_fail
 
 from sparsepilot.config import RadioParams
 from sparsepilot.errors import RadioMapError
+from sparsepilot.propagation import engines
 from sparsepilot.propagation.cache import RadioMapCache, map_key
+from sparsepilot.propagation.embree_engine import EmbreeSolver
+from sparsepilot.propagation.engines import engine_names, register_engine, solver_for
+from sparsepilot.propagation.factory import grid_for, uav_transmitter
 from sparsepilot.propagation.geometry import SceneGeometry, geometry_from_scene
 from sparsepilot.propagation.grid import RadioGrid
 from sparsepilot.propagation.materials import RadioMaterial
 from sparsepilot.propagation.radiomap import RadioMap
 from sparsepilot.propagation.sionna_engine import SionnaScenes, SionnaSolver, check_sionna
-from sparsepilot.propagation.solver import EmbreeSolver, RadioSolver, radio_key
-from sparsepilot.propagation.stage import grid_for, uav_transmitter
+from sparsepilot.propagation.solver import RadioSolver, radio_key
 from sparsepilot.propagation.transmitter import Transmitter
 from sparsepilot.scene.mesh import SceneMesh, extrude_parts, ground_plane
 
@@ -77,6 +86,86 @@ def test_both_engines_are_radio_solvers():
         assert isinstance(solver, RadioSolver)
         assert isinstance(solver.with_fidelity("converged"), RadioSolver)
         assert solver.with_fidelity("converged").mode == "converged"
+
+
+def test_the_registry_lists_the_engines_and_builds_their_solvers():
+    assert engine_names() == ("embree", "sionna")
+    solver = solver_for("embree", RADIO, "converged")
+    assert isinstance(solver, EmbreeSolver) and solver.mode == "converged"
+    assert solver_for("embree", RADIO).mode == RADIO.fidelity
+
+
+def test_an_unknown_engine_is_refused_naming_it_and_the_registered_ones():
+    with pytest.raises(RadioMapError, match=r"engine 'mitsuba' is not one of embree, sionna\."):
+        solver_for("mitsuba", RADIO, "paper")
+
+
+def test_a_registered_engine_is_found_by_name(monkeypatch):
+    monkeypatch.setattr(engines, "_ENGINES", dict(engines._ENGINES))
+    register_engine("constant", lambda radio, fidelity: _ConstantSolver(radio))
+    assert engine_names() == ("embree", "sionna", "constant")
+    assert isinstance(solver_for("constant", RADIO, "paper"), _ConstantSolver)
+    with pytest.raises(RadioMapError, match="engine 'embree' is registered already"):
+        register_engine("embree", lambda radio, fidelity: _ConstantSolver(radio))
+
+
+def test_the_sionna_engine_is_loaded_only_when_asked_for():
+    """Nothing of Sionna is imported by the factories, the stages or the environment:
+    only a Sionna solver asked for by name needs the extra."""
+    code = ("import sys\n"
+            "import sparsepilot.env.sparsepilot_env, sparsepilot.propagation.lattice\n"
+            "import sparsepilot.propagation.lookup, sparsepilot.propagation.stage\n"
+            "print(sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('sionna', 'drjit', 'mitsuba') or m.endswith('sionna_engine')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "[]"
+    try:
+        check_sionna()
+    except RadioMapError:
+        with pytest.raises(RadioMapError, match="sionna"):
+            solver_for("sionna", RADIO, "paper")
+    else:
+        assert isinstance(solver_for("sionna", RADIO, "paper"), SionnaSolver)
+
+
+PROPAGATION = Path(__file__).resolve().parents[1] / "sparsepilot" / "propagation"
+
+
+def _propagation_imports(path: Path) -> set[str]:
+    """The modules of ``sparsepilot.propagation`` that ``path`` imports, anywhere in it
+    (inside functions and under ``TYPE_CHECKING`` included)."""
+    out: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.level == 1:
+            out |= ({node.module.split(".")[0]} if node.module
+                    else {a.name for a in node.names})
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            parts = node.module.split(".")
+            if parts[:2] == ["sparsepilot", "propagation"]:
+                out |= {parts[2]} if len(parts) > 2 else {a.name for a in node.names}
+        elif isinstance(node, ast.Import):
+            out |= {a.name.split(".")[2] for a in node.names
+                    if a.name.startswith("sparsepilot.propagation.")}
+    return out
+
+
+def test_the_propagation_modules_import_one_another_without_a_cycle():
+    graph = {p.stem: _propagation_imports(p) for p in PROPAGATION.glob("*.py")}
+    try:
+        tuple(graphlib.TopologicalSorter(graph).static_order())
+    except graphlib.CycleError as exc:
+        pytest.fail(f"an import cycle: {' -> '.join(exc.args[1])}")
+    assert "cache" not in graph["solver"] and "solver" in graph["cache"]
+
+
+@pytest.mark.parametrize("module", ["cache", "solver"])
+def test_the_cache_and_the_solver_contract_each_import_alone(module):
+    code = (f"import sys, sparsepilot.propagation.{module}\n"
+            f"print('sparsepilot.propagation.cache' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == str(module == "cache")
 
 
 def test_embree_keys_of_existing_entries_are_unchanged():

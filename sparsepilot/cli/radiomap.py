@@ -11,7 +11,8 @@ from rich.table import Table
 
 from ..artifacts import ArtifactLayout
 from ..errors import RadioMapError
-from ..propagation.stage import build_bs_maps, build_uav_lattice
+from ..propagation.lattice import build_uav_lattice
+from ..propagation.stage import build_bs_maps
 from .common import (
     ARTIFACTS_OPTION,
     JOBS_OPTION,
@@ -112,8 +113,8 @@ def show(city: str = CITY,
          artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Write a heat map of one transmitter's RSS (buildings drawn) and print its coverage."""
     def body() -> None:
+        from ..propagation.lookup import radio_map_for
         from ..propagation.plot import write_radio_map_png
-        from ..propagation.stage import radio_map_for
 
         p = params_from_options(params, set_, profile)
         position = parse_floats(tx, 3, "--tx", "0,0,120")

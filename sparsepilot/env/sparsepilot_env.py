@@ -32,9 +32,9 @@ from ..probing import (
     strategy_for,
 )
 from ..propagation.cache import RadioMapCache
+from ..propagation.factory import bs_transmitters, grid_for, solver_for, uav_provider
 from ..propagation.geometry import geometry_from_scene
 from ..propagation.radiomap import RadioMap
-from ..propagation.stage import bs_transmitters, grid_for, solver_for, uav_provider
 from ..scene.export import SceneArtifact
 from ..scene.features import normalised_features
 from .episode import Obstacles, initial_deployment, invalid_placements, sample_users

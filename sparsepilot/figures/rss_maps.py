@@ -19,8 +19,8 @@ from ..config import Params, load_params
 from ..errors import ArtifactError
 from ..logs import read_log
 from ..propagation.cache import RadioMapCache
+from ..propagation.factory import bs_transmitters, grid_for, solver_for, uav_provider
 from ..propagation.geometry import geometry_from_scene
-from ..propagation.stage import bs_transmitters, grid_for, solver_for, uav_provider
 from ..scene.export import read_scene
 from .style import add_note, city_label, method_label, new_figure, savefig, styled, title_legend
 

@@ -19,11 +19,12 @@ whose data file is complete and matches it. Two writers of one key (Sionna's par
 sums make its maps differ in the last bits from run to run) leave the record of the last
 rename, pointing to its own data; the other's data file is an orphan, never read.
 
-The data are raw little-endian arrays, not a zipped npz: the environment reads thousands
-of lattice maps, and inflating and unzipping them cost more than the rest of a step
-together. A paper-mode map at 100k samples leaves most cells unreached (SPEC section 8),
-so its gains are stored as the reached cells' indices and values; a dense (converged) map
-is stored dense. Entries written by earlier versions (compressed ``.npz``) still read.
+The data are raw little-endian arrays read back with ``frombuffer``, not a zipped npz:
+the environment reads thousands of lattice maps, and a read must not inflate or unzip.
+The gains ``[n_y, n_x]`` (float32) are stored as the reached cells' flat indices and
+values where that is smaller (a paper-mode map at the paper's sample count leaves most
+cells unreached), else dense (a converged map); then the indoor mask ``[n_y, n_x]`` as
+bits. Entries in the older format (a compressed ``.npz`` of the dense arrays) still read.
 """
 
 from __future__ import annotations
@@ -95,7 +96,7 @@ def _decode(data: bytes, layout: dict[str, Any], shape: tuple[int, int]
 
 
 def _decode_legacy_npz(data: bytes, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
-    """Entries written by earlier versions: a compressed npz of the dense arrays."""
+    """Entries in the older format: a compressed npz of the dense arrays."""
     with np.load(io.BytesIO(data), allow_pickle=False) as arrays:
         gain, indoor = arrays["path_gain"].astype(np.float32), arrays["indoor"]
     if gain.shape != shape or indoor.shape != shape:

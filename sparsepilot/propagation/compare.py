@@ -11,11 +11,11 @@ import numpy as np
 
 from ..config import CoverageParams, RadioParams
 from ..scene.export import read_scene
+from .embree_engine import EmbreeSolver
+from .factory import grid_for, uav_transmitter
 from .geometry import geometry_from_scene
 from .radiomap import RadioMap
 from .sionna_engine import SionnaSolver, check_sionna
-from .solver import EmbreeSolver
-from .stage import grid_for, uav_transmitter
 
 __all__ = ["EngineComparison", "compare_engines", "map_errors"]
 

@@ -48,8 +48,7 @@ _CLIP_SHARE = 0.1
 # holds a shadow edge and is averaged over sub-points.
 _EDGE_DB = 3.0
 # Walls whose reflection footprint spans a larger box are skipped [m^2]: walls seen at
-# grazing angles whose reflections spread thinly over a kilometre (measured: < 0.1 % of
-# the reflected power in Raleigh and Boston).
+# grazing angles, whose reflections spread thinly over a kilometre and carry little power.
 _MAX_FOOTPRINT_BOX_M2 = 1.0e6
 
 

@@ -8,13 +8,13 @@ reflection or refraction, the reflect/refract draw with its reweighting, and the
 compaction of the rays that go on into the next generation's arrays (float64, plus the
 float32 copies Embree reads).
 
-The arithmetic follows the numpy implementation it replaces operation for operation:
-sums of three terms left to right, complex products as numpy's SIMD loop forms them
-(with a fused multiply-add, :func:`_cmul`), complex over real as a product with the
-reciprocal. One exception, for speed: the reflect/refract probabilities take
-``|z|^2 = re^2 + im^2`` where numpy went through ``|z|`` (:func:`_abs2`). The same rays
-take the same paths and reach the same cells; the maps agree with the numpy estimator's
-to float rounding (1e-14 relative on the shared scenes; ``tests/test_kernels.py``).
+The arithmetic is numpy's, operation for operation (the numpy estimator kept as the
+oracle in ``tests/test_kernels.py``): sums of three terms left to right, complex products
+as numpy's SIMD loop forms them (with a fused multiply-add, :func:`_cmul`), complex over
+real as a product with the reciprocal. One exception, for speed: the reflect/refract
+probabilities take ``|z|^2 = re^2 + im^2`` where numpy goes through ``|z|``
+(:func:`_abs2`). The same rays take the same paths and reach the same cells; the maps
+agree with the numpy estimator's to float rounding (``tests/test_kernels.py``).
 
 Compiled once per machine: ``cache=True`` keeps the machine code next to this file
 (``__pycache__``); the first call after an install or an edit pays the compile.

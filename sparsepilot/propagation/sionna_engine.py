@@ -1,4 +1,4 @@
-"""Sionna RT as a second engine, behind the same interface as :class:`EmbreeSolver`.
+"""Sionna RT as a second engine, a :class:`~.solver.RadioSolver` like Embree's.
 
 Optional: ``pip install -e ".[sionna]"`` (PyPI ``sionna-rt``, with mitsuba and drjit).
 On a CPU, Dr.Jit's LLVM backend needs LLVM >= 16 (Debian: ``apt-get install libllvm19``);
@@ -18,7 +18,7 @@ import re
 import threading
 import time
 from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -27,11 +27,8 @@ from ..errors import RadioMapError
 from .geometry import SceneGeometry
 from .grid import RadioGrid
 from .radiomap import RadioMap
-from .solver import check_transmitter, map_rss_at, radio_key
+from .solver import MapSource, check_transmitter, map_rss_at, radio_key
 from .transmitter import Transmitter
-
-if TYPE_CHECKING:
-    from .cache import RadioMapCache
 
 __all__ = ["SionnaSolver", "SionnaScenes", "check_sionna", "sionna_engine_version",
            "SIONNA_ENGINE_VERSION"]
@@ -231,7 +228,7 @@ class SionnaSolver:
         return RadioMap(grid, tx, gain, indoor, self.radio.rss_clip_dbm, metadata)
 
     def rss_at(self, geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-               grid: RadioGrid, seed: int = 0, cache: RadioMapCache | None = None
+               grid: RadioGrid, seed: int = 0, cache: MapSource | None = None
                ) -> np.ndarray:  # [m] [dBm]
         """RSS at receivers, read from the cell each lies in (as the paper reads users)
         of the map, which comes from ``cache`` where one is given."""

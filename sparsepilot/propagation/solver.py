@@ -1,38 +1,33 @@
-"""The solver interface, :class:`RadioSolver`, and this package's engine on Embree.
+"""The engine contract: :class:`RadioSolver`, and what every engine shares.
 
-Every engine (:class:`EmbreeSolver`; :class:`~.sionna_engine.SionnaSolver`) is a
-callable ``solver(geometry, tx, grid, seed) -> RadioMap``, plus :meth:`~RadioSolver.rss_at`
-for receivers anywhere and :meth:`~RadioSolver.cache_key`, what of the solver decides its
-maps (the radio-map cache hashes it, and knows no engine by name). Fidelity ``"paper"``
-is Sionna's Monte-Carlo estimator at ``samples_per_tx`` (:mod:`.paper`); ``"converged"``
-evaluates the paths at each cell centre (:mod:`.converged`).
+An engine is a callable ``solver(geometry, tx, grid, seed) -> RadioMap`` returning an
+immutable result (:class:`~.radiomap.RadioMap`, path gain ``[n_y, n_x]`` over the grid
+at ground-user height, local frame [m]), plus :meth:`~RadioSolver.rss_at` for receivers
+anywhere and :meth:`~RadioSolver.cache_key`, what of the solver decides its maps (the
+radio-map cache hashes it, and knows no engine by name). Engines are found by name in
+the registry, :mod:`.engines`. Fidelity ``"paper"`` is Sionna's Monte-Carlo estimator at
+``samples_per_tx``; ``"converged"`` evaluates the paths at each cell centre (each engine
+says how).
+
+This module imports no engine and not the cache: an engine reads maps through a
+:class:`MapSource`, which the cache (:class:`~.cache.RadioMapCache`) is.
 """
 
 from __future__ import annotations
 
-import time
-from dataclasses import asdict, dataclass, replace
-from typing import TYPE_CHECKING, Any, Literal, Protocol, runtime_checkable
+from dataclasses import asdict
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from ..config import RadioParams
 from ..errors import RadioMapError
-from .converged import converged_path_gain
 from .geometry import SceneGeometry
 from .grid import RadioGrid
-from .paper import paper_path_gain
 from .radiomap import RadioMap
 from .transmitter import Transmitter
 
-if TYPE_CHECKING:
-    from .cache import RadioMapCache
-
-__all__ = ["ENGINE_VERSION", "EmbreeSolver", "RadioSolver", "check_transmitter",
-           "map_rss_at", "radio_key"]
-
-#: Bumped whenever the engine's results change, so that cached maps are recomputed.
-ENGINE_VERSION = "embree-3"
+__all__ = ["MapSource", "RadioSolver", "check_transmitter", "map_rss_at", "radio_key"]
 
 
 @runtime_checkable
@@ -64,7 +59,7 @@ class RadioSolver(Protocol):
         ...
 
     def rss_at(self, geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-               grid: RadioGrid, seed: int = 0, cache: RadioMapCache | None = None
+               grid: RadioGrid, seed: int = 0, cache: MapSource | None = None
                ) -> np.ndarray:
         """RSS [dBm] at receivers ``points`` [m, 3]; a map it reads comes from ``cache``
         (computed into it if absent) where one is given."""
@@ -78,6 +73,16 @@ class RadioSolver(Protocol):
         ...
 
     def with_fidelity(self, fidelity: str) -> RadioSolver: ...
+
+
+class MapSource(Protocol):
+    """Where an engine's :meth:`~RadioSolver.rss_at` reads a map from: the radio-map
+    cache (:class:`~.cache.RadioMapCache`), or anything with its ``get``."""
+
+    def get(self, solver: RadioSolver, geometry: SceneGeometry, tx: Transmitter,
+            grid: RadioGrid, seed: int = 0) -> RadioMap:
+        """The map of ``tx`` by ``solver``: stored, or computed (and stored)."""
+        ...
 
 
 def radio_key(radio: RadioParams, mode: str) -> dict[str, Any]:
@@ -94,7 +99,7 @@ def radio_key(radio: RadioParams, mode: str) -> dict[str, Any]:
 
 def map_rss_at(solver: RadioSolver, geometry: SceneGeometry, tx: Transmitter,
                points: np.ndarray, grid: RadioGrid, seed: int = 0,
-               cache: RadioMapCache | None = None) -> np.ndarray:  # [m] [dBm]
+               cache: MapSource | None = None) -> np.ndarray:  # [m] [dBm]
     """RSS at ``points`` read from the cell each lies in, of the solver's map of ``tx``:
     from ``cache`` (computed and stored there if absent), or computed where no cache is
     given."""
@@ -113,82 +118,3 @@ def check_transmitter(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid)
     if geometry.indoor_mask(np.array([tx.position], float))[0]:
         raise RadioMapError(f"transmitter {tx.name!r} at {tx.position} is inside a building; "
                             f"raise it above the roof or move it.")
-
-
-@dataclass(frozen=True)
-class EmbreeSolver:
-    """The CPU engine on Embree.
-
-    Parameters
-    ----------
-    radio
-        Carrier, mechanisms, depth, samples, clipping.
-    fidelity
-        ``"paper"`` or ``"converged"``; ``None`` takes ``radio.fidelity``.
-    """
-
-    radio: RadioParams
-    fidelity: Literal["paper", "converged"] | None = None
-    engine: str = "embree"
-
-    def __post_init__(self) -> None:
-        if self.mode not in ("paper", "converged"):
-            raise RadioMapError(f"fidelity {self.mode!r} is not one of paper, converged.")
-
-    @property
-    def mode(self) -> str:
-        return self.fidelity or self.radio.fidelity
-
-    def __call__(self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
-                 seed: int = 0) -> RadioMap:
-        check_transmitter(geometry, tx, grid)
-        start = time.perf_counter()
-        if self.mode == "paper":
-            gain, stats = paper_path_gain(geometry, tx, grid, self.radio, seed)
-        else:
-            gain = converged_path_gain(geometry, tx, grid.cell_points(), self.radio,
-                                       grid).reshape(grid.shape)
-            stats = {}
-        seconds = time.perf_counter() - start
-        indoor = geometry.indoor_mask(grid.cell_points()).reshape(grid.shape)
-        metadata = {"engine": self.engine, "engine_version": ENGINE_VERSION,
-                    "fidelity": self.mode, "seed": seed, "seconds": round(seconds, 4),
-                    **self.mechanisms, **stats}
-        return RadioMap(grid, tx, gain, indoor, self.radio.rss_clip_dbm, metadata)
-
-    @property
-    def mechanisms(self) -> dict:
-        r = self.radio
-        return {"max_depth": r.max_depth, "los": r.los,
-                "specular_reflection": r.specular_reflection, "refraction": r.refraction,
-                "samples_per_tx": r.samples_per_tx if self.mode == "paper" else None,
-                "converged_subsamples": None if self.mode == "paper" else
-                r.converged_subsamples,
-                "carrier_frequency_hz": r.carrier_frequency_hz}
-
-    @property
-    def seeded(self) -> bool:
-        """Only the paper estimator samples; converged maps are deterministic."""
-        return self.mode == "paper"
-
-    def cache_key(self) -> dict[str, Any]:
-        return {"engine": self.engine, "engine_version": ENGINE_VERSION,
-                "fidelity": self.mode, "radio": radio_key(self.radio, self.mode),
-                "reference": None}
-
-    def rss_at(self, geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-               grid: RadioGrid, seed: int = 0, cache: RadioMapCache | None = None
-               ) -> np.ndarray:  # [m] [dBm]
-        """RSS at receivers ``points`` [m, 3]: evaluated there (converged; ``cache`` is
-        not used, as there is no map), or read from the cell they lie in (paper, as the
-        paper reads user RSS) of the map, which comes from ``cache`` where one is given."""
-        if self.mode == "paper":
-            return map_rss_at(self, geometry, tx, points, grid, seed, cache)
-        check_transmitter(geometry, tx, grid)
-        gain = converged_path_gain(geometry, tx, np.asarray(points, float), self.radio)
-        with np.errstate(divide="ignore"):
-            rss = tx.power_dbm + 10 * np.log10(gain)
-        return np.clip(rss, *self.radio.rss_clip_dbm)
-
-    def with_fidelity(self, fidelity: str) -> EmbreeSolver:
-        return replace(self, fidelity=fidelity)

@@ -18,6 +18,7 @@ from .cache import RadioMapCache
 from .geometry import SceneGeometry
 from .grid import RadioGrid
 from .radiomap import RadioMap
+from .solver import RadioSolver
 from .transmitter import Transmitter
 
 __all__ = ["UAVMapProvider"]
@@ -30,7 +31,7 @@ class UAVMapProvider:
     Parameters
     ----------
     solver
-        The engine and fidelity (an :class:`~.solver.EmbreeSolver`).
+        The engine and fidelity (a :class:`~.solver.RadioSolver`).
     geometry, grid
         The scene and the map grid.
     template
@@ -45,7 +46,7 @@ class UAVMapProvider:
         Seed of the paper-mode estimator (the same at every lattice point).
     """
 
-    solver: object
+    solver: RadioSolver
     geometry: SceneGeometry
     grid: RadioGrid
     template: Transmitter
