@@ -193,6 +193,7 @@ def custom_place(name: str, *, center: tuple[float, float] | None = None,
         center = ((south + north) / 2, (west + east) / 2)
         xmin, ymin, xmax, ymax = LocalFrame(*center).bounds_to_local((west, south, east, north))
         half = max(xmax - xmin, ymax - ymin) / 2
+    assert center is not None  # given, or set from the bbox: exactly one was given
     lat, lon = _check_center(*center, name)
     place = Place(name=name, display_name=name, area="user-defined", center=(lat, lon),
                   default_building_height_m=default_building_height_m,

@@ -1,5 +1,5 @@
-"""The one registry of methods (SPEC section 6): what each observes, how it probes, which
-model it runs, and what feedback it consumes.
+"""The one registry of methods (the paper's, its Sec. II and V-A, and our diagnostics): what
+each observes, how it probes, which model it runs, and what feedback it consumes.
 
 A method is a policy (a baseline of :mod:`sparsepilot.agents.baselines`, named by its key,
 or a trained SAC model) together with the environment it runs in (belief or full
@@ -17,6 +17,7 @@ of the toolkit, so both can.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 __all__ = ["Method", "METHODS", "TRAINED", "SPEC_METHODS", "MAIN_METHODS",
@@ -84,16 +85,17 @@ _ALL = (
     Method("closed-loop", "Closed-loop", baseline="closed-loop", feedback="full"),
 )
 METHODS: dict[str, Method] = {m.name: m for m in _ALL}
-#: The cross-city table's methods (SPEC section 6, without the motivation study's).
-#: SPEC section 6's methods (the motivation study's aside).
+#: The paper's methods: SparsePilot and its baselines (its Sec. V-A), without the
+#: motivation study's (its Sec. II).
 SPEC_METHODS = ("static", "random", "greedy", "raw-sac", "sparsepilot-random",
                 "sparsepilot-epsilon", "sparsepilot")
-#: The cross-city table's methods: SPEC's, and what the belief is worth (no reports).
+#: The cross-city table's methods: the paper's, and what the belief is worth (no reports).
 MAIN_METHODS = SPEC_METHODS + ("sparsepilot-blind",)
 MOTIVATION_METHODS = ("static", "open-loop", "closed-loop")
 
 
-def check_methods(names) -> tuple[Method, ...]:
+def check_methods(names: Sequence[str]) -> tuple[Method, ...]:
+    """The methods ``names``, in that order; a ValueError names any unknown one."""
     unknown = [n for n in names if n not in METHODS]
     if unknown:
         raise ValueError(f"unknown method(s) {', '.join(unknown)}; known: {', '.join(METHODS)}")

@@ -1,5 +1,6 @@
-"""Per-episode metrics (SPEC section 7) and their summaries over training seeds and episodes:
-means with their intervals across seeds, the paper's across-episode std, paired CIs."""
+"""Per-episode metrics (the paper's, its Sec. V-A) and their summaries over training seeds
+and episodes: means with their intervals across seeds, the paper's across-episode std,
+paired CIs."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Perfect-information and blind placements: what a belief can be worth (issue 15, section 2).
+"""Perfect-information and blind placements: what a belief can be worth.
 
 Coverage in the twin is the share of users whose best RSS over the UAVs and the BSs is at
 least the threshold tau. For fixed users and BSs it is a monotone submodular function of
@@ -100,7 +100,8 @@ def base_coverage(bs_rss_dbm: np.ndarray | None, n_users: int,
     return np.any(bs >= threshold_dbm, axis=0)
 
 
-def coverage_of(indices: Sequence[int], covers: np.ndarray, base: np.ndarray) -> float:
+def coverage_of(indices: Sequence[int] | np.ndarray, covers: np.ndarray,
+                base: np.ndarray) -> float:
     """The share of users covered by the BSs (``base``) and the candidates ``indices``.
 
     Parameters
@@ -321,7 +322,8 @@ def reachable_placement(uav_rss_dbm: np.ndarray, bs_rss_dbm: np.ndarray | None,
     return Placement(indices, coverage_of(indices, covers, base), gains)
 
 
-def _stack(covers_per_episode: Sequence[np.ndarray], base_per_episode: Sequence[np.ndarray]):
+def _stack(covers_per_episode: Sequence[np.ndarray], base_per_episode: Sequence[np.ndarray]
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Episodes side by side: ``[n_c, sum N_u]``, ``[sum N_u]``, and weights that make a
     weighted count the mean of the episodes' covered shares (None when every episode has
     as many users: the plain share is then that mean)."""
@@ -334,7 +336,7 @@ def _stack(covers_per_episode: Sequence[np.ndarray], base_per_episode: Sequence[
     return covers, base, weights
 
 
-def mean_coverage_of(indices: Sequence[int], covers_per_episode: Sequence[np.ndarray],
+def mean_coverage_of(indices: Sequence[int] | np.ndarray, covers_per_episode: Sequence[np.ndarray],
                      base_per_episode: Sequence[np.ndarray]) -> float:
     """Mean over episodes of :func:`coverage_of` for one fixed set of candidates."""
     return float(np.mean([coverage_of(indices, c, b)
@@ -384,7 +386,7 @@ def _weighted(covered: np.ndarray, weights: np.ndarray | None) -> float:
     return float(covered.mean() if weights is None else np.asarray(weights)[covered].sum())
 
 
-def sequential_gains(covers: np.ndarray, base: np.ndarray, indices: Sequence[int],
+def sequential_gains(covers: np.ndarray, base: np.ndarray, indices: Sequence[int] | np.ndarray,
                      weights: np.ndarray | None = None) -> np.ndarray:
     """``[len(indices)]`` what each of ``indices`` adds to the weighted coverage, added in
     that order (as :func:`greedy_cover` reports its own choice)."""
@@ -398,7 +400,7 @@ def sequential_gains(covers: np.ndarray, base: np.ndarray, indices: Sequence[int
     return np.array(gains)
 
 
-def improve_by_swaps(covers: np.ndarray, base: np.ndarray, indices: Sequence[int],
+def improve_by_swaps(covers: np.ndarray, base: np.ndarray, indices: Sequence[int] | np.ndarray,
                      weights: np.ndarray | None = None, allowed: np.ndarray | None = None,
                      max_rounds: int = 100) -> np.ndarray:
     """1-swap local search: each chosen candidate in turn is replaced by the best other one
@@ -467,8 +469,9 @@ def _undominated(sub: np.ndarray, rows: int = 1024) -> np.ndarray:
     return keep
 
 
-def _milp_cover(covers: np.ndarray, base: np.ndarray, groups: list[np.ndarray],
-                weights: np.ndarray | None, time_limit_s: float | None):
+def _milp_cover(covers: np.ndarray, base: np.ndarray, groups: list[tuple[np.ndarray, int]],
+                weights: np.ndarray | None, time_limit_s: float | None
+                ) -> tuple[np.ndarray, np.ndarray, bool, float]:
     """Maximum weighted coverage with one cardinality per group of candidates, exactly.
 
     ``groups``: list of (candidate indices, how many of them to take). Variables: x_j
@@ -491,7 +494,9 @@ def _milp_cover(covers: np.ndarray, base: np.ndarray, groups: list[np.ndarray],
         picks = [np.asarray(c, np.int64)[:cap] for c, cap in groups]
         return (np.concatenate(picks), np.concatenate(
             [np.full(len(c), g) for g, c in enumerate(picks)]), True, floor)
-    columns, owner, caps = [], [], []
+    columns: list[np.ndarray] = []
+    owners: list[np.ndarray] = []
+    counts: list[int] = []
     for g, (candidates, cap) in enumerate(groups):
         candidates = np.asarray(candidates, np.int64)
         keep = candidates
@@ -501,14 +506,14 @@ def _milp_cover(covers: np.ndarray, base: np.ndarray, groups: list[np.ndarray],
             first = np.sort(first)
             keep = candidates[first[_undominated(sub[first])]]
         columns.append(keep)
-        owner.append(np.full(len(keep), g))
-        caps.append(min(cap, len(keep)))
-    cand, owner = np.concatenate(columns), np.concatenate(owner)
+        owners.append(np.full(len(keep), g))
+        counts.append(min(cap, len(keep)))
+    cand, owner = np.concatenate(columns), np.concatenate(owners)
     k, u = len(cand), int(users.sum())
     a = csr_matrix(covers[cand][:, users].T.astype(float))  # [u, k]
     link = hstack([-a, identity(u, format="csr")])  # y_u - sum_j a_uj x_j <= 0
     member = csr_matrix((np.ones(k), (owner, np.arange(k))), shape=(len(groups), k))
-    caps = np.array(caps, float)
+    caps = np.array(counts, float)
     pick = hstack([member, csr_matrix((len(groups), u))])
     constraints = [LinearConstraint(vstack([link, pick]).tocsr(),
                                     np.concatenate([np.full(u, -np.inf), caps]),
@@ -579,7 +584,7 @@ def exact_assignment(covers: np.ndarray, base: np.ndarray, reach: np.ndarray,
     # matched to it one to one, it is the best assignment (found without the MILP's
     # symmetry between UAVs that reach nearly the same candidates).
     union, upper, optimal = exact_cover(covers, base, int(reach.any(axis=1).sum()),
-                                        allowed=reach.any(axis=0), time_limit_s=time_limit_s)
+                                        allowed=np.any(reach, axis=0), time_limit_s=time_limit_s)
     matched = _match(reach[:, union])
     if optimal and (matched >= 0).sum() == len(union):
         indices[matched >= 0] = union[matched[matched >= 0]]

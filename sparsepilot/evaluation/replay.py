@@ -59,8 +59,8 @@ def check_replay(replayed: pd.DataFrame, table: pd.DataFrame, tol: float = 1e-6
     for frame in (left, right):
         frame["seed"] = frame["seed"].astype(np.int64)
         frame["train_seed"] = frame["train_seed"].astype(np.int64)
-        for key in ("city", "method", "variant"):
-            frame[key] = frame[key].astype(str)
+        for column in ("city", "method", "variant"):
+            frame[column] = frame[column].astype(str)
     # A re-run eval may have appended rows: the last one of a key is the current one.
     right = right.drop_duplicates(KEYS, keep="last")
     merged = left.merge(right, on=KEYS, how="left", suffixes=("", "@table"), indicator=True)

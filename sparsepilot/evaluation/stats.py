@@ -2,10 +2,10 @@
 
 Every learned method is trained with several seeds and each seed's model runs the same
 evaluation episodes, so a result is a table ``[S seeds, E episodes]``. Two sources of
-noise enter a mean over that table: which seeds were drawn (training varies by several
-points from seed to seed) and which episodes. :func:`crossed_interval` accounts for both,
-with the classical two-way crossed random-effects decomposition; with one seed it is the
-ordinary paired t interval over episodes, and with one episode a t interval over seeds.
+noise enter a mean over that table: which seeds were drawn and which episodes.
+:func:`crossed_interval` accounts for both, with the classical two-way crossed
+random-effects decomposition; with one seed it is the ordinary paired t interval over
+episodes, and with one episode a t interval over seeds.
 """
 
 from __future__ import annotations

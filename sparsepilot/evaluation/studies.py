@@ -1,4 +1,4 @@
-"""The studies of SPEC section 7 (and section 8's twin-fidelity study) as data.
+"""The evaluation studies as data: the paper's (its Sec. II and V) and our twin-fidelity study.
 
 A study is a set of cities, methods and variants. A variant is one point of a sweep: the
 parameter overrides and feedback imperfections it runs with and the columns that name it
@@ -45,10 +45,28 @@ DEFAULT = Variant("default")
 
 @dataclass(frozen=True)
 class Study:
+    """One study: which methods run in which cities, at which points.
+
+    Attributes
+    ----------
+    name, title
+        Key (one of :data:`STUDY_NAMES`) and the caption of its tables.
+    methods
+        Keys of :data:`~sparsepilot.methods.METHODS`.
+    cities
+        The cities it runs in; None: ``eval.cities``.
+    variants
+        The points of its sweep (one, :data:`DEFAULT`, for a study without one).
+    derived_from
+        The study whose episodes it reads instead of running its own, or None.
+    metrics
+        Columns of :data:`~sparsepilot.evaluation.metrics.METRICS` its tables show.
+    """
+
     name: str
     title: str
     methods: tuple[str, ...]
-    cities: tuple[str, ...] | None = None  # None: eval.cities
+    cities: tuple[str, ...] | None = None
     variants: tuple[Variant, ...] = (DEFAULT,)
     derived_from: str | None = None
     metrics: tuple[str, ...] = ("coverage", "coverage_gain", "mean_rss_dbm", "measurements")

@@ -41,6 +41,7 @@ def mean_std_frame(summary: pd.DataFrame, index: list[str], metrics,
 
 
 def markdown(frame: pd.DataFrame, caption: str) -> str:
+    """``frame`` as a Markdown table under a bold ``caption``."""
     header = "| " + " | ".join(map(str, frame.columns)) + " |"
     rule = "| " + " | ".join("---" for _ in frame.columns) + " |"
     rows = ["| " + " | ".join(map(str, row)) + " |" for row in frame.itertuples(index=False)]
@@ -55,6 +56,8 @@ def _tex(text: str) -> str:
 
 
 def latex(frame: pd.DataFrame, caption: str, label: str) -> str:
+    """``frame`` as a LaTeX ``table`` (booktabs rules, left-aligned columns) with
+    ``caption`` and ``label``; cells and headers are escaped."""
     spec = "l" * len(frame.columns)
     lines = [r"\begin{table}[t]", r"\centering", rf"\caption{{{_tex(caption)}}}",
              rf"\label{{{label}}}", rf"\begin{{tabular}}{{{spec}}}", r"\toprule",

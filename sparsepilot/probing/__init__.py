@@ -1,4 +1,4 @@
-"""Sparse probing and the coverage belief map (SPEC sections 3 and 4): pure numpy.
+"""Sparse probing and the coverage belief map (the paper's Sec. III-B and III-C): pure numpy.
 
 Nothing here knows of radio maps or Gymnasium: the environment hands in which cell each
 user is in and what the probed users report, and gets back which cells to probe, the

@@ -1,4 +1,5 @@
-"""The coverage belief map B_t: per cell outage, deficiency and uncertainty (SPEC 4)."""
+"""The coverage belief map B_t: per cell outage, deficiency and uncertainty (the paper's
+Sec. III-C)."""
 
 from __future__ import annotations
 
@@ -28,7 +29,8 @@ class BeliefMap:
 
     @classmethod
     def initial(cls, grid_size: int, init: tuple[float, float, float]) -> BeliefMap:
-        """Every cell at ``init`` = (outage, deficiency, uncertainty), (0.5, 0, 1) in SPEC."""
+        """Every cell at ``init`` = (outage, deficiency, uncertainty); the paper's is
+        (0.5, 0, 1) (its Sec. V-A)."""
         m = grid_size * grid_size
         return cls(np.full(m, init[0]), np.full(m, init[1]), np.full(m, init[2]), grid_size)
 

@@ -1,4 +1,4 @@
-"""Which users report, and what a cell's reports say (SPEC section 3)."""
+"""Which users report, and what a cell's reports say (the paper's Sec. III-B)."""
 
 from __future__ import annotations
 

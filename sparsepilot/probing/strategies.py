@@ -53,10 +53,18 @@ def _top(scores: np.ndarray, candidates: np.ndarray, k: int, rng: np.random.Gene
 
 
 class ProbingStrategy(Protocol):
-    name: str
+    """What the environment asks of a probing strategy."""
+
+    @property
+    def name(self) -> str:
+        """The strategy's name, one of :data:`STRATEGIES`."""
+        ...
 
     def select(self, state: ProbingState, t: int, occupied: np.ndarray, k: int,
-               rng: np.random.Generator) -> np.ndarray: ...
+               rng: np.random.Generator) -> np.ndarray:
+        """Up to ``k`` distinct cell indices of ``occupied`` (a boolean ``[N_g^2]`` mask) to
+        probe at step ``t``, drawing any randomness from ``rng``."""
+        ...
 
 
 @dataclass(frozen=True)

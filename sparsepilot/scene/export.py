@@ -58,7 +58,8 @@ def _mesh_name(role: int, material: str, default: str) -> str:
 def _surfaces(mesh: SceneMesh, radio_materials: tuple[tuple[str, float], ...],
               params: SceneParams) -> list[tuple[str, int, int]]:
     """``(mesh name, role, radio material index)`` of every non-empty surface group, in
-    role then table order; a mesh without radio materials has the two of old."""
+    role then table order; a mesh without radio materials has two: 0 the ground's, 1
+    every building surface's."""
     if mesh.radio is None:
         return [(MATERIAL_NAMES[role], role, int(role != GROUND)) for role in MATERIAL_NAMES]
     present = set(zip(mesh.material.tolist(), mesh.radio.tolist()))
@@ -96,7 +97,8 @@ def scene_xml(params: SceneParams, radio_materials: tuple[tuple[str, float], ...
                 f'  </shape>\n')
 
     used = sorted({k for _, _, k in surfaces})
-    # Building materials first, then the ground's (the order of scenes written before).
+    # Building materials first, then the ground's: a fixed order that keeps the XML (and
+    # so the hash) of a scene of the two default materials stable.
     order = [k for k in used if k != 0] + [k for k in used if k == 0]
     return ('<?xml version="1.0" encoding="utf-8"?>\n<scene version="2.1.0">\n'
             + "".join(material(*radio_materials[k]) for k in order)

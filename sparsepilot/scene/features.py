@@ -1,4 +1,4 @@
-"""Scene features phi_scene (SPEC section 5): the morphology a policy sees of a city.
+"""Scene features phi_scene (the paper's Sec. III-D): the morphology a policy sees of a city.
 
 Raw values go to ``features.json`` with units; :data:`FEATURE_NAMES` and
 :func:`normalised_features` give the fixed-size vector of the observation. The scales

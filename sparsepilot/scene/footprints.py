@@ -22,7 +22,7 @@ from ..config import SceneParams
 from ..errors import NoBuildingsError
 from ..frame import LocalFrame
 from ..itu import osm_material
-from .heights import height_from_tags
+from .heights import HeightResult, height_from_tags
 from .osm import RawBuildings
 
 __all__ = ["REPAIR_PREFIXES", "PART_COLUMNS", "Footprints", "clean_parts", "footprints_from_raw"]
@@ -174,7 +174,8 @@ def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParam
     """
     counts: Counter[str] = Counter(raw.counts)
     local = frame.to_local(np.array(raw.geometry, dtype=object))
-    outlines, parts = [], []
+    outlines: list[int] = []
+    parts: list[int] = []
     for i, tags in enumerate(raw.tags):
         is_outline = tags.get("building", "no") != "no" and \
             tags.get("building:part", "no") == "no"
@@ -183,7 +184,7 @@ def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParam
     def ref(i: int) -> str:
         return f"{raw.osm_type[i]}/{raw.osm_id[i]}"
 
-    def heights(i: int, parent: float | None = None) -> Any:
+    def heights(i: int, parent: float | None = None) -> HeightResult:
         result = height_from_tags(raw.tags[i], level_height_m=params.level_height_m,
                                   default_height_m=default_height_m,
                                   max_height_m=params.max_building_height_m,

@@ -47,8 +47,8 @@ def parse_length_m(text: str | None) -> float | None:
     """
     if text is None:
         return None
-    values = [_parse_one(part) for part in str(text).split(";")]
-    values = [v for v in values if v is not None]
+    parsed = (_parse_one(part) for part in str(text).split(";"))
+    values = [v for v in parsed if v is not None]
     return max(values) if values else None
 
 

@@ -13,21 +13,21 @@ Choices (documented in the README):
 - every other mesh is a building; its material is recorded and unknown kinds counted.
   The rebuilt scene keeps each surface's ITU material: a part's roof (and floor) that of
   the mesh its roof comes from, its walls that of most of the wall area along its
-  outline (within 1 m; Blosm exports a building's walls and roof as separate meshes,
-  Raleigh's of brick and metal), the roof's where no wall is found; a material that is
-  no ITU material gets ``scene.building_material`` (ITU concrete);
-- parts that coincide with an earlier part (footprint IoU above 0.9, e.g. Boston's
-  ``None_buildings_001-*`` twins of ``None_buildings-*``) are dropped, the first kept;
-- geometry above ``scene.max_building_height_m`` (Atlanta's 2,320 m artefact) keeps its
+  outline (within 1 m: Blosm exports a building's walls and roof as separate meshes,
+  which may be of different materials), the roof's where no wall is found; a material
+  that is no ITU material gets ``scene.building_material``;
+- parts that coincide with an earlier part (footprint IoU above 0.9: an export that
+  holds a building twice, under two mesh names) are dropped, the first kept;
+- geometry above ``scene.max_building_height_m`` (an export artefact) keeps its
   footprint (the hull of its faces) at the city's default height; parts lower than
-  ``scene.min_building_height_m`` (the concrete patch on Raleigh's ground plane) are
-  dropped; both are counted;
+  ``scene.min_building_height_m`` (e.g. a flat patch lying on the ground) are dropped;
+  both are counted;
 - one roof component is one building (Blosm draws each OSM building or part as its own
   roof; row houses that merely touch are separate buildings);
 - heights are measured from the local ground: the lowest building vertex within 25 m,
-  so that scenes whose buildings sit at terrain elevation (Atlanta, San Francisco) stand
-  on our flat ground at z = 0 with their own heights, and a tower on a podium reaches
-  down to the podium's ground;
+  so that scenes whose buildings sit at terrain elevation stand on our flat ground at
+  z = 0 with their own heights, and a tower on a podium reaches down to the podium's
+  ground;
 - everything is re-centred on the centre of the scene's extent (its ground mesh, if any).
 """
 
@@ -39,7 +39,7 @@ import xml.etree.ElementTree as ET
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import shapely
@@ -105,6 +105,9 @@ class ImportedScene:
         Whether the scene had a ground mesh of its own.
     counts
         Meshes per kind and material, triangles, repairs and drops.
+    inputs
+        SHA-256 of the scene XML and of every mesh it references, by path relative to the
+        XML's folder.
     """
 
     footprints: Footprints
@@ -305,9 +308,9 @@ def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
 
     face_z = mesh.vertices[mesh.faces][:, :, 2]  # [n_f, 3]
     absurd = face_z.max(axis=1) - float(mesh.vertices[:, 2].min()) > params.max_building_height_m
-    records = [_record(mesh, faces, f"{names[shape]}#{k}", materials[shape])
-               for k, (faces, shape) in enumerate(_roof_parts(mesh, owner, ~absurd))]
-    records = [r for r in records if r is not None]
+    roofs = [_record(mesh, faces, f"{names[shape]}#{k}", materials[shape])
+             for k, (faces, shape) in enumerate(_roof_parts(mesh, owner, ~absurd))]
+    records = [r for r in roofs if r is not None]
     counts["roof_components"] = len(records)
     # Absurd geometry (a roof kilometres high) keeps its footprint, at the default height.
     # Walls and roof of one absurd building are separate shapes: weld across them.
@@ -378,12 +381,14 @@ def _set_materials(records: list[dict[str, Any]], mesh: SceneMesh, owner: np.nda
                                                       distance=_WALL_DISTANCE_M)
     else:
         near_part = near_face = np.zeros(0, np.int64)
-    area: dict[int, Counter[str]] = {}
+    area: dict[int, dict[str, float]] = {}  # part -> source material -> wall area
     for i, j in zip(near_part.tolist(), near_face.tolist()):
-        area.setdefault(i, Counter())[kinds[j]] += float(norm[wall[j]])
+        by_material = area.setdefault(i, {})
+        by_material[kinds[j]] = by_material.get(kinds[j], 0.0) + float(norm[wall[j]])
     for i, rec in enumerate(records):
         own = rec["source_material"]
-        walls = max(sorted(area[i]), key=area[i].get) if i in area else own
+        by_material = area.get(i, {})
+        walls = max(sorted(by_material), key=by_material.__getitem__) if by_material else own
         rec["wall_material"], rec["roof_material"] = itu_name(walls), itu_name(own)
 
 
@@ -391,11 +396,10 @@ def _set_heights(records: list[dict[str, Any]], mesh: SceneMesh, sane: np.ndarra
                  default_height_m: float) -> None:
     """Heights above the local ground: the lowest wall vertex near each part.
 
-    Blosm scenes without terrain leave buildings at their terrain elevation (Atlanta's
-    bases span tens of metres). On our flat ground each building stands on z = 0 with
-    its height above the lowest building vertex within ``_GROUND_RADIUS_M`` of it: that
-    radius reaches from a tower on a podium to the podium's walls, which go down to the
-    ground, while the terrain changes little over it.
+    Blosm scenes without terrain leave buildings at their terrain elevation. On our flat
+    ground each building stands on z = 0 with its height above the lowest building vertex
+    within ``_GROUND_RADIUS_M`` of it: that radius reaches from a tower on a podium to the
+    podium's walls, which go down to the ground, while the terrain changes little over it.
     """
     points = mesh.vertices[mesh.faces[sane]].reshape(-1, 3)
     points = points[np.unique(np.round(points * 100), axis=0, return_index=True)[1]]
@@ -423,7 +427,8 @@ def _sha256(path: Path) -> str:
 def _read_other(path: Path) -> SceneMesh:
     import trimesh
 
-    loaded = trimesh.load(str(path), process=False, force="mesh")
+    # force="mesh" always returns a Trimesh; trimesh.load is annotated as any Geometry.
+    loaded = cast(trimesh.Trimesh, trimesh.load(str(path), process=False, force="mesh"))
     return SceneMesh(np.asarray(loaded.vertices, float), np.asarray(loaded.faces, np.int64),
                      np.ones(len(loaded.faces), np.uint8))
 

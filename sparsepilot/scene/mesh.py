@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import mapbox_earcut
 import numpy as np
@@ -203,7 +204,8 @@ def read_ply(path: str | Path) -> SceneMesh:
     """
     import trimesh
 
-    mesh = trimesh.load(str(path), process=False, force="mesh")
+    # force="mesh" always returns a Trimesh; trimesh.load is annotated as any Geometry.
+    mesh = cast(trimesh.Trimesh, trimesh.load(str(path), process=False, force="mesh"))
     raw = mesh.metadata.get("_ply_raw", {})
     face_data = raw.get("face", {}).get("data")
     names = getattr(getattr(face_data, "dtype", None), "names", None) or ()

@@ -4,9 +4,8 @@ Both ways end in the same raw table, :class:`RawBuildings`: one row per OSM way 
 relation tagged ``building`` or ``building:part``, with its tags and its polygon in
 WGS84 longitude/latitude. Local files (``.osm``, ``.osm.bz2``, ``.osm.pbf``) are read with
 pyosmium in three passes (relations, ways, nodes), so files in any element order work
-(the shared Boston extract lists ways before nodes); rings are assembled here, not by
-libosmium, so that self-intersecting rings reach the cleaning step and get repaired
-instead of being lost.
+(ways before nodes included); rings are assembled here, not by libosmium, so that
+self-intersecting rings reach the cleaning step and get repaired instead of being lost.
 """
 
 from __future__ import annotations
@@ -87,7 +86,9 @@ class RawBuildings:
         geoms = [g for g in self.geometry if g is not None]
         if not geoms:
             return None
-        return tuple(float(v) for v in shapely.total_bounds(np.array(geoms, dtype=object)))
+        lon_min, lat_min, lon_max, lat_max = (
+            float(v) for v in shapely.total_bounds(np.array(geoms, dtype=object)))
+        return lon_min, lat_min, lon_max, lat_max
 
     def to_frame(self) -> pd.DataFrame:
         """The table as written to ``buildings_raw.parquet`` (geometry as WKB)."""
@@ -299,8 +300,8 @@ def raw_buildings_from_file(path: str | Path) -> RawBuildings:
     tag_list: list[dict[str, str]] = []
     geometry: list[Polygon | MultiPolygon | None] = []
     for wid in sorted(ways):
-        tags, refs = ways[wid]
-        if tags is None:
+        way_tags, refs = ways[wid]
+        if way_tags is None:
             continue
         geom = None
         if len(refs) >= 4 and refs[0] == refs[-1]:
@@ -312,11 +313,11 @@ def raw_buildings_from_file(path: str | Path) -> RawBuildings:
             counts["unclosed_rings"] += 1
         osm_type.append("way")
         osm_id.append(wid)
-        tag_list.append(tags)
+        tag_list.append(way_tags)
         geometry.append(geom)
     for rid in sorted(relations):
         tags, members = relations[rid]
-        lines = {"outer": [], "inner": []}
+        lines: dict[str, list[LineString]] = {"outer": [], "inner": []}
         for ref, role in members:
             if ref in ways and (seg := line(ways[ref][1])) is not None:
                 lines["inner" if role == "inner" else "outer"].append(seg)
@@ -405,13 +406,14 @@ def raw_buildings_from_osmnx(lat: float, lon: float, dist_m: float,
     """
     import osmnx as ox
 
-    query = {"center": [lat, lon], "dist_m": dist_m, "tags": {k: True for k in _BUILDING_KEYS},
+    tags: dict[str, bool | str | list[str]] = {k: True for k in _BUILDING_KEYS}
+    query = {"center": [lat, lon], "dist_m": dist_m, "tags": tags,
              "overpass_date": overpass_date}
     saved = ox.settings.overpass_settings
     if overpass_date:
         ox.settings.overpass_settings = saved + f'[date:"{overpass_date}"]'
     try:
-        gdf = ox.features_from_point((lat, lon), tags=query["tags"], dist=dist_m)
+        gdf = ox.features_from_point((lat, lon), tags=tags, dist=dist_m)
     except ox._errors.InsufficientResponseError as exc:
         raise NoBuildingsError(f"Overpass returned no building around ({lat}, {lon}) within "
                                f"{dist_m} m; check the centre.") from exc
