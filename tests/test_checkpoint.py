@@ -1,16 +1,18 @@
-"""Training checkpoints (issue 13, section 4): a training stopped half-way and run again
-resumes from its last checkpoint and ends exactly where an uninterrupted run ends."""
+"""Training checkpoints: a training stopped half-way and run again resumes from its last
+checkpoint and ends exactly where an uninterrupted run ends."""
 
 from __future__ import annotations
 
 import json
 import warnings
 
+import gymnasium
 import pandas as pd
 import pytest
 import torch
 
 from sparsepilot.agents.sac import CheckpointIgnored, train_sac
+from sparsepilot.env import ENV_ID
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
 from sparsepilot.errors import ConfigError
 
@@ -39,10 +41,12 @@ def one_thread():
     torch.set_num_threads(threads)
 
 
-def _train(town, params, maps, seed=3, checkpoint_dir=None, kill_at=None, seen=None):
-    """A fresh environment (as in a new worker), trained with ``seed``; the steps run are
-    appended to ``seen``."""
-    env = SparsePilotEnv(town, params, cache_dir=maps)
+def _train(town, params, maps, seed=3, checkpoint_dir=None, kill_at=None, seen=None,
+           raw=False):
+    """A fresh environment (as in a new worker, from ``gymnasium.make``; ``raw``: the
+    environment itself), trained with ``seed``; the steps run are appended to ``seen``."""
+    env = SparsePilotEnv(town, params, cache_dir=maps) if raw else \
+        gymnasium.make(ENV_ID, scene=town, params=params, cache_dir=maps)
 
     def progress(step):
         if seen is not None:
@@ -76,6 +80,11 @@ def uninterrupted(town, tiny, maps):
     # run compared here reads them.
     _train(town, tiny, maps)
     return _train(town, tiny, maps)
+
+
+def test_gymnasium_make_trains_what_the_raw_environment_trains(town, tiny, maps,
+                                                              uninterrupted):
+    _assert_same(_train(town, tiny, maps, raw=True), uninterrupted)
 
 
 def test_a_killed_training_resumes_where_it_stopped(town, tiny, maps, uninterrupted,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import gymnasium
 import numpy as np
 import pytest
@@ -53,6 +55,26 @@ def test_same_seed_same_episode(env, small):
         assert ra == rb and ca == cb and ma == mb
     c, _ = _rollout(env, 8, actions)
     assert not np.array_equal(a[0], c[0])
+
+
+def test_gymnasium_make_changes_nothing_of_an_episode(env, town, small):
+    """``gymnasium.make`` adds the passive API checker and order enforcing, no time limit
+    (an episode ends itself after T decisions); they warn of nothing and change no
+    observation, reward or probe."""
+    actions = np.random.default_rng(1).uniform(-1, 1, size=(5, 3 * small.episode.n_uavs))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        made = gymnasium.make(ENV_ID, scene=town, params=small)
+        assert str(made) == f"<OrderEnforcing<PassiveEnvChecker<SparsePilotEnv<{ENV_ID}>>>>"
+        assert made.observation_space == env.observation_space
+        assert made.action_space == env.action_space
+        got, done = _rollout(made, 7, actions)
+    want, _ = _rollout(env, 7, actions)
+    assert done and len(got) == len(want)
+    np.testing.assert_array_equal(got[0], want[0])
+    for (oa, ra, ca, ma), (ob, rb, cb, mb) in zip(got[1:], want[1:]):
+        np.testing.assert_array_equal(oa, ob)
+        assert ra == rb and ca == cb and ma == mb
 
 
 def _replay(small, probes, env):

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import math
 
+import gymnasium
 import numpy as np
 import pandas as pd
 import pytest
@@ -11,17 +13,19 @@ from scipy import stats
 from typer.testing import CliRunner
 
 from sparsepilot.cli import app
+from sparsepilot.env import ENV_ID
 from sparsepilot.errors import ArtifactError
 from sparsepilot.evaluation.metrics import (
+    METRICS,
     episode_metrics,
     paired_differences,
     paired_table,
     summary_table,
 )
 from sparsepilot.evaluation.replay import check_replay, replay_metrics
-from sparsepilot.evaluation.stage import evaluate_study
+from sparsepilot.evaluation.stage import _metrics_json, evaluate_study, study_tables
 from sparsepilot.evaluation.stats import crossed_interval, verdict
-from sparsepilot.evaluation.studies import studies_from_params
+from sparsepilot.evaluation.studies import STUDY_NAMES, studies_from_params
 from sparsepilot.logs import read_log
 from sparsepilot.methods import METHODS, check_methods
 
@@ -72,7 +76,8 @@ def test_tables_and_manifest_are_written(baseline_run):
     assert "± " in (out / "tables.md").read_text()
     assert r"\pm" in (out / "tables.tex").read_text()
     metrics = json.loads((out / "metrics.json").read_text())
-    assert set(metrics["city=town"]) == set(BASELINES)
+    assert set(metrics["coverage"]) == set(BASELINES)
+    assert metrics["coverage"]["static"] == round(static["coverage_mean"], 2)
 
 
 def test_log_replay_reproduces_the_table(baseline_run, artifacts):
@@ -183,11 +188,10 @@ def test_crossed_interval_dof_never_below_its_smallest_mean_square():
 
 
 def test_episode_metrics_from_a_record(town, small):
-    from sparsepilot.env.sparsepilot_env import SparsePilotEnv
     from sparsepilot.evaluation.methods import policy_for
     from sparsepilot.evaluation.rollout import run_episode
 
-    env = SparsePilotEnv(town, small)
+    env = gymnasium.make(ENV_ID, scene=town, params=small)
     record = run_episode(env, METHODS["random"], policy_for(METHODS["random"], None, -1),
                          seed=4)
     m = episode_metrics(record, small.coverage.threshold_dbm, small.reward.percentile,
@@ -208,6 +212,95 @@ def test_episode_metrics_from_a_record(town, small):
     assert m["load_variance_covered"] == pytest.approx(np.var(loads[loads > 0]))
     # The probes come before each decision; none follows the last.
     assert m["distinct_cells"] == len({c for s in record.steps for c in s.probed_cells})
+
+
+def _same(a, b) -> bool:
+    return a == b or (isinstance(a, float) and math.isnan(a) and math.isnan(b))
+
+
+def test_a_wrapped_environment_records_the_same_episode(town, small):
+    """The rollout reads the privileged state through ``env.unwrapped``: under
+    ``gymnasium.make``'s wrappers and RecordEpisodeStatistics it records the raw
+    environment's episode exactly, and the wrapper sees every step of it."""
+    from sparsepilot.env.sparsepilot_env import SparsePilotEnv
+    from sparsepilot.evaluation.methods import policy_for
+    from sparsepilot.evaluation.rollout import run_episode
+
+    raw = SparsePilotEnv(town, small)
+    wrapped = gymnasium.wrappers.RecordEpisodeStatistics(
+        gymnasium.make(ENV_ID, scene=town, params=small))
+    assert wrapped.unwrapped is not wrapped and isinstance(wrapped.unwrapped, SparsePilotEnv)
+    for name in ("random", "closed-loop"):
+        method = METHODS[name]
+        want = run_episode(raw, method, policy_for(method, None, -1), seed=6)
+        got = run_episode(wrapped, method, policy_for(method, None, -1), seed=6)
+        metrics = [episode_metrics(r, small.coverage.threshold_dbm, small.reward.percentile,
+                                   floor_dbm=small.radio.rss_clip_dbm[0],
+                                   load_users=small.reward.load_users) for r in (got, want)]
+        assert metrics[0].keys() == metrics[1].keys()
+        assert all(_same(metrics[0][k], metrics[1][k]) for k in metrics[0]), name
+        assert got.probing_measurements == want.probing_measurements > 0  # the reports
+        np.testing.assert_array_equal(got.users, want.users)
+        np.testing.assert_array_equal(got.initial_uavs, want.initial_uavs)
+        assert got.initial_coverage == want.initial_coverage
+        for a, b in zip(got.steps, want.steps, strict=True):
+            for field in vars(b):
+                x, y = getattr(a, field), getattr(b, field)
+                if isinstance(y, np.ndarray):
+                    np.testing.assert_array_equal(x, y)
+                else:
+                    assert x == y, field
+        assert wrapped.length_queue[-1] == small.episode.horizon
+        assert wrapped.return_queue[-1] == pytest.approx(sum(s.reward for s in want.steps))
+
+
+def _study_episodes(study, rng: np.random.Generator, seeds=(0, 1), episodes: int = 3
+                    ) -> pd.DataFrame:
+    """Made-up episodes of every city, variant, method and training seed of ``study``."""
+    rows = []
+    for variant in study.variants:
+        for city in study.cities or ("a", "b"):
+            for name in study.methods:
+                for seed in seeds if METHODS[name].learned else [-1]:
+                    rows += [{"study": study.name, "city": city, "method": name,
+                              "variant": variant.name, **variant.values, "train_seed": seed,
+                              "seed": e, **{m: float(rng.normal(50, 10)) for m in METRICS}}
+                             for e in range(episodes)]
+    return pd.DataFrame(rows)
+
+
+@pytest.mark.parametrize("name", STUDY_NAMES)
+def test_metrics_json_holds_a_few_short_headline_figures(params, name):
+    """``dvc metrics`` shows one column per flattened key: each study, at the paper's sweep
+    points, gives a few short keys, all numbers, two levels deep."""
+    study = studies_from_params(params)[name]
+    tables = study_tables(study, _study_episodes(study, np.random.default_rng(1))).data
+    metrics = _metrics_json(study, tables)
+    assert all(isinstance(rows, dict) for rows in metrics.values())
+    flat = {f"{key}.{row}": value for key, rows in metrics.items() for row, value in rows.items()}
+    assert all(type(v) is float and math.isfinite(v) for v in flat.values())
+    assert len(flat) <= 30 and max(map(len, flat)) <= 40, (len(flat), max(flat, key=len))
+    paired = tables.get("paired")
+    reference = None if paired is None else paired["reference"].iloc[0]
+    assert set(metrics) == ({"coverage"} | ({"reports"} if "measurements" in study.metrics
+                                            else set()) | ({"lead"} if reference else set()))
+    variants = [v.name for v in study.variants]
+    others = [m for m in study.methods if m != reference]
+    main = tables.get("average", tables["summary"])
+    if len(variants) == 1:  # by method
+        assert list(metrics["coverage"]) == list(study.methods)
+        assert metrics["coverage"] == {m: round(c, 2) for m, c in
+                                       zip(main["method"], main["coverage_mean"])}
+        if reference:
+            assert set(metrics["lead"]) == set(others)
+            for method in others:  # a paired mean difference, here of a complete design
+                lead = metrics["coverage"][reference] - metrics["coverage"][method]
+                assert metrics["lead"][method] == pytest.approx(lead, abs=0.011)
+    elif len(study.methods) == 1:  # by variant
+        assert list(metrics["coverage"]) == variants
+    else:  # the reference's figures by variant, the differences by variant and method
+        assert list(metrics["coverage"]) == variants
+        assert set(metrics["lead"]) == {f"{v}/{m}" for v in variants for m in others}
 
 
 def test_missing_inputs_name_the_stage_to_run(artifacts, small, tmp_path):
@@ -239,6 +332,8 @@ def test_a_sweep_study_and_a_derived_study(artifacts, small, baseline_run):
     assert sorted(frame["horizon"].unique()) == [1, 3]
     per_t = frame.groupby("horizon")["measurements"].first()
     assert per_t[1] * 3 == per_t[3]  # full feedback: N_u per step
+    metrics = json.loads((result.directory / "metrics.json").read_text())
+    assert metrics["reports"] == {"T=1": per_t[1], "T=3": per_t[3]}
     fairness = evaluate_study(studies_from_params(small)["fairness"], small, artifacts,
                               cities=["town"], methods=["static", "greedy"])
     assert set(fairness.episodes["method"]) == {"static", "greedy"}

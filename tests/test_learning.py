@@ -3,18 +3,19 @@
 Easy: every user in one hotspot at the centre of the test town, the UAVs starting 400 m
 away, so flying towards the centre is what pays. The load term is off here: with loads as
 numbers of users, one hotspot shared by several UAVs makes a large load variance, and a
-short SAC run learned to pay for it with coverage (higher return than Random at 9 %
-coverage against Random's 54 %), which is the reward's optimum, not a failure to learn.
+short SAC run can learn to pay for it with coverage (a higher return than Random's at a
+fraction of its coverage), which is the reward's optimum, not a failure to learn.
 Slow (a few minutes): marked ``slow``.
 """
 
 from __future__ import annotations
 
+import gymnasium
 import numpy as np
 import pytest
 
 from sparsepilot.agents.sac import train_sac
-from sparsepilot.env.sparsepilot_env import SparsePilotEnv
+from sparsepilot.env import ENV_ID
 from sparsepilot.evaluation.methods import LearnedPolicy, policy_for
 from sparsepilot.evaluation.rollout import run_episode
 from sparsepilot.methods import METHODS
@@ -32,7 +33,7 @@ def test_short_sac_training_beats_random_on_an_easy_configuration(town, small, t
     easy = small.replace("episode", n_hotspots=1, hotspot_extent_m=0.0, hotspot_share=1.0,
                          hotspot_std_m=80.0, initial_depot_radius_m=400.0)
     easy = easy.replace("reward", w_load=0.0)
-    env = SparsePilotEnv(town, easy, cache_dir=str(tmp_path / "radiomaps"))
+    env = gymnasium.make(ENV_ID, scene=town, params=easy, cache_dir=str(tmp_path / "radiomaps"))
     model, curves = train_sac(env, easy.sac, steps=1500, seed=0)
     seeds = range(10_000, 10_010)
     sac_return, sac_coverage = _mean_return(env, METHODS["sparsepilot"],

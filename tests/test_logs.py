@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import base64
 import json
+import re
 from pathlib import Path
 
+import gymnasium
 import jsonschema
 import numpy as np
 import pandas as pd
@@ -14,14 +16,15 @@ from mcap.reader import make_reader
 from typer.testing import CliRunner
 
 from sparsepilot.cli import app
-from sparsepilot.env.sparsepilot_env import SparsePilotEnv
+from sparsepilot.env import ENV_ID
 from sparsepilot.errors import ArtifactError
 from sparsepilot.evaluation.methods import policy_for
 from sparsepilot.evaluation.metrics import METRICS, episode_metrics
 from sparsepilot.evaluation.replay import check_replay, replay_metrics
 from sparsepilot.evaluation.rollout import run_episode
-from sparsepilot.logs import EpisodeLogWriter, log_channels, read_log
-from sparsepilot.logs.schemas import SCHEMAS
+from sparsepilot.logs import EpisodeLogWriter, layout_path, log_channels, read_log
+from sparsepilot.logs.schemas import SCHEMAS, TOPIC_SCHEMAS
+from sparsepilot.logs.writer import BELIEF_FIELDS, FRAME_ID
 from sparsepilot.methods import METHODS
 
 runner = CliRunner()
@@ -30,7 +33,7 @@ SEEDS = (3, 7)
 
 @pytest.fixture(scope="module")
 def records(town, small):
-    env = SparsePilotEnv(town, small)
+    env = gymnasium.make(ENV_ID, scene=town, params=small)
     method = METHODS["random"]
     return [run_episode(env, method, policy_for(method, Path("unused"), -1), seed)
             for seed in SEEDS]
@@ -140,6 +143,13 @@ def test_foxglove_views(messages, records, run, town):
     assert max(triangles["indices"]) < len(triangles["points"])
 
 
+def test_each_step_counts_its_reports(messages, records):
+    steps = [json.loads(m.data) for _, c, m in messages if c.topic == "/step"]
+    for step in steps:
+        assert step["reports"] == len(step["probed_users"]) == len(step["reported_rss_dbm"])
+    assert sum(s["reports"] for s in steps) == sum(r.probing_measurements for r in records)
+
+
 def test_no_buildings_channel_without_a_scene(tmp_path, records, run):
     path = tmp_path / "bare.mcap"
     with EpisodeLogWriter(path, scene=None, run=run) as log:
@@ -160,6 +170,81 @@ def test_writer_leaves_nothing_when_the_body_raises(tmp_path, records, run):
 def test_writer_needs_the_run_keys(tmp_path):
     with pytest.raises(ArtifactError, match="params_hash"):
         EpisodeLogWriter(tmp_path / "x.mcap", scene=None, run={"study": "s"})
+
+
+# --- the Foxglove layout -------------------------------------------------------------------
+
+def _panels(node) -> list[str]:
+    """The panel ids of a layout tree (a panel id, or a split of two subtrees)."""
+    if isinstance(node, str):
+        return [node]
+    return _panels(node["first"]) + _panels(node["second"])
+
+
+def _message_path(path: str) -> tuple[str, list[str]]:
+    """A Foxglove message path's topic and field names (filters, slices and modifiers
+    left out): ``/step{episode==0}.coverage`` -> ``("/step", ["coverage"])``."""
+    topic, rest = re.fullmatch(r"(/[^.{\[]+)(.*)", path).groups()
+    rest = re.sub(r"\{[^}]*\}|\[[^\]]*\]", "", rest)
+    return topic, [f for f in rest.split(".") if f and not f.startswith("@")]
+
+
+def _schema_of(schema: dict, fields: list[str]) -> dict | None:
+    for name in fields:
+        while schema.get("type") == "array":
+            schema = schema["items"]
+        if name not in schema.get("properties", {}):
+            return None
+        schema = schema["properties"][name]
+    return schema
+
+
+def test_the_layout_names_only_what_the_logs_hold(log_path, messages):
+    layout = json.loads(layout_path().read_text(encoding="utf-8"))
+    config = layout["configById"]
+    assert sorted(_panels(layout["layout"])) == sorted(config)
+    assert {panel.split("!")[0] for panel in config} == {"3D", "Plot", "RawMessages"}
+    channels = log_channels(log_path)
+    first = {}
+    for _, channel, message in messages:
+        first.setdefault(channel.topic, json.loads(message.data))
+
+    scenes = {k: v for k, v in config.items() if k.startswith("3D!")}
+    for panel in scenes.values():
+        assert panel["followTf"] == FRAME_ID
+        assert all(layer["frameId"] == FRAME_ID for layer in panel["layers"].values())
+        for topic, settings in panel["topics"].items():
+            assert topic in channels, topic
+            assert TOPIC_SCHEMAS[topic] in ("foxglove.SceneUpdate", "foxglove.Grid"), topic
+            if TOPIC_SCHEMAS[topic] == "foxglove.Grid":
+                assert settings["colorField"] in BELIEF_FIELDS
+                assert settings["colorField"] in [f["name"] for f in first[topic]["fields"]]
+    shown = {t for panel in scenes.values() for t, c in panel["topics"].items() if c["visible"]}
+    assert shown == {"/scene/buildings", "/scene/network", "/belief"}
+
+    paths = [(p["value"], True) for k, v in config.items() if k.startswith("Plot!")
+             for p in v["paths"]]
+    paths += [(v["topicPath"], False) for k, v in config.items() if k.startswith("RawMessages!")]
+    assert {"/step.coverage", "/step.reports"} <= {p for p, _ in paths}
+    for path, plotted in paths:
+        topic, fields = _message_path(path)
+        assert topic in channels, path
+        schema = _schema_of(SCHEMAS[TOPIC_SCHEMAS[topic]], fields)
+        assert schema is not None, path
+        value = first[topic]
+        for name in fields:
+            value = value[name]
+        if plotted:
+            assert schema["type"] in ("number", "integer") and isinstance(value, int | float)
+
+
+def test_cli_layout(tmp_path):
+    printed = runner.invoke(app, ["logs", "layout"], terminal_width=400)
+    assert printed.exit_code == 0 and printed.output.strip() == str(layout_path())
+    out = tmp_path / "foxglove" / "sparsepilot.json"
+    written = runner.invoke(app, ["logs", "layout", "--out", str(out)], terminal_width=200)
+    assert written.exit_code == 0, written.output
+    assert out.read_bytes() == layout_path().read_bytes()
 
 
 # --- reading back and replaying -------------------------------------------------------------

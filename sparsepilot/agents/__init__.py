@@ -1,1 +1,1 @@
-"""Policies: the baselines of SPEC section 6 (and, later, the learned agents)."""
+"""Policies: the paper's baselines, and SAC training for the learned methods."""

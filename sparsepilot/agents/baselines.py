@@ -1,4 +1,4 @@
-"""The baselines of SPEC section 6 behind one interface.
+"""The paper's baselines behind one interface.
 
 A policy maps the observation, and for the methods allowed to see it the privileged
 :class:`NetworkView` (every user's position and coverage, the UAVs' positions), to an
@@ -135,21 +135,14 @@ class GreedyPolicy:
     UAV moves straight towards the one centroid within the limits, the UAV nearest to it
     first, and a UAV stops where it would come within ``separation_m`` of a UAV already
     moved (or closer to one than it already is), so the UAVs end in a chain towards the
-    centroid rather than on one point. Flying every UAV onto the centroid (the literal
-    reading, ours before issue 11) stacks the five UAVs on one point and radio map, where
-    they cover what one does, and takes all of them away from the users around the start,
-    for a centroid that lies between the hotspots: 24.1 % final coverage in Raleigh
-    against Static's 25.0 %, while this reading gets 42.5 % (paired +18.3 pp, 95 % CI
-    +13.7..+23.0, 20 evaluation seeds; ``benchmarks/greedy_diagnosis.py``).
+    centroid rather than stacked on one point, where they would cover what one UAV does.
 
     Attributes
     ----------
     separation_m
         The distance a UAV keeps to the UAVs ahead of it [m] (ours): about the radius a
-        UAV at the start altitude (50-70 m) covers in the paper-fidelity maps (96, 87 and
-        66 % of the cells in the rings 0-100, 100-200 and 200-300 m around it). Chosen on
-        seeds 2000-2019, not the evaluation seeds: 100, 150, 250, 400, 600 m gave 37.7,
-        39.7, 44.2, 44.0, 43.0 % there.
+        UAV at the start altitude covers in the paper-fidelity maps, chosen on seeds
+        outside the evaluation's.
     """
 
     name: str = "greedy"

@@ -1,54 +1,34 @@
-"""SAC training with stable-baselines3, exactly as SPEC section 5 sets it.
+"""SAC training with stable-baselines3, as the paper sets it.
 
 Methods: ``sparsepilot`` (belief observation, UCB probing), ``sparsepilot-random``
 (belief observation, random probing: SparsePilot w/o UCB) and ``raw-sac`` (the full
-per-user observation, no belief map).
+per-user observation, no belief map). The environment is ``SparsePilot-v0`` as
+:func:`gymnasium.make` gives it (its default wrappers change no observation, reward or
+random draw, so training on it equals training on the raw environment bit for bit).
 
-Training checkpoints (issue 13, section 4)
-------------------------------------------
+Checkpoints
+-----------
 With a ``checkpoint_dir``, :func:`train_sac` saves the whole training state there at the
 first episode end at least ``sac.checkpoint_every`` steps after the previous checkpoint,
-and once more when training completes; a later call with the same directory, seed, steps,
-SAC parameters and environment resumes from the newest complete checkpoint. A run
-interrupted at any step and resumed gives the same model and curves, bit for bit, as an
-uninterrupted run (``tests/test_checkpoint.py``; on the same machine, library versions and
-torch thread count, and with the radio maps read, see below), because a checkpoint holds
-everything the rest of the run reads:
+and once more when training completes; a later call with the same directory and inputs
+resumes from the newest complete checkpoint and ends with the model and curves of an
+uninterrupted run, bit for bit (same machine, library versions and torch thread count),
+whenever the radio maps are read rather than computed during the run: a map computed in
+a run is used at float64 while the map cache stores float32 gains
+(:mod:`sparsepilot.propagation.cache`), so a run that computes maps and one that reads them
+drift apart in the last digits, interrupted or not.
 
-* the policy's state dict (actor, critics, target critics), the three Adam optimizers'
-  state dicts and ``log_ent_coef`` (what SB3's ``save`` keeps);
-* the replay buffer's filled rows, ``pos`` and ``full``;
-* SB3's counters: ``num_timesteps``, ``_episode_num``, ``_n_updates``, ``_last_obs``,
-  ``_last_episode_starts``, the episode-info buffers and the logger's current values
-  (the losses the curves read at the next step come from there);
-* every generator's state: Python's ``random``, NumPy's global generator (replay
-  sampling), torch's CPU generator (the policy's actions and the entropy noise), the
-  action space's generator (the random actions before ``learning_starts``) and the
-  environment's ``np_random`` as it was *before* the reset of the episode that starts at
-  the checkpoint;
-* the curves recorded so far.
-
-Checkpoints are taken between two SB3 iterations (after the step's gradient update) and
-only at an episode's end: the environment then carries nothing across episodes but
-``np_random`` (users, deployment and probing all come from ``reset``), so resuming
-restores that generator to its state before the reset and replays the reset, which
-recreates the new episode's state and must return the saved ``_last_obs`` exactly (it is
-checked). What a resumed run does not restore, because nothing reads it into the model or
-the curves: the ``Monitor`` wrapper's lists of past episodes and wall times (the
-``rollout/*`` and ``time/*`` log values SB3 prints with ``verbose=1``), the environment's
-``np_random_seed`` attribute and a pending ``VecEnv`` seed the resumed model never uses.
-
-One input is outside the checkpoint: the radio maps. A UAV map the killed run computed is
-used there at float64 (the environment keeps it in memory) but the map cache stores float32
-gains, so the resumed run, which reads it back, sees RSS values a few 1e-7 apart, and the
-two trainings then drift apart (measured on the test town over 220 steps: parameters within
-1e-7, returns within 3e-7, losses within 2e-5; more over 20,000 steps, as training
-amplifies any difference). The same happens
-to any two uninterrupted runs of which one made the maps and the other read them, or one
-whose 512-map memory cache evicted a map and read it back: resuming is exact whenever the
-maps are read rather than made (a UAV lattice built beforehand, ``radiomap build
---uav-lattice``, or a cache already filled by a run), and would be always if the cache
-returned a computed map at the precision it stores (``propagation/cache.py``).
+A checkpoint holds everything the rest of a run reads: the policy's, the optimizers' and
+the entropy coefficient's state; the replay buffer's filled rows, ``pos`` and ``full``;
+SB3's counters, last observation, episode-info buffers and logger values; the state of
+Python's, NumPy's and torch's generators, of the action space's and of the environment's
+``np_random`` before the reset of the episode that starts at the checkpoint; and the curves
+so far. Checkpoints are taken only between two SB3 iterations at an episode's end, where
+the environment carries nothing across episodes but ``np_random``: resuming restores that
+generator and replays the reset, which must return the saved observation. Not restored,
+because nothing of the model or the curves reads them: the ``Monitor`` wrapper's lists of
+past episodes and wall times, the environment's ``np_random_seed`` attribute and a pending
+``VecEnv`` seed.
 
 A checkpoint is the folder ``<checkpoint_dir>/step-<n>/`` (``model.pt``, ``buffer.npz``,
 ``state.pkl``, ``checkpoint.json``), written whole or not at all
@@ -57,16 +37,11 @@ is in place. ``checkpoint.json`` records a key (a hash of the SAC parameters tha
 training, the steps, the seed, the environment's class, spaces, parameters, scene hash,
 observation, probing, imperfections, radio engine, fidelity and seed, and the versions of
 SB3, torch, NumPy and Gymnasium) and the SHA-256 of every file. A checkpoint with another
-key, a missing or damaged file, or a reset that does not replay is *ignored* with a
-warning (:class:`CheckpointIgnored`) and training starts from zero, then overwrites it: a
-stale checkpoint costs the time it saved, never a wrong model. ``state.pkl`` is a pickle:
-load checkpoints only from directories this toolkit wrote. One training per directory at
-a time (a new run removes the temporary folders of writes that were killed).
-
-Sizes at the paper's settings (336 observation entries, 15 actions, [256, 256] networks):
-``model.pt`` 6.9 MB, ``buffer.npz`` 2.8 kB per step done (55 MB at 20,000), ``state.pkl``
-about 0.1 kB per step (the curves); a checkpoint every 2,000 steps writes about 0.4 GB over
-a training and keeps one (two for a moment).
+key, a missing or damaged file, or a reset that does not replay is ignored with a
+:class:`CheckpointIgnored` warning and training starts from zero, then overwrites it.
+``state.pkl`` is a pickle: load checkpoints only from directories this toolkit wrote. One
+training per directory at a time (a new run removes the temporary folders of writes that
+were killed).
 """
 
 from __future__ import annotations
@@ -220,24 +195,40 @@ def _new_model(env, sac: SACParams, seed: int, steps: int):
     return model
 
 
-def train_sac(env, sac: SACParams, seed: int, steps: int | None = None,
+def train_sac(env: gym.Env, sac: SACParams, seed: int, steps: int | None = None,
               progress: Callable[[int], None] = lambda step: None,
               checkpoint_dir: Path | None = None):
-    """Train SAC on ``env`` with ``seed`` (networks, replay sampling, and the environment's
-    episodes through SB3's seeding); return the model and its curves.
+    """Train SAC on ``env`` with ``seed``; return the model and its curves.
 
-    The replay buffer holds ``min(sac.buffer_size, steps)`` transitions: with 20,000 steps
-    the paper's 1e6 buffer never fills, so this is the same algorithm without allocating
-    gigabytes of unused buffer.
+    Parameters
+    ----------
+    env
+        ``SparsePilot-v0`` from :func:`gymnasium.make` (or the raw environment); its
+        privileged state is read through ``env.unwrapped``.
+    sac
+        The SAC parameters. The replay buffer holds ``min(sac.buffer_size, steps)``
+        transitions: a buffer larger than the training never fills, so this is the same
+        algorithm without allocating the unused part.
+    seed
+        Seeds the networks, replay sampling, and the environment's episodes through SB3's
+        seeding.
+    steps
+        Environment steps (default ``sac.total_steps``).
+    progress
+        Called with the step count after every environment step; an exception it raises
+        stops training, as a killed worker would, and leaves the last complete checkpoint.
+    checkpoint_dir
+        Where the training state is saved every ``sac.checkpoint_every`` steps (at the next
+        episode's end) and when training completes; a call that finds a checkpoint of the
+        same inputs there resumes from the newest one (a completed one returns at once), and
+        its model and curves equal those of an uninterrupted run bit for bit (the module's
+        docstring). A checkpoint of other inputs, or a damaged one, is ignored with a
+        :class:`CheckpointIgnored` warning and training starts from zero.
 
-    With ``checkpoint_dir``, the training state is saved there every
-    ``sac.checkpoint_every`` steps (at the next episode's end) and when training completes,
-    and a call that finds a checkpoint of the same inputs resumes from the newest one (a
-    completed one returns at once): the model and curves equal those of an uninterrupted
-    run bit for bit (see the module's docstring). A checkpoint of other inputs, or a damaged
-    one, is ignored with a :class:`CheckpointIgnored` warning and training starts from zero.
-    ``progress(step)`` is called after every environment step; an exception it raises stops
-    training, as a killed worker would, and leaves the last complete checkpoint.
+    Returns
+    -------
+    model, curves
+        The SB3 ``SAC`` model and its :class:`TrainingCurves`.
     """
     steps = steps or sac.total_steps
     wrapped = _ReplayableReset(env)

@@ -20,14 +20,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import pandas as pd
 
 from ..artifacts import MODEL_FILE, ArtifactLayout, atomic_directory, write_manifest
 from ..config import Params
+from ..env import ENV_ID
 from ..env.sparsepilot_env import SparsePilotEnv
 from ..executor import Executor, SerialExecutor
+from ..propagation.lookup import bs_maps_for
 from ..propagation.radiomap import RadioMap
-from ..propagation.stage import bs_maps_for
 from ..scene.export import SceneArtifact, read_scene
 from .sac import env_kwargs_for, train_sac
 
@@ -69,15 +71,16 @@ class _Trained:
 
 def _train(job: _Job, inputs: _Inputs,
            progress: Callable[[int], None] = lambda step: None) -> _Trained:
-    env = SparsePilotEnv(inputs.scene, inputs.params, uav_cache_dir=inputs.memo,
-                         bs_maps=inputs.bs_maps, **env_kwargs_for(job.method))
+    env = gym.make(ENV_ID, scene=inputs.scene, params=inputs.params, uav_cache_dir=inputs.memo,
+                   bs_maps=inputs.bs_maps, **env_kwargs_for(job.method))
+    core: SparsePilotEnv = env.unwrapped
     start = time.perf_counter()
     model, curves = train_sac(env, inputs.params.sac, job.seed, job.steps, progress,
                               checkpoint_dir=Path(job.checkpoint_dir))
     buffer = io.BytesIO()
     model.save(buffer)
     return _Trained(buffer.getvalue(), curves.episodes, curves.updates,
-                    time.perf_counter() - start, env.radio_maps_fetched,
+                    time.perf_counter() - start, core.radio_maps_fetched,
                     curves.resumed_from_step)
 
 

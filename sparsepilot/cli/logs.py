@@ -1,4 +1,5 @@
-"""``sparsepilot logs``: summarise an MCAP episode log, replay its metrics against the table."""
+"""``sparsepilot logs``: summarise an MCAP episode log, replay its metrics against the table,
+and hand out the Foxglove layout that opens its views."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from ..errors import ArtifactError
 from .common import ARTIFACTS_OPTION, console, err_console, guarded
 
 app = typer.Typer(no_args_is_help=True, help="MCAP episode logs (open them in Foxglove): "
-                                             "summary and metric replay.")
+                                             "summary, metric replay and the layout.")
 
 FILE = typer.Argument(..., help="An episode log (.mcap).", dir_okay=False)
 RUN_FIELDS = ("study", "city", "method", "variant", "threshold_dbm", "percentile",
@@ -95,4 +96,30 @@ def replay(file: Path = FILE,
             err_console.print(f"[bold red]mismatch:[/] seed {row.seed} ({row.method}, "
                               f"{row.city}, {row.variant}) {what}", soft_wrap=True)
         raise typer.Exit(code=1)
+    guarded(body)
+
+
+LAYOUT_OUT = typer.Option(None, "--out", dir_okay=False, help="Write a copy of the layout "
+                          "here [default: print the packaged file's path].")
+
+
+@app.command("layout")
+def layout(out: Path | None = LAYOUT_OUT) -> None:
+    """The Foxglove layout of the episode logs (scene, belief map, coverage and reports per
+    step): import it in Foxglove with Layouts > Import from file, then open a log."""
+    def body() -> None:
+        from ..logs import layout_path
+
+        source = layout_path()
+        if out is None:
+            console.print(str(source), soft_wrap=True)
+            return
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            out.write_bytes(source.read_bytes())
+        except OSError as exc:
+            raise ArtifactError(f"cannot write the layout to {str(out)!r}: "
+                                f"{exc.strerror or exc}.") from None
+        console.print(f"wrote {out}: in Foxglove, Layouts > Import from file, then open a "
+                      f"log", soft_wrap=True)
     guarded(body)

@@ -1,4 +1,13 @@
-"""The sensing-control loop's environment: ``SparsePilot-v0`` and its parts."""
+"""The sensing-control loop's environment: ``SparsePilot-v0`` and its parts.
+
+``gymnasium.make(ENV_ID, scene=..., params=..., ...)`` takes the keyword arguments of
+:class:`~sparsepilot.env.sparsepilot_env.SparsePilotEnv` and returns it under Gymnasium's
+default wrappers (the passive API checker and order enforcing), which change no
+observation, reward or random draw. An episode ends itself (``terminated``) after
+``episode.horizon`` decisions, so no time limit is registered. The privileged state that
+evaluation reads (``hidden_state``, ``network_view()``, ``belief_map``, ``users``) is
+reached through ``env.unwrapped``.
+"""
 
 import gymnasium
 

@@ -3,10 +3,12 @@
 Layout: ``artifacts/eval/<study>/`` holds ``episodes.parquet`` (one row per episode),
 ``summary.csv`` (per city, method and variant: the mean over training seeds, its 95 %
 interval across seeds and the across-episode std), ``average.csv`` (the cross-city
-average), ``paired.csv`` (paired differences to SparsePilot with 95 % CIs over seeds and
-episodes),
-``tables.md`` / ``tables.tex``, ``metrics.json`` (for ``dvc metrics``) and a manifest;
-``artifacts/logs/<study>/`` one MCAP log per (city, method, variant, training seed).
+average), ``paired.csv`` (paired differences to SparsePilot, or to the study's last method
+where SparsePilot does not run, with 95 % CIs over seeds and episodes), ``tables.md`` /
+``tables.tex``, ``metrics.json`` (the few headline figures ``dvc metrics`` compares: coverage
+and reports per method or variant, and the reference method's paired coverage lead) and a
+manifest; ``artifacts/logs/<study>/`` one MCAP log per (city, method, variant, training
+seed).
 
 Every learned method runs once per training seed of ``sac.seeds`` on the same episodes
 (``train_seed`` column; a baseline's is ``-1``).
@@ -25,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import pandas as pd
 
 from ..artifacts import (
@@ -40,12 +43,12 @@ from ..artifacts import (
     write_manifest,
 )
 from ..config import Params, apply_overrides
-from ..env.sparsepilot_env import SparsePilotEnv
+from ..env import ENV_ID
 from ..errors import ArtifactError
 from ..executor import Executor, SerialExecutor
 from ..methods import METHODS, check_methods
+from ..propagation.lookup import bs_maps_for
 from ..propagation.radiomap import RadioMap
-from ..propagation.stage import bs_maps_for
 from ..scene.export import SceneArtifact, read_scene
 from .methods import policy_from_model
 from .metrics import (
@@ -239,10 +242,10 @@ def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
     method = METHODS[task.method]
     p = apply_overrides(inputs.params, list(task.variant.overrides))
     scene = inputs.scenes[task.city]
-    env = SparsePilotEnv(scene, p, probing=method.probing, observation=method.observation,
-                         imperfections=task.variant.imperfections,
-                         uav_cache_dir=inputs.memo[task.city],
-                         bs_maps=inputs.bs_maps[(task.city, task.variant.name)])
+    env = gym.make(ENV_ID, scene=scene, params=p, probing=method.probing,
+                   observation=method.observation, imperfections=task.variant.imperfections,
+                   uav_cache_dir=inputs.memo[task.city],
+                   bs_maps=inputs.bs_maps[(task.city, task.variant.name)])
     model, source = inputs.models.get((method.model, task.train_seed), (None, ""))
     policy = policy_from_model(method, model, task.train_seed, source)
     with tempfile.TemporaryDirectory(prefix="sparsepilot-log-") as scratch:
@@ -370,15 +373,49 @@ def study_tables(study: Study, episodes: pd.DataFrame) -> StudyTables:
     return StudyTables(study.name, tables, tuple(shown))
 
 
-def _metrics_json(study: Study, tables: dict[str, pd.DataFrame]) -> dict[str, Any]:
+#: The headline figures of ``metrics.json``: the study metric, and its key there.
+_HEADLINES = {"coverage": "coverage", "measurements": "reports"}
+
+
+def _metrics_json(study: Study, tables: dict[str, pd.DataFrame]) -> dict[str, dict[str, float]]:
+    """The headline figures a run is compared by (``metrics.json``, for ``dvc metrics``).
+
+    ``coverage`` [%] and, where the study shows measurements, ``reports`` [reports per
+    episode]: the mean over training seeds (of the mean over cities, where several run),
+    per row. ``lead`` (where the study runs several methods): the reference method's
+    coverage minus each other method's [pp], the mean of their paired differences over
+    episodes and training seeds (``paired.csv``, all cities), which is what the verdicts
+    test; the reference is SparsePilot where it runs, else the study's last method.
+
+    A row is named by its method where the study has one variant, by its variant where it
+    runs one method, and otherwise the figures are the reference's per variant and the
+    leads ``<variant>/<method>``. Values are rounded to 0.01; every table in full is in the
+    study's folder.
+    """
     frame = tables.get("average", tables["summary"])
-    keys = study.variant_columns + ([] if "average" in tables else ["city"])
-    out: dict[str, Any] = {}
-    for row in frame.to_dict("records"):
-        node = out
-        for k in keys:
-            node = node.setdefault(f"{k}={row[k]}", {})
-        node[row["method"]] = {m: round(float(row[f"{m}_mean"]), 4) for m in study.metrics}
+    keys = study.variant_columns
+    names = {tuple(v.values[k] for k in keys): v.name for v in study.variants}
+
+    def variant(row: dict[str, Any]) -> str:
+        return names[tuple(row[k] for k in keys)]
+
+    rows = frame.to_dict("records")
+    one_method = frame["method"].nunique() == 1
+    one_variant = len({variant(r) for r in rows}) == 1
+    paired = tables.get("paired")
+    reference = None if paired is None else str(paired["reference"].iloc[0])
+    out: dict[str, dict[str, float]] = {}
+    for metric, key in _HEADLINES.items():
+        if metric in study.metrics:
+            out[key] = {row["method"] if one_variant else variant(row):
+                        round(float(row[f"{metric}_mean"]), 2)
+                        for row in rows
+                        if one_method or one_variant or row["method"] == reference}
+    if reference is not None:
+        lead = paired[(paired["city"] == "all") & (paired["metric"] == "coverage")]
+        out["lead"] = {
+            row["method"] if one_variant else f"{variant(row)}/{row['method']}":
+                round(-float(row["mean_diff"]), 2) for row in lead.to_dict("records")}
     return out
 
 

@@ -28,6 +28,7 @@ import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+import gymnasium as gym
 import numpy as np
 import pandas as pd
 
@@ -191,52 +192,56 @@ def substitute_belief(observation: np.ndarray, outage: np.ndarray, deficiency: n
 
 # --- the recorder: the one function that touches an environment ------------------------
 
-def _probe_step(env, t: int, info: dict, seen: tuple[np.ndarray, np.ndarray]) -> dict:
-    belief = env._belief
-    return {"t": t, "rss_dbm": env.hidden_state.best_rss_dbm.copy(),
+def _probe_step(core, t: int, info: dict, seen: tuple[np.ndarray, np.ndarray]) -> dict:
+    belief = core._belief
+    return {"t": t, "rss_dbm": core.hidden_state.best_rss_dbm.copy(),
             "selected": tuple(int(c) for c in info["probed_cells"]),
             "probed_users": tuple(int(u) for u in info["probed_users"]),
-            "q": env._probing.q.copy(), "n": env._probing.n.copy(),
+            "q": core._probing.q.copy(), "n": core._probing.n.copy(),
             "outage": belief.outage.copy(), "deficiency": belief.deficiency.copy(),
             "seen_outage": np.asarray(seen[0], float), "seen_deficiency":
                 np.asarray(seen[1], float)}
 
 
-def record_episode(env, policy, seed: int, c: Constants, belief: str = "estimated", *,
-                   method: str = "", train_seed: int = -1) -> TheoryEpisode:
+def record_episode(env: gym.Env, policy, seed: int, c: Constants, belief: str = "estimated",
+                   *, method: str = "", train_seed: int = -1) -> TheoryEpisode:
     """Run ``policy`` (``reset(rng, view)``, ``act(observation, view)``) for one episode of a
-    belief-observation :class:`~sparsepilot.env.sparsepilot_env.SparsePilotEnv` from
-    ``reset(seed=seed)``, showing it the ``belief`` of :func:`ideal_belief`.
+    belief-observation ``SparsePilot-v0`` from ``reset(seed=seed)``, showing it the
+    ``belief`` of :func:`ideal_belief`.
 
-    The environment is not changed: it probes, updates q, n and its belief as always; only
-    the observation handed to the policy is rewritten (:func:`substitute_belief`). Reads
-    ``env.hidden_state`` (the truth the probe saw: reports are not delayed here),
-    ``env._probing``, ``env._belief`` and ``env._user_cells``.
+    ``env`` is the environment as :func:`gymnasium.make` gives it (or the raw
+    :class:`~sparsepilot.env.sparsepilot_env.SparsePilotEnv`), under wrappers that leave its
+    observations in place. It is not changed: it probes, updates q, n and its belief as
+    always; only the observation handed to the policy is rewritten
+    (:func:`substitute_belief`). Read from ``env.unwrapped``: the hidden state (the truth the
+    probe saw: reports are not delayed here), the probing statistics, the belief and where
+    the users are located.
     """
     if belief not in BELIEFS:
         raise ValueError(f"unknown belief {belief!r}; known: {', '.join(BELIEFS)}")
+    core = env.unwrapped
     m = c.n_cells
     observation, info = env.reset(seed=seed)
-    user_cells = np.asarray(env._user_cells, np.int64).copy()
-    initial = float(env.hidden_state.coverage)
-    policy.reset(np.random.default_rng([seed, 1]), env.network_view())
+    user_cells = np.asarray(core._user_cells, np.int64).copy()
+    initial = float(core.hidden_state.coverage)
+    policy.reset(np.random.default_rng([seed, 1]), core.network_view())
     steps, done, t = [], False, 0
     while not done:
-        if not np.allclose(observation[-3 * m:], env.belief_map.ravel()):
+        if not np.allclose(observation[-3 * m:], core.belief_map.ravel()):
             raise RuntimeError("the observation's last 3 N_g^2 entries are not the belief map")
-        truth = cell_truth(env.hidden_state.best_rss_dbm, user_cells, c)
-        b = env._belief
-        seen = ideal_belief(b.outage, b.deficiency, env._probing.n, truth, belief)
-        probe = _probe_step(env, t, info, seen)
+        truth = cell_truth(core.hidden_state.best_rss_dbm, user_cells, c)
+        b = core._belief
+        seen = ideal_belief(b.outage, b.deficiency, core._probing.n, truth, belief)
+        probe = _probe_step(core, t, info, seen)
         shown = (observation if belief == "estimated" else
                  substitute_belief(observation, *seen, c.grid_size))
-        action = np.asarray(policy.act(shown, env.network_view()), np.float32)
+        action = np.asarray(policy.act(shown, core.network_view()), np.float32)
         observation, reward, terminated, truncated, info = env.step(action)
         done = terminated or truncated
         steps.append(ProbeStep(**probe, coverage=float(info["coverage"]),
                                reward=float(reward)))
         t += 1
-    return TheoryEpisode(method, env.strategy.name, belief, train_seed, seed, user_cells,
+    return TheoryEpisode(method, core.strategy.name, belief, train_seed, seed, user_cells,
                          initial, tuple(steps))
 
 

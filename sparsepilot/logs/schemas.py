@@ -108,6 +108,8 @@ STEP_SCHEMA: Schema = {
                                  "(iy * N_g + ix)"),
         "probed_users": _indices("user indices that reported"),
         "reported_rss_dbm": _numbers("what they reported [dBm]"),
+        "reports": {"type": "integer", "minimum": 0,
+                    "description": "reports taken in this probe (the users that reported)"},
         "distinct_cells": {"type": "integer", "minimum": 0,
                            "description": "cells probed at least once so far"},
         "belief": {"type": "array", "description": "[N_g][N_g][outage, deficiency, "
@@ -118,14 +120,15 @@ STEP_SCHEMA: Schema = {
                        "minItems": 3, "maxItems": 3}}},
         "best_rss_dbm": _numbers("[N_u] hidden best RSS [dBm]"),
         "serving": _indices("[N_u] serving transmitter (UAVs, then BSs)"),
-        "coverage": {"type": "number", "minimum": 0, "maximum": 1},
+        "coverage": {"type": "number", "minimum": 0, "maximum": 1,
+                     "description": "share of the users covered after the move"},
         "reward": {"type": "number"},
         "reward_terms": {"type": "object", "additionalProperties": {"type": "number"}},
         "invalid": {"type": "integer", "minimum": 0},
     },
     "required": ["episode", "seed", "t", "action", "uavs", "probed_cells", "probed_users",
-                 "reported_rss_dbm", "distinct_cells", "belief", "best_rss_dbm", "serving",
-                 "coverage", "reward", "reward_terms", "invalid"],
+                 "reported_rss_dbm", "reports", "distinct_cells", "belief", "best_rss_dbm",
+                 "serving", "coverage", "reward", "reward_terms", "invalid"],
     "additionalProperties": False,
 }
 

@@ -4,14 +4,16 @@ Channels (all JSON messages, JSON-Schema schemas, see :mod:`.schemas`):
 
 - ``/run``: the run's metadata, once;
 - ``/episode``: each episode's start and metrics;
-- ``/step``: every :class:`~sparsepilot.evaluation.rollout.StepRecord` field;
+- ``/step``: every :class:`~sparsepilot.records.StepRecord` field, and ``reports``, the
+  number of reports its probe took;
 - ``/scene/buildings``: the buildings as a ``foxglove.SceneUpdate``, once (if a scene is given);
 - ``/scene/network``: users and UAVs as a ``foxglove.SceneUpdate``, at t = 0 and every step;
 - ``/belief``: the belief map as a ``foxglove.Grid``, every step.
 
 Time is synthetic: step t of an episode is logged at ``start + t`` seconds, where ``start``
 is the sum of ``T + 1`` over the earlier episodes (``episode_index * (T + 1)`` for a constant
-horizon), so that a file plays back episode after episode in Foxglove.
+horizon), so that a file plays back episode after episode in Foxglove. The layout of
+:func:`~sparsepilot.logs.layout.layout_path` opens these views (``docs/logs.md``).
 """
 
 from __future__ import annotations
@@ -160,6 +162,7 @@ def step_message(index: int, seed: int, step: StepRecord) -> dict[str, Any]:
             "probed_cells": [int(c) for c in step.probed_cells],
             "probed_users": [int(u) for u in step.probed_users],
             "reported_rss_dbm": [float(r) for r in step.reported_rss_dbm],
+            "reports": len(step.probed_users),
             "distinct_cells": int(step.distinct_cells),
             "belief": np.asarray(step.belief).tolist(),
             "best_rss_dbm": np.asarray(step.best_rss_dbm, float).tolist(),
