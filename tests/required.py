@@ -8,7 +8,9 @@ the run instead of passing it by skipping.
 
 from __future__ import annotations
 
+import importlib
 import os
+from types import ModuleType
 
 import pytest
 
@@ -20,3 +22,12 @@ def skip_or_fail(reason: str) -> None:
     if REQUIRE_ALL:
         pytest.fail(f"required under SPARSEPILOT_REQUIRE_ALL=1, but {reason}")
     pytest.skip(reason)
+
+
+def require_module(name: str) -> ModuleType:
+    """``import name``, or skip (fail where everything is required) if it is missing."""
+    try:
+        return importlib.import_module(name)
+    except ImportError as exc:
+        skip_or_fail(f"{name} cannot be imported: {exc}")
+        raise  # unreachable: skip_or_fail raises

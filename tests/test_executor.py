@@ -103,9 +103,10 @@ def _running(pid: int) -> bool:
     return state not in ("Z", "X")
 
 
-@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads process states from /proc")
 def test_workers_end_when_their_driver_is_killed(tmp_path):
     """A driver killed outright leaves no worker computing for nobody."""
+    if not Path("/proc").is_dir():
+        skip_or_fail("this test reads process states from /proc")
     pid_file = tmp_path / "worker.pid"
     driver = subprocess.Popen([sys.executable, "-c", (
         "import sys; sys.path.insert(0, sys.argv[1]);"

@@ -12,6 +12,7 @@ import warnings
 import pytest
 import shapely
 from osm_fixtures import LAT0, LON0, MALFORMED_OSM, OSMBuilder, row_of_boxes, write_malformed
+from required import require_module
 
 from sparsepilot.cities import Place
 from sparsepilot.errors import NoBuildingsError, OSMFileError
@@ -415,7 +416,7 @@ def test_osmnx_gdf_matches_file_reader(tmp_path, scene):
     geometry; so the fixture holds no unclosed way. The bow tie is kept: osmnx repairs
     it itself with make_valid, to the same two triangles.
     """
-    osmnx = pytest.importorskip("osmnx")
+    osmnx = require_module("osmnx")
     osm = _mixed_city()
     osm.way([(500, 0), (520, 20), (520, 0), (500, 20)], {"building": "yes"})  # bow tie
     osm.node(600, 600, {"building": "yes"})  # a building mapped as a point: no footprint

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from required import skip_or_fail
 from typer.testing import CliRunner
 
 from sparsepilot.cli import app
@@ -20,11 +21,18 @@ from sparsepilot.quickstart import quickstart_project
 
 REPO = Path(__file__).resolve().parents[1]
 
-pytestmark = pytest.mark.skipif(shutil.which("git") is None, reason="git is not installed")
+
+
+@pytest.fixture(autouse=True)
+def _git_installed():
+    if shutil.which("git") is None:
+        skip_or_fail("git is not installed")
 
 
 @pytest.fixture(scope="module")
 def project(tmp_path_factory):
+    if shutil.which("git") is None:
+        skip_or_fail("git is not installed")
     return quickstart_project(REPO, tmp_path_factory.mktemp("qs") / "quick",
                               REPO / "tests")
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
-from required import skip_or_fail
+from required import require_module, skip_or_fail
 from test_mesh import is_closed  # noqa: E402  (tests/ is on sys.path under pytest)
 
 from sparsepilot.artifacts import ArtifactLayout
@@ -173,7 +173,7 @@ def test_registry_city_outside_an_extract_is_refused(tmp_path, params):
 
 
 def test_scene_xml_loads_in_sionna(tmp_path, params):
-    rt = pytest.importorskip("sionna.rt")
+    rt = require_module("sionna.rt")
     place = REGISTRY["raleigh"]
     xml = shared_path("scenes", place.scene.folder, place.scene.xml)
     import_scene(place, params.scene, ArtifactLayout(tmp_path), xml)

@@ -178,9 +178,9 @@ def test_embree_keys_of_existing_entries_are_unchanged():
 
 
 def test_sionna_keys_of_existing_entries_are_unchanged():
-    if _sionna_rt_version() != "2.2.0":
-        pytest.skip(f"the recorded Sionna keys are sionna-rt 2.2.0's, not "
-                    f"{_sionna_rt_version()}'s")
+    if _sionna_rt_version() != "2.2.0":  # the version pyproject.toml's sionna extra pins
+        skip_or_fail(f"the recorded Sionna keys are sionna-rt 2.2.0's, not "
+                     f"{_sionna_rt_version()}'s")
     solvers = {"paper": SionnaSolver(RADIO, "paper"),
                "converged": SionnaSolver(RADIO, "converged", reference_samples=4_000_000,
                                          reference_seeds=3)}
@@ -275,9 +275,10 @@ def test_converged_rss_at_is_evaluated_at_the_points_not_cached(tmp_path, geomet
     assert len(cache.entries()) == 1
 
 
-@pytest.mark.skipif(_sionna_rt_version() is None, reason="sionna-rt is not installed")
 @pytest.mark.parametrize("fidelity", ["paper", "converged"])
 def test_sionna_rss_at_is_served_from_the_cache(tmp_path, geometry, fidelity):
+    if _sionna_rt_version() is None:
+        skip_or_fail("sionna-rt is not installed")
     # The planted map is read: Sionna never runs (the geometry has no scene XML at all).
     solver = SionnaSolver(RADIO, fidelity)
     cache = RadioMapCache(tmp_path)
