@@ -32,7 +32,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -54,8 +54,13 @@ class Fault(Protocol):
         ...
 
 
-def _call(fn: Callable[[Any, Any], Any], name: str, task: Any, shared: Any,
-          fault: Fault | None) -> Any:
+#: A task function, ``fn(task, shared) -> result``.
+TaskFn = Callable[[Any, Any], Any]
+#: Called in the driver with (task index, result) as each task completes.
+ResultHook = Callable[[int, Any], None]
+
+
+def _call(fn: TaskFn, name: str, task: Any, shared: Any, fault: Fault | None) -> Any:
     finished = fault.arm(name) if fault else (lambda: None)
     result = fn(task, shared)
     finished()
@@ -87,7 +92,7 @@ def _exit_with_driver(driver_pid: int, every_s: float = 1.0) -> None:
     threading.Thread(target=watch, name="driver-watch", daemon=True).start()
 
 
-def _call_in_worker(fn, name, task, fault):
+def _call_in_worker(fn: TaskFn, name: str, task: Any, fault: Fault | None) -> Any:
     return _call(fn, name, task, _WORKER_SHARED, fault)
 
 
@@ -106,15 +111,25 @@ Progress = Callable[[int], None]
 
 
 class Executor(Protocol):
-    """Runs ``fn(task, shared)`` for every task; returns the results in task order."""
+    """Runs ``fn(task, shared)`` for every task; returns the results in task order.
 
-    kind: str
-    workers: int
+    Attributes
+    ----------
+    kind
+        One of :data:`EXECUTORS`.
+    workers
+        How many tasks run at once.
+    """
 
-    def map(self, fn: Callable[[Any, Any], Any], tasks: Sequence[Any], *,
-            names: Sequence[str], shared: Any = None,
-            progress: Progress = lambda done: None,
-            on_result: Callable[[int, Any], None] | None = None) -> list[Any]:
+    @property
+    def kind(self) -> str: ...
+
+    @property
+    def workers(self) -> int: ...
+
+    def map(self, fn: TaskFn, tasks: Sequence[Any], *, names: Sequence[str],
+            shared: Any = None, progress: Progress = lambda done: None,
+            on_result: ResultHook | None = None) -> list[Any]:
         """Run the tasks.
 
         Parameters
@@ -149,7 +164,7 @@ class Executor(Protocol):
         ...
 
 
-def _deliver(index: int, result: Any, on_result: Callable[[int, Any], None] | None) -> Any:
+def _deliver(index: int, result: Any, on_result: ResultHook | None) -> Any:
     """The result to keep: ``result``, or None once ``on_result`` has taken it."""
     if on_result is None:
         return result
@@ -169,10 +184,11 @@ class SerialExecutor:
     kind: str = "serial"
     workers: int = 1
 
-    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None,
-            on_result=None):
+    def map(self, fn: TaskFn, tasks: Sequence[Any], *, names: Sequence[str],
+            shared: Any = None, progress: Progress = lambda done: None,
+            on_result: ResultHook | None = None) -> list[Any]:
         _check(tasks, names)
-        results = []
+        results: list[Any] = []
         for i, task in enumerate(tasks):
             results.append(_deliver(i, fn(task, shared), on_result))
             progress(len(results))
@@ -201,8 +217,9 @@ class ProcessExecutor:
     def workers(self) -> int:
         return self.jobs
 
-    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None,
-            on_result=None):
+    def map(self, fn: TaskFn, tasks: Sequence[Any], *, names: Sequence[str],
+            shared: Any = None, progress: Progress = lambda done: None,
+            on_result: ResultHook | None = None) -> list[Any]:
         _check(tasks, names)
         results: dict[int, Any] = {}
         deaths = [0] * len(tasks)
@@ -216,7 +233,7 @@ class ProcessExecutor:
                                        initargs=(shared, os.getpid()))
             broken: list[int] = []
             try:
-                futures = {}
+                futures: dict[Future[Any], int] = {}
                 for i in todo:
                     futures[pool.submit(_call_in_worker, fn, names[i], tasks[i],
                                         self.fault)] = i
@@ -244,10 +261,12 @@ class ProcessExecutor:
         return [results[i] for i in range(len(tasks))]
 
     @staticmethod
-    def _collect(futures, results, progress, on_result) -> list[int]:
+    def _collect(futures: dict[Future[Any], int], results: dict[int, Any],
+                 progress: Progress, on_result: ResultHook | None) -> list[int]:
         """Gather results until done or the pool breaks; the tasks left unfinished by a
         broken pool (their worker, or a neighbour's, died)."""
-        pending, broken = set(futures), []
+        pending: set[Future[Any]] = set(futures)
+        broken: list[int] = []
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
@@ -289,7 +308,7 @@ class RayExecutor:
         return int(ray.cluster_resources().get("CPU", 1))
 
     @staticmethod
-    def _import():
+    def _import() -> Any:  # the ray module, imported on first use
         try:
             import ray
         except ImportError:
@@ -297,7 +316,7 @@ class RayExecutor:
                               "(or choose --jobs N for local processes).") from None
         return ray
 
-    def _ray(self):
+    def _ray(self) -> Any:  # the ray module, connected to the cluster
         ray = self._import()
         if not ray.is_initialized():
             address = self.address or os.environ.get("RAY_ADDRESS")
@@ -315,8 +334,9 @@ class RayExecutor:
                                   ) from None
         return ray
 
-    def map(self, fn, tasks, *, names, shared=None, progress=lambda done: None,
-            on_result=None):
+    def map(self, fn: TaskFn, tasks: Sequence[Any], *, names: Sequence[str],
+            shared: Any = None, progress: Progress = lambda done: None,
+            on_result: ResultHook | None = None) -> list[Any]:
         _check(tasks, names)
         ray = self._ray()
         remote = ray.remote(num_cpus=1, max_retries=self.max_retries)(_call_with_one_thread)
@@ -342,7 +362,7 @@ class RayExecutor:
             raise
         return [results[i] for i in range(len(tasks))]
 
-    def _get(self, ray, ref, name: str) -> Any:
+    def _get(self, ray: Any, ref: Any, name: str) -> Any:
         try:
             return ray.get(ref)
         except ray.exceptions.RayTaskError as exc:
@@ -368,7 +388,8 @@ class RayExecutor:
 _RAY_SHARED: dict[str, Any] = {}
 
 
-def _call_with_one_thread(fn, name, task, shared_box, fault):
+def _call_with_one_thread(fn: TaskFn, name: str, task: Any, shared_box: list[Any],
+                          fault: Fault | None) -> Any:
     import ray
 
     _one_thread()

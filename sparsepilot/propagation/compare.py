@@ -16,6 +16,7 @@ from .factory import grid_for, uav_transmitter
 from .geometry import geometry_from_scene
 from .radiomap import RadioMap
 from .sionna_engine import SionnaSolver, check_sionna
+from .solver import RadioSolver
 
 __all__ = ["EngineComparison", "compare_engines", "map_errors"]
 
@@ -66,10 +67,12 @@ def compare_engines(scene_dir: Path, radio: RadioParams, coverage: CoverageParam
     # The same loaded scenes (sionna.scenes) at the reference's sample count.
     sionna_10m = dataclasses.replace(sionna, radio=dataclasses.replace(
         radio, samples_per_tx=reference_samples))
-    runs = {"embree / paper": (embree, seed), "sionna / paper": (sionna, seed),
-            "embree / converged": (embree.with_fidelity("converged"), seed),
-            f"sionna / paper at {reference_samples:,}": (sionna_10m, seed)}
-    maps, seconds = {}, {}
+    runs: dict[str, tuple[RadioSolver, int]] = {
+        "embree / paper": (embree, seed), "sionna / paper": (sionna, seed),
+        "embree / converged": (embree.with_fidelity("converged"), seed),
+        f"sionna / paper at {reference_samples:,}": (sionna_10m, seed)}
+    maps: dict[str, RadioMap] = {}
+    seconds: dict[str, float] = {}
     for name, (solver, s) in runs.items():
         start = time.perf_counter()
         maps[name] = solver(geometry, tx, grid, s)

@@ -328,5 +328,6 @@ def _points_lookup(points: np.ndarray):
         lo, hi = footprints.min(axis=1), footprints.max(axis=1)  # [w, 2]
         inside = np.all((points[None, :, :2] >= lo[:, None]) &
                         (points[None, :, :2] <= hi[:, None]), axis=2)  # [w, m]
-        return np.nonzero(inside)
+        walls, cells = np.nonzero(inside)
+        return walls, cells
     return lookup

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, replace
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
@@ -39,10 +39,15 @@ class EmbreeSolver:
         Carrier, mechanisms, depth, samples, clipping.
     fidelity
         ``"paper"`` or ``"converged"``; ``None`` takes ``radio.fidelity``.
+
+    Raises
+    ------
+    RadioMapError
+        If the fidelity in effect is neither.
     """
 
     radio: RadioParams
-    fidelity: Literal["paper", "converged"] | None = None
+    fidelity: str | None = None
     engine: str = "embree"
 
     def __post_init__(self) -> None:

@@ -46,7 +46,8 @@ def bs_transmitters(scene, radio: RadioParams) -> list[Transmitter]:
 def uav_transmitter(position: tuple[float, float, float], radio: RadioParams,
                     name: str = "uav") -> Transmitter:
     """A UAV transmitter at ``position`` [m], at ``radio``'s power and antenna."""
-    return Transmitter(name, tuple(float(v) for v in position), "uav", radio.tx_power_dbm,
+    x, y, z = position
+    return Transmitter(name, (float(x), float(y), float(z)), "uav", radio.tx_power_dbm,
                        radio.antenna_pattern, radio.polarization)
 
 

@@ -17,6 +17,7 @@ from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -50,18 +51,27 @@ def ray_threads() -> int:
     return max(1, min(cpus, 8))
 
 
-_POOL: dict[str, object] = {}
+class _TracingPool(NamedTuple):
+    """The tracing threads of the process ``pid``: ``threads`` of them in ``pool``."""
+
+    pid: int
+    threads: int
+    pool: ThreadPoolExecutor
+
+
+_POOL: _TracingPool | None = None
 _POOL_LOCK, _MEMO_LOCK = threading.Lock(), threading.Lock()
 
 
 def _pool(threads: int) -> ThreadPoolExecutor:
     """The process's tracing threads, at least ``threads`` of them (a forked child makes
     its own; a pool outgrown is left to idle, as another thread may still use it)."""
+    global _POOL
     with _POOL_LOCK:
-        if _POOL.get("pid") != os.getpid() or _POOL.get("threads", 0) < threads:
-            _POOL.update(pid=os.getpid(), threads=threads,
-                         pool=ThreadPoolExecutor(threads, thread_name_prefix="embree"))
-        return _POOL["pool"]
+        if _POOL is None or _POOL.pid != os.getpid() or _POOL.threads < threads:
+            _POOL = _TracingPool(os.getpid(), threads,
+                                 ThreadPoolExecutor(threads, thread_name_prefix="embree"))
+        return _POOL.pool
 
 
 def split_run(scene, origins: np.ndarray, directions: np.ndarray, **kwargs):

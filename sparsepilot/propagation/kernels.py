@@ -23,6 +23,7 @@ Compiled once per machine: ``cache=True`` keeps the machine code next to this fi
 from __future__ import annotations
 
 import math
+from typing import Final, Literal, TypedDict
 
 import numpy as np
 from llvmlite import ir
@@ -32,7 +33,18 @@ from numba.core.extending import intrinsic
 __all__ = ["trace_slice", "settle", "horizon", "passes_over", "crosses_plane", "straight_step",
            "reflect_fields", "footprint_hits"]
 
-_JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+class _Options(TypedDict):
+    """The options every kernel is compiled with (keywords of :func:`numba.njit`)."""
+
+    cache: bool
+    nogil: bool
+    error_model: Literal["python", "numpy"]
+
+
+#: Machine code cached on disk, the GIL released while a kernel runs, and numpy's error
+#: model (a float division by zero gives inf or nan, as in numpy, instead of raising).
+_JIT: Final[_Options] = {"cache": True, "nogil": True, "error_model": "numpy"}
 
 
 @intrinsic

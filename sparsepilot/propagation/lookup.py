@@ -30,7 +30,8 @@ def radio_map_for(artifacts: Path, city: str, position: tuple[float, float, floa
     layout = ArtifactLayout(artifacts)
     scene = read_scene(layout.require_scene(city))
     geometry = geometry_from_scene(scene)
-    tx = Transmitter(f"{kind}-show", tuple(float(v) for v in position), kind,
+    x, y, z = position
+    tx = Transmitter(f"{kind}-show", (float(x), float(y), float(z)), kind,
                      radio.tx_power_dbm, radio.antenna_pattern, radio.polarization)
     cache_dir = layout.radiomaps(city) if kind == "bs" else layout.uav_maps(city)
     radio_map = RadioMapCache(cache_dir).get(

@@ -18,7 +18,7 @@ import re
 import threading
 import time
 from dataclasses import dataclass, field, replace
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
@@ -107,17 +107,17 @@ class SionnaScenes:
     def __len__(self) -> int:
         return len(self._loaded)
 
-    def __getstate__(self) -> dict:
+    def __getstate__(self) -> dict[str, Any]:
         return {}
 
-    def __setstate__(self, state: dict) -> None:
-        self.__init__()
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        SionnaScenes.__init__(self)
 
     def clear(self) -> None:
         with self._lock:
             self._loaded.clear()
 
-    def _get(self, geometry: SceneGeometry):  # under the lock
+    def _get(self, geometry: SceneGeometry) -> tuple[Any, Any]:  # under the lock
         key = (geometry.content_hash, geometry.scene_xml)
         if key not in self._loaded:
             check_sionna()
@@ -177,7 +177,7 @@ class SionnaSolver:
     """
 
     radio: RadioParams
-    fidelity: Literal["paper", "converged"] | None = None
+    fidelity: str | None = None
     reference_samples: int = 10_000_000
     reference_seeds: int = 10
     engine: str = "sionna"

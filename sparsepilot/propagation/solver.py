@@ -45,7 +45,8 @@ class RadioSolver(Protocol):
         Whether a map depends on the seed (the cache key holds it only then).
     """
 
-    radio: RadioParams
+    @property
+    def radio(self) -> RadioParams: ...
 
     @property
     def mode(self) -> str: ...

@@ -77,13 +77,13 @@ def _write_stage_manifest(cache_dir: Path, scene, radio: RadioParams, coverage: 
 
     from .. import __version__
 
-    manifest = {"stage": "radiomap", "package_version": __version__,
-                "inputs": {"scene": scene.content_hash},
-                "params": {"radio": dataclasses.asdict(radio),
-                           "coverage": dataclasses.asdict(coverage)},
-                "summary": copy.deepcopy({k: v for k, v in summary.items()
-                                          if k != "recomputed_corrupt_entries"})}
-    rows = manifest["summary"]
+    rows: dict[str, Any] = copy.deepcopy({k: v for k, v in summary.items()
+                                          if k != "recomputed_corrupt_entries"})
+    manifest: dict[str, Any] = {
+        "stage": "radiomap", "package_version": __version__,
+        "inputs": {"scene": scene.content_hash},
+        "params": {"radio": dataclasses.asdict(radio), "coverage": dataclasses.asdict(coverage)},
+        "summary": rows}
     for row in (r for f in rows if isinstance(rows[f], dict) for r in rows[f].values()
                 if isinstance(r, dict)):
         row.pop("seconds", None)  # timings vary between runs; the manifest should not
