@@ -1,6 +1,6 @@
 # `dvc repro` regenerates every table and figure of the paper from the shared Sionna scenes
 # (or OSM data, or local OSM files: pipeline/run.yaml). Every stage is one `sparsepilot`
-# command or benchmark script; it lists the parameter sections it reads, from params.yaml and
+# command; it lists the parameter sections it reads, from params.yaml and
 # from the profile (which names every section), and exactly the package code its command
 # imports (tests/test_dvc_deps.py), so that a change reruns what depends on it and no more.
 vars:
@@ -108,6 +108,9 @@ stages:
         - sparsepilot/config.py
         - sparsepilot/frame.py
         - sparsepilot/itu.py
+        - sparsepilot/studies/belief_configs.py
+        - sparsepilot/studies/belief_training.py
+        - sparsepilot/studies/result.py
       params:
         - pipeline/params.yaml:
             - sac
@@ -152,6 +155,10 @@ stages:
         - sparsepilot/config.py
         - sparsepilot/frame.py
         - sparsepilot/itu.py
+        - sparsepilot/studies/belief_configs.py
+        - sparsepilot/studies/evaluation.py
+        - sparsepilot/studies/registry.py
+        - sparsepilot/studies/result.py
       params:
         - pipeline/params.yaml:
             - episode
@@ -200,6 +207,10 @@ stages:
         - sparsepilot/config.py
         - sparsepilot/frame.py
         - sparsepilot/itu.py
+        - sparsepilot/studies/belief_configs.py
+        - sparsepilot/studies/evaluation.py
+        - sparsepilot/studies/registry.py
+        - sparsepilot/studies/result.py
       params:
         - pipeline/params.yaml:
             - eval
@@ -208,29 +219,69 @@ stages:
       outs:
         - artifacts/eval/${item}
 
-  theory:                           # issue 15: Lemma 1, Lemma 2 and Theorem 1 on rollouts
-    cmd: python benchmarks/theory_study.py --city ${sac.train_city} --profile ${profile}
-      --artifacts artifacts
+  theory:                           # the paper's Lemma 1, Lemma 2 and Theorem 1 on rollouts
+    cmd: sparsepilot eval --study theory --profile ${profile}
     deps:
       - artifacts/scenes/${sac.train_city}
       - artifacts/radiomaps/${sac.train_city}
       - artifacts/models
-      - benchmarks/theory_study.py
-      - sparsepilot/agents
       - sparsepilot/env
-      - sparsepilot/evaluation
+      - sparsepilot/figures
       - sparsepilot/logs
       - sparsepilot/probing
-      - sparsepilot/propagation
-      - sparsepilot/scene
-      - sparsepilot/methods.py
-      - sparsepilot/records.py
-      - sparsepilot/figures
+      - sparsepilot/agents/__init__.py
+      - sparsepilot/agents/baselines.py
+      - sparsepilot/cli/common.py
+      - sparsepilot/cli/evaluate.py
+      - sparsepilot/evaluation/__init__.py
+      - sparsepilot/evaluation/methods.py
+      - sparsepilot/evaluation/metrics.py
+      - sparsepilot/evaluation/stats.py
+      - sparsepilot/evaluation/studies.py
+      - sparsepilot/evaluation/tables.py
+      - sparsepilot/evaluation/theory.py
+      - sparsepilot/propagation/__init__.py
+      - sparsepilot/propagation/antenna.py
+      - sparsepilot/propagation/cache.py
+      - sparsepilot/propagation/converged.py
+      - sparsepilot/propagation/embree_engine.py
+      - sparsepilot/propagation/engines.py
+      - sparsepilot/propagation/factory.py
+      - sparsepilot/propagation/geometry.py
+      - sparsepilot/propagation/grid.py
+      - sparsepilot/propagation/interaction.py
+      - sparsepilot/propagation/kernels.py
+      - sparsepilot/propagation/lookup.py
+      - sparsepilot/propagation/materials.py
+      - sparsepilot/propagation/paper.py
+      - sparsepilot/propagation/radiomap.py
+      - sparsepilot/propagation/sionna_engine.py
+      - sparsepilot/propagation/solver.py
+      - sparsepilot/propagation/transmitter.py
+      - sparsepilot/propagation/uav.py
+      - sparsepilot/scene/__init__.py
+      - sparsepilot/scene/build.py
+      - sparsepilot/scene/export.py
+      - sparsepilot/scene/features.py
+      - sparsepilot/scene/footprints.py
+      - sparsepilot/scene/heights.py
+      - sparsepilot/scene/importer.py
+      - sparsepilot/scene/mesh.py
+      - sparsepilot/scene/osm.py
+      - sparsepilot/scene/preview.py
+      - sparsepilot/scene/sites.py
+      - sparsepilot/studies/belief_configs.py
+      - sparsepilot/studies/registry.py
+      - sparsepilot/studies/result.py
+      - sparsepilot/studies/theory.py
+      - sparsepilot/studies/theory_tables.py
       - sparsepilot/artifacts.py
       - sparsepilot/cities.py
       - sparsepilot/config.py
       - sparsepilot/frame.py
       - sparsepilot/itu.py
+      - sparsepilot/methods.py
+      - sparsepilot/records.py
     params:
       - pipeline/params.yaml:
           - episode
@@ -241,6 +292,8 @@ stages:
           - coverage
           - eval
           - sac.seeds
+          - sac.train_city
+          - theory
       - pipeline/profiles/${profile}.yaml:
           - episode
           - probing
@@ -250,26 +303,67 @@ stages:
           - coverage
           - eval
           - sac
+          - theory
     outs:
       - artifacts/eval/theory
 
-  perfect-information:              # issue 15: the best blind deployment and the per-episode oracle
-    cmd: python benchmarks/perfect_information.py --profile ${profile} --artifacts artifacts
-      --out artifacts/eval/perfect-information
+  perfect-information:              # the best blind deployments and the per-episode oracles
+    cmd: sparsepilot eval --study perfect-information --profile ${profile}
     deps:
       - artifacts/scenes
       - artifacts/radiomaps
-      - benchmarks/perfect_information.py
       - sparsepilot/env
-      - sparsepilot/evaluation
       - sparsepilot/probing
-      - sparsepilot/propagation
-      - sparsepilot/scene
+      - sparsepilot/cli/common.py
+      - sparsepilot/cli/evaluate.py
+      - sparsepilot/evaluation/__init__.py
+      - sparsepilot/evaluation/metrics.py
+      - sparsepilot/evaluation/oracle.py
+      - sparsepilot/evaluation/stats.py
+      - sparsepilot/evaluation/studies.py
+      - sparsepilot/evaluation/tables.py
+      - sparsepilot/propagation/__init__.py
+      - sparsepilot/propagation/antenna.py
+      - sparsepilot/propagation/cache.py
+      - sparsepilot/propagation/converged.py
+      - sparsepilot/propagation/embree_engine.py
+      - sparsepilot/propagation/engines.py
+      - sparsepilot/propagation/factory.py
+      - sparsepilot/propagation/geometry.py
+      - sparsepilot/propagation/grid.py
+      - sparsepilot/propagation/interaction.py
+      - sparsepilot/propagation/kernels.py
+      - sparsepilot/propagation/lookup.py
+      - sparsepilot/propagation/materials.py
+      - sparsepilot/propagation/paper.py
+      - sparsepilot/propagation/radiomap.py
+      - sparsepilot/propagation/sionna_engine.py
+      - sparsepilot/propagation/solver.py
+      - sparsepilot/propagation/transmitter.py
+      - sparsepilot/propagation/uav.py
+      - sparsepilot/scene/__init__.py
+      - sparsepilot/scene/build.py
+      - sparsepilot/scene/export.py
+      - sparsepilot/scene/features.py
+      - sparsepilot/scene/footprints.py
+      - sparsepilot/scene/heights.py
+      - sparsepilot/scene/importer.py
+      - sparsepilot/scene/mesh.py
+      - sparsepilot/scene/osm.py
+      - sparsepilot/scene/preview.py
+      - sparsepilot/scene/sites.py
+      - sparsepilot/studies/belief_configs.py
+      - sparsepilot/studies/perfect_information.py
+      - sparsepilot/studies/placements.py
+      - sparsepilot/studies/registry.py
+      - sparsepilot/studies/result.py
       - sparsepilot/artifacts.py
       - sparsepilot/cities.py
       - sparsepilot/config.py
       - sparsepilot/frame.py
       - sparsepilot/itu.py
+      - sparsepilot/methods.py
+      - sparsepilot/records.py
     params:
       - pipeline/params.yaml:
           - episode
@@ -279,6 +373,7 @@ stages:
           - radio
           - coverage
           - eval
+          - perfect_information
       - pipeline/profiles/${profile}.yaml:
           - episode
           - probing
@@ -287,31 +382,65 @@ stages:
           - radio
           - coverage
           - eval
+          - perfect_information
     outs:
       - artifacts/eval/perfect-information
 
-  belief-value-models:              # issue 15: the belief-value study's trainings
+  belief-value-models:              # the belief-value study's trainings, per configuration
     foreach: ${belief_value}
     do:
-      cmd: python benchmarks/belief_value_models.py --config ${item} --profile ${profile}
-        --artifacts artifacts
+      cmd: sparsepilot train --belief-config ${item} --profile ${profile}
       deps:
         - artifacts/scenes/${sac.train_city}
         - artifacts/radiomaps/${sac.train_city}
         - artifacts/models/sparsepilot
-        - benchmarks/belief_value_models.py
         - pipeline/profiles
-        - sparsepilot/agents
         - sparsepilot/env
         - sparsepilot/probing
-        - sparsepilot/propagation
-        - sparsepilot/scene
-        - sparsepilot/methods.py
+        - sparsepilot/agents/__init__.py
+        - sparsepilot/agents/sac.py
+        - sparsepilot/agents/train.py
+        - sparsepilot/cli/common.py
+        - sparsepilot/cli/train.py
+        - sparsepilot/propagation/__init__.py
+        - sparsepilot/propagation/antenna.py
+        - sparsepilot/propagation/cache.py
+        - sparsepilot/propagation/converged.py
+        - sparsepilot/propagation/embree_engine.py
+        - sparsepilot/propagation/engines.py
+        - sparsepilot/propagation/factory.py
+        - sparsepilot/propagation/geometry.py
+        - sparsepilot/propagation/grid.py
+        - sparsepilot/propagation/interaction.py
+        - sparsepilot/propagation/kernels.py
+        - sparsepilot/propagation/lookup.py
+        - sparsepilot/propagation/materials.py
+        - sparsepilot/propagation/paper.py
+        - sparsepilot/propagation/radiomap.py
+        - sparsepilot/propagation/sionna_engine.py
+        - sparsepilot/propagation/solver.py
+        - sparsepilot/propagation/transmitter.py
+        - sparsepilot/propagation/uav.py
+        - sparsepilot/scene/__init__.py
+        - sparsepilot/scene/build.py
+        - sparsepilot/scene/export.py
+        - sparsepilot/scene/features.py
+        - sparsepilot/scene/footprints.py
+        - sparsepilot/scene/heights.py
+        - sparsepilot/scene/importer.py
+        - sparsepilot/scene/mesh.py
+        - sparsepilot/scene/osm.py
+        - sparsepilot/scene/preview.py
+        - sparsepilot/scene/sites.py
+        - sparsepilot/studies/belief_configs.py
+        - sparsepilot/studies/belief_training.py
+        - sparsepilot/studies/result.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
         - sparsepilot/config.py
         - sparsepilot/frame.py
         - sparsepilot/itu.py
+        - sparsepilot/methods.py
       params:
         - pipeline/params.yaml:
             - sac
@@ -321,6 +450,7 @@ stages:
             - reward
             - radio
             - coverage
+            - belief_value
         - pipeline/profiles/${profile}.yaml:
             - sac
             - episode
@@ -329,35 +459,76 @@ stages:
             - reward
             - radio
             - coverage
+            - belief_value
       outs:
         - artifacts/experiments/belief-value-${item}/models
 
-  belief-value:                     # issue 15: the belief's value per configuration
+  belief-value:                     # the belief's value per configuration
     foreach: ${belief_value}
     do:
-      cmd: python benchmarks/belief_value.py --config ${item} --profile ${profile}
-        --artifacts artifacts
+      cmd: sparsepilot eval --study belief-value --belief-config ${item} --profile ${profile}
       deps:
         - artifacts/scenes/${sac.train_city}
         - artifacts/radiomaps/${sac.train_city}
         - artifacts/experiments/belief-value-${item}/models
-        - benchmarks/belief_value.py
-        - benchmarks/belief_value_models.py
         - pipeline/profiles
-        - sparsepilot/agents
         - sparsepilot/env
-        - sparsepilot/evaluation
         - sparsepilot/logs
         - sparsepilot/probing
-        - sparsepilot/propagation
-        - sparsepilot/scene
-        - sparsepilot/methods.py
-        - sparsepilot/records.py
+        - sparsepilot/agents/__init__.py
+        - sparsepilot/agents/baselines.py
+        - sparsepilot/cli/common.py
+        - sparsepilot/cli/evaluate.py
+        - sparsepilot/evaluation/__init__.py
+        - sparsepilot/evaluation/methods.py
+        - sparsepilot/evaluation/metrics.py
+        - sparsepilot/evaluation/rollout.py
+        - sparsepilot/evaluation/stage.py
+        - sparsepilot/evaluation/stats.py
+        - sparsepilot/evaluation/studies.py
+        - sparsepilot/evaluation/tables.py
+        - sparsepilot/propagation/__init__.py
+        - sparsepilot/propagation/antenna.py
+        - sparsepilot/propagation/cache.py
+        - sparsepilot/propagation/converged.py
+        - sparsepilot/propagation/embree_engine.py
+        - sparsepilot/propagation/engines.py
+        - sparsepilot/propagation/factory.py
+        - sparsepilot/propagation/geometry.py
+        - sparsepilot/propagation/grid.py
+        - sparsepilot/propagation/interaction.py
+        - sparsepilot/propagation/kernels.py
+        - sparsepilot/propagation/lookup.py
+        - sparsepilot/propagation/materials.py
+        - sparsepilot/propagation/paper.py
+        - sparsepilot/propagation/radiomap.py
+        - sparsepilot/propagation/sionna_engine.py
+        - sparsepilot/propagation/solver.py
+        - sparsepilot/propagation/transmitter.py
+        - sparsepilot/propagation/uav.py
+        - sparsepilot/scene/__init__.py
+        - sparsepilot/scene/build.py
+        - sparsepilot/scene/export.py
+        - sparsepilot/scene/features.py
+        - sparsepilot/scene/footprints.py
+        - sparsepilot/scene/heights.py
+        - sparsepilot/scene/importer.py
+        - sparsepilot/scene/mesh.py
+        - sparsepilot/scene/osm.py
+        - sparsepilot/scene/preview.py
+        - sparsepilot/scene/sites.py
+        - sparsepilot/studies/belief_configs.py
+        - sparsepilot/studies/belief_contrasts.py
+        - sparsepilot/studies/belief_value.py
+        - sparsepilot/studies/registry.py
+        - sparsepilot/studies/result.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
         - sparsepilot/config.py
         - sparsepilot/frame.py
         - sparsepilot/itu.py
+        - sparsepilot/methods.py
+        - sparsepilot/records.py
       params:
         - pipeline/params.yaml:
             - sac
@@ -368,6 +539,7 @@ stages:
             - radio
             - coverage
             - eval
+            - belief_value
         - pipeline/profiles/${profile}.yaml:
             - sac
             - episode
@@ -377,29 +549,37 @@ stages:
             - radio
             - coverage
             - eval
+            - belief_value
       outs:
         - artifacts/eval/belief-value/${item}
 
-  belief-value-summary:
-    cmd: python benchmarks/belief_value.py --summarise --artifacts artifacts
+  belief-value-summary:             # the belief's value across the configurations
+    cmd: sparsepilot eval --study belief-value-summary
     deps:
       - artifacts/eval/belief-value
-      - benchmarks/belief_value.py
-      - benchmarks/belief_value_models.py
-      - sparsepilot/agents
-      - sparsepilot/env
-      - sparsepilot/evaluation
-      - sparsepilot/logs
-      - sparsepilot/probing
-      - sparsepilot/propagation
-      - sparsepilot/scene
-      - sparsepilot/methods.py
-      - sparsepilot/records.py
+      - pipeline/profiles
+      - sparsepilot/cli/common.py
+      - sparsepilot/cli/evaluate.py
+      - sparsepilot/env/__init__.py
+      - sparsepilot/env/imperfections.py
+      - sparsepilot/env/network.py
+      - sparsepilot/evaluation/__init__.py
+      - sparsepilot/evaluation/metrics.py
+      - sparsepilot/evaluation/stats.py
+      - sparsepilot/evaluation/studies.py
+      - sparsepilot/evaluation/tables.py
+      - sparsepilot/studies/belief_configs.py
+      - sparsepilot/studies/belief_contrasts.py
+      - sparsepilot/studies/belief_summary.py
+      - sparsepilot/studies/registry.py
+      - sparsepilot/studies/result.py
       - sparsepilot/artifacts.py
       - sparsepilot/cities.py
       - sparsepilot/config.py
       - sparsepilot/frame.py
       - sparsepilot/itu.py
+      - sparsepilot/methods.py
+      - sparsepilot/records.py
     outs:
       - artifacts/eval/belief-value-summary
 

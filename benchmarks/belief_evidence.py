@@ -3,7 +3,7 @@
 Runs the trained SparsePilot (UCB) and SparsePilot w/o UCB models of every seed of
 ``sac.seeds``, SparsePilot with its belief held at the prior ("no reports") and Static on
 the same paired evaluation episodes of one city, then prints the Markdown evidence table
-of issue 11 (section 7) that ``pipeline/differences.md`` quotes: per method the coverage
+that ``pipeline/differences.md`` quotes: per method the coverage
 mean over seeds with its 95 % interval across seeds and each seed's mean, and the paired
 differences with their crossed seeds x episodes 95 % intervals.
 

@@ -1,4 +1,4 @@
-"""Our Embree engine against Sionna RT, both fidelities, same run (issue 4 and 14 targets).
+"""Our Embree engine against Sionna RT, both fidelities, same run.
 
 For the shared Raleigh and Boston scenes and UAVs at 60, 120 and 200 m:
 
@@ -26,8 +26,8 @@ next; within a block each engine pays for its own.
 
 ``--sweep`` gives maps per second at 100k, 1M and 10M samples (Raleigh, 120 m), ours on
 the CPU and Sionna RT's on Mitsuba's ``--sionna-variant`` (the CPU by default; on a GPU
-machine run it again with ``cuda_ad_mono_polarized`` for Sionna on the GPU, issue 16,
-section 4). Sionna RT takes the GPU whenever one exists unless a variant is set before it
+machine run it again with ``cuda_ad_mono_polarized`` for Sionna on the GPU).
+Sionna RT takes the GPU whenever one exists unless a variant is set before it
 is imported, so every mode here sets one first.
 """
 

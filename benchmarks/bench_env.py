@@ -1,4 +1,4 @@
-"""Environment speed and SAC training throughput (issue 5 targets).
+"""Environment speed and SAC training throughput.
 
 - ``env.step`` median, probing, belief and RSS lookup included, on Raleigh with the radio
   caches ``artifacts/radiomaps/raleigh`` and ``artifacts/uav-maps/raleigh`` (build the UAV

@@ -1,4 +1,4 @@
-"""The cross-city evaluation's wall time once models and radio-map caches exist (issue 6).
+"""The cross-city evaluation's wall time once models and radio-map caches exist.
 
 Runs ``sparsepilot eval --all-cities`` as the library does (7 methods x 7 cities x
 ``eval.episodes`` episodes, logs included) into a scratch artifact root that links the real
@@ -18,7 +18,7 @@ from pathlib import Path
 from sparsepilot.config import load_params
 from sparsepilot.evaluation.stage import evaluate_study
 from sparsepilot.evaluation.studies import studies_from_params
-from sparsepilot.executor import executor_from
+from sparsepilot.studies.executors import executor_for
 
 
 def main() -> None:
@@ -36,8 +36,7 @@ def main() -> None:
         start = time.perf_counter()
         result = evaluate_study(studies_from_params(params)["cross-city"], params, root,
                                 episodes=args.episodes,
-                                executor=executor_from("processes" if args.jobs > 1 else "serial",
-                                                       args.jobs))
+                                executor=executor_for(params, jobs=args.jobs))
         seconds = time.perf_counter() - start
     n = len(result.episodes)
     print(f"eval --all-cities: {n} episodes ({result.episodes['city'].nunique()} cities x "

@@ -1,4 +1,4 @@
-"""The executors against serial, in the same run (issue 13 targets).
+"""The executors against serial, in the same run.
 
 The serial baseline traces rays on one thread (``SPARSEPILOT_RAY_THREADS=1``), as each
 worker does; a serial run with the default tracing threads (every CPU) is shown beside it,
@@ -38,6 +38,7 @@ from sparsepilot.executor import ProcessExecutor, RayExecutor, SerialExecutor
 from sparsepilot.methods import METHODS
 from sparsepilot.propagation.factory import uav_provider
 from sparsepilot.propagation.lattice import build_uav_lattice, lattice_points
+from sparsepilot.studies.executors import makespan
 
 
 @contextlib.contextmanager
@@ -104,14 +105,6 @@ def _default_threads() -> int:
 
     with _ray_threads(None):
         return ray_threads()
-
-
-def makespan(tasks: list[float], workers: int) -> float:
-    """Longest-processing-time-first schedule of ``tasks`` [s] on ``workers``."""
-    loads = [0.0] * workers
-    for t in sorted(tasks, reverse=True):
-        loads[loads.index(min(loads))] += t
-    return max(loads)
 
 
 def _projection(params, layout: ArtifactLayout, per_episode: float, per_map: float | None,

@@ -1,4 +1,4 @@
-"""Radio-map engine performance and the UAV lattice's error (issue 3 targets).
+"""Radio-map engine performance and the UAV lattice's error.
 
 Per 400 x 400 map, depth 2, on the shared Raleigh and Boston scenes, UAVs at 60-200 m:
 

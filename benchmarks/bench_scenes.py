@@ -1,4 +1,4 @@
-"""Scene stage throughput on the shared data (issue 2 targets).
+"""Scene stage throughput on the shared data.
 
 For every OSM extract in ../shared/osm/ (built at the centre of its own buildings) and
 every scene in ../shared/scenes/ (imported), the wall time of the whole stage (read,

@@ -1,6 +1,6 @@
 """How the initial deployment was chosen: static coverage per city for candidate starts.
 
-The issue asks for a start that leaves the network degraded, static coverage about
+The start must leave the network degraded, static coverage about
 20-35 % (the paper's static deployment covers about 25 %). For each candidate
 (depot radius [m], spread [m], altitude range [m]) this resets the environment for the
 evaluation seeds of every city given and prints the mean, min and max of the initial

@@ -1,4 +1,4 @@
-"""Where converged maps and Sionna RT's original scene part (issue 14, section 2).
+"""Where converged maps and Sionna RT's original scene part.
 
 Raleigh's shared scene, three UAV positions (as ``bench_engines.py``: (37, -52) at 60, 120
 and 200 m), isotropic transmitter. The reference is Sionna RT at ``--seeds`` x

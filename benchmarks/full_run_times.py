@@ -1,10 +1,10 @@
 """The full profile's run time per stage, from the timestamped logs of a `dvc repro`
-(``benchmarks/repro_timed.sh``; one log per sitting, in order, where the run was cut short
-and resumed), and the projection to 4 and 16 Ray nodes from the measured tasks (issue 16
+(``benchmarks/repro_timed.sh``; one log per part of the run, in order, where the run was cut short
+and resumed), and the projection to 4 and 16 Ray nodes from the measured tasks (the cluster
 targets).
 
 A stage's wall time runs from DVC's "Running stage" line to its next "Updating lock file"
-line; a stage cut short and run again later counts every sitting's time (and is marked).
+line; a stage cut short and run again later counts every part's time (and is marked).
 The projection schedules each stage's tasks, longest first, on nodes of ``--workers``
 workers, stage after stage: a training stage's tasks are its seeds (each model's own
 measured time, from its manifest; a resumed one's scaled up to the whole training from the
@@ -20,7 +20,10 @@ takes its time from its models' manifests, scheduled on the local workers, and i
 so.
 
     python benchmarks/full_run_times.py pipeline/run-logs/*.log
-        [--lock dvc.lock] [--workers 2] [--ended LOG=TIME ...]
+        [--lock dvc.lock] [--workers 2] [--ended LOG=TIME ...] [--json]
+
+``--json`` prints, instead of the table, each stage's wall time [s], parts (0: from its
+manifests) and tasks [s] as one JSON object.
 """
 
 from __future__ import annotations
@@ -32,9 +35,9 @@ from datetime import datetime
 from pathlib import Path
 
 import yaml
-from bench_executor import makespan
 
 from sparsepilot.artifacts import MANIFEST
+from sparsepilot.studies.executors import makespan
 
 NODES = (1, 4, 16)
 _LINE = re.compile(r"^(\S+Z) (.*)$")
@@ -42,12 +45,12 @@ _RUNNING = re.compile(r"Running stage '([^']+)'")
 
 
 def stage_seconds(lines: list[str]) -> dict[str, tuple[float, int]]:
-    """Each finished stage's wall time [s] and the number of sittings it ran in, from the
-    logs' lines in order (a new "driver start" ends a sitting; a stage run again after it
+    """Each finished stage's wall time [s] and the number of parts of the run it ran in, from the
+    logs' lines in order (a new "driver start" ends a part; a stage run again after it
     finished counts its last run)."""
     finished: dict[str, float] = {}
-    sittings: dict[str, int] = {}
-    cut_short: dict[str, float] = {}  # time spent in sittings that ended mid-stage
+    parts: dict[str, int] = {}
+    cut_short: dict[str, float] = {}  # time spent in parts that ended mid-stage
     running: tuple[str, float] | None = None
     last = 0.0
     for line in lines:
@@ -62,14 +65,14 @@ def stage_seconds(lines: list[str]) -> dict[str, tuple[float, int]]:
             running = None
         if started:
             if started[1] in finished:  # run again (its code changed): that run replaces it
-                sittings[started[1]] = 0
+                parts[started[1]] = 0
             running = (started[1], when)
-            sittings[started[1]] = sittings.get(started[1], 0) + 1
+            parts[started[1]] = parts.get(started[1], 0) + 1
         elif text.startswith("Updating lock file") and running is not None:
             finished[running[0]] = cut_short.pop(running[0], 0.0) + when - running[1]
             running = None
         last = when
-    return {stage: (seconds, sittings[stage]) for stage, seconds in finished.items()}
+    return {stage: (seconds, parts[stage]) for stage, seconds in finished.items()}
 
 
 def _tasks(stage: str, outs: list[Path], seconds: float, workers: int) -> list[float]:
@@ -113,7 +116,7 @@ def _ended(values: list[str], logs: list[Path]) -> dict[Path, list[str]]:
         except ValueError:
             raise SystemExit(f"--ended {value!r}: {when!r} is not a UTC time like "
                              f"2026-12-21T17:27:05Z.") from None
-        out[path] = [f"{stamp.strftime('%Y-%m-%dT%H:%M:%SZ')} sitting ended (--ended)"]
+        out[path] = [f"{stamp.strftime('%Y-%m-%dT%H:%M:%SZ')} part ended (--ended)"]
     return out
 
 
@@ -125,9 +128,11 @@ def main() -> None:
                         help="the run's lock file (its stages' outputs, beside it)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--ended", action="append", default=[], metavar="LOG=TIME",
-                        help="when the sitting of LOG (one of the logs) ended, where it was "
-                             "killed mid-stage before it logged that (UTC, ISO 8601; e.g. "
-                             "from the last file the stage wrote); repeatable")
+                        help="when the part of the run LOG (one of the logs) records "
+                             "ended, where it was killed mid-stage before it logged that (UTC, "
+                             "ISO 8601; e.g. from the last file the stage wrote); repeatable")
+    parser.add_argument("--json", action="store_true",
+                        help="print each stage's seconds, parts and tasks as JSON")
     args = parser.parse_args()
     root = args.lock.resolve().parent
     lock = yaml.safe_load(args.lock.read_text())["stages"]
@@ -141,20 +146,27 @@ def main() -> None:
             tasks = _tasks(stage, outs, 0.0, args.workers)
             if sum(tasks):
                 stages[stage] = (makespan(tasks, args.workers), 0)
+    tasks = {}
+    for stage, (seconds, _) in stages.items():
+        outs = [root / out["path"] for out in lock.get(stage, {}).get("outs", [])]
+        tasks[stage] = _tasks(stage, outs, seconds, args.workers) if outs else [seconds]
+    if args.json:
+        print(json.dumps({stage: {"seconds": seconds, "parts": parts,
+                                  "tasks": tasks[stage]}
+                          for stage, (seconds, parts) in stages.items()}))
+        return
     totals = dict.fromkeys(NODES, 0.0)
     print(f"{'stage':40} {'wall':>9} {'tasks':>6} "
           + " ".join(f"{f'{k} node(s)':>11}" for k in NODES))
     wall = 0.0
-    for stage, (seconds, sittings) in stages.items():
+    for stage, (seconds, parts) in stages.items():
         wall += seconds
-        outs = [root / out["path"] for out in lock.get(stage, {}).get("outs", [])]
-        tasks = _tasks(stage, outs, seconds, args.workers) if outs else [seconds]
-        spans = {k: makespan(tasks, k * args.workers) for k in NODES}
+        spans = {k: makespan(tasks[stage], k * args.workers) for k in NODES}
         for k in NODES:
             totals[k] += spans[k]
-        label = stage + (f" ({sittings} sittings)" if sittings > 1
-                         else " (manifests)" if sittings == 0 else "")
-        print(f"{label:40} {seconds / 60:7.1f} m {len(tasks):>6} "
+        label = stage + (f" ({parts} parts)" if parts > 1
+                         else " (manifests)" if parts == 0 else "")
+        print(f"{label:40} {seconds / 60:7.1f} m {len(tasks[stage]):>6} "
               + " ".join(f"{spans[k] / 60:9.1f} m" for k in NODES))
     print(f"{'total (' + str(len(stages)) + ' stages)':40} {wall / 3600:7.2f} h {'':>6} "
           + " ".join(f"{totals[k] / 3600:9.2f} h" for k in NODES))

@@ -1,4 +1,4 @@
-"""Why Greedy scores below Static (issue 11, section 4), measured on paired seeds.
+"""Why Greedy scores below Static, measured on paired seeds.
 
 The paper's Greedy: "identifies currently uncovered GUs at each step and moves all UAVs
 toward their horizontal centroid under the same movement constraints, with altitudes
@@ -6,18 +6,18 @@ unchanged". Ours flew every UAV onto that one centroid and scored below Static. 
 on the same evaluation seeds (``eval.seed`` .. + episodes) of one city, with the
 environment built as the evaluation stage builds it:
 
-- the references: Static, Open-loop and the registered Greedy (``greedy``, since issue 11
-  the ``greedy-separation`` reading at 250 m: its row should equal that one);
+- the references: Static, Open-loop and the registered Greedy (``greedy``: the
+  ``greedy-separation`` reading at 250 m: its row should equal that one);
 - readings of the paper's text that keep its rule (one centroid of the uncovered users,
   altitudes unchanged, the same limits):
 
-  * ``greedy-collapse``: every UAV straight to the centroid (what ``greedy`` was before
-    issue 11; the reference of the paired differences),
+  * ``greedy-collapse``: every UAV straight to the centroid (the literal reading; the
+    reference of the paired differences),
   * ``greedy-formation``: the formation moves, every UAV by the same displacement, the one
     that takes the formation's mean to the centroid (offsets kept),
   * ``greedy-separation``: every UAV straight towards the centroid, nearest first, each
     stopping before it would come within ``--separation`` m of a UAV ahead of it (or
-    closer to one than it already is): the registered ``greedy`` since issue 11;
+    closer to one than it already is): the registered ``greedy``;
 
 - beyond the text (one centroid per UAV, i.e. k-means-like, not "their centroid"):
   ``greedy-nearest``, each UAV towards the centroid of the uncovered users nearest to it;
@@ -191,7 +191,7 @@ def main() -> None:
         "open-loop": (BASELINES["open-loop"], "reference"),
         "greedy": (BASELINES["greedy"], "registered"),
         # The registered Greedy with no separation is the literal reading (every UAV onto
-        # the centroid), ours before issue 11.
+        # the centroid).
         "greedy-collapse": (lambda: GreedyPolicy("greedy-collapse", separation_m=0.0),
                             "text"),
         "greedy-formation": (Formation, "text"),

@@ -1,4 +1,4 @@
-"""Why the trained controller stops short of a fixed deployment (issue 15, section 2).
+"""Why the trained controller stops short of a fixed deployment.
 
 Two measurements on a city's evaluation episodes, for each training seed of a method:
 

@@ -4,7 +4,7 @@
 # committed dvc.lock. A run cut short resumes where it stopped: DVC skips what its lock
 # holds, a training resumes from its newest checkpoint, and `dvc pull` restores pushed
 # targets on another machine. `benchmarks/full_run_times.py` reads the log for each stage's
-# wall time (a "heartbeat" line each minute dates the end of a sitting cut short).
+# wall time (a "heartbeat" line each minute dates the end of a run cut short).
 #
 #   benchmarks/repro_timed.sh > run.log 2>&1          # every target of dvc.yaml, in order
 #   TARGETS="train@sparsepilot eval@cross-city" benchmarks/repro_timed.sh > run.log 2>&1
@@ -17,7 +17,7 @@ report"}
 stamp() { while IFS= read -r line; do printf '%s %s\n' "$(date -u +%FT%TZ)" "$line"; done; }
 {
   echo "driver start"
-  # A sitting killed mid-stage logs nothing more; a line a minute bounds when it ended.
+  # A run killed mid-stage logs nothing more; a line a minute bounds when it ended.
   while sleep 60; do echo "heartbeat"; done &
   trap 'kill $! 2>/dev/null' EXIT
   for target in $TARGETS; do

@@ -1,5 +1,5 @@
 # SparsePilot: every parameter of the pipeline, one section per stage.
-# Numbers from the paper (../shared/SPEC.md) are marked "paper"; the rest are our own
+# Numbers from the paper are marked "paper"; the rest are our own
 # documented choices ("ours"). Loaded once into frozen dataclasses by sparsepilot.config.
 
 scene:
@@ -100,7 +100,7 @@ eval:
   seed: 1000                        # ours: episode e uses seed + e
   cities: [raleigh, atlanta, boston, chicago, los_angeles, san_francisco, seattle]  # paper
 
-studies:                            # SPEC section 7; each study's points (ours unless noted)
+studies:                            # the paper's evaluation studies (its Sec. V); each one's points (ours unless noted)
   horizons: [1, 2, 3, 4, 5]         # paper: T = 1..5, averaged over cities and in Raleigh, Boston
   budgets: [[1, 1], [1, 2], [2, 2], [3, 2], [2, 4], [4, 3], [4, 4], [6, 4]]  # [K_c, K_u] pairs
   budget_city: raleigh              # paper
@@ -109,8 +109,22 @@ studies:                            # SPEC section 7; each study's points (ours 
   localisation_error: [0.0, 0.1, 0.2, 0.3]     # paper: 0..30 % in a neighbouring cell
   robustness_city: raleigh          # paper
   motivation_cities: [raleigh, atlanta, boston]  # paper
-  fidelity_samples: [100000, 1000000, 10000000]  # SPEC section 8, plus converged mode
+  fidelity_samples: [100000, 1000000, 10000000]  # the twin-fidelity study: paper-mode samples, plus converged mode
   fidelity_cities: [raleigh]        # ours: 10M-sample maps cost ~1 s each
+
+theory:                             # the theory study: the paper's Lemma 1, Lemma 2 and Theorem 1 on rollouts
+  delta: 0.05                       # ours: the bounds' confidence parameter delta (the paper names none)
+
+perfect_information:                # the perfect-information study: best blind deployments and oracles (ours)
+  train_episodes: 100               # ours: episodes the fixed deployments are optimised on
+  train_seed: 5000                  # ours: ... with seeds from this (apart from the evaluation's)
+  lattice_xy_m: null                # ours: candidates' horizontal spacing [m]; null = radio.uav_lattice_xy_m
+  lattice_z_m: null                 # ours: candidates' vertical spacing [m]; null = radio.uav_lattice_z_m
+  exact: false                      # ours: also solve both oracles exactly (integer programs, HiGHS)
+  time_limit_s: 120.0               # ours: per episode and exact oracle [s]
+
+belief_value:                       # the belief-value study, per configuration (pipeline/profiles/belief-value-*.yaml)
+  train_seeds: 2                    # ours: each configuration trains and evaluates the first 2 of sac.seeds
 
 executor:                           # ours: how stages run their tasks; changes no result
   kind: processes                   # serial, processes (local) or ray (a cluster)

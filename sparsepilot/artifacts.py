@@ -40,22 +40,15 @@ from typing import Any, BinaryIO
 from .errors import ArtifactError
 
 __all__ = ["MANIFEST", "MODEL_FILE", "EPISODES_FILE", "ArtifactLayout", "train_command",
-           "eval_command", "run_first", "sha256_bytes", "sha256_file", "atomic_directory",
-           "atomic_file", "atomic_write_bytes", "write_manifest", "read_manifest",
-           "verify_artifact", "json_bytes", "read_table"]
+           "belief_train_command", "eval_command", "run_first", "sha256_bytes", "sha256_file",
+           "atomic_directory", "atomic_file", "atomic_write_bytes", "write_manifest",
+           "read_manifest", "verify_artifact", "json_bytes", "read_table"]
 
 MANIFEST = "manifest.json"
 #: A trained model's SB3 archive, in its ``models/<method>/seed-<s>/`` folder.
 MODEL_FILE = "model.zip"
 #: A study's table of episodes (one row per episode), in its ``eval/<study>/`` folder.
 EPISODES_FILE = "episodes.parquet"
-#: Studies made by a benchmark script rather than by ``sparsepilot eval``.
-_SCRIPT_STUDIES = {"theory": "python benchmarks/theory_study.py",
-                   "belief-evidence": "python benchmarks/belief_evidence.py",
-                   "belief-value": "python benchmarks/belief_value.py --config default",
-                   "belief-value-summary": "python benchmarks/belief_value.py --summarise",
-                   "perfect-information": "python benchmarks/perfect_information.py --out "
-                                          "artifacts/eval/perfect-information"}
 
 
 def train_command(method: str, seed: int | None = None) -> str:
@@ -63,9 +56,16 @@ def train_command(method: str, seed: int | None = None) -> str:
     return f"sparsepilot train --method {method}" + ("" if seed is None else f" --seed {seed}")
 
 
-def eval_command(study: str) -> str:
-    """The command that writes ``study``'s ``eval/`` and ``logs/`` folders."""
-    return _SCRIPT_STUDIES.get(study, f"sparsepilot eval --study {study}")
+def belief_train_command(config: str) -> str:
+    """The command that trains the models of the belief-value configuration ``config``."""
+    return f"sparsepilot train --belief-config {config}"
+
+
+def eval_command(study: str, belief_config: str | None = None) -> str:
+    """The command that writes ``study``'s ``eval/`` (and ``logs/``) folders; for the
+    belief-value study, ``belief_config``'s."""
+    config = "" if belief_config is None else f" --belief-config {belief_config}"
+    return f"sparsepilot eval --study {study}{config}"
 
 
 def run_first(what: str, command: str) -> ArtifactError:

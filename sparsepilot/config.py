@@ -54,6 +54,9 @@ __all__ = [
     "SACParams",
     "EvalParams",
     "StudiesParams",
+    "TheoryParams",
+    "PerfectInformationParams",
+    "BeliefValueParams",
     "ExecutorParams",
     "Params",
     "AntennaPattern",
@@ -143,6 +146,7 @@ Float = Annotated[float, BeforeValidator(_number)]
 Int = Annotated[int, BeforeValidator(_integer)]
 Positive = Annotated[Float, Field(gt=0)]
 NonNegative = Annotated[Float, Field(ge=0)]
+PositiveOrNone = Annotated[Float | None, Field(gt=0)]  # None: a default named by its field
 Share = Annotated[Float, Field(ge=0, le=1)]
 Rate = Annotated[Float, Field(gt=0, le=1)]
 Count = Annotated[Int, Field(ge=1)]
@@ -367,6 +371,34 @@ class StudiesParams:
     fidelity_cities: Names
 
 
+@_section("theory")
+class TheoryParams:
+    """The theory study (:mod:`sparsepilot.studies.theory`): Lemma 1, Lemma 2 and Theorem 1
+    measured on rollouts of the training city."""
+
+    delta: Annotated[Float, Field(gt=0, lt=1)]  # the bounds' confidence parameter delta
+
+
+@_section("perfect_information")
+class PerfectInformationParams:
+    """The perfect-information study (:mod:`sparsepilot.studies.perfect_information`): the
+    best blind deployments and the per-episode oracles."""
+
+    train_episodes: Count  # episodes the fixed deployments are optimised on
+    train_seed: Index  # their seeds: train_seed + e (never an evaluation episode's)
+    lattice_xy_m: PositiveOrNone  # [m] candidates' spacing across; None: radio.uav_lattice_xy_m
+    lattice_z_m: PositiveOrNone  # [m] candidates' spacing in altitude; None: radio.uav_lattice_z_m
+    exact: StrictBool  # also solve both oracles exactly (an integer program per episode)
+    time_limit_s: Positive  # [s] per episode and exact oracle
+
+
+@_section("belief_value")
+class BeliefValueParams:
+    """The belief-value study (:mod:`sparsepilot.studies.belief_value`), per configuration."""
+
+    train_seeds: Count  # the first this many of sac.seeds: each configuration's models
+
+
 @_section("executor")
 class ExecutorParams:
     """How the stages run their tasks (:mod:`sparsepilot.executor`); no result depends on
@@ -392,6 +424,9 @@ class Params:
     sac: SACParams
     eval: EvalParams
     studies: StudiesParams
+    theory: TheoryParams
+    perfect_information: PerfectInformationParams
+    belief_value: BeliefValueParams
     executor: ExecutorParams
 
     @model_validator(mode="after")

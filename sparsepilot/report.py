@@ -173,7 +173,7 @@ _DEPLOYMENTS = ("fixed_flown", "oracle_reach")
 
 
 def _deployments(artifacts: Path) -> list[list[str]]:
-    """The cross-city rows of ``benchmarks/perfect_information.py --out`` (DVC stage
+    """The cross-city rows of the perfect-information study (DVC stage
     ``perfect-information``), where it has run: mean ± std across the cities."""
     path = ArtifactLayout(artifacts).eval("perfect-information") / "average.csv"
     if not path.is_file():
@@ -421,7 +421,7 @@ def _timings(artifacts: Path) -> list[str]:
 
 
 def _own_table(artifacts: Path, folder: str, what: str, command: str) -> list[str]:
-    """A study's own Markdown table (``eval/<folder>/table.md``), as its script wrote it."""
+    """A study's own Markdown table (``eval/<folder>/table.md``), as the study wrote it."""
     path = ArtifactLayout(artifacts).eval(folder) / "table.md"
     if not path.is_file():
         return [f"The {what} has not run (`{command}`)."]

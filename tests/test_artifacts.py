@@ -14,6 +14,8 @@ from sparsepilot.artifacts import (
     atomic_directory,
     atomic_file,
     atomic_write_bytes,
+    belief_train_command,
+    eval_command,
     verify_artifact,
     write_manifest,
 )
@@ -130,9 +132,13 @@ def test_require_names_the_command_that_makes_each_input(tmp_path):
     assert _message(lambda: layout.require_eval("cross-city", needed_by="the fairness study")
                     ) == (f"the fairness study reads {layout.episodes('cross-city')}: run "
                           f"'sparsepilot eval --study cross-city' first.")
-    # A study a benchmark script makes names the script.
-    assert "run 'python benchmarks/theory_study.py' first." in _message(
+    # Every study is a `sparsepilot eval` study; the belief-value study's names its
+    # configuration, and its trainings are `sparsepilot train`'s.
+    assert "run 'sparsepilot eval --study theory' first." in _message(
         lambda: layout.require_eval("theory", "lemma1.parquet"))
+    assert eval_command("belief-value", belief_config="uniform") == (
+        "sparsepilot eval --study belief-value --belief-config uniform")
+    assert belief_train_command("uniform") == "sparsepilot train --belief-config uniform"
     assert _message(lambda: layout.require_logs("cross-city", ["*__static__default.mcap"])
                     ) == (f"no episode log like *__static__default.mcap in "
                           f"{tmp_path / 'logs/cross-city'} (the cross-city study writes "

@@ -279,6 +279,30 @@ CASES = [
     case("eval-manifest-truncated", *EVAL_TOWN, "--methods", "static", *ART,
          damage=((f"{SCENE}/manifest.json", _truncate),),
          fragments=("manifest.json", "not valid JSON", "rebuild")),
+    # --- the studies beyond the evaluation's, and the belief-value trainings -----------
+    case("eval-belief-config", "eval", "--study", "belief-value", "--belief-config", "nosuch",
+         *ART, fragments=("'nosuch'", "the configurations: default, one-hotspot",
+                          "belief-value-nosuch.yaml")),
+    case("eval-belief-value-untrained", "eval", "--study", "belief-value", "--belief-config",
+         "uniform", "--episodes", "1", *ART,
+         fragments=("no sparsepilot model for seed 0",
+                    "run 'sparsepilot train --belief-config uniform' first")),
+    case("eval-belief-value-summary-none", "eval", "--study", "belief-value-summary", *ART,
+         fragments=("no belief-value configuration is evaluated",
+                    "run 'sparsepilot eval --study belief-value --belief-config default' "
+                    "first")),
+    case("eval-theory-methods", "eval", "--study", "theory", "--methods", "static", *ART,
+         fragments=("the theory study takes no methods", "cities, episodes, seed")),
+    case("eval-theory-delta", "eval", "--study", "theory", "--set", "theory.delta=2", *ART,
+         fragments=("theory.delta = 2", "in (0, 1)", "'theory.delta=2'")),
+    case("eval-perfect-information-overlap", "eval", "--study", "perfect-information",
+         "--city", "town", "--set", "perfect_information.train_seed=1000", *ART,
+         fragments=("perfect_information.train_seed = 1000", "set it past 1019")),
+    case("train-belief-config", "train", "--belief-config", "nosuch", *ART,
+         fragments=("'nosuch'", "the configurations: default, one-hotspot")),
+    case("train-belief-config-method", "train", "--belief-config", "uniform", "--method",
+         "raw-sac", "--steps", "10", *ART,
+         fragments=("--belief-config uniform", "leave out --method, --steps")),
     # --- figures and report -----------------------------------------------------------
     case("figures-only", "figures", "--only", "fig99", "--out", "{in}/figures", *ART,
          fragments=("--only fig99", "no such figure", "cross_city")),
@@ -323,6 +347,11 @@ CASES = [
                     "run 'sparsepilot eval --study cross-city' again, or pass --table")),
     case("logs-replay-table-missing", "logs", "replay", f"{{art}}/{LOG}", "--table",
          "{in}/missing.parquet", *ART, fragments=("missing.parquet", "--table")),
+    case("logs-layout-out", "logs", "layout", "--out", "{in}/bad.yaml/layout.json",
+         fragments=("cannot write the layout to", "bad.yaml/layout.json")),
+    # --- quickstart -------------------------------------------------------------------
+    case("quickstart-repo", "quickstart", "--repo", "{in}/folder", "--out", "{in}/quick",
+         fragments=("in/folder holds no dvc.yaml", "from a clone of the sparsepilot")),
     # --- the root ---------------------------------------------------------------------
     case("root-command", "radiomaps", fragments=("No such command 'radiomaps'",), usage=True),
     case("root-option", "--verson", fragments=("No such option: --verson", "--version"),
@@ -440,6 +469,7 @@ def test_every_command_has_a_case():
         for command in group.typer_instance.registered_commands:
             commands.add(f"{group.name}-{command.name}")
     commands |= {c.name for c in app.registered_commands}
-    tried = {p.id.split("-")[0] if p.id.split("-")[0] in ("train", "eval", "figures", "report")
+    root = ("train", "eval", "figures", "report", "quickstart")
+    tried = {p.id.split("-")[0] if p.id.split("-")[0] in root
              else "-".join(p.id.split("-")[:2]) for p in CASES}
     assert commands <= tried, sorted(commands - tried)

@@ -251,5 +251,69 @@ def test_theory_figure_names_the_missing_study(tmp_path):
     from sparsepilot.errors import ArtifactError
     from sparsepilot.figures.theory import make_theory
 
-    with pytest.raises(ArtifactError, match="theory_study.py"):
+    with pytest.raises(ArtifactError, match="run 'sparsepilot eval --study theory' first"):
         make_theory(tmp_path, tmp_path / "out")
+
+
+# --- the study (sparsepilot.studies.theory) ----------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def trained(town_artifacts, small, tmp_path_factory):
+    """An artifact root with the test town and a tiny SparsePilot model (seed 0) only."""
+    from sparsepilot.agents.train import train_method
+
+    root = tmp_path_factory.mktemp("theory")
+    for folder in ("scenes", "radiomaps"):
+        (root / folder).symlink_to(town_artifacts / folder)
+    train_method("sparsepilot", "town", small.replace("sac", seeds=(0,)), root, seed=0,
+                 steps=60)
+    return root
+
+
+def _theory(params, root, **request):
+    from sparsepilot.artifacts import ArtifactLayout
+    from sparsepilot.executor import SerialExecutor
+    from sparsepilot.studies.registry import run_study
+    from sparsepilot.studies.result import StudyRequest
+
+    return run_study(params, ArtifactLayout(root), SerialExecutor(),
+                     StudyRequest("theory", **request))
+
+
+def test_the_study_writes_its_tables_with_a_manifest_of_its_parameters(trained, small,
+                                                                         tmp_path):
+    import pandas as pd
+
+    from sparsepilot.artifacts import verify_artifact
+    from sparsepilot.figures.theory import make_theory
+
+    p = small.replace("sac", seeds=(0,)).replace("theory", delta=0.1)
+    result = _theory(p, trained, cities=("town",), episodes=1)
+    manifest = verify_artifact(result.directory)
+    assert {"lemma1.parquet", "lemma2.parquet", "theorem1.parquet", "episodes.parquet",
+            "table.md"} == set(manifest["files"])
+    assert manifest["stage"] == "theory" and set(manifest["inputs"]["models"]) == {
+        "sparsepilot"}
+    # theory.delta of the parameters reaches the study, its tables and its record.
+    assert manifest["params"]["theory"] == {"delta": 0.1}
+    assert result.tables[0][0].startswith("Lemma 1 (delta = 0.1, N_g = 10)")
+    assert "delta = 0.1" in (result.directory / "table.md").read_text()
+    # The random-probing model is not trained: its run is left out, and said so.
+    [warning] = result.warnings
+    assert "sparsepilot-random seed 0" in warning and "sparsepilot train --method " \
+        "sparsepilot-random --seed 0" in warning
+    episodes = pd.read_parquet(result.directory / "episodes.parquet")
+    assert sorted(set(zip(episodes["method"], episodes["belief"]))) == [
+        ("sparsepilot", "estimated"), ("sparsepilot", "ideal-occupied"),
+        ("sparsepilot", "ideal-probed"), ("sparsepilot-epsilon", "estimated")]
+    # The figure takes delta from the study's manifest.
+    assert [p.name for p in make_theory(trained, tmp_path)] == ["theory.pdf", "theory.png"]
+
+
+def test_the_study_runs_in_one_city(small, tmp_path):
+    from sparsepilot.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="runs in one city, not 2"):
+        _theory(small, tmp_path, cities=("town", "raleigh"))
+    assert not any(tmp_path.iterdir())

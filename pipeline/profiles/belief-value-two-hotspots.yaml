@@ -1,6 +1,20 @@
-# Belief-value study (issue 15): nine users in ten in two tight hotspots placed at random.
+# A belief-value configuration: nine users in ten in two tight hotspots placed at random.
 # Over pipeline/params.yaml.
+# Every section is listed (empty where the profile keeps the values under it), as in
+# quick.yaml, so that the profile also serves alone as DVC's profile.
+scene: {}
+radio: {}
+coverage: {}
 episode:
   hotspot_share: 0.9
   n_hotspots: 2
   hotspot_std_m: 60.0
+probing: {}
+belief: {}
+reward: {}
+sac: {}
+eval: {}
+studies: {}
+theory: {}
+perfect_information: {}
+belief_value: {}

@@ -12,3 +12,6 @@ reward: {}
 sac: {}
 eval: {}
 studies: {}
+theory: {}
+perfect_information: {}
+belief_value: {}

@@ -29,3 +29,6 @@ studies:
   localisation_error: [0.0, 0.3]
   motivation_cities: [raleigh, boston]
   fidelity_samples: [30000, 100000]
+theory: {}
+perfect_information: {}
+belief_value: {}

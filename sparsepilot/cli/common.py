@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import typer
 from rich.console import Console
@@ -14,6 +14,9 @@ from rich.text import Text
 from ..cities import Place, custom_place, load_registry, place_from_registry
 from ..config import Params, apply_overrides, load_params
 from ..errors import CityError, SparsePilotError
+
+if TYPE_CHECKING:
+    from ..executor import Executor
 
 console = Console(stderr=False, highlight=False)
 err_console = Console(stderr=True, highlight=False)
@@ -52,19 +55,13 @@ RAY_ADDRESS_OPTION = typer.Option(None, "--ray-address", help="Run the tasks on 
                                   "cluster at this address, e.g. 10.0.0.1:6379.")
 
 
-def executor_from_options(params, jobs: int | None, ray: bool, ray_address: str | None):
-    """The executor the options choose, else the one of ``params.executor``."""
-    from ..executor import executor_from
+def executor_from_options(params: Params, jobs: int | None, ray: bool,
+                          ray_address: str | None) -> Executor:
+    """The executor the options choose, else the one of ``params.executor``
+    (:func:`sparsepilot.studies.executors.executor_for`)."""
+    from ..studies.executors import executor_for
 
-    e = params.executor
-    if ray or ray_address:
-        kind = "ray"
-    elif jobs is not None:
-        kind = "serial" if jobs == 1 else "processes"
-    else:
-        kind = e.kind
-    return executor_from(kind, jobs or e.jobs, ray_address or e.address or None,
-                         e.max_retries)
+    return executor_for(params, jobs, ray, ray_address)
 
 
 def set_torch_threads(threads: int) -> None:

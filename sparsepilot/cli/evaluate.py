@@ -1,4 +1,4 @@
-"""``sparsepilot eval``: every method on the cities, or one study of SPEC section 7."""
+"""``sparsepilot eval``: one study of the registry (:mod:`sparsepilot.studies.registry`)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,8 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, Ti
 from rich.table import Table
 
 from ..errors import ConfigError
+from ..studies.registry import STUDIES, run_study
+from ..studies.result import StudyRequest
 from .common import (
     ARTIFACTS_OPTION,
     JOBS_OPTION,
@@ -40,8 +42,12 @@ def _rich_table(frame, title: str) -> Table:
 
 
 def evaluate(study: str = typer.Option("cross-city", "--study",
-                                       help="cross-city, probing, fairness, motivation, "
-                                            "horizon, budget, robustness or fidelity."),
+                                       help=f"One of {', '.join(STUDIES)} (belief-value "
+                                            f"with --belief-config)."),
+             belief_config: str | None = typer.Option(
+                 None, "--belief-config", help="The belief-value study's configuration: "
+                 "default (none over the parameters) or <name> of "
+                 "pipeline/profiles/belief-value-<name>.yaml."),
              all_cities: bool = typer.Option(False, "--all-cities",
                                              help="Every city of the registry."),
              city: list[str] = typer.Option([], "--city", help="A city (repeatable) "
@@ -56,41 +62,42 @@ def evaluate(study: str = typer.Option("cross-city", "--study",
              logs: bool = typer.Option(True, "--logs/--no-logs",
                                        help="Write MCAP episode logs to artifacts/logs/."),
              params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
-          set_: list[str] = SET_OPTION,
+             set_: list[str] = SET_OPTION,
              threads: int = THREADS_OPTION, artifacts: Path = ARTIFACTS_OPTION) -> None:
-    """Evaluate methods over fixed seeds; tables to artifacts/eval/<study>/, logs to
-    artifacts/logs/<study>/."""
+    """Run a study: its tables to artifacts/eval/<study>/ (an evaluation's logs to
+    artifacts/logs/<study>/)."""
     def body() -> None:
+        from ..artifacts import ArtifactLayout
         from ..cities import load_registry
-        from ..evaluation.stage import evaluate_study
-        from ..evaluation.studies import STUDY_NAMES, studies_from_params
         from ..methods import METHODS
+        from ..studies.belief_configs import check_configuration
 
         names = [m.strip() for m in methods.split(",")] if methods else None
         unknown = [n for n in names or () if n not in METHODS]
         if unknown:
             raise ConfigError(f"--methods {','.join(unknown)}: no such method; methods: "
                               f"{', '.join(METHODS)}.")
-        if study not in STUDY_NAMES:
-            raise ConfigError(f"--study {study!r} is not one of {', '.join(STUDY_NAMES)}.")
+        if study not in STUDIES:
+            raise ConfigError(f"--study {study!r} is not one of {', '.join(STUDIES)}.")
+        if belief_config is not None:
+            check_configuration(belief_config)
         if all_cities and city:
             raise ConfigError("give either --all-cities or --city, not both.")
         # A --city may be any place with a scene artifact (also one built with --name).
         p = params_from_options(params, set_, profile)
         set_torch_threads(threads)
         executor = executor_from_options(p, jobs, ray, ray_address)
-        chosen = studies_from_params(p)[study]
-        cities = list(load_registry()) if all_cities else (city or None)
+        cities = tuple(load_registry()) if all_cities else (tuple(city) or None)
         with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
                       TextColumn("{task.completed}/{task.total} episodes"), TimeElapsedColumn(),
                       TimeRemainingColumn(), console=console) as bar:
             task = bar.add_task(f"eval {study}", total=None)
-            result = evaluate_study(
-                chosen, p, artifacts, cities=cities,
-                methods=names,
-                episodes=episodes, seed=seed, executor=executor, logs=logs,
+            request = StudyRequest(
+                study, cities=cities, methods=tuple(names) if names else None,
+                episodes=episodes, seed=seed, logs=logs, belief_config=belief_config,
                 progress=lambda done, total: bar.update(task, completed=done, total=total))
-        for caption, frame in result.tables.shown:
+            result = run_study(p, ArtifactLayout(artifacts), executor, request)
+        for caption, frame in result.tables:
             console.print(_rich_table(frame, caption))
         console.print(f"tables: {result.directory}", soft_wrap=True)
         for warning in result.warnings:  # last, where they are read

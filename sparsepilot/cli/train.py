@@ -1,4 +1,5 @@
-"""``sparsepilot train``: SAC for a method in a city, with a progress bar."""
+"""``sparsepilot train``: SAC for a method in a city, with a progress bar; or a
+belief-value configuration's models."""
 
 from __future__ import annotations
 
@@ -27,8 +28,13 @@ from .common import (
 )
 
 
-def train(method: str = typer.Option("sparsepilot", "--method",
-                                     help=f"One of {', '.join(TRAINED)}."),
+def train(method: str | None = typer.Option(None, "--method", help=f"One of "
+                                            f"{', '.join(TRAINED)} [default: sparsepilot]."),
+          belief_config: str | None = typer.Option(
+              None, "--belief-config", help="Train a belief-value configuration's SparsePilot "
+              "and its twin trained without reports (default, or <name> of "
+              "pipeline/profiles/belief-value-<name>.yaml), the first belief_value.train_seeds "
+              "of sac.seeds, into artifacts/experiments/belief-value-<name>/models/."),
           city: str | None = typer.Option(None, "--city", help="[default: sac.train_city]"),
           steps: int | None = typer.Option(None, "--steps", callback=at_least(1),
                                            help="[default: sac.total_steps]"),
@@ -39,8 +45,38 @@ def train(method: str = typer.Option("sparsepilot", "--method",
           ray: bool = RAY_OPTION, ray_address: str | None = RAY_ADDRESS_OPTION,
           threads: int = THREADS_OPTION, artifacts: Path = ARTIFACTS_OPTION) -> None:
     """Train a SAC agent (SparsePilot, w/o UCB, or Raw SAC), one model per seed, into
-    artifacts/models/<method>/seed-<seed>/."""
+    artifacts/models/<method>/seed-<seed>/; or, with --belief-config, a belief-value
+    configuration's models."""
     def body() -> None:
+        if belief_config is not None:
+            _train_configuration()
+        else:
+            _train_method(method or "sparsepilot")
+
+    def _train_configuration() -> None:
+        from ..artifacts import ArtifactLayout
+        from ..studies.belief_configs import check_configuration
+        from ..studies.belief_training import train_configuration
+
+        check_configuration(belief_config)
+        given = [option for option, value in (("--method", method), ("--city", city),
+                                              ("--steps", steps), ("--seed", seed)) if value]
+        if given:
+            raise ConfigError(f"--belief-config {belief_config} trains its own methods in "
+                              f"sac.train_city for sac.total_steps: leave out "
+                              f"{', '.join(given)} (or --set those parameters).")
+        p = params_from_options(params, set_, profile)
+        set_torch_threads(threads)
+        result = train_configuration(p, ArtifactLayout(artifacts),
+                                     executor_from_options(p, jobs, ray, ray_address),
+                                     belief_config)
+        for caption, frame in result.tables:
+            console.print(f"{caption}:", soft_wrap=True)
+            for row in frame.itertuples(index=False):
+                console.print("  " + ", ".join(map(str, row)), soft_wrap=True)
+        console.print(f"models: {result.directory}", soft_wrap=True)
+
+    def _train_method(method: str) -> None:
         from ..agents.train import train_method, train_models
         from ..artifacts import MODEL_FILE, ArtifactLayout
 

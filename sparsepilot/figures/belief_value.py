@@ -1,7 +1,7 @@
-"""What the belief is worth per configuration (issue 15, section 4).
+"""What the belief is worth per configuration.
 
-Reads ``artifacts/eval/belief-value-summary/values.csv`` (``benchmarks/belief_value.py
---summarise``), never runs an episode.
+Reads ``artifacts/eval/belief-value-summary/values.csv`` (``sparsepilot eval --study
+belief-value-summary``), never runs an episode.
 """
 
 from __future__ import annotations

@@ -35,7 +35,8 @@ def _baseline(artifacts: Path, cities: list[str]) -> tuple[str, list[float]] | N
 def make_cross_city(artifacts: Path, out_dir: Path) -> list[Path]:
     """Coverage and mean RSS per city and the cross-city average (study ``cross-city``),
     with the best fixed deployment flown within the limits marked on the coverage panel
-    where ``benchmarks/perfect_information.py --out`` has run.
+    where the perfect-information study (``sparsepilot eval --study perfect-information``)
+    has run.
 
     Returns
     -------

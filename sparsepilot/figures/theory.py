@@ -1,18 +1,18 @@
-"""The paper's theory measured on rollouts: Lemma 1, Lemma 2 and Theorem 1 (issue 15).
+"""The paper's theory measured on rollouts: Lemma 1, Lemma 2 and Theorem 1.
 
-Reads the tables ``benchmarks/theory_study.py`` writes to ``artifacts/eval/theory/``
-(``lemma1.parquet``, ``lemma2.parquet``, ``theorem1.parquet``), never runs an episode.
+Reads the tables the theory study (``sparsepilot eval --study theory``) writes to
+``artifacts/eval/theory/`` (``lemma1.parquet``, ``lemma2.parquet``, ``theorem1.parquet``
+and the manifest), never runs an episode.
 """
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from ..artifacts import ArtifactLayout, eval_command, run_first
+from ..artifacts import MANIFEST, ArtifactLayout, eval_command, read_manifest, run_first
 from ..evaluation.theory import DELTA, hoeffding_radius, interval_by
 from .style import add_note, method_color, new_figure, savefig, styled
 
@@ -29,7 +29,7 @@ _TABLES = ("lemma1", "lemma2", "theorem1")
 
 
 def _read(source: Path) -> dict[str, pd.DataFrame]:
-    """The study's tables in ``source``; a missing one names the script that writes them."""
+    """The study's tables in ``source``; a missing one names the command that writes them."""
     frames = {}
     for name in _TABLES:
         path = source / f"{name}.parquet"
@@ -156,8 +156,9 @@ def make_theory(artifacts: Path, out_dir: Path, source: Path | None = None,
     source
         The study's tables (default ``<artifacts>/eval/theory``).
     delta, cells
-        The bounds' delta and N_g^2; by default what the study's ``run.json`` records
-        (else :data:`~sparsepilot.evaluation.theory.DELTA` and 100).
+        The bounds' delta and N_g^2; by default the parameters the study's manifest records
+        (``theory.delta``, ``probing.grid_size``; else
+        :data:`~sparsepilot.evaluation.theory.DELTA` and 100).
 
     Returns
     -------
@@ -166,11 +167,9 @@ def make_theory(artifacts: Path, out_dir: Path, source: Path | None = None,
     """
     source = Path(source) if source else ArtifactLayout(artifacts).eval("theory")
     frames = _read(source)
-    run = {}
-    if (source / "run.json").is_file():
-        run = json.loads((source / "run.json").read_text(encoding="utf-8"))
-    delta = run.get("delta", DELTA) if delta is None else delta
-    cells = run.get("grid_size", 10) ** 2 if cells is None else cells
+    read = read_manifest(source)["params"] if (source / MANIFEST).is_file() else {}
+    delta = read.get("theory", {}).get("delta", DELTA) if delta is None else delta
+    cells = read.get("probing", {}).get("grid_size", 10) ** 2 if cells is None else cells
     lemma1 = frames["lemma1"]
     lemma1 = lemma1[lemma1["belief"] == "estimated"]
     fig, axes = new_figure(2, 2, (9.0, 7.6))
