@@ -20,13 +20,21 @@ def env(town, small):
 
 
 def test_passes_gymnasium_checks(env):
-    check_env(env, skip_render_check=True)
+    # The checkers report most findings as warnings: here each one fails the test, but
+    # the one about unbounded observations (the scene features phi have no upper bound).
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", message=".*Box observation space maximum value "
+                                "is infinity")
+        check_env(env, skip_render_check=True)
 
 
 def test_passes_stable_baselines3_checks(env):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-    sb3_check_env(env, warn=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_check_env(env, warn=True)
 
 
 def test_registered():
@@ -165,12 +173,18 @@ def test_full_observation_for_raw_sac(town, small):
 
 
 def test_measurement_budget_and_reward_terms(env, small):
-    env.reset(seed=11)
+    _, info = env.reset(seed=11)
+    covered = info["coverage"]
     total = 0
     for _ in range(small.episode.horizon):
         _, reward, terminated, _, info = env.step(np.zeros(3 * small.episode.n_uavs))
         terms = info["reward_terms"]
-        assert reward == pytest.approx(terms["total"])
+        # The coverage terms come from this step's deployment against the last one's
+        # (the paper's w_c = 20 and w_C = 2), and the reward is every term's sum.
+        assert terms["coverage_gain"] == pytest.approx(20.0 * (info["coverage"] - covered))
+        assert terms["coverage"] == pytest.approx(2.0 * info["coverage"])
+        covered = info["coverage"]
+        assert reward == pytest.approx(sum(v for k, v in terms.items() if k != "total"))
         assert set(terms) >= {"coverage_gain", "percentile_gain", "mean_gain", "coverage",
                               "percentile", "load", "movement", "invalid"}
         assert terms["movement"] == 0.0

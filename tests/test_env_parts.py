@@ -80,18 +80,20 @@ def test_reward_terms_by_hand(params):
                            -90.0, 10, **kw)
     terms = reward_terms(before, after, movement=0.5, invalid=1, weights=params.reward,
                          coverage=params.coverage)
-    w = params.reward
-    assert terms["coverage_gain"] == pytest.approx(w.w_coverage_gain * (1.0 - 2 / 3))
-    assert terms["percentile_gain"] == pytest.approx(
-        w.w_percentile_gain * (after.percentile_dbm - before.percentile_dbm))
-    assert terms["mean_gain"] == pytest.approx(w.w_mean_gain * ((-215 / 3) - (-80.0)))
-    assert terms["coverage"] == pytest.approx(w.w_coverage * 1.0)
-    assert terms["percentile"] == pytest.approx(w.w_percentile * (after.percentile_dbm + 80.0))
+    # Worked by hand with the paper's weights (w_c 20, w_p 0.2, w_mu 0.05, w_C 2, w_P 0.03,
+    # w_L 0.02, w_M 0.01, w_I 30; tau -90 dBm, r_tar -80 dBm, k = 10). Best RSS per user:
+    # before [-100, -80, -60], after [-85, -70, -60] dBm. The 10th percentile (linear
+    # interpolation over 3 users, at rank 0.2): before -96, after -82 dBm.
     assert after.loads.tolist() == [2, 1]
-    assert terms["load"] == pytest.approx(-0.02 * 0.25)  # w_L = 0.02 on users^2
-    assert terms["movement"] == pytest.approx(-w.w_movement * 0.5)
+    assert terms["coverage_gain"] == pytest.approx(20.0 * (1.0 - 2 / 3))  # 6.667
+    assert terms["percentile_gain"] == pytest.approx(0.2 * (-82.0 - -96.0))  # 2.8
+    assert terms["mean_gain"] == pytest.approx(0.05 * (-215 / 3 - -80.0))  # 0.4167
+    assert terms["coverage"] == pytest.approx(2.0)
+    assert terms["percentile"] == pytest.approx(0.03 * (-82.0 - -80.0))  # -0.06
+    assert terms["load"] == pytest.approx(-0.02 * 0.25)  # loads [2, 1]: variance 0.25
+    assert terms["movement"] == pytest.approx(-0.01 * 0.5)
     assert terms["invalid"] == pytest.approx(-30.0)
-    assert terms["total"] == pytest.approx(sum(v for k, v in terms.items() if k != "total"))
+    assert terms["total"] == pytest.approx(-18.186667, abs=1e-6)
 
 
 def test_movement_cost_is_normalised(params):

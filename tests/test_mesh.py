@@ -92,4 +92,19 @@ def test_ply_round_trip_keeps_materials(tmp_path):
     plain = tmp_path / "plain.ply"
     plain.write_bytes(ply_bytes(mesh, with_material=False))
     assert trimesh.load(plain, process=False).faces.shape == mesh.faces.shape
-    assert ply_bytes(mesh, True) == ply_bytes(mesh, True)  # deterministic bytes
+    # The bytes are the binary PLY format itself, decoded here independently of read_ply.
+    data = ply_bytes(mesh, True)
+    header = (b"ply\nformat binary_little_endian 1.0\ncomment written by sparsepilot\n"
+              b"element vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+              b"element face %d\nproperty list uchar int vertex_indices\n"
+              b"property uchar material\nend_header\n") % (len(mesh.vertices), len(mesh.faces))
+    assert data.startswith(header)
+    body = data[len(header):]
+    vertices = np.frombuffer(body, "<f4", 3 * len(mesh.vertices)).reshape(-1, 3)
+    faces = np.frombuffer(body, np.dtype([("n", "u1"), ("v", "<i4", 3), ("m", "u1")]),
+                          offset=vertices.nbytes)
+    assert len(body) == vertices.nbytes + faces.nbytes
+    np.testing.assert_array_equal(vertices, mesh.vertices.astype(np.float32))
+    assert (faces["n"] == 3).all()
+    np.testing.assert_array_equal(faces["v"], mesh.faces)
+    np.testing.assert_array_equal(faces["m"], mesh.material)
