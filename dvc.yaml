@@ -640,11 +640,11 @@ stages:
           cache: false
 
 metrics:
-  - artifacts/eval/cross-city/metrics.json
-  - artifacts/eval/probing/metrics.json
-  - artifacts/eval/horizon/metrics.json
-  - artifacts/eval/budget/metrics.json
-  - artifacts/eval/robustness/metrics.json
+  - artifacts/eval/cross-city/metrics
+  - artifacts/eval/probing/metrics
+  - artifacts/eval/horizon/metrics
+  - artifacts/eval/budget/metrics
+  - artifacts/eval/robustness/metrics
 
 plots:
   - cross_city:                     # the cross-city bars: each method's coverage averaged over the cities

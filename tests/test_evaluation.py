@@ -23,7 +23,12 @@ from sparsepilot.evaluation.metrics import (
     summary_table,
 )
 from sparsepilot.evaluation.replay import check_replay, replay_metrics
-from sparsepilot.evaluation.stage import _metrics_json, evaluate_study, study_tables
+from sparsepilot.evaluation.stage import (
+    _metrics_by_row,
+    _metrics_json,
+    evaluate_study,
+    study_tables,
+)
 from sparsepilot.evaluation.stats import crossed_interval, verdict
 from sparsepilot.evaluation.studies import STUDY_NAMES, studies_from_params
 from sparsepilot.logs import read_log
@@ -66,7 +71,7 @@ def test_measurements_are_charged_by_what_a_method_consumes(baseline_run, small)
 def test_tables_and_manifest_are_written(baseline_run):
     out = baseline_run.directory
     for name in ("episodes.parquet", "summary.csv", "paired.csv", "tables.md", "tables.tex",
-                 "metrics.json", "manifest.json"):
+                 "manifest.json"):
         assert (out / name).is_file(), name
     summary = pd.read_csv(out / "summary.csv")
     static = summary[summary["method"] == "static"].iloc[0]
@@ -75,9 +80,12 @@ def test_tables_and_manifest_are_written(baseline_run):
     assert static["coverage_std"] == pytest.approx(episodes["coverage"].std(ddof=1))
     assert "± " in (out / "tables.md").read_text()
     assert r"\pm" in (out / "tables.tex").read_text()
-    metrics = json.loads((out / "metrics.json").read_text())
-    assert set(metrics["coverage"]) == set(BASELINES)
-    assert metrics["coverage"]["static"] == round(static["coverage_mean"], 2)
+    # One metrics file per method, each with the same few figures (dvc metrics' columns).
+    metrics = {f.stem: json.loads(f.read_text()) for f in (out / "metrics").glob("*.json")}
+    assert set(metrics) == set(BASELINES)
+    assert metrics["static"]["coverage"] == round(static["coverage_mean"], 2)
+    assert {key for figures in metrics.values() for key in figures} <= {"coverage", "reports",
+                                                                         "lead"}
 
 
 def test_log_replay_reproduces_the_table(baseline_run, artifacts):
@@ -270,9 +278,9 @@ def _study_episodes(study, rng: np.random.Generator, seeds=(0, 1), episodes: int
 
 
 @pytest.mark.parametrize("name", STUDY_NAMES)
-def test_metrics_json_holds_a_few_short_headline_figures(params, name):
-    """``dvc metrics`` shows one column per flattened key: each study, at the paper's sweep
-    points, gives a few short keys, all numbers, two levels deep."""
+def test_metrics_hold_a_few_short_headline_figures(params, name):
+    """Each study, at the paper's sweep points, gives a few short keys, all numbers, two
+    levels deep; written one file per row, ``dvc metrics show`` has three columns."""
     study = studies_from_params(params)[name]
     tables = study_tables(study, _study_episodes(study, np.random.default_rng(1))).data
     metrics = _metrics_json(study, tables)
@@ -301,6 +309,13 @@ def test_metrics_json_holds_a_few_short_headline_figures(params, name):
     else:  # the reference's figures by variant, the differences by variant and method
         assert list(metrics["coverage"]) == variants
         assert set(metrics["lead"]) == {f"{v}/{m}" for v in variants for m in others}
+    # Written one file per row: every file's keys are among the three figures.
+    rows = _metrics_by_row(metrics)
+    assert set(rows) == {row.replace("/", "_") for figures in metrics.values() for row in figures}
+    assert {key for figures in rows.values() for key in figures} == set(metrics)
+    for key, figures in metrics.items():
+        for row, value in figures.items():
+            assert rows[row.replace("/", "_")][key] == value
 
 
 def test_missing_inputs_name_the_stage_to_run(artifacts, small, tmp_path):
@@ -332,8 +347,9 @@ def test_a_sweep_study_and_a_derived_study(artifacts, small, baseline_run):
     assert sorted(frame["horizon"].unique()) == [1, 3]
     per_t = frame.groupby("horizon")["measurements"].first()
     assert per_t[1] * 3 == per_t[3]  # full feedback: N_u per step
-    metrics = json.loads((result.directory / "metrics.json").read_text())
-    assert metrics["reports"] == {"T=1": per_t[1], "T=3": per_t[3]}
+    for t in (1, 3):
+        figures = json.loads((result.directory / "metrics" / f"T={t}.json").read_text())
+        assert figures["reports"] == per_t[t]
     fairness = evaluate_study(studies_from_params(small)["fairness"], small, artifacts,
                               cities=["town"], methods=["static", "greedy"])
     assert set(fairness.episodes["method"]) == {"static", "greedy"}

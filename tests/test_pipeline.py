@@ -76,7 +76,7 @@ def test_every_learned_method_is_trained_and_evaluated_per_seed(project):
 
 def test_metrics_and_plots_are_declared(project):
     shown = _run(["dvc", "metrics", "show"], project)
-    assert "cross-city/metrics.json" in shown
+    assert "cross-city/metrics/sparsepilot.json" in shown
     plots = _run(["dvc", "plots", "show", "--json"], project)
     for name in ("cross_city", "training_reward", "training_losses", "horizon", "budget",
                  "robustness"):

@@ -5,9 +5,9 @@ Layout: ``artifacts/eval/<study>/`` holds ``episodes.parquet`` (one row per epis
 interval across seeds and the across-episode std), ``average.csv`` (the cross-city
 average), ``paired.csv`` (paired differences to SparsePilot, or to the study's last method
 where SparsePilot does not run, with 95 % CIs over seeds and episodes), ``tables.md`` /
-``tables.tex``, ``metrics.json`` (the few headline figures ``dvc metrics`` compares: coverage
-and reports per method or variant, and the reference method's paired coverage lead) and a
-manifest; ``artifacts/logs/<study>/`` one MCAP log per (city, method, variant, training
+``tables.tex``, ``metrics/<row>.json`` (the few headline figures ``dvc metrics`` compares,
+one file per method or variant so that its table has one row per file and three columns:
+coverage, reports and the reference method's paired coverage lead) and a manifest; ``artifacts/logs/<study>/`` one MCAP log per (city, method, variant, training
 seed).
 
 Every learned method runs once per training seed of ``sac.seeds`` on the same episodes
@@ -373,12 +373,12 @@ def study_tables(study: Study, episodes: pd.DataFrame) -> StudyTables:
     return StudyTables(study.name, tables, tuple(shown))
 
 
-#: The headline figures of ``metrics.json``: the study metric, and its key there.
+#: The headline figures of ``metrics/``: the study metric, and its key there.
 _HEADLINES = {"coverage": "coverage", "measurements": "reports"}
 
 
 def _metrics_json(study: Study, tables: dict[str, pd.DataFrame]) -> dict[str, dict[str, float]]:
-    """The headline figures a run is compared by (``metrics.json``, for ``dvc metrics``).
+    """The headline figures a run is compared by (``metrics/``, for ``dvc metrics``).
 
     ``coverage`` [%] and, where the study shows measurements, ``reports`` [reports per
     episode]: the mean over training seeds (of the mean over cities, where several run),
@@ -416,6 +416,19 @@ def _metrics_json(study: Study, tables: dict[str, pd.DataFrame]) -> dict[str, di
         out["lead"] = {
             row["method"] if one_variant else f"{variant(row)}/{row['method']}":
                 round(-float(row["mean_diff"]), 2) for row in lead.to_dict("records")}
+    return out
+
+
+def _metrics_by_row(metrics: dict[str, dict[str, float]]) -> dict[str, dict[str, float]]:
+    """``metrics`` (figure -> row -> value) as row -> figure -> value, one file per row.
+
+    ``dvc metrics show`` prints one row per file and one column per key: with the rows as
+    files, every study's table has the same few columns.
+    """
+    out: dict[str, dict[str, float]] = {}
+    for figure, rows in metrics.items():
+        for row, value in rows.items():
+            out.setdefault(row.replace("/", "_"), {})[figure] = value
     return out
 
 
@@ -483,7 +496,9 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
             table.to_csv(tmp / f"{name}.csv", index=False)
         (tmp / "tables.md").write_text(tables.markdown, encoding="utf-8")
         (tmp / "tables.tex").write_text(tables.latex, encoding="utf-8")
-        (tmp / "metrics.json").write_bytes(json_bytes(_metrics_json(study, tables.data)))
+        (tmp / "metrics").mkdir()
+        for row, figures in _metrics_by_row(_metrics_json(study, tables.data)).items():
+            (tmp / "metrics" / f"{row}.json").write_bytes(json_bytes(figures))
         write_manifest(tmp, stage="eval", inputs={"study": study.name, **inputs},
                        params={k: dataclasses.asdict(getattr(params, k)) for k in _SECTIONS},
                        summary={"episodes": len(frame), "cities": cities,
