@@ -524,10 +524,11 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         "## The paper's headline numbers beside ours",
         "",
         "Our twin is not the authors' (their meshes, user layouts and BS sites are "
-        "unpublished), so absolute numbers differ; SPEC section 7 asks for the shape."
+        "unpublished), so absolute numbers differ; the report judges the paper's shape."
         + ("" if previous is None else
            f" The last column is the earlier report's (`--previous`, generated on "
-           f"{previous[0]}; README: what it was run with), so that what changed shows."),
+           f"{previous[0]}; docs/pipeline.md: what it was run with), so that what changed "
+           f"shows."),
         "",
         *_table(rows, previous),
         "",
@@ -543,15 +544,15 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         "| --- | --- | --- |",
         *(f"| {c.claim} | {mark[c.verdict]} | {c.evidence} |" for c in checks),
         "",
-        "## Twin fidelity (SPEC section 8)",
+        "## Twin fidelity",
         "",
         *_fidelity(artifacts),
         "",
-        "## The paper's theory, measured (issue 15)",
+        "## The paper's theory, measured",
         "",
         *_own_table(artifacts, "theory", "theory study", eval_command("theory")),
         "",
-        "## What a belief can be worth (issue 15)",
+        "## What a belief can be worth",
         "",
         "The value of perfect information: the best blind deployments and the per-episode "
         "oracles, in every evaluated city (DVC stage `perfect-information`).",
@@ -575,7 +576,7 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
     lines += ["## Run times on this machine", "",
               "Each artifact's own time, from its manifest: that of the run that wrote it. An "
               "evaluation run again on filled UAV-map caches takes a fraction of its first "
-              "run; the full run's time per stage, from its logs, is in the README.", "",
+              "run; the full run's time per stage, from its logs, is in docs/performance.md.", "",
               *_timings(artifacts), ""]
     if notes:
         lines += ["## What differs and why", "", notes.strip(), ""]

@@ -206,7 +206,7 @@ def test_the_best_fixed_deployment_stands_in_the_cross_city_table(artifacts):
     (folder / "manifest.json").write_text(json.dumps(manifest))
     lines = report(artifacts).splitlines()
     assert "| eval perfect-information | 5.0 min | 2 cities, 1 worker |" in lines
-    section = "\n".join(lines[lines.index("## What a belief can be worth (issue 15)"):])
+    section = "\n".join(lines[lines.index("## What a belief can be worth"):])
     assert "| x | 1 |" in section and "The belief-value study has not run" in section
     fixed = next(x for x in lines if "best fixed deployment, flown within the limits" in x)
     assert [c.strip(" |") for c in fixed.split(" | ")[1:3]] == ["–", "86.25 ± 1.50"]
