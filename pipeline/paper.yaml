@@ -1,14 +1,14 @@
-# The paper's reported numbers (SPEC.md section 7), the reference REPRODUCTION.md sets ours
+# The paper's reported numbers (its Sec. V), the reference REPRODUCTION.md sets ours
 # beside. These are the authors' results, not inputs of any stage.
 cross_city_coverage_pct:            # cross-city average final coverage
   sparsepilot: 63.08
   sparsepilot-random: 58.30
   raw-sac: 53.59
   greedy: 32.23
-static_coverage_pct: 25.0           # SPEC section 8: "static about 25 %"
+static_coverage_pct: 25.15          # not stated: 63.08 % less the 37.93 pp gain (Sec. V-B)
 coverage_gain_pp: 37.93             # SparsePilot over the initial deployment
 measurements_per_episode: 23.21     # SparsePilot
-full_observation_share_pct: 3.0     # "about 3 % of the full-observation budget"
+full_observation_share_pct: 3.1     # "about 3.1 % of the full-observation budget" (Sec. V-B)
 horizon:                            # T: [coverage %, measurements]
   1: [32.81, 4.65]
   5: [63.08, 23.21]

@@ -29,7 +29,7 @@ from sparsepilot.methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
 from sparsepilot.propagation.stage import build_bs_maps
 
 runner = CliRunner()
-#: Coverage [%] a method reaches on average: the paper's ordering (SPEC 7).
+#: Coverage [%] a method reaches on average: the paper's ordering (its Sec. V-B).
 LEVEL = {"static": 25.0, "random": 29.0, "greedy": 32.2, "raw-sac": 53.6,
          "sparsepilot-random": 58.3, "sparsepilot-epsilon": 61.5, "sparsepilot": 63.1,
          "sparsepilot-blind": 60.0, "open-loop": 41.0, "closed-loop": 56.0}
