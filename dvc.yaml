@@ -24,7 +24,7 @@ stages:
         - sparsepilot/cli/common.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
-        - sparsepilot/config.py
+        - sparsepilot/config
         - sparsepilot/frame.py
         - sparsepilot/itu.py
       params:
@@ -52,7 +52,7 @@ stages:
         - sparsepilot/cli/common.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
-        - sparsepilot/config.py
+        - sparsepilot/config
         - sparsepilot/frame.py
         - sparsepilot/itu.py
       params:
@@ -75,7 +75,7 @@ stages:
         - sparsepilot/cli/common.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
-        - sparsepilot/config.py
+        - sparsepilot/config
         - sparsepilot/frame.py
         - sparsepilot/itu.py
       params:
@@ -105,7 +105,7 @@ stages:
         - sparsepilot/cli/common.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
-        - sparsepilot/config.py
+        - sparsepilot/config
         - sparsepilot/frame.py
         - sparsepilot/itu.py
         - sparsepilot/studies/belief_configs.py
@@ -152,7 +152,7 @@ stages:
         - sparsepilot/cli/common.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
-        - sparsepilot/config.py
+        - sparsepilot/config
         - sparsepilot/frame.py
         - sparsepilot/itu.py
         - sparsepilot/studies/belief_configs.py
@@ -204,7 +204,7 @@ stages:
         - sparsepilot/cli/common.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
-        - sparsepilot/config.py
+        - sparsepilot/config
         - sparsepilot/frame.py
         - sparsepilot/itu.py
         - sparsepilot/studies/belief_configs.py
@@ -277,7 +277,7 @@ stages:
       - sparsepilot/studies/theory_tables.py
       - sparsepilot/artifacts.py
       - sparsepilot/cities.py
-      - sparsepilot/config.py
+      - sparsepilot/config
       - sparsepilot/frame.py
       - sparsepilot/itu.py
       - sparsepilot/methods.py
@@ -359,7 +359,7 @@ stages:
       - sparsepilot/studies/result.py
       - sparsepilot/artifacts.py
       - sparsepilot/cities.py
-      - sparsepilot/config.py
+      - sparsepilot/config
       - sparsepilot/frame.py
       - sparsepilot/itu.py
       - sparsepilot/methods.py
@@ -437,7 +437,7 @@ stages:
         - sparsepilot/studies/result.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
-        - sparsepilot/config.py
+        - sparsepilot/config
         - sparsepilot/frame.py
         - sparsepilot/itu.py
         - sparsepilot/methods.py
@@ -524,7 +524,7 @@ stages:
         - sparsepilot/studies/result.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
-        - sparsepilot/config.py
+        - sparsepilot/config
         - sparsepilot/frame.py
         - sparsepilot/itu.py
         - sparsepilot/methods.py
@@ -575,7 +575,7 @@ stages:
       - sparsepilot/studies/result.py
       - sparsepilot/artifacts.py
       - sparsepilot/cities.py
-      - sparsepilot/config.py
+      - sparsepilot/config
       - sparsepilot/frame.py
       - sparsepilot/itu.py
       - sparsepilot/methods.py
@@ -602,7 +602,7 @@ stages:
       - sparsepilot/cli/common.py
       - sparsepilot/artifacts.py
       - sparsepilot/cities.py
-      - sparsepilot/config.py
+      - sparsepilot/config
       - sparsepilot/frame.py
       - sparsepilot/itu.py
     params:
@@ -632,7 +632,7 @@ stages:
       - sparsepilot/cli/common.py
       - sparsepilot/artifacts.py
       - sparsepilot/cities.py
-      - sparsepilot/config.py
+      - sparsepilot/config
       - sparsepilot/frame.py
       - sparsepilot/itu.py
     outs:

@@ -23,7 +23,7 @@ from typing import Any
 
 import yaml
 
-from .config import _pipeline_file
+from .config import pipeline_file as _pipeline_file
 from .errors import CityError
 from .frame import LocalFrame
 

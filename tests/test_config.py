@@ -192,6 +192,17 @@ BAD_VALUES = [
     ("studies", "motivation_cities", [], "a non-empty list"),
     ("studies", "fidelity_samples", [0], ">= 1"),
     ("studies", "fidelity_cities", [], "a non-empty list"),
+    ("theory", "delta", 1.5, "in (0, 1)"),
+    ("theory", "delta", 0, "in (0, 1)"),
+    ("theory", "delta", "x", "a number"),
+    ("perfect_information", "train_episodes", 0, ">= 1"),
+    ("perfect_information", "train_seed", -1, ">= 0"),
+    ("perfect_information", "lattice_xy_m", 0, "> 0"),
+    ("perfect_information", "lattice_z_m", -1.0, "> 0"),
+    ("perfect_information", "exact", "yes", "true or false"),
+    ("perfect_information", "time_limit_s", 0.0, "> 0"),
+    ("belief_value", "train_seeds", 0, ">= 1"),
+    ("belief_value", "train_seeds", 1.5, "an integer"),
 ]
 
 
