@@ -1,16 +1,22 @@
 """The paper's figures from synthetic artifacts: every figure writes its PDF and PNG, a
 missing input names the command that makes it, ``sparsepilot figures`` reports and exits;
-and the RSS maps from a real (tiny) episode log."""
+and what every figure draws, read back from its artists (the RSS maps from a real, tiny
+episode log), equals the artifact table it is drawn from."""
 
 from __future__ import annotations
 
 import itertools
+import re
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+from matplotlib.collections import PathCollection, PolyCollection
+from matplotlib.colors import to_rgba
+from matplotlib.container import BarContainer, ErrorbarContainer
+from scipy import stats
 from typer.testing import CliRunner
 
 from sparsepilot.artifacts import ArtifactLayout
@@ -22,9 +28,19 @@ from sparsepilot.evaluation.methods import policy_for
 from sparsepilot.evaluation.metrics import episode_metrics
 from sparsepilot.evaluation.rollout import run_episode
 from sparsepilot.figures import FIGURES, make_probing_table, make_rss_maps
-from sparsepilot.figures.fidelity import fidelity_label
-from sparsepilot.figures.style import cross_city_mean_std, mean_std, read_episodes
-from sparsepilot.logs import EpisodeLogWriter
+from sparsepilot.figures.belief_value import draw_belief_value
+from sparsepilot.figures.budget import draw_budget
+from sparsepilot.figures.cross_city import draw_cross_city
+from sparsepilot.figures.fairness import draw_fairness
+from sparsepilot.figures.fidelity import draw_fidelity, fidelity_label
+from sparsepilot.figures.horizon import draw_horizon
+from sparsepilot.figures.motivation import draw_motivation
+from sparsepilot.figures.robustness import draw_robustness
+from sparsepilot.figures.rss_maps import draw_rss_maps
+from sparsepilot.figures.style import METHOD_COLORS, cross_city_mean_std, mean_std, read_episodes
+from sparsepilot.figures.theory import draw_theory
+from sparsepilot.figures.training import WINDOW, draw_training
+from sparsepilot.logs import EpisodeLogWriter, read_log
 from sparsepilot.methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
 from sparsepilot.propagation.stage import build_bs_maps
 
@@ -145,7 +161,8 @@ def synthetic(tmp_path_factory) -> Path:
 
 
 # The theory and belief-value figures read their studies' own tables: tests/test_theory.py
-# draws the one, test_belief_value_figure_draws_every_configuration below the other.
+# and test_theory_panels_are_the_studys_tables below draw the one,
+# test_belief_value_figure_draws_every_configuration below the other.
 PLOTS = [name for name in FIGURES
          if name not in ("rss_maps", "probing_table", "theory", "belief_value")]
 
@@ -319,7 +336,8 @@ def test_belief_value_figure_draws_every_configuration(tmp_path):
     from sparsepilot.errors import ArtifactError
     from sparsepilot.figures.belief_value import make_belief_value
 
-    with pytest.raises(ArtifactError, match="belief_value.py --summarise"):
+    with pytest.raises(ArtifactError,
+                       match="run 'sparsepilot eval --study belief-value-summary' first"):
         make_belief_value(tmp_path, tmp_path / "out")
     rows = [{"config": c, "contrast": "x", "method": "sparsepilot", "reference": r,
              "mean_pp": m, "low_pp": m - 3, "high_pp": m + 3, "seeds": 2, "episodes": 20,
@@ -344,3 +362,724 @@ def test_belief_value_axis_ignores_interval_ends_no_coverage_difference_can_reac
     assert axis_limit_pp(values) == pytest.approx(44.0)
     assert axis_limit_pp(values.assign(high_pp=[1.0, 1.0], low_pp=[0.0, -1.0],
                                        mean_pp=[0.5, 0.0])) == 5.0
+
+
+# --- what each figure draws, read back from its artists ---------------------------------
+#
+# Each figure's bars (tops, error bars), curves (x and y data, error-bar extents), scatter
+# offsets, images, panel titles and axis, tick and legend labels, compared with the values
+# of the artifact table it is drawn from, computed here with plain pandas rather than with
+# the figures' own summaries: a bar drawn from the wrong column, a curve from the wrong
+# method or a value scaled wrongly fails. And the probing table's cells against the values
+# of the episodes it summarises.
+
+#: Each metric's axis label, as the paper prints it.
+LABELS = {"coverage": "coverage [%]", "mean_rss_dbm": "mean RSS [dBm]",
+          "fairness": "Jain's fairness [0-1]", "load_variance": "load variance [users²]",
+          "measurements": "measurements [reports/episode]"}
+CITY_LABELS = {"raleigh": "Raleigh", "boston": "Boston"}
+#: The maps' clip floor [dBm]: where bars of RSS start.
+FLOOR_DBM = -140.0
+
+
+def episode_table(artifacts: Path, study: str) -> pd.DataFrame:
+    """A study's synthetic ``eval/<study>/episodes.parquet``."""
+    return pd.read_parquet(artifacts / "eval" / study / "episodes.parquet")
+
+
+# --- what is expected: the tables' values, computed here ----------------------------------
+
+def per_city(frame: pd.DataFrame, keys: list[str], metric: str) -> pd.DataFrame:
+    """Per ``keys``: mean and std (ddof 1) over every episode of every training seed."""
+    return frame.groupby(keys)[metric].agg(["mean", "std"])
+
+
+def average(frame: pd.DataFrame, keys: list[str], metric: str) -> pd.DataFrame:
+    """Per ``keys``: the cross-city average (per training seed the mean over cities of the
+    per-city means, then the mean over seeds) and the std across the per-city means."""
+    by_seed = frame.groupby([*keys, "train_seed", "city"])[metric].mean()
+    mean = by_seed.groupby([*keys, "train_seed"]).mean().groupby(keys).mean()
+    std = frame.groupby([*keys, "city"])[metric].mean().groupby(keys).std(ddof=1)
+    return pd.DataFrame({"mean": mean, "std": std})
+
+
+# --- what is drawn: read back from the artists --------------------------------------------
+
+def bars(ax) -> dict[str, pd.DataFrame]:
+    """Per bar series (its legend label): each bar's centre, bottom, top, error-bar ends
+    and face colour."""
+    out = {}
+    for container in ax.containers:
+        if not isinstance(container, BarContainer):
+            continue
+        [segments] = [c.get_segments() for c in container.errorbar.lines[2]]
+        out[container.get_label()] = pd.DataFrame({
+            "x": [p.get_x() + p.get_width() / 2 for p in container.patches],
+            "bottom": [p.get_y() for p in container.patches],
+            "top": [p.get_y() + p.get_height() for p in container.patches],
+            "err_x": [s[0][0] for s in segments],
+            "low": [s[0][1] for s in segments], "high": [s[1][1] for s in segments],
+            "color": [rgba(p.get_facecolor()) for p in container.patches]})
+    return out
+
+
+def series(ax) -> list[dict]:
+    """Every error-bar line that is not a bar's: its label, colour, line style, data and
+    the ends of its vertical (``ylow``, ``yhigh``) and horizontal (``xlow``, ``xhigh``)
+    error bars, per point."""
+    owned = {id(c.errorbar) for c in ax.containers if isinstance(c, BarContainer)}
+    out = []
+    for container in ax.containers:
+        if not isinstance(container, ErrorbarContainer) or id(container) in owned:
+            continue
+        line, _, columns = container.lines
+        item = {"label": container.get_label(), "color": line.get_color(),
+                "linestyle": line.get_linestyle(), "x": np.asarray(line.get_xdata(), float),
+                "y": np.asarray(line.get_ydata(), float)}
+        # matplotlib draws the x error bars first, then the y ones.
+        kinds = ["x"] * container.has_xerr + ["y"] * container.has_yerr
+        for kind, column in zip(kinds, columns, strict=True):
+            segments = np.asarray(column.get_segments())
+            if kind == "y":
+                item["yerr_x"] = segments[:, 0, 0]
+                item["ylow"], item["yhigh"] = segments[:, 0, 1], segments[:, 1, 1]
+            else:
+                item["xerr_y"] = segments[:, 0, 1]
+                item["xlow"], item["xhigh"] = segments[:, 0, 0], segments[:, 1, 0]
+        out.append(item)
+    return out
+
+
+def plain_lines(ax) -> list:
+    """The axes' lines that belong to no error-bar container (bounds, curves, markers)."""
+    taken = set()
+    for container in ax.containers:
+        if isinstance(container, ErrorbarContainer):
+            line, caps, _ = container.lines
+            taken |= {id(line), *map(id, caps)}
+    return [line for line in ax.lines if id(line) not in taken]
+
+
+def ticklabels(ax, axis: str = "x") -> list[str]:
+    return [t.get_text() for t in getattr(ax, f"get_{axis}ticklabels")()]
+
+
+def legend_texts(fig) -> tuple[str, list[str]]:
+    [legend] = fig.legends
+    return legend.get_title().get_text(), [t.get_text() for t in legend.get_texts()]
+
+
+def note(fig) -> str:
+    """The caption note under the panels, its line breaks undone."""
+    return " ".join(fig.get_supxlabel().split())
+
+
+def rgba(color) -> tuple[float, ...]:
+    return tuple(round(float(v), 6) for v in to_rgba(color))
+
+
+def assert_series(item: dict, x, mean, std) -> None:
+    """A line of means at ``x`` with error bars of ``std`` either side."""
+    mean, std = np.asarray(mean, float), np.asarray(std, float)
+    np.testing.assert_allclose(item["x"], x)
+    np.testing.assert_allclose(item["y"], mean)
+    np.testing.assert_allclose(item["yerr_x"], x)
+    np.testing.assert_allclose(item["ylow"], mean - std)
+    np.testing.assert_allclose(item["yhigh"], mean + std)
+
+
+# --- grouped bars: motivation, cross-city, fairness ---------------------------------------
+
+def assert_bar_panel(ax, frame: pd.DataFrame, metric: str, methods: list[str],
+                     cities: list[str], with_average: bool) -> None:
+    """One panel of bars: per method (legend label, colour) one bar per city (and the
+    average) whose top is the table's mean and whose error bar spans its std."""
+    assert ax.get_ylabel() == LABELS[metric]
+    groups = [CITY_LABELS[c] for c in cities] + (["average"] if with_average else [])
+    assert ticklabels(ax) == groups
+    drawn = bars(ax)
+    assert list(drawn) == [METHODS[m].label for m in methods]
+    city = per_city(frame, ["city", "method"], metric)
+    avg = average(frame, ["method"], metric)
+    floor = FLOOR_DBM if metric.endswith("_dbm") else 0.0
+    previous = None
+    for method in methods:
+        b = drawn[METHODS[method].label]
+        expected = [city.loc[(c, method)] for c in cities] + (
+            [avg.loc[method]] if with_average else [])
+        mean = np.array([e["mean"] for e in expected])
+        std = np.array([e["std"] for e in expected])
+        np.testing.assert_allclose(b["top"], mean, rtol=1e-9)
+        np.testing.assert_allclose(b["bottom"], floor)
+        np.testing.assert_allclose(b["low"], mean - std, rtol=1e-9)
+        np.testing.assert_allclose(b["high"], mean + std, rtol=1e-9)
+        np.testing.assert_allclose(b["err_x"], b["x"])
+        # Bar g of every method stands in group g, the methods in their order within it.
+        np.testing.assert_array_equal(np.round(b["x"]), np.arange(len(groups)))
+        if previous is not None:
+            assert (b["x"].to_numpy() > previous).all()
+        previous = b["x"].to_numpy()
+        assert set(b["color"]) == {rgba(METHOD_COLORS[method])}
+
+
+def test_motivation_bars_are_the_per_city_means(synthetic):
+    frame = episode_table(synthetic, "motivation")
+    fig = draw_motivation(synthetic)
+    axes = fig.axes
+    assert len(axes) == 2
+    # Side by side: one row.
+    assert axes[0].get_position().y0 == pytest.approx(axes[1].get_position().y0)
+    for ax, metric in zip(axes, ("coverage", "mean_rss_dbm")):
+        assert_bar_panel(ax, frame, metric, list(MOTIVATION_METHODS), ["raleigh", "boston"],
+                         with_average=False)
+    assert legend_texts(fig) == ("Motivation: static vs open-loop vs closed-loop",
+                                 ["Static", "Open-loop", "Closed-loop"])
+    assert note(fig) == ("Error bars: std across episodes (3 episodes per city "
+                                   "and method).")
+
+
+def test_cross_city_bars_and_the_best_fixed_deployment(synthetic, tmp_path):
+    frame = episode_table(synthetic, "cross-city")
+    fig = draw_cross_city(synthetic)
+    for ax, metric in zip(fig.axes, ("coverage", "mean_rss_dbm")):
+        assert_bar_panel(ax, frame, metric, list(MAIN_METHODS), ["raleigh", "boston"],
+                         with_average=True)
+    title, labels = legend_texts(fig)
+    assert title == "Cross-city evaluation (policies trained in Raleigh)"
+    assert labels == [METHODS[m].label for m in MAIN_METHODS]
+    assert "average: mean and std across the 2 city means" in note(fig)
+    assert [c for c in fig.axes[0].collections if not _errorbar_owned(fig.axes[0], c)] == []
+
+    artifacts = tmp_path / "artifacts"
+    shutil.copytree(synthetic, artifacts)
+    folder = artifacts / "eval" / "perfect-information"
+    folder.mkdir(parents=True)
+    pd.DataFrame({"city": ["boston", "raleigh", "raleigh", "boston"],
+                  "deployment": ["fixed_flown", "fixed_flown", "oracle", "oracle"],
+                  "name": ["best fixed deployment, flown (blind)"] * 2 + ["oracle"] * 2,
+                  "coverage_mean": [84.2, 88.3, 98.4, 97.6]}
+                 ).to_csv(folder / "summary.csv", index=False)
+    fig = draw_cross_city(artifacts)
+    ax = fig.axes[0]
+    # The bars are unchanged; over each group a dashed line at the deployment's coverage,
+    # in the figure's group order (Raleigh, Boston, their mean), not the file's.
+    assert_bar_panel(ax, frame, "coverage", list(MAIN_METHODS), ["raleigh", "boston"], True)
+    lines = [c for c in ax.collections if not _errorbar_owned(ax, c)]
+    segments = [s for c in lines for s in c.get_segments()]
+    np.testing.assert_allclose(segments, [[[-0.45, 88.3], [0.45, 88.3]],
+                                          [[0.55, 84.2], [1.45, 84.2]],
+                                          [[1.55, 86.25], [2.45, 86.25]]])
+    assert all(dashes is not None for c in lines for _, dashes in c.get_linestyle())
+    [name] = ax.texts
+    assert name.get_text() == "best fixed deployment, flown (blind)"
+    assert name.xy == pytest.approx((-0.45, 88.3))
+    assert ax.get_ylim()[1] >= 88.3 + 12
+    assert all(_errorbar_owned(fig.axes[1], c) for c in fig.axes[1].collections)
+
+
+def _errorbar_owned(ax, collection) -> bool:
+    return any(collection in c.lines[2] for c in ax.containers
+               if isinstance(c, ErrorbarContainer))
+
+
+def test_fairness_bars_are_jains_index_and_the_load_variance(synthetic):
+    frame = episode_table(synthetic, "fairness")
+    fig = draw_fairness(synthetic)
+    assert len(fig.axes) == 2
+    for ax, metric in zip(fig.axes, ("fairness", "load_variance")):
+        assert_bar_panel(ax, frame, metric, list(MAIN_METHODS), ["raleigh", "boston"],
+                         with_average=True)
+    assert legend_texts(fig)[0] == "Load balance over the serving transmitters"
+
+
+# --- curves: horizon, budget, robustness, fidelity ----------------------------------------
+
+def test_horizon_curves_are_the_average_and_two_cities(synthetic):
+    frame = episode_table(synthetic, "horizon")
+    fig = draw_horizon(synthetic)
+    horizons = sorted(frame["horizon"].unique())
+    for ax, metric in zip(fig.axes, ("coverage", "measurements")):
+        assert ax.get_ylabel() == LABELS[metric]
+        assert ax.get_xlabel() == "horizon T [steps]"
+        np.testing.assert_allclose(ax.get_xticks(), horizons)
+        drawn = series(ax)
+        assert [s["label"] for s in drawn] == ["average of 2 cities", "Raleigh", "Boston"]
+        avg = average(frame, ["horizon"], metric)
+        assert_series(drawn[0], np.array(horizons) - 0.07, avg["mean"], avg["std"])
+        assert rgba(drawn[0]["color"]) == rgba("black")
+        for item, city, shift in ((drawn[1], "raleigh", 0.0), (drawn[2], "boston", 0.07)):
+            table = per_city(frame[frame["city"] == city], ["horizon"], metric)
+            assert_series(item, np.array(horizons) + shift, table["mean"], table["std"])
+            assert item["linestyle"] == "--"
+    assert legend_texts(fig) == ("Horizon: SparsePilot with T steps per episode",
+                                 ["average of 2 cities", "Raleigh", "Boston"])
+
+
+def test_budget_points_are_coverage_against_measurements(synthetic, tmp_path):
+    frame = episode_table(synthetic, "budget")
+    # Reports that vary between episodes, so that the x error bars have a length.
+    frame["measurements"] += np.random.default_rng(5).integers(0, 4, len(frame))
+    frame["measurement_share"] = frame["measurements"] / (N_USERS * HORIZON)
+    (tmp_path / "eval" / "budget").mkdir(parents=True)
+    frame.to_parquet(tmp_path / "eval" / "budget" / "episodes.parquet")
+    fig = draw_budget(tmp_path)
+    ax = fig.axes[0]
+    keys = ["cells_per_step", "users_per_cell"]
+    coverage = per_city(frame, keys, "coverage")
+    cost = per_city(frame, keys, "measurements")
+    order = cost["mean"].sort_values(kind="stable").index  # joined in order of cost
+    [item] = series(ax)
+    x, y = cost.loc[order, "mean"].to_numpy(), coverage.loc[order, "mean"].to_numpy()
+    assert_series(item, x, y, coverage.loc[order, "std"])
+    np.testing.assert_allclose(item["xerr_y"], y)
+    np.testing.assert_allclose(item["xlow"], x - cost.loc[order, "std"])
+    np.testing.assert_allclose(item["xhigh"], x + cost.loc[order, "std"])
+    assert rgba(item["color"]) == rgba(METHOD_COLORS["sparsepilot"])
+    [joined] = plain_lines(ax)
+    np.testing.assert_allclose(joined.get_xdata(), x)
+    np.testing.assert_allclose(joined.get_ydata(), y)
+    # Each point is labelled with its budget K_c x K_u, at the point.
+    assert [t.get_text() for t in ax.texts] == [f"{kc}×{ku}" for kc, ku in order]
+    np.testing.assert_allclose([t.xy for t in ax.texts], np.column_stack([x, y]))
+    assert (ax.get_xlabel(), ax.get_ylabel()) == (LABELS["measurements"], LABELS["coverage"])
+    assert ax.get_title() == "Probing budget: SparsePilot in Raleigh"
+    # The top axis: the count in percent of every user's every-step report.
+    [top] = ax.child_axes
+    assert top.get_xlabel() == "share of all user reports [%]"
+    fig.draw_without_rendering()
+    np.testing.assert_allclose(top.get_xlim(),
+                               np.array(ax.get_xlim()) * 100 / (N_USERS * HORIZON))
+
+
+def test_budget_draws_no_share_axis_where_the_share_is_not_a_fixed_multiple(synthetic,
+                                                                            tmp_path):
+    frame = episode_table(synthetic, "budget")
+    frame["measurement_share"] *= np.linspace(1.0, 2.0, len(frame))
+    (tmp_path / "eval" / "budget").mkdir(parents=True)
+    frame.to_parquet(tmp_path / "eval" / "budget" / "episodes.parquet")
+    assert draw_budget(tmp_path).axes[0].child_axes == []
+
+
+#: impairment -> (panel title, x label, axis units per study level)
+IMPAIRMENTS = {"rss_noise_db": ("RSS noise", "RSS noise std [dB]", 1.0),
+               "delay_steps": ("report delay", "report delay [steps]", 1.0),
+               "localisation_error": ("localisation error",
+                                      "users located in a neighbouring cell [%]", 100.0)}
+
+
+def test_robustness_curves_per_impairment_and_level(synthetic):
+    frame = episode_table(synthetic, "robustness")
+    fig = draw_robustness(synthetic)
+    axes = np.array(fig.axes).reshape(2, 3)
+    for column, (impairment, (title, xlabel, scale)) in enumerate(IMPAIRMENTS.items()):
+        assert axes[0, column].get_title() == title
+        assert axes[1, column].get_xlabel() == xlabel
+        rows = frame[frame["impairment"] == impairment]
+        for row, metric in enumerate(("coverage", "mean_rss_dbm")):
+            ax = axes[row, column]
+            table = per_city(rows, ["level"], metric)
+            [item] = series(ax)
+            assert item["label"] == "SparsePilot"
+            levels = table.index.to_numpy(float) * scale
+            assert_series(item, levels, table["mean"], table["std"])
+            np.testing.assert_allclose(ax.get_xticks(), levels)
+            assert ax.get_ylabel() == (LABELS[metric] if column == 0 else "")
+    assert fig.get_suptitle() == ("Robustness of SparsePilot to feedback imperfections, "
+                                  "Raleigh")
+    # Rows share their y axis.
+    assert axes[0, 0].get_shared_y_axes().joined(axes[0, 0], axes[0, 2])
+    assert not axes[0, 0].get_shared_y_axes().joined(axes[0, 0], axes[1, 0])
+
+
+def test_robustness_marks_an_impairment_the_study_lacks(synthetic, tmp_path):
+    frame = episode_table(synthetic, "robustness")
+    (tmp_path / "eval" / "robustness").mkdir(parents=True)
+    frame[frame["impairment"] != "delay_steps"].to_parquet(
+        tmp_path / "eval" / "robustness" / "episodes.parquet")
+    axes = np.array(draw_robustness(tmp_path).axes).reshape(2, 3)
+    for ax in axes[:, 1]:
+        assert series(ax) == [] and [t.get_text() for t in ax.texts] == ["not in the study"]
+    assert all(len(series(ax)) == 1 for ax in axes[:, [0, 2]].flat)
+
+
+def test_fidelity_curves_per_method_against_the_map_fidelity(synthetic):
+    frame = episode_table(synthetic, "fidelity")
+    fig = draw_fidelity(synthetic)
+    samples = load_params().studies.fidelity_samples
+    points = [("paper", n) for n in sorted(samples)] + [("converged", 0)]
+    labels = {100_000: "100k", 1_000_000: "1M", 10_000_000: "10M"}
+    methods = list(MAIN_METHODS)
+    for ax, metric in zip(fig.axes, ("coverage", "mean_rss_dbm")):
+        assert ax.get_ylabel() == LABELS[metric]
+        assert ax.get_xlabel() == "radio-map fidelity [samples per transmitter]"
+        assert ticklabels(ax) == [labels[n] for _, n in points[:-1]] + ["converged"]
+        drawn = series(ax)
+        assert [s["label"] for s in drawn] == [METHODS[m].label for m in methods]
+        table = per_city(frame, ["method", "fidelity", "samples_per_tx"], metric)
+        for k, (method, item) in enumerate(zip(methods, drawn)):
+            expected = table.loc[[(method, f, n) for f, n in points]]
+            shift = (k - (len(methods) - 1) / 2) * 0.05
+            assert_series(item, np.arange(len(points)) + shift, expected["mean"],
+                          expected["std"])
+            assert rgba(item["color"]) == rgba(METHOD_COLORS[method])
+    title, texts = legend_texts(fig)
+    assert title == "Twin fidelity: the methods under paper-mode and converged maps, Raleigh"
+    assert texts == [METHODS[m].label for m in methods]
+
+
+# --- training curves ----------------------------------------------------------------------
+
+def moving_average(y: np.ndarray, window: int = WINDOW) -> np.ndarray:
+    """The mean of the last ``window`` values (of all so far, for the first ones)."""
+    total = np.cumsum(np.asarray(y, float))
+    out = total / np.arange(1, len(total) + 1)
+    out[window:] = (total[window:] - total[:-window]) / window
+    return out
+
+
+def test_training_curves_are_each_seeds_moving_average_and_their_mean(synthetic):
+    fig = draw_training(synthetic)
+    axes = fig.axes
+    assert [ax.get_ylabel() for ax in axes] == ["episode reward [-]", "actor loss [-]",
+                                                "critic loss [-]"]
+    assert all(ax.get_xlabel() == "environment steps" for ax in axes)
+    assert axes[2].get_yscale() == "log" and axes[0].get_yscale() == "linear"
+    for ax, (file, column) in zip(axes, (("episodes", "episode_reward"),
+                                         ("updates", "actor_loss"), ("updates", "critic_loss"))):
+        lines = ax.lines
+        assert len(lines) == 2 * (len(TRAIN_SEEDS) + 1)
+        for m, method in enumerate(("sparsepilot", "sparsepilot-random")):
+            curves = [pd.read_csv(synthetic / "models" / method / f"seed-{seed}" / f"{file}.csv")
+                      for seed in TRAIN_SEEDS]
+            drawn = lines[m * (len(TRAIN_SEEDS) + 1):(m + 1) * (len(TRAIN_SEEDS) + 1)]
+            for line, curve in zip(drawn, curves):
+                np.testing.assert_allclose(line.get_xdata(), curve["step"])
+                np.testing.assert_allclose(line.get_ydata(), moving_average(curve[column]))
+                assert line.get_alpha() == 0.35
+            grid = np.linspace(max(c["step"].iloc[0] for c in curves),
+                               min(c["step"].iloc[-1] for c in curves), 200)
+            mean = np.mean([np.interp(grid, c["step"], moving_average(c[column]))
+                            for c in curves], axis=0)
+            np.testing.assert_allclose(drawn[-1].get_xdata(), grid)
+            np.testing.assert_allclose(drawn[-1].get_ydata(), mean)
+            assert drawn[-1].get_alpha() is None
+            assert {rgba(line.get_color()) for line in drawn} == {rgba(METHOD_COLORS[method])}
+    assert legend_texts(fig) == ("Training: UCB against random probing",
+                                 ["SparsePilot (UCB probing)",
+                                  "SparsePilot w/o UCB (random probing)"])
+    assert "2 seed(s), 1200 episodes each (SparsePilot)" in note(fig)
+
+
+# --- the theory study's figure ------------------------------------------------------------
+
+STRATEGIES = {"ucb": "sparsepilot", "epsilon-greedy": "sparsepilot-epsilon",
+              "random": "sparsepilot-random"}
+
+
+def theory_tables(folder: Path) -> dict[str, pd.DataFrame]:
+    """Lemma 1, Lemma 2 and Theorem 1 tables shaped like the theory study's: three probing
+    strategies, two training seeds, three episodes each, several cells per probe count."""
+    rng = np.random.default_rng(3)
+    lemma1, lemma2, theorem1 = [], [], []
+    errors = ("err_q", "err_q_probed", "err_outage", "err_deficiency")
+    for probing in STRATEGIES:
+        for train_seed in (0, 1):
+            for seed in (1, 2, 3):
+                key = {"probing": probing, "train_seed": train_seed, "seed": seed}
+                for belief in ("estimated", "ideal-probed"):
+                    lemma1 += [{"belief": belief, **key, "n": n, "cell": cell,
+                                **{e: abs(rng.normal(0.5 / n, 0.1)) for e in errors}}
+                               for n in (1, 2, 3, 4) for cell in range(3)]
+                    lemma2 += [{"belief": belief, **key, "t": t,
+                                "cumulative": t * rng.uniform(0.5, 2),
+                                "bound_auer": 10 * np.log(t + 1) + rng.uniform(0, 1),
+                                "bound_log": 3 * np.log(t + 1) + rng.uniform(0, 1),
+                                "oracle_cumulative": 2.0 * t + rng.uniform(0, 1)}
+                               for t in (1, 2, 3, 4, 5)]
+    for belief in ("ideal-probed", "ideal-occupied"):
+        theorem1 += [{"belief": belief, "train_seed": k, "seed": s,
+                      "distance": rng.uniform(0.01, 0.5), "coverage_gap": rng.normal(2, 3)}
+                     for k in (0, 1) for s in (1, 2, 3)]
+    folder.mkdir(parents=True, exist_ok=True)
+    frames = {"lemma1": pd.DataFrame(lemma1), "lemma2": pd.DataFrame(lemma2),
+              "theorem1": pd.DataFrame(theorem1)}
+    for name, frame in frames.items():
+        frame.to_parquet(folder / f"{name}.parquet")
+    return frames
+
+
+def t_band(rows: pd.DataFrame, column: str, by: str) -> pd.DataFrame:
+    """Per ``by``: the mean over episodes of each episode's mean of ``column``, with the
+    ends of its 95 % t interval (the low end clipped at 0)."""
+    out = {}
+    for value, group in rows.groupby(by):
+        per_episode = group.groupby(["train_seed", "seed"])[column].mean().to_numpy()
+        n = len(per_episode)
+        radius = stats.t.ppf(0.975, n - 1) * per_episode.std(ddof=1) / np.sqrt(n)
+        mean = per_episode.mean()
+        out[value] = {"mean": mean, "low": max(mean - radius, 0.0), "high": mean + radius}
+    return pd.DataFrame.from_dict(out, orient="index")
+
+
+def assert_band(item: dict, x, table: pd.DataFrame) -> None:
+    np.testing.assert_allclose(item["x"], x)
+    np.testing.assert_allclose(item["y"], table["mean"])
+    np.testing.assert_allclose(item["ylow"], table["low"])
+    np.testing.assert_allclose(item["yhigh"], table["high"])
+
+
+def test_theory_panels_are_the_studys_tables(tmp_path):
+    frames = theory_tables(tmp_path / "theory")
+    delta, cells = 0.05, 4
+    fig = draw_theory(tmp_path, source=tmp_path / "theory", delta=delta, cells=cells)
+    (a, b), (c, d) = np.array(fig.axes[:4]).reshape(2, 2)
+    assert [ax.get_title(loc="left") for ax in (a, b, c, d)] == [
+        "(a) Lemma 1: running score q_m", "(b) Lemma 1 on the belief channels",
+        "(c) Lemma 2: probing regret vs the top-K_c oracle",
+        "(d) Theorem 1: same policy, ideal vs estimated belief"]
+    lemma1 = frames["lemma1"][frames["lemma1"]["belief"] == "estimated"]
+    n = np.arange(1, 5)
+    for ax, columns in ((a, ("err_q", "err_q_probed")), (b, ("err_outage", "err_deficiency"))):
+        drawn = iter(series(ax))
+        for k, (probing, method) in enumerate(STRATEGIES.items()):
+            rows = lemma1[lemma1["probing"] == probing]
+            for column, style in zip(columns, ("-", ":")):
+                item = next(drawn)
+                assert_band(item, n + (k - 1) * 0.08, t_band(rows, column, "n"))
+                assert rgba(item["color"]) == rgba(METHOD_COLORS[method])
+                assert item["linestyle"] == style
+        assert next(drawn, None) is None
+        union, single = plain_lines(ax)
+        np.testing.assert_allclose(union.get_xdata(), n)
+        np.testing.assert_allclose(union.get_ydata(), np.sqrt(np.log(2 * cells / delta) / (2 * n)))
+        np.testing.assert_allclose(single.get_ydata(), np.sqrt(np.log(2 / delta) / (2 * n)))
+        assert (ax.get_xlabel(), ax.get_ylabel()) == ("probe count n_m of the cell [-]",
+                                                      "absolute error [0-1]")
+    lemma2 = frames["lemma2"][frames["lemma2"]["belief"] == "estimated"]
+    t = np.arange(1, 6)
+    drawn = series(c)
+    assert len(drawn) == len(STRATEGIES)
+    for k, (item, (probing, method)) in enumerate(zip(drawn, STRATEGIES.items())):
+        assert_band(item, t + (k - 1) * 0.06,
+                    t_band(lemma2[lemma2["probing"] == probing], "cumulative", "t"))
+        assert rgba(item["color"]) == rgba(METHOD_COLORS[method])
+    ucb = lemma2[lemma2["probing"] == "ucb"]
+    bounds = plain_lines(c)
+    assert [line.get_linestyle() for line in bounds] == [":", "-.", "-"]
+    for line, column in zip(bounds, ("bound_auer", "bound_log", "oracle_cumulative")):
+        np.testing.assert_allclose(line.get_xdata(), t)
+        np.testing.assert_allclose(line.get_ydata(), ucb.groupby("t")[column].mean())
+    assert c.get_ylabel() == "cumulative regret R_t [badness]"
+    theorem1 = frames["theorem1"]
+    scatters = [p for p in d.collections if isinstance(p, PathCollection)]
+    assert len(scatters) == 2
+    legend = [text.get_text() for text in d.get_legend().get_texts()]
+    for scatter, text, (belief, color, label) in zip(scatters, legend, (
+            ("ideal-probed", "#D55E00", "ideal B at the probed cells"),
+            ("ideal-occupied", "#CC79A7", "ideal B at every occupied cell"))):
+        rows = theorem1[theorem1["belief"] == belief]
+        np.testing.assert_allclose(scatter.get_offsets(), rows[["distance", "coverage_gap"]])
+        assert rgba(scatter.get_facecolor()[0])[:3] == rgba(color)[:3]
+        assert text.startswith(f"{label}:\nmean {rows['coverage_gap'].mean():+.1f} pp [")
+    assert d.get_ylabel() == "coverage gap, ideal − estimated [pp]"
+    _, texts = legend_texts(fig)
+    assert texts[:3] == ["UCB probing", "ε-greedy probing", "random probing"]
+    assert texts[3] == f"Lemma 1 bound (union over cells, δ = {delta:g})"
+
+
+# --- the belief-value figure ----------------------------------------------------------------
+
+def test_belief_value_rows_are_the_differences_and_their_intervals(tmp_path):
+    # Two seeds: an interval on one degree of freedom may end past what a difference of
+    # coverage shares can reach (the default configuration's low ends).
+    rows = [{"config": config, "contrast": "x", "method": "sparsepilot", "reference": ref,
+             "mean_pp": mean + shift, "low_pp": lows[k], "high_pp": mean + shift + 3,
+             "seeds": 2, "episodes": 20, "verdict": "within noise"}
+            for config, mean, lows in (("default", -2.0, (-228.0, -150.4)),
+                                       ("one-hotspot", 4.0, (1.0, 1.5)),
+                                       ("paper-1m", 1.0, (-3.0, -2.5)))
+            for k, (shift, ref) in enumerate(((0.0, "sparsepilot-noinfo"),
+                                              (0.5, "sparsepilot-blind")))]
+    values = pd.DataFrame(rows)
+    source = tmp_path / "eval" / "belief-value-summary"
+    source.mkdir(parents=True)
+    values.to_csv(source / "values.csv", index=False)
+    fig = draw_belief_value(tmp_path)
+    ax = fig.axes[0]
+    limit = 1.1 * 7.5  # the widest interval end a coverage difference can reach: +7.5 pp
+    assert ax.get_xlim() == pytest.approx((-limit, limit))
+    assert ticklabels(ax, "y") == ["default", "one hotspot", "1M-sample maps"]
+    assert ax.get_xlabel() == "SparsePilot's coverage minus the twin's [pp]"
+    drawn = series(ax)
+    assert [s["label"] for s in drawn] == ["against the policy trained without reports",
+                                           "against its own policy given no reports"]
+    for item, (reference, offset, color) in zip(drawn, (
+            ("sparsepilot-noinfo", -0.15, "sparsepilot"),
+            ("sparsepilot-blind", 0.15, "sparsepilot-blind"))):
+        part = values[values["reference"] == reference]
+        np.testing.assert_allclose(item["x"], part["mean_pp"])
+        np.testing.assert_allclose(item["y"], np.arange(3) + offset)
+        np.testing.assert_allclose(item["xerr_y"], np.arange(3) + offset)
+        np.testing.assert_allclose(item["xlow"], part["low_pp"].clip(-limit, limit))
+        np.testing.assert_allclose(item["xhigh"], part["high_pp"])
+        assert rgba(item["color"]) == rgba(METHOD_COLORS[color])
+    # An end past the axis ends in an arrow at the left edge, in its row, its value printed.
+    [zero] = [line for line in plain_lines(ax) if line.get_marker() in ("None", None, "")]
+    np.testing.assert_allclose(zero.get_xdata(), [0.0, 0.0])
+    arrows = [line for line in plain_lines(ax) if line is not zero]
+    assert [line.get_marker() for line in arrows] == ["<", "<"]
+    np.testing.assert_allclose([(line.get_xdata()[0], line.get_ydata()[0]) for line in arrows],
+                               [(-limit, -0.15), (-limit, 0.15)])
+    assert [rgba(line.get_color()) for line in arrows] == [
+        rgba(METHOD_COLORS["sparsepilot"]), rgba(METHOD_COLORS["sparsepilot-blind"])]
+    assert [t.get_text() for t in ax.texts] == ["-228", "-150"]
+    np.testing.assert_allclose([t.xy for t in ax.texts], [(-limit, -0.15), (-limit, 0.15)])
+    assert "(2 seeds x 20 episodes per configuration)" in note(fig)
+
+
+# --- the RSS maps, from real episode logs -------------------------------------------------
+
+def test_rss_maps_show_the_logged_deployments_on_the_maps_the_users_heard(logged, small):
+    fig = draw_rss_maps(logged, params=small, seed=6)
+    logs = {m: read_log(logged / "logs" / "cross-city" / f"town__{m}__default.mcap")
+            for m in ("static", "greedy")}
+    threshold = float(logs["static"].run["threshold_dbm"])
+    records = {m: {int(r.seed): r for r, _ in log.episodes}[6] for m, log in logs.items()}
+    first = records["static"]
+    panels = [("initial deployment", first.initial_uavs, first.initial_best_rss_dbm,
+               first.initial_coverage)]
+    panels += [(f"{METHODS[m].label} after T = {r.steps[-1].t}", r.steps[-1].uavs,
+                r.steps[-1].best_rss_dbm, r.steps[-1].coverage) for m, r in records.items()]
+    *maps, colorbar = fig.axes
+    assert len(maps) == len(panels) == 3
+    h = small.scene.region_half_size_m
+    for ax, (title, uavs, rss, coverage) in zip(maps, panels):
+        assert ax.get_title() == f"{title}\ncoverage {100 * coverage:.1f} %"
+        [image] = ax.images
+        assert image.get_extent() == pytest.approx((-h, h, -h, h))
+        assert image.get_clim() == (-140.0, -40.0)
+        covered, uncovered, drones = [c for c in ax.collections
+                                      if isinstance(c, PathCollection)]
+        assert len([c for c in ax.collections if isinstance(c, PolyCollection)]) == 1
+        np.testing.assert_allclose(covered.get_offsets(), first.users[rss >= threshold])
+        np.testing.assert_allclose(uncovered.get_offsets(), first.users[rss < threshold])
+        np.testing.assert_allclose(drones.get_offsets(), uavs[:, :2])
+        # The map is the one the users' RSS was read from: at each user's cell it holds
+        # that user's best RSS; where no ray arrives (grey) the user had the floor.
+        data = np.ma.filled(image.get_array().astype(float), np.nan)
+        side = data.shape[0]
+        cell = np.floor((first.users + h) / (2 * h / side)).astype(int)
+        at_users = data[cell[:, 1], cell[:, 0]]
+        reached = np.isfinite(at_users)
+        assert reached.sum() >= 10 and (~reached).any()
+        np.testing.assert_allclose(at_users[reached], rss[reached], atol=1e-4)
+        np.testing.assert_allclose(rss[~reached], -140.0)
+    [line] = colorbar.lines
+    np.testing.assert_allclose(line.get_ydata(), [threshold, threshold])
+    assert colorbar.get_ylabel() == "best RSS [dBm]"
+    assert "seed 6" in note(fig)
+    # The default episode is the first seed every log holds.
+    assert note(draw_rss_maps(logged, params=small)).startswith(
+        "One episode (seed 5)")
+
+
+# --- the probing table --------------------------------------------------------------------
+
+_CELL = re.compile(r"^(-?[\d.]+) ± (-?[\d.]+)(?: \[(-?[\d.]+), (-?[\d.]+)\])?$")
+
+
+def _close(text: str, value: float) -> bool:
+    """``text`` is ``value`` rounded to the digits it shows."""
+    decimals = len(text.split(".")[1]) if "." in text else 0
+    return abs(float(text) - value) <= 0.5 * 10 ** -decimals + 1e-9
+
+
+def markdown_tables(text: str) -> list[list[list[str]]]:
+    """Every Markdown table of ``text``, as rows of cells (the header first)."""
+    tables, current = [], []
+    for line in text.splitlines() + [""]:
+        if line.startswith("|"):
+            if not set(line) <= set("|- "):
+                current.append([c.strip() for c in line.strip("|").split(" | ")])
+        elif current:
+            tables.append(current)
+            current = []
+    return tables
+
+
+def test_probing_table_cells_are_the_episodes_cross_city_averages(synthetic, tmp_path):
+    from sparsepilot.evaluation.stage import study_tables
+    from sparsepilot.evaluation.studies import studies_from_params
+
+    study = studies_from_params(load_params())["probing"]
+    frame = episode_table(synthetic, "probing")
+    frame = frame[frame["method"].isin(study.methods)].assign(
+        distinct_cells=lambda f: f["measurements"] / 3 + np.arange(len(f)) % 5)
+    tables = study_tables(study, frame)
+    artifacts = tmp_path / "artifacts"
+    (artifacts / "eval" / "probing").mkdir(parents=True)
+    (artifacts / "eval" / "probing" / "tables.md").write_text(tables.markdown)
+    (artifacts / "eval" / "probing" / "tables.tex").write_text(tables.latex)
+    md, tex = make_probing_table(artifacts, tmp_path / "out")
+    assert md.read_text() == tables.markdown and tex.read_text() == tables.latex
+
+    main, *per_city_tables = markdown_tables(md.read_text())
+    metrics = {"coverage [%]": "coverage", "mean RSS [dBm]": "mean_rss_dbm",
+               "measurements": "measurements", "distinct cells": "distinct_cells"}
+    header, *rows = main
+    assert header[0] == "method" and len(header) == 1 + len(metrics)
+    assert [r[0] for r in rows] == [METHODS[m].label for m in dict.fromkeys(frame["method"])]
+    for row in rows:
+        method = next(m for m in study.methods if METHODS[m].label == row[0])
+        part = frame[frame["method"] == method]
+        for name, cell in zip(header[1:], row[1:]):
+            metric = next(v for k, v in metrics.items() if name.startswith(k))
+            mean, std, low, high = _CELL.match(cell).groups()
+            expected = average(part, ["method"], metric).loc[method]
+            assert _close(mean, expected["mean"]) and _close(std, expected["std"]), (name, cell)
+            # The interval across the training seeds' cross-city averages.
+            seeds = part.groupby(["train_seed", "city"])[metric].mean().groupby(
+                "train_seed").mean().to_numpy()
+            if len(seeds) > 1 and np.ptp(seeds) > 0:
+                radius = (stats.t.ppf(0.975, len(seeds) - 1) * seeds.std(ddof=1)
+                          / np.sqrt(len(seeds)))
+                assert _close(low, seeds.mean() - radius) and _close(high, seeds.mean() + radius)
+    # Per city: the coverage across episodes in each city, and the average.
+    coverage = next(t for t in per_city_tables if "raleigh" in t[0])
+    assert coverage[0] == ["method", "raleigh", "boston", "average"]
+    for row in coverage[1:]:
+        method = next(m for m in study.methods if METHODS[m].label == row[0])
+        part = frame[frame["method"] == method]
+        for city, cell in zip(("raleigh", "boston"), row[1:3]):
+            rows_ = part[part["city"] == city]
+            mean, std, *_ = _CELL.match(cell).groups()
+            seed_means = rows_.groupby("train_seed")["coverage"].mean()
+            seed_stds = rows_.groupby("train_seed")["coverage"].std(ddof=1)
+            assert _close(mean, seed_means.mean()) and _close(std, seed_stds.mean())
+    # The LaTeX copy holds the same cells.
+    body = tex.read_text().split("\\midrule\n")[1].split("\\bottomrule")[0]
+    latex_rows = [[c.strip().replace("$\\pm$", "±") for c in line.rstrip(" \\").split(" & ")]
+                  for line in body.splitlines()]
+    assert latex_rows == rows
+
+
+# --- every figure is read back ------------------------------------------------------------
+
+READ_BACK = {
+    "rss_maps": test_rss_maps_show_the_logged_deployments_on_the_maps_the_users_heard,
+    "motivation": test_motivation_bars_are_the_per_city_means,
+    "training": test_training_curves_are_each_seeds_moving_average_and_their_mean,
+    "cross_city": test_cross_city_bars_and_the_best_fixed_deployment,
+    "horizon": test_horizon_curves_are_the_average_and_two_cities,
+    "budget": test_budget_points_are_coverage_against_measurements,
+    "robustness": test_robustness_curves_per_impairment_and_level,
+    "fairness": test_fairness_bars_are_jains_index_and_the_load_variance,
+    "fidelity": test_fidelity_curves_per_method_against_the_map_fidelity,
+    "theory": test_theory_panels_are_the_studys_tables,
+    "belief_value": test_belief_value_rows_are_the_differences_and_their_intervals,
+    "probing_table": test_probing_table_cells_are_the_episodes_cross_city_averages,
+}
+
+
+def test_every_figure_is_read_back():
+    assert list(READ_BACK) == list(FIGURES)

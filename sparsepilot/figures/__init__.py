@@ -5,6 +5,10 @@ it reads ``artifacts/`` (eval episodes, training curves, episode logs, the radio
 never trains or evaluates, writes ``<out_dir>/<name>.pdf`` and ``.png`` and returns their
 paths; a missing input raises :class:`~sparsepilot.errors.ArtifactError` naming the command
 that makes it. :data:`FIGURES` lists them in the paper's order.
+
+Each plotted figure is drawn by its module's ``draw_<name>(artifacts, ...) -> Figure`` (the
+same inputs, no file written), which ``make_<name>`` saves: what a figure shows can be read
+back from its artists. The probing table is the eval stage's own Markdown and LaTeX, copied.
 """
 
 from __future__ import annotations

@@ -10,11 +10,13 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
 from ..artifacts import ArtifactLayout, eval_command, run_first
 from .style import add_note, method_color, new_figure, savefig, styled
 
-__all__ = ["make_belief_value", "axis_limit_pp"]
+__all__ = ["make_belief_value", "draw_belief_value", "axis_limit_pp"]
 
 #: configurations whose name does not read as a label
 _CONFIG_LABELS = {"paper-1m": "1M-sample maps"}
@@ -27,15 +29,13 @@ _REFERENCES = {"sparsepilot-noinfo": ("against the policy trained without report
 
 
 @styled
-def make_belief_value(artifacts: Path, out_dir: Path) -> list[Path]:
-    """One row per configuration: SparsePilot's coverage minus each no-information
-    twin's [pp], paired by episode and training seed, with its 95 % crossed interval.
-
-    Returns
-    -------
-    list of Path
-        ``<out_dir>/belief_value.pdf`` and ``.png``.
-    """
+def draw_belief_value(artifacts: Path) -> Figure:
+    """One row per configuration: SparsePilot's coverage minus each no-information twin's
+    [pp] (``mean_pp``, one marker per reference of :data:`_REFERENCES`), paired by episode
+    and training seed, with its 95 % crossed interval (``low_pp``, ``high_pp``), from
+    ``eval/belief-value-summary/values.csv`` (``sparsepilot eval --study
+    belief-value-summary``). The axis spans :func:`axis_limit_pp` either side of zero; an
+    interval end past it ends in an arrow at the edge, its value printed."""
     path = ArtifactLayout(artifacts).eval("belief-value-summary") / "values.csv"
     if not path.is_file():
         raise run_first(f"no belief-value table at {path}", eval_command("belief-value-summary"))
@@ -69,7 +69,19 @@ def make_belief_value(artifacts: Path, out_dir: Path) -> list[Path]:
                   f"{int(per['episodes'])} episodes per configuration); bars: 95 % intervals "
                   f"of the crossed seeds x episodes design (an arrow: past the axis, its end "
                   f"printed). Right of zero, the belief pays.")
-    return savefig(fig, out_dir, "belief_value")
+    return fig
+
+
+@styled
+def make_belief_value(artifacts: Path, out_dir: Path) -> list[Path]:
+    """Write :func:`draw_belief_value`'s figure.
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/belief_value.pdf`` and ``.png``.
+    """
+    return savefig(draw_belief_value(artifacts), out_dir, "belief_value")
 
 
 def axis_limit_pp(values: pd.DataFrame) -> float:
@@ -82,7 +94,7 @@ def axis_limit_pp(values: pd.DataFrame) -> float:
     return max(5.0, 1.1 * float(reachable.max(initial=0.0)))
 
 
-def _mark_clipped(ax, edge: float, y: float, end: float, colour: str) -> None:
+def _mark_clipped(ax: Axes, edge: float, y: float, end: float, colour: str) -> None:
     ax.annotate(f"{end:+.0f}", xy=(edge, y), xytext=(-4 if edge > 0 else 4, 4),
                 textcoords="offset points", ha="right" if edge > 0 else "left",
                 fontsize=7, color=colour)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from .style import (
     add_note,
@@ -21,21 +22,18 @@ from .style import (
     styled,
 )
 
-__all__ = ["make_budget"]
+__all__ = ["make_budget", "draw_budget"]
 
 _KEYS = ["cells_per_step", "users_per_cell"]
 
 
 @styled
-def make_budget(artifacts: Path, out_dir: Path) -> list[Path]:
-    """Coverage against measurements per episode, one point per budget K_c x K_u (study
-    ``budget``), std error bars on both axes.
-
-    Returns
-    -------
-    list of Path
-        ``<out_dir>/budget.pdf`` and ``.png``.
-    """
+def draw_budget(artifacts: Path) -> Figure:
+    """Coverage [%] against measurements per episode, one point per budget K_c x K_u
+    (labelled ``K_c×K_u``, joined in order of cost), from ``eval/budget/episodes.parquet``
+    (study ``budget``, its one method): mean with std error bars on both axes (across
+    episodes in one city, across the city means in several); a top axis in percent of all
+    user reports where the table's ``measurement_share`` is a fixed multiple of the count."""
     frame, method = single_method(read_episodes(artifacts, "budget",
                                                 [*_KEYS, "coverage", "measurements"]))
     coverage, spread = spread_summary(frame, _KEYS, "coverage")
@@ -59,7 +57,19 @@ def make_budget(artifacts: Path, out_dir: Path) -> list[Path]:
     ax.set_title(f"Probing budget: {method_label(method)} in {cities}")
     add_note(fig, f"Labels: K_c cells × K_u users probed per step. Error bars: {spread} on "
                   f"both axes ({episodes_note(frame, ['city', *_KEYS], 'budget')}).")
-    return savefig(fig, out_dir, "budget")
+    return fig
+
+
+@styled
+def make_budget(artifacts: Path, out_dir: Path) -> list[Path]:
+    """Write :func:`draw_budget`'s figure.
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/budget.pdf`` and ``.png``.
+    """
+    return savefig(draw_budget(artifacts), out_dir, "budget")
 
 
 def _share_axis(ax, frame) -> None:

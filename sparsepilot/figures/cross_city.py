@@ -5,11 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import pandas as pd
+from matplotlib.figure import Figure
 
 from ..artifacts import ArtifactLayout
 from .style import city_bar_panels, read_episodes, savefig, styled
 
-__all__ = ["make_cross_city"]
+__all__ = ["make_cross_city", "draw_cross_city"]
 
 #: The perfect-information stage's deployment drawn over the bars (its summary.csv names
 #: it): the baseline the paper lacks, what five UAVs spread well buy knowing nothing.
@@ -32,17 +33,13 @@ def _baseline(artifacts: Path, cities: list[str]) -> tuple[str, list[float]] | N
 
 
 @styled
-def make_cross_city(artifacts: Path, out_dir: Path) -> list[Path]:
-    """Coverage and mean RSS per city and the cross-city average (study ``cross-city``),
-    with the best fixed deployment flown within the limits marked on the coverage panel
-    where the perfect-information study (``sparsepilot eval --study perfect-information``)
-    has run.
-
-    Returns
-    -------
-    list of Path
-        ``<out_dir>/cross_city.pdf`` and ``.png``.
-    """
+def draw_cross_city(artifacts: Path) -> Figure:
+    """Coverage [%] (top) and mean RSS [dBm] (bottom) per city and method, and their
+    cross-city average (mean over the episodes, std error bars; the average's std is across
+    the city means), from ``eval/cross-city/episodes.parquet`` (study ``cross-city``). Where
+    the perfect-information study (``sparsepilot eval --study perfect-information``) has run
+    in every city, its best fixed deployment flown within the limits (its ``summary.csv``'s
+    ``coverage_mean``) is a dashed line over each group of the coverage panel."""
     frame = read_episodes(artifacts, "cross-city", ["coverage", "mean_rss_dbm"])
     fig = city_bar_panels(frame, ["coverage", "mean_rss_dbm"],
                           "Cross-city evaluation (policies trained in Raleigh)", average=True)
@@ -57,4 +54,16 @@ def make_cross_city(artifacts: Path, out_dir: Path) -> list[Path]:
         ax.annotate(label, (-0.45, baseline[0]), xytext=(0, 3),
                     textcoords="offset points", fontsize="small", va="bottom")
         ax.set_ylim(top=max(ax.get_ylim()[1], max(baseline) + 12))
-    return savefig(fig, out_dir, "cross_city")
+    return fig
+
+
+@styled
+def make_cross_city(artifacts: Path, out_dir: Path) -> list[Path]:
+    """Write :func:`draw_cross_city`'s figure.
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/cross_city.pdf`` and ``.png``.
+    """
+    return savefig(draw_cross_city(artifacts), out_dir, "cross_city")

@@ -1,24 +1,35 @@
-"""Fairness: Jain's index and load variance of the final deployments, per city (the paper's Sec. V-F)."""
+"""Fairness: Jain's index and load variance of the final deployments, per city (the paper's
+Sec. V-F)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from matplotlib.figure import Figure
+
 from .style import city_bar_panels, read_episodes, savefig, styled
 
-__all__ = ["make_fairness"]
+__all__ = ["make_fairness", "draw_fairness"]
+
+
+@styled
+def draw_fairness(artifacts: Path) -> Figure:
+    """Jain's index [0-1] (top) and the load variance [users²] (bottom) of the final
+    deployment per city and method, and their cross-city average (mean over the episodes,
+    std error bars; the average's std is across the city means); from
+    ``eval/fairness/episodes.parquet`` (study ``fairness``)."""
+    frame = read_episodes(artifacts, "fairness", ["fairness", "load_variance"])
+    return city_bar_panels(frame, ["fairness", "load_variance"],
+                           "Load balance over the serving transmitters", average=True)
 
 
 @styled
 def make_fairness(artifacts: Path, out_dir: Path) -> list[Path]:
-    """Jain's index and load variance per city and method (study ``fairness``).
+    """Write :func:`draw_fairness`'s figure.
 
     Returns
     -------
     list of Path
         ``<out_dir>/fairness.pdf`` and ``.png``.
     """
-    frame = read_episodes(artifacts, "fairness", ["fairness", "load_variance"])
-    fig = city_bar_panels(frame, ["fairness", "load_variance"],
-                          "Load balance over the serving transmitters", average=True)
-    return savefig(fig, out_dir, "fairness")
+    return savefig(draw_fairness(artifacts), out_dir, "fairness")

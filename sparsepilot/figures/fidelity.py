@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from matplotlib.figure import Figure
+
 from .style import (
     add_note,
     city_label,
@@ -20,7 +22,7 @@ from .style import (
     styled,
 )
 
-__all__ = ["make_fidelity", "fidelity_label"]
+__all__ = ["make_fidelity", "draw_fidelity", "fidelity_label"]
 
 
 def fidelity_label(fidelity: str, samples_per_tx: int) -> str:
@@ -34,15 +36,11 @@ def fidelity_label(fidelity: str, samples_per_tx: int) -> str:
 
 
 @styled
-def make_fidelity(artifacts: Path, out_dir: Path) -> list[Path]:
-    """Coverage and mean RSS per method against the radio-map fidelity (study
-    ``fidelity``): paper mode at each sample count, then converged.
-
-    Returns
-    -------
-    list of Path
-        ``<out_dir>/fidelity.pdf`` and ``.png``.
-    """
+def draw_fidelity(artifacts: Path) -> Figure:
+    """Coverage [%] (left) and mean RSS [dBm] (right) per method against the radio-map
+    fidelity, from ``eval/fidelity/episodes.parquet`` (study ``fidelity``): paper mode at
+    each sample count (ascending), then converged, one tick each (:func:`fidelity_label`);
+    mean and std error bars, the methods dodged apart along x."""
     frame = read_episodes(artifacts, "fidelity",
                           ["fidelity", "samples_per_tx", "coverage", "mean_rss_dbm"])
     # Paper mode by increasing samples, converged last: the x axis runs towards exactness.
@@ -70,5 +68,17 @@ def make_fidelity(artifacts: Path, out_dir: Path) -> list[Path]:
                                 f"maps, {cities}", lines=True)
     add_note(fig, f"Error bars: {spread} "
                   f"({episodes_note(frame, ['city', 'method', 'x'], 'method and fidelity')}).")
-    return savefig(fig, out_dir, "fidelity")
+    return fig
+
+
+@styled
+def make_fidelity(artifacts: Path, out_dir: Path) -> list[Path]:
+    """Write :func:`draw_fidelity`'s figure.
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/fidelity.pdf`` and ``.png``.
+    """
+    return savefig(draw_fidelity(artifacts), out_dir, "fidelity")
 

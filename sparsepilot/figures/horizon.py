@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from matplotlib.figure import Figure
 
 from .style import (
     add_note,
@@ -21,22 +25,18 @@ from .style import (
     title_legend,
 )
 
-__all__ = ["make_horizon"]
+__all__ = ["make_horizon", "draw_horizon"]
 
 #: The cities the paper draws besides the average.
 SHOWN_CITIES = ("raleigh", "boston")
 
 
 @styled
-def make_horizon(artifacts: Path, out_dir: Path) -> list[Path]:
-    """Coverage and measurements per episode against T (study ``horizon``): the cross-city
-    average (std across cities) and Raleigh and Boston (std across episodes).
-
-    Returns
-    -------
-    list of Path
-        ``<out_dir>/horizon.pdf`` and ``.png``.
-    """
+def draw_horizon(artifacts: Path) -> Figure:
+    """Coverage [%] (left) and measurements per episode (right) against the horizon T, from
+    ``eval/horizon/episodes.parquet`` (study ``horizon``, its one method): the cross-city
+    average (std across the city means) and Raleigh and Boston (or the study's first two
+    cities; mean and std across episodes), the series dodged apart along T."""
     frame, method = single_method(read_episodes(artifacts, "horizon",
                                                 ["horizon", "coverage", "measurements"]))
     cities = list(dict.fromkeys(frame["city"]))
@@ -44,8 +44,9 @@ def make_horizon(artifacts: Path, out_dir: Path) -> list[Path]:
     shown = [c for c in SHOWN_CITIES if c in cities] or cities[:2]
     fig, axes = new_figure(1, 2, (7.4, 3.3))
     for ax, metric in zip(axes.flat, ("coverage", "measurements")):
-        series = [(city_label(c), mean_std(frame[frame["city"] == c], ["horizon"], metric),
-                   {"color": city_color(c), "linestyle": "--"}) for c in shown]
+        series: list[tuple[str, pd.DataFrame, dict[str, Any]]] = [
+            (city_label(c), mean_std(frame[frame["city"] == c], ["horizon"], metric),
+             {"color": city_color(c), "linestyle": "--"}) for c in shown]
         if len(cities) > 1:
             series.insert(0, (f"average of {len(cities)} cities",
                               cross_city_mean_std(frame, ["horizon"], metric),
@@ -59,4 +60,16 @@ def make_horizon(artifacts: Path, out_dir: Path) -> list[Path]:
     add_note(fig, f"Error bars: std across episodes for one city "
                   f"({episodes_note(frame, ['city', 'horizon'], 'city and T')}); "
                   f"for the average, std across the city means.")
-    return savefig(fig, out_dir, "horizon")
+    return fig
+
+
+@styled
+def make_horizon(artifacts: Path, out_dir: Path) -> list[Path]:
+    """Write :func:`draw_horizon`'s figure.
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/horizon.pdf`` and ``.png``.
+    """
+    return savefig(draw_horizon(artifacts), out_dir, "horizon")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from matplotlib.figure import Figure
+
 from .style import (
     add_note,
     city_label,
@@ -19,7 +21,7 @@ from .style import (
     styled,
 )
 
-__all__ = ["make_robustness"]
+__all__ = ["make_robustness", "draw_robustness"]
 
 #: impairment -> (panel title, x label, scale from the study's level to the axis)
 IMPAIRMENTS = {
@@ -31,15 +33,12 @@ IMPAIRMENTS = {
 
 
 @styled
-def make_robustness(artifacts: Path, out_dir: Path) -> list[Path]:
-    """Coverage (top row) and mean RSS (bottom row) against each impairment's level
-    (study ``robustness``); rows share their y axis so the impairments compare.
-
-    Returns
-    -------
-    list of Path
-        ``<out_dir>/robustness.pdf`` and ``.png``.
-    """
+def draw_robustness(artifacts: Path) -> Figure:
+    """Coverage [%] (top row) and mean RSS [dBm] (bottom row) against each impairment's
+    level, one column per impairment of :data:`IMPAIRMENTS` (the level scaled to the axis's
+    unit: the localisation error in percent), from ``eval/robustness/episodes.parquet``
+    (study ``robustness``, its one method): mean and std error bars; rows share their y axis
+    so the impairments compare, and an impairment the study lacks is marked so."""
     frame, method = single_method(read_episodes(
         artifacts, "robustness", ["impairment", "level", "coverage", "mean_rss_dbm"]))
     fig, axes = new_figure(2, 3, (9.0, 5.0), sharey="row")
@@ -65,4 +64,16 @@ def make_robustness(artifacts: Path, out_dir: Path) -> list[Path]:
     fig.suptitle(f"Robustness of {method_label(method)} to feedback imperfections, {cities}")
     add_note(fig, f"Error bars: {spread} "
                   f"({episodes_note(frame, ['city', 'impairment', 'level'], 'level')}).")
-    return savefig(fig, out_dir, "robustness")
+    return fig
+
+
+@styled
+def make_robustness(artifacts: Path, out_dir: Path) -> list[Path]:
+    """Write :func:`draw_robustness`'s figure.
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/robustness.pdf`` and ``.png``.
+    """
+    return savefig(draw_robustness(artifacts), out_dir, "robustness")

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.collections import PolyCollection
+from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ..artifacts import ArtifactLayout
@@ -24,7 +25,7 @@ from ..propagation.geometry import geometry_from_scene
 from ..scene.export import read_scene
 from .style import add_note, city_label, method_label, new_figure, savefig, styled, title_legend
 
-__all__ = ["make_rss_maps", "Deployment", "SHOWN_METHODS", "PREFERRED_CITY"]
+__all__ = ["make_rss_maps", "draw_rss_maps", "Deployment", "SHOWN_METHODS", "PREFERRED_CITY"]
 
 #: The methods whose final deployment is drawn, where their log exists.
 SHOWN_METHODS = ("static", "greedy", "sparsepilot")
@@ -73,6 +74,7 @@ def _deployments(logs: dict[str, Path], seed: int | None) -> tuple[int, float, n
         raise ArtifactError(f"no episode of seed {seed} in every log of "
                             f"{', '.join(str(p) for p in logs.values())}; seeds in all: "
                             f"{common or 'none'}.")
+    assert threshold is not None  # require_logs found a log; each records its threshold
     first = records[next(iter(records))][seed]
     panels = [Deployment("initial deployment", first.initial_uavs,
                          first.initial_best_rss_dbm, first.initial_coverage)]
@@ -93,11 +95,15 @@ def _best_rss(provider, bs_maps, uavs: np.ndarray) -> np.ndarray:
 
 
 @styled
-def make_rss_maps(artifacts: Path, out_dir: Path, params: Params | None = None,
-                  seed: int | None = None) -> list[Path]:
-    """Dense best-RSS maps of one city (Raleigh, else the first with a cross-city log)
+def draw_rss_maps(artifacts: Path, params: Params | None = None,
+                  seed: int | None = None) -> Figure:
+    """Dense best-RSS maps [dBm] of one city (Raleigh, else the first with a cross-city log)
     under the initial deployment and the final deployments of Static, Greedy and
-    SparsePilot, for one episode.
+    SparsePilot (:data:`SHOWN_METHODS`, those with a log), for one episode: the episode
+    logs of ``logs/cross-city/`` give the UAVs, the users, each user's best RSS (covered
+    users as dots, the others as crosses) and the coverage in each panel's title; the maps
+    are the radio-map cache's (``radiomaps/<city>/``), the best over the UAVs' and the
+    base stations' maps, grey where no ray arrives.
 
     Parameters
     ----------
@@ -105,11 +111,6 @@ def make_rss_maps(artifacts: Path, out_dir: Path, params: Params | None = None,
         The radio parameters the logs were made with (default: ``load_params()``).
     seed
         The episode (default: the first seed every log holds).
-
-    Returns
-    -------
-    list of Path
-        ``<out_dir>/rss_maps.pdf`` and ``.png``.
     """
     layout = ArtifactLayout(artifacts)
     params = params or load_params()
@@ -165,4 +166,17 @@ def make_rss_maps(artifacts: Path, out_dir: Path, params: Params | None = None,
     add_note(fig, f"One episode (seed {seed}) of the cross-city logs; the same users and start "
                   f"for every method. Grey: no ray reaches the cell. White line on the colour "
                   f"bar: the coverage threshold.")
-    return savefig(fig, out_dir, "rss_maps")
+    return fig
+
+
+@styled
+def make_rss_maps(artifacts: Path, out_dir: Path, params: Params | None = None,
+                  seed: int | None = None) -> list[Path]:
+    """Write :func:`draw_rss_maps`'s figure (the parameters are its).
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/rss_maps.pdf`` and ``.png``.
+    """
+    return savefig(draw_rss_maps(artifacts, params, seed), out_dir, "rss_maps")

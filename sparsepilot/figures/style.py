@@ -13,12 +13,14 @@ import textwrap
 from collections.abc import Callable, Iterable, Sequence
 from contextlib import suppress
 from pathlib import Path
+from typing import Any, ParamSpec, TypeVar
 
 import matplotlib
 import numpy as np
 import pandas as pd
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.typing import RcKeyType
 
 from ..artifacts import ArtifactLayout, atomic_file, eval_command, read_table
 from ..errors import ArtifactError, SparsePilotError
@@ -44,10 +46,11 @@ _CITY_PALETTE = ("#d62728", "#2ca02c", "#9467bd", "#8c564b", "#1f77b4", "#ff7f0e
 #: Bars of RSS start at the maps' clip floor [dBm], so their length is the RSS above it.
 RSS_FLOOR_DBM = -140.0
 DPI = 150
-RC = {"font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9, "legend.fontsize": 8,
-      "xtick.labelsize": 8, "ytick.labelsize": 8, "axes.spines.top": False,
-      "axes.spines.right": False, "axes.grid": True, "axes.axisbelow": True,
-      "grid.alpha": 0.3, "errorbar.capsize": 2.5, "pdf.fonttype": 42}
+RC: dict[RcKeyType, Any] = {
+    "font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9, "legend.fontsize": 8,
+    "xtick.labelsize": 8, "ytick.labelsize": 8, "axes.spines.top": False,
+    "axes.spines.right": False, "axes.grid": True, "axes.axisbelow": True,
+    "grid.alpha": 0.3, "errorbar.capsize": 2.5, "pdf.fonttype": 42}
 #: Units for the metrics METRICS leaves without one: every axis names its unit.
 _UNITS = {"reward": "-", "fairness": "0-1", "measurements": "reports/episode"}
 # The eval stage's columns may carry their unit ("coverage [%]"); figures use the bare key.
@@ -173,11 +176,16 @@ def ordered(methods: Iterable[str]) -> list[str]:
     return sorted(present, key=lambda m: rank.get(m, len(rank)))
 
 
-def styled(make: Callable[..., list[Path]]) -> Callable[..., list[Path]]:
+_P = ParamSpec("_P")
+_R = TypeVar("_R")
+
+
+def styled(make: Callable[_P, _R]) -> Callable[_P, _R]:
     """Run a figure function under :data:`RC`: matplotlib reads most settings when an
-    artist is made or saved, so the whole function, saving included, runs inside it."""
+    artist is made or saved, so the whole function (drawing, and saving where it saves)
+    runs inside it."""
     @functools.wraps(make)
-    def wrapper(*args, **kwargs) -> list[Path]:
+    def wrapper(*args: _P.args, **kwargs: _P.kwargs) -> _R:
         with matplotlib.rc_context(RC):
             return make(*args, **kwargs)
     return wrapper

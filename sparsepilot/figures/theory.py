@@ -11,12 +11,14 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from matplotlib.figure import Figure
+from matplotlib.typing import LineStyleType
 
 from ..artifacts import MANIFEST, ArtifactLayout, eval_command, read_manifest, run_first
 from ..evaluation.theory import DELTA, hoeffding_radius, interval_by
 from .style import add_note, method_color, new_figure, savefig, styled
 
-__all__ = ["make_theory", "PROBING_ORDER", "READINGS"]
+__all__ = ["make_theory", "draw_theory", "PROBING_ORDER", "READINGS"]
 
 #: probing strategy -> (label, the method whose colour it takes)
 PROBING_ORDER = {"ucb": ("UCB", "sparsepilot"),
@@ -56,7 +58,7 @@ def _band(ax, table: pd.DataFrame, x: str, color: str, style: str = "-",
                 color=color, linestyle=style, marker="o", markersize=3.5, linewidth=1.3)
 
 
-def _style_legend(ax, styles: dict[str, str], loc: str = "lower right") -> None:
+def _style_legend(ax, styles: dict[str, LineStyleType], loc: str = "lower right") -> None:
     from matplotlib.lines import Line2D
 
     ax.legend(handles=[Line2D([], [], color="#555555", linestyle=style, marker="o",
@@ -144,12 +146,17 @@ def _legend(fig, strategies: list[str], delta: float) -> None:
 
 
 @styled
-def make_theory(artifacts: Path, out_dir: Path, source: Path | None = None,
-                delta: float | None = None, cells: int | None = None) -> list[Path]:
-    """Four panels: (a) Lemma 1's |q_m - mu_m| against n_m, per probing strategy, beside
-    the lemma's bound and one cell's Hoeffding radius; (b) the belief channels' errors
-    likewise; (c) the cumulative probing regret against the oracle beside Lemma 2's bound;
-    (d) Theorem 1's coverage gap per episode against the estimated belief's weighted error.
+def draw_theory(artifacts: Path, source: Path | None = None, delta: float | None = None,
+                cells: int | None = None) -> Figure:
+    """Four panels from the theory study's tables: (a) Lemma 1's |q_m - mu_m| (solid) and
+    its error at the cell's probes (dotted) against n_m, per probing strategy (mean over
+    episodes with its 95 % t interval, ``lemma1.parquet``, the estimated belief), beside
+    the lemma's bound and one cell's Hoeffding radius; (b) the belief channels' outage
+    (solid) and deficiency (dotted) errors likewise; (c) the cumulative probing regret
+    against the top-K_c oracle (``lemma2.parquet``) beside Lemma 2's bounds and the oracle's
+    own ceiling (their means over the UCB episodes); (d) Theorem 1's coverage gap per
+    episode (ideal minus estimated belief, ``theorem1.parquet``) against the estimated
+    belief's weighted error, one colour per ideal-belief reading of :data:`READINGS`.
 
     Parameters
     ----------
@@ -159,11 +166,6 @@ def make_theory(artifacts: Path, out_dir: Path, source: Path | None = None,
         The bounds' delta and N_g^2; by default the parameters the study's manifest records
         (``theory.delta``, ``probing.grid_size``; else
         :data:`~sparsepilot.evaluation.theory.DELTA` and 100).
-
-    Returns
-    -------
-    list of Path
-        ``<out_dir>/theory.pdf`` and ``.png``.
     """
     source = Path(source) if source else ArtifactLayout(artifacts).eval("theory")
     frames = _read(source)
@@ -192,4 +194,17 @@ def make_theory(artifacts: Path, out_dir: Path, source: Path | None = None,
                   f"ceiling at the episode's mean μ_m, UCB episodes. (d) One point per "
                   f"episode and training seed, the distance measured in the estimated run; "
                   f"intervals crossed over seeds and episodes.")
-    return savefig(fig, out_dir, "theory")
+    return fig
+
+
+@styled
+def make_theory(artifacts: Path, out_dir: Path, source: Path | None = None,
+                delta: float | None = None, cells: int | None = None) -> list[Path]:
+    """Write :func:`draw_theory`'s figure (the parameters are its).
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/theory.pdf`` and ``.png``.
+    """
+    return savefig(draw_theory(artifacts, source, delta, cells), out_dir, "theory")

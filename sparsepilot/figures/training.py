@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 from matplotlib.ticker import EngFormatter, FuncFormatter
 
 from ..artifacts import ArtifactLayout, read_manifest, train_command
@@ -24,7 +25,7 @@ from .style import (
     styled,
 )
 
-__all__ = ["make_training", "TRAINED", "WINDOW"]
+__all__ = ["make_training", "draw_training", "TRAINED", "WINDOW"]
 
 #: trained method -> how it probes
 TRAINED = {"sparsepilot": "UCB probing", "sparsepilot-random": "random probing"}
@@ -76,15 +77,12 @@ def _training_city(artifacts: Path) -> str:
 
 
 @styled
-def make_training(artifacts: Path, out_dir: Path) -> list[Path]:
-    """Episode reward, actor loss and critic loss against environment steps for SparsePilot
-    with UCB probing and with random probing.
-
-    Returns
-    -------
-    list of Path
-        ``<out_dir>/training.pdf`` and ``.png``.
-    """
+def draw_training(artifacts: Path) -> Figure:
+    """Episode reward, actor loss and critic loss (log axis where every loss is positive)
+    against environment steps, for SparsePilot with UCB probing and with random probing
+    (:data:`TRAINED`), from each trained seed's ``models/<method>/seed-<k>/episodes.csv``
+    and ``updates.csv``: each seed's moving average over :data:`WINDOW` rows thin, their
+    mean over seeds (on 200 common steps) solid."""
     layout = ArtifactLayout(artifacts)
     curves = {method: [_curves(layout, method, seed) for seed in layout.require_trained(method)]
               for method in TRAINED}
@@ -118,4 +116,16 @@ def make_training(artifacts: Path, out_dir: Path) -> list[Path]:
     add_note(fig, f"Thin: each training seed's moving average over {WINDOW} episodes "
                   f"(losses: {WINDOW} logged updates); solid: their mean over seeds. "
                   f"{', '.join(counts)}.")
-    return savefig(fig, out_dir, "training")
+    return fig
+
+
+@styled
+def make_training(artifacts: Path, out_dir: Path) -> list[Path]:
+    """Write :func:`draw_training`'s figure.
+
+    Returns
+    -------
+    list of Path
+        ``<out_dir>/training.pdf`` and ``.png``.
+    """
+    return savefig(draw_training(artifacts), out_dir, "training")
