@@ -53,7 +53,8 @@ EPISODES_FILE = "episodes.parquet"
 
 def train_command(method: str, seed: int | None = None) -> str:
     """The command that trains ``method`` (one ``seed``, or every seed of ``sac.seeds``)."""
-    return f"sparsepilot train --method {method}" + ("" if seed is None else f" --seed {seed}")
+    return f"sparsepilot train --method {method}" + ("" if seed is None
+                                                     else f" --train-seed {seed}")
 
 
 def belief_train_command(config: str) -> str:

@@ -20,7 +20,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ["Method", "METHODS", "TRAINED", "SPEC_METHODS", "MAIN_METHODS",
+__all__ = ["Method", "METHODS", "TRAINED", "PAPER_METHODS", "MAIN_METHODS",
            "MOTIVATION_METHODS", "FEEDBACK", "check_methods", "trained_method"]
 
 FEEDBACK = ("none", "probing", "initial", "full")
@@ -57,6 +57,13 @@ class Method:
     def learned(self) -> bool:
         return self.model is not None
 
+    @property
+    def trained_model(self) -> str:
+        """:attr:`model`, for a learned method; a ValueError for a baseline, which runs none."""
+        if self.model is None:
+            raise ValueError(f"method {self.name!r} is a baseline: it runs no trained model")
+        return self.model
+
     def measurements(self, probed: int, n_users: int, steps: int) -> int:
         """Reports this method consumed in an episode of ``steps`` steps."""
         return {"none": 0, "probing": probed, "initial": n_users,
@@ -87,10 +94,10 @@ _ALL = (
 METHODS: dict[str, Method] = {m.name: m for m in _ALL}
 #: The paper's methods: SparsePilot and its baselines (its Sec. V-A), without the
 #: motivation study's (its Sec. II).
-SPEC_METHODS = ("static", "random", "greedy", "raw-sac", "sparsepilot-random",
-                "sparsepilot-epsilon", "sparsepilot")
+PAPER_METHODS = ("static", "random", "greedy", "raw-sac", "sparsepilot-random",
+                 "sparsepilot-epsilon", "sparsepilot")
 #: The cross-city table's methods: the paper's, and what the belief is worth (no reports).
-MAIN_METHODS = SPEC_METHODS + ("sparsepilot-blind",)
+MAIN_METHODS = PAPER_METHODS + ("sparsepilot-blind",)
 MOTIVATION_METHODS = ("static", "open-loop", "closed-loop")
 
 

@@ -20,12 +20,21 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .artifacts import MANIFEST, ArtifactLayout, eval_command
+from .artifacts import (
+    MANIFEST,
+    ArtifactLayout,
+    atomic_write_bytes,
+    eval_command,
+    train_command,
+    verify_artifact,
+)
+from .errors import ArtifactError
 from .evaluation.metrics import NO_SEED, city_average, city_spread, paired_differences
 from .evaluation.stats import VERDICTS, Interval, crossed_interval, t_interval, verdict
-from .methods import METHODS, SPEC_METHODS
+from .methods import METHODS, PAPER_METHODS
 
-__all__ = ["Check", "previous_values", "reproduction_report"]
+__all__ = ["Check", "previous_values", "reproduction_report", "verify_report_inputs",
+           "write_report"]
 
 _FIGURES = [  # file stem, caption
     ("rss_maps", "Dense RSS maps of one scene under different UAV deployments"),
@@ -344,7 +353,7 @@ def _other_checks(artifacts: Path) -> list[Check]:
     if fairness is None or "sparsepilot" not in set(fairness["method"]):
         return checks + [Check(claim, NOT_RUN, "fairness study not run")]
     # The paper's methods only: the belief-less diagnostic is ours, not part of its claim.
-    others = [m for m in SPEC_METHODS if m != "sparsepilot" and m in set(fairness["method"])]
+    others = [m for m in PAPER_METHODS if m != "sparsepilot" and m in set(fairness["method"])]
     parts = [_compare(fairness, "sparsepilot", m, "fairness",
                       f"Jain: SparsePilot − {_label(m)}", unit="", digits=3) for m in others]
     parts += [_compare(fairness, m, "sparsepilot", "load_variance",
@@ -408,10 +417,10 @@ def _timings(artifacts: Path) -> list[str]:
             lines.append(f"| train {method} (seed {seed}) | {s['seconds'] / 60:.1f} min | "
                          f"{note} |")
     for study in layout.studies():
-        m = _manifest(layout.eval(study))
-        if m and "seconds" in m["summary"]:
-            s = m["summary"]
-            cities = s.get("cities", m.get("inputs", {}).get("cities", []))
+        manifest = _manifest(layout.eval(study))
+        if manifest and "seconds" in manifest["summary"]:
+            s = manifest["summary"]
+            cities = s.get("cities", manifest.get("inputs", {}).get("cities", []))
             workers = s.get("executor", {}).get("workers", 1)
             notes = ([f"{s['episodes']} episodes"] if "episodes" in s else []) + [
                 f"{len(cities)} cities", f"{workers} worker{'s' * (workers != 1)}"]
@@ -581,3 +590,37 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
     if notes:
         lines += ["## What differs and why", "", notes.strip(), ""]
     return "\n".join(lines)
+
+
+def verify_report_inputs(artifacts: Path) -> None:
+    """Check every evaluation and trained model the report reads against its manifest.
+
+    Raises
+    ------
+    ArtifactError
+        For a damaged one: naming it and the command that makes it again (an absent one
+        the report skips).
+    """
+    layout = ArtifactLayout(artifacts)
+    remake = [(layout.eval(study), eval_command(study)) for study in layout.studies()]
+    remake += [(layout.model(method, seed), train_command(method, seed))
+               for method in layout.trained_methods() for seed in layout.model_seeds(method)]
+    for directory, command in remake:
+        if not (directory / MANIFEST).is_file():
+            continue
+        try:
+            verify_artifact(directory)
+        except ArtifactError as exc:
+            raise ArtifactError(f"{str(exc).rstrip('.')}: {command}.") from None
+
+
+def write_report(out: Path, artifacts: Path, figures_dir: Path, paper: dict[str, Any],
+                 notes: str = "", previous: str | None = None) -> None:
+    """Write the report to ``out`` (whole or not at all): its inputs checked
+    (:func:`verify_report_inputs`), then :func:`reproduction_report`, beside the headline
+    numbers of ``previous`` (an earlier report's Markdown) where given."""
+    verify_report_inputs(artifacts)
+    earlier = previous_values(previous) if previous is not None else None
+    markdown = reproduction_report(artifacts, figures_dir, paper, out.resolve().parent, notes,
+                                   earlier)
+    atomic_write_bytes(out, markdown.encode("utf-8"))

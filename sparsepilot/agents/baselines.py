@@ -10,7 +10,7 @@ current step, Open-loop only where users are at the start.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Protocol, TypeVar
 
 import numpy as np
 
@@ -20,12 +20,22 @@ __all__ = ["Policy", "StaticPolicy", "RandomPolicy", "GreedyPolicy",
            "OpenLoopPolicy", "ClosedLoopPolicy", "kmeans", "BASELINES"]
 
 
+_T = TypeVar("_T")
+
+
 class Policy(Protocol):
     name: str
 
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None: ...
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray: ...
+
+
+def _after_reset(value: _T | None) -> _T:
+    """``value``, which ``reset()`` sets; a RuntimeError where a policy acts before it."""
+    if value is None:
+        raise RuntimeError("the policy acts before its reset()")
+    return value
 
 
 def _towards(view: NetworkView, targets_xy: np.ndarray) -> np.ndarray:
@@ -48,11 +58,11 @@ def kmeans(points: np.ndarray, k: int, rng: np.random.Generator, iterations: int
     if init is not None:
         centres = np.asarray(init, float).copy()
     else:
-        centres = [points[rng.integers(len(points))]]
+        seeds = [points[rng.integers(len(points))]]
         for _ in range(1, k):
-            d2 = w * np.min([np.sum((points - c) ** 2, axis=1) for c in centres], axis=0)
-            centres.append(points[rng.choice(len(points), p=d2 / d2.sum())])
-        centres = np.array(centres)
+            d2 = w * np.min([np.sum((points - c) ** 2, axis=1) for c in seeds], axis=0)
+            seeds.append(points[rng.choice(len(points), p=d2 / d2.sum())])
+        centres = np.array(seeds)
     for _ in range(iterations):
         label = np.argmin(((points[:, None] - centres[None]) ** 2).sum(-1), axis=1)
         centres = np.array([np.average(points[label == j], axis=0, weights=w[label == j])
@@ -100,7 +110,8 @@ class RandomPolicy:
         self._rng = rng
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
-        return self._rng.uniform(-1.0, 1.0, 3 * len(view.uavs)).astype(np.float32)
+        rng = _after_reset(self._rng)
+        return rng.uniform(-1.0, 1.0, 3 * len(view.uavs)).astype(np.float32)
 
 
 def _separated_targets(uavs_xy: np.ndarray, centroid: np.ndarray, limits_xy: np.ndarray,
@@ -172,7 +183,7 @@ class OpenLoopPolicy:
         self._targets = _plan(view, rng)
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
-        return _towards(view, self._targets)
+        return _towards(view, _after_reset(self._targets))
 
 
 @dataclass
@@ -197,8 +208,8 @@ class ClosedLoopPolicy:
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
         weights = 1.0 + self.uncovered_weight * (~view.covered)
-        self._targets = kmeans(view.users, len(view.uavs), self._rng, weights=weights,
-                               init=self._targets)
+        self._targets = kmeans(view.users, len(view.uavs), _after_reset(self._rng),
+                               weights=weights, init=self._targets)
         return _towards(view, self._targets)
 
 

@@ -56,10 +56,10 @@ import re
 import shutil
 import warnings
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 import gymnasium as gym
 import numpy as np
@@ -83,7 +83,14 @@ class CheckpointIgnored(UserWarning):
     """A training checkpoint was not resumed from (other inputs, damaged, not replayable)."""
 
 
-def env_kwargs_for(method: str) -> dict[str, str]:
+class EnvKwargs(TypedDict):
+    """The keyword arguments of ``SparsePilot-v0`` that a trained method fixes."""
+
+    observation: str
+    probing: str
+
+
+def env_kwargs_for(method: str) -> EnvKwargs:
     """The environment a trained method learns in (:data:`sparsepilot.methods.TRAINED`)."""
     m = trained_method(method)
     return {"observation": m.observation, "probing": m.probing}
@@ -100,17 +107,20 @@ class TrainingCurves:
     resumed_from_step: int = 0
 
 
+#: A reset to replay: its seed, or (seed None) the environment's generator state before it.
+_Reset = tuple[int | None, Mapping[str, Any] | None]
+
+
 class _ReplayableReset(gym.Wrapper):
     """Remembers the environment's generator state before each reset, so that a resumed
     run can replay the reset of the episode a checkpoint was taken at."""
 
     def __init__(self, env: gym.Env) -> None:
         super().__init__(env)
-        self.last_reset: tuple[int | None, dict | None] = (None, None)
-        self._replay: tuple[int | None, dict | None] | None = None
+        self.last_reset: _Reset = (None, None)
+        self._replay: _Reset | None = None
 
-    def replay_next_reset(self, last_reset: tuple[int | None, dict | None] | None
-                          ) -> None:
+    def replay_next_reset(self, last_reset: _Reset | None) -> None:
         self._replay = last_reset
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -159,8 +169,10 @@ def _callback(progress: Callable[[int], None], checkpoint: Callable[[Any], None]
         # Between two SB3 iterations: the last step is stored and trained on.
         def _on_rollout_start(self) -> None:
             n = self.model.num_timesteps
+            starts = self.model._last_episode_starts
+            assert starts is not None  # SB3 sets it before the first rollout
             if checkpoint is not None and n - self.last_checkpoint >= every and \
-                    bool(self.model._last_episode_starts[0]):
+                    bool(starts[0]):
                 checkpoint(self)
                 self.last_checkpoint = n
 
@@ -343,7 +355,8 @@ def _write_checkpoint(directory: Path, key: str, identity: dict[str, Any], model
     with atomic_directory(final) as tmp:
         torch.save(tensors, tmp / "model.pt")
         with open(tmp / "buffer.npz", "wb") as fh:
-            np.savez(fh, **arrays)
+            # The buffer's arrays are numeric; _read_checkpoint loads them without pickle.
+            np.savez(fh, allow_pickle=False, **arrays)
         (tmp / "state.pkl").write_bytes(pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
         meta = {"format": _FORMAT, "key": key, "steps_done": n, "identity": identity,
                 "files": {name: sha256_file(tmp / name) for name in _FILES}}

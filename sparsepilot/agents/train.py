@@ -26,14 +26,15 @@ import pandas as pd
 from ..artifacts import MODEL_FILE, ArtifactLayout, atomic_directory, write_manifest
 from ..config import Params
 from ..env import ENV_ID
-from ..env.sparsepilot_env import SparsePilotEnv
+from ..env.sparsepilot_env import unwrap
 from ..executor import Executor, SerialExecutor
 from ..propagation.lookup import bs_maps_for
 from ..propagation.radiomap import RadioMap
 from ..scene.export import SceneArtifact, read_scene
 from .sac import env_kwargs_for, train_sac
 
-__all__ = ["train_method", "train_models", "MODEL_SECTIONS"]
+__all__ = ["train_method", "train_models", "train_seeds", "TrainedModel", "TrainingProgress",
+           "MODEL_SECTIONS"]
 
 # The sections a trained model depends on, recorded in its manifest.
 MODEL_SECTIONS = ("sac", "episode", "probing", "belief", "reward", "radio", "coverage")
@@ -73,7 +74,7 @@ def _train(job: _Job, inputs: _Inputs,
            progress: Callable[[int], None] = lambda step: None) -> _Trained:
     env = gym.make(ENV_ID, scene=inputs.scene, params=inputs.params, uav_cache_dir=inputs.memo,
                    bs_maps=inputs.bs_maps, **env_kwargs_for(job.method))
-    core: SparsePilotEnv = env.unwrapped
+    core = unwrap(env)
     start = time.perf_counter()
     model, curves = train_sac(env, inputs.params.sac, job.seed, job.steps, progress,
                               checkpoint_dir=Path(job.checkpoint_dir))
@@ -146,3 +147,85 @@ def train_method(method: str, city: str, params: Params, artifacts: Path, seed: 
     layout, scene, jobs, inputs = _prepare(method, city, params, artifacts, [seed], steps)
     return _write(layout, jobs[0], city, scene, params, _train(jobs[0], inputs, progress),
                   SerialExecutor().describe())
+
+
+@dataclass(frozen=True)
+class TrainedModel:
+    """What one training made: its model and the numbers of its manifest's summary.
+
+    Attributes
+    ----------
+    method, seed
+        What was trained, with which seed.
+    steps, seconds, steps_per_second
+        Environment steps, the wall time [s] of this run (a resumed one: from its
+        checkpoint on) and its rate (None if nothing was left to train).
+    episodes
+        Training episodes.
+    mean_return_last_20
+        The mean return of the last 20 episodes (None without an episode).
+    model
+        The model file.
+    """
+
+    method: str
+    seed: int
+    steps: int
+    seconds: float
+    steps_per_second: float | None
+    episodes: int
+    mean_return_last_20: float | None
+    model: Path
+
+    @classmethod
+    def from_manifest(cls, layout: ArtifactLayout, manifest: dict[str, Any]) -> TrainedModel:
+        method, seed = manifest["inputs"]["method"], int(manifest["inputs"]["seed"])
+        summary = manifest["summary"]
+        return cls(method, seed, int(summary["steps"]), float(summary["seconds"]),
+                   summary["steps_per_second"], int(summary["episodes"]),
+                   summary["final_mean_reward_last_20"], layout.model(method, seed) / MODEL_FILE)
+
+
+@dataclass(frozen=True)
+class TrainingProgress:
+    """Where a :func:`train_seeds` run stands: ``done`` of ``total`` ``unit`` of the part
+    ``label`` names (a seed's steps when the seeds train one by one here, else the seeds
+    done on the executor)."""
+
+    label: str
+    unit: str
+    done: int
+    total: int
+
+
+def train_seeds(method: str, city: str, params: Params, artifacts: Path,
+                seeds: Sequence[int], steps: int | None = None,
+                executor: Executor | None = None,
+                progress: Callable[[TrainingProgress], None] = lambda _: None
+                ) -> list[TrainedModel]:
+    """Train ``method`` in ``city`` once per seed, as :func:`train_models`, the way that
+    reports progress best: one seed after the other in this process, step by step, where
+    the executor would run one task at a time here anyway (serial, or local processes for
+    a single seed); else every seed as a task of ``executor``, seed by seed."""
+    executor = executor or SerialExecutor()
+    layout = ArtifactLayout(artifacts)
+    total_steps = steps or params.sac.total_steps
+    here = executor.kind == "serial" or (executor.kind == "processes" and len(seeds) == 1)
+    if here:
+        manifests = []
+        for seed in seeds:
+            label = f"training {method}, seed {seed}"
+            progress(TrainingProgress(label, "steps", 0, total_steps))
+
+            def step_progress(step: int, label: str = label) -> None:
+                progress(TrainingProgress(label, "steps", step, total_steps))
+
+            manifests.append(train_method(method, city, params, artifacts, seed, steps,
+                                          progress=step_progress))
+    else:
+        label = f"training {method}, {len(seeds)} seeds on {executor.kind}"
+        progress(TrainingProgress(label, "seeds", 0, len(seeds)))
+        manifests = train_models(method, city, params, artifacts, seeds, steps, executor,
+                                 progress=lambda done: progress(
+                                     TrainingProgress(label, "seeds", done, len(seeds))))
+    return [TrainedModel.from_manifest(layout, manifest) for manifest in manifests]

@@ -34,16 +34,18 @@ from ..probing import (
 from ..propagation.cache import RadioMapCache
 from ..propagation.factory import bs_transmitters, grid_for, solver_for, uav_provider
 from ..propagation.geometry import geometry_from_scene
+from ..propagation.grid import RadioGrid
 from ..propagation.radiomap import RadioMap
+from ..propagation.uav import UAVMapProvider
 from ..scene.export import SceneArtifact
 from ..scene.features import normalised_features
 from .episode import Obstacles, initial_deployment, invalid_placements, sample_users
 from .imperfections import Imperfections
-from .network import network_state
+from .network import NetworkState, network_state
 from .reward import movement_cost, reward_terms
 from .view import NetworkView
 
-__all__ = ["SparsePilotEnv", "MAX_BS", "OBSERVATIONS"]
+__all__ = ["SparsePilotEnv", "MAX_BS", "OBSERVATIONS", "unwrap"]
 
 #: BS slots in the observation (Boston's single BS leaves one masked).
 MAX_BS = 2
@@ -54,9 +56,9 @@ OBSERVATIONS = ("belief", "full", "blind")
 class _Radio:
     """The radio side of an environment: BS maps and the UAV lattice, for one scene."""
 
-    provider: Any
-    bs_maps: tuple
-    grid: Any
+    provider: UAVMapProvider
+    bs_maps: tuple[RadioMap, ...]
+    grid: RadioGrid
 
 
 class SparsePilotEnv(gym.Env):
@@ -156,7 +158,7 @@ class SparsePilotEnv(gym.Env):
         uav = self._radio.provider.rss(uavs, self._user_map_cells)
         return np.vstack([uav, self._bs_rss]) if len(self._bs_rss) else uav
 
-    def _network_state(self, uavs: np.ndarray):
+    def _network_state(self, uavs: np.ndarray) -> NetworkState:
         p = self.params
         return network_state(self._rss(uavs), p.coverage.threshold_dbm, p.reward.percentile,
                              floor_dbm=p.radio.rss_clip_dbm[0], load_users=p.reward.load_users)
@@ -271,7 +273,7 @@ class SparsePilotEnv(gym.Env):
         return self._radio.provider.misses
 
     @property
-    def hidden_state(self):
+    def hidden_state(self) -> NetworkState:
         """The current :class:`~sparsepilot.env.network.NetworkState` (privileged: for
         evaluation and logs, never part of a belief observation)."""
         return self._state
@@ -284,7 +286,7 @@ class SparsePilotEnv(gym.Env):
     def users(self) -> np.ndarray:  # [N_u, 2] [m], local ENU
         return self._users.copy()
 
-    def network_view(self):
+    def network_view(self) -> NetworkView:
         """The privileged view (users, coverage, UAVs) for the baselines allowed it."""
         return NetworkView(self._uavs.copy(), self._users.copy(),
                            self._state.best_rss_dbm >= self.params.coverage.threshold_dbm,
@@ -315,3 +317,12 @@ class SparsePilotEnv(gym.Env):
         return {**self._no_probe(), "probed_cells": [int(c) for c in cells],
                 "probed_users": [int(u) for u in np.concatenate([[], *users])],
                 "reported_rss_dbm": [float(r) for r in np.concatenate([[], *reported])]}
+
+
+def unwrap(env: gym.Env) -> SparsePilotEnv:
+    """The :class:`SparsePilotEnv` under ``env``'s wrappers (``env.unwrapped``), where the
+    privileged state is read; a TypeError if ``env`` wraps another environment."""
+    core = env.unwrapped
+    if not isinstance(core, SparsePilotEnv):
+        raise TypeError(f"{type(core).__name__} is not a SparsePilotEnv")
+    return core

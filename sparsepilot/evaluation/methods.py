@@ -8,16 +8,24 @@ from __future__ import annotations
 import io
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Protocol
 
 import numpy as np
 
-from ..agents.baselines import BASELINES
+from ..agents.baselines import BASELINES, Policy
 from ..artifacts import ArtifactLayout, train_command
 from ..env.view import NetworkView
 from ..errors import ArtifactError
 from ..methods import Method
 
-__all__ = ["LearnedPolicy", "policy_for", "policy_from_model"]
+__all__ = ["Predictor", "LearnedPolicy", "policy_for", "policy_from_model"]
+
+
+class Predictor(Protocol):
+    """What a policy needs of a trained model: SB3's ``predict`` (an SB3 ``SAC`` has it)."""
+
+    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
+                deterministic: bool = False) -> tuple[np.ndarray, Any]: ...
 
 
 @dataclass
@@ -25,7 +33,7 @@ class LearnedPolicy:
     """A trained SB3 SAC model acting deterministically on the observation alone."""
 
     name: str
-    model: object
+    model: Predictor
 
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
         pass
@@ -35,17 +43,21 @@ class LearnedPolicy:
         return action
 
 
-def policy_for(method: Method, artifacts: Path, seed: int):
+def policy_for(method: Method, artifacts: Path | None, seed: int) -> Policy:
     """A fresh policy for ``method``; a learned one loads its model for training seed
     ``seed`` from ``artifacts`` (the root; unused by a baseline)."""
     if method.baseline is not None:
         return BASELINES[method.baseline]()
-    path = ArtifactLayout(artifacts).require_model(method.model, seed,
+    if artifacts is None:
+        raise TypeError(f"method {method.name!r} loads its model from an artifacts folder; "
+                         "none was given")
+    path = ArtifactLayout(artifacts).require_model(method.trained_model, seed,
                                                    needed_by=f"method {method.name!r}")
     return policy_from_model(method, path.read_bytes(), seed, str(path))
 
 
-def policy_from_model(method: Method, model: bytes | None, seed: int, source: str):
+def policy_from_model(method: Method, model: bytes | None, seed: int, source: str
+                      ) -> Policy:
     """A fresh policy for ``method`` from its model's bytes (``model.zip``, as a stage's
     driver sends them to its tasks; None for a baseline); ``source`` names the file in
     an error."""
@@ -54,9 +66,10 @@ def policy_from_model(method: Method, model: bytes | None, seed: int, source: st
     from stable_baselines3 import SAC
 
     try:
-        loaded = SAC.load(io.BytesIO(model), device="cpu")
+        # No bytes fail to load as an empty file does.
+        loaded = SAC.load(io.BytesIO(model or b""), device="cpu")
     except Exception as exc:  # SB3, zipfile and torch raise their own types for a bad file
         raise ArtifactError(f"cannot load the model {source!r}: it is damaged or not a "
                             f"SAC model ({type(exc).__name__}); train it again: "
-                            f"{train_command(method.model, seed)}") from None
+                            f"{train_command(method.trained_model, seed)}") from None
     return LearnedPolicy(method.name, loaded)

@@ -5,14 +5,15 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from ..env.sparsepilot_env import SparsePilotEnv
+from ..agents.baselines import Policy
+from ..env.sparsepilot_env import unwrap
 from ..methods import Method
 from ..records import EpisodeRecord, StepRecord
 
 __all__ = ["run_episode"]
 
 
-def run_episode(env: gym.Env, method: Method, policy, seed: int) -> EpisodeRecord:
+def run_episode(env: gym.Env, method: Method, policy: Policy, seed: int) -> EpisodeRecord:
     """Run ``policy`` for one episode of ``env`` from ``reset(seed=seed)``.
 
     Parameters
@@ -37,13 +38,14 @@ def run_episode(env: gym.Env, method: Method, policy, seed: int) -> EpisodeRecor
     comes from a generator seeded by ``seed`` too, separate from the environment's, so that
     every method meets the same users and start for the same seed.
     """
-    core: SparsePilotEnv = env.unwrapped
+    core = unwrap(env)
     observation, info = env.reset(seed=seed)
     state = core.hidden_state
     initial = (core.network_view().uavs, state.best_rss_dbm.copy(), state.serving.copy(),
                state.coverage)
     policy.reset(np.random.default_rng([seed, 1]), core.network_view())
-    steps, done, probe = [], False, info
+    steps: list[StepRecord] = []
+    done, probe = False, info
     while not done:
         belief = core.belief_map
         action = np.asarray(policy.act(observation, core.network_view()), np.float32)

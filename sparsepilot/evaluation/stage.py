@@ -7,8 +7,8 @@ average), ``paired.csv`` (paired differences to SparsePilot, or to the study's l
 where SparsePilot does not run, with 95 % CIs over seeds and episodes), ``tables.md`` /
 ``tables.tex``, ``metrics/<row>.json`` (the few headline figures ``dvc metrics`` compares,
 one file per method or variant so that its table has one row per file and three columns:
-coverage, reports and the reference method's paired coverage lead) and a manifest; ``artifacts/logs/<study>/`` one MCAP log per (city, method, variant, training
-seed).
+coverage, reports and the reference method's paired coverage lead) and a manifest;
+``artifacts/logs/<study>/`` one MCAP log per (city, method, variant, training seed).
 
 Every learned method runs once per training seed of ``sac.seeds`` on the same episodes
 (``train_seed`` column; a baseline's is ``-1``).
@@ -25,7 +25,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import pandas as pd
@@ -62,6 +62,9 @@ from .metrics import (
 from .rollout import run_episode
 from .studies import Study, Variant
 from .tables import latex, markdown, mean_std_frame
+
+if TYPE_CHECKING:
+    from ..logs.writer import EpisodeLogWriter
 
 __all__ = ["EvalResult", "StudyTables", "evaluate_study", "study_tables", "check_inputs",
            "training_half_size", "region_warnings"]
@@ -246,26 +249,15 @@ def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
                    observation=method.observation, imperfections=task.variant.imperfections,
                    uav_cache_dir=inputs.memo[task.city],
                    bs_maps=inputs.bs_maps[(task.city, task.variant.name)])
-    model, source = inputs.models.get((method.model, task.train_seed), (None, ""))
+    model: bytes | None = None
+    source = ""
+    if method.learned:
+        model, source = inputs.models.get((method.trained_model, task.train_seed), (None, ""))
     policy = policy_from_model(method, model, task.train_seed, source)
     with tempfile.TemporaryDirectory(prefix="sparsepilot-log-") as scratch:
-        log = contextlib.nullcontext()
         path = Path(scratch) / "episodes.mcap"
-        if inputs.logs:
-            from .. import __version__
-            from ..logs.writer import EpisodeLogWriter
-
-            run = {"study": task.study, "city": task.city, "method": task.method,
-                   "variant": task.variant.name, "train_seed": task.train_seed,
-                   "params_hash": params_hash(p), "code_version": __version__,
-                   "threshold_dbm": p.coverage.threshold_dbm,
-                   "percentile": float(p.reward.percentile),
-                   "rss_floor_dbm": p.radio.rss_clip_dbm[0],
-                   "load_users": p.reward.load_users,
-                   "half_size_m": scene.half_size_m, "grid_size": p.probing.grid_size}
-            log = EpisodeLogWriter(path, scene=scene, run=run)
         rows = []
-        with log as writer:
+        with _log_writer(task, inputs, p, scene, path) as writer:
             for e in range(inputs.episodes):
                 record = run_episode(env, method, policy, inputs.seed + e)
                 metrics = episode_metrics(record, p.coverage.threshold_dbm,
@@ -281,6 +273,25 @@ def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
         return _ShardResult(rows, path.read_bytes() if inputs.logs else None)
 
 
+def _log_writer(task: _Shard, inputs: _Inputs, p: Params, scene: SceneArtifact, path: Path
+                ) -> contextlib.AbstractContextManager[EpisodeLogWriter | None]:
+    """The shard's MCAP log writer at ``path``, or (no logs asked for) a writer of None."""
+    if not inputs.logs:
+        return contextlib.nullcontext()
+    from .. import __version__
+    from ..logs.writer import EpisodeLogWriter
+
+    run = {"study": task.study, "city": task.city, "method": task.method,
+           "variant": task.variant.name, "train_seed": task.train_seed,
+           "params_hash": params_hash(p), "code_version": __version__,
+           "threshold_dbm": p.coverage.threshold_dbm,
+           "percentile": float(p.reward.percentile),
+           "rss_floor_dbm": p.radio.rss_clip_dbm[0],
+           "load_users": p.reward.load_users,
+           "half_size_m": scene.half_size_m, "grid_size": p.probing.grid_size}
+    return EpisodeLogWriter(path, scene=scene, run=run)
+
+
 def _inputs(layout: ArtifactLayout, tasks: list[_Shard], params: Params, episodes: int,
             seed: int, logs: bool) -> _Inputs:
     scenes = {city: read_scene(layout.scene(city)) for city in dict.fromkeys(t.city
@@ -289,13 +300,13 @@ def _inputs(layout: ArtifactLayout, tasks: list[_Shard], params: Params, episode
     bs_maps = {key: bs_maps_for(layout, key[0], scenes[key[0]],
                              apply_overrides(params, list(v.overrides)).radio)
                for key, v in variants.items()}
-    models = {}
+    models: dict[tuple[str, int], tuple[bytes, str]] = {}
     for t in tasks:
         method = METHODS[t.method]
-        if method.learned and (method.model, t.train_seed) not in models:
-            path = layout.require_model(method.model, t.train_seed,
+        if method.learned and (method.trained_model, t.train_seed) not in models:
+            path = layout.require_model(method.trained_model, t.train_seed,
                                         needed_by=f"method {method.name!r}")
-            models[(method.model, t.train_seed)] = (path.read_bytes(), str(path))
+            models[(method.trained_model, t.train_seed)] = (path.read_bytes(), str(path))
     memo = {city: str(layout.uav_maps(city).resolve()) for city in scenes}
     return _Inputs(params, episodes, seed, logs, scenes, bs_maps, models, memo)
 
@@ -411,7 +422,7 @@ def _metrics_json(study: Study, tables: dict[str, pd.DataFrame]) -> dict[str, di
                         round(float(row[f"{metric}_mean"]), 2)
                         for row in rows
                         if one_method or one_variant or row["method"] == reference}
-    if reference is not None:
+    if paired is not None:  # and so a reference
         lead = paired[(paired["city"] == "all") & (paired["metric"] == "coverage")]
         out["lead"] = {
             row["method"] if one_variant else f"{variant(row)}/{row['method']}":
@@ -468,8 +479,8 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
         if frame.empty:
             raise ArtifactError(f"{source} has no episodes of {', '.join(m.name for m in chosen)}"
                                 f" in {', '.join(cities)}.")
-        inputs = {"episodes": sha256_file(source)}
-        warnings = ()
+        inputs: dict[str, Any] = {"episodes": sha256_file(source)}
+        warnings: tuple[str, ...] = ()
     else:
         seeds = list(params.sac.seeds)
         inputs = check_inputs(artifacts, cities, chosen, seeds)

@@ -13,7 +13,7 @@ from typing import Any
 
 from ..config import Params
 from ..env.imperfections import Imperfections
-from ..methods import MAIN_METHODS, MOTIVATION_METHODS, SPEC_METHODS
+from ..methods import MAIN_METHODS, MOTIVATION_METHODS, PAPER_METHODS
 
 __all__ = ["Variant", "Study", "studies_from_params", "STUDY_NAMES"]
 
@@ -122,7 +122,7 @@ def studies_from_params(params: Params) -> dict[str, Study]:
         Study("robustness", "Robustness to feedback imperfections", ("sparsepilot",),
               (s.robustness_city,), robustness, metrics=("coverage", "mean_rss_dbm")),
         Study("fidelity", "Twin fidelity: the methods under different radio maps",
-              SPEC_METHODS, s.fidelity_cities, fidelity,
+              PAPER_METHODS, s.fidelity_cities, fidelity,
               metrics=("coverage", "mean_rss_dbm", "reward")),
     ]
     return {study.name: study for study in studies}

@@ -27,11 +27,14 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
 
 import gymnasium as gym
 import numpy as np
 import pandas as pd
 
+from ..env.network import NetworkState
+from ..env.view import NetworkView
 from .stats import Interval, crossed_interval, t_interval
 
 __all__ = ["DELTA", "BELIEFS", "Constants", "ProbeStep", "TheoryEpisode", "CellTruth",
@@ -192,7 +195,58 @@ def substitute_belief(observation: np.ndarray, outage: np.ndarray, deficiency: n
 
 # --- the recorder: the one function that touches an environment ------------------------
 
-def _probe_step(core, t: int, info: dict, seen: tuple[np.ndarray, np.ndarray]) -> dict:
+class _Belief(Protocol):
+    @property
+    def outage(self) -> np.ndarray: ...  # [N_g^2] o^
+
+    @property
+    def deficiency(self) -> np.ndarray: ...  # [N_g^2] d^
+
+
+class _Statistics(Protocol):
+    @property
+    def q(self) -> np.ndarray: ...  # [N_g^2] running badness
+
+    @property
+    def n(self) -> np.ndarray: ...  # [N_g^2] probe counts
+
+
+class _Strategy(Protocol):
+    @property
+    def name(self) -> str: ...
+
+
+# Typed by its shape, not imported: the figures read this module's pure functions, and the
+# environment's module would bring the whole loop into their code.
+@runtime_checkable
+class _Recorded(Protocol):
+    """What the recorder reads of ``env.unwrapped`` once it is reset: a
+    :class:`~sparsepilot.env.sparsepilot_env.SparsePilotEnv`'s hidden state, probing
+    statistics, belief and located users."""
+
+    @property
+    def _user_cells(self) -> np.ndarray: ...  # [N_u] each user's located probing cell
+
+    @property
+    def _belief(self) -> _Belief: ...
+
+    @property
+    def _probing(self) -> _Statistics: ...
+
+    @property
+    def strategy(self) -> _Strategy: ...
+
+    @property
+    def hidden_state(self) -> NetworkState: ...
+
+    @property
+    def belief_map(self) -> np.ndarray: ...  # [N_g, N_g, 3]
+
+    def network_view(self) -> NetworkView: ...
+
+
+def _probe_step(core: _Recorded, t: int, info: dict[str, Any],
+                seen: tuple[np.ndarray, np.ndarray]) -> dict[str, Any]:
     belief = core._belief
     return {"t": t, "rss_dbm": core.hidden_state.best_rss_dbm.copy(),
             "selected": tuple(int(c) for c in info["probed_cells"]),
@@ -219,9 +273,11 @@ def record_episode(env: gym.Env, policy, seed: int, c: Constants, belief: str = 
     """
     if belief not in BELIEFS:
         raise ValueError(f"unknown belief {belief!r}; known: {', '.join(BELIEFS)}")
-    core = env.unwrapped
     m = c.n_cells
     observation, info = env.reset(seed=seed)
+    core = env.unwrapped
+    if not isinstance(core, _Recorded):
+        raise TypeError(f"{type(core).__name__} is not a SparsePilotEnv")
     user_cells = np.asarray(core._user_cells, np.int64).copy()
     initial = float(core.hidden_state.coverage)
     policy.reset(np.random.default_rng([seed, 1]), core.network_view())
@@ -262,7 +318,9 @@ def lemma1_rows(episode: TheoryEpisode, c: Constants) -> pd.DataFrame:
     ``|d^_m - d_m(t)|``, ``err_belief`` (their mean), ``bound`` (Lemma 1's radius, union
     over N_g^2 cells), ``bound_cell`` (one cell's Hoeffding radius).
     """
-    rows, mus, probed_at = [], [], {}
+    rows: list[dict[str, Any]] = []
+    mus: list[np.ndarray] = []  # mu_m(t) [N_g^2] per decision
+    probed_at: dict[int, list[int]] = {}  # cell -> the decisions that probed it
     for step in episode.steps:
         truth = cell_truth(step.rss_dbm, episode.user_cells, c)
         mus.append(truth.mu)
@@ -272,8 +330,8 @@ def lemma1_rows(episode: TheoryEpisode, c: Constants) -> pd.DataFrame:
                                 minlength=c.n_cells) if step.probed_users else \
             np.zeros(c.n_cells, np.int64)
         selected = set(step.selected)
-        for cell in np.flatnonzero(np.asarray(step.n) >= 1):
-            cell = int(cell)
+        for flat in np.flatnonzero(np.asarray(step.n) >= 1):
+            cell = int(flat)
             n = int(step.n[cell])
             mu_probed = float(np.mean([mus[k][cell] for k in probed_at.get(cell, [])])) \
                 if cell in probed_at else np.nan

@@ -96,7 +96,9 @@ def _record(m: dict[str, Any], steps: list[StepRecord]) -> EpisodeRecord:
 
 
 def _assemble(path: Path, messages) -> EpisodeLog:
-    run, episodes, steps = None, {}, {}
+    run: dict[str, Any] | None = None
+    episodes: dict[int, dict[str, Any]] = {}  # the /episode messages by episode
+    steps: dict[int, list[StepRecord]] = {}  # the /step messages by episode
     for topic, m in messages:
         if topic == "/run":
             run = m

@@ -226,7 +226,8 @@ class EpisodeLogWriter:
     def __exit__(self, exc_type, exc, tb) -> bool:
         """Finish the log and move it into place, or, on an exception, discard it."""
         if exc_type is not None:
-            return self._open.__exit__(exc_type, exc, tb)
+            return bool(self._open.__exit__(exc_type, exc, tb))
+        assert self._writer is not None  # __enter__ started it
         with self._open:  # an error while finishing discards the file too
             self._writer.finish()
         return False

@@ -77,6 +77,7 @@ import pandas as pd
 from ..artifacts import ArtifactLayout, atomic_directory, write_manifest
 from ..config import Params
 from ..env import ENV_ID
+from ..env.sparsepilot_env import unwrap
 from ..errors import ConfigError
 from ..evaluation import oracle
 from ..evaluation.stats import t_interval
@@ -244,7 +245,7 @@ def run_city(city: str, inputs: CityInputs) -> CityResult:
     r = {k: np.array(v) for k, v in rows.items()}
 
     xy, z = inputs.lattice_m
-    head = (f"{city}: fidelity {env.unwrapped._radio.provider.solver.mode}, "
+    head = (f"{city}: fidelity {unwrap(env)._radio.provider.solver.mode}, "
             f"{len(evaluation)} evaluation episodes (seeds {evaluation[0].seed}.."
             f"{evaluation[-1].seed}), fixed placements optimised on {len(training)} others "
             f"({training[0].seed}..{training[-1].seed})")

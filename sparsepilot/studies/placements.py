@@ -2,19 +2,22 @@
 each episode's hidden state at the start, and deployments flown within the limits.
 
 Every function takes the environment as :func:`gymnasium.make` gives ``SparsePilot-v0``
-and reads its privileged state (users, maps, obstacles) through ``env.unwrapped``.
+and reads its privileged state (users, maps, obstacles) through ``env.unwrapped``
+(:func:`~sparsepilot.env.sparsepilot_env.unwrap`).
 Positions are [m] in the scene's local ENU frame.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 from ..config import Params
 from ..env.episode import invalid_placements
+from ..env.sparsepilot_env import unwrap
 from ..evaluation import oracle
 
 __all__ = ["Episode", "candidate_positions", "read_episode", "covers_per_episode", "fly",
@@ -36,7 +39,7 @@ class Episode:
 def candidate_positions(env: gym.Env, xy_m: float, z_m: float) -> np.ndarray:
     """``[n_c, 3]`` positions [m]: the lattice at ``xy_m`` over the region and at ``z_m``
     inside the altitude range, invalid placements left out."""
-    core = env.unwrapped
+    core = unwrap(env)
     e, half = core.params.episode, core.half
     xs = np.arange(-np.floor(half / xy_m), np.floor(half / xy_m) + 1) * xy_m
     lo, hi = e.uav_z_range_m
@@ -48,7 +51,7 @@ def candidate_positions(env: gym.Env, xy_m: float, z_m: float) -> np.ndarray:
 def read_episode(env: gym.Env, seed: int) -> Episode:
     """The users, their map cells, the start and the BSs' coverage after ``reset(seed)``."""
     _, info = env.reset(seed=seed)
-    core = env.unwrapped
+    core = unwrap(env)
     view = core.network_view()
     radio, threshold = core._radio, core.params.coverage.threshold_dbm  # the env's own maps
     cells = radio.grid.flat_index(view.users)
@@ -62,7 +65,7 @@ def covers_per_episode(env: gym.Env, candidates: np.ndarray, episodes: list[Epis
     """Each candidate's map read once (through the environment's provider) at every
     episode's users: ``[n_c, N_u]`` bool per episode, and how many maps were read and how
     many of them were computed (not in the memo)."""
-    core = env.unwrapped
+    core = unwrap(env)
     provider, threshold = core._radio.provider, core.params.coverage.threshold_dbm
     provider.memory_maps = 64  # a sweep, not a rollout: keep memory flat
     cells = np.concatenate([ep.cells for ep in episodes])
@@ -84,10 +87,10 @@ def fly(env: gym.Env, seed: int, targets: np.ndarray) -> float:
     if np.any(np.isnan(targets)):
         return float("nan")
     env.reset(seed=seed)
-    core = env.unwrapped
+    core = unwrap(env)
     e = core.params.episode
     limits = np.array([e.max_dxy_m, e.max_dxy_m, e.max_dz_m])
-    info = {}
+    info: dict[str, Any] = {}
     for _ in range(e.horizon):
         action = np.clip((targets - core.network_view().uavs) / limits, -1.0, 1.0)
         _, _, _, _, info = env.step(action.ravel())

@@ -97,7 +97,7 @@ def _record(task: _Run, inputs: _Inputs) -> list[TheoryEpisode]:
     method = METHODS[task.method]
     env = gym.make(ENV_ID, scene=inputs.scene, params=inputs.params, probing=method.probing,
                    observation="belief", uav_cache_dir=inputs.memo, bs_maps=inputs.bs_maps)
-    model, source = inputs.models[(method.model, task.train_seed)]
+    model, source = inputs.models[(method.trained_model, task.train_seed)]
     policy = policy_from_model(method, model, task.train_seed, source)
     return [record_episode(env, policy, inputs.seed + e, inputs.constants, task.belief,
                            method=task.method, train_seed=task.train_seed)
@@ -109,10 +109,11 @@ def _models(layout: ArtifactLayout, seeds: tuple[int, ...]
     """The models the runs need that are trained, the runs they allow, and one warning per
     model that is not."""
     models: dict[tuple[str, int], tuple[bytes, str] | None] = {}
-    runs, skipped = [], []
+    runs: list[_Run] = []
+    skipped: list[str] = []
     for train_seed in seeds:
         for name, belief in RUNS:
-            key = (METHODS[name].model, train_seed)
+            key = (METHODS[name].trained_model, train_seed)
             if key not in models:
                 try:
                     path = layout.require_model(*key, needed_by=f"method {name!r}")
