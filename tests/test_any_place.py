@@ -154,7 +154,7 @@ def test_a_bbox_place_goes_through_every_stage(trained, tmp_path):
                 *SAMPLES, *art)
     assert png.stat().st_size > 0 and "coverage at" in shown.output
 
-    evaluated = _ok("eval", "--city", "corner", "--methods", "sparsepilot,static",
+    evaluated = _ok("eval", "--city", "corner", "--method", "sparsepilot", "--method", "static",
                     "--episodes", "1", *SAMPLES, *ONE_SEED, *art)
     text = _text(evaluated)
     assert "warning:" in text and "trained on a 1000 m one (half-size 500 m" in text
@@ -171,7 +171,7 @@ def test_a_bbox_place_goes_through_every_stage(trained, tmp_path):
 def test_no_warning_in_the_training_region(trained):
     art = ["--artifacts", str(trained)]
     _ok("radiomap", "build", "--city", "town", *SAMPLES, *art)
-    result = _ok("eval", "--city", "town", "--methods", "sparsepilot", "--episodes", "1",
+    result = _ok("eval", "--city", "town", "--method", "sparsepilot", "--episodes", "1",
                  "--no-logs", *SAMPLES, *ONE_SEED, *art)
     assert "warning" not in result.output
 

@@ -116,7 +116,7 @@ def test_require_names_the_command_that_makes_each_input(tmp_path):
     model = tmp_path / "models/sparsepilot/seed-0/model.zip"
     assert _message(lambda: layout.require_model("sparsepilot", 0)) == (
         f"method 'sparsepilot' needs the trained model {model}: run 'sparsepilot train "
-        f"--method sparsepilot --seed 0' first.")
+        f"--method sparsepilot --train-seed 0' first.")
     assert _message(lambda: layout.require_model(
         "sparsepilot", 0, needed_by="method 'sparsepilot-blind'")).startswith(
         "method 'sparsepilot-blind' needs the trained model")
@@ -125,7 +125,7 @@ def test_require_names_the_command_that_makes_each_input(tmp_path):
         f"--method raw-sac' first.")
     assert _message(lambda: layout.require_training_curves("raw-sac", 1)) == (
         f"no training curve at {tmp_path / 'models/raw-sac/seed-1/episodes.csv'}: run "
-        f"'sparsepilot train --method raw-sac --seed 1' first.")
+        f"'sparsepilot train --method raw-sac --train-seed 1' first.")
     assert _message(lambda: layout.require_eval("horizon")) == (
         f"no episodes.parquet of the horizon study in {tmp_path / 'eval/horizon'}: run "
         f"'sparsepilot eval --study horizon' first.")

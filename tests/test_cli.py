@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -171,3 +172,63 @@ def test_version():
 
     result = CliRunner().invoke(app, ["--version"])
     assert result.exit_code == 0 and result.output.strip() == f"sparsepilot {__version__}"
+
+
+# --- help texts and output ------------------------------------------------------------
+
+WIDE = {"COLUMNS": "400", "NO_COLOR": "1"}
+
+
+def _commands(command, path=()):
+    """(argv, click command) of every command and group under ``command``."""
+    yield list(path), command
+    for name, sub in getattr(command, "commands", {}).items():
+        yield from _commands(sub, (*path, name))
+
+
+def _literal(text: str | None) -> str:
+    """A help text as written (the CLI escapes rich markup in it)."""
+    return (text or "").replace("\\[", "[")
+
+
+def test_every_help_prints_its_brackets_as_written():
+    """Rich markup would eat ``[ray]`` of ``sparsepilot[ray]`` or a ``[default: ...]``;
+    every bracketed piece of every help text, and every computed default, is printed."""
+    import typer
+
+    checked = 0
+    for argv, command in _commands(typer.main.get_command(app)):
+        result = runner.invoke(app, [*argv, "--help"], env=WIDE)
+        assert result.exit_code == 0, result.output
+        printed = " ".join(result.output.replace("│", " ").split())
+        texts = [_literal(command.help)]
+        texts += [_literal(getattr(p, "help", None)) for p in command.params]
+        expected = [m for text in texts for m in re.findall(r"\[[^\]]*\]", text)]
+        expected += [f"[default: ({p.show_default})]" for p in command.params
+                     if isinstance(getattr(p, "show_default", None), str)]
+        for fragment in expected:
+            assert " ".join(fragment.split()) in printed, (argv, fragment)
+        checked += len(expected)
+    assert checked >= 20  # sparsepilot[ray] on every executor option, units, defaults
+
+
+def test_the_ray_extra_and_a_computed_default_are_printed():
+    def printed(*argv: str) -> str:
+        return " ".join(runner.invoke(app, [*argv, "--help"], env=WIDE).output.split())
+
+    assert "needs sparsepilot[ray]." in printed("eval")
+    assert "[default: (the scene source of pipeline/run.yaml)]" in printed("quickstart")
+    assert "[m]" in printed("radiomap", "show")
+
+
+def test_renamed_seed_options():
+    """Each seed option says what it seeds; the old --seed is gone."""
+    def options(*argv: str) -> str:
+        return runner.invoke(app, [*argv, "--help"], env=WIDE).output
+
+    assert "--train-seed" in options("train")
+    assert "--first-episode-seed" in options("eval")
+    for command in (("radiomap", "build"), ("radiomap", "show"), ("radiomap", "compare")):
+        assert "--estimator-seed" in options(*command)
+    for command in (("train",), ("eval",), ("radiomap", "build")):
+        assert not re.search(r"--seed\b", options(*command)), command

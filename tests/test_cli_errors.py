@@ -61,7 +61,7 @@ def base(tmp_path_factory, town, small):
                  seed=0, steps=120)
     art = ["--artifacts", str(root)]
     for args in (["radiomap", "build", "--city", "town", *SAMPLES, *art],
-                 ["eval", "--city", "town", "--methods", "static", "--episodes", "1",
+                 ["eval", "--city", "town", "--method", "static", "--episodes", "1",
                   *SAMPLES, *art]):
         result = _run(args)
         assert result.exit_code == 0, result.output
@@ -128,7 +128,7 @@ WITH_PARAMS = {
     "radiomap-build": ("radiomap", "build", "--city", "town"),
     "radiomap-show": ("radiomap", "show", "--city", "town", "--tx", "0,0,120"),
     "train": ("train", "--city", "town", "--steps", "10"),
-    "eval": ("eval", "--city", "town", "--methods", "static", "--episodes", "1"),
+    "eval": ("eval", "--city", "town", "--method", "static", "--episodes", "1"),
     "figures": ("figures", "--out", "{in}/figures"),
 }
 
@@ -163,7 +163,7 @@ PARAM_CASES = [case(f"{command}-{name}", *args, *options, *ART, fragments=fragme
 GOTHAM = ("unknown city 'gotham'", "known cities: raleigh")
 NO_GOTHAM_SCENE = ("scenes/gotham", "sparsepilot scenes build")
 MODEL_HINT = ("seed-0/model.zip", "train it again: sparsepilot train --method sparsepilot "
-              "--seed 0")
+              "--train-seed 0")
 EVAL_TOWN = ("eval", "--city", "town", "--episodes", "1", *SAMPLES, *ONE_SEED)
 
 CASES = [
@@ -241,7 +241,8 @@ CASES = [
          fragments=NO_GOTHAM_SCENE),
     case("train-method", "train", "--method", "dqn", *ART,
          fragments=("--method 'dqn'", "raw-sac, sparsepilot-random, sparsepilot")),
-    case("train-seed", "train", "--seed", "-1", *ART, fragments=("--seed -1", ">= 0")),
+    case("train-seed", "train", "--train-seed", "-1", *ART,
+         fragments=("--train-seed -1", ">= 0")),
     case("train-steps-zero", "train", "--steps", "0", *ART,
          fragments=("'--steps'", "0; it must be at least 1"), usage=True),
     case("train-parquet-removed", "train", "--city", "town", "--steps", "10", *SAMPLES, *ART,
@@ -253,30 +254,31 @@ CASES = [
     # --- eval -------------------------------------------------------------------------
     case("eval-episodes-zero", "eval", "--city", "town", "--episodes", "0", *ART,
          fragments=("'--episodes'", "0; it must be at least 1"), usage=True),
-    case("eval-city", "eval", "--city", "gotham", "--methods", "static", *ART,
+    case("eval-city", "eval", "--city", "gotham", "--method", "static", *ART,
          fragments=("'gotham'", "sparsepilot scenes build --city gotham")),
     case("eval-study", "eval", "--study", "nosuch", *ART,
          fragments=("--study 'nosuch'", "cross-city, probing")),
-    case("eval-method", "eval", "--city", "town", "--methods", "magic", *ART,
-         fragments=("--methods magic", "no such method", "static, random")),
-    case("eval-model-truncated", *EVAL_TOWN, "--methods", "sparsepilot", *ART,
+    case("eval-method", "eval", "--city", "town", "--method", "magic", *ART,
+         fragments=("--method magic", "no such method", "static, random")),
+    case("eval-model-truncated", *EVAL_TOWN, "--method", "sparsepilot", *ART,
          damage=((f"art/{MODEL}", _truncate),), fragments=MODEL_HINT),
-    case("eval-model-overwritten", *EVAL_TOWN, "--methods", "sparsepilot", *ART,
+    case("eval-model-overwritten", *EVAL_TOWN, "--method", "sparsepilot", *ART,
          damage=((f"art/{MODEL}", _overwrite),), fragments=MODEL_HINT),
     case("eval-threads-zero", "eval", "--city", "town", "--threads", "0", *ART,
          fragments=("'--threads'", "0; it must be at least 1"), usage=True),
     case("eval-jobs-zero", "eval", "--city", "town", "--jobs", "-2", *ART,
          fragments=("'--jobs'", "-2; it must be at least 1"), usage=True),
-    case("eval-model-removed", *EVAL_TOWN, "--methods", "sparsepilot", *ART,
+    case("eval-model-removed", *EVAL_TOWN, "--method", "sparsepilot", *ART,
          damage=((f"art/{MODEL}", _remove),),
-         fragments=("seed-0/model.zip", "run 'sparsepilot train --method sparsepilot --seed 0'")),
-    case("eval-parquet-removed", *EVAL_TOWN, "--methods", "static", *ART,
+         fragments=("seed-0/model.zip",
+                    "run 'sparsepilot train --method sparsepilot --train-seed 0'")),
+    case("eval-parquet-removed", *EVAL_TOWN, "--method", "static", *ART,
          damage=((f"{SCENE}/buildings.parquet", _remove),),
          fragments=("buildings.parquet", "rebuild")),
-    case("eval-xml-altered", *EVAL_TOWN, "--methods", "static", *ART,
+    case("eval-xml-altered", *EVAL_TOWN, "--method", "static", *ART,
          damage=((f"{SCENE}/scene.xml", _append),),
          fragments=("scene.xml", "does not match", "rebuild")),
-    case("eval-manifest-truncated", *EVAL_TOWN, "--methods", "static", *ART,
+    case("eval-manifest-truncated", *EVAL_TOWN, "--method", "static", *ART,
          damage=((f"{SCENE}/manifest.json", _truncate),),
          fragments=("manifest.json", "not valid JSON", "rebuild")),
     # --- the studies beyond the evaluation's, and the belief-value trainings -----------
@@ -291,7 +293,7 @@ CASES = [
          fragments=("no belief-value configuration is evaluated",
                     "run 'sparsepilot eval --study belief-value --belief-config default' "
                     "first")),
-    case("eval-theory-methods", "eval", "--study", "theory", "--methods", "static", *ART,
+    case("eval-theory-methods", "eval", "--study", "theory", "--method", "static", *ART,
          fragments=("the theory study takes no methods", "cities, episodes, seed")),
     case("eval-theory-delta", "eval", "--study", "theory", "--set", "theory.delta=2", *ART,
          fragments=("theory.delta = 2", "in (0, 1)", "'theory.delta=2'")),
@@ -326,7 +328,7 @@ CASES = [
     case("report-model-corrupt", "report", "--paper", "{repo}/pipeline/paper.yaml", "--out",
          "{in}/R.md", *ART, damage=((f"art/{MODEL}", _truncate),),
          fragments=("model.zip", "does not match its manifest hash",
-                    "sparsepilot train --method sparsepilot --seed 0")),
+                    "sparsepilot train --method sparsepilot --train-seed 0")),
     # --- logs -------------------------------------------------------------------------
     case("logs-show-truncated", "logs", "show", f"{{art}}/{LOG}",
          damage=((f"art/{LOG}", _truncate),),

@@ -358,7 +358,7 @@ def test_a_sweep_study_and_a_derived_study(artifacts, small, baseline_run):
 
 def test_cli_eval_and_its_errors(artifacts, small, tmp_path):
     runner = CliRunner()
-    args = ["eval", "--city", "town", "--methods", "static,random", "--episodes", "2",
+    args = ["eval", "--city", "town", "--method", "static", "--method", "random", "--episodes", "2",
             "--artifacts", str(artifacts), "--no-logs", "--set", "scene.region_half_size_m=500",
             "--set", "radio.samples_per_tx=20000"]
     result = runner.invoke(app, args, env={"COLUMNS": "200"})
@@ -366,6 +366,6 @@ def test_cli_eval_and_its_errors(artifacts, small, tmp_path):
     assert "Static" in result.output
     bad = runner.invoke(app, ["eval", "--study", "nope", "--artifacts", str(tmp_path)])
     assert bad.exit_code == 1 and "--study 'nope'" in bad.output
-    missing = runner.invoke(app, ["eval", "--city", "nowhere", "--methods", "static",
+    missing = runner.invoke(app, ["eval", "--city", "nowhere", "--method", "static",
                                   "--artifacts", str(artifacts)])
     assert missing.exit_code == 1 and "scenes build --city nowhere" in missing.output

@@ -302,7 +302,7 @@ def test_the_study_writes_its_tables_with_a_manifest_of_its_parameters(trained, 
     # The random-probing model is not trained: its run is left out, and said so.
     [warning] = result.warnings
     assert "sparsepilot-random seed 0" in warning and "sparsepilot train --method " \
-        "sparsepilot-random --seed 0" in warning
+        "sparsepilot-random --train-seed 0" in warning
     episodes = pd.read_parquet(result.directory / "episodes.parquet")
     assert sorted(set(zip(episodes["method"], episodes["belief"]))) == [
         ("sparsepilot", "estimated"), ("sparsepilot", "ideal-occupied"),

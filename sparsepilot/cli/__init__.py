@@ -1,12 +1,19 @@
 """The ``sparsepilot`` command line: a thin typer layer over the library.
 
-Only this package reads files given by the user, environment variables, and exits.
+Only this package reads files given by the user and environment variables, prints, and
+exits. Each command parses and checks its options, makes its
+:class:`~sparsepilot.cli.common.Context` (parameters, artifacts, executor), calls the
+library, and prints what it returns; the shared options and conventions are in
+:mod:`sparsepilot.cli.common`.
 """
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import typer
 
+from .common import App
 from .evaluate import evaluate
 from .figures import figures
 from .logs import app as logs_app
@@ -16,9 +23,8 @@ from .report import report
 from .scenes import app as scenes_app
 from .train import train
 
-app = typer.Typer(name="sparsepilot", no_args_is_help=True, add_completion=False,
-                  help="SparsePilot reproduction toolkit: scenes, radio maps, training, "
-                       "evaluation and the paper's figures.")
+app = App(name="sparsepilot", help="SparsePilot reproduction toolkit: scenes, radio maps, "
+                                   "training, evaluation and the paper's figures.")
 app.command("quickstart")(quickstart)
 app.add_typer(scenes_app, name="scenes")
 app.add_typer(radiomap_app, name="radiomap")
@@ -38,9 +44,9 @@ def _print_version(value: bool) -> None:
 
 
 @app.callback()
-def _root(version: bool = typer.Option(False, "--version", callback=_print_version,
-                                       is_eager=True, help="Print the version and exit.")
-          ) -> None:
+def _root(version: Annotated[bool, typer.Option(
+              "--version", callback=_print_version, is_eager=True,
+              help="Print the version and exit.")] = False) -> None:
     """SparsePilot reproduction toolkit."""
 
 

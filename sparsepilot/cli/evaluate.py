@@ -2,36 +2,43 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from enum import StrEnum
+from typing import Annotated
 
+import pandas as pd
 import typer
 from rich.markup import escape
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 from rich.table import Table
 
 from ..errors import ConfigError
+from ..methods import METHODS
 from ..studies.registry import STUDIES, run_study
 from ..studies.result import StudyRequest
 from .common import (
-    ARTIFACTS_OPTION,
-    JOBS_OPTION,
-    PARAMS_OPTION,
-    PROFILE_OPTION,
-    RAY_ADDRESS_OPTION,
-    RAY_OPTION,
-    SET_OPTION,
-    THREADS_OPTION,
+    ARTIFACTS,
+    ArtifactsOption,
+    JobsOption,
+    ParamsOption,
+    ProfileOption,
+    RayAddressOption,
+    RayOption,
+    SetOption,
+    ThreadsOption,
     at_least,
+    choice_option,
     console,
-    err_console,
-    executor_from_options,
     guarded,
-    params_from_options,
-    set_torch_threads,
+    make_context,
+    print_warning,
+    progress_bar,
 )
 
+# The choices, from the registries (members known at run time only, hence mypy's ignore).
+Study = StrEnum("Study", [(n, n) for n in STUDIES])  # type: ignore[misc]
+Method = StrEnum("Method", [(n, n) for n in METHODS])  # type: ignore[misc]
 
-def _rich_table(frame, title: str) -> Table:
+
+def _rich_table(frame: pd.DataFrame, title: str) -> Table:
     # Units in brackets ("[dBm]") would read as rich markup.
     table = Table(title=escape(title), title_justify="left")
     for column in frame.columns:
@@ -41,65 +48,60 @@ def _rich_table(frame, title: str) -> Table:
     return table
 
 
-def evaluate(study: str = typer.Option("cross-city", "--study",
-                                       help=f"One of {', '.join(STUDIES)} (belief-value "
-                                            f"with --belief-config)."),
-             belief_config: str | None = typer.Option(
-                 None, "--belief-config", help="The belief-value study's configuration: "
-                 "default (none over the parameters) or <name> of "
-                 "pipeline/profiles/belief-value-<name>.yaml."),
-             all_cities: bool = typer.Option(False, "--all-cities",
-                                             help="Every city of the registry."),
-             city: list[str] = typer.Option([], "--city", help="A city (repeatable) "
-                                            "(default: the study's cities)."),
-             methods: str | None = typer.Option(None, "--methods", help="Comma-separated "
-                                                "methods (default: the study's)."),
-             episodes: int | None = typer.Option(None, "--episodes", callback=at_least(1),
-                                                 help="(default: eval.episodes)"),
-             seed: int | None = typer.Option(None, "--seed", help="(default: eval.seed)"),
-             jobs: int | None = JOBS_OPTION, ray: bool = RAY_OPTION,
-             ray_address: str | None = RAY_ADDRESS_OPTION,
-             logs: bool = typer.Option(True, "--logs/--no-logs",
-                                       help="Write MCAP episode logs to artifacts/logs/."),
-             params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
-             set_: list[str] = SET_OPTION,
-             threads: int = THREADS_OPTION, artifacts: Path = ARTIFACTS_OPTION) -> None:
+def evaluate(study: Annotated[Study, choice_option(
+                 "--study", enum=Study,
+                 help="The study to run (belief-value: of a --belief-config).")
+             ] = Study("cross-city"),
+             belief_config: Annotated[str | None, typer.Option(
+                 "--belief-config", help="The belief-value study's configuration: default "
+                 "(none over the parameters) or <name> of "
+                 "pipeline/profiles/belief-value-<name>.yaml.")] = None,
+             all_cities: Annotated[bool, typer.Option(
+                 "--all-cities", help="Every city of the registry.")] = False,
+             city: Annotated[list[str] | None, typer.Option(
+                 "--city", help="A city, or any place with a scene (repeatable).",
+                 show_default="the study's cities")] = None,
+             method: Annotated[list[Method] | None, choice_option(
+                 "--method", enum=Method, help="A method (repeatable).",
+                 show_default="the study's methods")] = None,
+             episodes: Annotated[int | None, typer.Option(
+                 "--episodes", callback=at_least(1), help="Episodes per city.",
+                 show_default="eval.episodes")] = None,
+             first_episode_seed: Annotated[int | None, typer.Option(
+                 "--first-episode-seed", help="The first episode's seed: episode e has seed "
+                 "first + e, for every method.", show_default="eval.seed")] = None,
+             logs: Annotated[bool, typer.Option(
+                 "--logs/--no-logs", help="Write MCAP episode logs to artifacts/logs/<study>/.")
+             ] = True,
+             params: ParamsOption = None, profile: ProfileOption = None, set_: SetOption = None,
+             jobs: JobsOption = None, ray: RayOption = False,
+             ray_address: RayAddressOption = None, threads: ThreadsOption = 1,
+             artifacts: ArtifactsOption = ARTIFACTS) -> None:
     """Run a study: its tables to artifacts/eval/<study>/ (an evaluation's logs to
     artifacts/logs/<study>/)."""
     def body() -> None:
-        from ..artifacts import ArtifactLayout
         from ..cities import load_registry
-        from ..methods import METHODS
         from ..studies.belief_configs import check_configuration
 
-        names = [m.strip() for m in methods.split(",")] if methods else None
-        unknown = [n for n in names or () if n not in METHODS]
-        if unknown:
-            raise ConfigError(f"--methods {','.join(unknown)}: no such method; methods: "
-                              f"{', '.join(METHODS)}.")
-        if study not in STUDIES:
-            raise ConfigError(f"--study {study!r} is not one of {', '.join(STUDIES)}.")
         if belief_config is not None:
             check_configuration(belief_config)
         if all_cities and city:
             raise ConfigError("give either --all-cities or --city, not both.")
-        # A --city may be any place with a scene artifact (also one built with --name).
-        p = params_from_options(params, set_, profile)
-        set_torch_threads(threads)
-        executor = executor_from_options(p, jobs, ray, ray_address)
-        cities = tuple(load_registry()) if all_cities else (tuple(city) or None)
-        with Progress(TextColumn("[bold]{task.description}"), BarColumn(),
-                      TextColumn("{task.completed}/{task.total} episodes"), TimeElapsedColumn(),
-                      TimeRemainingColumn(), console=console) as bar:
-            task = bar.add_task(f"eval {study}", total=None)
+        ctx = make_context(params, profile, set_, artifacts, jobs=jobs, ray=ray,
+                           ray_address=ray_address, threads=threads)
+        cities = tuple(load_registry()) if all_cities else (tuple(city) if city else None)
+        with progress_bar() as bar:
+            task = bar.add_task(f"eval {study.value}", total=None, unit="episodes")
             request = StudyRequest(
-                study, cities=cities, methods=tuple(names) if names else None,
-                episodes=episodes, seed=seed, logs=logs, belief_config=belief_config,
+                study.value, cities=cities,
+                methods=tuple(m.value for m in method) if method else None,
+                episodes=episodes, seed=first_episode_seed, logs=logs,
+                belief_config=belief_config,
                 progress=lambda done, total: bar.update(task, completed=done, total=total))
-            result = run_study(p, ArtifactLayout(artifacts), executor, request)
+            result = run_study(ctx.params, ctx.layout, ctx.executor, request)
         for caption, frame in result.tables:
             console.print(_rich_table(frame, caption))
         console.print(f"tables: {result.directory}", soft_wrap=True)
         for warning in result.warnings:  # last, where they are read
-            err_console.print(f"[yellow]warning:[/] {escape(warning)}", soft_wrap=True)
+            print_warning(warning)
     guarded(body)

@@ -4,46 +4,49 @@ and hand out the Foxglove layout that opens its views."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated, Any
 
 import typer
+from rich.markup import escape
 from rich.table import Table
 
 from ..artifacts import ArtifactLayout, eval_command, read_table
 from ..errors import ArtifactError
-from .common import ARTIFACTS_OPTION, console, err_console, guarded
+from .common import ARTIFACTS, App, ArtifactsOption, console, guarded, print_error
 
-app = typer.Typer(no_args_is_help=True, help="MCAP episode logs (open them in Foxglove): "
-                                             "summary, metric replay and the layout.")
+app = App(help="MCAP episode logs (open them in Foxglove): summary, metric replay and the "
+               "layout.")
 
-FILE = typer.Argument(..., help="An episode log (.mcap).", dir_okay=False)
+FileArgument = Annotated[Path, typer.Argument(help="An episode log (.mcap).", dir_okay=False)]
 RUN_FIELDS = ("study", "city", "method", "variant", "threshold_dbm", "percentile",
               "half_size_m", "grid_size", "params_hash", "code_version")
 
 
-def default_table(artifacts: Path, run: dict) -> Path:
+def default_table(artifacts: Path, run: dict[str, Any]) -> Path:
     """Where the eval stage writes the episodes of ``run``'s study."""
     return ArtifactLayout(artifacts).episodes(run["study"])
 
 
 @app.command("show")
-def show(file: Path = FILE) -> None:
+def show(file: FileArgument) -> None:
     """Run metadata, channels with message counts, and the episodes of a log."""
     def body() -> None:
         from ..logs import log_channels, read_log
 
         log = read_log(file)
-        meta = Table(title=f"run of {file.name}", show_header=False)
+        meta = Table(title=f"run of {escape(file.name)}", show_header=False)
         for key in RUN_FIELDS:
-            meta.add_row(key, str(log.run.get(key, "")))
+            meta.add_row(key, escape(str(log.run.get(key, ""))))
         channels = Table(title="channels")
         channels.add_column("channel")
         channels.add_column("messages", justify="right")
         for topic, count in log_channels(file).items():
-            channels.add_row(topic, str(count))
+            channels.add_row(escape(topic), str(count))
         episodes = Table(title=f"{len(log.episodes)} episodes")
         for column in ("seed", "method", "steps", "initial coverage [%]", "coverage [%]",
                        "reward"):
-            episodes.add_column(column, justify="left" if column == "method" else "right")
+            episodes.add_column(escape(column),  # "[%]" is no rich markup
+                                justify="left" if column == "method" else "right")
         for record, metrics in log.episodes:
             episodes.add_row(str(record.seed), record.method, str(len(record.steps)),
                              f"{100 * record.initial_coverage:.2f}",
@@ -55,13 +58,14 @@ def show(file: Path = FILE) -> None:
 
 
 @app.command("replay")
-def replay(file: Path = FILE,
-           table: Path | None = typer.Option(
-               None, "--table", dir_okay=False,
-               help="Eval table to compare with [default: <artifacts>/eval/<study>/"
-                    "episodes.parquet, the study from the log]."),
-           tol: float = typer.Option(1e-6, "--tol", help="Tolerance, relative to 1 + |value|."),
-           artifacts: Path = ARTIFACTS_OPTION) -> None:
+def replay(file: FileArgument,
+           table: Annotated[Path | None, typer.Option(
+               "--table", dir_okay=False, help="The eval table to compare with.",
+               show_default="<artifacts>/eval/<study>/episodes.parquet of the log's study")
+           ] = None,
+           tol: Annotated[float, typer.Option(
+               "--tol", help="The tolerance, relative to 1 + |value|.")] = 1e-6,
+           artifacts: ArtifactsOption = ARTIFACTS) -> None:
     """Recompute every episode's metrics from the log alone and compare with the eval table;
     exit 1 on any difference."""
     def body() -> None:
@@ -80,7 +84,7 @@ def replay(file: Path = FILE,
         run = log.run
         console.print(f"{file.name}: {len(replayed)} episodes of {run['method']} in "
                       f"{run['city']} ({run['variant']}), replayed against {path}",
-                      soft_wrap=True)
+                      soft_wrap=True, markup=False)
         if mismatches.empty:
             console.print(f"[green]all {len(replayed)} episodes match[/] (tol {tol:g})")
             return
@@ -93,18 +97,16 @@ def replay(file: Path = FILE,
         for row in mismatches.itertuples():
             what = ("is missing from the table" if row.metric == "<row>" else
                     f"{row.metric} differs: log {row.replayed:.9g}, table {row.table:.9g}")
-            err_console.print(f"[bold red]mismatch:[/] seed {row.seed} ({row.method}, "
-                              f"{row.city}, {row.variant}) {what}", soft_wrap=True)
+            print_error(f"seed {row.seed} ({row.method}, {row.city}, {row.variant}) {what}",
+                        "mismatch:")
         raise typer.Exit(code=1)
     guarded(body)
 
 
-LAYOUT_OUT = typer.Option(None, "--out", dir_okay=False, help="Write a copy of the layout "
-                          "here [default: print the packaged file's path].")
-
-
 @app.command("layout")
-def layout(out: Path | None = LAYOUT_OUT) -> None:
+def layout(out: Annotated[Path | None, typer.Option(
+               "--out", dir_okay=False, help="Write a copy of the layout here.",
+               show_default="print the packaged file's path")] = None) -> None:
     """The Foxglove layout of the episode logs (scene, belief map, coverage and reports per
     step): import it in Foxglove with Layouts > Import from file, then open a log."""
     def body() -> None:
@@ -112,7 +114,7 @@ def layout(out: Path | None = LAYOUT_OUT) -> None:
 
         source = layout_path()
         if out is None:
-            console.print(str(source), soft_wrap=True)
+            console.print(str(source), soft_wrap=True, markup=False)
             return
         try:
             out.parent.mkdir(parents=True, exist_ok=True)
@@ -121,5 +123,5 @@ def layout(out: Path | None = LAYOUT_OUT) -> None:
             raise ArtifactError(f"cannot write the layout to {str(out)!r}: "
                                 f"{exc.strerror or exc}.") from None
         console.print(f"wrote {out}: in Foxglove, Layouts > Import from file, then open a "
-                      f"log", soft_wrap=True)
+                      f"log", soft_wrap=True, markup=False)
     guarded(body)

@@ -1,73 +1,88 @@
-"""``sparsepilot radiomap``: build the cached BS maps, show any transmitter's map."""
+"""``sparsepilot radiomap``: build the cached BS maps, show any transmitter's map, compare the
+engines."""
 
 from __future__ import annotations
 
+from enum import StrEnum
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.markup import escape
-from rich.progress import Progress, TimeElapsedColumn
+from rich.progress import Progress, TaskID
 from rich.table import Table
 
-from ..artifacts import ArtifactLayout
-from ..errors import RadioMapError
+from ..propagation.engines import engine_names
 from ..propagation.lattice import build_uav_lattice
+from ..propagation.lookup import FIDELITIES, TRANSMITTER_KINDS
 from ..propagation.stage import build_bs_maps
 from .common import (
-    ARTIFACTS_OPTION,
-    JOBS_OPTION,
-    PARAMS_OPTION,
-    PROFILE_OPTION,
-    RAY_ADDRESS_OPTION,
-    RAY_OPTION,
-    SET_OPTION,
+    ARTIFACTS,
+    App,
+    ArtifactsOption,
+    JobsOption,
+    ParamsOption,
+    ProfileOption,
+    RayAddressOption,
+    RayOption,
+    SetOption,
+    at_least,
+    choice_option,
     console,
-    executor_from_options,
     guarded,
-    params_from_options,
-    parse_floats,
+    make_context,
+    parse_point,
+    progress_bar,
 )
 
-app = typer.Typer(no_args_is_help=True, help="Ray-traced radio maps of a scene, cached.")
+app = App(help="Ray-traced radio maps of a scene, cached.")
 
-CITY = typer.Option(..., "--city", help="Scene name (built or imported first).")
-FIDELITY = typer.Option(None, "--fidelity",
-                        help="paper | converged | both [default: radio.fidelity]")
-ENGINE = typer.Option("embree", "--engine",
-                      help="embree (ours) | sionna (needs the sionna extra)")
+# The choices, from the engine registry and the parameters' fidelities (members known at
+# run time only, hence mypy's ignore).
+Engine = StrEnum("Engine", [(n, n) for n in engine_names()])  # type: ignore[misc]
+Fidelity = StrEnum("Fidelity", [(n, n) for n in FIDELITIES])  # type: ignore[misc]
+#: A fidelity, or every one (``both``).
+FidelityOrBoth = StrEnum("FidelityOrBoth",  # type: ignore[misc]
+                         [(n, n) for n in (*FIDELITIES, "both")])
+TransmitterKind = StrEnum("TransmitterKind",  # type: ignore[misc]
+                          [(n, n) for n in TRANSMITTER_KINDS])
 
-
-def _fidelities(value: str | None, default: str) -> list[str]:
-    value = value or default
-    if value == "both":
-        return ["paper", "converged"]
-    if value not in ("paper", "converged"):
-        raise RadioMapError(f"--fidelity {value!r} is not one of paper, converged, both.")
-    return [value]
+CityOption = Annotated[str, typer.Option("--city", help="Scene name (built or imported first).")]
+EngineOption = Annotated[Engine, choice_option(
+    "--engine", enum=Engine, help="The radio engine: embree is this package's, sionna "
+    "needs sparsepilot[sionna].")]
+EstimatorSeedOption = Annotated[int, typer.Option(
+    "--estimator-seed", help="Seed of the paper-mode Monte-Carlo estimator.")]
 
 
 @app.command("build")
-def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGINE,
-          seed: int = typer.Option(0, "--seed", help="Seed of the paper-mode estimator."),
-          uav_lattice: bool = typer.Option(False, "--uav-lattice",
-                                           help="Also precompute every UAV lattice map."),
-          params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
-          set_: list[str] = SET_OPTION, jobs: int | None = JOBS_OPTION,
-          ray: bool = RAY_OPTION, ray_address: str | None = RAY_ADDRESS_OPTION,
-          artifacts: Path = ARTIFACTS_OPTION) -> None:
+def build(city: CityOption,
+          fidelity: Annotated[FidelityOrBoth | None, choice_option(
+              "--fidelity", enum=FidelityOrBoth, help="The fidelity of the maps, or both.",
+              show_default="radio.fidelity")] = None,
+          engine: EngineOption = Engine("embree"),
+          estimator_seed: EstimatorSeedOption = 0,
+          uav_lattice: Annotated[bool, typer.Option(
+              "--uav-lattice", help="Also precompute every UAV lattice map.")] = False,
+          params: ParamsOption = None, profile: ProfileOption = None, set_: SetOption = None,
+          jobs: JobsOption = None, ray: RayOption = False, ray_address: RayAddressOption = None,
+          artifacts: ArtifactsOption = ARTIFACTS) -> None:
     """Compute the city's BS maps (and the UAV lattice) into artifacts/radiomaps/<city>/."""
     def body() -> None:
-        p = params_from_options(params, set_, profile)
-        fidelities = _fidelities(fidelity, p.radio.fidelity)  # refused before the scene is read
-        layout = ArtifactLayout(artifacts)
-        scene_dir = layout.require_scene(city)
+        ctx = make_context(params, profile, set_, artifacts, jobs=jobs, ray=ray,
+                           ray_address=ray_address)
+        chosen = fidelity.value if fidelity is not None else ctx.params.radio.fidelity
+        fidelities = list(FIDELITIES) if chosen == "both" else [chosen]
+        scene_dir = ctx.layout.require_scene(city)
+        executor = ctx.executor if uav_lattice else None  # refused before any map is made
         with console.status(f"radio maps of {city}"):
-            summary = build_bs_maps(scene_dir, layout.radiomaps(city), p.radio, p.coverage,
-                                    fidelities, seed,
+            summary = build_bs_maps(scene_dir, ctx.layout.radiomaps(city), ctx.params.radio,
+                                    ctx.params.coverage, fidelities, estimator_seed,
                                     report=lambda m: console.print(f"[dim]·[/] {escape(m)}"),
-                                    engine=engine)
-        table = Table(title=f"BS radio maps of {city}, {engine} engine (coverage at "
-                            f"{p.coverage.threshold_dbm:g} dBm, outdoor cells)")
+                                    engine=engine.value)
+        table = Table(title=f"BS radio maps of {city}, {engine.value} engine (coverage at "
+                            f"{ctx.params.coverage.threshold_dbm:g} dBm, outdoor cells)",
+                      title_justify="left")
         for column in ("fidelity", "transmitter", "coverage", "cells reached", "time [s]",
                        "cached"):
             table.add_column(escape(column))  # "[s]" is no rich markup
@@ -79,19 +94,19 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
                               f"{row['seconds']:.2f}" if row.get("seconds") is not None else "",
                               "yes" if row.get("cached") else "")
         console.print(table)
-        if uav_lattice:
+        if executor is not None:
             for mode in fidelities:
-                with Progress(*Progress.get_default_columns(), TimeElapsedColumn(),
-                              console=console) as progress:
-                    task = progress.add_task(f"UAV lattice, {mode}", total=None)
+                with progress_bar() as bar:
+                    task = bar.add_task(f"UAV lattice, {mode}", total=None, unit="maps")
 
-                    def advance(done: int, total: int, task=task, progress=progress) -> None:
-                        progress.update(task, completed=done, total=total)
+                    def advance(done: int, total: int, task: TaskID = task,
+                                bar: Progress = bar) -> None:
+                        bar.update(task, completed=done, total=total)
 
                     lattice = build_uav_lattice(
-                        scene_dir, layout.uav_maps(city), p.radio, p.episode.uav_z_range_m,
-                        mode, seed, progress=advance, engine=engine,
-                        executor=executor_from_options(p, jobs, ray, ray_address))
+                        scene_dir, ctx.layout.uav_maps(city), ctx.params.radio,
+                        ctx.params.episode.uav_z_range_m, mode, estimator_seed,
+                        progress=advance, engine=engine.value, executor=executor)
                 console.print(f"UAV lattice ({mode}): {lattice['points']} maps at "
                               f"{lattice['quantum_m'][0]:g} m x {lattice['quantum_m'][1]:g} m "
                               f"in {lattice['seconds']:.0f} s")
@@ -101,79 +116,79 @@ def build(city: str = CITY, fidelity: str | None = FIDELITY, engine: str = ENGIN
     guarded(body)
 
 
+TxOption = Annotated[str, typer.Option(
+    "--tx", help="X,Y,Z of the transmitter [m], local frame.")]
+
+
 @app.command("show")
-def show(city: str = CITY,
-         tx: str = typer.Option(..., "--tx", help="X,Y,Z of the transmitter [m], local frame."),
-         kind: str = typer.Option("uav", "--kind", help="uav | bs (antenna orientation)"),
-         fidelity: str | None = FIDELITY, engine: str = ENGINE,
-         seed: int = typer.Option(0, "--seed"),
-         out: Path | None = typer.Option(None, "--out", help="PNG to write."),
-         params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
-          set_: list[str] = SET_OPTION,
-         artifacts: Path = ARTIFACTS_OPTION) -> None:
+def show(city: CityOption, tx: TxOption,
+         kind: Annotated[TransmitterKind, choice_option(
+             "--kind", enum=TransmitterKind, help="The transmitter's kind, which orients its "
+             "antenna.")] = TransmitterKind("uav"),
+         fidelity: Annotated[Fidelity | None, choice_option(
+             "--fidelity", enum=Fidelity, help="The fidelity of the map.",
+             show_default="radio.fidelity")] = None,
+         engine: EngineOption = Engine("embree"),
+         estimator_seed: EstimatorSeedOption = 0,
+         out: Annotated[Path | None, typer.Option(
+             "--out", dir_okay=False, help="The PNG to write.",
+             show_default="a PNG in artifacts/views/<city>/")
+         ] = None,
+         params: ParamsOption = None, profile: ProfileOption = None, set_: SetOption = None,
+         artifacts: ArtifactsOption = ARTIFACTS) -> None:
     """Write a heat map of one transmitter's RSS (buildings drawn) and print its coverage."""
     def body() -> None:
         from ..propagation.lookup import radio_map_for
         from ..propagation.plot import write_radio_map_png
 
-        p = params_from_options(params, set_, profile)
-        position = parse_floats(tx, 3, "--tx", "0,0,120")
-        if kind not in ("uav", "bs"):
-            raise RadioMapError(f"--kind {kind!r} is not one of uav, bs.")
-        modes = _fidelities(fidelity, p.radio.fidelity)
-        if len(modes) != 1:
-            raise RadioMapError("radiomap show draws one fidelity: --fidelity paper|converged.")
-        radio_map, scene = radio_map_for(artifacts, city, position, kind, p.radio, modes[0],
-                                         seed, engine)
-        path = out or ArtifactLayout(artifacts).views(city) / (
-            f"show-{engine}-{modes[0]}-{kind}-" + "_".join(f"{v:g}" for v in position) + ".png")
-        write_radio_map_png(radio_map, scene, path, p.coverage.threshold_dbm)
-        share = radio_map.coverage_share(p.coverage.threshold_dbm)
-        console.print(f"coverage at {p.coverage.threshold_dbm:g} dBm: {share:.1%} of outdoor "
-                      f"cells; reached: {radio_map.reached.mean():.1%}; "
+        ctx = make_context(params, profile, set_, artifacts)
+        position = parse_point(tx)
+        mode = fidelity.value if fidelity is not None else ctx.params.radio.fidelity
+        radio_map, scene = radio_map_for(ctx.artifacts, city, position, kind.value,
+                                         ctx.params.radio, mode, estimator_seed, engine.value)
+        path = out or ctx.layout.views(city) / (
+            f"show-{engine.value}-{mode}-{kind.value}-"
+            + "_".join(f"{v:g}" for v in position) + ".png")
+        threshold = ctx.params.coverage.threshold_dbm
+        write_radio_map_png(radio_map, scene, path, threshold)
+        console.print(f"coverage at {threshold:g} dBm: {radio_map.coverage_share(threshold):.1%}"
+                      f" of outdoor cells; reached: {radio_map.reached.mean():.1%}; "
                       f"{radio_map.metadata['seconds']:.2f} s")
         console.print(f"map: {path}", soft_wrap=True)
     guarded(body)
 
 
 @app.command("compare")
-def compare(city: str = CITY,
-            tx: str = typer.Option("0,0,120", "--tx", help="X,Y,Z of the UAV [m]."),
-            reference_samples: int = typer.Option(10_000_000, "--reference-samples"),
-            reference_seeds: int = typer.Option(10, "--reference-seeds"),
-            seed: int = typer.Option(0, "--seed"),
-            params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
-          set_: list[str] = SET_OPTION,
-            artifacts: Path = ARTIFACTS_OPTION) -> None:
-    """Both engines, both fidelities, against a many-seed Sionna reference: PNG and table."""
+def compare(city: CityOption,
+            tx: Annotated[str, typer.Option("--tx", help="X,Y,Z of the UAV [m], local frame.")
+                          ] = "0,0,120",
+            reference_samples: Annotated[int, typer.Option(
+                "--reference-samples", callback=at_least(1),
+                help="Samples per map of the Sionna reference.")] = 10_000_000,
+            reference_seeds: Annotated[int, typer.Option(
+                "--reference-seeds", callback=at_least(2),
+                help="Seeds the Sionna reference averages.")] = 10,
+            estimator_seed: EstimatorSeedOption = 0,
+            params: ParamsOption = None, profile: ProfileOption = None,
+            set_: SetOption = None, artifacts: ArtifactsOption = ARTIFACTS) -> None:
+    """Both engines, both fidelities, against a many-seed Sionna reference: a PNG and a CSV
+    in artifacts/views/<city>/compare/, and a table."""
     def body() -> None:
-        import csv
-        import io
+        from ..propagation.compare import compare_engines, write_comparison
 
-        from ..artifacts import atomic_write_bytes
-        from ..propagation.compare import compare_engines
-        from ..propagation.plot import write_comparison_png
-        from ..scene.export import read_scene
-
-        p = params_from_options(params, set_, profile)
-        position = parse_floats(tx, 3, "--tx", "0,0,120")
-        layout = ArtifactLayout(artifacts)
-        scene_dir = layout.require_scene(city)
+        ctx = make_context(params, profile, set_, artifacts)
+        position = parse_point(tx)
+        scene_dir = ctx.layout.require_scene(city)
         with console.status(f"comparing engines on {city}"):
-            result = compare_engines(scene_dir, p.radio, p.coverage, position,
-                                     reference_samples, reference_seeds, seed)
-        out = layout.views(city) / "compare"
-        stem = "uav_" + "_".join(f"{v:g}" for v in position)
-        write_comparison_png(result.maps, read_scene(scene_dir), out / f"{stem}.png",
-                             p.coverage.threshold_dbm)
-        table = io.StringIO(newline="")
-        writer = csv.DictWriter(table, fieldnames=list(result.rows[0]))
-        writer.writeheader()
-        writer.writerows(result.rows)
-        atomic_write_bytes(out / f"{stem}.csv", table.getvalue().encode("utf-8"))
+            result = compare_engines(scene_dir, ctx.params.radio, ctx.params.coverage,
+                                     position, reference_samples, reference_seeds,
+                                     estimator_seed)
+        png, csv = write_comparison(result, scene_dir, ctx.layout.views(city) / "compare",
+                                    "uav_" + "_".join(f"{v:g}" for v in position),
+                                    ctx.params.coverage.threshold_dbm)
         table = Table(title=f"{city}: engines against Sionna at {reference_seeds} x "
-                            f"{reference_samples:,} samples (the 10M row: one seed against "
-                            f"the mean of the others)")
+                            f"{reference_samples:,} samples (the {reference_samples:,} row: "
+                            f"one seed against the mean of the others)", title_justify="left")
         for column in ("run", "s / map", "median |dRSS|", "p90 |dRSS|", "reached by one",
                        "coverage agree", "reached", "coverage"):
             table.add_column(column)
@@ -184,6 +199,5 @@ def compare(city: str = CITY,
                           f"{row['coverage_decision_agreement']:.1%}",
                           f"{row['reached_share']:.1%}", f"{row['coverage_share']:.1%}")
         console.print(table)
-        console.print(f"figure: {out / (stem + '.png')}\ntable: {out / (stem + '.csv')}",
-                      soft_wrap=True)
+        console.print(f"figure: {png}\ntable: {csv}", soft_wrap=True)
     guarded(body)

@@ -3,119 +3,119 @@ belief-value configuration's models."""
 
 from __future__ import annotations
 
-from pathlib import Path
+from enum import StrEnum
+from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+from rich.progress import TaskID
 
 from ..errors import ConfigError
 from ..methods import TRAINED
 from .common import (
-    ARTIFACTS_OPTION,
-    JOBS_OPTION,
-    PARAMS_OPTION,
-    PROFILE_OPTION,
-    RAY_ADDRESS_OPTION,
-    RAY_OPTION,
-    SET_OPTION,
-    THREADS_OPTION,
+    ARTIFACTS,
+    ArtifactsOption,
+    Context,
+    JobsOption,
+    ParamsOption,
+    ProfileOption,
+    RayAddressOption,
+    RayOption,
+    SetOption,
+    ThreadsOption,
     at_least,
+    choice_option,
     console,
-    executor_from_options,
     guarded,
-    params_from_options,
-    set_torch_threads,
+    make_context,
+    progress_bar,
 )
 
+if TYPE_CHECKING:
+    from ..agents.train import TrainingProgress
 
-def train(method: str | None = typer.Option(None, "--method", help=f"One of "
-                                            f"{', '.join(TRAINED)} [default: sparsepilot]."),
-          belief_config: str | None = typer.Option(
-              None, "--belief-config", help="Train a belief-value configuration's SparsePilot "
-              "and its twin trained without reports (default, or <name> of "
-              "pipeline/profiles/belief-value-<name>.yaml), the first belief_value.train_seeds "
-              "of sac.seeds, into artifacts/experiments/belief-value-<name>/models/."),
-          city: str | None = typer.Option(None, "--city", help="[default: sac.train_city]"),
-          steps: int | None = typer.Option(None, "--steps", callback=at_least(1),
-                                           help="[default: sac.total_steps]"),
-          seed: list[int] = typer.Option([], "--seed", help="Train this seed (repeatable); "
-                                         "default: every seed of sac.seeds."),
-          params: Path | None = PARAMS_OPTION, profile: str | None = PROFILE_OPTION,
-          set_: list[str] = SET_OPTION, jobs: int | None = JOBS_OPTION,
-          ray: bool = RAY_OPTION, ray_address: str | None = RAY_ADDRESS_OPTION,
-          threads: int = THREADS_OPTION, artifacts: Path = ARTIFACTS_OPTION) -> None:
-    """Train a SAC agent (SparsePilot, w/o UCB, or Raw SAC), one model per seed, into
-    artifacts/models/<method>/seed-<seed>/; or, with --belief-config, a belief-value
+# The methods that train a model of their own (members known at run time only, hence
+# mypy's ignore).
+TrainedMethod = StrEnum("TrainedMethod", [(n, n) for n in TRAINED])  # type: ignore[misc]
+
+
+def train(method: Annotated[TrainedMethod | None, choice_option(
+              "--method", enum=TrainedMethod, help="The method to train.",
+              show_default="sparsepilot")] = None,
+          belief_config: Annotated[str | None, typer.Option(
+              "--belief-config", help="Train a belief-value configuration's SparsePilot and "
+              "its twin trained without reports (default, or <name> of "
+              "pipeline/profiles/belief-value-<name>.yaml), the first "
+              "belief_value.train_seeds of sac.seeds, into "
+              "artifacts/experiments/belief-value-<name>/models/.")] = None,
+          city: Annotated[str | None, typer.Option(
+              "--city", help="The training city.", show_default="sac.train_city")] = None,
+          steps: Annotated[int | None, typer.Option(
+              "--steps", callback=at_least(1), help="Environment steps per training seed.",
+              show_default="sac.total_steps")] = None,
+          train_seed: Annotated[list[int] | None, typer.Option(
+              "--train-seed", help="A training seed, SAC's and its environment's "
+              "(repeatable).", show_default="every seed of sac.seeds")] = None,
+          params: ParamsOption = None, profile: ProfileOption = None, set_: SetOption = None,
+          jobs: JobsOption = None, ray: RayOption = False, ray_address: RayAddressOption = None,
+          threads: ThreadsOption = 1, artifacts: ArtifactsOption = ARTIFACTS) -> None:
+    """Train a SAC agent (SparsePilot, w/o UCB, or Raw SAC), one model per training seed,
+    into artifacts/models/<method>/seed-<seed>/; or, with --belief-config, a belief-value
     configuration's models."""
     def body() -> None:
         if belief_config is not None:
-            _train_configuration()
+            _train_configuration(belief_config)
         else:
-            _train_method(method or "sparsepilot")
+            _train_method(method.value if method is not None else "sparsepilot")
 
-    def _train_configuration() -> None:
-        from ..artifacts import ArtifactLayout
+    def context() -> Context:
+        return make_context(params, profile, set_, artifacts, jobs=jobs, ray=ray,
+                            ray_address=ray_address, threads=threads)
+
+    def _train_configuration(config: str) -> None:
         from ..studies.belief_configs import check_configuration
         from ..studies.belief_training import train_configuration
 
-        check_configuration(belief_config)
+        check_configuration(config)
         given = [option for option, value in (("--method", method), ("--city", city),
-                                              ("--steps", steps), ("--seed", seed)) if value]
+                                              ("--steps", steps), ("--train-seed", train_seed))
+                 if value]
         if given:
-            raise ConfigError(f"--belief-config {belief_config} trains its own methods in "
+            raise ConfigError(f"--belief-config {config} trains its own methods in "
                               f"sac.train_city for sac.total_steps: leave out "
                               f"{', '.join(given)} (or --set those parameters).")
-        p = params_from_options(params, set_, profile)
-        set_torch_threads(threads)
-        result = train_configuration(p, ArtifactLayout(artifacts),
-                                     executor_from_options(p, jobs, ray, ray_address),
-                                     belief_config)
+        ctx = context()
+        result = train_configuration(ctx.params, ctx.layout, ctx.executor, config)
         for caption, frame in result.tables:
             console.print(f"{caption}:", soft_wrap=True)
             for row in frame.itertuples(index=False):
                 console.print("  " + ", ".join(map(str, row)), soft_wrap=True)
         console.print(f"models: {result.directory}", soft_wrap=True)
 
-    def _train_method(method: str) -> None:
-        from ..agents.train import train_method, train_models
-        from ..artifacts import MODEL_FILE, ArtifactLayout
+    def _train_method(name: str) -> None:
+        from ..agents.train import train_seeds
 
-        if method not in TRAINED:
-            raise ConfigError(f"--method {method!r} is not one of {', '.join(TRAINED)}.")
-        p = params_from_options(params, set_, profile)
-        set_torch_threads(threads)
-        seeds = seed or list(p.sac.seeds)
-        bad = [s for s in seeds if s < 0]
+        bad = [s for s in train_seed or () if s < 0]
         if bad:
-            raise ConfigError(f"--seed {bad[0]} is invalid: seeds are integers >= 0.")
-        executor = executor_from_options(p, jobs, ray, ray_address)
-        where = city or p.sac.train_city
-        columns = (TextColumn("[bold]{task.description}"), BarColumn(),
-                   TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
-                   TimeRemainingColumn())
-        if executor.kind == "serial" or (executor.kind == "processes" and len(seeds) == 1):
-            # One training at a time, here: a bar of its steps.
-            manifests = []
-            for one in seeds:
-                with Progress(*columns, console=console) as bar:
-                    task = bar.add_task(f"training {method}, seed {one} (steps)",
-                                        total=steps or p.sac.total_steps)
-                    manifests.append(train_method(
-                        method, where, p, artifacts, one, steps,
-                        progress=lambda step, task=task: bar.update(task, completed=step)))
-        else:
-            with Progress(*columns, console=console) as bar:
-                task = bar.add_task(f"training {method}, {len(seeds)} seeds on "
-                                    f"{executor.kind} (seeds)", total=len(seeds))
-                manifests = train_models(
-                    method, where, p, artifacts, seeds, steps, executor,
-                    progress=lambda done: bar.update(task, completed=done))
-        for one, manifest in zip(seeds, manifests):
-            s = manifest["summary"]
-            console.print(f"trained {method}, seed {one}: {s['steps']} steps in "
-                          f"{s['seconds']:.0f} s ({s['steps_per_second']:.0f} steps/s), "
-                          f"{s['episodes']} episodes, mean return of the last 20: "
-                          f"{s['final_mean_reward_last_20']}")
-            console.print(f"model: {ArtifactLayout(artifacts).model(method, one) / MODEL_FILE}",
-                          soft_wrap=True)
+            raise ConfigError(f"--train-seed {bad[0]} is invalid: seeds are integers >= 0.")
+        ctx = context()
+        seeds = list(train_seed or ctx.params.sac.seeds)
+        with progress_bar() as bar:
+            tasks: dict[str, TaskID] = {}
+
+            def show(at: TrainingProgress) -> None:
+                if at.label not in tasks:
+                    tasks[at.label] = bar.add_task(at.label, total=at.total, unit=at.unit)
+                bar.update(tasks[at.label], completed=at.done)
+
+            trained = train_seeds(name, city or ctx.params.sac.train_city, ctx.params,
+                                  ctx.artifacts, seeds, steps, ctx.executor, progress=show)
+        for model in trained:
+            rate = (f"{model.steps_per_second:.0f} steps/s" if model.steps_per_second
+                    else "resumed with nothing left to train")
+            mean = (f"{model.mean_return_last_20:.3f}" if model.mean_return_last_20 is not None
+                    else "no episode")
+            console.print(f"trained {model.method}, seed {model.seed}: {model.steps} steps in "
+                          f"{model.seconds:.0f} s ({rate}), {model.episodes} episodes, mean "
+                          f"return of the last 20: {mean}", soft_wrap=True)
+            console.print(f"model: {model.model}", soft_wrap=True)
     guarded(body)

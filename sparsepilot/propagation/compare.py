@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import io
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..artifacts import atomic_write_bytes
 from ..config import CoverageParams, RadioParams
 from ..scene.export import read_scene
 from .embree_engine import EmbreeSolver
@@ -18,7 +21,7 @@ from .radiomap import RadioMap
 from .sionna_engine import SionnaSolver, check_sionna
 from .solver import RadioSolver
 
-__all__ = ["EngineComparison", "compare_engines", "map_errors"]
+__all__ = ["EngineComparison", "compare_engines", "map_errors", "write_comparison"]
 
 
 def map_errors(radio_map: RadioMap, reference: RadioMap, threshold_dbm: float) -> dict:
@@ -96,3 +99,19 @@ def compare_engines(scene_dir: Path, radio: RadioParams, coverage: CoverageParam
                         map_errors(radio_map, against, coverage.threshold_dbm).items()}})
     return EngineComparison(maps, rows)
 
+
+
+def write_comparison(result: EngineComparison, scene_dir: Path, directory: Path, stem: str,
+                     threshold_dbm: float) -> tuple[Path, Path]:
+    """Write the comparison's figure ``<stem>.png`` and its rows ``<stem>.csv`` (one per
+    engine and fidelity) into ``directory``; return their paths."""
+    from .plot import write_comparison_png
+
+    png, table = directory / f"{stem}.png", directory / f"{stem}.csv"
+    write_comparison_png(result.maps, read_scene(scene_dir), png, threshold_dbm)
+    text = io.StringIO(newline="")
+    writer = csv.DictWriter(text, fieldnames=list(result.rows[0]))
+    writer.writeheader()
+    writer.writerows(result.rows)
+    atomic_write_bytes(table, text.getvalue().encode("utf-8"))
+    return png, table

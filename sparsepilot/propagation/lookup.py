@@ -9,6 +9,7 @@ local frame [m], maps ``[n_y, n_x]`` over the scene's grid.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import get_args, get_type_hints
 
 from ..artifacts import ArtifactLayout
 from ..config import RadioParams
@@ -19,7 +20,14 @@ from .geometry import geometry_from_scene
 from .radiomap import RadioMap
 from .transmitter import Transmitter
 
-__all__ = ["radio_map_for", "bs_maps_for"]
+__all__ = ["FIDELITIES", "TRANSMITTER_KINDS", "radio_map_for", "bs_maps_for"]
+
+#: The fidelities a map is computed at (``radio.fidelity``): the paper's Monte-Carlo
+#: estimator, or converged.
+FIDELITIES: tuple[str, ...] = get_args(get_type_hints(RadioParams)["fidelity"])
+#: The kinds of transmitter :func:`radio_map_for` draws; the kind decides the antenna's
+#: orientation (:mod:`.antenna`).
+TRANSMITTER_KINDS = ("uav", "bs")
 
 
 def radio_map_for(artifacts: Path, city: str, position: tuple[float, float, float],

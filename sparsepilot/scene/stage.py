@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +26,8 @@ from .build import (
     scene_from_scene_xml,
     scene_params_for,
 )
-from .export import read_raw_buildings, write_raw_buildings, write_scene
+from .export import read_raw_buildings, read_scene, write_raw_buildings, write_scene
+from .footprints import REPAIR_PREFIXES
 from .osm import (
     OSM_DIR_ENV,
     RawBuildings,
@@ -33,8 +35,10 @@ from .osm import (
     raw_buildings_from_file,
     raw_buildings_from_osmnx,
 )
+from .sites import BaseStation
 
-__all__ = ["SOURCES", "fetch_osm", "record_scene_source", "build_scene", "import_scene"]
+__all__ = ["SOURCES", "fetch_osm", "fetched_elements", "record_scene_source", "build_scene",
+           "import_scene", "SceneSummary", "scene_summary"]
 
 #: Where a scene comes from: an OSM download (osmnx), local OSM files, or an existing
 #: Sionna/Mitsuba scene.
@@ -77,6 +81,11 @@ def fetch_osm(place: Place, params: SceneParams, layout: ArtifactLayout, *,
              "fetch_margin_m": params.fetch_margin_m, "overpass_date": params.overpass_date,
              "frame": LocalFrame(*place.center).proj4}
     return write_raw_buildings(raw, layout.osm(place.name), query)
+
+
+def fetched_elements(manifest: dict[str, Any]) -> int:
+    """The number of OSM elements a :func:`fetch_osm` manifest records."""
+    return int(manifest["summary"]["elements"])
 
 
 def _scene_files(xml_path: Path) -> dict[str, str]:
@@ -148,3 +157,85 @@ def import_scene(place: Place, params: SceneParams, layout: ArtifactLayout, xml_
     report(f"writing {layout.scene(place.name)}")
     return scene, write_scene(scene, layout.scene(place.name), {})
 
+
+
+@dataclass(frozen=True)
+class SceneSummary:
+    """A built scene in a few numbers (``sparsepilot scenes show``).
+
+    Attributes
+    ----------
+    name
+        The scene's (the place's) name.
+    source, origin
+        Where its buildings came from (``osm``, ``file``, ``import``...) and what exactly:
+        the scene XML imported, the OSM file read, or the Overpass download and its date.
+    center, half_size_m
+        The region: its centre (lat, lon) [deg] and half-size [m].
+    buildings, parts, height_sources
+        Building and part counts, and how many parts took their height from each source.
+    built_up_ratio
+        The share of the region under buildings.
+    height_mean_m, height_p90_m, height_max_m
+        Building heights [m].
+    triangles
+        Triangles of the mesh.
+    base_stations
+        The resolved base stations.
+    repairs
+        The repairs and drops of the footprints that happened (count by kind).
+    preview
+        The preview picture.
+    record
+        The manifest's summary as written (what ``--json`` prints).
+    """
+
+    name: str
+    source: str
+    origin: str
+    center: tuple[float, float]
+    half_size_m: float
+    buildings: int
+    parts: int
+    height_sources: dict[str, int]
+    built_up_ratio: float
+    height_mean_m: float
+    height_p90_m: float
+    height_max_m: float
+    triangles: int
+    base_stations: tuple[BaseStation, ...]
+    repairs: dict[str, int]
+    preview: Path
+    record: dict[str, Any]
+
+
+def scene_summary(directory: Path) -> SceneSummary:
+    """The summary of the scene artifact in ``directory``, checked against its manifest.
+
+    Raises
+    ------
+    ArtifactError
+        If the scene is missing, damaged or stale (:func:`~.export.read_scene`).
+    """
+    scene = read_scene(directory)
+    summary = scene.manifest["summary"]
+    source = scene.manifest["inputs"]["source"]
+    if source["kind"] == "import":
+        origin = str(source["xml"])
+    else:
+        fetch = source["fetch"]
+        origin = str(fetch.get("path") or f"Overpass, {fetch.get('downloaded')}")
+    lat, lon = scene.manifest["params"]["place"]["center"]
+    features = scene.features
+    return SceneSummary(
+        name=scene.name, source=source["kind"], origin=origin, center=(lat, lon),
+        half_size_m=scene.half_size_m, buildings=int(summary["buildings"]),
+        parts=int(summary["parts"]), height_sources=dict(summary["height_sources"]),
+        built_up_ratio=float(summary["built_up_ratio"]),
+        height_mean_m=float(features["height_mean_m"]),
+        height_p90_m=float(features["height_p90_m"]),
+        height_max_m=float(features["height_max_m"]), triangles=int(summary["triangles"]),
+        base_stations=scene.base_stations,
+        repairs={k: v for k, v in summary["counts"].items()
+                 if v and k.startswith(REPAIR_PREFIXES)},
+        preview=directory / "preview.png", record=summary)
