@@ -31,10 +31,11 @@ from sparsepilot.methods import METHODS
 
 METHOD_ORDER = ("static", "sparsepilot-blind", "sparsepilot-random", "sparsepilot")
 #: (label, method, reference): each row of the paired table is method - reference.
-CONTRASTS = (("value of the belief (SparsePilot - no reports)", "sparsepilot",
-              "sparsepilot-blind"),
-             ("UCB - random probing", "sparsepilot", "sparsepilot-random"),
-             ("SparsePilot - Static", "sparsepilot", "static"))
+CONTRASTS = (
+    ("value of the belief (SparsePilot - no reports)", "sparsepilot", "sparsepilot-blind"),
+    ("UCB - random probing", "sparsepilot", "sparsepilot-random"),
+    ("SparsePilot - Static", "sparsepilot", "static"),
+)
 
 
 def main() -> None:
@@ -44,33 +45,53 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--profile", default=None)
     parser.add_argument("--set", dest="overrides", action="append", default=[])
-    parser.add_argument("--against", type=Path, default=None,
-                        help="artifacts of another evidence run: this run minus that one, "
-                             "paired by training seed and episode")
-    parser.add_argument("--methods", nargs="+", default=list(METHOD_ORDER),
-                        choices=METHOD_ORDER, help="a subset (e.g. without a model not trained)")
+    parser.add_argument(
+        "--against",
+        type=Path,
+        default=None,
+        help="artifacts of another evidence run: this run minus that one, "
+        "paired by training seed and episode",
+    )
+    parser.add_argument(
+        "--methods",
+        nargs="+",
+        default=list(METHOD_ORDER),
+        choices=METHOD_ORDER,
+        help="a subset (e.g. without a model not trained)",
+    )
     args = parser.parse_args()
     params = apply_overrides(load_params(profile=args.profile), args.overrides)
     methods = [m for m in METHOD_ORDER if m in args.methods]
-    study = Study("belief-evidence", "Belief evidence", tuple(methods), (args.city,),
-                  metrics=("coverage", "mean_rss_dbm", "measurements", "distinct_cells"))
+    study = Study(
+        "belief-evidence",
+        "Belief evidence",
+        tuple(methods),
+        (args.city,),
+        metrics=("coverage", "mean_rss_dbm", "measurements", "distinct_cells"),
+    )
     frame = evaluate_study(study, params, args.artifacts, episodes=args.episodes).episodes
     seeds = sorted(int(s) for s in frame["train_seed"].unique() if s >= 0)
-    print(f"{args.city}, {args.episodes} paired episodes (seeds from {params.eval.seed}), "
-          f"training seeds {seeds}, reward.load_users={params.reward.load_users}\n")
-    print("| method | coverage [%], mean over seeds [95 % CI] | per seed | distinct cells "
-          "| measurements | load variance, all / covered [users²] |")
+    print(
+        f"{args.city}, {args.episodes} paired episodes (seeds from {params.eval.seed}), "
+        f"training seeds {seeds}, reward.load_users={params.reward.load_users}\n"
+    )
+    print(
+        "| method | coverage [%], mean over seeds [95 % CI] | per seed | distinct cells "
+        "| measurements | load variance, all / covered [users²] |"
+    )
     print("| --- | --- | --- | --- | --- | --- |")
     for method in methods:
         rows = frame[frame["method"] == method]
         per_seed = rows.groupby("train_seed")["coverage"].mean()
         interval = t_interval(per_seed.to_numpy())
         ci = "" if np.isnan(interval.low) else f" [{interval.low:.1f}, {interval.high:.1f}]"
-        print(f"| {METHODS[method].label} | {interval.mean:.1f}{ci} | "
-              f"{' / '.join(f'{v:.1f}' for v in per_seed) if len(per_seed) > 1 else '-'} | "
-              f"{rows['distinct_cells'].mean():.2f} | {rows['measurements'].mean():.2f} | "
-              f"{rows['load_variance_all'].mean():.1f} / "
-              f"{rows['load_variance_covered'].mean():.1f} |")
+        print(
+            f"| {METHODS[method].label} | {interval.mean:.1f}{ci} | "
+            f"{' / '.join(f'{v:.1f}' for v in per_seed) if len(per_seed) > 1 else '-'} | "
+            f"{rows['distinct_cells'].mean():.2f} | {rows['measurements'].mean():.2f} | "
+            f"{rows['load_variance_all'].mean():.1f} / "
+            f"{rows['load_variance_covered'].mean():.1f} |"
+        )
     print("\n| paired difference, coverage [pp] | mean [95 % CI] | seeds x episodes |")
     print("| --- | --- | --- |")
     for label, method, reference in CONTRASTS:
@@ -83,13 +104,13 @@ def main() -> None:
         _against(frame, ArtifactLayout(args.against), study.name, methods)
 
 
-def _against(frame: pd.DataFrame, other_run: ArtifactLayout, study: str,
-             methods: list[str]) -> None:
+def _against(
+    frame: pd.DataFrame, other_run: ArtifactLayout, study: str, methods: list[str]
+) -> None:
     """This run minus another one (its artifacts root), per method and metric, paired by
     seed and episode."""
     other = pd.read_parquet(other_run.require_eval(study))
-    print(f"\n| this run - {other_run.root} | metric | mean [95 % CI] | "
-          f"seeds x episodes |")
+    print(f"\n| this run - {other_run.root} | metric | mean [95 % CI] | seeds x episodes |")
     print("| --- | --- | --- | --- |")
     for method in methods:
         for metric in ("coverage", "load_variance_all", "fairness_all"):
@@ -98,8 +119,10 @@ def _against(frame: pd.DataFrame, other_run: ArtifactLayout, study: str,
             table = (a - b).dropna().unstack("seed").dropna(axis=1)
             if table.size:
                 interval = crossed_interval(table.to_numpy())
-                print(f"| {METHODS[method].label} | {metric} | {interval} | "
-                      f"{interval.seeds} x {interval.episodes} |")
+                print(
+                    f"| {METHODS[method].label} | {metric} | {interval} | "
+                    f"{interval.seeds} x {interval.episodes} |"
+                )
 
 
 if __name__ == "__main__":

@@ -102,17 +102,21 @@ def paper_only(args, params, layout) -> None:
     check_sionna()
     radio = params.radio
     threads = ray_threads()
-    print(f"paper maps at {radio.samples_per_tx:,} samples, median of "
-          f"{-(-args.repeats // _BLOCK) * _BLOCK} (blocks of {_BLOCK}), ours "
-          f"with {threads} tracing thread(s) (SPARSEPILOT_RAY_THREADS); 'map' is the whole "
-          "solver call (with the indoor mask), 'est' the estimator alone (the solver's own "
-          "'seconds'); cast: the rays our map casts; raw: the same rays by bare "
-          "EmbreeScene.run calls, on one thread "
-          f"(raw 1) and split over {threads} (raw {threads})")
-    print(f"{'scene':8} {'z [m]':>5} {'ours map':>9} {'sionna map':>10} {'ratio':>6} "
-          f"{'ours est':>9} {'sionna est':>10} {'ratio':>6} {'cast':>9} {'raw 1':>7} "
-          f"{'Mray/s':>7} {'share':>6} {f'raw {threads}':>7} {'share':>6}"
-          + (f" {'converged':>9}" if args.converged else ""))
+    print(
+        f"paper maps at {radio.samples_per_tx:,} samples, median of "
+        f"{-(-args.repeats // _BLOCK) * _BLOCK} (blocks of {_BLOCK}), ours "
+        f"with {threads} tracing thread(s) (SPARSEPILOT_RAY_THREADS); 'map' is the whole "
+        "solver call (with the indoor mask), 'est' the estimator alone (the solver's own "
+        "'seconds'); cast: the rays our map casts; raw: the same rays by bare "
+        "EmbreeScene.run calls, on one thread "
+        f"(raw 1) and split over {threads} (raw {threads})"
+    )
+    print(
+        f"{'scene':8} {'z [m]':>5} {'ours map':>9} {'sionna map':>10} {'ratio':>6} "
+        f"{'ours est':>9} {'sionna est':>10} {'ratio':>6} {'cast':>9} {'raw 1':>7} "
+        f"{'Mray/s':>7} {'share':>6} {f'raw {threads}':>7} {'share':>6}"
+        + (f" {'converged':>9}" if args.converged else "")
+    )
     for city in CITIES:
         scene = read_scene(layout.scene(city))
         geometry = geometry_from_scene(scene)
@@ -135,26 +139,40 @@ def paper_only(args, params, layout) -> None:
                             estimator[name].append(radio_map.metadata["seconds"])
             batches = _rays_of_one_map(geometry, tx, grid, radio, args.seed)
             segments = sum(len(o) for o, _, _ in batches)
-            raw1 = _median_seconds(lambda scene=geometry.scene, batches=batches: [
-                scene.run(o, d, **kw) for o, d, kw in batches], args.repeats)
-            raw_t = _median_seconds(lambda scene=geometry.scene, batches=batches: [
-                split_run(scene, o, d, **kw) for o, d, kw in batches], args.repeats)
+            raw1 = _median_seconds(
+                lambda scene=geometry.scene, batches=batches: [
+                    scene.run(o, d, **kw) for o, d, kw in batches
+                ],
+                args.repeats,
+            )
+            raw_t = _median_seconds(
+                lambda scene=geometry.scene, batches=batches: [
+                    split_run(scene, o, d, **kw) for o, d, kw in batches
+                ],
+                args.repeats,
+            )
             m = {k: statistics.median(v) for k, v in calls.items()}
             e = {k: statistics.median(v) for k, v in estimator.items()}
             converged = ""
             if args.converged:
+                solver = ours.with_fidelity("converged")
                 seconds = _median_seconds(
-                    lambda s=ours.with_fidelity("converged"), g=geometry, t=tx, c=grid:
-                    s(g, t, c), args.repeats)
+                    lambda s=solver, g=geometry, t=tx, c=grid: s(g, t, c), args.repeats
+                )
                 converged = f" {seconds:9.3f}"
-            print(f"{city:8} {z:5.0f} {m['ours']:9.4f} {m['sionna']:10.4f} "
-                  f"{m['ours'] / m['sionna']:5.2f}x {e['ours']:9.4f} {e['sionna']:10.4f} "
-                  f"{e['ours'] / e['sionna']:5.2f}x {segments:9,d} {raw1:7.4f} "
-                  f"{segments / raw1 / 1e6:7.2f} {raw1 / e['ours']:6.1%} {raw_t:7.4f} "
-                  f"{raw_t / e['ours']:6.1%}{converged}", flush=True)
-    print("\nshare: raw Embree time of the same rays over our estimator's time, i.e. our "
-          "segments/s over bare Embree's (target >= 40 %); ratio: ours over Sionna's "
-          "(target <= 0.7x).")
+            print(
+                f"{city:8} {z:5.0f} {m['ours']:9.4f} {m['sionna']:10.4f} "
+                f"{m['ours'] / m['sionna']:5.2f}x {e['ours']:9.4f} {e['sionna']:10.4f} "
+                f"{e['ours'] / e['sionna']:5.2f}x {segments:9,d} {raw1:7.4f} "
+                f"{segments / raw1 / 1e6:7.2f} {raw1 / e['ours']:6.1%} {raw_t:7.4f} "
+                f"{raw_t / e['ours']:6.1%}{converged}",
+                flush=True,
+            )
+    print(
+        "\nshare: raw Embree time of the same rays over our estimator's time, i.e. our "
+        "segments/s over bare Embree's (target >= 40 %); ratio: ours over Sionna's "
+        "(target <= 0.7x)."
+    )
 
 
 def sweep(args, params, layout) -> None:
@@ -168,59 +186,99 @@ def sweep(args, params, layout) -> None:
     scene = read_scene(layout.scene("raleigh"))
     geometry = geometry_from_scene(scene)
     tx = uav_transmitter((*POSITION_XY, 120.0), params.radio)
-    print(f"paper maps per second, Raleigh, UAV at 120 m, median of {args.repeats} (one "
-          f"warm-up call each); ours on the CPU, Sionna RT on Mitsuba's {mi.variant()}")
+    print(
+        f"paper maps per second, Raleigh, UAV at 120 m, median of {args.repeats} (one "
+        f"warm-up call each); ours on the CPU, Sionna RT on Mitsuba's {mi.variant()}"
+    )
     print(f"{'samples':>11} {'ours':>9} {'Sionna':>9} {'time ours/Sionna':>17}")
     for samples in (100_000, 1_000_000, 10_000_000):
         radio = dataclasses.replace(params.radio, samples_per_tx=samples)
         grid = grid_for(scene.half_size_m, radio)
         rates = {}
-        for name, solver in (("ours", EmbreeSolver(radio, "paper")),
-                             ("sionna", SionnaSolver(radio, "paper"))):
+        for name, solver in (
+            ("ours", EmbreeSolver(radio, "paper")),
+            ("sionna", SionnaSolver(radio, "paper")),
+        ):
             solver(geometry, tx, grid, args.seed)
             rates[name] = 1.0 / _median_seconds(
-                lambda s=solver, g=grid: s(geometry, tx, g, args.seed), args.repeats)
-        print(f"{samples:11,d} {rates['ours']:9.2f} {rates['sionna']:9.2f} "
-              f"{rates['sionna'] / rates['ours']:16.2f}x", flush=True)
+                lambda s=solver, g=grid: s(geometry, tx, g, args.seed), args.repeats
+            )
+        print(
+            f"{samples:11,d} {rates['ours']:9.2f} {rates['sionna']:9.2f} "
+            f"{rates['sionna'] / rates['ours']:16.2f}x",
+            flush=True,
+        )
 
 
 def full(args, params, layout) -> None:
-    print(f"{'scene':8} {'z [m]':>5} {'run':34} {'s/map':>7} {'med|d|':>7} {'p90|d|':>7} "
-          f"{'agree':>6} {'reached':>8} {'cover':>6}")
+    print(
+        f"{'scene':8} {'z [m]':>5} {'run':34} {'s/map':>7} {'med|d|':>7} {'p90|d|':>7} "
+        f"{'agree':>6} {'reached':>8} {'cover':>6}"
+    )
     for city in CITIES:
         for z in HEIGHTS:
-            result = compare_engines(layout.scene(city), params.radio, params.coverage,
-                                     (*POSITION_XY, z), int(args.samples), args.seeds)
+            result = compare_engines(
+                layout.scene(city),
+                params.radio,
+                params.coverage,
+                (*POSITION_XY, z),
+                int(args.samples),
+                args.seeds,
+            )
             for row in result.rows:
-                print(f"{city:8} {z:5.0f} {row['run']:34} {row['seconds_per_map']:7.3f} "
-                      f"{row['median_abs_drss_db']:7.2f} {row['p90_abs_drss_db']:7.2f} "
-                      f"{row['coverage_decision_agreement']:6.1%} {row['reached_share']:8.1%} "
-                      f"{row['coverage_share']:6.1%}")
-    print("\nErrors are against the mean of the Sionna reference maps; the Sionna row at the "
-          "reference's sample count compares one seed with the mean of the other seeds.")
+                print(
+                    f"{city:8} {z:5.0f} {row['run']:34} {row['seconds_per_map']:7.3f} "
+                    f"{row['median_abs_drss_db']:7.2f} {row['p90_abs_drss_db']:7.2f} "
+                    f"{row['coverage_decision_agreement']:6.1%} {row['reached_share']:8.1%} "
+                    f"{row['coverage_share']:6.1%}"
+                )
+    print(
+        "\nErrors are against the mean of the Sionna reference maps; the Sionna row at the "
+        "reference's sample count compares one seed with the mean of the other seeds."
+    )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--shared", type=Path,
-                        default=Path(__file__).resolve().parents[2] / "shared")
+    parser.add_argument(
+        "--shared", type=Path, default=Path(__file__).resolve().parents[2] / "shared"
+    )
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--samples", type=float, default=1e7)
-    parser.add_argument("--paper-only", action="store_true",
-                        help="time only the 100k paper maps, ours against Sionna's")
-    parser.add_argument("--repeats", type=int, default=7,
-                        help="timings per map with --paper-only (the median is printed)")
-    parser.add_argument("--converged", action="store_true",
-                        help="with --paper-only: also time our converged map (s/map)")
-    parser.add_argument("--sweep", action="store_true",
-                        help="maps per second at 100k, 1M and 10M samples (Raleigh, 120 m), "
-                             "ours and Sionna's")
-    parser.add_argument("--sionna-variant", default="llvm_ad_mono_polarized",
-                        help="the Mitsuba variant Sionna RT runs on, set before it is "
-                             "imported (cuda_ad_mono_polarized: the GPU)")
+    parser.add_argument(
+        "--paper-only",
+        action="store_true",
+        help="time only the 100k paper maps, ours against Sionna's",
+    )
+    parser.add_argument(
+        "--repeats",
+        type=int,
+        default=7,
+        help="timings per map with --paper-only (the median is printed)",
+    )
+    parser.add_argument(
+        "--converged",
+        action="store_true",
+        help="with --paper-only: also time our converged map (s/map)",
+    )
+    parser.add_argument(
+        "--sweep",
+        action="store_true",
+        help="maps per second at 100k, 1M and 10M samples (Raleigh, 120 m), ours and Sionna's",
+    )
+    parser.add_argument(
+        "--sionna-variant",
+        default="llvm_ad_mono_polarized",
+        help="the Mitsuba variant Sionna RT runs on, set before it is "
+        "imported (cuda_ad_mono_polarized: the GPU)",
+    )
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--threads", type=int, default=None,
-                        help="our tracing threads (sets SPARSEPILOT_RAY_THREADS)")
+    parser.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        help="our tracing threads (sets SPARSEPILOT_RAY_THREADS)",
+    )
     args = parser.parse_args()
     import mitsuba as mi
 
@@ -233,8 +291,12 @@ def main() -> None:
     registry = load_registry()
     for city in CITIES:
         place = registry[city]
-        import_scene(place, params.scene, layout,
-                     args.shared / "scenes" / place.scene.folder / place.scene.xml)
+        import_scene(
+            place,
+            params.scene,
+            layout,
+            args.shared / "scenes" / place.scene.folder / place.scene.xml,
+        )
     if args.sweep:
         sweep(args, params, layout)
     elif args.paper_only:

@@ -33,8 +33,12 @@ def main() -> None:
     params = load_params()
     layout = ArtifactLayout(args.artifacts)
     scene = read_scene(layout.require_scene("raleigh"))
-    env = SparsePilotEnv(scene, params, cache_dir=str(layout.radiomaps("raleigh")),
-                         uav_cache_dir=str(layout.uav_maps("raleigh")))
+    env = SparsePilotEnv(
+        scene,
+        params,
+        cache_dir=str(layout.radiomaps("raleigh")),
+        uav_cache_dir=str(layout.uav_maps("raleigh")),
+    )
     rng = np.random.default_rng(0)
     times, episode = [], 0
     while len(times) < 300:
@@ -45,17 +49,21 @@ def main() -> None:
             start = time.perf_counter()
             env.step(action)
             times.append(time.perf_counter() - start)
-    print(f"env.step: median {np.median(times) * 1e3:.2f} ms, p90 "
-          f"{np.percentile(times, 90) * 1e3:.2f} ms over {len(times)} steps (UAV maps read "
-          f"or computed: {env.radio_maps_fetched}; target 10 ms)")
+    print(
+        f"env.step: median {np.median(times) * 1e3:.2f} ms, p90 "
+        f"{np.percentile(times, 90) * 1e3:.2f} ms over {len(times)} steps (UAV maps read "
+        f"or computed: {env.radio_maps_fetched}; target 10 ms)"
+    )
     if args.train_steps <= 0:
         return
     start = time.perf_counter()
     train_sac(env, params.sac, steps=args.train_steps, seed=0)
     seconds = time.perf_counter() - start
     rate = args.train_steps / seconds
-    print(f"SAC: {args.train_steps} steps in {seconds:.0f} s, {rate:.1f} steps/s; 20,000 steps "
-          f"at this rate: {20_000 / rate / 60:.1f} min (target 20 min)")
+    print(
+        f"SAC: {args.train_steps} steps in {seconds:.0f} s, {rate:.1f} steps/s; 20,000 steps "
+        f"at this rate: {20_000 / rate / 60:.1f} min (target 20 min)"
+    )
 
 
 if __name__ == "__main__":

@@ -34,15 +34,21 @@ def main() -> None:
         for stage in ("scenes", "radiomaps", "uav-maps", "models"):
             (root / stage).symlink_to(real / stage)
         start = time.perf_counter()
-        result = evaluate_study(studies_from_params(params)["cross-city"], params, root,
-                                episodes=args.episodes,
-                                executor=executor_for(params, jobs=args.jobs))
+        result = evaluate_study(
+            studies_from_params(params)["cross-city"],
+            params,
+            root,
+            episodes=args.episodes,
+            executor=executor_for(params, jobs=args.jobs),
+        )
         seconds = time.perf_counter() - start
     n = len(result.episodes)
-    print(f"eval --all-cities: {n} episodes ({result.episodes['city'].nunique()} cities x "
-          f"{result.episodes['method'].nunique()} methods) in {seconds:.0f} s = "
-          f"{seconds / 60:.1f} min, {1e3 * seconds / n:.0f} ms per episode, jobs={args.jobs} "
-          f"(target 5 min)")
+    print(
+        f"eval --all-cities: {n} episodes ({result.episodes['city'].nunique()} cities x "
+        f"{result.episodes['method'].nunique()} methods) in {seconds:.0f} s = "
+        f"{seconds / 60:.1f} min, {1e3 * seconds / n:.0f} ms per episode, jobs={args.jobs} "
+        f"(target 5 min)"
+    )
 
 
 if __name__ == "__main__":

@@ -70,9 +70,17 @@ def _eval(executor, args, params, methods, scratch: Path, name: str):
     study = studies_from_params(params)["cross-city"]
     stamps: list[float] = []
     start = time.perf_counter()
-    result = evaluate_study(study, params, root, cities=args.cities, methods=methods,
-                            episodes=args.episodes, executor=executor, logs=False,
-                            progress=lambda done, total: stamps.append(time.perf_counter()))
+    result = evaluate_study(
+        study,
+        params,
+        root,
+        cities=args.cities,
+        methods=methods,
+        episodes=args.episodes,
+        executor=executor,
+        logs=False,
+        progress=lambda done, total: stamps.append(time.perf_counter()),
+    )
     seconds = time.perf_counter() - start
     return seconds, result, np.diff([start, *stamps])
 
@@ -86,15 +94,23 @@ def _lattice(executor, args, params, scratch: Path, name: str) -> tuple[float, i
     layout = ArtifactLayout(args.artifacts)
     scene = read_scene(layout.scene("raleigh"))
     geometry = geometry_from_scene(scene)
-    provider = uav_provider(geometry, grid_for(scene.half_size_m, params.radio),
-                            params.radio, "paper", None)
+    provider = uav_provider(
+        geometry, grid_for(scene.half_size_m, params.radio), params.radio, "paper", None
+    )
     z = params.episode.uav_z_range_m
     points = lattice_points(provider, z)
     # A subset spread over the lattice (every k-th point: every region and height).
-    subset = points[::max(1, len(points) // args.lattice_points)][:args.lattice_points]
+    subset = points[:: max(1, len(points) // args.lattice_points)][: args.lattice_points]
     start = time.perf_counter()
-    summary = build_uav_lattice(layout.scene("raleigh"), scratch / name, params.radio, z,
-                                "paper", executor=executor, only=subset)
+    summary = build_uav_lattice(
+        layout.scene("raleigh"),
+        scratch / name,
+        params.radio,
+        z,
+        "paper",
+        executor=executor,
+        only=subset,
+    )
     seconds = time.perf_counter() - start
     assert summary["computed"] == len(subset)
     return seconds, len(points), len(subset)
@@ -107,8 +123,14 @@ def _default_threads() -> int:
         return ray_threads()
 
 
-def _projection(params, layout: ArtifactLayout, per_episode: float, per_map: float | None,
-                nodes=(1, 4, 16), workers_per_node: int = 2) -> None:
+def _projection(
+    params,
+    layout: ArtifactLayout,
+    per_episode: float,
+    per_map: float | None,
+    nodes=(1, 4, 16),
+    workers_per_node: int = 2,
+) -> None:
     """The full profile's wall time on ``nodes`` nodes of this machine's size, from the
     measured tasks: training (the models' manifests), every study but fidelity (tasks x
     episodes x the measured time per episode) and the UAV lattices of every city."""
@@ -129,21 +151,25 @@ def _projection(params, layout: ArtifactLayout, per_episode: float, per_map: flo
         cities = study.cities or full.eval.cities
         n = sum(len(full.sac.seeds) if METHODS[m].learned else 1 for m in study.methods)
         stages[f"eval {name}"] = [per_episode * full.eval.episodes] * (
-            n * len(cities) * len(study.variants))
+            n * len(cities) * len(study.variants)
+        )
     if per_map is not None:
         stages["UAV lattices (7 cities)"] = [per_map * 32] * (7 * 15_313 // 32)
-    print(f"projection, full profile without the fidelity study: median training task "
-          f"{train_task / 60:.1f} min ({len(trainings)} manifests), "
-          f"{per_episode:.2f} s per episode, "
-          + (f"{per_map:.3f} s per lattice map" if per_map else "no lattice"))
+    print(
+        f"projection, full profile without the fidelity study: median training task "
+        f"{train_task / 60:.1f} min ({len(trainings)} manifests), "
+        f"{per_episode:.2f} s per episode, "
+        + (f"{per_map:.3f} s per lattice map" if per_map else "no lattice")
+    )
     print(f"{'stage':26} {'tasks':>6} " + " ".join(f"{f'{k} node(s)':>12}" for k in nodes))
     totals = dict.fromkeys(nodes, 0.0)
     for stage, tasks in stages.items():
         spans = {k: makespan(tasks, k * workers_per_node) for k in nodes}
         for k in nodes:
             totals[k] += spans[k]
-        print(f"{stage:26} {len(tasks):>6} " + " ".join(f"{spans[k] / 3600:>10.2f} h"
-                                                        for k in nodes))
+        print(
+            f"{stage:26} {len(tasks):>6} " + " ".join(f"{spans[k] / 3600:>10.2f} h" for k in nodes)
+        )
     print(f"{'total':26} {'':>6} " + " ".join(f"{totals[k] / 3600:>10.2f} h" for k in nodes))
 
 
@@ -158,60 +184,77 @@ def main() -> None:
     params = load_params()
     layout = ArtifactLayout(args.artifacts)
     study = studies_from_params(params)["cross-city"]
-    methods = [m for m in study.methods if not METHODS[m].learned or all(
-        (layout.model(METHODS[m].model, s) / "model.zip").is_file() for s in params.sac.seeds)]
-    print(f"methods: {', '.join(methods)}; seeds {list(params.sac.seeds)}; cities "
-          f"{', '.join(args.cities)}; {args.episodes} episodes per task")
+    methods = [
+        m
+        for m in study.methods
+        if not METHODS[m].learned
+        or all(
+            (layout.model(METHODS[m].model, s) / "model.zip").is_file() for s in params.sac.seeds
+        )
+    ]
+    print(
+        f"methods: {', '.join(methods)}; seeds {list(params.sac.seeds)}; cities "
+        f"{', '.join(args.cities)}; {args.episodes} episodes per task"
+    )
     scratch = Path(tempfile.mkdtemp(prefix="bench-executor-"))
     per_episode, per_map = None, None
     try:
         if "eval" not in args.skip:
             with _ray_threads("1"):
-                serial, reference, per_task = _eval(SerialExecutor(), args, params, methods,
-                                                    scratch, "serial")
+                serial, reference, per_task = _eval(
+                    SerialExecutor(), args, params, methods, scratch, "serial"
+                )
             with _ray_threads(None):
-                threaded, _, _ = _eval(SerialExecutor(), args, params, methods, scratch,
-                                       "serial-threads")
-            pool, result, _ = _eval(ProcessExecutor(2), args, params, methods, scratch,
-                                    "processes")
+                threaded, _, _ = _eval(
+                    SerialExecutor(), args, params, methods, scratch, "serial-threads"
+                )
+            pool, result, _ = _eval(ProcessExecutor(2), args, params, methods, scratch, "processes")
             same = result.episodes.equals(reference.episodes)
             per_episode = serial / len(reference.episodes)
-            print(f"eval cross-city, {len(per_task)} tasks: serial {serial:.1f} s (with "
-                  f"{_default_threads()} tracing threads {threaded:.1f} s), 2 processes "
-                  f"{pool:.1f} s: {serial / pool:.2f}x (target >= 1.7x; {threaded / pool:.2f}x "
-                  f"the threaded serial run); same episodes: {same}", flush=True)
+            print(
+                f"eval cross-city, {len(per_task)} tasks: serial {serial:.1f} s (with "
+                f"{_default_threads()} tracing threads {threaded:.1f} s), 2 processes "
+                f"{pool:.1f} s: {serial / pool:.2f}x (target >= 1.7x; {threaded / pool:.2f}x "
+                f"the threaded serial run); same episodes: {same}",
+                flush=True,
+            )
         if "ray" not in args.skip:
             with _ray_threads("1"):
-                serial, reference, per_task = _eval(SerialExecutor(), args, params, methods,
-                                                    scratch, "serial-ray")
+                serial, reference, per_task = _eval(
+                    SerialExecutor(), args, params, methods, scratch, "serial-ray"
+                )
             import ray
 
-            ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False,
-                     configure_logging=False)
+            ray.init(
+                num_cpus=1, include_dashboard=False, log_to_driver=False, configure_logging=False
+            )
             ray_s, result, _ = _eval(RayExecutor(), args, params, methods, scratch, "ray")
             ray.shutdown()
             overhead = (ray_s - serial) / len(per_task)
             median = float(np.median(per_task))
-            print(f"Ray, one CPU, {len(per_task)} tasks: serial {serial:.1f} s, Ray "
-                  f"{ray_s:.1f} s; overhead {overhead:.3f} s per task = "
-                  f"{100 * overhead / median:.1f} % of the median task ({median:.2f} s; "
-                  f"target <= 5 %); same episodes: {result.episodes.equals(reference.episodes)}")
+            print(
+                f"Ray, one CPU, {len(per_task)} tasks: serial {serial:.1f} s, Ray "
+                f"{ray_s:.1f} s; overhead {overhead:.3f} s per task = "
+                f"{100 * overhead / median:.1f} % of the median task ({median:.2f} s; "
+                f"target <= 5 %); same episodes: {result.episodes.equals(reference.episodes)}"
+            )
         if "lattice" not in args.skip:
             with _ray_threads("1"):
-                serial, total, n = _lattice(SerialExecutor(), args, params, scratch,
-                                            "l-serial")
+                serial, total, n = _lattice(SerialExecutor(), args, params, scratch, "l-serial")
             with _ray_threads(None):
-                threaded, _, _ = _lattice(SerialExecutor(), args, params, scratch,
-                                          "l-threads")
+                threaded, _, _ = _lattice(SerialExecutor(), args, params, scratch, "l-threads")
             per_map = serial / n
             pool, _, _ = _lattice(ProcessExecutor(2), args, params, scratch, "l-pool")
-            print(f"Raleigh UAV lattice, {n} of {total} paper maps: serial {serial:.1f} s "
-                  f"({serial / n:.3f} s/map; with {_default_threads()} tracing threads "
-                  f"{threaded:.1f} s), 2 processes {pool:.1f} s: {serial / pool:.2f}x "
-                  f"(target >= 1.7x; {threaded / pool:.2f}x the threaded run); whole "
-                  f"lattice extrapolated: serial {serial / n * total / 60:.1f} min, threaded "
-                  f"{threaded / n * total / 60:.1f} min, 2 processes "
-                  f"{pool / n * total / 60:.1f} min", flush=True)
+            print(
+                f"Raleigh UAV lattice, {n} of {total} paper maps: serial {serial:.1f} s "
+                f"({serial / n:.3f} s/map; with {_default_threads()} tracing threads "
+                f"{threaded:.1f} s), 2 processes {pool:.1f} s: {serial / pool:.2f}x "
+                f"(target >= 1.7x; {threaded / pool:.2f}x the threaded run); whole "
+                f"lattice extrapolated: serial {serial / n * total / 60:.1f} min, threaded "
+                f"{threaded / n * total / 60:.1f} min, 2 processes "
+                f"{pool / n * total / 60:.1f} min",
+                flush=True,
+            )
         if per_episode is not None:
             _projection(params, layout, per_episode, per_map)
     finally:

@@ -114,31 +114,49 @@ def _ended(values: list[str], logs: list[Path]) -> dict[Path, list[str]]:
         try:
             stamp = datetime.fromisoformat(when.replace("Z", "+00:00"))
         except ValueError:
-            raise SystemExit(f"--ended {value!r}: {when!r} is not a UTC time like "
-                             f"2026-12-21T17:27:05Z.") from None
+            raise SystemExit(
+                f"--ended {value!r}: {when!r} is not a UTC time like 2026-12-21T17:27:05Z."
+            ) from None
         out[path] = [f"{stamp.strftime('%Y-%m-%dT%H:%M:%SZ')} part ended (--ended)"]
     return out
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("logs", type=Path, nargs="+",
-                        help="the timestamped logs of benchmarks/repro_timed.sh, in order")
-    parser.add_argument("--lock", type=Path, default=Path("dvc.lock"),
-                        help="the run's lock file (its stages' outputs, beside it)")
+    parser.add_argument(
+        "logs",
+        type=Path,
+        nargs="+",
+        help="the timestamped logs of benchmarks/repro_timed.sh, in order",
+    )
+    parser.add_argument(
+        "--lock",
+        type=Path,
+        default=Path("dvc.lock"),
+        help="the run's lock file (its stages' outputs, beside it)",
+    )
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--ended", action="append", default=[], metavar="LOG=TIME",
-                        help="when the part of the run LOG (one of the logs) records "
-                             "ended, where it was killed mid-stage before it logged that (UTC, "
-                             "ISO 8601; e.g. from the last file the stage wrote); repeatable")
-    parser.add_argument("--json", action="store_true",
-                        help="print each stage's seconds, parts and tasks as JSON")
+    parser.add_argument(
+        "--ended",
+        action="append",
+        default=[],
+        metavar="LOG=TIME",
+        help="when the part of the run LOG (one of the logs) records "
+        "ended, where it was killed mid-stage before it logged that (UTC, "
+        "ISO 8601; e.g. from the last file the stage wrote); repeatable",
+    )
+    parser.add_argument(
+        "--json", action="store_true", help="print each stage's seconds, parts and tasks as JSON"
+    )
     args = parser.parse_args()
     root = args.lock.resolve().parent
     lock = yaml.safe_load(args.lock.read_text())["stages"]
     ended = _ended(args.ended, args.logs)
-    lines = [line for log in args.logs
-             for line in log.read_text().splitlines() + ended.get(log.resolve(), [])]
+    lines = [
+        line
+        for log in args.logs
+        for line in log.read_text().splitlines() + ended.get(log.resolve(), [])
+    ]
     stages = stage_seconds(lines)
     for stage in lock:
         if stage.startswith("belief-value-models@") and stage not in stages:
@@ -151,28 +169,39 @@ def main() -> None:
         outs = [root / out["path"] for out in lock.get(stage, {}).get("outs", [])]
         tasks[stage] = _tasks(stage, outs, seconds, args.workers) if outs else [seconds]
     if args.json:
-        print(json.dumps({stage: {"seconds": seconds, "parts": parts,
-                                  "tasks": tasks[stage]}
-                          for stage, (seconds, parts) in stages.items()}))
+        print(
+            json.dumps(
+                {
+                    stage: {"seconds": seconds, "parts": parts, "tasks": tasks[stage]}
+                    for stage, (seconds, parts) in stages.items()
+                }
+            )
+        )
         return
     totals = dict.fromkeys(NODES, 0.0)
-    print(f"{'stage':40} {'wall':>9} {'tasks':>6} "
-          + " ".join(f"{f'{k} node(s)':>11}" for k in NODES))
+    print(
+        f"{'stage':40} {'wall':>9} {'tasks':>6} " + " ".join(f"{f'{k} node(s)':>11}" for k in NODES)
+    )
     wall = 0.0
     for stage, (seconds, parts) in stages.items():
         wall += seconds
         spans = {k: makespan(tasks[stage], k * args.workers) for k in NODES}
         for k in NODES:
             totals[k] += spans[k]
-        label = stage + (f" ({parts} parts)" if parts > 1
-                         else " (manifests)" if parts == 0 else "")
-        print(f"{label:40} {seconds / 60:7.1f} m {len(tasks[stage]):>6} "
-              + " ".join(f"{spans[k] / 60:9.1f} m" for k in NODES))
-    print(f"{'total (' + str(len(stages)) + ' stages)':40} {wall / 3600:7.2f} h {'':>6} "
-          + " ".join(f"{totals[k] / 3600:9.2f} h" for k in NODES))
-    print(f"\nmeasured with {args.workers} local workers; the node columns schedule the "
-          f"same tasks on nodes of {args.workers} workers (1 node: the tasks packed as a "
-          f"perfect local run would, so it can be below the measured wall time)")
+        label = stage + (f" ({parts} parts)" if parts > 1 else " (manifests)" if parts == 0 else "")
+        print(
+            f"{label:40} {seconds / 60:7.1f} m {len(tasks[stage]):>6} "
+            + " ".join(f"{spans[k] / 60:9.1f} m" for k in NODES)
+        )
+    print(
+        f"{'total (' + str(len(stages)) + ' stages)':40} {wall / 3600:7.2f} h {'':>6} "
+        + " ".join(f"{totals[k] / 3600:9.2f} h" for k in NODES)
+    )
+    print(
+        f"\nmeasured with {args.workers} local workers; the node columns schedule the "
+        f"same tasks on nodes of {args.workers} workers (1 node: the tasks packed as a "
+        f"perfect local run would, so it can be below the measured wall time)"
+    )
 
 
 if __name__ == "__main__":

@@ -84,8 +84,7 @@ class Formation:
         centroid = _uncovered_centroid(view)
         if centroid is None:
             return np.zeros(3 * len(view.uavs), np.float32)
-        shift = np.clip(centroid - view.uavs[:, :2].mean(axis=0), -view.limits[:2],
-                        view.limits[:2])
+        shift = np.clip(centroid - view.uavs[:, :2].mean(axis=0), -view.limits[:2], view.limits[:2])
         return _towards(view, view.uavs[:, :2] + shift)
 
 
@@ -102,8 +101,9 @@ class Nearest:
         uncovered = view.users[~view.covered]
         targets = view.uavs[:, :2].copy()
         if len(uncovered):
-            owner = np.argmin(np.linalg.norm(uncovered[:, None] - view.uavs[None, :, :2],
-                                             axis=2), axis=1)
+            owner = np.argmin(
+                np.linalg.norm(uncovered[:, None] - view.uavs[None, :, :2], axis=2), axis=1
+            )
             for i in np.unique(owner):
                 targets[i] = uncovered[owner == i].mean(axis=0)
         return _towards(view, targets)
@@ -112,29 +112,36 @@ class Nearest:
 def _hotspots(seed: int, episode) -> np.ndarray:
     """The hotspot centres of ``seed``: ``sample_users``' first draw from the env's rng."""
     rng, _ = seeding.np_random(seed)
-    return rng.uniform(-episode.hotspot_extent_m, episode.hotspot_extent_m,
-                       size=(episode.n_hotspots, 2))
+    return rng.uniform(
+        -episode.hotspot_extent_m, episode.hotspot_extent_m, size=(episode.n_hotspots, 2)
+    )
 
 
 def _episode(env, policy, seed: int, radius: float) -> dict[str, float]:
     record = run_episode(env, METHODS["greedy"], policy, seed)
     xy = record.steps[-1].uavs[:, :2]
     # The uncovered centroid the last action aimed at (the view before the last step).
-    before = record.steps[-2].best_rss_dbm if len(record.steps) > 1 else \
-        record.initial_best_rss_dbm
+    before = record.steps[-2].best_rss_dbm if len(record.steps) > 1 else record.initial_best_rss_dbm
     uncovered = record.users[before < env.params.coverage.threshold_dbm]
-    row = {"coverage": 100 * record.steps[-1].coverage,
-           "best": 100 * max(s.coverage for s in record.steps),
-           "spread": float(np.mean(np.linalg.norm(xy - xy.mean(axis=0), axis=1)))}
+    row = {
+        "coverage": 100 * record.steps[-1].coverage,
+        "best": 100 * max(s.coverage for s in record.steps),
+        "spread": float(np.mean(np.linalg.norm(xy - xy.mean(axis=0), axis=1))),
+    }
     if len(uncovered):
         centroid = uncovered.mean(axis=0)
         row["near_centroid"] = float(
-            np.sum(np.linalg.norm(record.users - centroid, axis=1) < radius))
+            np.sum(np.linalg.norm(record.users - centroid, axis=1) < radius)
+        )
         hotspots = _hotspots(seed, env.params.episode)
-        row["centroid_to_hotspot"] = float(
-            np.min(np.linalg.norm(hotspots - centroid, axis=1)))
-        row["near_hotspot"] = float(np.max(np.sum(
-            np.linalg.norm(record.users[:, None] - hotspots[None], axis=2) < radius, axis=0)))
+        row["centroid_to_hotspot"] = float(np.min(np.linalg.norm(hotspots - centroid, axis=1)))
+        row["near_hotspot"] = float(
+            np.max(
+                np.sum(
+                    np.linalg.norm(record.users[:, None] - hotspots[None], axis=2) < radius, axis=0
+                )
+            )
+        )
     return row
 
 
@@ -152,17 +159,35 @@ def main() -> None:
     parser.add_argument("--city", default="raleigh")
     parser.add_argument("--episodes", type=int, default=None, help="default eval.episodes")
     parser.add_argument("--seed", type=int, default=None, help="default eval.seed")
-    parser.add_argument("--separation", type=float, default=250.0,
-                        help="greedy-separation's minimum distance [m]")
-    parser.add_argument("--radius", type=float, default=250.0,
-                        help="users within this of the final centroid are counted [m]")
-    parser.add_argument("--start-z", nargs="*", type=float, default=[130.0, 150.0, 200.0, 220.0],
-                        help="extra start altitude ranges, pairs: low high ...")
+    parser.add_argument(
+        "--separation", type=float, default=250.0, help="greedy-separation's minimum distance [m]"
+    )
+    parser.add_argument(
+        "--radius",
+        type=float,
+        default=250.0,
+        help="users within this of the final centroid are counted [m]",
+    )
+    parser.add_argument(
+        "--start-z",
+        nargs="*",
+        type=float,
+        default=[130.0, 150.0, 200.0, 220.0],
+        help="extra start altitude ranges, pairs: low high ...",
+    )
     parser.add_argument("--fidelity", default=None, help="radio fidelity (default radio.fidelity)")
-    parser.add_argument("--variants", nargs="*", default=None,
-                        help="a subset of the table's rows (greedy-collapse always runs)")
-    parser.add_argument("--colocation", nargs="*", default=["paper"],
-                        help="fidelities of the co-location check (converged: ~2 min)")
+    parser.add_argument(
+        "--variants",
+        nargs="*",
+        default=None,
+        help="a subset of the table's rows (greedy-collapse always runs)",
+    )
+    parser.add_argument(
+        "--colocation",
+        nargs="*",
+        default=["paper"],
+        help="fidelities of the co-location check (converged: ~2 min)",
+    )
     args = parser.parse_args()
     params = load_params()
     episodes = args.episodes or params.eval.episodes
@@ -179,8 +204,14 @@ def main() -> None:
 
     def environment(p):
         # As the evaluation stage builds it (static, greedy, open-loop: belief, UCB).
-        return SparsePilotEnv(scene, p, probing="ucb", observation="belief",
-                              cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir))
+        return SparsePilotEnv(
+            scene,
+            p,
+            probing="ucb",
+            observation="belief",
+            cache_dir=str(bs_dir),
+            uav_cache_dir=str(uav_dir),
+        )
 
     def run(env, factory) -> list[dict[str, float]]:
         return [_episode(env, factory(), s, args.radius) for s in seeds]
@@ -192,11 +223,12 @@ def main() -> None:
         "greedy": (BASELINES["greedy"], "registered"),
         # The registered Greedy with no separation is the literal reading (every UAV onto
         # the centroid).
-        "greedy-collapse": (lambda: GreedyPolicy("greedy-collapse", separation_m=0.0),
-                            "text"),
+        "greedy-collapse": (lambda: GreedyPolicy("greedy-collapse", separation_m=0.0), "text"),
         "greedy-formation": (Formation, "text"),
-        "greedy-separation": (lambda: GreedyPolicy("greedy-separation",
-                                                   separation_m=args.separation), "text"),
+        "greedy-separation": (
+            lambda: GreedyPolicy("greedy-separation", separation_m=args.separation),
+            "text",
+        ),
         "greedy-nearest": (Nearest, "beyond text"),
     }
     chosen = args.variants or list(variants)
@@ -204,34 +236,46 @@ def main() -> None:
     if unknown:
         parser.error(f"unknown variants {sorted(unknown)}; known: {list(variants)}")
     chosen = list(dict.fromkeys([*chosen, REFERENCE]))
-    rows = {name: (run(env, variants[name][0]), variants[name][1]) for name in variants
-            if name in chosen}
+    rows = {
+        name: (run(env, variants[name][0]), variants[name][1])
+        for name in variants
+        if name in chosen
+    }
     reference = np.array([r["coverage"] for r in rows[REFERENCE][0]])
-    print(f"{args.city}, {episodes} paired seeds {seeds.start}..{seeds.stop - 1}, fidelity "
-          f"{params.radio.fidelity}, start z {params.episode.initial_z_m} m")
-    print(f"{'method / variant':<28} {'reading':<12} {'coverage %':>10} "
-          f"{'vs ' + REFERENCE + ' [pp], 95% CI':>38} {'best step %':>11} {'spread m':>9}")
+    print(
+        f"{args.city}, {episodes} paired seeds {seeds.start}..{seeds.stop - 1}, fidelity "
+        f"{params.radio.fidelity}, start z {params.episode.initial_z_m} m"
+    )
+    print(
+        f"{'method / variant':<28} {'reading':<12} {'coverage %':>10} "
+        f"{'vs ' + REFERENCE + ' [pp], 95% CI':>38} {'best step %':>11} {'spread m':>9}"
+    )
     for name, (episode_rows, reading) in rows.items():
         coverage = np.array([r["coverage"] for r in episode_rows])
         if name == "greedy-separation":
             name = f"{name} {args.separation:.0f} m"
         mean, low, high = _ci(coverage - reference)
-        print(f"{name:<28} {reading:<12} {coverage.mean():10.1f} "
-              f"{mean:+18.1f} [{low:+6.1f}, {high:+6.1f}] "
-              f"{np.mean([r['best'] for r in episode_rows]):11.1f} "
-              f"{np.mean([r['spread'] for r in episode_rows]):9.0f}")
+        print(
+            f"{name:<28} {reading:<12} {coverage.mean():10.1f} "
+            f"{mean:+18.1f} [{low:+6.1f}, {high:+6.1f}] "
+            f"{np.mean([r['best'] for r in episode_rows]):11.1f} "
+            f"{np.mean([r['spread'] for r in episode_rows]):9.0f}"
+        )
     collapse = rows[REFERENCE][0]
     near = [r["near_centroid"] for r in collapse if "near_centroid" in r]
     hot = [r["centroid_to_hotspot"] for r in collapse if "centroid_to_hotspot" in r]
     best = [r["near_hotspot"] for r in collapse if "near_hotspot" in r]
-    print(f"\n{REFERENCE}: the last uncovered centroid has {np.mean(near):.1f} of "
-          f"{params.episode.n_users} users within {args.radius:.0f} m (median "
-          f"{np.median(near):.0f}; the densest hotspot centre {np.mean(best):.1f}) and lies "
-          f"{np.mean(hot):.0f} m (median {np.median(hot):.0f} m; hotspot std "
-          f"{params.episode.hotspot_std_m:.0f} m) from the nearest hotspot centre")
+    print(
+        f"\n{REFERENCE}: the last uncovered centroid has {np.mean(near):.1f} of "
+        f"{params.episode.n_users} users within {args.radius:.0f} m (median "
+        f"{np.median(near):.0f}; the densest hotspot centre {np.mean(best):.1f}) and lies "
+        f"{np.mean(hot):.0f} m (median {np.median(hot):.0f} m; hotspot std "
+        f"{params.episode.hotspot_std_m:.0f} m) from the nearest hotspot centre"
+    )
 
     heights = [tuple(params.episode.initial_z_m)] + list(
-        zip(args.start_z[::2], args.start_z[1::2], strict=True))
+        zip(args.start_z[::2], args.start_z[1::2], strict=True)
+    )
     print(f"\nstart altitude: Static vs {REFERENCE}, paired, {episodes} seeds")
     print(f"{'start z m':<12} {'static %':>9} {'greedy %':>9} {'greedy - static [pp], 95% CI':>32}")
     for z in heights:
@@ -243,25 +287,37 @@ def main() -> None:
         static = np.array([r["coverage"] for r in run(env_z, BASELINES["static"])])
         greedy = np.array([r["coverage"] for r in greedy_rows])
         mean, low, high = _ci(greedy - static)
-        print(f"{z[0]:.0f}-{z[1]:<8.0f} {static.mean():9.1f} {greedy.mean():9.1f} "
-              f"{mean:+12.1f} [{low:+6.1f}, {high:+6.1f}]")
+        print(
+            f"{z[0]:.0f}-{z[1]:<8.0f} {static.mean():9.1f} {greedy.mean():9.1f} "
+            f"{mean:+12.1f} [{low:+6.1f}, {high:+6.1f}]"
+        )
 
     # Co-location: the collapsed Greedy's final point, held fixed; the five UAVs on it (as
     # Greedy leaves them) or at their start offsets around it (as the formation keeps them).
-    finals = [(s, run_episode(env, METHODS["greedy"], variants[REFERENCE][0](), s)) for s in seeds
-              if args.colocation]
+    finals = [
+        (s, run_episode(env, METHODS["greedy"], variants[REFERENCE][0](), s))
+        for s in seeds
+        if args.colocation
+    ]
     print(f"\nco-location at the collapsed Greedy's final point, paired, {episodes} seeds")
-    print(f"{'fidelity':<12} {'on one point %':>14} {'start offsets %':>15} "
-          f"{'offsets - one point [pp], 95% CI':>34}")
+    print(
+        f"{'fidelity':<12} {'on one point %':>14} {'start offsets %':>15} "
+        f"{'offsets - one point [pp], 95% CI':>34}"
+    )
     for fidelity in args.colocation:
         memo = None
         if fidelity == params.radio.fidelity:
             check = env
         else:
             memo = tempfile.TemporaryDirectory(prefix="greedy-diagnosis-")
-            check = SparsePilotEnv(scene, params.replace("radio", fidelity=fidelity),
-                                   probing="ucb", observation="belief",
-                                   cache_dir=str(bs_dir), uav_cache_dir=memo.name)
+            check = SparsePilotEnv(
+                scene,
+                params.replace("radio", fidelity=fidelity),
+                probing="ucb",
+                observation="belief",
+                cache_dir=str(bs_dir),
+                uav_cache_dir=memo.name,
+            )
         one, spread = [], []
         for s, record in finals:
             check.reset(seed=s)
@@ -273,8 +329,10 @@ def main() -> None:
             spread.append(100 * check._network_state(moved).coverage)
         one, spread = np.array(one), np.array(spread)
         mean, low, high = _ci(spread - one)
-        print(f"{fidelity:<12} {one.mean():14.1f} {spread.mean():15.1f} "
-              f"{mean:+16.1f} [{low:+6.1f}, {high:+6.1f}]")
+        print(
+            f"{fidelity:<12} {one.mean():14.1f} {spread.mean():15.1f} "
+            f"{mean:+16.1f} [{low:+6.1f}, {high:+6.1f}]"
+        )
         if memo is not None:
             memo.cleanup()
     if scratch is not None:

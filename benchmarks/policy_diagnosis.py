@@ -46,9 +46,13 @@ def log_figures(path: Path) -> dict[str, float | list[float]]:
         centre.append(np.linalg.norm(final[:, :2], axis=1).mean())
         speed.append(np.abs(np.array([s.action for s in episode.steps])).mean())
         per_step.append([episode.initial_coverage] + [s.coverage for s in episode.steps])
-    return {"z": float(np.mean(z)), "pair": float(np.mean(pair)),
-            "centre": float(np.mean(centre)), "speed": float(np.mean(speed)),
-            "coverage": list(100 * np.mean(per_step, axis=0))}
+    return {
+        "z": float(np.mean(z)),
+        "pair": float(np.mean(pair)),
+        "centre": float(np.mean(centre)),
+        "speed": float(np.mean(speed)),
+        "coverage": list(100 * np.mean(per_step, axis=0)),
+    }
 
 
 def rollout(env: SparsePilotEnv, model, seed: int, gain: float, climb: bool = False) -> float:
@@ -67,8 +71,9 @@ def rollout(env: SparsePilotEnv, model, seed: int, gain: float, climb: bool = Fa
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--artifacts", type=Path, default=Path("artifacts"))
-    parser.add_argument("--study", default="belief-evidence",
-                        help="the study whose episode logs are read")
+    parser.add_argument(
+        "--study", default="belief-evidence", help="the study whose episode logs are read"
+    )
     parser.add_argument("--city", default="raleigh")
     parser.add_argument("--method", default="sparsepilot")
     parser.add_argument("--episodes", type=int, default=None)
@@ -81,21 +86,33 @@ def main() -> None:
     layout = ArtifactLayout(args.artifacts)
     episodes = args.episodes or params.eval.episodes
     seeds = [params.eval.seed + e for e in range(episodes)]
-    print(f"{args.city}: every method's logs of the {args.study} study (for comparison), "
-          f"then {args.method} rolled out")
-    print(f"{'run':44} {'z [m]':>6} {'pair [m]':>9} {'centre [m]':>11} {'|a|':>5}  "
-          f"coverage after each step [%]")
+    print(
+        f"{args.city}: every method's logs of the {args.study} study (for comparison), "
+        f"then {args.method} rolled out"
+    )
+    print(
+        f"{'run':44} {'z [m]':>6} {'pair [m]':>9} {'centre [m]':>11} {'|a|':>5}  "
+        f"coverage after each step [%]"
+    )
     for path in sorted(layout.logs(args.study).glob(f"{args.city}__*.mcap")):
         f = log_figures(path)
-        print(f"{path.stem:44} {f['z']:6.0f} {f['pair']:9.0f} {f['centre']:11.0f} "
-              f"{f['speed']:5.2f}  " + " ".join(f"{c:.0f}" for c in f["coverage"]))
+        print(
+            f"{path.stem:44} {f['z']:6.0f} {f['pair']:9.0f} {f['centre']:11.0f} "
+            f"{f['speed']:5.2f}  " + " ".join(f"{c:.0f}" for c in f["coverage"])
+        )
     scene = read_scene(layout.require_scene(args.city))
-    env = SparsePilotEnv(scene, params, **env_kwargs_for(args.method),
-                         cache_dir=str(layout.radiomaps(args.city)),
-                         uav_cache_dir=str(layout.uav_maps(args.city)))
-    print(f"\n{args.method} rolled out with its action x gain, {episodes} episodes "
-          f"(seeds {seeds[0]}..{seeds[-1]}), final coverage [%] [95 % interval over "
-          f"episodes]; last column: the gain's paired difference to gain 1 [pp]")
+    env = SparsePilotEnv(
+        scene,
+        params,
+        **env_kwargs_for(args.method),
+        cache_dir=str(layout.radiomaps(args.city)),
+        uav_cache_dir=str(layout.uav_maps(args.city)),
+    )
+    print(
+        f"\n{args.method} rolled out with its action x gain, {episodes} episodes "
+        f"(seeds {seeds[0]}..{seeds[-1]}), final coverage [%] [95 % interval over "
+        f"episodes]; last column: the gain's paired difference to gain 1 [pp]"
+    )
     for seed in params.sac.seeds:
         path = layout.model(args.method, seed) / MODEL_FILE
         if not path.is_file():
@@ -103,13 +120,18 @@ def main() -> None:
         model = SAC.load(io.BytesIO(path.read_bytes()), device="cpu")
         base = np.array([rollout(env, model, s, 1.0) for s in seeds])
         for gain, climb in [(g, False) for g in args.gains] + [(1.0, True)]:
-            cov = base if (gain, climb) == (1.0, False) else np.array(
-                [rollout(env, model, s, gain, climb) for s in seeds])
+            cov = (
+                base
+                if (gain, climb) == (1.0, False)
+                else np.array([rollout(env, model, s, gain, climb) for s in seeds])
+            )
             i, d = t_interval(100 * cov), t_interval(100 * (cov - base))
             what = "climb    " if climb else f"gain {gain:4.1f}"
-            print(f"  seed {seed}, {what}: {i.mean:5.1f} [{i.low:5.1f}, "
-                  f"{i.high:5.1f}]   {d.mean:+5.1f} [{d.low:+5.1f}, {d.high:+5.1f}]",
-                  flush=True)
+            print(
+                f"  seed {seed}, {what}: {i.mean:5.1f} [{i.low:5.1f}, "
+                f"{i.high:5.1f}]   {d.mean:+5.1f} [{d.low:+5.1f}, {d.high:+5.1f}]",
+                flush=True,
+            )
 
 
 if __name__ == "__main__":

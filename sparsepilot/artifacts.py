@@ -39,10 +39,26 @@ from typing import Any, BinaryIO
 
 from .errors import ArtifactError
 
-__all__ = ["MANIFEST", "MODEL_FILE", "EPISODES_FILE", "ArtifactLayout", "train_command",
-           "belief_train_command", "eval_command", "run_first", "sha256_bytes", "sha256_file",
-           "atomic_directory", "atomic_file", "atomic_write_bytes", "write_manifest",
-           "read_manifest", "verify_artifact", "json_bytes", "read_table"]
+__all__ = [
+    "MANIFEST",
+    "MODEL_FILE",
+    "EPISODES_FILE",
+    "ArtifactLayout",
+    "train_command",
+    "belief_train_command",
+    "eval_command",
+    "run_first",
+    "sha256_bytes",
+    "sha256_file",
+    "atomic_directory",
+    "atomic_file",
+    "atomic_write_bytes",
+    "write_manifest",
+    "read_manifest",
+    "verify_artifact",
+    "json_bytes",
+    "read_table",
+]
 
 MANIFEST = "manifest.json"
 #: A trained model's SB3 archive, in its ``models/<method>/seed-<s>/`` folder.
@@ -53,8 +69,9 @@ EPISODES_FILE = "episodes.parquet"
 
 def train_command(method: str, seed: int | None = None) -> str:
     """The command that trains ``method`` (one ``seed``, or every seed of ``sac.seeds``)."""
-    return f"sparsepilot train --method {method}" + ("" if seed is None
-                                                     else f" --train-seed {seed}")
+    return f"sparsepilot train --method {method}" + (
+        "" if seed is None else f" --train-seed {seed}"
+    )
 
 
 def belief_train_command(config: str) -> str:
@@ -162,8 +179,9 @@ class ArtifactLayout:
 
     def model_seeds(self, method: str) -> list[int]:
         """The training seeds of ``method`` with a model folder, ascending."""
-        names = (n.removeprefix("seed-") for n in _names(self.models(method))
-                 if n.startswith("seed-"))
+        names = (
+            n.removeprefix("seed-") for n in _names(self.models(method)) if n.startswith("seed-")
+        )
         return sorted(int(n) for n in names if n.isdigit())
 
     # --- inputs a stage needs -------------------------------------------------------------
@@ -171,8 +189,10 @@ class ArtifactLayout:
         """:meth:`scene`, or an error naming the command that builds it."""
         path = self.scene(city)
         if not (path / MANIFEST).is_file():
-            raise ArtifactError(f"no scene for {city!r} in {path}: run 'sparsepilot scenes "
-                                f"build --city {city}' (or 'scenes import') first.")
+            raise ArtifactError(
+                f"no scene for {city!r} in {path}: run 'sparsepilot scenes "
+                f"build --city {city}' (or 'scenes import') first."
+            )
         return path
 
     def require_radiomaps(self, city: str) -> Path:
@@ -180,8 +200,9 @@ class ArtifactLayout:
         command that computes the BS maps."""
         path = self.radiomaps(city)
         if not (path / MANIFEST).is_file():
-            raise run_first(f"no radio maps for {city!r} in {path}",
-                            f"sparsepilot radiomap build --city {city}")
+            raise run_first(
+                f"no radio maps for {city!r} in {path}", f"sparsepilot radiomap build --city {city}"
+            )
         return path
 
     def require_model(self, method: str, seed: int, *, needed_by: str | None = None) -> Path:
@@ -198,8 +219,9 @@ class ArtifactLayout:
         no seed is trained."""
         seeds = self.model_seeds(method)
         if not seeds:
-            raise run_first(f"no trained {method!r} in {self.models(method)}",
-                            train_command(method))
+            raise run_first(
+                f"no trained {method!r} in {self.models(method)}", train_command(method)
+            )
         return seeds
 
     def require_training_curves(self, method: str, seed: int) -> tuple[Path, Path]:
@@ -212,14 +234,18 @@ class ArtifactLayout:
                 raise run_first(f"no training curve at {path}", train_command(method, seed))
         return paths
 
-    def require_eval(self, study: str, file: str = EPISODES_FILE, *,
-                     needed_by: str | None = None) -> Path:
+    def require_eval(
+        self, study: str, file: str = EPISODES_FILE, *, needed_by: str | None = None
+    ) -> Path:
         """``eval/<study>/<file>``, or an error naming the command that runs ``study``;
         ``needed_by`` names who reads it (a derived study, the report)."""
         path = self.eval(study) / file
         if not path.is_file():
-            what = (f"{needed_by} reads {path}" if needed_by else
-                    f"no {file} of the {study} study in {path.parent}")
+            what = (
+                f"{needed_by} reads {path}"
+                if needed_by
+                else f"no {file} of the {study} study in {path.parent}"
+            )
             raise run_first(what, eval_command(study))
         return path
 
@@ -229,8 +255,11 @@ class ArtifactLayout:
         folder, patterns = self.logs(study), list(patterns)
         found = sorted({p for pattern in patterns for p in folder.glob(pattern)})
         if not found:
-            raise run_first(f"no episode log like {', '.join(patterns)} in {folder} (the "
-                            f"{study} study writes them)", eval_command(study))
+            raise run_first(
+                f"no episode log like {', '.join(patterns)} in {folder} (the "
+                f"{study} study writes them)",
+                eval_command(study),
+            )
         return found
 
 
@@ -337,12 +366,19 @@ def read_table(path: str | Path, remake: str):
     try:
         return pd.read_parquet(path)
     except Exception as exc:  # pyarrow raises its own types for a damaged file
-        raise ArtifactError(f"cannot read {str(path)!r}, a damaged file "
-                            f"({type(exc).__name__}): {remake}.") from None
+        raise ArtifactError(
+            f"cannot read {str(path)!r}, a damaged file ({type(exc).__name__}): {remake}."
+        ) from None
 
 
-def write_manifest(directory: Path, *, stage: str, inputs: dict[str, Any],
-                   params: dict[str, Any], summary: dict[str, Any]) -> dict[str, Any]:
+def write_manifest(
+    directory: Path,
+    *,
+    stage: str,
+    inputs: dict[str, Any],
+    params: dict[str, Any],
+    summary: dict[str, Any],
+) -> dict[str, Any]:
     """Write ``manifest.json`` for the files already in ``directory``.
 
     It holds no time of day, so that a stage whose outputs are themselves deterministic
@@ -352,8 +388,11 @@ def write_manifest(directory: Path, *, stage: str, inputs: dict[str, Any],
     """
     from . import __version__
 
-    files = {p.relative_to(directory).as_posix(): sha256_file(p)
-             for p in sorted(directory.rglob("*")) if p.is_file() and p.name != MANIFEST}
+    files = {
+        p.relative_to(directory).as_posix(): sha256_file(p)
+        for p in sorted(directory.rglob("*"))
+        if p.is_file() and p.name != MANIFEST
+    }
     manifest = {
         "stage": stage,
         "package_version": __version__,
@@ -369,13 +408,16 @@ def write_manifest(directory: Path, *, stage: str, inputs: dict[str, Any],
 def read_manifest(directory: str | Path) -> dict[str, Any]:
     path = Path(directory) / MANIFEST
     if not path.is_file():
-        raise ArtifactError(f"artifact {str(directory)!r} has no {MANIFEST}; "
-                            f"rebuild it with the stage that writes it.")
+        raise ArtifactError(
+            f"artifact {str(directory)!r} has no {MANIFEST}; "
+            f"rebuild it with the stage that writes it."
+        )
     try:
         return json.loads(path.read_text(encoding="utf-8"))
     except json.JSONDecodeError as exc:
-        raise ArtifactError(f"{str(path)!r} is not valid JSON ({exc}); rebuild the artifact.") \
-            from exc
+        raise ArtifactError(
+            f"{str(path)!r} is not valid JSON ({exc}); rebuild the artifact."
+        ) from exc
 
 
 def verify_artifact(directory: str | Path) -> dict[str, Any]:
@@ -393,6 +435,8 @@ def verify_artifact(directory: str | Path) -> dict[str, Any]:
         if not path.is_file():
             raise ArtifactError(f"artifact {str(directory)!r} lacks {name!r}; rebuild it.")
         if sha256_file(path) != digest:
-            raise ArtifactError(f"artifact file {str(path)!r} does not match its manifest "
-                                f"hash (corrupted or edited); rebuild the artifact.")
+            raise ArtifactError(
+                f"artifact file {str(path)!r} does not match its manifest "
+                f"hash (corrupted or edited); rebuild the artifact."
+            )
     return manifest

@@ -27,9 +27,18 @@ from .config import pipeline_file as _pipeline_file
 from .errors import CityError
 from .frame import LocalFrame
 
-__all__ = ["BSSite", "SceneSource", "Place", "load_registry", "default_registry_path",
-           "place_from_registry", "custom_place", "check_name", "snap_half_size",
-           "snap_region"]
+__all__ = [
+    "BSSite",
+    "SceneSource",
+    "Place",
+    "load_registry",
+    "default_registry_path",
+    "place_from_registry",
+    "custom_place",
+    "check_name",
+    "snap_half_size",
+    "snap_region",
+]
 
 _SAFE_NAME = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
 
@@ -94,8 +103,10 @@ def snap_half_size(half_size_m: float, cell_size_m: float) -> float:
     least one cell a side is kept, so the result is never below ``cell_size_m``.
     """
     if not (cell_size_m > 0 and math.isfinite(cell_size_m)):
-        raise CityError(f"radio.cell_size_m = {cell_size_m} m must be a positive number of "
-                        f"metres to round a region to whole cells.")
+        raise CityError(
+            f"radio.cell_size_m = {cell_size_m} m must be a positive number of "
+            f"metres to round a region to whole cells."
+        )
     if not (half_size_m > 0 and math.isfinite(half_size_m)):
         raise CityError(f"a region half-size of {half_size_m} m must be positive.")
     cells = max(1, math.ceil(half_size_m / cell_size_m - _SNAP_SLACK_CELLS))
@@ -108,23 +119,26 @@ def snap_region(place: Place, cell_size_m: float) -> Place:
     ``--center`` places: ``scene.region_half_size_m``) is returned as it is."""
     if place.region_half_size_m is None:
         return place
-    return replace(place, region_half_size_m=snap_half_size(place.region_half_size_m,
-                                                            cell_size_m))
+    return replace(place, region_half_size_m=snap_half_size(place.region_half_size_m, cell_size_m))
 
 
 def check_name(name: str) -> str:
     """Return ``name`` if it is a safe file name, else raise CityError."""
     if not isinstance(name, str) or not _SAFE_NAME.match(name):
-        raise CityError(f"place name {name!r} is not a safe file name: use 1-64 lower-case "
-                        f"letters, digits, '_' or '-', starting with a letter or digit "
-                        f"(e.g. 'boston-downtown').")
+        raise CityError(
+            f"place name {name!r} is not a safe file name: use 1-64 lower-case "
+            f"letters, digits, '_' or '-', starting with a letter or digit "
+            f"(e.g. 'boston-downtown')."
+        )
     return name
 
 
 def _check_center(lat: float, lon: float, where: str) -> tuple[float, float]:
     if not (-85 <= lat <= 85 and -180 <= lon <= 180):
-        raise CityError(f"{where}: centre ({lat}, {lon}) is not a valid (lat, lon) in degrees; "
-                        f"give latitude first, e.g. --center 42.354,-71.085.")
+        raise CityError(
+            f"{where}: centre ({lat}, {lon}) is not a valid (lat, lon) in degrees; "
+            f"give latitude first, e.g. --center 42.354,-71.085."
+        )
     return float(lat), float(lon)
 
 
@@ -135,18 +149,27 @@ def default_registry_path() -> Path:
 def _place_from_entry(name: str, entry: Mapping[str, Any]) -> Place:
     try:
         lat, lon = entry["center"]
-        sites = tuple(BSSite(str(s["name"]), float(s["x_m"]), float(s["y_m"]),
-                             str(s.get("ref", ""))) for s in entry.get("base_stations", []))
+        sites = tuple(
+            BSSite(str(s["name"]), float(s["x_m"]), float(s["y_m"]), str(s.get("ref", "")))
+            for s in entry.get("base_stations", [])
+        )
         scene = SceneSource(**entry["scene"]) if entry.get("scene") else None
-        return Place(name=check_name(name), display_name=str(entry["display_name"]),
-                     area=str(entry.get("area", "")), center=_check_center(lat, lon, name),
-                     default_building_height_m=float(entry["default_building_height_m"]),
-                     base_stations=sites, scene=scene)
+        return Place(
+            name=check_name(name),
+            display_name=str(entry["display_name"]),
+            area=str(entry.get("area", "")),
+            center=_check_center(lat, lon, name),
+            default_building_height_m=float(entry["default_building_height_m"]),
+            base_stations=sites,
+            scene=scene,
+        )
     except (KeyError, TypeError, ValueError) as exc:
         if isinstance(exc, CityError):
             raise
-        raise CityError(f"city registry entry {name!r} is malformed ({exc!r}); see the "
-                        f"header of pipeline/cities.yaml for the fields.") from exc
+        raise CityError(
+            f"city registry entry {name!r} is malformed ({exc!r}); see the "
+            f"header of pipeline/cities.yaml for the fields."
+        ) from exc
 
 
 def load_registry(path: str | Path | None = None) -> dict[str, Place]:
@@ -161,16 +184,22 @@ def load_registry(path: str | Path | None = None) -> dict[str, Place]:
 def place_from_registry(name: str, registry: Mapping[str, Place]) -> Place:
     """The registry's place ``name``; an unknown name lists the known ones."""
     if name not in registry:
-        raise CityError(f"unknown city {name!r}; known cities: {', '.join(registry)}. "
-                        f"To build another place use --name NAME with --center LAT,LON or "
-                        f"--bbox SOUTH,WEST,NORTH,EAST.")
+        raise CityError(
+            f"unknown city {name!r}; known cities: {', '.join(registry)}. "
+            f"To build another place use --name NAME with --center LAT,LON or "
+            f"--bbox SOUTH,WEST,NORTH,EAST."
+        )
     return registry[name]
 
 
-def custom_place(name: str, *, center: tuple[float, float] | None = None,
-                 bbox: tuple[float, float, float, float] | None = None,
-                 default_building_height_m: float,
-                 cell_size_m: float | None = None) -> Place:
+def custom_place(
+    name: str,
+    *,
+    center: tuple[float, float] | None = None,
+    bbox: tuple[float, float, float, float] | None = None,
+    default_building_height_m: float,
+    cell_size_m: float | None = None,
+) -> Place:
     """A place outside the registry, from a centre or a (south, west, north, east) box.
 
     A box sets both the centre and the region: a square centred on the box's centre
@@ -182,20 +211,28 @@ def custom_place(name: str, *, center: tuple[float, float] | None = None,
     """
     check_name(name)
     if (center is None) == (bbox is None):
-        raise CityError(f"place {name!r}: give exactly one of --center LAT,LON or "
-                        f"--bbox SOUTH,WEST,NORTH,EAST.")
+        raise CityError(
+            f"place {name!r}: give exactly one of --center LAT,LON or --bbox SOUTH,WEST,NORTH,EAST."
+        )
     half = None
     if bbox is not None:
         south, west, north, east = bbox
         if not (south < north and west < east):
-            raise CityError(f"place {name!r}: --bbox {bbox} must be SOUTH,WEST,NORTH,EAST "
-                            f"with south < north and west < east.")
+            raise CityError(
+                f"place {name!r}: --bbox {bbox} must be SOUTH,WEST,NORTH,EAST "
+                f"with south < north and west < east."
+            )
         center = ((south + north) / 2, (west + east) / 2)
         xmin, ymin, xmax, ymax = LocalFrame(*center).bounds_to_local((west, south, east, north))
         half = max(xmax - xmin, ymax - ymin) / 2
     assert center is not None  # given, or set from the bbox: exactly one was given
     lat, lon = _check_center(*center, name)
-    place = Place(name=name, display_name=name, area="user-defined", center=(lat, lon),
-                  default_building_height_m=default_building_height_m,
-                  region_half_size_m=half)
+    place = Place(
+        name=name,
+        display_name=name,
+        area="user-defined",
+        center=(lat, lon),
+        default_building_height_m=default_building_height_m,
+        region_half_size_m=half,
+    )
     return place if cell_size_m is None else snap_region(place, cell_size_m)

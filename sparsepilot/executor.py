@@ -39,8 +39,16 @@ from typing import Any, Protocol
 
 from .errors import ConfigError, TaskFailedError
 
-__all__ = ["Executor", "SerialExecutor", "ProcessExecutor", "RayExecutor", "TaskFailedError",
-           "Fault", "executor_from", "EXECUTORS"]
+__all__ = [
+    "Executor",
+    "SerialExecutor",
+    "ProcessExecutor",
+    "RayExecutor",
+    "TaskFailedError",
+    "Fault",
+    "executor_from",
+    "EXECUTORS",
+]
 
 EXECUTORS = ("serial", "processes", "ray")
 
@@ -85,10 +93,12 @@ def _exit_with_driver(driver_pid: int, every_s: float = 1.0) -> None:
     nobody, holding the CPUs a rerun needs; the pool's own check notices only between
     tasks, and a training task lasts minutes. Polling the parent id works on every POSIX
     system, unlike Linux's parent-death signal, which follows the thread that spawned."""
+
     def watch() -> None:
         while os.getppid() == driver_pid:
             time.sleep(every_s)
         os._exit(1)
+
     threading.Thread(target=watch, name="driver-watch", daemon=True).start()
 
 
@@ -127,9 +137,16 @@ class Executor(Protocol):
     @property
     def workers(self) -> int: ...
 
-    def map(self, fn: TaskFn, tasks: Sequence[Any], *, names: Sequence[str],
-            shared: Any = None, progress: Progress = lambda done: None,
-            on_result: ResultHook | None = None) -> list[Any]:
+    def map(
+        self,
+        fn: TaskFn,
+        tasks: Sequence[Any],
+        *,
+        names: Sequence[str],
+        shared: Any = None,
+        progress: Progress = lambda done: None,
+        on_result: ResultHook | None = None,
+    ) -> list[Any]:
         """Run the tasks.
 
         Parameters
@@ -184,9 +201,16 @@ class SerialExecutor:
     kind: str = "serial"
     workers: int = 1
 
-    def map(self, fn: TaskFn, tasks: Sequence[Any], *, names: Sequence[str],
-            shared: Any = None, progress: Progress = lambda done: None,
-            on_result: ResultHook | None = None) -> list[Any]:
+    def map(
+        self,
+        fn: TaskFn,
+        tasks: Sequence[Any],
+        *,
+        names: Sequence[str],
+        shared: Any = None,
+        progress: Progress = lambda done: None,
+        on_result: ResultHook | None = None,
+    ) -> list[Any]:
         _check(tasks, names)
         results: list[Any] = []
         for i, task in enumerate(tasks):
@@ -217,9 +241,16 @@ class ProcessExecutor:
     def workers(self) -> int:
         return self.jobs
 
-    def map(self, fn: TaskFn, tasks: Sequence[Any], *, names: Sequence[str],
-            shared: Any = None, progress: Progress = lambda done: None,
-            on_result: ResultHook | None = None) -> list[Any]:
+    def map(
+        self,
+        fn: TaskFn,
+        tasks: Sequence[Any],
+        *,
+        names: Sequence[str],
+        shared: Any = None,
+        progress: Progress = lambda done: None,
+        on_result: ResultHook | None = None,
+    ) -> list[Any]:
         _check(tasks, names)
         results: dict[int, Any] = {}
         deaths = [0] * len(tasks)
@@ -228,15 +259,17 @@ class ProcessExecutor:
         while len(results) < len(tasks):
             todo = [i for i in range(len(tasks)) if i not in results]
             workers = 1 if isolate else min(self.jobs, len(todo))
-            pool = ProcessPoolExecutor(workers, mp_context=context,
-                                       initializer=_init_worker,
-                                       initargs=(shared, os.getpid()))
+            pool = ProcessPoolExecutor(
+                workers,
+                mp_context=context,
+                initializer=_init_worker,
+                initargs=(shared, os.getpid()),
+            )
             broken: list[int] = []
             try:
                 futures: dict[Future[Any], int] = {}
                 for i in todo:
-                    futures[pool.submit(_call_in_worker, fn, names[i], tasks[i],
-                                        self.fault)] = i
+                    futures[pool.submit(_call_in_worker, fn, names[i], tasks[i], self.fault)] = i
                 broken = self._collect(futures, results, progress, on_result)
             except BrokenProcessPool:  # broken while the tasks were being submitted
                 broken = [i for i in todo if i not in results]
@@ -256,13 +289,18 @@ class ProcessExecutor:
                 raise TaskFailedError(
                     f"task {names[over[0]]!r} failed: its worker process died "
                     f"{deaths[over[0]]} times (killed, or out of memory); nothing was "
-                    f"written. Run the stage again, with fewer --jobs if memory is short.")
+                    f"written. Run the stage again, with fewer --jobs if memory is short."
+                )
             isolate = isolate or bool(over)
         return [results[i] for i in range(len(tasks))]
 
     @staticmethod
-    def _collect(futures: dict[Future[Any], int], results: dict[int, Any],
-                 progress: Progress, on_result: ResultHook | None) -> list[int]:
+    def _collect(
+        futures: dict[Future[Any], int],
+        results: dict[int, Any],
+        progress: Progress,
+        on_result: ResultHook | None,
+    ) -> list[int]:
         """Gather results until done or the pool breaks; the tasks left unfinished by a
         broken pool (their worker, or a neighbour's, died)."""
         pending: set[Future[Any]] = set(futures)
@@ -312,16 +350,21 @@ class RayExecutor:
         try:
             import ray
         except ImportError:
-            raise ConfigError("the Ray executor needs Ray: pip install 'sparsepilot[ray]' "
-                              "(or choose --jobs N for local processes).") from None
+            raise ConfigError(
+                "the Ray executor needs Ray: pip install 'sparsepilot[ray]' "
+                "(or choose --jobs N for local processes)."
+            ) from None
         return ray
 
     def _ray(self) -> Any:  # the ray module, connected to the cluster
         ray = self._import()
         if not ray.is_initialized():
             address = self.address or os.environ.get("RAY_ADDRESS")
-            kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
-                                      "configure_logging": False}
+            kwargs: dict[str, Any] = {
+                "include_dashboard": False,
+                "log_to_driver": False,
+                "configure_logging": False,
+            }
             if address:
                 kwargs["address"] = address
             else:
@@ -329,23 +372,32 @@ class RayExecutor:
             try:
                 ray.init(**kwargs)
             except (ConnectionError, RuntimeError, ValueError) as exc:
-                raise ConfigError(f"cannot reach the Ray cluster at {address!r} ({exc}); "
-                                  f"start it with 'ray start --head' or fix --ray-address."
-                                  ) from None
+                raise ConfigError(
+                    f"cannot reach the Ray cluster at {address!r} ({exc}); "
+                    f"start it with 'ray start --head' or fix --ray-address."
+                ) from None
         return ray
 
-    def map(self, fn: TaskFn, tasks: Sequence[Any], *, names: Sequence[str],
-            shared: Any = None, progress: Progress = lambda done: None,
-            on_result: ResultHook | None = None) -> list[Any]:
+    def map(
+        self,
+        fn: TaskFn,
+        tasks: Sequence[Any],
+        *,
+        names: Sequence[str],
+        shared: Any = None,
+        progress: Progress = lambda done: None,
+        on_result: ResultHook | None = None,
+    ) -> list[Any]:
         _check(tasks, names)
         ray = self._ray()
         remote = ray.remote(num_cpus=1, max_retries=self.max_retries)(_call_with_one_thread)
         shared_ref = ray.put(shared)
         # In a list, the reference reaches the task unresolved: a worker then fetches and
         # unpickles the shared inputs once for all the tasks it runs, not once per task.
-        refs = [remote.options(name=names[i]).remote(fn, names[i], task, [shared_ref],
-                                                     self.fault)
-                for i, task in enumerate(tasks)]
+        refs = [
+            remote.options(name=names[i]).remote(fn, names[i], task, [shared_ref], self.fault)
+            for i, task in enumerate(tasks)
+        ]
         index = {ref: i for i, ref in enumerate(refs)}
         results: dict[int, Any] = {}
         pending = list(refs)
@@ -368,19 +420,26 @@ class RayExecutor:
         except ray.exceptions.RayTaskError as exc:
             cause = exc.cause
             raise (cause if isinstance(cause, BaseException) else exc) from None
-        except (ray.exceptions.WorkerCrashedError, ray.exceptions.NodeDiedError,
-                ray.exceptions.OutOfMemoryError, ray.exceptions.TaskUnschedulableError
-                ) as exc:
+        except (
+            ray.exceptions.WorkerCrashedError,
+            ray.exceptions.NodeDiedError,
+            ray.exceptions.OutOfMemoryError,
+            ray.exceptions.TaskUnschedulableError,
+        ) as exc:
             raise TaskFailedError(
                 f"task {name!r} failed: its Ray worker died {self.max_retries + 1} times "
                 f"({type(exc).__name__}); nothing was written. Run the stage again, or "
-                f"check the cluster's nodes with 'ray status'.") from None
+                f"check the cluster's nodes with 'ray status'."
+            ) from None
 
     def describe(self) -> dict[str, Any]:
         ray = self._ray()
-        return {"kind": self.kind, "workers": self.workers,
-                "nodes": len([n for n in ray.nodes() if n.get("Alive")]),
-                "address": self.address or os.environ.get("RAY_ADDRESS") or "local"}
+        return {
+            "kind": self.kind,
+            "workers": self.workers,
+            "nodes": len([n for n in ray.nodes() if n.get("Alive")]),
+            "address": self.address or os.environ.get("RAY_ADDRESS") or "local",
+        }
 
 
 # A Ray worker's copy of the stage's shared inputs, by object reference: the newest only
@@ -388,8 +447,9 @@ class RayExecutor:
 _RAY_SHARED: dict[str, Any] = {}
 
 
-def _call_with_one_thread(fn: TaskFn, name: str, task: Any, shared_box: list[Any],
-                          fault: Fault | None) -> Any:
+def _call_with_one_thread(
+    fn: TaskFn, name: str, task: Any, shared_box: list[Any], fault: Fault | None
+) -> Any:
     import ray
 
     _one_thread()
@@ -400,8 +460,9 @@ def _call_with_one_thread(fn: TaskFn, name: str, task: Any, shared_box: list[Any
     return _call(fn, name, task, _RAY_SHARED[ref.hex()], fault)
 
 
-def executor_from(kind: str = "serial", jobs: int = 1, address: str | None = None,
-                  max_retries: int = 2) -> Executor:
+def executor_from(
+    kind: str = "serial", jobs: int = 1, address: str | None = None, max_retries: int = 2
+) -> Executor:
     """The executor of ``kind`` ("serial", "processes", "ray")."""
     if kind == "serial":
         return SerialExecutor()

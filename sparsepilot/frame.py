@@ -36,19 +36,23 @@ class LocalFrame:
 
     @property
     def proj4(self) -> str:
-        return (f"+proj=tmerc +lat_0={self.lat0!r} +lon_0={self.lon0!r} +k=1 +x_0=0 +y_0=0 "
-                f"+ellps=WGS84 +units=m +no_defs")
+        return (
+            f"+proj=tmerc +lat_0={self.lat0!r} +lon_0={self.lon0!r} +k=1 +x_0=0 +y_0=0 "
+            f"+ellps=WGS84 +units=m +no_defs"
+        )
 
     def to_local(self, geometry: Any) -> Any:
         """Project shapely geometry (or an array of it) from (lon, lat) [deg] to (x, y) [m]."""
+
         def project(coords: np.ndarray) -> np.ndarray:  # [n, 2]
             x, y = self._transformer.transform(coords[:, 0], coords[:, 1])
             return np.column_stack([x, y])
 
         return shapely.transform(geometry, project)
 
-    def bounds_to_local(self, bounds: tuple[float, float, float, float]
-                        ) -> tuple[float, float, float, float]:
+    def bounds_to_local(
+        self, bounds: tuple[float, float, float, float]
+    ) -> tuple[float, float, float, float]:
         """Local ``(xmin, ymin, xmax, ymax)`` [m] of a lon/lat box [deg] (its projected hull)."""
         lon_min, lat_min, lon_max, lat_max = bounds
         lon = np.array([lon_min, lon_max, lon_max, lon_min])
@@ -56,8 +60,9 @@ class LocalFrame:
         x, y = self._transformer.transform(lon, lat)
         return float(x.min()), float(y.min()), float(x.max()), float(y.max())
 
-    def bounds_to_lonlat(self, bounds: tuple[float, float, float, float]
-                         ) -> tuple[float, float, float, float]:
+    def bounds_to_lonlat(
+        self, bounds: tuple[float, float, float, float]
+    ) -> tuple[float, float, float, float]:
         """``(lon_min, lat_min, lon_max, lat_max)`` [deg] of a local box [m]."""
         xmin, ymin, xmax, ymax = bounds
         x = np.array([xmin, xmax, xmax, xmin])

@@ -31,12 +31,28 @@ ITU_PARAMETERS = {
 #: above (https://wiki.openstreetmap.org/wiki/Key:building:material). Anything else
 #: (stone, plaster, tiles, ...) has no ITU counterpart and gets the scene's default.
 OSM_MATERIALS = {
-    "concrete": "concrete", "reinforced_concrete": "concrete", "cement_block": "concrete",
-    "cement": "concrete", "brick": "brick", "bricks": "brick", "glass": "glass",
-    "metal": "metal", "metal_plates": "metal", "steel": "metal", "aluminium": "metal",
-    "aluminum": "metal", "tin": "metal", "copper": "metal", "zinc": "metal",
-    "wood": "wood", "timber": "wood", "timber_framing": "wood", "wooden": "wood",
-    "marble": "marble", "plywood": "plywood", "plasterboard": "plasterboard",
+    "concrete": "concrete",
+    "reinforced_concrete": "concrete",
+    "cement_block": "concrete",
+    "cement": "concrete",
+    "brick": "brick",
+    "bricks": "brick",
+    "glass": "glass",
+    "metal": "metal",
+    "metal_plates": "metal",
+    "steel": "metal",
+    "aluminium": "metal",
+    "aluminum": "metal",
+    "tin": "metal",
+    "copper": "metal",
+    "zinc": "metal",
+    "wood": "wood",
+    "timber": "wood",
+    "timber_framing": "wood",
+    "wooden": "wood",
+    "marble": "marble",
+    "plywood": "plywood",
+    "plasterboard": "plasterboard",
 }
 
 

@@ -20,8 +20,17 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ["Method", "METHODS", "TRAINED", "PAPER_METHODS", "MAIN_METHODS",
-           "MOTIVATION_METHODS", "FEEDBACK", "check_methods", "trained_method"]
+__all__ = [
+    "Method",
+    "METHODS",
+    "TRAINED",
+    "PAPER_METHODS",
+    "MAIN_METHODS",
+    "MOTIVATION_METHODS",
+    "FEEDBACK",
+    "check_methods",
+    "trained_method",
+]
 
 FEEDBACK = ("none", "probing", "initial", "full")
 
@@ -66,8 +75,9 @@ class Method:
 
     def measurements(self, probed: int, n_users: int, steps: int) -> int:
         """Reports this method consumed in an episode of ``steps`` steps."""
-        return {"none": 0, "probing": probed, "initial": n_users,
-                "full": n_users * steps}[self.feedback]
+        return {"none": 0, "probing": probed, "initial": n_users, "full": n_users * steps}[
+            self.feedback
+        ]
 
 
 _ALL = (
@@ -75,27 +85,49 @@ _ALL = (
     Method("random", "Random", baseline="random", feedback="none"),
     Method("greedy", "Greedy", baseline="greedy", feedback="full"),
     Method("raw-sac", "Raw SAC", observation="full", model="raw-sac", feedback="full"),
-    Method("sparsepilot-random", "SparsePilot w/o UCB", probing="random",
-           model="sparsepilot-random"),
-    Method("sparsepilot-epsilon", "SparsePilot w/ eps-greedy", probing="epsilon-greedy",
-           model="sparsepilot"),
+    Method(
+        "sparsepilot-random", "SparsePilot w/o UCB", probing="random", model="sparsepilot-random"
+    ),
+    Method(
+        "sparsepilot-epsilon",
+        "SparsePilot w/ eps-greedy",
+        probing="epsilon-greedy",
+        model="sparsepilot",
+    ),
     Method("sparsepilot", "SparsePilot", model="sparsepilot"),
     # Ours, a diagnostic: the SparsePilot policy with its belief held at the prior, i.e.
     # what it achieves from positions, scene features and time alone.
-    Method("sparsepilot-blind", "SparsePilot, no reports", observation="blind",
-           model="sparsepilot", feedback="none"),
+    Method(
+        "sparsepilot-blind",
+        "SparsePilot, no reports",
+        observation="blind",
+        model="sparsepilot",
+        feedback="none",
+    ),
     # Ours, the fair "no information" twin of the belief-value study: trained, as well as
     # evaluated, with its belief held at the prior.
-    Method("sparsepilot-noinfo", "SparsePilot trained without reports", observation="blind",
-           model="sparsepilot-noinfo", feedback="none"),
+    Method(
+        "sparsepilot-noinfo",
+        "SparsePilot trained without reports",
+        observation="blind",
+        model="sparsepilot-noinfo",
+        feedback="none",
+    ),
     Method("open-loop", "Open-loop", baseline="open-loop", feedback="initial"),
     Method("closed-loop", "Closed-loop", baseline="closed-loop", feedback="full"),
 )
 METHODS: dict[str, Method] = {m.name: m for m in _ALL}
 #: The paper's methods: SparsePilot and its baselines (its Sec. V-A), without the
 #: motivation study's (its Sec. II).
-PAPER_METHODS = ("static", "random", "greedy", "raw-sac", "sparsepilot-random",
-                 "sparsepilot-epsilon", "sparsepilot")
+PAPER_METHODS = (
+    "static",
+    "random",
+    "greedy",
+    "raw-sac",
+    "sparsepilot-random",
+    "sparsepilot-epsilon",
+    "sparsepilot",
+)
 #: The cross-city table's methods: the paper's, and what the belief is worth (no reports).
 MAIN_METHODS = PAPER_METHODS + ("sparsepilot-blind",)
 MOTIVATION_METHODS = ("static", "open-loop", "closed-loop")
@@ -118,4 +150,3 @@ def trained_method(name: str) -> Method:
     if name not in TRAINED:
         raise ValueError(f"unknown method {name!r} to train; known: {', '.join(TRAINED)}")
     return METHODS[name]
-

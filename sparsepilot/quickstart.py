@@ -85,16 +85,14 @@ def _point_at_quick_profile(root: Path, repo: Path, scene_dir: Path | None) -> N
     run_file.write_text(yaml.safe_dump(run, sort_keys=False))
     # dvc.yaml builds the scenes and maps of params.yaml's eval.cities: only the
     # profile's own cities here.
-    profile = yaml.safe_load((root / "pipeline" / "profiles" / f"{QUICK_PROFILE}.yaml")
-                             .read_text())
+    profile = yaml.safe_load((root / "pipeline" / "profiles" / f"{QUICK_PROFILE}.yaml").read_text())
     params_file = root / "pipeline" / "params.yaml"
     params = yaml.safe_load(params_file.read_text())
     params["eval"]["cities"] = list(profile["eval"]["cities"])
     params_file.write_text(yaml.safe_dump(params, sort_keys=False))
 
 
-def quickstart_project(repo: Path, dest: Path, scene_dir: Path | None = None
-                       ) -> QuickstartProject:
+def quickstart_project(repo: Path, dest: Path, scene_dir: Path | None = None) -> QuickstartProject:
     """The quickstart project at ``dest``, made from the repository at ``repo`` if new.
 
     Parameters
@@ -117,16 +115,22 @@ def quickstart_project(repo: Path, dest: Path, scene_dir: Path | None = None
     """
     repo, dest = repo.resolve(), dest.resolve()
     if not (repo / "dvc.yaml").is_file() or not (repo / "pipeline" / "run.yaml").is_file():
-        raise ConfigError(f"{repo} holds no dvc.yaml and pipeline/run.yaml: run the "
-                          f"quickstart from a clone of the sparsepilot repository.")
+        raise ConfigError(
+            f"{repo} holds no dvc.yaml and pipeline/run.yaml: run the "
+            f"quickstart from a clone of the sparsepilot repository."
+        )
     if dest.exists():
         if not (dest / _MARKER).is_file():
-            raise ArtifactError(f"{dest} exists and is not a quickstart project: choose "
-                                f"another --out folder or remove it.")
+            raise ArtifactError(
+                f"{dest} exists and is not a quickstart project: choose "
+                f"another --out folder or remove it."
+            )
         return QuickstartProject(dest)
     if scene_dir is not None and not scene_dir.is_dir():
-        raise ConfigError(f"--scene-dir {scene_dir}: no such folder; give a folder of "
-                          f"Sionna scenes (<city>/<city>.xml).")
+        raise ConfigError(
+            f"--scene-dir {scene_dir}: no such folder; give a folder of "
+            f"Sionna scenes (<city>/<city>.xml)."
+        )
     files = _tracked_files(repo)
     with atomic_directory(dest) as tmp:
         for name in files:
@@ -139,8 +143,18 @@ def quickstart_project(repo: Path, dest: Path, scene_dir: Path | None = None
         _point_at_quick_profile(tmp, repo, scene_dir)
         _git(["init", "-q"], tmp)
         _git(["add", "-A"], tmp)
-        _git(["-c", "user.name=sparsepilot", "-c", "user.email=quickstart@localhost",
-              "commit", "-qm", "sparsepilot quickstart"], tmp)
+        _git(
+            [
+                "-c",
+                "user.name=sparsepilot",
+                "-c",
+                "user.email=quickstart@localhost",
+                "commit",
+                "-qm",
+                "sparsepilot quickstart",
+            ],
+            tmp,
+        )
     return QuickstartProject(dest)
 
 

@@ -33,8 +33,13 @@ from .evaluation.metrics import NO_SEED, city_average, city_spread, paired_diffe
 from .evaluation.stats import VERDICTS, Interval, crossed_interval, t_interval, verdict
 from .methods import METHODS, PAPER_METHODS
 
-__all__ = ["Check", "previous_values", "reproduction_report", "verify_report_inputs",
-           "write_report"]
+__all__ = [
+    "Check",
+    "previous_values",
+    "reproduction_report",
+    "verify_report_inputs",
+    "write_report",
+]
 
 _FIGURES = [  # file stem, caption
     ("rss_maps", "Dense RSS maps of one scene under different UAV deployments"),
@@ -104,8 +109,9 @@ def _average(frame: pd.DataFrame, key: str, metric: str) -> pd.DataFrame:
     ``high``; NaN with one seed, e.g. a baseline)."""
     per_seed = city_average(frame, [key], [metric])
     intervals = {k: t_interval(g.to_numpy()) for k, g in per_seed.groupby(key)[metric]}
-    out = pd.DataFrame({k: [i.mean, i.low, i.high] for k, i in intervals.items()},
-                       index=["mean", "low", "high"]).T
+    out = pd.DataFrame(
+        {k: [i.mean, i.low, i.high] for k, i in intervals.items()}, index=["mean", "low", "high"]
+    ).T
     out["std"] = city_spread(frame, [key], [metric]).set_index(key)[metric]
     return out
 
@@ -126,8 +132,7 @@ def _row(table: pd.DataFrame, key) -> pd.Series | None:
 
 
 def _signed(interval: Interval, digits: int) -> str:
-    return (f"{interval.mean:+.{digits}f} [{interval.low:+.{digits}f}, "
-            f"{interval.high:+.{digits}f}]")
+    return f"{interval.mean:+.{digits}f} [{interval.low:+.{digits}f}, {interval.high:+.{digits}f}]"
 
 
 def _shape(interval: Interval, seeded: bool) -> str:
@@ -135,8 +140,9 @@ def _shape(interval: Interval, seeded: bool) -> str:
     return f"({seeds}{interval.episodes} episodes)"
 
 
-def _compare(frame: pd.DataFrame, a, b, metric: str, name: str, unit: str = "pp",
-             digits: int = 2) -> tuple[str, str]:
+def _compare(
+    frame: pd.DataFrame, a, b, metric: str, name: str, unit: str = "pp", digits: int = 2
+) -> tuple[str, str]:
     """Verdict and evidence on ``a - b > 0`` in ``metric``, paired per episode (city and
     episode seed) and training seed (:func:`~.evaluation.metrics.paired_differences`)."""
     table = paired_differences(frame, a, b, metric, _EPISODE)
@@ -144,8 +150,10 @@ def _compare(frame: pd.DataFrame, a, b, metric: str, name: str, unit: str = "pp"
         return NOT_RUN, f"{name}: no paired episodes"
     interval = _paired(table)
     unit = f" {unit}" if unit else ""
-    return verdict(interval), (f"{name}: {_signed(interval, digits)}{unit} "
-                               f"{_shape(interval, bool((table.index != NO_SEED).any()))}")
+    return verdict(interval), (
+        f"{name}: {_signed(interval, digits)}{unit} "
+        f"{_shape(interval, bool((table.index != NO_SEED).any()))}"
+    )
 
 
 def _paired(table: pd.DataFrame) -> Interval:
@@ -163,16 +171,22 @@ def _label(method: str) -> str:
     return METHODS[method].label
 
 
-def _ordering(frame: pd.DataFrame | None, study: str, methods: list[str], metric: str,
-              claim: str) -> Check:
+def _ordering(
+    frame: pd.DataFrame | None, study: str, methods: list[str], metric: str, claim: str
+) -> Check:
     """``methods[0] > methods[1] > ...`` in ``metric``, each adjacent pair paired."""
     if frame is None:
         return Check(claim, NOT_RUN, f"{study} study not run")
     missing = [m for m in methods if m not in set(frame["method"])]
     if missing:
         return Check(claim, NOT_RUN, f"missing from the {study} run: {', '.join(missing)}")
-    return _combine(claim, [_compare(frame, a, b, metric, f"{_label(a)} − {_label(b)}")
-                            for a, b in zip(methods, methods[1:])])
+    return _combine(
+        claim,
+        [
+            _compare(frame, a, b, metric, f"{_label(a)} − {_label(b)}")
+            for a, b in zip(methods, methods[1:])
+        ],
+    )
 
 
 #: The perfect-information stage's rows beside the methods (its average.csv names them):
@@ -193,28 +207,50 @@ def _deployments(artifacts: Path) -> list[list[str]]:
         if key in table.index:
             row = table.loc[key]
             spread = "" if pd.isna(row["coverage_std"]) else f" ± {row['coverage_std']:.2f}"
-            rows.append([f"cross-city coverage, {row['name']} [%]", "–",
-                         f"{row['coverage_mean']:.2f}{spread}"])
+            rows.append(
+                [
+                    f"cross-city coverage, {row['name']} [%]",
+                    "–",
+                    f"{row['coverage_mean']:.2f}{spread}",
+                ]
+            )
     return rows
 
 
 def _headline(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], list[Check]]:
     rows: list[list[str]] = []
     cross = _episodes(artifacts, "cross-city")
-    checks = [_ordering(cross, "cross-city", ["sparsepilot", "sparsepilot-random", "raw-sac",
-                                              "greedy"], "coverage",
-                        "SparsePilot > w/o UCB > Raw SAC > Greedy (cross-city coverage)"),
-              _ordering(cross, "cross-city", ["sparsepilot", "sparsepilot-blind"], "coverage",
-                        "the policy uses its belief map (ours: vs the same policy with the "
-                        "belief held at its prior)")]
+    checks = [
+        _ordering(
+            cross,
+            "cross-city",
+            ["sparsepilot", "sparsepilot-random", "raw-sac", "greedy"],
+            "coverage",
+            "SparsePilot > w/o UCB > Raw SAC > Greedy (cross-city coverage)",
+        ),
+        _ordering(
+            cross,
+            "cross-city",
+            ["sparsepilot", "sparsepilot-blind"],
+            "coverage",
+            "the policy uses its belief map (ours: vs the same policy with the "
+            "belief held at its prior)",
+        ),
+    ]
     if cross is None:
         return rows, checks
     cov = _average(cross, "method", "coverage")
     for method, value in paper["cross_city_coverage_pct"].items():
-        rows.append([f"cross-city coverage, {_label(method)} [%]", f"{value:.2f}",
-                     _fmt(_row(cov, method))])
-    rows.append(["cross-city coverage, Static [%]", f"~{paper['static_coverage_pct']:g}",
-                 _fmt(_row(cov, "static"))])
+        rows.append(
+            [f"cross-city coverage, {_label(method)} [%]", f"{value:.2f}", _fmt(_row(cov, method))]
+        )
+    rows.append(
+        [
+            "cross-city coverage, Static [%]",
+            f"~{paper['static_coverage_pct']:g}",
+            _fmt(_row(cov, "static")),
+        ]
+    )
     rows += _deployments(artifacts)
     sp = cross[cross["method"] == "sparsepilot"]
     claim = "about 3 % of the full-observation measurement budget"
@@ -222,17 +258,29 @@ def _headline(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], 
         gain = _average(sp, "method", "coverage_gain").iloc[0]
         meas = _average(sp, "method", "measurements").iloc[0]
         share = _average(sp, "method", "measurement_share").iloc[0]
-        rows += [["coverage gain, SparsePilot [pp]", f"+{paper['coverage_gain_pp']:.2f}",
-                  _fmt(gain)],
-                 ["measurements per episode, SparsePilot",
-                  f"{paper['measurements_per_episode']:.2f}", _fmt(meas)],
-                 ["share of the full-observation budget [%]",
-                  f"~{paper['full_observation_share_pct']:g}", _fmt(share, scale=100)]]
+        rows += [
+            ["coverage gain, SparsePilot [pp]", f"+{paper['coverage_gain_pp']:.2f}", _fmt(gain)],
+            [
+                "measurements per episode, SparsePilot",
+                f"{paper['measurements_per_episode']:.2f}",
+                _fmt(meas),
+            ],
+            [
+                "share of the full-observation budget [%]",
+                f"~{paper['full_observation_share_pct']:g}",
+                _fmt(share, scale=100),
+            ],
+        ]
         # A range, not a test: the paper's "about 3 %" has no spread to test against.
         inside = 1.0 <= 100 * share["mean"] <= 6.0
-        checks.append(Check(claim, VERDICTS[0] if inside else VERDICTS[2],
-                            f"{100 * share['mean']:.2f} % ({meas['mean']:.2f} reports per "
-                            f"episode; range checked: 1-6 %)"))
+        checks.append(
+            Check(
+                claim,
+                VERDICTS[0] if inside else VERDICTS[2],
+                f"{100 * share['mean']:.2f} % ({meas['mean']:.2f} reports per "
+                f"episode; range checked: 1-6 %)",
+            )
+        )
     else:
         checks.append(Check(claim, NOT_RUN, "SparsePilot missing from the cross-city run"))
     return rows, checks
@@ -248,16 +296,18 @@ def _horizon(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], l
     rows = []
     for t, (p_cov, p_meas) in paper["horizon"].items():
         if int(t) in cov.index:
-            rows += [[f"horizon T = {t}: coverage [%]", f"{p_cov:.2f}", _fmt(cov.loc[int(t)])],
-                     [f"horizon T = {t}: measurements", f"{p_meas:.2f}",
-                      _fmt(meas.loc[int(t)])]]
+            rows += [
+                [f"horizon T = {t}: coverage [%]", f"{p_cov:.2f}", _fmt(cov.loc[int(t)])],
+                [f"horizon T = {t}: measurements", f"{p_meas:.2f}", _fmt(meas.loc[int(t)])],
+            ]
     means = ", ".join(f"T={t}: {v:.2f} %" for t, v in cov["mean"].items())
     if len(cov) < 2:
         return rows, [Check(claim, NOT_RUN, f"one horizon only ({means})")]
     first, last = cov.index[0], cov.index[-1]
     # Each horizon runs the same episode seeds, so horizons pair like methods do.
-    result, text = _compare(frame.assign(method=frame["horizon"]), last, first, "coverage",
-                            f"T={last} − T={first}")
+    result, text = _compare(
+        frame.assign(method=frame["horizon"]), last, first, "coverage", f"T={last} − T={first}"
+    )
     return rows, [Check(claim, result, f"{means}; {text}")]
 
 
@@ -269,27 +319,41 @@ def _budget(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], li
     cov = _average(frame, "variant", "coverage")
     x = frame.groupby("variant")["measurements"].mean().sort_values()
     best = cov["mean"].idxmax()
-    rows = [["budget study: best coverage [%]", f"{paper['budget']['best_coverage_pct']:.2f}",
-             f"{_fmt(cov.loc[best])} ({best})"],
-            ["budget study: measurements at the best", f"~{paper['budget']['probes_at_best']:g}",
-             f"{x[best]:.2f}"]]
+    rows = [
+        [
+            "budget study: best coverage [%]",
+            f"{paper['budget']['best_coverage_pct']:.2f}",
+            f"{_fmt(cov.loc[best])} ({best})",
+        ],
+        [
+            "budget study: measurements at the best",
+            f"~{paper['budget']['probes_at_best']:g}",
+            f"{x[best]:.2f}",
+        ],
+    ]
     if len(x) < 3:
         return rows, [Check(claim, NOT_RUN, f"{len(x)} budget point(s); two slopes need 3")]
     # Per episode (training seed, city, episode seed): coverage at each budget point, in
     # order of the points' mean report counts; the slopes share those counts.
-    y = frame.pivot_table(index=["train_seed", *_EPISODE], columns="variant",
-                          values="coverage")[x.index]
+    y = frame.pivot_table(index=["train_seed", *_EPISODE], columns="variant", values="coverage")[
+        x.index
+    ]
     mid, end = len(x) // 2, len(x) - 1
     low = (y.iloc[:, mid] - y.iloc[:, 0]) / max(x.iloc[mid] - x.iloc[0], 1e-9)
     high = (y.iloc[:, end] - y.iloc[:, mid]) / max(x.iloc[end] - x.iloc[mid], 1e-9)
     table = (low - high).unstack(_EPISODE).dropna(axis=1)
     interval = _paired(table)
     seeded = bool((table.index != NO_SEED).any())
-    return rows, [Check(claim, verdict(interval),
-                        f"coverage per extra report: {low.mean():.3f} pp from {x.iloc[0]:.1f} "
-                        f"to {x.iloc[mid]:.1f} reports, {high.mean():.3f} pp from there to "
-                        f"{x.iloc[end]:.1f}; lower − upper slope: {_signed(interval, 3)} pp per "
-                        f"report {_shape(interval, seeded)}")]
+    return rows, [
+        Check(
+            claim,
+            verdict(interval),
+            f"coverage per extra report: {low.mean():.3f} pp from {x.iloc[0]:.1f} "
+            f"to {x.iloc[mid]:.1f} reports, {high.mean():.3f} pp from there to "
+            f"{x.iloc[end]:.1f}; lower − upper slope: {_signed(interval, 3)} pp per "
+            f"report {_shape(interval, seeded)}",
+        )
+    ]
 
 
 def _robustness(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], list[Check]]:
@@ -305,21 +369,37 @@ def _robustness(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]]
     delay = f"delay_steps={levels.get('delay_steps', 0):g}"
     cov = _average(frame, "method", "coverage")
     rss = _average(frame, "method", "mean_rss_dbm")
-    drop = (rss.loc["delay_steps=0", "mean"] - rss.loc[delay, "mean"]
-            if {"delay_steps=0", delay} <= set(rss.index) else np.nan)
+    drop = (
+        rss.loc["delay_steps=0", "mean"] - rss.loc[delay, "mean"]
+        if {"delay_steps=0", delay} <= set(rss.index)
+        else np.nan
+    )
     r = paper["robustness"]
-    rows = [["robustness: clean coverage [%]", f"{r['clean_coverage_pct']:.2f}",
-             _fmt(_row(cov, clean))],
-            ["robustness: 6 dB RSS noise [%]", f"{r['noise_6db_coverage_pct']:.2f}",
-             _fmt(_row(cov, noise))],
-            ["robustness: 2-step delay [%]", f"{r['delay_2_coverage_pct']:.2f}",
-             _fmt(_row(cov, delay))],
-            ["robustness: mean-RSS drop with 2-step delay [dB]",
-             f"{r['delay_2_rss_drop_db']:.2f}", NOT_RUN if pd.isna(drop) else f"{drop:.2f}"]]
+    rows = [
+        [
+            "robustness: clean coverage [%]",
+            f"{r['clean_coverage_pct']:.2f}",
+            _fmt(_row(cov, clean)),
+        ],
+        [
+            "robustness: 6 dB RSS noise [%]",
+            f"{r['noise_6db_coverage_pct']:.2f}",
+            _fmt(_row(cov, noise)),
+        ],
+        [
+            "robustness: 2-step delay [%]",
+            f"{r['delay_2_coverage_pct']:.2f}",
+            _fmt(_row(cov, delay)),
+        ],
+        [
+            "robustness: mean-RSS drop with 2-step delay [dB]",
+            f"{r['delay_2_rss_drop_db']:.2f}",
+            NOT_RUN if pd.isna(drop) else f"{drop:.2f}",
+        ],
+    ]
     run = {clean, noise, delay} <= set(cov.index)
     if not run or noise == clean or delay == "delay_steps=0":
-        return rows, [Check(claim, NOT_RUN, "the clean, noisy and delayed points are not all "
-                                            "run")]
+        return rows, [Check(claim, NOT_RUN, "the clean, noisy and delayed points are not all run")]
     n, d = f"{levels['rss_noise_db']:g} dB noise", f"{levels['delay_steps']:g}-step delay"
     noise_drop = _compare(frame, clean, noise, "coverage", f"clean − {n}")
     delay_drop = _compare(frame, clean, delay, "coverage", f"clean − {d}")
@@ -336,29 +416,64 @@ def _probing(artifacts: Path, paper: dict[str, Any]) -> tuple[list[list[str]], l
         rss = _average(frame, "method", "mean_rss_dbm")
         for method, (p_cov, p_rss) in paper["probing_table"].items():
             if method in cov.index:
-                rows.append([f"probing table, {_label(method)}: coverage [%] / mean RSS [dBm]",
-                             f"{p_cov:.2f} / {p_rss:.2f}",
-                             f"{_fmt(cov.loc[method])} / {_fmt(rss.loc[method])}"])
-    return rows, [_ordering(frame, "probing", ["sparsepilot", "sparsepilot-epsilon",
-                                               "sparsepilot-random"], "coverage",
-                            "UCB > epsilon-greedy > random probing (probing study coverage)")]
+                rows.append(
+                    [
+                        f"probing table, {_label(method)}: coverage [%] / mean RSS [dBm]",
+                        f"{p_cov:.2f} / {p_rss:.2f}",
+                        f"{_fmt(cov.loc[method])} / {_fmt(rss.loc[method])}",
+                    ]
+                )
+    return rows, [
+        _ordering(
+            frame,
+            "probing",
+            ["sparsepilot", "sparsepilot-epsilon", "sparsepilot-random"],
+            "coverage",
+            "UCB > epsilon-greedy > random probing (probing study coverage)",
+        )
+    ]
 
 
 def _other_checks(artifacts: Path) -> list[Check]:
-    checks = [_ordering(_episodes(artifacts, "motivation"), "motivation",
-                        ["closed-loop", "open-loop", "static"], "coverage",
-                        "closed-loop > open-loop > static (motivation)")]
+    checks = [
+        _ordering(
+            _episodes(artifacts, "motivation"),
+            "motivation",
+            ["closed-loop", "open-loop", "static"],
+            "coverage",
+            "closed-loop > open-loop > static (motivation)",
+        )
+    ]
     claim = "SparsePilot best on Jain's index and lowest load variance"
     fairness = _episodes(artifacts, "fairness")
     if fairness is None or "sparsepilot" not in set(fairness["method"]):
         return checks + [Check(claim, NOT_RUN, "fairness study not run")]
     # The paper's methods only: the belief-less diagnostic is ours, not part of its claim.
     others = [m for m in PAPER_METHODS if m != "sparsepilot" and m in set(fairness["method"])]
-    parts = [_compare(fairness, "sparsepilot", m, "fairness",
-                      f"Jain: SparsePilot − {_label(m)}", unit="", digits=3) for m in others]
-    parts += [_compare(fairness, m, "sparsepilot", "load_variance",
-                       f"load variance: {_label(m)} − SparsePilot", unit="users²", digits=1)
-              for m in others]
+    parts = [
+        _compare(
+            fairness,
+            "sparsepilot",
+            m,
+            "fairness",
+            f"Jain: SparsePilot − {_label(m)}",
+            unit="",
+            digits=3,
+        )
+        for m in others
+    ]
+    parts += [
+        _compare(
+            fairness,
+            m,
+            "sparsepilot",
+            "load_variance",
+            f"load variance: {_label(m)} − SparsePilot",
+            unit="users²",
+            digits=1,
+        )
+        for m in others
+    ]
     return checks + [_combine(claim, parts)]
 
 
@@ -368,35 +483,51 @@ def _fidelity(artifacts: Path) -> list[str]:
         return ["The twin-fidelity study has not run."]
     cov = frame.groupby(["variant", "method"], sort=False)["coverage"].mean().unstack("method")
     cov = cov.loc[list(dict.fromkeys(frame["variant"])), list(dict.fromkeys(frame["method"]))]
-    lines = ["| radio maps | " + " | ".join(_label(m) for m in cov.columns) + " |",
-             "| --- |" + " --- |" * len(cov.columns)]
+    lines = [
+        "| radio maps | " + " | ".join(_label(m) for m in cov.columns) + " |",
+        "| --- |" + " --- |" * len(cov.columns),
+    ]
     for variant, row in cov.iterrows():
         lines.append(f"| {variant} | " + " | ".join(f"{v:.2f}" for v in row) + " |")
     ranks = cov.rank(axis=1, ascending=False)
     same = all((ranks.iloc[i] == ranks.iloc[0]).all() for i in range(len(ranks)))
     episodes = frame.groupby(["variant", "method", "train_seed"]).size().max()
-    lines += ["", f"Mean coverage [%] per method ({episodes} episodes per training seed, "
-              f"{', '.join(sorted(frame['city'].unique()))}). The ranking of the "
-              f"methods is {'the same' if same else 'not the same'} at every fidelity."]
+    lines += [
+        "",
+        f"Mean coverage [%] per method ({episodes} episodes per training seed, "
+        f"{', '.join(sorted(frame['city'].unique()))}). The ranking of the "
+        f"methods is {'the same' if same else 'not the same'} at every fidelity.",
+    ]
     pairs = [(a, b) for a, b in _FIDELITY_PAIRS if {a, b} <= set(cov.columns)]
     if pairs:
-        lines += ["", "| radio maps | " + " | ".join(f"{_label(a)} − {_label(b)}"
-                                                     for a, b in pairs) + " |",
-                  "| --- |" + " --- |" * len(pairs)]
+        lines += [
+            "",
+            "| radio maps | " + " | ".join(f"{_label(a)} − {_label(b)}" for a, b in pairs) + " |",
+            "| --- |" + " --- |" * len(pairs),
+        ]
         for variant in cov.index:
             rows = frame[frame["variant"] == variant]
-            cells = [_signed(_paired(paired_differences(rows, a, b, "coverage", _EPISODE)),
-                             2) for a, b in pairs]
+            cells = [
+                _signed(_paired(paired_differences(rows, a, b, "coverage", _EPISODE)), 2)
+                for a, b in pairs
+            ]
             lines.append(f"| {variant} | " + " | ".join(cells) + " |")
-        lines += ["", "Paired coverage differences [pp] with their 95 % intervals over "
-                      "training seeds and episodes."]
+        lines += [
+            "",
+            "Paired coverage differences [pp] with their 95 % intervals over "
+            "training seeds and episodes.",
+        ]
     return lines
 
 
 #: The fidelity study's contrasts: what learning buys over the heuristics, and what the
 #: probing strategy buys, at each fidelity of the maps.
-_FIDELITY_PAIRS = (("sparsepilot", "raw-sac"), ("sparsepilot", "sparsepilot-random"),
-                   ("sparsepilot", "greedy"), ("sparsepilot", "static"))
+_FIDELITY_PAIRS = (
+    ("sparsepilot", "raw-sac"),
+    ("sparsepilot", "sparsepilot-random"),
+    ("sparsepilot", "greedy"),
+    ("sparsepilot", "static"),
+)
 
 
 def _timings(artifacts: Path) -> list[str]:
@@ -412,10 +543,11 @@ def _timings(artifacts: Path) -> list[str]:
             elif resumed >= s["steps"]:
                 note = f"{s['steps']:,} steps, read back from its final checkpoint"
             else:
-                note = (f"resumed at step {resumed:,} of {s['steps']:,}: this time and "
-                        f"{rate} are the rest's")
-            lines.append(f"| train {method} (seed {seed}) | {s['seconds'] / 60:.1f} min | "
-                         f"{note} |")
+                note = (
+                    f"resumed at step {resumed:,} of {s['steps']:,}: this time and "
+                    f"{rate} are the rest's"
+                )
+            lines.append(f"| train {method} (seed {seed}) | {s['seconds'] / 60:.1f} min | {note} |")
     for study in layout.studies():
         manifest = _manifest(layout.eval(study))
         if manifest and "seconds" in manifest["summary"]:
@@ -423,9 +555,10 @@ def _timings(artifacts: Path) -> list[str]:
             cities = s.get("cities", manifest.get("inputs", {}).get("cities", []))
             workers = s.get("executor", {}).get("workers", 1)
             notes = ([f"{s['episodes']} episodes"] if "episodes" in s else []) + [
-                f"{len(cities)} cities", f"{workers} worker{'s' * (workers != 1)}"]
-            lines.append(f"| eval {study} | {s['seconds'] / 60:.1f} min | "
-                         f"{', '.join(notes)} |")
+                f"{len(cities)} cities",
+                f"{workers} worker{'s' * (workers != 1)}",
+            ]
+            lines.append(f"| eval {study} | {s['seconds'] / 60:.1f} min | {', '.join(notes)} |")
     return lines
 
 
@@ -470,8 +603,11 @@ def _table(rows: list[list[str]], previous: tuple[str, dict[str, str]] | None) -
     if previous is None:
         return [header, "| --- | --- | --- |", *(f"| {' | '.join(r)} |" for r in rows)]
     label, values = previous
-    return [f"{header} previously ({label}) |", "| --- | --- | --- | --- |",
-            *(f"| {' | '.join(r)} | {values.get(r[0], '–')} |" for r in rows)]
+    return [
+        f"{header} previously ({label}) |",
+        "| --- | --- | --- | --- |",
+        *(f"| {' | '.join(r)} | {values.get(r[0], '–')} |" for r in rows),
+    ]
 
 
 def _trained(artifacts: Path) -> str:
@@ -481,13 +617,20 @@ def _trained(artifacts: Path) -> str:
     first = models[0][1]
     city = str(first.get("inputs", {}).get("city", "raleigh")).replace("_", " ").title()
     seeds = ", ".join(str(seed) for seed, _ in models)
-    return (f"policies trained in {city} for {first['summary']['steps']:,} SAC steps, "
-            f"{len(models)} training seed{'s' * (len(models) != 1)} ({seeds})")
+    return (
+        f"policies trained in {city} for {first['summary']['steps']:,} SAC steps, "
+        f"{len(models)} training seed{'s' * (len(models) != 1)} ({seeds})"
+    )
 
 
-def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any],
-                        out_dir: Path, notes: str = "",
-                        previous: tuple[str, dict[str, str]] | None = None) -> str:
+def reproduction_report(
+    artifacts: Path,
+    figures_dir: Path,
+    paper: dict[str, Any],
+    out_dir: Path,
+    notes: str = "",
+    previous: tuple[str, dict[str, str]] | None = None,
+) -> str:
     """The report's Markdown.
 
     Parameters
@@ -506,8 +649,11 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         An earlier report's headline numbers (:func:`previous_values`), shown beside
         today's so that a reader sees what changed; ``None``: no such column.
     """
-    cross = json.loads(ArtifactLayout(artifacts).require_eval(
-        "cross-city", MANIFEST, needed_by="the report").read_text())
+    cross = json.loads(
+        ArtifactLayout(artifacts)
+        .require_eval("cross-city", MANIFEST, needed_by="the report")
+        .read_text()
+    )
     rows, checks = _headline(artifacts, paper)
     for part in (_horizon, _budget, _robustness, _probing):
         more_rows, more_checks = part(artifacts, paper)
@@ -516,8 +662,11 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
     checks += _other_checks(artifacts)
     p = cross["params"]
     episodes = _episodes(artifacts, "cross-city")
-    per_run = (int(episodes.groupby(["city", "method", "train_seed"]).size().max())
-               if episodes is not None else 0)
+    per_run = (
+        int(episodes.groupby(["city", "method", "train_seed"]).size().max())
+        if episodes is not None
+        else 0
+    )
     mark = {v: v for v in (*VERDICTS, NOT_RUN)} | {VERDICTS[2]: f"**{VERDICTS[2]}**"}
     lines = [
         "# Reproduction report",
@@ -534,10 +683,13 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         "",
         "Our twin is not the authors' (their meshes, user layouts and BS sites are "
         "unpublished), so absolute numbers differ; the report judges the paper's shape."
-        + ("" if previous is None else
-           f" The last column is the earlier report's (`--previous`, generated on "
-           f"{previous[0]}; docs/pipeline.md: what it was run with), so that what changed "
-           f"shows."),
+        + (
+            ""
+            if previous is None
+            else f" The last column is the earlier report's (`--previous`, generated on "
+            f"{previous[0]}; docs/pipeline.md: what it was run with), so that what changed "
+            f"shows."
+        ),
         "",
         *_table(rows, previous),
         "",
@@ -566,14 +718,22 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         "The value of perfect information: the best blind deployments and the per-episode "
         "oracles, in every evaluated city (DVC stage `perfect-information`).",
         "",
-        *_own_table(artifacts, "perfect-information", "perfect-information stage",
-                    eval_command("perfect-information")),
+        *_own_table(
+            artifacts,
+            "perfect-information",
+            "perfect-information stage",
+            eval_command("perfect-information"),
+        ),
         "",
         "The value of the belief: SparsePilot against its twin trained and evaluated without "
         "reports, per configuration (DVC stages `belief-value`, `belief-value-summary`).",
         "",
-        *_own_table(artifacts, "belief-value-summary", "belief-value study",
-                    eval_command("belief-value-summary")),
+        *_own_table(
+            artifacts,
+            "belief-value-summary",
+            "belief-value study",
+            eval_command("belief-value-summary"),
+        ),
         "",
         "## Figures",
         "",
@@ -582,11 +742,16 @@ def reproduction_report(artifacts: Path, figures_dir: Path, paper: dict[str, Any
         png = figures_dir / f"{stem}.png"
         if png.is_file():
             lines += [f"**{caption}**", "", f"![{caption}]({os.path.relpath(png, out_dir)})", ""]
-    lines += ["## Run times on this machine", "",
-              "Each artifact's own time, from its manifest: that of the run that wrote it. An "
-              "evaluation run again on filled UAV-map caches takes a fraction of its first "
-              "run; the full run's time per stage, from its logs, is in docs/performance.md.", "",
-              *_timings(artifacts), ""]
+    lines += [
+        "## Run times on this machine",
+        "",
+        "Each artifact's own time, from its manifest: that of the run that wrote it. An "
+        "evaluation run again on filled UAV-map caches takes a fraction of its first "
+        "run; the full run's time per stage, from its logs, is in docs/performance.md.",
+        "",
+        *_timings(artifacts),
+        "",
+    ]
     if notes:
         lines += ["## What differs and why", "", notes.strip(), ""]
     return "\n".join(lines)
@@ -603,8 +768,11 @@ def verify_report_inputs(artifacts: Path) -> None:
     """
     layout = ArtifactLayout(artifacts)
     remake = [(layout.eval(study), eval_command(study)) for study in layout.studies()]
-    remake += [(layout.model(method, seed), train_command(method, seed))
-               for method in layout.trained_methods() for seed in layout.model_seeds(method)]
+    remake += [
+        (layout.model(method, seed), train_command(method, seed))
+        for method in layout.trained_methods()
+        for seed in layout.model_seeds(method)
+    ]
     for directory, command in remake:
         if not (directory / MANIFEST).is_file():
             continue
@@ -614,13 +782,20 @@ def verify_report_inputs(artifacts: Path) -> None:
             raise ArtifactError(f"{str(exc).rstrip('.')}: {command}.") from None
 
 
-def write_report(out: Path, artifacts: Path, figures_dir: Path, paper: dict[str, Any],
-                 notes: str = "", previous: str | None = None) -> None:
+def write_report(
+    out: Path,
+    artifacts: Path,
+    figures_dir: Path,
+    paper: dict[str, Any],
+    notes: str = "",
+    previous: str | None = None,
+) -> None:
     """Write the report to ``out`` (whole or not at all): its inputs checked
     (:func:`verify_report_inputs`), then :func:`reproduction_report`, beside the headline
     numbers of ``previous`` (an earlier report's Markdown) where given."""
     verify_report_inputs(artifacts)
     earlier = previous_values(previous) if previous is not None else None
-    markdown = reproduction_report(artifacts, figures_dir, paper, out.resolve().parent, notes,
-                                   earlier)
+    markdown = reproduction_report(
+        artifacts, figures_dir, paper, out.resolve().parent, notes, earlier
+    )
     atomic_write_bytes(out, markdown.encode("utf-8"))

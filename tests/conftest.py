@@ -18,7 +18,6 @@ def params() -> Params:
     return load_params()
 
 
-
 @pytest.fixture(scope="session")
 def small(params):
     """A 1 km town of boxes, paper fidelity at 20k samples: fast maps."""
@@ -29,12 +28,26 @@ def small(params):
 
 @pytest.fixture(scope="session")
 def town(tmp_path_factory, small):
-    boxes = [(-300, -200, -150, -80, 35.0), (50, 60, 200, 180, 60.0), (-100, 150, -20, 300, 20.0),
-             (150, -300, 320, -150, 40.0), (-400, 250, -300, 400, 45.0)]
-    records = [{"building_key": k, "ref": f"box{k}", "is_part": False,
-                "geometry": shapely.box(*b[:4]), "base_m": 0.0, "height_m": b[4],
-                "height_source": "height", "source_material": "concrete"}
-               for k, b in enumerate(boxes)]
+    boxes = [
+        (-300, -200, -150, -80, 35.0),
+        (50, 60, 200, 180, 60.0),
+        (-100, 150, -20, 300, 20.0),
+        (150, -300, 320, -150, 40.0),
+        (-400, 250, -300, 400, 45.0),
+    ]
+    records = [
+        {
+            "building_key": k,
+            "ref": f"box{k}",
+            "is_part": False,
+            "geometry": shapely.box(*b[:4]),
+            "base_m": 0.0,
+            "height_m": b[4],
+            "height_source": "height",
+            "source_material": "concrete",
+        }
+        for k, b in enumerate(boxes)
+    ]
     footprints = clean_parts(records, small.scene)
     sites = (BSSite("bs1", -225.0, -140.0), BSSite("bs2", 250.0, 250.0))
     place = Place("town", "town", "test", (35.0, -80.0), 10.0, sites)
@@ -50,6 +63,7 @@ def town_artifacts(town, small):
     from sparsepilot.propagation.stage import build_bs_maps
 
     root = town.directory.parents[1]
-    build_bs_maps(town.directory, root / "radiomaps" / "town", small.radio, small.coverage,
-                  ["paper"])
+    build_bs_maps(
+        town.directory, root / "radiomaps" / "town", small.radio, small.coverage, ["paper"]
+    )
     return root

@@ -26,8 +26,15 @@ from pyproj import Transformer
 
 from sparsepilot.frame import LocalFrame
 
-__all__ = ["LAT0", "LON0", "MALFORMED_OSM", "OSMBuilder", "rect_coords", "row_of_boxes",
-           "write_malformed"]
+__all__ = [
+    "LAT0",
+    "LON0",
+    "MALFORMED_OSM",
+    "OSMBuilder",
+    "rect_coords",
+    "row_of_boxes",
+    "write_malformed",
+]
 
 LAT0 = 35.0
 LON0 = -80.0
@@ -53,7 +60,8 @@ class OSMBuilder:
     nodes: dict[int, tuple[float, float]] = field(default_factory=dict)  # id -> (lon, lat)
     ways: dict[int, tuple[list[int], dict[str, str]]] = field(default_factory=dict)
     relations: dict[int, tuple[list[tuple[str, int, str]], dict[str, str]]] = field(
-        default_factory=dict)
+        default_factory=dict
+    )
     node_tags: dict[int, dict[str, str]] = field(default_factory=dict)
     _node_at: dict[tuple[float, float], int] = field(default_factory=dict, repr=False)
     _ids: itertools.count = field(default_factory=lambda: itertools.count(1), repr=False)
@@ -81,8 +89,9 @@ class OSMBuilder:
             self.node_tags[nid] = dict(tags)
         return nid
 
-    def way(self, coords: Sequence[XY], tags: dict[str, str] | None = None, *,
-            closed: bool = True) -> int:
+    def way(
+        self, coords: Sequence[XY], tags: dict[str, str] | None = None, *, closed: bool = True
+    ) -> int:
         """A way through ``coords`` [m]; ``closed`` repeats the first node at the end."""
         refs = [self.node(x, y) for x, y in coords]
         if closed:
@@ -91,20 +100,26 @@ class OSMBuilder:
         self.ways[wid] = (refs, dict(tags or {}))
         return wid
 
-    def rect(self, x0: float, y0: float, x1: float, y1: float,
-             tags: dict[str, str] | None = None) -> int:
+    def rect(
+        self, x0: float, y0: float, x1: float, y1: float, tags: dict[str, str] | None = None
+    ) -> int:
         """A closed rectangular way."""
         return self.way(rect_coords(x0, y0, x1, y1), tags)
 
-    def relation(self, members: Sequence[tuple[str, int, str]],
-                 tags: dict[str, str] | None = None) -> int:
+    def relation(
+        self, members: Sequence[tuple[str, int, str]], tags: dict[str, str] | None = None
+    ) -> int:
         """A relation of ``(type, ref, role)`` members, type ``"node"``/``"way"``/``"relation"``."""
         rid = next(self._ids)
         self.relations[rid] = (list(members), dict(tags or {}))
         return rid
 
-    def multipolygon(self, outers: Iterable[Sequence[XY]], inners: Iterable[Sequence[XY]] = (),
-                     tags: dict[str, str] | None = None) -> int:
+    def multipolygon(
+        self,
+        outers: Iterable[Sequence[XY]],
+        inners: Iterable[Sequence[XY]] = (),
+        tags: dict[str, str] | None = None,
+    ) -> int:
         """A ``type=multipolygon`` relation; each ring is one untagged closed member way."""
         members = [("way", self.way(r), "outer") for r in outers]
         members += [("way", self.way(r), "inner") for r in inners]
@@ -119,6 +134,7 @@ class OSMBuilder:
     # --- writing --------------------------------------------------------------------
     def xml(self, *, ways_first: bool = False) -> str:
         """OSM XML 0.6; ``ways_first`` puts ways before nodes, like an Overpass export."""
+
         def tag_lines(tags: dict[str, str]) -> list[str]:
             return [f"    <tag k={quoteattr(k)} v={quoteattr(v)}/>" for k, v in tags.items()]
 
@@ -138,13 +154,20 @@ class OSMBuilder:
         rel_xml: list[str] = []
         for rid, (members, tags) in self.relations.items():
             rel_xml.append(f'  <relation id="{rid}" version="1">')
-            rel_xml += [f'    <member type="{t}" ref="{r}" role="{role}"/>'
-                        for t, r, role in members]
+            rel_xml += [
+                f'    <member type="{t}" ref="{r}" role="{role}"/>' for t, r, role in members
+            ]
             rel_xml += [*tag_lines(tags), "  </relation>"]
         body = (way_xml + node_xml if ways_first else node_xml + way_xml) + rel_xml
-        return "\n".join(["<?xml version='1.0' encoding='UTF-8'?>",
-                          '<osm version="0.6" generator="sparsepilot-tests">', *body,
-                          "</osm>", ""])
+        return "\n".join(
+            [
+                "<?xml version='1.0' encoding='UTF-8'?>",
+                '<osm version="0.6" generator="sparsepilot-tests">',
+                *body,
+                "</osm>",
+                "",
+            ]
+        )
 
     def write(self, path: str | Path, *, ways_first: bool = False) -> Path:
         """Write ``path``; the format follows its suffix (.osm, .osm.bz2, .osm.pbf)."""
@@ -199,7 +222,7 @@ def _cut(data: bytes) -> bytes:
 def _flip(data: bytes) -> bytes:
     """Bytes in the middle inverted: a corrupted block."""
     mid = len(data) // 2
-    return data[:mid] + bytes(b ^ 0xFF for b in data[mid:mid + 64]) + data[mid + 64:]
+    return data[:mid] + bytes(b ^ 0xFF for b in data[mid : mid + 64]) + data[mid + 64 :]
 
 
 _GARBAGE = bytes(range(256)) * 16
@@ -223,20 +246,28 @@ MALFORMED_OSM: dict[str, tuple[str, Callable[[OSMBuilder, Path], str | bytes | N
     "not-xml": ("notes.osm", lambda osm, d: "these are my notes, not an extract\n"),
     "binary-as-xml": ("noise.osm", lambda osm, d: _GARBAGE),
     "html-page": ("download.osm", lambda osm, d: "<html><body>429 Too Many Requests</body></html>"),
-    "old-osm-version": ("old.osm", lambda osm, d: _text(osm).replace('version="0.6"',
-                                                                     'version="0.5"', 1)),
+    "old-osm-version": (
+        "old.osm",
+        lambda osm, d: _text(osm).replace('version="0.6"', 'version="0.5"', 1),
+    ),
     "lat-500": ("lat500.osm", lambda osm, d: _first_node_with(_text(osm), "lat", "500.0")),
     "lat-95": ("lat95.osm", lambda osm, d: _first_node_with(_text(osm), "lat", "95.0")),
     "lon-minus-181": ("lon181.osm", lambda osm, d: _first_node_with(_text(osm), "lon", "-181")),
     "lat-not-a-number": ("latabc.osm", lambda osm, d: _first_node_with(_text(osm), "lat", "abc")),
     "lon-empty": ("lonempty.osm", lambda osm, d: _first_node_with(_text(osm), "lon", "")),
     "lat-decimal-comma": ("comma.osm", lambda osm, d: _first_node_with(_text(osm), "lat", "35,0")),
-    "node-ref-not-a-number": ("ref.osm", lambda osm, d: re.sub(r'<nd ref="\d+"', '<nd ref="abc"',
-                                                              _text(osm), count=1)),
-    "bad-version-attribute": ("version.osm", lambda osm, d: _text(osm).replace(
-        'version="1"', 'version="x"', 1)),
-    "ways-without-nodes": ("waysonly.osm", lambda osm, d: re.sub(r"  <node [^\n]*\n", "",
-                                                                 _text(osm))),
+    "node-ref-not-a-number": (
+        "ref.osm",
+        lambda osm, d: re.sub(r'<nd ref="\d+"', '<nd ref="abc"', _text(osm), count=1),
+    ),
+    "bad-version-attribute": (
+        "version.osm",
+        lambda osm, d: _text(osm).replace('version="1"', 'version="x"', 1),
+    ),
+    "ways-without-nodes": (
+        "waysonly.osm",
+        lambda osm, d: re.sub(r"  <node [^\n]*\n", "", _text(osm)),
+    ),
     # --- PBF
     "truncated-pbf": ("cut.osm.pbf", lambda osm, d: _cut(_pbf(d))),
     "corrupted-pbf": ("flipped.osm.pbf", lambda osm, d: _flip(_pbf(d))),
@@ -247,10 +278,14 @@ MALFORMED_OSM: dict[str, tuple[str, Callable[[OSMBuilder, Path], str | bytes | N
     "garbage-bz2": ("noise.osm.bz2", lambda osm, d: _GARBAGE),
     "truncated-bz2": ("cut.osm.bz2", lambda osm, d: _cut(bz2.compress(_text(osm).encode()))),
     "bz2-of-garbage": ("inner.osm.bz2", lambda osm, d: bz2.compress(_GARBAGE)),
-    "bz2-of-truncated-xml": ("innercut.osm.bz2",
-                             lambda osm, d: bz2.compress(_cut(_text(osm).encode()))),
-    "bz2-lat-500": ("lat500.osm.bz2", lambda osm, d: bz2.compress(
-        _first_node_with(_text(osm), "lat", "500.0").encode())),
+    "bz2-of-truncated-xml": (
+        "innercut.osm.bz2",
+        lambda osm, d: bz2.compress(_cut(_text(osm).encode())),
+    ),
+    "bz2-lat-500": (
+        "lat500.osm.bz2",
+        lambda osm, d: bz2.compress(_first_node_with(_text(osm), "lat", "500.0").encode()),
+    ),
 }
 
 

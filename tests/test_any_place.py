@@ -31,8 +31,13 @@ SAMPLES = ["--set", "radio.samples_per_tx=4000"]
 ONE_SEED = ["--set", "sac.seeds=[0]"]
 
 #: Buildings of the place [m] around (LAT0, LON0): x0, y0, x1, y1, height.
-BUILDINGS = [(-150, -120, -110, -90, 30), (-40, 60, 0, 90, 45), (80, -90, 120, -60, 25),
-             (120, 110, 160, 140, 35), (-120, 130, -80, 160, 20)]
+BUILDINGS = [
+    (-150, -120, -110, -90, 30),
+    (-40, 60, 0, 90, 45),
+    (80, -90, 120, -60, 25),
+    (120, 110, 160, 140, 35),
+    (-120, 130, -80, 160, 20),
+]
 
 
 def _invoke(*args: str):
@@ -69,15 +74,26 @@ def _bbox(x0: float, y0: float, x1: float, y1: float) -> str:
 
 def _half_size(artifacts: Path, city: str) -> float:
     return json.loads((artifacts / "scenes" / city / "features.json").read_text())[
-        "region_half_size_m"]
+        "region_half_size_m"
+    ]
 
 
 # --- the rule --------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("half, cell, snapped", [
-    (182.3875, 5.0, 185.0), (185.0, 5.0, 185.0), (385.0000001, 5.0, 385.0), (0.3, 5.0, 5.0),
-    (190.6565, 0.1, 190.7), (823.952, 4.0, 824.0), (1000.0, 5.0, 1000.0), (12.1, 2.5, 12.5)])
+@pytest.mark.parametrize(
+    "half, cell, snapped",
+    [
+        (182.3875, 5.0, 185.0),
+        (185.0, 5.0, 185.0),
+        (385.0000001, 5.0, 385.0),
+        (0.3, 5.0, 5.0),
+        (190.6565, 0.1, 190.7),
+        (823.952, 4.0, 824.0),
+        (1000.0, 5.0, 1000.0),
+        (12.1, 2.5, 12.5),
+    ],
+)
 def test_a_half_size_is_rounded_up_to_whole_cells(half, cell, snapped):
     assert snap_half_size(half, cell) == pytest.approx(snapped)
     grid = RadioGrid(snap_half_size(half, cell), cell, 1.5)  # has a grid: no error
@@ -92,8 +108,7 @@ def test_a_bbox_place_is_a_square_of_whole_cells_around_the_box():
     assert raw.region_half_size_m < place.region_half_size_m < raw.region_half_size_m + 5
     assert place.region_half_size_m % 5 == 0
     # The region holds the whole box.
-    x0, y0, x1, y1 = LocalFrame(*place.center).bounds_to_local((bbox[1], bbox[0], bbox[3],
-                                                                bbox[2]))
+    x0, y0, x1, y1 = LocalFrame(*place.center).bounds_to_local((bbox[1], bbox[0], bbox[3], bbox[2]))
     assert max(-x0, -y0, x1, y1) <= place.region_half_size_m
     # A place without a region of its own keeps scene.region_half_size_m.
     centred = custom_place("c", center=(42.35, -71.05), default_building_height_m=9)
@@ -102,8 +117,9 @@ def test_a_bbox_place_is_a_square_of_whole_cells_around_the_box():
         snap_half_size(100.0, 0.0)
 
 
-@pytest.mark.parametrize("half, cell", [(190.6565, 5.0), (1000.0, 3.0), (182.3875, 5.0),
-                                        (500.0, 7.0), (12.3, 0.25)])
+@pytest.mark.parametrize(
+    "half, cell", [(190.6565, 5.0), (1000.0, 3.0), (182.3875, 5.0), (500.0, 7.0), (12.3, 0.25)]
+)
 def test_the_grid_error_suggests_values_that_divide(half, cell):
     message = grid_misfit(half, cell)
     with pytest.raises(RadioMapError) as info:
@@ -137,8 +153,18 @@ def test_a_bbox_place_goes_through_every_stage(trained, tmp_path):
     art = ["--artifacts", str(trained)]
     osm = _osm_file(tmp_path / "corner.osm")
     box = (-170, -140, 175, 180)  # a box 345 m x 320 m around the buildings
-    built = _ok("scenes", "build", "--name", "corner", "--bbox", _bbox(*box),
-                "--osm-file", str(osm), *SAMPLES, *art)
+    built = _ok(
+        "scenes",
+        "build",
+        "--name",
+        "corner",
+        "--bbox",
+        _bbox(*box),
+        "--osm-file",
+        str(osm),
+        *SAMPLES,
+        *art,
+    )
     assert "warning" not in built.output
     half = _half_size(trained, "corner")
     assert half % 5 == 0 and 175 <= half < 180 + 5 and half != 500  # whole 5 m cells
@@ -150,12 +176,25 @@ def test_a_bbox_place_goes_through_every_stage(trained, tmp_path):
     assert manifest["summary"]["grid"]["n"] == 2 * half / 5
 
     png = tmp_path / "corner.png"
-    shown = _ok("radiomap", "show", "--city", "corner", "--tx", "0,0,120", "--out", str(png),
-                *SAMPLES, *art)
+    shown = _ok(
+        "radiomap", "show", "--city", "corner", "--tx", "0,0,120", "--out", str(png), *SAMPLES, *art
+    )
     assert png.stat().st_size > 0 and "coverage at" in shown.output
 
-    evaluated = _ok("eval", "--city", "corner", "--method", "sparsepilot", "--method", "static",
-                    "--episodes", "1", *SAMPLES, *ONE_SEED, *art)
+    evaluated = _ok(
+        "eval",
+        "--city",
+        "corner",
+        "--method",
+        "sparsepilot",
+        "--method",
+        "static",
+        "--episodes",
+        "1",
+        *SAMPLES,
+        *ONE_SEED,
+        *art,
+    )
     text = _text(evaluated)
     assert "warning:" in text and "trained on a 1000 m one (half-size 500 m" in text
     assert f"'corner' is a {2 * half:g} m region (half-size {half:g} m)" in text
@@ -171,8 +210,19 @@ def test_a_bbox_place_goes_through_every_stage(trained, tmp_path):
 def test_no_warning_in_the_training_region(trained):
     art = ["--artifacts", str(trained)]
     _ok("radiomap", "build", "--city", "town", *SAMPLES, *art)
-    result = _ok("eval", "--city", "town", "--method", "sparsepilot", "--episodes", "1",
-                 "--no-logs", *SAMPLES, *ONE_SEED, *art)
+    result = _ok(
+        "eval",
+        "--city",
+        "town",
+        "--method",
+        "sparsepilot",
+        "--episodes",
+        "1",
+        "--no-logs",
+        *SAMPLES,
+        *ONE_SEED,
+        *art,
+    )
     assert "warning" not in result.output
 
 
@@ -183,16 +233,35 @@ def _follow_coverage_hint(tmp_path: Path, osm: Path) -> tuple[Path, bool]:
     """Build around a centre whose 2 km region the data covers too little of, then build
     what the error suggests, then its radio maps."""
     art = ["--artifacts", str(tmp_path / "art")]
-    refused = _invoke("scenes", "build", "--name", "wide", "--center", f"{LAT0},{LON0}",
-                      "--osm-file", str(osm), *art)
+    refused = _invoke(
+        "scenes",
+        "build",
+        "--name",
+        "wide",
+        "--center",
+        f"{LAT0},{LON0}",
+        "--osm-file",
+        str(osm),
+        *art,
+    )
     assert refused.exit_code == 1 and "covers" in refused.output
     text = _text(refused)
     bbox = re.search(r"--name NAME --bbox (-?[\d.]+,-?[\d.]+,-?[\d.]+,-?[\d.]*\d)", text)
     assert bbox is not None, refused.output
     lower = re.search(r"--set (scene\.min_osm_coverage=[\d.]*\d)", text)
     extra = ["--set", lower.group(1)] if lower else []
-    _ok("scenes", "build", "--name", "near", "--bbox", bbox.group(1), "--osm-file", str(osm),
-        *extra, *art)
+    _ok(
+        "scenes",
+        "build",
+        "--name",
+        "near",
+        "--bbox",
+        bbox.group(1),
+        "--osm-file",
+        str(osm),
+        *extra,
+        *art,
+    )
     _ok("radiomap", "build", "--city", "near", *SAMPLES, *art)
     return tmp_path / "art", bool(extra)
 
@@ -204,8 +273,7 @@ def test_the_coverage_hint_leads_to_a_place_with_radio_maps(tmp_path):
 
 def test_the_coverage_hint_for_a_strip_of_buildings(tmp_path):
     strip = [(30 * i, 0, 30 * i + 20, 20, 15) for i in range(25)]  # 740 m x 20 m
-    artifacts, lowered = _follow_coverage_hint(tmp_path, _osm_file(tmp_path / "strip.osm",
-                                                                   strip))
+    artifacts, lowered = _follow_coverage_hint(tmp_path, _osm_file(tmp_path / "strip.osm", strip))
     assert lowered and _half_size(artifacts, "near") % 5 == 0
 
 
@@ -227,7 +295,17 @@ def test_a_bbox_place_fits_the_cell_size_it_is_built_with(tmp_path):
     art = ["--artifacts", str(tmp_path / "art")]
     cell = ["--set", "radio.cell_size_m=4"]
     osm = _osm_file(tmp_path / "town.osm")
-    _ok("scenes", "build", "--name", "fine", "--bbox", _bbox(-170, -140, 175, 180),
-        "--osm-file", str(osm), *cell, *art)
+    _ok(
+        "scenes",
+        "build",
+        "--name",
+        "fine",
+        "--bbox",
+        _bbox(-170, -140, 175, 180),
+        "--osm-file",
+        str(osm),
+        *cell,
+        *art,
+    )
     assert _half_size(tmp_path / "art", "fine") % 4 == 0
     _ok("radiomap", "build", "--city", "fine", *cell, *SAMPLES, *art)

@@ -17,13 +17,15 @@ LIMITS = np.array([250.0, 250.0, 40.0])
 
 
 def _view(uavs, users, covered):
-    return NetworkView(np.asarray(uavs, float), np.asarray(users, float),
-                       np.asarray(covered, bool), LIMITS)
+    return NetworkView(
+        np.asarray(uavs, float), np.asarray(users, float), np.asarray(covered, bool), LIMITS
+    )
 
 
 def test_greedy_heads_for_the_uncovered_centroid_within_limits():
-    view = _view([[0, 0, 100], [900, 0, 100]], [[100, 0], [300, 0], [-500, 0]],
-                 [False, False, True])
+    view = _view(
+        [[0, 0, 100], [900, 0, 100]], [[100, 0], [300, 0], [-500, 0]], [False, False, True]
+    )
     action = GreedyPolicy().act(np.zeros(1), view).reshape(-1, 3)
     # Centroid of the uncovered users: (200, 0). UAV 0 moves 200 m (0.8), UAV 1 the limit
     # (it ends 450 m from UAV 0, beyond the separation).
@@ -46,19 +48,22 @@ def test_greedy_stops_short_of_the_uav_ahead():
 
 
 def test_greedy_flies_a_clustered_start_towards_the_centroid_without_stacking():
-    uavs = np.array([[-800, 0, 60], [-780, 30, 55], [-820, -20, 65], [-790, -40, 50],
-                     [-810, 40, 70]], float)
+    uavs = np.array(
+        [[-800, 0, 60], [-780, 30, 55], [-820, -20, 65], [-790, -40, 50], [-810, 40, 70]], float
+    )
     users = [[-50, 0], [50, 0], [0, 50], [0, -50]]  # uncovered throughout, centroid (0, 0)
-    start_gap = np.min(np.linalg.norm(uavs[:, None, :2] - uavs[None, :, :2], axis=2)
-                       + 1e9 * np.eye(5))
+    start_gap = np.min(
+        np.linalg.norm(uavs[:, None, :2] - uavs[None, :, :2], axis=2) + 1e9 * np.eye(5)
+    )
     policy = GreedyPolicy()
     for _ in range(6):
         action = policy.act(np.zeros(1), _view(uavs, users, [False] * 4)).reshape(-1, 3)
         assert np.all(np.abs(action) <= 1.0) and not action[:, 2].any()  # altitudes kept
         moved = uavs + action * LIMITS
         # Every UAV towards the centroid (or holding), never away from it.
-        assert np.all(np.linalg.norm(moved[:, :2], axis=1)
-                      <= np.linalg.norm(uavs[:, :2], axis=1) + 1e-9)
+        assert np.all(
+            np.linalg.norm(moved[:, :2], axis=1) <= np.linalg.norm(uavs[:, :2], axis=1) + 1e-9
+        )
         uavs = moved
     distance = np.sort(np.linalg.norm(uavs[:, :2], axis=1))
     assert distance[0] == pytest.approx(0.0, abs=1e-6)  # the leader is on the centroid

@@ -41,12 +41,14 @@ def one_thread():
     torch.set_num_threads(threads)
 
 
-def _train(town, params, maps, seed=3, checkpoint_dir=None, kill_at=None, seen=None,
-           raw=False):
+def _train(town, params, maps, seed=3, checkpoint_dir=None, kill_at=None, seen=None, raw=False):
     """A fresh environment (as in a new worker, from ``gymnasium.make``; ``raw``: the
     environment itself), trained with ``seed``; the steps run are appended to ``seen``."""
-    env = SparsePilotEnv(town, params, cache_dir=maps) if raw else \
-        gymnasium.make(ENV_ID, scene=town, params=params, cache_dir=maps)
+    env = (
+        SparsePilotEnv(town, params, cache_dir=maps)
+        if raw
+        else gymnasium.make(ENV_ID, scene=town, params=params, cache_dir=maps)
+    )
 
     def progress(step):
         if seen is not None:
@@ -82,20 +84,21 @@ def uninterrupted(town, tiny, maps):
     return _train(town, tiny, maps)
 
 
-def test_gymnasium_make_trains_what_the_raw_environment_trains(town, tiny, maps,
-                                                              uninterrupted):
+def test_gymnasium_make_trains_what_the_raw_environment_trains(town, tiny, maps, uninterrupted):
     _assert_same(_train(town, tiny, maps, raw=True), uninterrupted)
 
 
-def test_a_killed_training_resumes_where_it_stopped(town, tiny, maps, uninterrupted,
-                                                    tmp_path):
+def test_a_killed_training_resumes_where_it_stopped(town, tiny, maps, uninterrupted, tmp_path):
     with pytest.raises(Killed):
         _train(town, tiny, maps, checkpoint_dir=tmp_path, kill_at=KILL_AT)
     # The last complete checkpoint: at an episode's end, every 50 steps.
     assert _checkpoints(tmp_path) == ["step-000000150"]
     meta = json.loads((tmp_path / "step-000000150" / "checkpoint.json").read_text())
-    assert meta["steps_done"] == 150 and set(meta["files"]) == {"model.pt", "buffer.npz",
-                                                                 "state.pkl"}
+    assert meta["steps_done"] == 150 and set(meta["files"]) == {
+        "model.pt",
+        "buffer.npz",
+        "state.pkl",
+    }
     seen = []
     with warnings.catch_warnings():
         warnings.simplefilter("error", CheckpointIgnored)
@@ -114,13 +117,13 @@ def test_a_killed_training_resumes_where_it_stopped(town, tiny, maps, uninterrup
     assert again[1].resumed_from_step == STEPS
 
 
-def test_a_checkpoint_of_other_inputs_is_not_resumed(town, tiny, maps, uninterrupted,
-                                                     tmp_path):
+def test_a_checkpoint_of_other_inputs_is_not_resumed(town, tiny, maps, uninterrupted, tmp_path):
     other = tiny.replace("sac", learning_rate=1e-3)
     with pytest.raises(Killed):
         _train(town, other, maps, checkpoint_dir=tmp_path, kill_at=KILL_AT)
-    with pytest.warns(CheckpointIgnored, match="step-000000150 ignored: it was made with "
-                                               "other inputs"):
+    with pytest.warns(
+        CheckpointIgnored, match="step-000000150 ignored: it was made with other inputs"
+    ):
         result = _train(town, tiny, maps, checkpoint_dir=tmp_path)
     _assert_same(result, uninterrupted)  # trained from zero
     assert _checkpoints(tmp_path) == [f"step-{STEPS:09d}"]  # the stale one replaced
@@ -137,14 +140,13 @@ def test_a_checkpoint_of_other_inputs_is_not_resumed(town, tiny, maps, uninterru
 
 
 @pytest.mark.parametrize("damage", ["truncate", "delete", "garble-json"])
-def test_a_damaged_checkpoint_is_not_resumed(town, tiny, maps, uninterrupted, tmp_path,
-                                             damage):
+def test_a_damaged_checkpoint_is_not_resumed(town, tiny, maps, uninterrupted, tmp_path, damage):
     with pytest.raises(Killed):
         _train(town, tiny, maps, checkpoint_dir=tmp_path, kill_at=KILL_AT)
     folder = tmp_path / "step-000000150"
     if damage == "truncate":
         data = (folder / "buffer.npz").read_bytes()
-        (folder / "buffer.npz").write_bytes(data[:len(data) // 2])
+        (folder / "buffer.npz").write_bytes(data[: len(data) // 2])
         why = "buffer.npz is damaged"
     elif damage == "delete":
         (folder / "state.pkl").unlink()

@@ -7,8 +7,15 @@ import pytest
 from sparsepilot.cities import check_name, custom_place, load_registry, place_from_registry
 from sparsepilot.errors import CityError
 
-PAPER_CITIES = ["raleigh", "atlanta", "chicago", "seattle", "boston", "san_francisco",
-                "los_angeles"]
+PAPER_CITIES = [
+    "raleigh",
+    "atlanta",
+    "chicago",
+    "seattle",
+    "boston",
+    "san_francisco",
+    "los_angeles",
+]
 
 
 def test_registry_holds_the_papers_seven_cities():
@@ -38,8 +45,9 @@ def test_unsafe_names_are_refused(name):
 
 
 def test_custom_place_from_center_and_bbox():
-    place = custom_place("boston-downtown", center=(42.3543, -71.0525),
-                         default_building_height_m=12.0)
+    place = custom_place(
+        "boston-downtown", center=(42.3543, -71.0525), default_building_height_m=12.0
+    )
     assert place.center == (42.3543, -71.0525) and place.region_half_size_m is None
     boxed = custom_place("box", bbox=(42.35, -71.06, 42.36, -71.04), default_building_height_m=9)
     assert boxed.center == pytest.approx((42.355, -71.05))

@@ -35,8 +35,9 @@ def _osm_file(path: Path, boxes: list[tuple[float, float, float, float, dict]]) 
         nds = "".join(f'<nd ref="{r}"/>' for r in refs + refs[:1])
         tag_xml = "".join(f'<tag k="{k_}" v="{v}"/>' for k_, v in tags.items())
         ways.append(f'<way id="{100 + k}">{nds}{tag_xml}</way>')
-    path.write_text('<?xml version="1.0"?><osm version="0.6">' + "".join(nodes) +
-                    "".join(ways) + "</osm>")
+    path.write_text(
+        '<?xml version="1.0"?><osm version="0.6">' + "".join(nodes) + "".join(ways) + "</osm>"
+    )
     return path
 
 
@@ -58,25 +59,47 @@ def osm(tmp_path) -> Path:
 
 
 def _build(tmp_path, osm, artifacts="art"):
-    return _invoke("scenes", "build", "--name", "town", "--center", f"{LAT0},{LON0}",
-                   "--osm-file", str(osm), "--artifacts", str(tmp_path / artifacts),
-                   "--default-height", "9", "--set", "scene.region_half_size_m=600")
+    return _invoke(
+        "scenes",
+        "build",
+        "--name",
+        "town",
+        "--center",
+        f"{LAT0},{LON0}",
+        "--osm-file",
+        str(osm),
+        "--artifacts",
+        str(tmp_path / artifacts),
+        "--default-height",
+        "9",
+        "--set",
+        "scene.region_half_size_m=600",
+    )
 
 
 def test_build_writes_every_artifact(tmp_path, osm):
     result = _build(tmp_path, osm)
     assert result.exit_code == 0, result.output
     scene_dir = tmp_path / "art" / "scenes" / "town"
-    for name in ("scene.ply", "scene.xml", "meshes/ground.ply", "meshes/wall.ply",
-                 "meshes/roof.ply", "buildings.parquet", "features.json", "base_stations.json",
-                 "preview.png", "manifest.json"):
+    for name in (
+        "scene.ply",
+        "scene.xml",
+        "meshes/ground.ply",
+        "meshes/wall.ply",
+        "meshes/roof.ply",
+        "buildings.parquet",
+        "features.json",
+        "base_stations.json",
+        "preview.png",
+        "manifest.json",
+    ):
         assert (scene_dir / name).is_file(), name
     scene = read_scene(scene_dir)
     parts = scene.footprints.parts.sort_values("ref")
     assert list(parts["height_m"]) == pytest.approx([30.0, 30.0, 9.0, 6.0])
     assert list(parts["height_source"]) == ["height", "levels", "default", "levels"]
     assert list(parts["area_m2"]) == pytest.approx([2500, 2400, 400, 2000], rel=1e-3)
-    assert scene.features["built_up_ratio"] == pytest.approx(7300 / 1200 ** 2, rel=1e-3)
+    assert scene.features["built_up_ratio"] == pytest.approx(7300 / 1200**2, rel=1e-3)
     manifest = scene.manifest
     assert manifest["summary"]["counts"]["repaired_tag_height"] == 1
     assert manifest["inputs"]["source"]["kind"] == "osm"
@@ -84,8 +107,7 @@ def test_build_writes_every_artifact(tmp_path, osm):
     buildings = trimesh.load(scene_dir / "meshes" / "wall.ply", process=False)
     assert len(buildings.faces) == 4 * 8  # four boxes, four walls of two triangles
     combined = scene.mesh()
-    solid = trimesh.Trimesh(combined.vertices, combined.faces[combined.material > 0],
-                            process=False)
+    solid = trimesh.Trimesh(combined.vertices, combined.faces[combined.material > 0], process=False)
     assert solid.is_watertight  # boxes: no pinches, so trimesh's strict check holds
     assert solid.volume == pytest.approx(2500 * 30 + 2400 * 30 + 400 * 9 + 2000 * 6, rel=1e-3)
     # The cached raw fetch is an artifact of its own.
@@ -112,15 +134,19 @@ def test_show_and_list(tmp_path, osm):
     assert listing.exit_code == 0 and "raleigh" in listing.output and "boston" in listing.output
 
 
-@pytest.mark.parametrize("args, fragment", [
-    (["--city", "gotham"], "unknown city 'gotham'"),
-    (["--name", "../x", "--center", "35,-80"], "safe file name"),
-    (["--name", "x", "--center", "35"], "--center"),
-    (["--name", "x", "--center", "10,10"], "covers 0%"),
-])
+@pytest.mark.parametrize(
+    "args, fragment",
+    [
+        (["--city", "gotham"], "unknown city 'gotham'"),
+        (["--name", "../x", "--center", "35,-80"], "safe file name"),
+        (["--name", "x", "--center", "35"], "--center"),
+        (["--name", "x", "--center", "10,10"], "covers 0%"),
+    ],
+)
 def test_bad_input_exits_1_and_writes_nothing(tmp_path, osm, args, fragment):
-    result = _invoke("scenes", "build", *args, "--osm-file", str(osm),
-                     "--artifacts", str(tmp_path / "art"))
+    result = _invoke(
+        "scenes", "build", *args, "--osm-file", str(osm), "--artifacts", str(tmp_path / "art")
+    )
     assert result.exit_code == 1
     assert fragment in " ".join(result.output.split())
     assert not (tmp_path / "art" / "scenes").exists()
@@ -129,8 +155,18 @@ def test_bad_input_exits_1_and_writes_nothing(tmp_path, osm, args, fragment):
 def test_truncated_osm_file_is_an_error(tmp_path, osm):
     broken = tmp_path / "broken.osm"
     broken.write_bytes(osm.read_bytes()[: len(osm.read_bytes()) // 2])
-    result = _invoke("scenes", "build", "--name", "town", "--center", f"{LAT0},{LON0}",
-                     "--osm-file", str(broken), "--artifacts", str(tmp_path / "art"))
+    result = _invoke(
+        "scenes",
+        "build",
+        "--name",
+        "town",
+        "--center",
+        f"{LAT0},{LON0}",
+        "--osm-file",
+        str(broken),
+        "--artifacts",
+        str(tmp_path / "art"),
+    )
     assert result.exit_code == 1 and "cannot be read" in result.output
     assert not (tmp_path / "art" / "osm").exists()
 
@@ -152,9 +188,17 @@ def test_osm_directory_from_the_environment(tmp_path, osm):
     directory = tmp_path / "extracts"
     directory.mkdir()
     (directory / "town.osm").write_bytes(osm.read_bytes())
-    result = _invoke("scenes", "build", "--name", "town", "--center", f"{LAT0},{LON0}",
-                     "--artifacts", str(tmp_path / "art"),
-                     env={"SPARSEPILOT_OSM_DIR": str(directory)})
+    result = _invoke(
+        "scenes",
+        "build",
+        "--name",
+        "town",
+        "--center",
+        f"{LAT0},{LON0}",
+        "--artifacts",
+        str(tmp_path / "art"),
+        env={"SPARSEPILOT_OSM_DIR": str(directory)},
+    )
     assert result.exit_code == 0, result.output
     assert read_scene(tmp_path / "art" / "scenes" / "town").footprints.n_buildings == 4
 
@@ -204,8 +248,11 @@ def test_every_help_prints_its_brackets_as_written():
         texts = [_literal(command.help)]
         texts += [_literal(getattr(p, "help", None)) for p in command.params]
         expected = [m for text in texts for m in re.findall(r"\[[^\]]*\]", text)]
-        expected += [f"[default: ({p.show_default})]" for p in command.params
-                     if isinstance(getattr(p, "show_default", None), str)]
+        expected += [
+            f"[default: ({p.show_default})]"
+            for p in command.params
+            if isinstance(getattr(p, "show_default", None), str)
+        ]
         for fragment in expected:
             assert " ".join(fragment.split()) in printed, (argv, fragment)
         checked += len(expected)
@@ -223,6 +270,7 @@ def test_the_ray_extra_and_a_computed_default_are_printed():
 
 def test_renamed_seed_options():
     """Each seed option says what it seeds; the old --seed is gone."""
+
     def options(*argv: str) -> str:
         return runner.invoke(app, [*argv, "--help"], env=WIDE).output
 

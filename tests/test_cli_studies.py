@@ -39,10 +39,18 @@ def test_a_bad_belief_configuration_is_one_line_and_writes_nothing(tmp_path):
 def _belief_value_episodes(root) -> None:
     """A belief-value evaluation of the default configuration: 2 seeds x 4 episodes."""
     rng = np.random.default_rng(3)
-    rows = [{"city": "town", "method": method, "train_seed": seed, "seed": 1000 + e,
-             "coverage": float(rng.uniform(20, 80))}
-            for method in ("static", "sparsepilot-blind", "sparsepilot-noinfo", "sparsepilot")
-            for seed in ((-1,) if method == "static" else (0, 1)) for e in range(4)]
+    rows = [
+        {
+            "city": "town",
+            "method": method,
+            "train_seed": seed,
+            "seed": 1000 + e,
+            "coverage": float(rng.uniform(20, 80)),
+        }
+        for method in ("static", "sparsepilot-blind", "sparsepilot-noinfo", "sparsepilot")
+        for seed in ((-1,) if method == "static" else (0, 1))
+        for e in range(4)
+    ]
     source = root / "eval" / "belief-value" / "default"
     source.mkdir(parents=True)
     pd.DataFrame(rows).to_parquet(source / "episodes.parquet")
@@ -55,19 +63,29 @@ def test_the_belief_value_summary_is_printed_and_written(tmp_path):
     assert "value of the belief (SparsePilot - trained without reports)" in result.stdout
     assert "2 x 4" in result.stdout
     summary = tmp_path / "eval" / "belief-value-summary"
-    assert {p.name for p in summary.iterdir()} == {"values.csv", "coverage.csv", "table.md",
-                                                   "manifest.json"}
+    assert {p.name for p in summary.iterdir()} == {
+        "values.csv",
+        "coverage.csv",
+        "table.md",
+        "manifest.json",
+    }
 
 
 def test_a_table_piped_is_printed_whole(tmp_path):
     """Output that is no terminal (CliRunner's, a pipe's) is not cut to 80 columns: every
     cell is printed in full, and the progress shows no count before it knows the total."""
     _belief_value_episodes(tmp_path)
-    result = runner.invoke(app, ["eval", "--study", "belief-value-summary", "--artifacts",
-                                 str(tmp_path)], env={"NO_COLOR": "1", "COLUMNS": None})
+    result = runner.invoke(
+        app,
+        ["eval", "--study", "belief-value-summary", "--artifacts", str(tmp_path)],
+        env={"NO_COLOR": "1", "COLUMNS": None},
+    )
     assert result.exit_code == 0, result.output
-    rows = [line for line in result.stdout.splitlines()
-            if "value of the belief (SparsePilot - trained without reports)" in line]
+    rows = [
+        line
+        for line in result.stdout.splitlines()
+        if "value of the belief (SparsePilot - trained without reports)" in line
+    ]
     assert len(rows) == 1, result.stdout  # one line, not wrapped or cut
     assert "within noise" in rows[0] and len(rows[0]) > 80
     assert "…" not in result.stdout

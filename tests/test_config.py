@@ -35,8 +35,9 @@ def test_defaults_are_the_papers_numbers(params):
     assert params.radio.rss_clip_dbm == (-140.0, -20.0)
     assert params.coverage.threshold_dbm == -90.0
     assert params.episode.n_users == 150 and params.episode.n_uavs == 5
-    assert params.probing.cells_per_step * params.probing.users_per_cell * \
-        params.episode.horizon == 30
+    assert (
+        params.probing.cells_per_step * params.probing.users_per_cell * params.episode.horizon == 30
+    )
     assert params.reward.w_invalid == 30.0
     assert params.sac.net_arch == (256, 256) and params.sac.gamma == 0.95
     assert params.scene.region_bounds == (-1000.0, -1000.0, 1000.0, 1000.0)
@@ -47,15 +48,18 @@ def test_params_are_frozen(params):
         params.radio.tx_power_dbm = 10.0  # type: ignore[misc]
 
 
-@pytest.mark.parametrize("section, name, value, fragment", [
-    ("radio", "cell_size_m", -5, "radio.cell_size_m = -5"),
-    ("radio", "fidelity", "exact", "'paper', 'converged'"),
-    ("radio", "rss_clip_dbm", [-20, -140], "low < high"),
-    ("scene", "min_osm_coverage", 1.5, "(0, 1]"),
-    ("scene", "building_material", "concrete", "ITU-R P.2040"),
-    ("episode", "n_users", 2.5, "integer"),
-    ("los", None, None, None),
-])
+@pytest.mark.parametrize(
+    "section, name, value, fragment",
+    [
+        ("radio", "cell_size_m", -5, "radio.cell_size_m = -5"),
+        ("radio", "fidelity", "exact", "'paper', 'converged'"),
+        ("radio", "rss_clip_dbm", [-20, -140], "low < high"),
+        ("scene", "min_osm_coverage", 1.5, "(0, 1]"),
+        ("scene", "building_material", "concrete", "ITU-R P.2040"),
+        ("episode", "n_users", 2.5, "integer"),
+        ("los", None, None, None),
+    ],
+)
 def test_bad_values_name_the_parameter(section, name, value, fragment):
     data = _raw()
     if name is None:
@@ -206,8 +210,11 @@ BAD_VALUES = [
 ]
 
 
-@pytest.mark.parametrize("section, name, value, requirement", BAD_VALUES,
-                         ids=[f"{s}.{n}={v!r}" for s, n, v, _ in BAD_VALUES])
+@pytest.mark.parametrize(
+    "section, name, value, requirement",
+    BAD_VALUES,
+    ids=[f"{s}.{n}={v!r}" for s, n, v, _ in BAD_VALUES],
+)
 def test_every_section_refuses_bad_values(section, name, value, requirement):
     data = _raw()
     data[section][name] = value
@@ -241,18 +248,27 @@ def test_unknown_and_missing_keys_are_listed():
     data = _raw()
     data["scene"]["colour"] = "red"
     data["scene"][3] = 1
-    with pytest.raises(ConfigError, match=r"unknown parameter\(s\) scene.colour, scene.3 in "
-                       r"params.yaml; known: scene.region_half_size_m, "):
+    with pytest.raises(
+        ConfigError,
+        match=r"unknown parameter\(s\) scene.colour, scene.3 in "
+        r"params.yaml; known: scene.region_half_size_m, ",
+    ):
         params_from_dict(data)
     data = _raw()
     del data["reward"]["w_load"], data["reward"]["w_invalid"]
-    with pytest.raises(ConfigError, match=r"missing parameter\(s\) reward.w_load, "
-                       r"reward.w_invalid in params.yaml"):
+    with pytest.raises(
+        ConfigError,
+        match=r"missing parameter\(s\) reward.w_load, "
+        r"reward.w_invalid in params.yaml",
+    ):
         params_from_dict(data)
     data = _raw()
     data["nosuch"] = {}
-    with pytest.raises(ConfigError, match=r"unknown section\(s\) nosuch in params.yaml; "
-                       r"known: scene, radio"):
+    with pytest.raises(
+        ConfigError,
+        match=r"unknown section\(s\) nosuch in params.yaml; "
+        r"known: scene, radio",
+    ):
         params_from_dict(data)
     data = _raw()
     data["radio"] = [1, 2]
@@ -270,7 +286,8 @@ def test_set_of_a_nested_tuple(params):
         apply_overrides(params, ["studies.budgets=[[1, 1], [0, 2]]"])
     assert str(info.value) == (
         "studies.budgets = [[1, 1], [0, 2]] is invalid: entry [1][0] = 0 must be >= 1. "
-        "Fix it in the override 'studies.budgets=[[1, 1], [0, 2]]'.")
+        "Fix it in the override 'studies.budgets=[[1, 1], [0, 2]]'."
+    )
     with pytest.raises(ConfigError, match="not valid YAML"):
         apply_overrides(params, ["studies.budgets=[[1, 1], [2"])
 
@@ -278,16 +295,22 @@ def test_set_of_a_nested_tuple(params):
 def test_overrides_name_themselves_and_apply_together(params):
     with pytest.raises(ConfigError) as info:
         apply_overrides(params, ["radio.cell_size_m=-5"])
-    assert str(info.value) == ("radio.cell_size_m = -5 is invalid: it must be > 0. "
-                               "Fix it in the override 'radio.cell_size_m=-5'.")
-    with pytest.raises(ConfigError, match=r"unknown parameter\(s\) scene.nosuch in the "
-                       r"override 'scene.nosuch=1'; known: "):
+    assert str(info.value) == (
+        "radio.cell_size_m = -5 is invalid: it must be > 0. "
+        "Fix it in the override 'radio.cell_size_m=-5'."
+    )
+    with pytest.raises(
+        ConfigError,
+        match=r"unknown parameter\(s\) scene.nosuch in the "
+        r"override 'scene.nosuch=1'; known: ",
+    ):
         apply_overrides(params, ["scene.nosuch=1"])
     with pytest.raises(ConfigError, match="unknown section 'nosuch'"):
         apply_overrides(params, ["nosuch.key=1"])
     # Each alone breaks a rule between two fields; together they are valid.
-    moved = apply_overrides(params, ["episode.uav_z_range_m=[100, 200]",
-                                     "episode.initial_z_m=[100, 120]"])
+    moved = apply_overrides(
+        params, ["episode.uav_z_range_m=[100, 200]", "episode.initial_z_m=[100, 120]"]
+    )
     assert moved.episode.uav_z_range_m == (100.0, 200.0)
     assert moved.episode.initial_z_m == (100.0, 120.0)
     assert apply_overrides(params, ["sac.ent_coef=1e-3"]).sac.ent_coef == 0.001
@@ -299,14 +322,18 @@ def test_replace_validates_again(params):
     with pytest.raises(ConfigError, match=r"episode.n_hotspots = 0 is invalid: it must be >= 1"):
         params.replace("episode", n_hotspots=0)
     with pytest.raises(ConfigError, match="coverage.threshold_dbm = -150.0 is invalid"):
-        params.replace("radio", rss_clip_dbm=(-120.0, -20.0)).replace("coverage",
-                                                                      threshold_dbm=-150.0)
+        params.replace("radio", rss_clip_dbm=(-120.0, -20.0)).replace(
+            "coverage", threshold_dbm=-150.0
+        )
     with pytest.raises(ConfigError, match="unknown section 'radios'"):
         params.replace("radios", cell_size_m=1.0)
     # The sections are dataclasses too: dataclasses.replace validates as well.
     assert dataclasses.replace(params.radio, max_depth=1).max_depth == 1
-    with pytest.raises(ConfigError, match=r"radio.max_depth = 9 is invalid: it must be in "
-                       r"\[0, 2\]"):
+    with pytest.raises(
+        ConfigError,
+        match=r"radio.max_depth = 9 is invalid: it must be in "
+        r"\[0, 2\]",
+    ):
         dataclasses.replace(params.radio, max_depth=9)
     assert dataclasses.asdict(params.sac)["seeds"] == (0, 1, 2)
 
@@ -327,8 +354,9 @@ def test_profiles_load_and_their_errors_name_them(tmp_path):
     bad.write_text("sac:\n  total_steps: 0\n")
     with pytest.raises(ConfigError) as info:
         load_params(profile=bad)
-    assert str(info.value) == (f"sac.total_steps = 0 is invalid: it must be >= 1. Fix it in "
-                               f"the profile {str(bad)!r}.")
+    assert str(info.value) == (
+        f"sac.total_steps = 0 is invalid: it must be >= 1. Fix it in the profile {str(bad)!r}."
+    )
     bad.write_text("sac:\n  nosuch: 0\n")
     with pytest.raises(ConfigError, match=r"unknown parameter\(s\) sac.nosuch"):
         load_params(profile=bad)

@@ -28,10 +28,21 @@ from sparsepilot.env import ENV_ID
 from sparsepilot.studies.registry import STUDIES
 
 REPO = Path(__file__).resolve().parents[1]
-NEUTRAL = {"sparsepilot/__init__.py", "sparsepilot/errors.py", "sparsepilot/executor.py",
-           "sparsepilot/studies/__init__.py", "sparsepilot/studies/executors.py"}
-COMMANDS = {"scenes": "cli/scenes.py", "radiomap": "cli/radiomap.py", "train": "cli/train.py",
-            "eval": "cli/evaluate.py", "figures": "cli/figures.py", "report": "cli/report.py"}
+NEUTRAL = {
+    "sparsepilot/__init__.py",
+    "sparsepilot/errors.py",
+    "sparsepilot/executor.py",
+    "sparsepilot/studies/__init__.py",
+    "sparsepilot/studies/executors.py",
+}
+COMMANDS = {
+    "scenes": "cli/scenes.py",
+    "radiomap": "cli/radiomap.py",
+    "train": "cli/train.py",
+    "eval": "cli/evaluate.py",
+    "figures": "cli/figures.py",
+    "report": "cli/report.py",
+}
 
 
 def _module_file(name: str) -> Path | None:
@@ -52,19 +63,25 @@ def _imports(path: Path) -> set[str]:
     out: set[str] = set()
     package = list(path.relative_to(REPO).with_suffix("").parts)[:-1]
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
-                and node.func.attr == "make" and node.args
-                and isinstance(node.args[0], ast.Name) and node.args[0].id == "ENV_ID"):
+        if (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Attribute)
+            and node.func.attr == "make"
+            and node.args
+            and isinstance(node.args[0], ast.Name)
+            and node.args[0].id == "ENV_ID"
+        ):
             out.add(_ENVIRONMENT)  # gymnasium.make(ENV_ID, ...) imports the environment
         elif isinstance(node, ast.Import):
             out |= {a.name for a in node.names if a.name.startswith("sparsepilot")}
         elif isinstance(node, ast.ImportFrom):
-            base = package[:len(package) - node.level + 1] if node.level else []
+            base = package[: len(package) - node.level + 1] if node.level else []
             module = ".".join(base + ([node.module] if node.module else []))
             if module.startswith("sparsepilot"):
                 out.add(module)
-                out |= {f"{module}.{a.name}" for a in node.names
-                        if _module_file(f"{module}.{a.name}")}
+                out |= {
+                    f"{module}.{a.name}" for a in node.names if _module_file(f"{module}.{a.name}")
+                }
     return out
 
 
@@ -91,8 +108,11 @@ def code_of(*entries: Path) -> set[str]:
 def _variables() -> dict:
     """What dvc.yaml's ``${...}`` read: pipeline/run.yaml and params.yaml's sac and eval."""
     params = yaml.safe_load((REPO / "pipeline" / "params.yaml").read_text(encoding="utf-8"))
-    return {**yaml.safe_load((REPO / "pipeline" / "run.yaml").read_text(encoding="utf-8")),
-            "sac": params["sac"], "eval": params["eval"]}
+    return {
+        **yaml.safe_load((REPO / "pipeline" / "run.yaml").read_text(encoding="utf-8")),
+        "sac": params["sac"],
+        "eval": params["eval"],
+    }
 
 
 def _value(expression: str, variables: dict):
@@ -109,10 +129,15 @@ def _stages() -> list[tuple[str, list[str], list[str]]]:
     out = []
     for name, stage in dvc["stages"].items():
         body = stage.get("do", stage)
-        items = (_value(stage["foreach"].strip("${}"), variables) if "foreach" in stage
-                 else [None])
-        commands = [re.sub(r"\$\{([^}]+)\}", lambda m, item=item: str(
-            item if m[1] == "item" else _value(m[1], variables)), body["cmd"]) for item in items]
+        items = _value(stage["foreach"].strip("${}"), variables) if "foreach" in stage else [None]
+        commands = [
+            re.sub(
+                r"\$\{([^}]+)\}",
+                lambda m, item=item: str(item if m[1] == "item" else _value(m[1], variables)),
+                body["cmd"],
+            )
+            for item in items
+        ]
         deps = [re.sub(r"\$\{[^}]+\}", "X", d) for d in body.get("deps", [])]
         out.append((name, commands, deps))
     return out
@@ -146,8 +171,11 @@ def test_a_stage_declares_exactly_the_code_it_runs(stage, commands, deps):
     code = _code(commands) - NEUTRAL
     missing = sorted(p for p in code if not any(_covers(d, p) for d in deps))
     assert not missing, f"{stage}: runs code it does not declare: {missing}"
-    spurious = [d for d in deps if d.startswith(("sparsepilot/", "benchmarks/"))
-                and not any(_covers(d, p) for p in code)]
+    spurious = [
+        d
+        for d in deps
+        if d.startswith(("sparsepilot/", "benchmarks/")) and not any(_covers(d, p) for p in code)
+    ]
     assert not spurious, f"{stage}: declares code it does not run: {spurious}"
 
 
@@ -173,11 +201,15 @@ def test_a_study_runs_its_own_module_only():
 def test_the_closure_follows_a_study_to_its_siblings():
     # A belief-value evaluation takes its configurations from the trainings' module.
     code = _code(["sparsepilot eval --study belief-value --belief-config default"])
-    assert {"sparsepilot/studies/belief_configs.py", "sparsepilot/studies/belief_contrasts.py",
-            "sparsepilot/evaluation/stats.py"} <= code
+    assert {
+        "sparsepilot/studies/belief_configs.py",
+        "sparsepilot/studies/belief_contrasts.py",
+        "sparsepilot/evaluation/stats.py",
+    } <= code
     # An interval is the evaluation's: no model is trained again for it.
     assert "sparsepilot/evaluation/stats.py" not in _code(
-        ["sparsepilot train --belief-config default"])
+        ["sparsepilot train --belief-config default"]
+    )
 
 
 def test_the_closure_follows_lazy_imports():

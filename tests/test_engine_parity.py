@@ -50,8 +50,10 @@ def test_llvm_version_is_read_from_the_process_maps(sionna_ready):
 
     # Sionna runs, so Dr.Jit has loaded an LLVM it accepts (>= 16) into this process.
     assert sionna_engine._loaded_llvm_major() >= 16
-    lines = ("7f00 r-xp 00000000 08:01 1 /usr/lib/x86_64-linux-gnu/libLLVM-15.so.1\n"
-             "7f01 r-xp 00000000 08:01 2 /usr/lib/x86_64-linux-gnu/libLLVM.so.19.1\n")
+    lines = (
+        "7f00 r-xp 00000000 08:01 1 /usr/lib/x86_64-linux-gnu/libLLVM-15.so.1\n"
+        "7f01 r-xp 00000000 08:01 2 /usr/lib/x86_64-linux-gnu/libLLVM.so.19.1\n"
+    )
     import re
 
     assert max(int(v) for v in re.findall(sionna_engine._LLVM_PATTERN, lines)) == 19
@@ -66,8 +68,9 @@ def test_sionna_engine_sets_the_antenna_on_every_call(box_scene, params):
     first = sionna(geometry, tr38901, grid).path_gain
     sionna(geometry, iso, grid)
     # Dr.Jit's parallel atomic adds sum in varying order: equal to float precision.
-    np.testing.assert_allclose(sionna(geometry, tr38901, grid).path_gain, first, rtol=1e-4,
-                               atol=1e-30)
+    np.testing.assert_allclose(
+        sionna(geometry, tr38901, grid).path_gain, first, rtol=1e-4, atol=1e-30
+    )
 
 
 def test_line_of_sight_is_the_same_ray_for_ray(box_scene, params):
@@ -85,19 +88,20 @@ def test_line_of_sight_is_the_same_ray_for_ray(box_scene, params):
     assert np.median(d) < 0.01 and np.percentile(d, 99) < 0.5
 
 
-@pytest.mark.parametrize("height, samples", [(60.0, 100_000), (120.0, 100_000),
-                                             (200.0, 100_000), (120.0, 1_000_000)])
+@pytest.mark.parametrize(
+    "height, samples", [(60.0, 100_000), (120.0, 100_000), (200.0, 100_000), (120.0, 1_000_000)]
+)
 def test_paper_fidelity_is_sionnas_estimator(box_scene, params, height, samples):
     radio = dataclasses.replace(params.radio, samples_per_tx=samples)
     geometry = geometry_from_scene(box_scene)
     grid = grid_for(box_scene.half_size_m, radio)
     tx = uav_transmitter((-10.0, 40.0, height), radio)
-    ours = [EmbreeSolver(radio, "paper")(geometry, tx, grid, seed=s).path_gain
-            for s in range(3)]
+    ours = [EmbreeSolver(radio, "paper")(geometry, tx, grid, seed=s).path_gain for s in range(3)]
     sionna = SionnaSolver(radio, "paper")
     theirs = [sionna(geometry, tx, grid, seed=s).path_gain for s in range(3)]
-    (reach_a, cov_a), (reach_b, cov_b) = (np.mean([_stats(g) for g in maps], axis=0)
-                                          for maps in (ours, theirs))
+    (reach_a, cov_a), (reach_b, cov_b) = (
+        np.mean([_stats(g) for g in maps], axis=0) for maps in (ours, theirs)
+    )
     assert reach_a == pytest.approx(reach_b, rel=0.03)
     assert cov_a == pytest.approx(cov_b, rel=0.03)
 
@@ -114,8 +118,9 @@ def test_converged_is_close_to_the_many_seed_reference(box_scene, params):
     grid = grid_for(box_scene.half_size_m, params.radio)
     tx = uav_transmitter((30.0, 10.0, 100.0), params.radio)
     ours = EmbreeSolver(params.radio, "converged")(geometry, tx, grid)
-    reference = SionnaSolver(params.radio, "converged", reference_samples=4_000_000,
-                             reference_seeds=3)(geometry, tx, grid)
+    reference = SionnaSolver(
+        params.radio, "converged", reference_samples=4_000_000, reference_seeds=3
+    )(geometry, tx, grid)
     both = ours.reached & reference.reached
     d = np.abs(ours.path_gain_db[both] - reference.path_gain_db[both])
     assert np.median(d) < 1.0
@@ -124,8 +129,7 @@ def test_converged_is_close_to_the_many_seed_reference(box_scene, params):
     assert agree[outdoor].mean() > 0.9
 
 
-SHARED = Path(os.environ.get("SPARSEPILOT_SHARED",
-                            Path(__file__).resolve().parents[2] / "shared"))
+SHARED = Path(os.environ.get("SPARSEPILOT_SHARED", Path(__file__).resolve().parents[2] / "shared"))
 
 
 @pytest.fixture(scope="module", params=["raleigh", "boston"])
@@ -145,10 +149,12 @@ def test_paper_fidelity_on_the_shared_scenes(shared_scene, params, height):
     grid = grid_for(shared_scene.half_size_m, params.radio)
     tx = uav_transmitter((37.0, -52.0, height), params.radio)
     sionna = SionnaSolver(params.radio, "paper")
-    ours = [EmbreeSolver(params.radio, "paper")(geometry, tx, grid, seed=s).path_gain
-            for s in range(2)]
+    ours = [
+        EmbreeSolver(params.radio, "paper")(geometry, tx, grid, seed=s).path_gain for s in range(2)
+    ]
     theirs = [sionna(geometry, tx, grid, seed=s).path_gain for s in range(2)]
-    (reach_a, cov_a), (reach_b, cov_b) = (np.mean([_stats(g) for g in maps], axis=0)
-                                          for maps in (ours, theirs))
+    (reach_a, cov_a), (reach_b, cov_b) = (
+        np.mean([_stats(g) for g in maps], axis=0) for maps in (ours, theirs)
+    )
     assert reach_a == pytest.approx(reach_b, rel=0.03)
     assert cov_a == pytest.approx(cov_b, rel=0.03)

@@ -24,8 +24,9 @@ def test_passes_gymnasium_checks(env):
     # the one about unbounded observations (the scene features phi have no upper bound).
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        warnings.filterwarnings("ignore", message=".*Box observation space maximum value "
-                                "is infinity")
+        warnings.filterwarnings(
+            "ignore", message=".*Box observation space maximum value is infinity"
+        )
         check_env(env, skip_render_check=True)
 
 
@@ -89,23 +90,27 @@ def _replay(small, probes, env):
     """The belief map rebuilt from the probes' reports alone (Algorithm 1's updates); the
     reports are grouped into cells by where the users were located, as the env does."""
     p = small.probing
-    state = ProbingState.initial(p.grid_size ** 2)
+    state = ProbingState.initial(p.grid_size**2)
     belief = BeliefMap.initial(p.grid_size, small.belief.init)
     for info in probes:
         cells = np.asarray(info["probed_cells"], np.int64)
         located = env._user_cells[np.asarray(info["probed_users"], np.int64)]
         reported = np.asarray(info["reported_rss_dbm"])
-        report = report_cells(cells, [reported[located == c] for c in cells],
-                              small.coverage.threshold_dbm, p.deficiency_max_db, p.alpha)
+        report = report_cells(
+            cells,
+            [reported[located == c] for c in cells],
+            small.coverage.threshold_dbm,
+            p.deficiency_max_db,
+            p.alpha,
+        )
         state = state.update(cells, report.badness)
-        belief = belief.update(cells, report.outage, report.deficiency, state.n,
-                               small.belief.eta)
+        belief = belief.update(cells, report.outage, report.deficiency, state.n, small.belief.eta)
     return belief.as_array().ravel()
 
 
 def _observed_belief(obs, small):
     g = small.probing.grid_size
-    return obs[-g * g * 3:]
+    return obs[-g * g * 3 :]
 
 
 def test_first_observation_holds_the_first_reports(town, small):
@@ -116,8 +121,12 @@ def test_first_observation_holds_the_first_reports(town, small):
     obs, info = env.reset(seed=3)
     g, p = one.probing.grid_size, one.probing
     assert len(info["probed_cells"]) == p.cells_per_step
-    assert 0 < info["measurements"] == len(info["reported_rss_dbm"]) <= \
-        p.cells_per_step * p.users_per_cell
+    assert (
+        0
+        < info["measurements"]
+        == len(info["reported_rss_dbm"])
+        <= p.cells_per_step * p.users_per_cell
+    )
     belief = _observed_belief(obs, one).reshape(g, g, 3)
     probed = np.zeros(g * g, bool)
     probed[info["probed_cells"]] = True
@@ -134,13 +143,15 @@ def test_observation_depends_only_on_reports_taken_before(env, small):
     """s_t is the belief rebuilt from the reports of decisions 0..t alone: nothing taken
     after t (nor any hidden RSS) enters it; and at most T K_c K_u reports are taken."""
     p = small.probing
-    actions = np.random.default_rng(4).uniform(-1, 1, size=(small.episode.horizon,
-                                                            3 * small.episode.n_uavs))
+    actions = np.random.default_rng(4).uniform(
+        -1, 1, size=(small.episode.horizon, 3 * small.episode.n_uavs)
+    )
     obs, info = env.reset(seed=9)
     probes = [info]
     for action in actions:
-        np.testing.assert_allclose(_observed_belief(obs, small),
-                                   _replay(small, probes, env), atol=1e-6)
+        np.testing.assert_allclose(
+            _observed_belief(obs, small), _replay(small, probes, env), atol=1e-6
+        )
         obs, _, done, _, info = env.step(action)
         probes.append(info)
     assert done and probes[-1]["probed_cells"] == []
@@ -159,10 +170,9 @@ def test_blind_observation_keeps_the_prior_while_probing_goes_on(town, small):
     for _ in range(small.episode.horizon):
         obs, _, _, _, info = blind.step(action)
         seen, *_ = seeing.step(action)
-        np.testing.assert_array_equal(obs[-g * g * 3:], first[-g * g * 3:])
-        np.testing.assert_array_equal(obs[:-g * g * 3], seen[:-g * g * 3])
-    assert info["measurements"] > 0 and not np.array_equal(seen[-g * g * 3:],
-                                                           first[-g * g * 3:])
+        np.testing.assert_array_equal(obs[-g * g * 3 :], first[-g * g * 3 :])
+        np.testing.assert_array_equal(obs[: -g * g * 3], seen[: -g * g * 3])
+    assert info["measurements"] > 0 and not np.array_equal(seen[-g * g * 3 :], first[-g * g * 3 :])
 
 
 def test_full_observation_for_raw_sac(town, small):
@@ -185,8 +195,16 @@ def test_measurement_budget_and_reward_terms(env, small):
         assert terms["coverage"] == pytest.approx(2.0 * info["coverage"])
         covered = info["coverage"]
         assert reward == pytest.approx(sum(v for k, v in terms.items() if k != "total"))
-        assert set(terms) >= {"coverage_gain", "percentile_gain", "mean_gain", "coverage",
-                              "percentile", "load", "movement", "invalid"}
+        assert set(terms) >= {
+            "coverage_gain",
+            "percentile_gain",
+            "mean_gain",
+            "coverage",
+            "percentile",
+            "load",
+            "movement",
+            "invalid",
+        }
         assert terms["movement"] == 0.0
         total = info["measurements"]
     assert terminated and 0 < total <= 30
@@ -194,9 +212,11 @@ def test_measurement_budget_and_reward_terms(env, small):
 
 def test_imperfections_change_reports_not_the_truth(town, small):
     clean = SparsePilotEnv(town, small)
-    noisy = SparsePilotEnv(town, small, imperfections=Imperfections(rss_noise_db=6.0,
-                                                                    delay_steps=2,
-                                                                    localisation_error=0.3))
+    noisy = SparsePilotEnv(
+        town,
+        small,
+        imperfections=Imperfections(rss_noise_db=6.0, delay_steps=2, localisation_error=0.3),
+    )
     action = np.full(3 * small.episode.n_uavs, 0.3)
     _, first_clean = clean.reset(seed=5)
     _, first_noisy = noisy.reset(seed=5)

@@ -10,8 +10,10 @@ from sparsepilot.env.episode import Obstacles, initial_deployment, invalid_place
 from sparsepilot.env.network import jain_index, network_state
 from sparsepilot.env.reward import movement_cost, reward_terms
 
-OBSTACLES = Obstacles(np.array([shapely.box(-100, -100, 100, 100), shapely.box(300, 300, 400, 400)],
-                               dtype=object), np.array([30.0, 80.0]))
+OBSTACLES = Obstacles(
+    np.array([shapely.box(-100, -100, 100, 100), shapely.box(300, 300, 400, 400)], dtype=object),
+    np.array([30.0, 80.0]),
+)
 
 
 def test_users_are_outdoor_in_region_and_seeded(params):
@@ -34,17 +36,26 @@ def test_initial_deployment_is_a_low_cluster(params):
 
 
 def test_invalid_placement_is_inside_and_below_roof_plus_margin(params):
-    positions = np.array([[0.0, 0.0, 30.5], [0.0, 0.0, 31.0], [350.0, 350.0, 60.0],
-                          [200.0, 0.0, 50.0]])
+    positions = np.array(
+        [[0.0, 0.0, 30.5], [0.0, 0.0, 31.0], [350.0, 350.0, 60.0], [200.0, 0.0, 50.0]]
+    )
     # 30.5 < 30 + 1: invalid; 31.0 is not below the margin; 60 < 80 + 1; outside.
-    assert invalid_placements(positions, OBSTACLES, params.episode).tolist() == \
-        [True, False, True, False]
+    assert invalid_placements(positions, OBSTACLES, params.episode).tolist() == [
+        True,
+        False,
+        True,
+        False,
+    ]
 
 
 def test_network_state_by_hand():
-    rss = np.array([[-80.0, -95.0, -100.0, -60.0, -140.0],
-                    [-85.0, -91.0, -70.0, -140.0, -140.0],
-                    [-140.0, -93.0, -140.0, -140.0, -140.0]])
+    rss = np.array(
+        [
+            [-80.0, -95.0, -100.0, -60.0, -140.0],
+            [-85.0, -91.0, -70.0, -140.0, -140.0],
+            [-140.0, -93.0, -140.0, -140.0, -140.0],
+        ]
+    )
     state = network_state(rss, -90.0, 10, floor_dbm=-140.0, load_users="covered")
     assert state.best_rss_dbm.tolist() == [-80.0, -91.0, -70.0, -60.0, -140.0]
     assert state.serving.tolist() == [0, 1, 1, 0, 0]
@@ -54,7 +65,7 @@ def test_network_state_by_hand():
     # Loads are numbers of users. Covered only: users 0 and 3 on tx 0, user 2 on tx 1.
     assert state.loads.tolist() == [2, 1, 0]
     assert state.load_variance == pytest.approx(np.var([2, 1]))  # 0.25
-    assert state.fairness == pytest.approx(3 ** 2 / (2 * (4 + 1)))
+    assert state.fairness == pytest.approx(3**2 / (2 * (4 + 1)))
     # All: user 1 (uncovered, -91 dBm) joins tx 1; user 4 hears nobody (all at the floor,
     # where argmax would otherwise hand it to tx 0).
     every = network_state(rss, -90.0, 10, floor_dbm=-140.0, load_users="all")
@@ -74,12 +85,15 @@ def test_jain_index_bounds():
 def test_reward_terms_by_hand(params):
     kw = {"floor_dbm": -140.0, "load_users": "all"}
     # After: 3 users, tx 0 serves two and tx 1 one: loads [2, 1], L = var = 0.25 users^2.
-    after = network_state(np.array([[-85.0, -95.0, -60.0], [-120.0, -70.0, -130.0]]),
-                          -90.0, 10, **kw)
-    before = network_state(np.array([[-100.0, -95.0, -60.0], [-120.0, -80.0, -130.0]]),
-                           -90.0, 10, **kw)
-    terms = reward_terms(before, after, movement=0.5, invalid=1, weights=params.reward,
-                         coverage=params.coverage)
+    after = network_state(
+        np.array([[-85.0, -95.0, -60.0], [-120.0, -70.0, -130.0]]), -90.0, 10, **kw
+    )
+    before = network_state(
+        np.array([[-100.0, -95.0, -60.0], [-120.0, -80.0, -130.0]]), -90.0, 10, **kw
+    )
+    terms = reward_terms(
+        before, after, movement=0.5, invalid=1, weights=params.reward, coverage=params.coverage
+    )
     # Worked by hand with the paper's weights (w_c 20, w_p 0.2, w_mu 0.05, w_C 2, w_P 0.03,
     # w_L 0.02, w_M 0.01, w_I 30; tau -90 dBm, r_tar -80 dBm, k = 10). Best RSS per user:
     # before [-100, -80, -60], after [-85, -70, -60] dBm. The 10th percentile (linear
@@ -100,5 +114,6 @@ def test_movement_cost_is_normalised(params):
     limits = np.array([[250.0, 250.0, 40.0]] * 5)
     assert movement_cost(limits, params.episode) == pytest.approx(1.0)
     assert movement_cost(np.zeros((5, 3)), params.episode) == 0.0
-    assert movement_cost(np.array([[250.0, 0, 0]] * 5), params.episode) == \
-        pytest.approx(1 / np.sqrt(3))
+    assert movement_cost(np.array([[250.0, 0, 0]] * 5), params.episode) == pytest.approx(
+        1 / np.sqrt(3)
+    )

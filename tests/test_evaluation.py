@@ -45,8 +45,9 @@ def artifacts(town_artifacts):
 @pytest.fixture(scope="module")
 def baseline_run(artifacts, small):
     study = studies_from_params(small)["cross-city"]
-    return evaluate_study(study, small, artifacts, cities=["town"], methods=BASELINES,
-                          episodes=3, seed=50)
+    return evaluate_study(
+        study, small, artifacts, cities=["town"], methods=BASELINES, episodes=3, seed=50
+    )
 
 
 def test_every_method_meets_the_same_users_and_start(baseline_run):
@@ -70,8 +71,14 @@ def test_measurements_are_charged_by_what_a_method_consumes(baseline_run, small)
 
 def test_tables_and_manifest_are_written(baseline_run):
     out = baseline_run.directory
-    for name in ("episodes.parquet", "summary.csv", "paired.csv", "tables.md", "tables.tex",
-                 "manifest.json"):
+    for name in (
+        "episodes.parquet",
+        "summary.csv",
+        "paired.csv",
+        "tables.md",
+        "tables.tex",
+        "manifest.json",
+    ):
         assert (out / name).is_file(), name
     summary = pd.read_csv(out / "summary.csv")
     static = summary[summary["method"] == "static"].iloc[0]
@@ -84,8 +91,11 @@ def test_tables_and_manifest_are_written(baseline_run):
     metrics = {f.stem: json.loads(f.read_text()) for f in (out / "metrics").glob("*.json")}
     assert set(metrics) == set(BASELINES)
     assert metrics["static"]["coverage"] == round(static["coverage_mean"], 2)
-    assert {key for figures in metrics.values() for key in figures} <= {"coverage", "reports",
-                                                                         "lead"}
+    assert {key for figures in metrics.values() for key in figures} <= {
+        "coverage",
+        "reports",
+        "lead",
+    }
 
 
 def test_log_replay_reproduces_the_table(baseline_run, artifacts):
@@ -98,10 +108,15 @@ def test_log_replay_reproduces_the_table(baseline_run, artifacts):
 
 
 def test_paired_difference_and_its_interval():
-    frame = pd.DataFrame({"city": "x", "seed": [0, 1, 2, 0, 1, 2],
-                          "method": ["sparsepilot"] * 3 + ["greedy"] * 3,
-                          "train_seed": [0] * 3 + [-1] * 3,
-                          "coverage": [50.0, 60.0, 70.0, 40.0, 52.0, 58.0]})
+    frame = pd.DataFrame(
+        {
+            "city": "x",
+            "seed": [0, 1, 2, 0, 1, 2],
+            "method": ["sparsepilot"] * 3 + ["greedy"] * 3,
+            "train_seed": [0] * 3 + [-1] * 3,
+            "coverage": [50.0, 60.0, 70.0, 40.0, 52.0, 58.0],
+        }
+    )
     row = paired_table(frame, metrics=("coverage",)).query("city == 'x'").iloc[0]
     d = np.array([-10.0, -8.0, -12.0])
     half = 4.302652729911275 * d.std(ddof=1) / np.sqrt(3)  # t(0.975, 2)
@@ -114,17 +129,28 @@ def _seeded(rng, seeds, episodes, effect):
     """Episodes of learned methods (``seeds`` each) and a baseline (one), paired."""
     rows = []
     for method, shift in effect.items():
-        for k in (seeds if method != "static" else [-1]):
+        for k in seeds if method != "static" else [-1]:
             seed_effect = rng.normal(0, 2) if k >= 0 else 0.0
             for e in range(episodes):
-                rows.append({"city": "x", "method": method, "train_seed": k, "seed": e,
-                             "coverage": 50 + shift + seed_effect + e % 5 + rng.normal(0, 1)})
+                rows.append(
+                    {
+                        "city": "x",
+                        "method": method,
+                        "train_seed": k,
+                        "seed": e,
+                        "coverage": 50 + shift + seed_effect + e % 5 + rng.normal(0, 1),
+                    }
+                )
     return pd.DataFrame(rows)
 
 
 def test_tables_over_training_seeds():
-    frame = _seeded(np.random.default_rng(0), [0, 1, 2], 10,
-                    {"sparsepilot": 10.0, "sparsepilot-random": 5.0, "static": 0.0})
+    frame = _seeded(
+        np.random.default_rng(0),
+        [0, 1, 2],
+        10,
+        {"sparsepilot": 10.0, "sparsepilot-random": 5.0, "static": 0.0},
+    )
     summary = summary_table(frame).set_index("method")
     per_seed = frame[frame.method == "sparsepilot"].groupby("train_seed")["coverage"]
     means = per_seed.mean().to_numpy()
@@ -132,13 +158,13 @@ def test_tables_over_training_seeds():
     row = summary.loc["sparsepilot"]
     assert row["coverage_mean"] == pytest.approx(means.mean())
     assert (row["coverage_ci_low"], row["coverage_ci_high"]) == pytest.approx(
-        (means.mean() - half, means.mean() + half))
+        (means.mean() - half, means.mean() + half)
+    )
     assert row["coverage_std"] == pytest.approx(per_seed.std(ddof=1).mean())
     assert row["seeds"] == 3 and row["episodes"] == 10
     assert np.isnan(summary.loc["static", "coverage_ci_low"])  # a baseline: no seeds
     # Learned vs learned pair by seed; a baseline pairs with every seed of the other.
-    paired = paired_table(frame, metrics=("coverage",)).query("city == 'x'").set_index(
-        "method")
+    paired = paired_table(frame, metrics=("coverage",)).query("city == 'x'").set_index("method")
     assert paired.loc["sparsepilot-random", "seeds"] == 3
     assert paired.loc["static", "pairs"] == 10 and paired.loc["static", "seeds"] == 3
     table = paired_differences(frame, "static", "sparsepilot", "coverage", ["city", "seed"])
@@ -154,21 +180,26 @@ def test_crossed_interval_by_hand_and_its_coverage():
     ms_s = 3 * np.sum((table.mean(1) - m) ** 2)
     ms_e = 2 * np.sum((table.mean(0) - m) ** 2) / 2
     resid = table - table.mean(1, keepdims=True) - table.mean(0, keepdims=True) + m
-    ms_r = np.sum(resid ** 2) / 2
+    ms_r = np.sum(resid**2) / 2
     var = (ms_s + ms_e - ms_r) / 6
-    dof = (ms_s + ms_e - ms_r) ** 2 / (ms_s ** 2 + ms_e ** 2 / 2 + ms_r ** 2 / 2)
+    dof = (ms_s + ms_e - ms_r) ** 2 / (ms_s**2 + ms_e**2 / 2 + ms_r**2 / 2)
     interval = crossed_interval(table)
     assert interval.mean == pytest.approx(m) and interval.dof == pytest.approx(dof)
     assert interval.high - m == pytest.approx(stats.t.ppf(0.975, dof) * np.sqrt(var))
     # One seed: the paired t interval over episodes.
     one = crossed_interval(table[:1])
     assert one.high - one.mean == pytest.approx(
-        stats.t.ppf(0.975, 2) * table[0].std(ddof=1) / np.sqrt(3))
+        stats.t.ppf(0.975, 2) * table[0].std(ddof=1) / np.sqrt(3)
+    )
     # It covers the true mean about 95 % of the time with seed, episode and residual noise
     # (counting seeds as episodes would undercover badly: seeds move every episode).
     rng = np.random.default_rng(1)
-    hits = [crossed_interval(rng.normal(0, 2, (3, 1)) + rng.normal(0, 4, (1, 20))
-                             + rng.normal(0, 1, (3, 20))).excludes_zero for _ in range(2000)]
+    hits = [
+        crossed_interval(
+            rng.normal(0, 2, (3, 1)) + rng.normal(0, 4, (1, 20)) + rng.normal(0, 1, (3, 20))
+        ).excludes_zero
+        for _ in range(2000)
+    ]
     assert 1 - np.mean(hits) == pytest.approx(0.95, abs=0.02)
     assert verdict(crossed_interval(table + 20)) == "reproduces"
     assert verdict(crossed_interval(-table - 20)) == "does not reproduce"
@@ -186,9 +217,9 @@ def test_crossed_interval_dof_never_below_its_smallest_mean_square():
     ms_s = e * np.sum((table.mean(1) - m) ** 2)
     ms_e = s * np.sum((table.mean(0) - m) ** 2) / (e - 1)
     resid = table - table.mean(1, keepdims=True) - table.mean(0, keepdims=True) + m
-    ms_r = np.sum(resid ** 2) / (e - 1)
+    ms_r = np.sum(resid**2) / (e - 1)
     combined = max(ms_s + ms_e - ms_r, ms_r)
-    raw = combined ** 2 / (ms_s ** 2 + ms_e ** 2 / (e - 1) + ms_r ** 2 / (e - 1))
+    raw = combined**2 / (ms_s**2 + ms_e**2 / (e - 1) + ms_r**2 / (e - 1))
     assert raw < 1
     interval = crossed_interval(table)
     assert interval.dof == 1
@@ -200,10 +231,14 @@ def test_episode_metrics_from_a_record(town, small):
     from sparsepilot.evaluation.rollout import run_episode
 
     env = gymnasium.make(ENV_ID, scene=town, params=small)
-    record = run_episode(env, METHODS["random"], policy_for(METHODS["random"], None, -1),
-                         seed=4)
-    m = episode_metrics(record, small.coverage.threshold_dbm, small.reward.percentile,
-                        floor_dbm=-140.0, load_users="all")
+    record = run_episode(env, METHODS["random"], policy_for(METHODS["random"], None, -1), seed=4)
+    m = episode_metrics(
+        record,
+        small.coverage.threshold_dbm,
+        small.reward.percentile,
+        floor_dbm=-140.0,
+        load_users="all",
+    )
     final = record.steps[-1]
     covered = final.best_rss_dbm >= small.coverage.threshold_dbm
     assert m["coverage"] == pytest.approx(100 * covered.mean())
@@ -236,15 +271,23 @@ def test_a_wrapped_environment_records_the_same_episode(town, small):
 
     raw = SparsePilotEnv(town, small)
     wrapped = gymnasium.wrappers.RecordEpisodeStatistics(
-        gymnasium.make(ENV_ID, scene=town, params=small))
+        gymnasium.make(ENV_ID, scene=town, params=small)
+    )
     assert wrapped.unwrapped is not wrapped and isinstance(wrapped.unwrapped, SparsePilotEnv)
     for name in ("random", "closed-loop"):
         method = METHODS[name]
         want = run_episode(raw, method, policy_for(method, None, -1), seed=6)
         got = run_episode(wrapped, method, policy_for(method, None, -1), seed=6)
-        metrics = [episode_metrics(r, small.coverage.threshold_dbm, small.reward.percentile,
-                                   floor_dbm=small.radio.rss_clip_dbm[0],
-                                   load_users=small.reward.load_users) for r in (got, want)]
+        metrics = [
+            episode_metrics(
+                r,
+                small.coverage.threshold_dbm,
+                small.reward.percentile,
+                floor_dbm=small.radio.rss_clip_dbm[0],
+                load_users=small.reward.load_users,
+            )
+            for r in (got, want)
+        ]
         assert metrics[0].keys() == metrics[1].keys()
         assert all(_same(metrics[0][k], metrics[1][k]) for k in metrics[0]), name
         assert got.probing_measurements == want.probing_measurements > 0  # the reports
@@ -262,18 +305,28 @@ def test_a_wrapped_environment_records_the_same_episode(town, small):
         assert wrapped.return_queue[-1] == pytest.approx(sum(s.reward for s in want.steps))
 
 
-def _study_episodes(study, rng: np.random.Generator, seeds=(0, 1), episodes: int = 3
-                    ) -> pd.DataFrame:
+def _study_episodes(
+    study, rng: np.random.Generator, seeds=(0, 1), episodes: int = 3
+) -> pd.DataFrame:
     """Made-up episodes of every city, variant, method and training seed of ``study``."""
     rows = []
     for variant in study.variants:
         for city in study.cities or ("a", "b"):
             for name in study.methods:
                 for seed in seeds if METHODS[name].learned else [-1]:
-                    rows += [{"study": study.name, "city": city, "method": name,
-                              "variant": variant.name, **variant.values, "train_seed": seed,
-                              "seed": e, **{m: float(rng.normal(50, 10)) for m in METRICS}}
-                             for e in range(episodes)]
+                    rows += [
+                        {
+                            "study": study.name,
+                            "city": city,
+                            "method": name,
+                            "variant": variant.name,
+                            **variant.values,
+                            "train_seed": seed,
+                            "seed": e,
+                            **{m: float(rng.normal(50, 10)) for m in METRICS},
+                        }
+                        for e in range(episodes)
+                    ]
     return pd.DataFrame(rows)
 
 
@@ -290,15 +343,19 @@ def test_metrics_hold_a_few_short_headline_figures(params, name):
     assert len(flat) <= 30 and max(map(len, flat)) <= 40, (len(flat), max(flat, key=len))
     paired = tables.get("paired")
     reference = None if paired is None else paired["reference"].iloc[0]
-    assert set(metrics) == ({"coverage"} | ({"reports"} if "measurements" in study.metrics
-                                            else set()) | ({"lead"} if reference else set()))
+    assert set(metrics) == (
+        {"coverage"}
+        | ({"reports"} if "measurements" in study.metrics else set())
+        | ({"lead"} if reference else set())
+    )
     variants = [v.name for v in study.variants]
     others = [m for m in study.methods if m != reference]
     main = tables.get("average", tables["summary"])
     if len(variants) == 1:  # by method
         assert list(metrics["coverage"]) == list(study.methods)
-        assert metrics["coverage"] == {m: round(c, 2) for m, c in
-                                       zip(main["method"], main["coverage_mean"])}
+        assert metrics["coverage"] == {
+            m: round(c, 2) for m, c in zip(main["method"], main["coverage_mean"])
+        }
         if reference:
             assert set(metrics["lead"]) == set(others)
             for method in others:  # a paired mean difference, here of a complete design
@@ -325,8 +382,7 @@ def test_missing_inputs_name_the_stage_to_run(artifacts, small, tmp_path):
         (bare / stage).mkdir(parents=True)
         (bare / stage / "town").symlink_to(artifacts / stage / "town")
     with pytest.raises(ArtifactError, match="sparsepilot train --method sparsepilot"):
-        evaluate_study(study, small, bare, cities=["town"], methods=["sparsepilot"],
-                       episodes=1)
+        evaluate_study(study, small, bare, cities=["town"], methods=["sparsepilot"], episodes=1)
     with pytest.raises(ArtifactError, match="scenes build --city nowhere"):
         evaluate_study(study, small, artifacts, cities=["nowhere"], methods=["static"])
     with pytest.raises(ArtifactError, match="radiomap build --city empty"):
@@ -341,8 +397,9 @@ def test_missing_inputs_name_the_stage_to_run(artifacts, small, tmp_path):
 
 def test_a_sweep_study_and_a_derived_study(artifacts, small, baseline_run):
     horizon = studies_from_params(small.replace("studies", horizons=[1, 3]))["horizon"]
-    result = evaluate_study(horizon, small, artifacts, cities=["town"], methods=["greedy"],
-                            episodes=2, logs=False)
+    result = evaluate_study(
+        horizon, small, artifacts, cities=["town"], methods=["greedy"], episodes=2, logs=False
+    )
     frame = result.episodes
     assert sorted(frame["horizon"].unique()) == [1, 3]
     per_t = frame.groupby("horizon")["measurements"].first()
@@ -350,22 +407,43 @@ def test_a_sweep_study_and_a_derived_study(artifacts, small, baseline_run):
     for t in (1, 3):
         figures = json.loads((result.directory / "metrics" / f"T={t}.json").read_text())
         assert figures["reports"] == per_t[t]
-    fairness = evaluate_study(studies_from_params(small)["fairness"], small, artifacts,
-                              cities=["town"], methods=["static", "greedy"])
+    fairness = evaluate_study(
+        studies_from_params(small)["fairness"],
+        small,
+        artifacts,
+        cities=["town"],
+        methods=["static", "greedy"],
+    )
     assert set(fairness.episodes["method"]) == {"static", "greedy"}
     assert "Jain" in (fairness.directory / "tables.md").read_text()
 
 
 def test_cli_eval_and_its_errors(artifacts, small, tmp_path):
     runner = CliRunner()
-    args = ["eval", "--city", "town", "--method", "static", "--method", "random", "--episodes", "2",
-            "--artifacts", str(artifacts), "--no-logs", "--set", "scene.region_half_size_m=500",
-            "--set", "radio.samples_per_tx=20000"]
+    args = [
+        "eval",
+        "--city",
+        "town",
+        "--method",
+        "static",
+        "--method",
+        "random",
+        "--episodes",
+        "2",
+        "--artifacts",
+        str(artifacts),
+        "--no-logs",
+        "--set",
+        "scene.region_half_size_m=500",
+        "--set",
+        "radio.samples_per_tx=20000",
+    ]
     result = runner.invoke(app, args, env={"COLUMNS": "200"})
     assert result.exit_code == 0, result.output
     assert "Static" in result.output
     bad = runner.invoke(app, ["eval", "--study", "nope", "--artifacts", str(tmp_path)])
     assert bad.exit_code == 1 and "--study 'nope'" in bad.output
-    missing = runner.invoke(app, ["eval", "--city", "nowhere", "--method", "static",
-                                  "--artifacts", str(artifacts)])
+    missing = runner.invoke(
+        app, ["eval", "--city", "nowhere", "--method", "static", "--artifacts", str(artifacts)]
+    )
     assert missing.exit_code == 1 and "scenes build --city nowhere" in missing.output

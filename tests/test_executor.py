@@ -28,8 +28,12 @@ from sparsepilot.executor import (
 def square_plus(task: int, shared: dict) -> dict:
     """A pure task: its value from the task and the shared inputs only."""
     rng = np.random.default_rng(task)
-    return {"task": task, "value": task * task + shared["offset"],
-            "draw": float(rng.random()), "pid": os.getpid()}
+    return {
+        "task": task,
+        "value": task * task + shared["offset"],
+        "draw": float(rng.random()),
+        "pid": os.getpid(),
+    }
 
 
 def slow_square(task: int, shared: dict) -> dict:
@@ -65,8 +69,13 @@ def ray_cluster():
         skip_or_fail("ray is not installed (pip install 'sparsepilot[ray]')")
     # The tasks are this module's functions: Ray's workers import it from here.
     here = os.path.dirname(__file__)
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
-             configure_logging=False, runtime_env={"env_vars": {"PYTHONPATH": here}})
+    ray.init(
+        num_cpus=2,
+        include_dashboard=False,
+        log_to_driver=False,
+        configure_logging=False,
+        runtime_env={"env_vars": {"PYTHONPATH": here}},
+    )
     yield ray
     ray.shutdown()
 
@@ -83,8 +92,7 @@ def test_every_engine_gives_the_serial_results_in_order(ray_cluster):
     assert [r["value"] for r in serial] == [t * t + 7 for t in TASKS]
     for engine in _engines(ray_cluster)[1:]:
         done: list[int] = []
-        results = engine.map(square_plus, TASKS, names=NAMES, shared=SHARED,
-                             progress=done.append)
+        results = engine.map(square_plus, TASKS, names=NAMES, shared=SHARED, progress=done.append)
         assert _values(results) == _values(serial), engine.kind
         assert done == list(range(1, len(TASKS) + 1))
 
@@ -108,12 +116,20 @@ def test_workers_end_when_their_driver_is_killed(tmp_path):
     if not Path("/proc").is_dir():
         skip_or_fail("this test reads process states from /proc")
     pid_file = tmp_path / "worker.pid"
-    driver = subprocess.Popen([sys.executable, "-c", (
-        "import sys; sys.path.insert(0, sys.argv[1]);"
-        "from sparsepilot.executor import ProcessExecutor;"
-        "from test_executor import sleeps_after_writing_its_pid as task;"
-        "ProcessExecutor(1).map(task, [sys.argv[2]], names=['sleeper'])"),
-        str(Path(__file__).parent), str(pid_file)])
+    driver = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            (
+                "import sys; sys.path.insert(0, sys.argv[1]);"
+                "from sparsepilot.executor import ProcessExecutor;"
+                "from test_executor import sleeps_after_writing_its_pid as task;"
+                "ProcessExecutor(1).map(task, [sys.argv[2]], names=['sleeper'])"
+            ),
+            str(Path(__file__).parent),
+            str(pid_file),
+        ]
+    )
     worker = None
     try:
         for _ in range(600):
@@ -139,8 +155,7 @@ def test_workers_end_when_their_driver_is_killed(tmp_path):
 def test_a_killed_process_worker_is_retried_with_the_same_result(tmp_path):
     serial = SerialExecutor().map(slow_square, TASKS, names=NAMES, shared=SHARED)
     fault = KillOnce("t2", tmp_path / "killed", after_s=0.1)
-    results = ProcessExecutor(2, fault=fault).map(slow_square, TASKS, names=NAMES,
-                                                   shared=SHARED)
+    results = ProcessExecutor(2, fault=fault).map(slow_square, TASKS, names=NAMES, shared=SHARED)
     assert (tmp_path / "killed").exists()  # the worker did die once
     assert _values(results) == _values(serial)
 
@@ -178,8 +193,11 @@ class _AlwaysKill(KillOnce):
 def test_a_task_that_raises_fails_the_map_with_its_error(engine, request):
     if engine == "ray":
         request.getfixturevalue("ray_cluster")
-    executor = {"serial": SerialExecutor, "processes": lambda: ProcessExecutor(2),
-                "ray": RayExecutor}[engine]()
+    executor = {
+        "serial": SerialExecutor,
+        "processes": lambda: ProcessExecutor(2),
+        "ray": RayExecutor,
+    }[engine]()
     with pytest.raises(ConfigError, match="task 3 is a bad input"):
         executor.map(fails_on_three, TASKS, names=NAMES)
 
@@ -191,8 +209,7 @@ def test_names_must_be_one_per_task_and_unique():
 
 def test_executor_from_names_and_bad_kinds():
     assert executor_from().describe() == {"kind": "serial", "workers": 1}
-    assert executor_from("processes", jobs=3).describe() == {"kind": "processes",
-                                                             "workers": 3}
+    assert executor_from("processes", jobs=3).describe() == {"kind": "processes", "workers": 3}
     with pytest.raises(ConfigError, match="'cluster' is not one of serial, processes, ray"):
         executor_from("cluster")
     with pytest.raises(ConfigError, match="--jobs 0 is invalid"):
@@ -217,27 +234,44 @@ def _study_run(root, small, executor, tmp_path, name):
     shutil.copytree(root / "scenes", copy / "scenes")
     shutil.copytree(root / "radiomaps", copy / "radiomaps")
     study = studies_from_params(small)["cross-city"]
-    result = evaluate_study(study, small, copy, cities=["town"], methods=STAGE_METHODS,
-                            episodes=2, seed=70, executor=executor)
+    result = evaluate_study(
+        study,
+        small,
+        copy,
+        cities=["town"],
+        methods=STAGE_METHODS,
+        episodes=2,
+        seed=70,
+        executor=executor,
+    )
     tables = {f: (result.directory / f).read_bytes() for f in TABLES}
     memo = copy / "uav-maps" / "town"
     # An entry: its data file's bytes and its record but the time it took to compute. A
     # worker killed mid-write leaves its hidden temporary file, which no reader opens.
     files = sorted(memo.iterdir())
     assert all(".tmp-" in p.name for p in files if p.name.startswith("."))
-    entries = {p.name: (p.read_bytes() if p.suffix == ".bin" else
-                        {k: v for k, v in json.loads(p.read_text()).items() if k != "metadata"}
-                        | {"metadata": {k: v for k, v in json.loads(p.read_text())[
-                            "metadata"].items() if k != "seconds"}})
-               for p in files if not p.name.startswith(".")}
+    entries = {
+        p.name: (
+            p.read_bytes()
+            if p.suffix == ".bin"
+            else {k: v for k, v in json.loads(p.read_text()).items() if k != "metadata"}
+            | {
+                "metadata": {
+                    k: v for k, v in json.loads(p.read_text())["metadata"].items() if k != "seconds"
+                }
+            }
+        )
+        for p in files
+        if not p.name.startswith(".")
+    }
     manifest = json.loads((result.directory / "manifest.json").read_text())
     return tables, entries, manifest
 
 
-def test_a_study_gives_identical_tables_and_cache_on_every_engine(town_artifacts, small,
-                                                                   tmp_path, ray_cluster):
-    serial, memo, manifest = _study_run(town_artifacts, small, SerialExecutor(), tmp_path,
-                                        "serial")
+def test_a_study_gives_identical_tables_and_cache_on_every_engine(
+    town_artifacts, small, tmp_path, ray_cluster
+):
+    serial, memo, manifest = _study_run(town_artifacts, small, SerialExecutor(), tmp_path, "serial")
     assert manifest["summary"]["executor"] == {"kind": "serial", "workers": 1}
     assert memo  # the episodes did compute UAV maps
     for name, engine in (("processes", ProcessExecutor(2)), ("ray", RayExecutor())):
@@ -249,8 +283,9 @@ def test_a_study_gives_identical_tables_and_cache_on_every_engine(town_artifacts
 
 
 @pytest.mark.parametrize("engine", ["processes", "ray"])
-def test_a_killed_shard_is_rerun_and_the_tables_are_unchanged(town_artifacts, small,
-                                                               tmp_path, engine, request):
+def test_a_killed_shard_is_rerun_and_the_tables_are_unchanged(
+    town_artifacts, small, tmp_path, engine, request
+):
     serial, _, _ = _study_run(town_artifacts, small, SerialExecutor(), tmp_path, "serial")
     fault = KillOnce("cross-city town random default", tmp_path / "killed", after_s=0.5)
     if engine == "ray":
@@ -273,11 +308,20 @@ def test_a_stage_whose_retries_run_out_writes_nothing(town_artifacts, small, tmp
     shutil.copytree(town_artifacts / "scenes", copy / "scenes")
     shutil.copytree(town_artifacts / "radiomaps", copy / "radiomaps")
     study = studies_from_params(small)["cross-city"]
-    executor = ProcessExecutor(2, max_retries=1,
-                               fault=_AlwaysKill("cross-city town greedy default"))
+    executor = ProcessExecutor(
+        2, max_retries=1, fault=_AlwaysKill("cross-city town greedy default")
+    )
     with pytest.raises(TaskFailedError, match="'cross-city town greedy default' failed"):
-        evaluate_study(study, small, copy, cities=["town"], methods=STAGE_METHODS,
-                       episodes=2, seed=70, executor=executor)
+        evaluate_study(
+            study,
+            small,
+            copy,
+            cities=["town"],
+            methods=STAGE_METHODS,
+            episodes=2,
+            seed=70,
+            executor=executor,
+        )
     assert not (copy / "eval").exists() and not (copy / "logs").exists()
 
 
@@ -326,45 +370,55 @@ def _train_copy(town_artifacts, tiny, tmp_path, name, executor, seeds=(0, 1)):
     return copy
 
 
-def test_trainings_on_processes_and_a_killed_one_resumed_match_serial(town_artifacts, tiny,
-                                                                      tmp_path):
+def test_trainings_on_processes_and_a_killed_one_resumed_match_serial(
+    town_artifacts, tiny, tmp_path
+):
     # Warm the shared UAV-map memo first, so that every run below reads the same maps.
     _train_copy(town_artifacts, tiny, tmp_path, "warm", SerialExecutor())
     import shutil
 
-    shutil.copytree(tmp_path / "warm" / "uav-maps", town_artifacts / "uav-maps",
-                    dirs_exist_ok=True)
+    shutil.copytree(tmp_path / "warm" / "uav-maps", town_artifacts / "uav-maps", dirs_exist_ok=True)
     serial = _train_copy(town_artifacts, tiny, tmp_path, "serial", SerialExecutor())
     pool = _train_copy(town_artifacts, tiny, tmp_path, "pool", ProcessExecutor(2))
     fault = KillOnce("train sparsepilot seed 1", tmp_path / "killed", after_s=2.0)
-    killed = _train_copy(town_artifacts, tiny, tmp_path, "killed", ProcessExecutor(2,
-                                                                               fault=fault))
+    killed = _train_copy(town_artifacts, tiny, tmp_path, "killed", ProcessExecutor(2, fault=fault))
     assert (tmp_path / "killed").exists()
     for seed in (0, 1):
-        _same_training(_trained(pool, "sparsepilot", seed), _trained(serial, "sparsepilot",
-                                                                     seed))
-        _same_training(_trained(killed, "sparsepilot", seed), _trained(serial, "sparsepilot",
-                                                                       seed))
+        _same_training(_trained(pool, "sparsepilot", seed), _trained(serial, "sparsepilot", seed))
+        _same_training(_trained(killed, "sparsepilot", seed), _trained(serial, "sparsepilot", seed))
     assert not (killed / "checkpoints" / "sparsepilot" / "seed-1").exists()  # superseded
 
 
-def test_a_uav_lattice_gives_the_same_cache_on_every_engine(town, small, tmp_path,
-                                                            ray_cluster):
+def test_a_uav_lattice_gives_the_same_cache_on_every_engine(town, small, tmp_path, ray_cluster):
     from sparsepilot.propagation.lattice import build_uav_lattice
 
-    coarse = small.replace("radio", uav_lattice_xy_m=250.0, uav_lattice_z_m=60.0,
-                           samples_per_tx=5_000)
+    coarse = small.replace(
+        "radio", uav_lattice_xy_m=250.0, uav_lattice_z_m=60.0, samples_per_tx=5_000
+    )
     caches = {}
     for engine in (SerialExecutor(), ProcessExecutor(2), RayExecutor()):
         cache = tmp_path / engine.kind
         seen: list[int] = []
-        summary = build_uav_lattice(town.directory, cache, coarse.radio, (60.0, 120.0),
-                                    "paper", executor=engine, points_per_task=7,
-                                    progress=lambda done, total, seen=seen: seen.append(done))
+        summary = build_uav_lattice(
+            town.directory,
+            cache,
+            coarse.radio,
+            (60.0, 120.0),
+            "paper",
+            executor=engine,
+            points_per_task=7,
+            progress=lambda done, total, seen=seen: seen.append(done),
+        )
         assert summary["computed"] == summary["points"] and seen[-1] == summary["points"]
         caches[engine.kind] = {p.name: p.read_bytes() for p in sorted(cache.glob("*.bin"))}
     assert len(caches["serial"]) == summary["points"] > 7
     assert caches["processes"] == caches["serial"] == caches["ray"]
-    again = build_uav_lattice(town.directory, tmp_path / "serial", coarse.radio, (60.0, 120.0),
-                              "paper", executor=SerialExecutor())
+    again = build_uav_lattice(
+        town.directory,
+        tmp_path / "serial",
+        coarse.radio,
+        (60.0, 120.0),
+        "paper",
+        executor=SerialExecutor(),
+    )
     assert again["computed"] == 0  # a rerun computes only what is missing

@@ -46,47 +46,74 @@ from sparsepilot.propagation.stage import build_bs_maps
 
 runner = CliRunner()
 #: Coverage [%] a method reaches on average: the paper's ordering (its Sec. V-B).
-LEVEL = {"static": 25.0, "random": 29.0, "greedy": 32.2, "raw-sac": 53.6,
-         "sparsepilot-random": 58.3, "sparsepilot-epsilon": 61.5, "sparsepilot": 63.1,
-         "sparsepilot-blind": 60.0, "open-loop": 41.0, "closed-loop": 56.0}
+LEVEL = {
+    "static": 25.0,
+    "random": 29.0,
+    "greedy": 32.2,
+    "raw-sac": 53.6,
+    "sparsepilot-random": 58.3,
+    "sparsepilot-epsilon": 61.5,
+    "sparsepilot": 63.1,
+    "sparsepilot-blind": 60.0,
+    "open-loop": 41.0,
+    "closed-loop": 56.0,
+}
 CITY_OFFSET = {"raleigh": 4.0, "atlanta": -3.0, "boston": -2.0, "chicago": 1.0}
 N_USERS, HORIZON = 150, 5
 TRAIN_SEEDS = (0, 1)
 
 
-def _episode(rng, method: str, city: str, seed: int, train_seed: int, coverage: float,
-             measurements: float) -> dict:
+def _episode(
+    rng, method: str, city: str, seed: int, train_seed: int, coverage: float, measurements: float
+) -> dict:
     cov = float(np.clip(coverage + rng.normal(0, 6), 0, 100))
-    initial = float(np.clip(LEVEL["static"] + CITY_OFFSET.get(city, 0) + rng.normal(0, 5),
-                            0, 100))
+    initial = float(np.clip(LEVEL["static"] + CITY_OFFSET.get(city, 0) + rng.normal(0, 5), 0, 100))
     rss = -128 + 0.7 * cov + rng.normal(0, 3)
-    return {"city": city, "method": method, "train_seed": train_seed, "seed": seed,
-            "coverage": cov,
-            "coverage_gain": cov - initial, "initial_coverage": initial,
-            "mean_rss_dbm": rss, "p10_rss_dbm": rss - 25, "reward": cov / 10 + rng.normal(),
-            "fairness": float(np.clip(0.45 + cov / 200 + rng.normal(0, 0.05), 0, 1)),
-            "load_variance": float(abs(250 - 2.5 * cov + rng.normal(0, 15))),  # [users^2]
-            "measurements": measurements,
-            "measurement_share": measurements / (N_USERS * HORIZON), "invalid": 0.0}
+    return {
+        "city": city,
+        "method": method,
+        "train_seed": train_seed,
+        "seed": seed,
+        "coverage": cov,
+        "coverage_gain": cov - initial,
+        "initial_coverage": initial,
+        "mean_rss_dbm": rss,
+        "p10_rss_dbm": rss - 25,
+        "reward": cov / 10 + rng.normal(),
+        "fairness": float(np.clip(0.45 + cov / 200 + rng.normal(0, 0.05), 0, 1)),
+        "load_variance": float(abs(250 - 2.5 * cov + rng.normal(0, 15))),  # [users^2]
+        "measurements": measurements,
+        "measurement_share": measurements / (N_USERS * HORIZON),
+        "invalid": 0.0,
+    }
 
 
 def _feedback(method: str) -> float:
     return METHODS[method].measurements(23, N_USERS, HORIZON)
 
 
-def study_frames(episodes: int, cities: tuple[str, ...], seed: int = 0
-                 ) -> dict[str, pd.DataFrame]:
+def study_frames(episodes: int, cities: tuple[str, ...], seed: int = 0) -> dict[str, pd.DataFrame]:
     """Episode tables shaped like the eval stage's, with the paper's trends."""
     rng = np.random.default_rng(seed)
     p = load_params().studies
     seeds = range(1000, 1000 + episodes)
 
     def rows(study, methods, cities, variants, level):
-        return pd.DataFrame([{"study": study, "variant": name, **values,
-                              **_episode(rng, m, c, s, k, *level(m, c, values))}
-                             for name, values in variants for c in cities for m in methods
-                             for k in (TRAIN_SEEDS if METHODS[m].learned else (-1,))
-                             for s in seeds])
+        return pd.DataFrame(
+            [
+                {
+                    "study": study,
+                    "variant": name,
+                    **values,
+                    **_episode(rng, m, c, s, k, *level(m, c, values)),
+                }
+                for name, values in variants
+                for c in cities
+                for m in methods
+                for k in (TRAIN_SEEDS if METHODS[m].learned else (-1,))
+                for s in seeds
+            ]
+        )
 
     default = [("default", {})]
 
@@ -94,40 +121,74 @@ def study_frames(episodes: int, cities: tuple[str, ...], seed: int = 0
         return LEVEL[m] + CITY_OFFSET.get(c, 0), _feedback(m)
 
     cross = rows("cross-city", MAIN_METHODS, cities, default, base)
-    horizon = rows("horizon", ["sparsepilot"], cities, [(f"T={t}", {"horizon": t})
-                                                        for t in p.horizons],
-                   lambda m, c, v: (32.8 + 7.6 * (v["horizon"] - 1) + CITY_OFFSET.get(c, 0),
-                                    4.65 * v["horizon"]))
-    budget = rows("budget", ["sparsepilot"], cities[:1],
-                  [(f"Kc={kc},Ku={ku}", {"cells_per_step": kc, "users_per_cell": ku})
-                   for kc, ku in p.budgets],
-                  lambda m, c, v: (89.6 * (1 - np.exp(-v["cells_per_step"] * v["users_per_cell"]
-                                                      / 6)),
-                                   HORIZON * 0.95 * v["cells_per_step"] * v["users_per_cell"]))
-    levels = ([("rss_noise_db", x) for x in p.rss_noise_db]
-              + [("delay_steps", x) for x in p.delay_steps]
-              + [("localisation_error", x) for x in p.localisation_error])
+    horizon = rows(
+        "horizon",
+        ["sparsepilot"],
+        cities,
+        [(f"T={t}", {"horizon": t}) for t in p.horizons],
+        lambda m, c, v: (
+            32.8 + 7.6 * (v["horizon"] - 1) + CITY_OFFSET.get(c, 0),
+            4.65 * v["horizon"],
+        ),
+    )
+    budget = rows(
+        "budget",
+        ["sparsepilot"],
+        cities[:1],
+        [
+            (f"Kc={kc},Ku={ku}", {"cells_per_step": kc, "users_per_cell": ku})
+            for kc, ku in p.budgets
+        ],
+        lambda m, c, v: (
+            89.6 * (1 - np.exp(-v["cells_per_step"] * v["users_per_cell"] / 6)),
+            HORIZON * 0.95 * v["cells_per_step"] * v["users_per_cell"],
+        ),
+    )
+    levels = (
+        [("rss_noise_db", x) for x in p.rss_noise_db]
+        + [("delay_steps", x) for x in p.delay_steps]
+        + [("localisation_error", x) for x in p.localisation_error]
+    )
     drop = {"rss_noise_db": 0.02, "delay_steps": 1.7, "localisation_error": 10.0}
-    robustness = rows("robustness", ["sparsepilot"], cities[:1],
-                      [(f"{i}={x:g}", {"impairment": i, "level": float(x)}) for i, x in levels],
-                      lambda m, c, v: (89.6 - drop[v["impairment"]] * v["level"], 23.0))
-    fidelity = rows("fidelity", MAIN_METHODS, cities[:1],
-                    [(f"paper-{n}", {"fidelity": "paper", "samples_per_tx": n})
-                     for n in p.fidelity_samples]
-                    + [("converged", {"fidelity": "converged", "samples_per_tx": 0})],
-                    lambda m, c, v: (min(LEVEL[m] + 25 * np.log10(max(v["samples_per_tx"], 1e5)
-                                                                  / 1e5)
-                                         + (60 if v["fidelity"] == "converged" else 0), 97),
-                                     _feedback(m)))
+    robustness = rows(
+        "robustness",
+        ["sparsepilot"],
+        cities[:1],
+        [(f"{i}={x:g}", {"impairment": i, "level": float(x)}) for i, x in levels],
+        lambda m, c, v: (89.6 - drop[v["impairment"]] * v["level"], 23.0),
+    )
+    fidelity = rows(
+        "fidelity",
+        MAIN_METHODS,
+        cities[:1],
+        [(f"paper-{n}", {"fidelity": "paper", "samples_per_tx": n}) for n in p.fidelity_samples]
+        + [("converged", {"fidelity": "converged", "samples_per_tx": 0})],
+        lambda m, c, v: (
+            min(
+                LEVEL[m]
+                + 25 * np.log10(max(v["samples_per_tx"], 1e5) / 1e5)
+                + (60 if v["fidelity"] == "converged" else 0),
+                97,
+            ),
+            _feedback(m),
+        ),
+    )
     motivation = rows("motivation", MOTIVATION_METHODS, cities, default, base)
-    return {"cross-city": cross, "probing": cross.assign(study="probing"),
-            "fairness": cross.assign(study="fairness"), "motivation": motivation,
-            "horizon": horizon, "budget": budget, "robustness": robustness,
-            "fidelity": fidelity}
+    return {
+        "cross-city": cross,
+        "probing": cross.assign(study="probing"),
+        "fairness": cross.assign(study="fairness"),
+        "motivation": motivation,
+        "horizon": horizon,
+        "budget": budget,
+        "robustness": robustness,
+        "fidelity": fidelity,
+    }
 
 
-def write_synthetic(artifacts: Path, episodes: int = 3, cities=("raleigh", "boston"),
-                    training_steps: int = 6_000) -> Path:
+def write_synthetic(
+    artifacts: Path, episodes: int = 3, cities=("raleigh", "boston"), training_steps: int = 6_000
+) -> Path:
     """Synthetic eval tables, the probing table and training curves under ``artifacts``."""
     for study, frame in study_frames(episodes, cities).items():
         folder = artifacts / "eval" / study
@@ -136,22 +197,34 @@ def write_synthetic(artifacts: Path, episodes: int = 3, cities=("raleigh", "bost
     (artifacts / "eval" / "probing" / "tables.md").write_text("| method |\n| --- |\n")
     (artifacts / "eval" / "probing" / "tables.tex").write_text("\\begin{table}\\end{table}\n")
     rng = np.random.default_rng(1)
-    for (method, final), seed in itertools.product((("sparsepilot", 6.0),
-                                                    ("sparsepilot-random", 4.5)), TRAIN_SEEDS):
+    for (method, final), seed in itertools.product(
+        (("sparsepilot", 6.0), ("sparsepilot-random", 4.5)), TRAIN_SEEDS
+    ):
         folder = ArtifactLayout(artifacts).model(method, seed)
         folder.mkdir(parents=True, exist_ok=True)
         steps = np.arange(HORIZON, training_steps + 1, HORIZON)
         progress = 1 - np.exp(-steps / (training_steps / 4))
-        pd.DataFrame({"step": steps, "episode_reward": -4 + (final + 4) * progress
-                      + rng.normal(0, 1.5, len(steps)),
-                      "coverage": 0.3 + 0.3 * progress, "measurements": 23}
-                     ).to_csv(folder / "episodes.csv", index=False)
+        pd.DataFrame(
+            {
+                "step": steps,
+                "episode_reward": -4 + (final + 4) * progress + rng.normal(0, 1.5, len(steps)),
+                "coverage": 0.3 + 0.3 * progress,
+                "measurements": 23,
+            }
+        ).to_csv(folder / "episodes.csv", index=False)
         updates = np.arange(100, training_steps + 1, 50)
-        pd.DataFrame({"step": updates, "actor_loss": -2 - 8 * (1 - np.exp(-updates / 2000))
-                      + rng.normal(0, 0.5, len(updates)),
-                      "critic_loss": 5 * np.exp(-updates / 1500) + 0.2
-                      + rng.exponential(0.2, len(updates)), "ent_coef": 0.1}
-                     ).to_csv(folder / "updates.csv", index=False)
+        pd.DataFrame(
+            {
+                "step": updates,
+                "actor_loss": -2
+                - 8 * (1 - np.exp(-updates / 2000))
+                + rng.normal(0, 0.5, len(updates)),
+                "critic_loss": 5 * np.exp(-updates / 1500)
+                + 0.2
+                + rng.exponential(0.2, len(updates)),
+                "ent_coef": 0.1,
+            }
+        ).to_csv(folder / "updates.csv", index=False)
     return artifacts
 
 
@@ -163,8 +236,9 @@ def synthetic(tmp_path_factory) -> Path:
 # The theory and belief-value figures read their studies' own tables: tests/test_theory.py
 # and test_theory_panels_are_the_studys_tables below draw the one,
 # test_belief_value_figure_draws_every_configuration below the other.
-PLOTS = [name for name in FIGURES
-         if name not in ("rss_maps", "probing_table", "theory", "belief_value")]
+PLOTS = [
+    name for name in FIGURES if name not in ("rss_maps", "probing_table", "theory", "belief_value")
+]
 
 
 @pytest.mark.parametrize("name", PLOTS)
@@ -185,15 +259,19 @@ def test_cross_city_marks_the_best_fixed_deployment(synthetic, tmp_path):
     shutil.copytree(synthetic, artifacts)
     folder = artifacts / "eval" / "perfect-information"
     folder.mkdir(parents=True)
-    pd.DataFrame({"city": ["raleigh", "boston"] * 2,
-                  "deployment": ["fixed_flown"] * 2 + ["oracle"] * 2,
-                  "name": ["best fixed deployment, flown (blind)"] * 2 + ["oracle"] * 2,
-                  "coverage_mean": [88.3, 84.2, 98.4, 97.6]}
-                 ).to_csv(folder / "summary.csv", index=False)
+    pd.DataFrame(
+        {
+            "city": ["raleigh", "boston"] * 2,
+            "deployment": ["fixed_flown"] * 2 + ["oracle"] * 2,
+            "name": ["best fixed deployment, flown (blind)"] * 2 + ["oracle"] * 2,
+            "coverage_mean": [88.3, 84.2, 98.4, 97.6],
+        }
+    ).to_csv(folder / "summary.csv", index=False)
     with_line = make_cross_city(artifacts, tmp_path / "with")[1].read_bytes()
     assert with_line != without  # drawn where the stage has run, and only there
-    (folder / "summary.csv").write_text("city,deployment,name,coverage_mean\n"
-                                        "raleigh,fixed_flown,fixed,88\n")
+    (folder / "summary.csv").write_text(
+        "city,deployment,name,coverage_mean\nraleigh,fixed_flown,fixed,88\n"
+    )
     assert make_cross_city(artifacts, tmp_path / "partial")[1].read_bytes() == without
 
 
@@ -203,18 +281,21 @@ def test_probing_table_is_copied(synthetic, tmp_path):
     assert paths[0].read_text() == (synthetic / "eval/probing/tables.md").read_text()
 
 
-@pytest.mark.parametrize("name, command", [
-    ("motivation", "sparsepilot eval --study motivation"),
-    ("cross_city", "sparsepilot eval --study cross-city"),
-    ("horizon", "sparsepilot eval --study horizon"),
-    ("budget", "sparsepilot eval --study budget"),
-    ("robustness", "sparsepilot eval --study robustness"),
-    ("fairness", "sparsepilot eval --study fairness"),
-    ("fidelity", "sparsepilot eval --study fidelity"),
-    ("probing_table", "sparsepilot eval --study probing"),
-    ("training", "sparsepilot train --method sparsepilot"),
-    ("rss_maps", "sparsepilot eval --study cross-city"),
-])
+@pytest.mark.parametrize(
+    "name, command",
+    [
+        ("motivation", "sparsepilot eval --study motivation"),
+        ("cross_city", "sparsepilot eval --study cross-city"),
+        ("horizon", "sparsepilot eval --study horizon"),
+        ("budget", "sparsepilot eval --study budget"),
+        ("robustness", "sparsepilot eval --study robustness"),
+        ("fairness", "sparsepilot eval --study fairness"),
+        ("fidelity", "sparsepilot eval --study fidelity"),
+        ("probing_table", "sparsepilot eval --study probing"),
+        ("training", "sparsepilot train --method sparsepilot"),
+        ("rss_maps", "sparsepilot eval --study cross-city"),
+    ],
+)
 def test_missing_input_names_the_command(tmp_path, name, command):
     with pytest.raises(ArtifactError, match=f"run '{command}"):
         FIGURES[name](tmp_path / "artifacts", tmp_path / "out")
@@ -231,7 +312,8 @@ def test_training_needs_both_probing_variants(synthetic, tmp_path):
 def test_unit_suffixed_columns_are_read(synthetic, tmp_path):
     """An eval table whose columns carry units ("coverage [%]") reads as the bare keys."""
     frame = pd.read_parquet(synthetic / "eval/horizon/episodes.parquet").rename(
-        columns={"coverage": "coverage [%]", "coverage_gain": "coverage_gain [pp]"})
+        columns={"coverage": "coverage [%]", "coverage_gain": "coverage_gain [pp]"}
+    )
     folder = tmp_path / "eval" / "horizon"
     folder.mkdir(parents=True)
     frame.to_parquet(folder / "episodes.parquet")
@@ -241,8 +323,14 @@ def test_unit_suffixed_columns_are_read(synthetic, tmp_path):
 
 
 def test_summaries():
-    frame = pd.DataFrame({"city": ["a", "a", "b", "b"], "method": ["m"] * 4,
-                          "train_seed": -1, "coverage": [10.0, 20.0, 30.0, 50.0]})
+    frame = pd.DataFrame(
+        {
+            "city": ["a", "a", "b", "b"],
+            "method": ["m"] * 4,
+            "train_seed": -1,
+            "coverage": [10.0, 20.0, 30.0, 50.0],
+        }
+    )
     per_city = mean_std(frame, ["city", "method"], "coverage")
     assert per_city["mean"].tolist() == [15.0, 40.0]
     assert per_city["std"].round(4).tolist() == [7.0711, 14.1421]
@@ -253,20 +341,42 @@ def test_summaries():
     # mean over cities (here seed 0: (10 + 30) / 2, seed 1: (20 + 50) / 2).
     seeded = frame.assign(train_seed=[0, 1, 0, 1])
     assert cross_city_mean_std(seeded, ["method"], "coverage").loc[0, "mean"] == 27.5
-    assert [fidelity_label("paper", n) for n in (100_000, 1_000_000, 10_000_000, 2_500_000)
-            ] == ["100k", "1M", "10M", "2.5M"]
+    assert [fidelity_label("paper", n) for n in (100_000, 1_000_000, 10_000_000, 2_500_000)] == [
+        "100k",
+        "1M",
+        "10M",
+        "2.5M",
+    ]
     assert fidelity_label("converged", 0) == "converged"
 
 
 def test_cli_only(synthetic, tmp_path):
     out = tmp_path / "out"
-    result = runner.invoke(app, ["figures", "--only", "budget", "--only", "horizon",
-                                 "--artifacts", str(synthetic), "--out", str(out)])
+    result = runner.invoke(
+        app,
+        [
+            "figures",
+            "--only",
+            "budget",
+            "--only",
+            "horizon",
+            "--artifacts",
+            str(synthetic),
+            "--out",
+            str(out),
+        ],
+    )
     assert result.exit_code == 0, result.output
-    assert sorted(p.name for p in out.iterdir()) == ["budget.pdf", "budget.png",
-                                                     "horizon.pdf", "horizon.png"]
-    result = runner.invoke(app, ["figures", "--only", "horizon", "--artifacts",
-                                 str(tmp_path / "none"), "--out", str(out)])
+    assert sorted(p.name for p in out.iterdir()) == [
+        "budget.pdf",
+        "budget.png",
+        "horizon.pdf",
+        "horizon.png",
+    ]
+    result = runner.invoke(
+        app,
+        ["figures", "--only", "horizon", "--artifacts", str(tmp_path / "none"), "--out", str(out)],
+    )
     assert result.exit_code == 1
     assert "sparsepilot eval --study horizon" in result.output
     result = runner.invoke(app, ["figures", "--only", "nope", "--out", str(out)])
@@ -295,21 +405,36 @@ def logged(tmp_path_factory, town, small):
     bs_dir, uav_dir = layout.radiomaps("town"), layout.uav_maps("town")
     build_bs_maps(town.directory, bs_dir, small.radio, small.coverage, ["paper"])
     env = SparsePilotEnv(town, small, cache_dir=str(bs_dir), uav_cache_dir=str(uav_dir))
-    run = {"study": "cross-city", "city": "town", "variant": "default", "train_seed": -1,
-           "params_hash": "test", "code_version": "test",
-           "threshold_dbm": small.coverage.threshold_dbm,
-           "percentile": float(small.reward.percentile), "rss_floor_dbm": -140.0,
-           "load_users": "all", "half_size_m": town.half_size_m,
-           "grid_size": small.probing.grid_size}
+    run = {
+        "study": "cross-city",
+        "city": "town",
+        "variant": "default",
+        "train_seed": -1,
+        "params_hash": "test",
+        "code_version": "test",
+        "threshold_dbm": small.coverage.threshold_dbm,
+        "percentile": float(small.reward.percentile),
+        "rss_floor_dbm": -140.0,
+        "load_users": "all",
+        "half_size_m": town.half_size_m,
+        "grid_size": small.probing.grid_size,
+    }
     for name in ("static", "greedy"):
         method = METHODS[name]
         path = artifacts / "logs" / "cross-city" / f"town__{name}__default.mcap"
         with EpisodeLogWriter(path, scene=town, run={**run, "method": name}) as log:
             for seed in (5, 6):
                 record = run_episode(env, method, policy_for(method, None, -1), seed)
-                log.write_episode(record, episode_metrics(
-                    record, run["threshold_dbm"], run["percentile"],
-                    floor_dbm=run["rss_floor_dbm"], load_users=run["load_users"]))
+                log.write_episode(
+                    record,
+                    episode_metrics(
+                        record,
+                        run["threshold_dbm"],
+                        run["percentile"],
+                        floor_dbm=run["rss_floor_dbm"],
+                        load_users=run["load_users"],
+                    ),
+                )
     return artifacts
 
 
@@ -336,14 +461,26 @@ def test_belief_value_figure_draws_every_configuration(tmp_path):
     from sparsepilot.errors import ArtifactError
     from sparsepilot.figures.belief_value import make_belief_value
 
-    with pytest.raises(ArtifactError,
-                       match="run 'sparsepilot eval --study belief-value-summary' first"):
+    with pytest.raises(
+        ArtifactError, match="run 'sparsepilot eval --study belief-value-summary' first"
+    ):
         make_belief_value(tmp_path, tmp_path / "out")
-    rows = [{"config": c, "contrast": "x", "method": "sparsepilot", "reference": r,
-             "mean_pp": m, "low_pp": m - 3, "high_pp": m + 3, "seeds": 2, "episodes": 20,
-             "verdict": "within noise"}
-            for c, m in (("default", -2.0), ("one-hotspot", 4.0))
-            for r in ("sparsepilot-noinfo", "sparsepilot-blind")]
+    rows = [
+        {
+            "config": c,
+            "contrast": "x",
+            "method": "sparsepilot",
+            "reference": r,
+            "mean_pp": m,
+            "low_pp": m - 3,
+            "high_pp": m + 3,
+            "seeds": 2,
+            "episodes": 20,
+            "verdict": "within noise",
+        }
+        for c, m in (("default", -2.0), ("one-hotspot", 4.0))
+        for r in ("sparsepilot-noinfo", "sparsepilot-blind")
+    ]
     source = tmp_path / "eval" / "belief-value-summary"
     source.mkdir(parents=True)
     pd.DataFrame(rows).to_csv(source / "values.csv", index=False)
@@ -357,11 +494,14 @@ def test_belief_value_axis_ignores_interval_ends_no_coverage_difference_can_reac
 
     from sparsepilot.figures.belief_value import axis_limit_pp
 
-    values = pd.DataFrame({"mean_pp": [2.0, -8.0], "low_pp": [-228.7, -12.8],
-                           "high_pp": [232.5, 40.0]})
+    values = pd.DataFrame(
+        {"mean_pp": [2.0, -8.0], "low_pp": [-228.7, -12.8], "high_pp": [232.5, 40.0]}
+    )
     assert axis_limit_pp(values) == pytest.approx(44.0)
-    assert axis_limit_pp(values.assign(high_pp=[1.0, 1.0], low_pp=[0.0, -1.0],
-                                       mean_pp=[0.5, 0.0])) == 5.0
+    assert (
+        axis_limit_pp(values.assign(high_pp=[1.0, 1.0], low_pp=[0.0, -1.0], mean_pp=[0.5, 0.0]))
+        == 5.0
+    )
 
 
 # --- what each figure draws, read back from its artists ---------------------------------
@@ -374,9 +514,13 @@ def test_belief_value_axis_ignores_interval_ends_no_coverage_difference_can_reac
 # of the episodes it summarises.
 
 #: Each metric's axis label, as the paper prints it.
-LABELS = {"coverage": "coverage [%]", "mean_rss_dbm": "mean RSS [dBm]",
-          "fairness": "Jain's fairness [0-1]", "load_variance": "load variance [users²]",
-          "measurements": "measurements [reports/episode]"}
+LABELS = {
+    "coverage": "coverage [%]",
+    "mean_rss_dbm": "mean RSS [dBm]",
+    "fairness": "Jain's fairness [0-1]",
+    "load_variance": "load variance [users²]",
+    "measurements": "measurements [reports/episode]",
+}
 CITY_LABELS = {"raleigh": "Raleigh", "boston": "Boston"}
 #: The maps' clip floor [dBm]: where bars of RSS start.
 FLOOR_DBM = -140.0
@@ -388,6 +532,7 @@ def episode_table(artifacts: Path, study: str) -> pd.DataFrame:
 
 
 # --- what is expected: the tables' values, computed here ----------------------------------
+
 
 def per_city(frame: pd.DataFrame, keys: list[str], metric: str) -> pd.DataFrame:
     """Per ``keys``: mean and std (ddof 1) over every episode of every training seed."""
@@ -405,6 +550,7 @@ def average(frame: pd.DataFrame, keys: list[str], metric: str) -> pd.DataFrame:
 
 # --- what is drawn: read back from the artists --------------------------------------------
 
+
 def bars(ax) -> dict[str, pd.DataFrame]:
     """Per bar series (its legend label): each bar's centre, bottom, top, error-bar ends
     and face colour."""
@@ -413,13 +559,17 @@ def bars(ax) -> dict[str, pd.DataFrame]:
         if not isinstance(container, BarContainer):
             continue
         [segments] = [c.get_segments() for c in container.errorbar.lines[2]]
-        out[container.get_label()] = pd.DataFrame({
-            "x": [p.get_x() + p.get_width() / 2 for p in container.patches],
-            "bottom": [p.get_y() for p in container.patches],
-            "top": [p.get_y() + p.get_height() for p in container.patches],
-            "err_x": [s[0][0] for s in segments],
-            "low": [s[0][1] for s in segments], "high": [s[1][1] for s in segments],
-            "color": [rgba(p.get_facecolor()) for p in container.patches]})
+        out[container.get_label()] = pd.DataFrame(
+            {
+                "x": [p.get_x() + p.get_width() / 2 for p in container.patches],
+                "bottom": [p.get_y() for p in container.patches],
+                "top": [p.get_y() + p.get_height() for p in container.patches],
+                "err_x": [s[0][0] for s in segments],
+                "low": [s[0][1] for s in segments],
+                "high": [s[1][1] for s in segments],
+                "color": [rgba(p.get_facecolor()) for p in container.patches],
+            }
+        )
     return out
 
 
@@ -433,9 +583,13 @@ def series(ax) -> list[dict]:
         if not isinstance(container, ErrorbarContainer) or id(container) in owned:
             continue
         line, _, columns = container.lines
-        item = {"label": container.get_label(), "color": line.get_color(),
-                "linestyle": line.get_linestyle(), "x": np.asarray(line.get_xdata(), float),
-                "y": np.asarray(line.get_ydata(), float)}
+        item = {
+            "label": container.get_label(),
+            "color": line.get_color(),
+            "linestyle": line.get_linestyle(),
+            "x": np.asarray(line.get_xdata(), float),
+            "y": np.asarray(line.get_ydata(), float),
+        }
         # matplotlib draws the x error bars first, then the y ones.
         kinds = ["x"] * container.has_xerr + ["y"] * container.has_yerr
         for kind, column in zip(kinds, columns, strict=True):
@@ -490,8 +644,10 @@ def assert_series(item: dict, x, mean, std) -> None:
 
 # --- grouped bars: motivation, cross-city, fairness ---------------------------------------
 
-def assert_bar_panel(ax, frame: pd.DataFrame, metric: str, methods: list[str],
-                     cities: list[str], with_average: bool) -> None:
+
+def assert_bar_panel(
+    ax, frame: pd.DataFrame, metric: str, methods: list[str], cities: list[str], with_average: bool
+) -> None:
     """One panel of bars: per method (legend label, colour) one bar per city (and the
     average) whose top is the table's mean and whose error bar spans its std."""
     assert ax.get_ylabel() == LABELS[metric]
@@ -506,7 +662,8 @@ def assert_bar_panel(ax, frame: pd.DataFrame, metric: str, methods: list[str],
     for method in methods:
         b = drawn[METHODS[method].label]
         expected = [city.loc[(c, method)] for c in cities] + (
-            [avg.loc[method]] if with_average else [])
+            [avg.loc[method]] if with_average else []
+        )
         mean = np.array([e["mean"] for e in expected])
         std = np.array([e["std"] for e in expected])
         np.testing.assert_allclose(b["top"], mean, rtol=1e-9)
@@ -530,20 +687,23 @@ def test_motivation_bars_are_the_per_city_means(synthetic):
     # Side by side: one row.
     assert axes[0].get_position().y0 == pytest.approx(axes[1].get_position().y0)
     for ax, metric in zip(axes, ("coverage", "mean_rss_dbm")):
-        assert_bar_panel(ax, frame, metric, list(MOTIVATION_METHODS), ["raleigh", "boston"],
-                         with_average=False)
-    assert legend_texts(fig) == ("Motivation: static vs open-loop vs closed-loop",
-                                 ["Static", "Open-loop", "Closed-loop"])
-    assert note(fig) == ("Error bars: std across episodes (3 episodes per city "
-                                   "and method).")
+        assert_bar_panel(
+            ax, frame, metric, list(MOTIVATION_METHODS), ["raleigh", "boston"], with_average=False
+        )
+    assert legend_texts(fig) == (
+        "Motivation: static vs open-loop vs closed-loop",
+        ["Static", "Open-loop", "Closed-loop"],
+    )
+    assert note(fig) == ("Error bars: std across episodes (3 episodes per city and method).")
 
 
 def test_cross_city_bars_and_the_best_fixed_deployment(synthetic, tmp_path):
     frame = episode_table(synthetic, "cross-city")
     fig = draw_cross_city(synthetic)
     for ax, metric in zip(fig.axes, ("coverage", "mean_rss_dbm")):
-        assert_bar_panel(ax, frame, metric, list(MAIN_METHODS), ["raleigh", "boston"],
-                         with_average=True)
+        assert_bar_panel(
+            ax, frame, metric, list(MAIN_METHODS), ["raleigh", "boston"], with_average=True
+        )
     title, labels = legend_texts(fig)
     assert title == "Cross-city evaluation (policies trained in Raleigh)"
     assert labels == [METHODS[m].label for m in MAIN_METHODS]
@@ -554,11 +714,14 @@ def test_cross_city_bars_and_the_best_fixed_deployment(synthetic, tmp_path):
     shutil.copytree(synthetic, artifacts)
     folder = artifacts / "eval" / "perfect-information"
     folder.mkdir(parents=True)
-    pd.DataFrame({"city": ["boston", "raleigh", "raleigh", "boston"],
-                  "deployment": ["fixed_flown", "fixed_flown", "oracle", "oracle"],
-                  "name": ["best fixed deployment, flown (blind)"] * 2 + ["oracle"] * 2,
-                  "coverage_mean": [84.2, 88.3, 98.4, 97.6]}
-                 ).to_csv(folder / "summary.csv", index=False)
+    pd.DataFrame(
+        {
+            "city": ["boston", "raleigh", "raleigh", "boston"],
+            "deployment": ["fixed_flown", "fixed_flown", "oracle", "oracle"],
+            "name": ["best fixed deployment, flown (blind)"] * 2 + ["oracle"] * 2,
+            "coverage_mean": [84.2, 88.3, 98.4, 97.6],
+        }
+    ).to_csv(folder / "summary.csv", index=False)
     fig = draw_cross_city(artifacts)
     ax = fig.axes[0]
     # The bars are unchanged; over each group a dashed line at the deployment's coverage,
@@ -566,9 +729,14 @@ def test_cross_city_bars_and_the_best_fixed_deployment(synthetic, tmp_path):
     assert_bar_panel(ax, frame, "coverage", list(MAIN_METHODS), ["raleigh", "boston"], True)
     lines = [c for c in ax.collections if not _errorbar_owned(ax, c)]
     segments = [s for c in lines for s in c.get_segments()]
-    np.testing.assert_allclose(segments, [[[-0.45, 88.3], [0.45, 88.3]],
-                                          [[0.55, 84.2], [1.45, 84.2]],
-                                          [[1.55, 86.25], [2.45, 86.25]]])
+    np.testing.assert_allclose(
+        segments,
+        [
+            [[-0.45, 88.3], [0.45, 88.3]],
+            [[0.55, 84.2], [1.45, 84.2]],
+            [[1.55, 86.25], [2.45, 86.25]],
+        ],
+    )
     assert all(dashes is not None for c in lines for _, dashes in c.get_linestyle())
     [name] = ax.texts
     assert name.get_text() == "best fixed deployment, flown (blind)"
@@ -578,8 +746,7 @@ def test_cross_city_bars_and_the_best_fixed_deployment(synthetic, tmp_path):
 
 
 def _errorbar_owned(ax, collection) -> bool:
-    return any(collection in c.lines[2] for c in ax.containers
-               if isinstance(c, ErrorbarContainer))
+    return any(collection in c.lines[2] for c in ax.containers if isinstance(c, ErrorbarContainer))
 
 
 def test_fairness_bars_are_jains_index_and_the_load_variance(synthetic):
@@ -587,12 +754,14 @@ def test_fairness_bars_are_jains_index_and_the_load_variance(synthetic):
     fig = draw_fairness(synthetic)
     assert len(fig.axes) == 2
     for ax, metric in zip(fig.axes, ("fairness", "load_variance")):
-        assert_bar_panel(ax, frame, metric, list(MAIN_METHODS), ["raleigh", "boston"],
-                         with_average=True)
+        assert_bar_panel(
+            ax, frame, metric, list(MAIN_METHODS), ["raleigh", "boston"], with_average=True
+        )
     assert legend_texts(fig)[0] == "Load balance over the serving transmitters"
 
 
 # --- curves: horizon, budget, robustness, fidelity ----------------------------------------
+
 
 def test_horizon_curves_are_the_average_and_two_cities(synthetic):
     frame = episode_table(synthetic, "horizon")
@@ -611,8 +780,10 @@ def test_horizon_curves_are_the_average_and_two_cities(synthetic):
             table = per_city(frame[frame["city"] == city], ["horizon"], metric)
             assert_series(item, np.array(horizons) + shift, table["mean"], table["std"])
             assert item["linestyle"] == "--"
-    assert legend_texts(fig) == ("Horizon: SparsePilot with T steps per episode",
-                                 ["average of 2 cities", "Raleigh", "Boston"])
+    assert legend_texts(fig) == (
+        "Horizon: SparsePilot with T steps per episode",
+        ["average of 2 cities", "Raleigh", "Boston"],
+    )
 
 
 def test_budget_points_are_coverage_against_measurements(synthetic, tmp_path):
@@ -647,12 +818,10 @@ def test_budget_points_are_coverage_against_measurements(synthetic, tmp_path):
     [top] = ax.child_axes
     assert top.get_xlabel() == "share of all user reports [%]"
     fig.draw_without_rendering()
-    np.testing.assert_allclose(top.get_xlim(),
-                               np.array(ax.get_xlim()) * 100 / (N_USERS * HORIZON))
+    np.testing.assert_allclose(top.get_xlim(), np.array(ax.get_xlim()) * 100 / (N_USERS * HORIZON))
 
 
-def test_budget_draws_no_share_axis_where_the_share_is_not_a_fixed_multiple(synthetic,
-                                                                            tmp_path):
+def test_budget_draws_no_share_axis_where_the_share_is_not_a_fixed_multiple(synthetic, tmp_path):
     frame = episode_table(synthetic, "budget")
     frame["measurement_share"] *= np.linspace(1.0, 2.0, len(frame))
     (tmp_path / "eval" / "budget").mkdir(parents=True)
@@ -661,10 +830,11 @@ def test_budget_draws_no_share_axis_where_the_share_is_not_a_fixed_multiple(synt
 
 
 #: impairment -> (panel title, x label, axis units per study level)
-IMPAIRMENTS = {"rss_noise_db": ("RSS noise", "RSS noise std [dB]", 1.0),
-               "delay_steps": ("report delay", "report delay [steps]", 1.0),
-               "localisation_error": ("localisation error",
-                                      "users located in a neighbouring cell [%]", 100.0)}
+IMPAIRMENTS = {
+    "rss_noise_db": ("RSS noise", "RSS noise std [dB]", 1.0),
+    "delay_steps": ("report delay", "report delay [steps]", 1.0),
+    "localisation_error": ("localisation error", "users located in a neighbouring cell [%]", 100.0),
+}
 
 
 def test_robustness_curves_per_impairment_and_level(synthetic):
@@ -684,8 +854,7 @@ def test_robustness_curves_per_impairment_and_level(synthetic):
             assert_series(item, levels, table["mean"], table["std"])
             np.testing.assert_allclose(ax.get_xticks(), levels)
             assert ax.get_ylabel() == (LABELS[metric] if column == 0 else "")
-    assert fig.get_suptitle() == ("Robustness of SparsePilot to feedback imperfections, "
-                                  "Raleigh")
+    assert fig.get_suptitle() == ("Robustness of SparsePilot to feedback imperfections, Raleigh")
     # Rows share their y axis.
     assert axes[0, 0].get_shared_y_axes().joined(axes[0, 0], axes[0, 2])
     assert not axes[0, 0].get_shared_y_axes().joined(axes[0, 0], axes[1, 0])
@@ -695,7 +864,8 @@ def test_robustness_marks_an_impairment_the_study_lacks(synthetic, tmp_path):
     frame = episode_table(synthetic, "robustness")
     (tmp_path / "eval" / "robustness").mkdir(parents=True)
     frame[frame["impairment"] != "delay_steps"].to_parquet(
-        tmp_path / "eval" / "robustness" / "episodes.parquet")
+        tmp_path / "eval" / "robustness" / "episodes.parquet"
+    )
     axes = np.array(draw_robustness(tmp_path).axes).reshape(2, 3)
     for ax in axes[:, 1]:
         assert series(ax) == [] and [t.get_text() for t in ax.texts] == ["not in the study"]
@@ -719,8 +889,7 @@ def test_fidelity_curves_per_method_against_the_map_fidelity(synthetic):
         for k, (method, item) in enumerate(zip(methods, drawn)):
             expected = table.loc[[(method, f, n) for f, n in points]]
             shift = (k - (len(methods) - 1) / 2) * 0.05
-            assert_series(item, np.arange(len(points)) + shift, expected["mean"],
-                          expected["std"])
+            assert_series(item, np.arange(len(points)) + shift, expected["mean"], expected["std"])
             assert rgba(item["color"]) == rgba(METHOD_COLORS[method])
     title, texts = legend_texts(fig)
     assert title == "Twin fidelity: the methods under paper-mode and converged maps, Raleigh"
@@ -728,6 +897,7 @@ def test_fidelity_curves_per_method_against_the_map_fidelity(synthetic):
 
 
 # --- training curves ----------------------------------------------------------------------
+
 
 def moving_average(y: np.ndarray, window: int = WINDOW) -> np.ndarray:
     """The mean of the last ``window`` values (of all so far, for the first ones)."""
@@ -740,40 +910,53 @@ def moving_average(y: np.ndarray, window: int = WINDOW) -> np.ndarray:
 def test_training_curves_are_each_seeds_moving_average_and_their_mean(synthetic):
     fig = draw_training(synthetic)
     axes = fig.axes
-    assert [ax.get_ylabel() for ax in axes] == ["episode reward [-]", "actor loss [-]",
-                                                "critic loss [-]"]
+    assert [ax.get_ylabel() for ax in axes] == [
+        "episode reward [-]",
+        "actor loss [-]",
+        "critic loss [-]",
+    ]
     assert all(ax.get_xlabel() == "environment steps" for ax in axes)
     assert axes[2].get_yscale() == "log" and axes[0].get_yscale() == "linear"
-    for ax, (file, column) in zip(axes, (("episodes", "episode_reward"),
-                                         ("updates", "actor_loss"), ("updates", "critic_loss"))):
+    for ax, (file, column) in zip(
+        axes,
+        (("episodes", "episode_reward"), ("updates", "actor_loss"), ("updates", "critic_loss")),
+    ):
         lines = ax.lines
         assert len(lines) == 2 * (len(TRAIN_SEEDS) + 1)
         for m, method in enumerate(("sparsepilot", "sparsepilot-random")):
-            curves = [pd.read_csv(synthetic / "models" / method / f"seed-{seed}" / f"{file}.csv")
-                      for seed in TRAIN_SEEDS]
-            drawn = lines[m * (len(TRAIN_SEEDS) + 1):(m + 1) * (len(TRAIN_SEEDS) + 1)]
+            curves = [
+                pd.read_csv(synthetic / "models" / method / f"seed-{seed}" / f"{file}.csv")
+                for seed in TRAIN_SEEDS
+            ]
+            drawn = lines[m * (len(TRAIN_SEEDS) + 1) : (m + 1) * (len(TRAIN_SEEDS) + 1)]
             for line, curve in zip(drawn, curves):
                 np.testing.assert_allclose(line.get_xdata(), curve["step"])
                 np.testing.assert_allclose(line.get_ydata(), moving_average(curve[column]))
                 assert line.get_alpha() == 0.35
-            grid = np.linspace(max(c["step"].iloc[0] for c in curves),
-                               min(c["step"].iloc[-1] for c in curves), 200)
-            mean = np.mean([np.interp(grid, c["step"], moving_average(c[column]))
-                            for c in curves], axis=0)
+            grid = np.linspace(
+                max(c["step"].iloc[0] for c in curves), min(c["step"].iloc[-1] for c in curves), 200
+            )
+            mean = np.mean(
+                [np.interp(grid, c["step"], moving_average(c[column])) for c in curves], axis=0
+            )
             np.testing.assert_allclose(drawn[-1].get_xdata(), grid)
             np.testing.assert_allclose(drawn[-1].get_ydata(), mean)
             assert drawn[-1].get_alpha() is None
             assert {rgba(line.get_color()) for line in drawn} == {rgba(METHOD_COLORS[method])}
-    assert legend_texts(fig) == ("Training: UCB against random probing",
-                                 ["SparsePilot (UCB probing)",
-                                  "SparsePilot w/o UCB (random probing)"])
+    assert legend_texts(fig) == (
+        "Training: UCB against random probing",
+        ["SparsePilot (UCB probing)", "SparsePilot w/o UCB (random probing)"],
+    )
     assert "2 seed(s), 1200 episodes each (SparsePilot)" in note(fig)
 
 
 # --- the theory study's figure ------------------------------------------------------------
 
-STRATEGIES = {"ucb": "sparsepilot", "epsilon-greedy": "sparsepilot-epsilon",
-              "random": "sparsepilot-random"}
+STRATEGIES = {
+    "ucb": "sparsepilot",
+    "epsilon-greedy": "sparsepilot-epsilon",
+    "random": "sparsepilot-random",
+}
 
 
 def theory_tables(folder: Path) -> dict[str, pd.DataFrame]:
@@ -787,22 +970,47 @@ def theory_tables(folder: Path) -> dict[str, pd.DataFrame]:
             for seed in (1, 2, 3):
                 key = {"probing": probing, "train_seed": train_seed, "seed": seed}
                 for belief in ("estimated", "ideal-probed"):
-                    lemma1 += [{"belief": belief, **key, "n": n, "cell": cell,
-                                **{e: abs(rng.normal(0.5 / n, 0.1)) for e in errors}}
-                               for n in (1, 2, 3, 4) for cell in range(3)]
-                    lemma2 += [{"belief": belief, **key, "t": t,
-                                "cumulative": t * rng.uniform(0.5, 2),
-                                "bound_auer": 10 * np.log(t + 1) + rng.uniform(0, 1),
-                                "bound_log": 3 * np.log(t + 1) + rng.uniform(0, 1),
-                                "oracle_cumulative": 2.0 * t + rng.uniform(0, 1)}
-                               for t in (1, 2, 3, 4, 5)]
+                    lemma1 += [
+                        {
+                            "belief": belief,
+                            **key,
+                            "n": n,
+                            "cell": cell,
+                            **{e: abs(rng.normal(0.5 / n, 0.1)) for e in errors},
+                        }
+                        for n in (1, 2, 3, 4)
+                        for cell in range(3)
+                    ]
+                    lemma2 += [
+                        {
+                            "belief": belief,
+                            **key,
+                            "t": t,
+                            "cumulative": t * rng.uniform(0.5, 2),
+                            "bound_auer": 10 * np.log(t + 1) + rng.uniform(0, 1),
+                            "bound_log": 3 * np.log(t + 1) + rng.uniform(0, 1),
+                            "oracle_cumulative": 2.0 * t + rng.uniform(0, 1),
+                        }
+                        for t in (1, 2, 3, 4, 5)
+                    ]
     for belief in ("ideal-probed", "ideal-occupied"):
-        theorem1 += [{"belief": belief, "train_seed": k, "seed": s,
-                      "distance": rng.uniform(0.01, 0.5), "coverage_gap": rng.normal(2, 3)}
-                     for k in (0, 1) for s in (1, 2, 3)]
+        theorem1 += [
+            {
+                "belief": belief,
+                "train_seed": k,
+                "seed": s,
+                "distance": rng.uniform(0.01, 0.5),
+                "coverage_gap": rng.normal(2, 3),
+            }
+            for k in (0, 1)
+            for s in (1, 2, 3)
+        ]
     folder.mkdir(parents=True, exist_ok=True)
-    frames = {"lemma1": pd.DataFrame(lemma1), "lemma2": pd.DataFrame(lemma2),
-              "theorem1": pd.DataFrame(theorem1)}
+    frames = {
+        "lemma1": pd.DataFrame(lemma1),
+        "lemma2": pd.DataFrame(lemma2),
+        "theorem1": pd.DataFrame(theorem1),
+    }
     for name, frame in frames.items():
         frame.to_parquet(folder / f"{name}.parquet")
     return frames
@@ -834,9 +1042,11 @@ def test_theory_panels_are_the_studys_tables(tmp_path):
     fig = draw_theory(tmp_path, source=tmp_path / "theory", delta=delta, cells=cells)
     (a, b), (c, d) = np.array(fig.axes[:4]).reshape(2, 2)
     assert [ax.get_title(loc="left") for ax in (a, b, c, d)] == [
-        "(a) Lemma 1: running score q_m", "(b) Lemma 1 on the belief channels",
+        "(a) Lemma 1: running score q_m",
+        "(b) Lemma 1 on the belief channels",
         "(c) Lemma 2: probing regret vs the top-K_c oracle",
-        "(d) Theorem 1: same policy, ideal vs estimated belief"]
+        "(d) Theorem 1: same policy, ideal vs estimated belief",
+    ]
     lemma1 = frames["lemma1"][frames["lemma1"]["belief"] == "estimated"]
     n = np.arange(1, 5)
     for ax, columns in ((a, ("err_q", "err_q_probed")), (b, ("err_outage", "err_deficiency"))):
@@ -853,15 +1063,20 @@ def test_theory_panels_are_the_studys_tables(tmp_path):
         np.testing.assert_allclose(union.get_xdata(), n)
         np.testing.assert_allclose(union.get_ydata(), np.sqrt(np.log(2 * cells / delta) / (2 * n)))
         np.testing.assert_allclose(single.get_ydata(), np.sqrt(np.log(2 / delta) / (2 * n)))
-        assert (ax.get_xlabel(), ax.get_ylabel()) == ("probe count n_m of the cell [-]",
-                                                      "absolute error [0-1]")
+        assert (ax.get_xlabel(), ax.get_ylabel()) == (
+            "probe count n_m of the cell [-]",
+            "absolute error [0-1]",
+        )
     lemma2 = frames["lemma2"][frames["lemma2"]["belief"] == "estimated"]
     t = np.arange(1, 6)
     drawn = series(c)
     assert len(drawn) == len(STRATEGIES)
     for k, (item, (probing, method)) in enumerate(zip(drawn, STRATEGIES.items())):
-        assert_band(item, t + (k - 1) * 0.06,
-                    t_band(lemma2[lemma2["probing"] == probing], "cumulative", "t"))
+        assert_band(
+            item,
+            t + (k - 1) * 0.06,
+            t_band(lemma2[lemma2["probing"] == probing], "cumulative", "t"),
+        )
         assert rgba(item["color"]) == rgba(METHOD_COLORS[method])
     ucb = lemma2[lemma2["probing"] == "ucb"]
     bounds = plain_lines(c)
@@ -874,9 +1089,14 @@ def test_theory_panels_are_the_studys_tables(tmp_path):
     scatters = [p for p in d.collections if isinstance(p, PathCollection)]
     assert len(scatters) == 2
     legend = [text.get_text() for text in d.get_legend().get_texts()]
-    for scatter, text, (belief, color, label) in zip(scatters, legend, (
+    for scatter, text, (belief, color, label) in zip(
+        scatters,
+        legend,
+        (
             ("ideal-probed", "#D55E00", "ideal B at the probed cells"),
-            ("ideal-occupied", "#CC79A7", "ideal B at every occupied cell"))):
+            ("ideal-occupied", "#CC79A7", "ideal B at every occupied cell"),
+        ),
+    ):
         rows = theorem1[theorem1["belief"] == belief]
         np.testing.assert_allclose(scatter.get_offsets(), rows[["distance", "coverage_gap"]])
         assert rgba(scatter.get_facecolor()[0])[:3] == rgba(color)[:3]
@@ -889,17 +1109,30 @@ def test_theory_panels_are_the_studys_tables(tmp_path):
 
 # --- the belief-value figure ----------------------------------------------------------------
 
+
 def test_belief_value_rows_are_the_differences_and_their_intervals(tmp_path):
     # Two seeds: an interval on one degree of freedom may end past what a difference of
     # coverage shares can reach (the default configuration's low ends).
-    rows = [{"config": config, "contrast": "x", "method": "sparsepilot", "reference": ref,
-             "mean_pp": mean + shift, "low_pp": lows[k], "high_pp": mean + shift + 3,
-             "seeds": 2, "episodes": 20, "verdict": "within noise"}
-            for config, mean, lows in (("default", -2.0, (-228.0, -150.4)),
-                                       ("one-hotspot", 4.0, (1.0, 1.5)),
-                                       ("paper-1m", 1.0, (-3.0, -2.5)))
-            for k, (shift, ref) in enumerate(((0.0, "sparsepilot-noinfo"),
-                                              (0.5, "sparsepilot-blind")))]
+    rows = [
+        {
+            "config": config,
+            "contrast": "x",
+            "method": "sparsepilot",
+            "reference": ref,
+            "mean_pp": mean + shift,
+            "low_pp": lows[k],
+            "high_pp": mean + shift + 3,
+            "seeds": 2,
+            "episodes": 20,
+            "verdict": "within noise",
+        }
+        for config, mean, lows in (
+            ("default", -2.0, (-228.0, -150.4)),
+            ("one-hotspot", 4.0, (1.0, 1.5)),
+            ("paper-1m", 1.0, (-3.0, -2.5)),
+        )
+        for k, (shift, ref) in enumerate(((0.0, "sparsepilot-noinfo"), (0.5, "sparsepilot-blind")))
+    ]
     values = pd.DataFrame(rows)
     source = tmp_path / "eval" / "belief-value-summary"
     source.mkdir(parents=True)
@@ -911,11 +1144,17 @@ def test_belief_value_rows_are_the_differences_and_their_intervals(tmp_path):
     assert ticklabels(ax, "y") == ["default", "one hotspot", "1M-sample maps"]
     assert ax.get_xlabel() == "SparsePilot's coverage minus the twin's [pp]"
     drawn = series(ax)
-    assert [s["label"] for s in drawn] == ["against the policy trained without reports",
-                                           "against its own policy given no reports"]
-    for item, (reference, offset, color) in zip(drawn, (
+    assert [s["label"] for s in drawn] == [
+        "against the policy trained without reports",
+        "against its own policy given no reports",
+    ]
+    for item, (reference, offset, color) in zip(
+        drawn,
+        (
             ("sparsepilot-noinfo", -0.15, "sparsepilot"),
-            ("sparsepilot-blind", 0.15, "sparsepilot-blind"))):
+            ("sparsepilot-blind", 0.15, "sparsepilot-blind"),
+        ),
+    ):
         part = values[values["reference"] == reference]
         np.testing.assert_allclose(item["x"], part["mean_pp"])
         np.testing.assert_allclose(item["y"], np.arange(3) + offset)
@@ -928,10 +1167,14 @@ def test_belief_value_rows_are_the_differences_and_their_intervals(tmp_path):
     np.testing.assert_allclose(zero.get_xdata(), [0.0, 0.0])
     arrows = [line for line in plain_lines(ax) if line is not zero]
     assert [line.get_marker() for line in arrows] == ["<", "<"]
-    np.testing.assert_allclose([(line.get_xdata()[0], line.get_ydata()[0]) for line in arrows],
-                               [(-limit, -0.15), (-limit, 0.15)])
+    np.testing.assert_allclose(
+        [(line.get_xdata()[0], line.get_ydata()[0]) for line in arrows],
+        [(-limit, -0.15), (-limit, 0.15)],
+    )
     assert [rgba(line.get_color()) for line in arrows] == [
-        rgba(METHOD_COLORS["sparsepilot"]), rgba(METHOD_COLORS["sparsepilot-blind"])]
+        rgba(METHOD_COLORS["sparsepilot"]),
+        rgba(METHOD_COLORS["sparsepilot-blind"]),
+    ]
     assert [t.get_text() for t in ax.texts] == ["-228", "-150"]
     np.testing.assert_allclose([t.xy for t in ax.texts], [(-limit, -0.15), (-limit, 0.15)])
     assert "(2 seeds x 20 episodes per configuration)" in note(fig)
@@ -939,17 +1182,33 @@ def test_belief_value_rows_are_the_differences_and_their_intervals(tmp_path):
 
 # --- the RSS maps, from real episode logs -------------------------------------------------
 
+
 def test_rss_maps_show_the_logged_deployments_on_the_maps_the_users_heard(logged, small):
     fig = draw_rss_maps(logged, params=small, seed=6)
-    logs = {m: read_log(logged / "logs" / "cross-city" / f"town__{m}__default.mcap")
-            for m in ("static", "greedy")}
+    logs = {
+        m: read_log(logged / "logs" / "cross-city" / f"town__{m}__default.mcap")
+        for m in ("static", "greedy")
+    }
     threshold = float(logs["static"].run["threshold_dbm"])
     records = {m: {int(r.seed): r for r, _ in log.episodes}[6] for m, log in logs.items()}
     first = records["static"]
-    panels = [("initial deployment", first.initial_uavs, first.initial_best_rss_dbm,
-               first.initial_coverage)]
-    panels += [(f"{METHODS[m].label} after T = {r.steps[-1].t}", r.steps[-1].uavs,
-                r.steps[-1].best_rss_dbm, r.steps[-1].coverage) for m, r in records.items()]
+    panels = [
+        (
+            "initial deployment",
+            first.initial_uavs,
+            first.initial_best_rss_dbm,
+            first.initial_coverage,
+        )
+    ]
+    panels += [
+        (
+            f"{METHODS[m].label} after T = {r.steps[-1].t}",
+            r.steps[-1].uavs,
+            r.steps[-1].best_rss_dbm,
+            r.steps[-1].coverage,
+        )
+        for m, r in records.items()
+    ]
     *maps, colorbar = fig.axes
     assert len(maps) == len(panels) == 3
     h = small.scene.region_half_size_m
@@ -958,8 +1217,7 @@ def test_rss_maps_show_the_logged_deployments_on_the_maps_the_users_heard(logged
         [image] = ax.images
         assert image.get_extent() == pytest.approx((-h, h, -h, h))
         assert image.get_clim() == (-140.0, -40.0)
-        covered, uncovered, drones = [c for c in ax.collections
-                                      if isinstance(c, PathCollection)]
+        covered, uncovered, drones = [c for c in ax.collections if isinstance(c, PathCollection)]
         assert len([c for c in ax.collections if isinstance(c, PolyCollection)]) == 1
         np.testing.assert_allclose(covered.get_offsets(), first.users[rss >= threshold])
         np.testing.assert_allclose(uncovered.get_offsets(), first.users[rss < threshold])
@@ -979,8 +1237,7 @@ def test_rss_maps_show_the_logged_deployments_on_the_maps_the_users_heard(logged
     assert colorbar.get_ylabel() == "best RSS [dBm]"
     assert "seed 6" in note(fig)
     # The default episode is the first seed every log holds.
-    assert note(draw_rss_maps(logged, params=small)).startswith(
-        "One episode (seed 5)")
+    assert note(draw_rss_maps(logged, params=small)).startswith("One episode (seed 5)")
 
 
 # --- the probing table --------------------------------------------------------------------
@@ -991,7 +1248,7 @@ _CELL = re.compile(r"^(-?[\d.]+) ± (-?[\d.]+)(?: \[(-?[\d.]+), (-?[\d.]+)\])?$"
 def _close(text: str, value: float) -> bool:
     """``text`` is ``value`` rounded to the digits it shows."""
     decimals = len(text.split(".")[1]) if "." in text else 0
-    return abs(float(text) - value) <= 0.5 * 10 ** -decimals + 1e-9
+    return abs(float(text) - value) <= 0.5 * 10**-decimals + 1e-9
 
 
 def markdown_tables(text: str) -> list[list[list[str]]]:
@@ -1014,7 +1271,8 @@ def test_probing_table_cells_are_the_episodes_cross_city_averages(synthetic, tmp
     study = studies_from_params(load_params())["probing"]
     frame = episode_table(synthetic, "probing")
     frame = frame[frame["method"].isin(study.methods)].assign(
-        distinct_cells=lambda f: f["measurements"] / 3 + np.arange(len(f)) % 5)
+        distinct_cells=lambda f: f["measurements"] / 3 + np.arange(len(f)) % 5
+    )
     tables = study_tables(study, frame)
     artifacts = tmp_path / "artifacts"
     (artifacts / "eval" / "probing").mkdir(parents=True)
@@ -1024,8 +1282,12 @@ def test_probing_table_cells_are_the_episodes_cross_city_averages(synthetic, tmp
     assert md.read_text() == tables.markdown and tex.read_text() == tables.latex
 
     main, *per_city_tables = markdown_tables(md.read_text())
-    metrics = {"coverage [%]": "coverage", "mean RSS [dBm]": "mean_rss_dbm",
-               "measurements": "measurements", "distinct cells": "distinct_cells"}
+    metrics = {
+        "coverage [%]": "coverage",
+        "mean RSS [dBm]": "mean_rss_dbm",
+        "measurements": "measurements",
+        "distinct cells": "distinct_cells",
+    }
     header, *rows = main
     assert header[0] == "method" and len(header) == 1 + len(metrics)
     assert [r[0] for r in rows] == [METHODS[m].label for m in dict.fromkeys(frame["method"])]
@@ -1038,11 +1300,17 @@ def test_probing_table_cells_are_the_episodes_cross_city_averages(synthetic, tmp
             expected = average(part, ["method"], metric).loc[method]
             assert _close(mean, expected["mean"]) and _close(std, expected["std"]), (name, cell)
             # The interval across the training seeds' cross-city averages.
-            seeds = part.groupby(["train_seed", "city"])[metric].mean().groupby(
-                "train_seed").mean().to_numpy()
+            seeds = (
+                part.groupby(["train_seed", "city"])[metric]
+                .mean()
+                .groupby("train_seed")
+                .mean()
+                .to_numpy()
+            )
             if len(seeds) > 1 and np.ptp(seeds) > 0:
-                radius = (stats.t.ppf(0.975, len(seeds) - 1) * seeds.std(ddof=1)
-                          / np.sqrt(len(seeds)))
+                radius = (
+                    stats.t.ppf(0.975, len(seeds) - 1) * seeds.std(ddof=1) / np.sqrt(len(seeds))
+                )
                 assert _close(low, seeds.mean() - radius) and _close(high, seeds.mean() + radius)
     # Per city: the coverage across episodes in each city, and the average.
     coverage = next(t for t in per_city_tables if "raleigh" in t[0])
@@ -1058,8 +1326,10 @@ def test_probing_table_cells_are_the_episodes_cross_city_averages(synthetic, tmp
             assert _close(mean, seed_means.mean()) and _close(std, seed_stds.mean())
     # The LaTeX copy holds the same cells.
     body = tex.read_text().split("\\midrule\n")[1].split("\\bottomrule")[0]
-    latex_rows = [[c.strip().replace("$\\pm$", "±") for c in line.rstrip(" \\").split(" & ")]
-                  for line in body.splitlines()]
+    latex_rows = [
+        [c.strip().replace("$\\pm$", "±") for c in line.rstrip(" \\").split(" & ")]
+        for line in body.splitlines()
+    ]
     assert latex_rows == rows
 
 

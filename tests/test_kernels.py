@@ -42,6 +42,7 @@ CONCRETE = RadioMaterial("itu_concrete", 0.2)
 
 # --- the numpy oracle (propagation/interaction.py as it was) -----------------------------
 
+
 @dataclasses.dataclass(frozen=True)
 class Coefficients:
     normal: np.ndarray  # [n, 3], facing the incoming wave
@@ -53,8 +54,12 @@ class Coefficients:
     t_tm: np.ndarray
 
     def take(self, index):
-        return Coefficients(*(getattr(self, f)[index] for f in
-                              ("normal", "cos_theta", "s", "r_te", "r_tm", "t_te", "t_tm")))
+        return Coefficients(
+            *(
+                getattr(self, f)[index]
+                for f in ("normal", "cos_theta", "s", "r_te", "r_tm", "t_te", "t_tm")
+            )
+        )
 
     @property
     def reflectance(self):
@@ -72,8 +77,7 @@ def surface_coefficients(geometry, triangles, directions, frequency_hz):
     cos_theta = np.clip(-np.sum(normal * directions, axis=1), 0.0, 1.0)
     s = np.cross(directions, normal)
     norm = np.linalg.norm(s, axis=1)
-    fallback = np.cross(normal, np.where(np.abs(normal[:, :1]) < 0.9, [[1.0, 0, 0]],
-                                         [[0, 1.0, 0]]))
+    fallback = np.cross(normal, np.where(np.abs(normal[:, :1]) < 0.9, [[1.0, 0, 0]], [[0, 1.0, 0]]))
     s = np.where(norm[:, None] > 1e-9, s, fallback)
     s /= np.linalg.norm(s, axis=1, keepdims=True)
     coefficients = [np.zeros(len(triangles), complex) for _ in range(4)]
@@ -111,13 +115,22 @@ def transmit(field, directions, c):
 
 # --- the kernels ---------------------------------------------------------------------------
 
+
 def _town(half=200.0) -> SceneGeometry:
-    boxes = [(-80, -60, -40, -20, 30.0), (30, 20, 70, 90, 45.0), (-20, 60, 10, 80, 12.0),
-             (50, -90, 90, -50, 60.0), (-150, 100, -120, 160, 25.0)]
+    boxes = [
+        (-80, -60, -40, -20, 30.0),
+        (30, 20, 70, 90, 45.0),
+        (-20, 60, 10, 80, 12.0),
+        (50, -90, 90, -50, 60.0),
+        (-150, 100, -120, 160, 25.0),
+    ]
     polys = np.array([shapely.box(*b[:4]) for b in boxes], dtype=object)
-    mesh = SceneMesh.concatenate([ground_plane((-half, -half, half, half)),
-                                  extrude_parts(polys, np.zeros(len(boxes)),
-                                                np.array([b[4] for b in boxes]))])
+    mesh = SceneMesh.concatenate(
+        [
+            ground_plane((-half, -half, half, half)),
+            extrude_parts(polys, np.zeros(len(boxes)), np.array([b[4] for b in boxes])),
+        ]
+    )
     return SceneGeometry.from_mesh(mesh, GROUND, CONCRETE, "kernels")
 
 
@@ -145,13 +158,40 @@ def _random_hits(geometry, n, seed):
 def _one_bounce(geometry, o, d, e, tfar, prim, u, specular=True, refraction=True):
     """The kernel's next generation for hits ``(o, d, e, tfar, prim)`` and draws ``u``."""
     m = len(o)
-    out = (np.zeros((m, 3)), np.zeros((m, 3)), np.zeros((m, 3), complex),
-           np.zeros((m, 3), np.float32), np.zeros((m, 3), np.float32))
+    out = (
+        np.zeros((m, 3)),
+        np.zeros((m, 3)),
+        np.zeros((m, 3), complex),
+        np.zeros((m, 3), np.float32),
+        np.zeros((m, 3), np.float32),
+    )
     acc = np.zeros(1)
     _, front, back = trace_slice(
-        o, d, e, tfar, prim, False, 1.5, 200.0, 5.0, 80, 1.0, acc, u, geometry.normals,
-        geometry.triangle_material, slab_tables(geometry.materials, F), specular,
-        refraction, SURFACE_OFFSET_M, out[0], out[1], out[2], 0, m)
+        o,
+        d,
+        e,
+        tfar,
+        prim,
+        False,
+        1.5,
+        200.0,
+        5.0,
+        80,
+        1.0,
+        acc,
+        u,
+        geometry.normals,
+        geometry.triangle_material,
+        slab_tables(geometry.materials, F),
+        specular,
+        refraction,
+        SURFACE_OFFSET_M,
+        out[0],
+        out[1],
+        out[2],
+        0,
+        m,
+    )
     size = settle(*out, front, back)
     return front, size, [a[:size] for a in out]
 
@@ -197,8 +237,7 @@ def test_coefficients_match_the_closed_form_slab(town):
     e_s, e_p = np.sum(e * c.s, axis=1), np.sum(e * p_in, axis=1)
     scale = np.sum(np.abs(e) ** 2, axis=1)
     for mode, u in (("reflect", 0.0), ("refract", np.nextafter(1.0, 0.0))):
-        _, size, (_, _, e2, _, _) = _one_bounce(town, o, d, e, tfar, prim,
-                                                np.full(len(o), u))
+        _, size, (_, _, e2, _, _) = _one_bounce(town, o, d, e, tfar, prim, np.full(len(o), u))
         assert size == len(o)
         share = pr if mode == "reflect" else 1.0 - pr
         power = np.sum(np.abs(e2) ** 2, axis=1) * share
@@ -206,7 +245,8 @@ def test_coefficients_match_the_closed_form_slab(town):
         for k, material in enumerate(town.materials):
             sel = town.material_index[prim] == k
             r_te, r_tm, t_te, t_tm = slab_coefficients(
-                c.cos_theta[sel], material.permittivity(F), material.thickness_m, LAMBDA)
+                c.cos_theta[sel], material.permittivity(F), material.thickness_m, LAMBDA
+            )
             a, b = (r_te, r_tm) if mode == "reflect" else (t_te, t_tm)
             expected[sel] = np.abs(a * e_s[sel]) ** 2 + np.abs(b * e_p[sel]) ** 2
         top = np.max(expected / scale)
@@ -218,11 +258,16 @@ def test_slab_tables_interpolate_the_closed_form_within_1e5():
     cos = np.random.default_rng(6).uniform(0.0, 1.0, 5000)
     tables = slab_tables((GROUND, CONCRETE), F)
     for k, material in enumerate((GROUND, CONCRETE)):
-        exact = np.array(slab_coefficients(cos, material.permittivity(F),
-                                           material.thickness_m, LAMBDA))
-        interpolated = np.array([np.interp(cos, _COS_GRID, tables[k, :, c].real) + 1j *
-                                 np.interp(cos, _COS_GRID, tables[k, :, c].imag)
-                                 for c in range(4)])
+        exact = np.array(
+            slab_coefficients(cos, material.permittivity(F), material.thickness_m, LAMBDA)
+        )
+        interpolated = np.array(
+            [
+                np.interp(cos, _COS_GRID, tables[k, :, c].real)
+                + 1j * np.interp(cos, _COS_GRID, tables[k, :, c].imag)
+                for c in range(4)
+            ]
+        )
         assert np.max(np.abs(interpolated - exact)) < 1e-5
 
 
@@ -231,8 +276,7 @@ def test_mechanisms_switch_the_draw(town):
     u = np.random.default_rng(0).random(len(o))
     front, size, _ = _one_bounce(town, o, d, e, tfar, prim, u, refraction=False)
     assert front == size == len(o)  # every hit reflects
-    front, size, (_, d2, _, _, _) = _one_bounce(town, o, d, e, tfar, prim, u,
-                                                specular=False)
+    front, size, (_, d2, _, _, _) = _one_bounce(town, o, d, e, tfar, prim, u, specular=False)
     assert front == 0 and size == len(o)  # every hit goes straight through
     np.testing.assert_array_equal(d2, d)
     assert _one_bounce(town, o, d, e, tfar, prim, u, False, False)[1] == 0
@@ -242,18 +286,48 @@ def test_deposits_land_in_their_cells_and_the_closed_upper_edge():
     geometry = _town()
     grid = RadioGrid(200.0, 5.0, 1.5)
     # Straight down through chosen points of the plane, from 10 m up; nothing hit.
-    xy = np.array([[0.1, 0.1], [-199.9, 3.0], [200.0, 200.0], [200.0, -7.0],
-                   [-200.0, -200.0], [200.1, 0.0], [0.0, -200.1]])
+    xy = np.array(
+        [
+            [0.1, 0.1],
+            [-199.9, 3.0],
+            [200.0, 200.0],
+            [200.0, -7.0],
+            [-200.0, -200.0],
+            [200.1, 0.0],
+            [0.0, -200.1],
+        ]
+    )
     o = np.column_stack([xy, np.full(len(xy), 10.0)])
     d = np.tile([0.0, 0.0, -1.0], (len(xy), 1))
     e = np.tile([1.0 + 0j, 0.0, 0.0], (len(xy), 1))
     tfar, prim = np.zeros(len(xy), np.float32), np.full(len(xy), -1, np.int32)
     acc = np.zeros(grid.n * grid.n)
-    count, _, _ = trace_slice(o, d, e, tfar, prim, True, grid.height_m, grid.half_size_m,
-                              grid.cell_size_m, grid.n, 2.0, acc, np.zeros(0),
-                              geometry.normals, geometry.triangle_material,
-                              slab_tables(geometry.materials, F), True, True,
-                              SURFACE_OFFSET_M, o, d, e, 0, 0)
+    count, _, _ = trace_slice(
+        o,
+        d,
+        e,
+        tfar,
+        prim,
+        True,
+        grid.height_m,
+        grid.half_size_m,
+        grid.cell_size_m,
+        grid.n,
+        2.0,
+        acc,
+        np.zeros(0),
+        geometry.normals,
+        geometry.triangle_material,
+        slab_tables(geometry.materials, F),
+        True,
+        True,
+        SURFACE_OFFSET_M,
+        o,
+        d,
+        e,
+        0,
+        0,
+    )
     cells = grid.flat_index(xy)
     assert count == 5 and np.all(cells[:5] >= 0) and np.all(cells[5:] == -1)
     expected = np.bincount(cells[:5], weights=np.full(5, 2.0), minlength=acc.size)
@@ -262,21 +336,52 @@ def test_deposits_land_in_their_cells_and_the_closed_upper_edge():
     prim[:] = 0
     tfar[:] = 5.0
     acc[:] = 0
-    assert trace_slice(o, d, e, tfar, prim, True, grid.height_m, grid.half_size_m,
-                       grid.cell_size_m, grid.n, 2.0, acc, np.zeros(0), geometry.normals,
-                       geometry.triangle_material, slab_tables(geometry.materials, F),
-                       True, True, SURFACE_OFFSET_M, o, d, e, 0, 0)[0] == 0
+    assert (
+        trace_slice(
+            o,
+            d,
+            e,
+            tfar,
+            prim,
+            True,
+            grid.height_m,
+            grid.half_size_m,
+            grid.cell_size_m,
+            grid.n,
+            2.0,
+            acc,
+            np.zeros(0),
+            geometry.normals,
+            geometry.triangle_material,
+            slab_tables(geometry.materials, F),
+            True,
+            True,
+            SURFACE_OFFSET_M,
+            o,
+            d,
+            e,
+            0,
+            0,
+        )[0]
+        == 0
+    )
 
 
 # --- the whole estimator against its numpy version --------------------------------------
+
 
 def _numpy_paper_path_gain(geometry, tx, grid, radio, seed, samples):
     """The paper estimator as it was in numpy (sparsepilot <= embree-3), the oracle."""
     n = samples
     rng = np.random.default_rng(seed)
     weight = 4 * np.pi / n * (LAMBDA / (4 * np.pi)) ** 2 / grid.cell_area_m2
-    d0, _, e0 = _initial_rays(n, tx.pattern, tuple(tx.orientation), tx.polarization,
-                              bool(tx.position[2] > max(geometry.top_z, grid.height_m)))
+    d0, _, e0 = _initial_rays(
+        n,
+        tx.pattern,
+        tuple(tx.orientation),
+        tx.polarization,
+        bool(tx.position[2] > max(geometry.top_z, grid.height_m)),
+    )
     d, e = d0.copy(), e0.copy()
     o = np.broadcast_to(np.asarray(tx.position, np.float64), d.shape)
     gain = np.zeros(grid.n * grid.n)
@@ -292,9 +397,8 @@ def _numpy_paper_path_gain(geometry, tx, grid, radio, seed, samples):
             cell = grid.flat_index(o[crossing] + t_plane[crossing, None] * dc)
             inside = cell >= 0
             ec = e[crossing]
-            power = (ec.real ** 2 + ec.imag ** 2).sum(axis=1) / np.abs(dc[:, 2])
-            gain += np.bincount(cell[inside], weights=power[inside] * weight,
-                                minlength=gain.size)
+            power = (ec.real**2 + ec.imag**2).sum(axis=1) / np.abs(dc[:, 2])
+            gain += np.bincount(cell[inside], weights=power[inside] * weight, minlength=gain.size)
         keep = np.flatnonzero(prim >= 0)
         if depth == radio.max_depth or len(keep) == 0:
             break
@@ -311,22 +415,33 @@ def _numpy_paper_path_gain(geometry, tx, grid, radio, seed, samples):
         c_r, c_t = c.take(reflected), c.take(refracted)
         e_r, d_r = reflect(e[reflected], d[reflected], c_r)
         e_t = transmit(e[refracted], d[refracted], c_t)
-        e = np.concatenate([e_r / np.sqrt(pr[reflected])[:, None],
-                            e_t / np.sqrt(1.0 - pr[refracted])[:, None]])
-        d = np.concatenate([d_r / np.linalg.norm(d_r, axis=1, keepdims=True),
-                            d[refracted]])
-        o = np.concatenate([hit[reflected] + SURFACE_OFFSET_M * c_r.normal,
-                            hit[refracted] - SURFACE_OFFSET_M * c_t.normal])
+        e = np.concatenate(
+            [e_r / np.sqrt(pr[reflected])[:, None], e_t / np.sqrt(1.0 - pr[refracted])[:, None]]
+        )
+        d = np.concatenate([d_r / np.linalg.norm(d_r, axis=1, keepdims=True), d[refracted]])
+        o = np.concatenate(
+            [
+                hit[reflected] + SURFACE_OFFSET_M * c_r.normal,
+                hit[refracted] - SURFACE_OFFSET_M * c_t.normal,
+            ]
+        )
     return gain.reshape(grid.shape), segments
 
 
 @pytest.mark.parametrize("threads", ["1", "2"])
-@pytest.mark.parametrize("z, pattern, mechanisms", [
-    (60.0, "tr38901", {}), (20.0, "iso", {"los": False}),
-    (90.0, "iso", {"max_depth": 0}), (40.0, "tr38901", {"refraction": False}),
-    (70.0, "iso", {"specular_reflection": False, "max_depth": 1})])
-def test_paper_map_equals_the_numpy_estimator(town, params, monkeypatch, threads, z,
-                                              pattern, mechanisms):
+@pytest.mark.parametrize(
+    "z, pattern, mechanisms",
+    [
+        (60.0, "tr38901", {}),
+        (20.0, "iso", {"los": False}),
+        (90.0, "iso", {"max_depth": 0}),
+        (40.0, "tr38901", {"refraction": False}),
+        (70.0, "iso", {"specular_reflection": False, "max_depth": 1}),
+    ],
+)
+def test_paper_map_equals_the_numpy_estimator(
+    town, params, monkeypatch, threads, z, pattern, mechanisms
+):
     """Same rays, same draws, same cells: the map to float rounding, whether a depth
     is traced in one slice or in many over threads."""
     monkeypatch.setenv("SPARSEPILOT_RAY_THREADS", threads)
@@ -346,8 +461,14 @@ def test_maps_do_not_depend_on_the_buffers_left_by_another(town, params):
     grid = RadioGrid(200.0, 5.0, 1.5)
     tx = Transmitter("tx", (5.0, 5.0, 50.0), "uav", 44.0)
     first, _ = paper_path_gain(town, tx, grid, params.radio, seed=1, samples=20_000)
-    paper_path_gain(town, Transmitter("b", (-30.0, 40.0, 80.0), "uav", 44.0),
-                    RadioGrid(100.0, 2.5, 1.5), params.radio, seed=2, samples=50_000)
+    paper_path_gain(
+        town,
+        Transmitter("b", (-30.0, 40.0, 80.0), "uav", 44.0),
+        RadioGrid(100.0, 2.5, 1.5),
+        params.radio,
+        seed=2,
+        samples=50_000,
+    )
     again, _ = paper_path_gain(town, tx, grid, params.radio, seed=1, samples=20_000)
     np.testing.assert_array_equal(first, again)
 
@@ -387,8 +508,9 @@ def test_first_rays_culled_above_the_horizon_miss_everything(town):
         index = _first_cast(town, tx, n)
         culled = np.setdiff1d(np.arange(n), np.arange(n) if index is None else index)
         assert np.all(d32[culled, 2] > 0)
-        _, prim = town.cast(np.tile(np.float32([x, y, z]), (len(culled), 1)),
-                            np.ascontiguousarray(d32[culled]))
+        _, prim = town.cast(
+            np.tile(np.float32([x, y, z]), (len(culled), 1)), np.ascontiguousarray(d32[culled])
+        )
         assert np.all(prim < 0)
         culled_any += len(culled)
     assert culled_any > n  # most upward rays are culled
@@ -401,8 +523,9 @@ def test_converged_kernels_match_the_numpy_reference(town):
     c = surface_coefficients(town, prim.astype(np.int64), d, F)
     tables = slab_tables(town.materials, F)
     e_out, d_out = np.empty_like(e), np.empty_like(d)
-    reflect_fields(prim.astype(np.int64), d, e, town.normals, town.triangle_material,
-                   tables, e_out, d_out)
+    reflect_fields(
+        prim.astype(np.int64), d, e, town.normals, town.triangle_material, tables, e_out, d_out
+    )
     e_ref, d_ref = reflect(e, d, c)
     np.testing.assert_allclose(e_out, e_ref, rtol=1e-13, atol=1e-15)
     np.testing.assert_array_equal(d_out, d_ref)
@@ -412,9 +535,27 @@ def test_converged_kernels_match_the_numpy_reference(town):
     o2, e2 = o.copy(), e.copy()
     gain = np.zeros(m)
     o32, d32 = np.zeros((m, 3), np.float32), np.zeros((m, 3), np.float32)
-    k = straight_step(active, tfar, prim, True, False, o2, d, e2, remaining.copy(),
-                      remaining, LAMBDA, gain, town.normals, town.triangle_material,
-                      tables, SURFACE_OFFSET_M, active, o32, d32)
+    k = straight_step(
+        active,
+        tfar,
+        prim,
+        True,
+        False,
+        o2,
+        d,
+        e2,
+        remaining.copy(),
+        remaining,
+        LAMBDA,
+        gain,
+        town.normals,
+        town.triangle_material,
+        tables,
+        SURFACE_OFFSET_M,
+        active,
+        o32,
+        d32,
+    )
     assert k == m and not gain.any()
     np.testing.assert_allclose(e2, transmit(e, d, c), rtol=1e-13, atol=1e-15)
     step = tfar.astype(np.float64) + SURFACE_OFFSET_M
@@ -422,12 +563,30 @@ def test_converged_kernels_match_the_numpy_reference(town):
     np.testing.assert_array_equal(o32, o2.astype(np.float32))
     # Arrived (the hit beyond the receiver): the free-space gain of |E|^2.
     gain[:] = 0
-    straight_step(np.arange(m), tfar, prim, True, False, o.copy(), d, e.copy(),
-                  tfar.astype(np.float64) - 1.0, np.full(m, 50.0), LAMBDA, gain,
-                  town.normals, town.triangle_material, tables, SURFACE_OFFSET_M,
-                  np.arange(m), o32, d32)
-    np.testing.assert_allclose(gain, np.sum(np.abs(e) ** 2, axis=1) *
-                               (LAMBDA / (4 * np.pi * 50.0)) ** 2, rtol=1e-14)
+    straight_step(
+        np.arange(m),
+        tfar,
+        prim,
+        True,
+        False,
+        o.copy(),
+        d,
+        e.copy(),
+        tfar.astype(np.float64) - 1.0,
+        np.full(m, 50.0),
+        LAMBDA,
+        gain,
+        town.normals,
+        town.triangle_material,
+        tables,
+        SURFACE_OFFSET_M,
+        np.arange(m),
+        o32,
+        d32,
+    )
+    np.testing.assert_allclose(
+        gain, np.sum(np.abs(e) ** 2, axis=1) * (LAMBDA / (4 * np.pi * 50.0)) ** 2, rtol=1e-14
+    )
 
 
 def test_footprint_hits_match_the_numpy_reference():
@@ -440,16 +599,20 @@ def test_footprint_hits_match_the_numpy_reference():
     plane_n /= np.linalg.norm(plane_n, axis=1, keepdims=True)
     plane_v = source + rng.uniform(-30, 30, (w, 3))
     cand_wall, cand_cell = rng.integers(0, w, c), rng.integers(0, m, c)
-    keep, s = footprint_hits(points, footprint, source, plane_n, plane_v, cand_wall,
-                             cand_cell)
+    keep, s = footprint_hits(points, footprint, source, plane_n, plane_v, cand_wall, cand_cell)
     q, f = points[cand_cell, :2], footprint[cand_wall]
-    edge = [(f[:, (k + 1) % 3, 0] - f[:, k, 0]) * (q[:, 1] - f[:, k, 1]) -
-            (f[:, (k + 1) % 3, 1] - f[:, k, 1]) * (q[:, 0] - f[:, k, 0]) for k in range(3)]
-    inside = ((edge[0] >= 0) & (edge[1] >= 0) & (edge[2] >= 0)) | \
-        ((edge[0] <= 0) & (edge[1] <= 0) & (edge[2] <= 0))
+    edge = [
+        (f[:, (k + 1) % 3, 0] - f[:, k, 0]) * (q[:, 1] - f[:, k, 1])
+        - (f[:, (k + 1) % 3, 1] - f[:, k, 1]) * (q[:, 0] - f[:, k, 0])
+        for k in range(3)
+    ]
+    inside = ((edge[0] >= 0) & (edge[1] >= 0) & (edge[2] >= 0)) | (
+        (edge[0] <= 0) & (edge[1] <= 0) & (edge[2] <= 0)
+    )
     src, pn = source[cand_wall], plane_n[cand_wall]
-    s_ref = np.einsum("ij,ij->i", plane_v[cand_wall] - src, pn) / \
-        np.einsum("ij,ij->i", points[cand_cell] - src, pn)
+    s_ref = np.einsum("ij,ij->i", plane_v[cand_wall] - src, pn) / np.einsum(
+        "ij,ij->i", points[cand_cell] - src, pn
+    )
     expected = np.flatnonzero(inside & (s_ref > 0) & (s_ref < 1))
     assert 50 < len(expected) < c
     np.testing.assert_array_equal(keep, expected)

@@ -25,19 +25,28 @@ pytestmark = pytest.mark.slow
 
 def _mean_return(env, method, policy, seeds) -> tuple[float, float]:
     records = [run_episode(env, method, policy, s) for s in seeds]
-    return (float(np.mean([sum(st.reward for st in r.steps) for r in records])),
-            float(np.mean([r.steps[-1].coverage for r in records])))
+    return (
+        float(np.mean([sum(st.reward for st in r.steps) for r in records])),
+        float(np.mean([r.steps[-1].coverage for r in records])),
+    )
 
 
 def test_short_sac_training_beats_random_on_an_easy_configuration(town, small, tmp_path):
-    easy = small.replace("episode", n_hotspots=1, hotspot_extent_m=0.0, hotspot_share=1.0,
-                         hotspot_std_m=80.0, initial_depot_radius_m=400.0)
+    easy = small.replace(
+        "episode",
+        n_hotspots=1,
+        hotspot_extent_m=0.0,
+        hotspot_share=1.0,
+        hotspot_std_m=80.0,
+        initial_depot_radius_m=400.0,
+    )
     easy = easy.replace("reward", w_load=0.0)
     env = gymnasium.make(ENV_ID, scene=town, params=easy, cache_dir=str(tmp_path / "radiomaps"))
     model, curves = train_sac(env, easy.sac, steps=1500, seed=0)
     seeds = range(10_000, 10_010)
-    sac_return, sac_coverage = _mean_return(env, METHODS["sparsepilot"],
-                                            LearnedPolicy("sparsepilot", model), seeds)
+    sac_return, sac_coverage = _mean_return(
+        env, METHODS["sparsepilot"], LearnedPolicy("sparsepilot", model), seeds
+    )
     random = policy_for(METHODS["random"], tmp_path, -1)
     random_return, random_coverage = _mean_return(env, METHODS["random"], random, seeds)
     assert sac_return > random_return + 5.0

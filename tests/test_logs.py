@@ -35,23 +35,38 @@ SEEDS = (3, 7)
 def records(town, small):
     env = gymnasium.make(ENV_ID, scene=town, params=small)
     method = METHODS["random"]
-    return [run_episode(env, method, policy_for(method, Path("unused"), -1), seed)
-            for seed in SEEDS]
+    return [
+        run_episode(env, method, policy_for(method, Path("unused"), -1), seed) for seed in SEEDS
+    ]
 
 
 @pytest.fixture(scope="module")
 def run(small, town):
-    return {"study": "cross-city", "city": "town", "method": "random", "variant": "default",
-            "train_seed": -1, "params_hash": "abc123", "code_version": "test",
-            "threshold_dbm": small.coverage.threshold_dbm,
-            "percentile": float(small.reward.percentile), "rss_floor_dbm": -140.0,
-            "load_users": "all", "half_size_m": town.half_size_m,
-            "grid_size": small.probing.grid_size}
+    return {
+        "study": "cross-city",
+        "city": "town",
+        "method": "random",
+        "variant": "default",
+        "train_seed": -1,
+        "params_hash": "abc123",
+        "code_version": "test",
+        "threshold_dbm": small.coverage.threshold_dbm,
+        "percentile": float(small.reward.percentile),
+        "rss_floor_dbm": -140.0,
+        "load_users": "all",
+        "half_size_m": town.half_size_m,
+        "grid_size": small.probing.grid_size,
+    }
 
 
 def _metrics(record, run):
-    return episode_metrics(record, run["threshold_dbm"], run["percentile"],
-                           floor_dbm=run["rss_floor_dbm"], load_users=run["load_users"])
+    return episode_metrics(
+        record,
+        run["threshold_dbm"],
+        run["percentile"],
+        floor_dbm=run["rss_floor_dbm"],
+        load_users=run["load_users"],
+    )
 
 
 @pytest.fixture(scope="module")
@@ -67,14 +82,21 @@ def log_path(tmp_path_factory, records, run, town):
 def messages(log_path):
     with open(log_path, "rb") as fh:
         reader = make_reader(fh)
-        return [(schema, channel, message)
-                for schema, channel, message in reader.iter_messages()]
+        return [(schema, channel, message) for schema, channel, message in reader.iter_messages()]
 
 
 def _table(records, run, path: Path, alter: dict | None = None) -> Path:
-    rows = [{"city": run["city"], "method": r.method, "variant": run["variant"],
-             "train_seed": run["train_seed"], "seed": r.seed, **_metrics(r, run)}
-            for r in records]
+    rows = [
+        {
+            "city": run["city"],
+            "method": r.method,
+            "variant": run["variant"],
+            "train_seed": run["train_seed"],
+            "seed": r.seed,
+            **_metrics(r, run),
+        }
+        for r in records
+    ]
     frame = pd.DataFrame(rows)
     if alter:
         frame.loc[frame["seed"] == alter["seed"], alter["metric"]] += alter["by"]
@@ -83,6 +105,7 @@ def _table(records, run, path: Path, alter: dict | None = None) -> Path:
 
 
 # --- the file -----------------------------------------------------------------------------
+
 
 def test_messages_validate_against_their_schemas(messages):
     validators = {}
@@ -102,11 +125,20 @@ def test_channels_schemas_and_counts(messages, log_path, records):
     counts = {}
     for schema, channel, _ in messages:
         counts[channel.topic] = counts.get(channel.topic, 0) + 1
-        expected = {"/scene/buildings": "foxglove.SceneUpdate",
-                    "/scene/network": "foxglove.SceneUpdate", "/belief": "foxglove.Grid"}
+        expected = {
+            "/scene/buildings": "foxglove.SceneUpdate",
+            "/scene/network": "foxglove.SceneUpdate",
+            "/belief": "foxglove.Grid",
+        }
         assert schema.name == expected.get(channel.topic, schema.name)
-    assert counts == {"/run": 1, "/scene/buildings": 1, "/episode": len(records),
-                      "/step": steps, "/scene/network": steps + len(records), "/belief": steps}
+    assert counts == {
+        "/run": 1,
+        "/scene/buildings": 1,
+        "/episode": len(records),
+        "/step": steps,
+        "/scene/network": steps + len(records),
+        "/belief": steps,
+    }
     assert log_channels(log_path) == counts
 
 
@@ -174,6 +206,7 @@ def test_writer_needs_the_run_keys(tmp_path):
 
 # --- the Foxglove layout -------------------------------------------------------------------
 
+
 def _panels(node) -> list[str]:
     """The panel ids of a layout tree (a panel id, or a split of two subtrees)."""
     if isinstance(node, str):
@@ -222,8 +255,9 @@ def test_the_layout_names_only_what_the_logs_hold(log_path, messages):
     shown = {t for panel in scenes.values() for t, c in panel["topics"].items() if c["visible"]}
     assert shown == {"/scene/buildings", "/scene/network", "/belief"}
 
-    paths = [(p["value"], True) for k, v in config.items() if k.startswith("Plot!")
-             for p in v["paths"]]
+    paths = [
+        (p["value"], True) for k, v in config.items() if k.startswith("Plot!") for p in v["paths"]
+    ]
     paths += [(v["topicPath"], False) for k, v in config.items() if k.startswith("RawMessages!")]
     assert {"/step.coverage", "/step.reports"} <= {p for p, _ in paths}
     for path, plotted in paths:
@@ -249,14 +283,20 @@ def test_cli_layout(tmp_path):
 
 # --- reading back and replaying -------------------------------------------------------------
 
+
 def test_round_trip_equals_the_records(log_path, records, run):
     log = read_log(log_path)
     assert {k: log.run[k] for k in run} == run
     assert len(log.episodes) == len(records)
     for (got, metrics), want in zip(log.episodes, records):
         assert metrics == pytest.approx(_metrics(want, run))
-        for field in ("method", "seed", "initial_coverage", "n_transmitters",
-                      "probing_measurements"):
+        for field in (
+            "method",
+            "seed",
+            "initial_coverage",
+            "n_transmitters",
+            "probing_measurements",
+        ):
             assert getattr(got, field) == getattr(want, field)
         for field in ("users", "initial_uavs", "initial_best_rss_dbm", "initial_serving"):
             np.testing.assert_array_equal(getattr(got, field), getattr(want, field))
@@ -274,15 +314,15 @@ def test_round_trip_equals_the_records(log_path, records, run):
 def test_replay_equals_the_original_metrics(log_path, records, run):
     replayed = replay_metrics(read_log(log_path))
     assert replayed[["city", "method", "variant"]].drop_duplicates().values.tolist() == [
-        ["town", "random", "default"]]
+        ["town", "random", "default"]
+    ]
     assert replayed["seed"].tolist() == list(SEEDS)
     for record, (_, row) in zip(records, replayed.iterrows()):
         want = _metrics(record, run)
         assert {k: row[k] for k in want} == pytest.approx(want, nan_ok=True)
 
 
-def test_check_replay_finds_an_altered_value_and_a_missing_row(log_path, records, run,
-                                                               tmp_path):
+def test_check_replay_finds_an_altered_value_and_a_missing_row(log_path, records, run, tmp_path):
     replayed = replay_metrics(read_log(log_path))
     table = pd.read_parquet(_table(records, run, tmp_path / "ok.parquet"))
     assert check_replay(replayed, table).empty
@@ -320,6 +360,7 @@ def test_read_log_refuses_foreign_files(tmp_path, log_path):
 
 # --- the commands ---------------------------------------------------------------------------
 
+
 def test_cli_show(log_path):
     result = runner.invoke(app, ["logs", "show", str(log_path)], terminal_width=200)
     assert result.exit_code == 0, result.output
@@ -332,15 +373,21 @@ def test_cli_replay_default_table_and_mismatch(log_path, records, run, tmp_path)
     default = artifacts / "eval" / run["study"] / "episodes.parquet"
     default.parent.mkdir(parents=True)
     _table(records, run, default)
-    ok = runner.invoke(app, ["logs", "replay", str(log_path), "--artifacts", str(artifacts)],
-                       terminal_width=200)
+    ok = runner.invoke(
+        app, ["logs", "replay", str(log_path), "--artifacts", str(artifacts)], terminal_width=200
+    )
     assert ok.exit_code == 0, ok.output
     assert "all 2 episodes match" in ok.output
 
-    bad = _table(records, run, tmp_path / "bad.parquet",
-                 alter={"seed": SEEDS[0], "metric": "mean_rss_dbm", "by": 1.0})
-    result = runner.invoke(app, ["logs", "replay", str(log_path), "--table", str(bad)],
-                           terminal_width=200)
+    bad = _table(
+        records,
+        run,
+        tmp_path / "bad.parquet",
+        alter={"seed": SEEDS[0], "metric": "mean_rss_dbm", "by": 1.0},
+    )
+    result = runner.invoke(
+        app, ["logs", "replay", str(log_path), "--table", str(bad)], terminal_width=200
+    )
     assert result.exit_code == 1
     assert f"seed {SEEDS[0]}" in result.output and "mean_rss_dbm differs" in result.output
 

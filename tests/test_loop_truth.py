@@ -118,9 +118,14 @@ class Episode:
 
 
 def _make(town, loop, truth, **imperfections):
-    return gymnasium.make(ENV_ID, scene=town, params=loop, bs_maps=truth.bs_maps,
-                          uav_cache_dir=truth.cache_dir,
-                          imperfections=Imperfections(**imperfections))
+    return gymnasium.make(
+        ENV_ID,
+        scene=town,
+        params=loop,
+        bs_maps=truth.bs_maps,
+        uav_cache_dir=truth.cache_dir,
+        imperfections=Imperfections(**imperfections),
+    )
 
 
 def _random_moves(seed: int, loop) -> np.ndarray:  # [T, 3 M] in [-1, 1]
@@ -144,12 +149,19 @@ def _run(env, seed: int, actions: np.ndarray) -> Episode:
         infos.append(info)
     # No probe follows the last action: T probes, one per decision t = 0 .. T-1.
     assert infos[-1]["probed_cells"] == [] and infos[-1]["reported_rss_dbm"] == []
-    probes = [(np.asarray(i["probed_cells"], np.int64), np.asarray(i["probed_users"], np.int64),
-               np.asarray(i["reported_rss_dbm"], float)) for i in infos[:-1]]
+    probes = [
+        (
+            np.asarray(i["probed_cells"], np.int64),
+            np.asarray(i["probed_users"], np.int64),
+            np.asarray(i["reported_rss_dbm"], float),
+        )
+        for i in infos[:-1]
+    ]
     for cells, who, reported in probes:
         assert len(cells) > 0 and len(who) == len(reported) > 0
-    return Episode(users, deployments, probes, hidden,
-                   np.asarray(core._user_cells, np.int64).copy())
+    return Episode(
+        users, deployments, probes, hidden, np.asarray(core._user_cells, np.int64).copy()
+    )
 
 
 def _truths(episode: Episode, truth: Truth) -> list[np.ndarray]:
@@ -183,11 +195,18 @@ def test_reports_are_the_true_rss_of_the_deployment_they_describe(town, loop, tr
         for t, (_, who, reported) in enumerate(episode.probes):
             k = _described(t, delay)
             np.testing.assert_allclose(
-                reported, truths[k][who], rtol=0, atol=EXACT,
+                reported,
+                truths[k][who],
+                rtol=0,
+                atol=EXACT,
                 err_msg=f"decision {t}, delay {delay}, seed {seed}: the reports are not the "
-                        f"true RSS at D_{k}")
-            for name, alt in (("initial", 0), ("one step more", _described(t, delay + 1)),
-                              ("one step less", _described(t, delay - 1))):
+                f"true RSS at D_{k}",
+            )
+            for name, alt in (
+                ("initial", 0),
+                ("one step more", _described(t, delay + 1)),
+                ("one step less", _described(t, delay - 1)),
+            ):
                 power[name] += int(np.sum(np.abs(truths[alt][who] - truths[k][who]) > 0.1))
     # Not vacuous: the moves change what the reporting users hear, so reports of another
     # deployment would have been caught.
@@ -203,7 +222,7 @@ def test_probed_cells_are_occupied_and_hold_their_reporters(town, loop, truth):
         true_cells = _probing_cell(episode.users, half, p.grid_size)
         # Without localisation error every user is located in its own cell.
         np.testing.assert_array_equal(episode.located, true_cells)
-        occupancy = np.bincount(true_cells, minlength=p.grid_size ** 2)
+        occupancy = np.bincount(true_cells, minlength=p.grid_size**2)
         for t, (cells, who, _) in enumerate(episode.probes):
             where = f"seed {seed}, decision {t}"
             assert len(set(cells.tolist())) == len(cells), where
@@ -212,8 +231,7 @@ def test_probed_cells_are_occupied_and_hold_their_reporters(town, loop, truth):
             assert len(set(who.tolist())) == len(who), f"{where}: a user reported twice"
             # Reporters come cell by cell, in the probed cells' order: K_u per cell (all
             # where fewer), each in the cell its report is counted in.
-            want = np.concatenate([np.full(min(p.users_per_cell, occupancy[c]), c)
-                                   for c in cells])
+            want = np.concatenate([np.full(min(p.users_per_cell, occupancy[c]), c) for c in cells])
             np.testing.assert_array_equal(true_cells[who], want, err_msg=where)
 
 
@@ -234,17 +252,15 @@ def test_localisation_error_moves_the_cell_never_the_value(town, loop, truth, sh
         # A mislocated user is in a 4-neighbour of its cell: never diagonal, never further.
         assert set(np.unique(distance).tolist()) <= {0, 1}, np.unique(distance)
         moved, users = moved + int(np.count_nonzero(distance)), users + len(distance)
-        occupancy = np.bincount(episode.located, minlength=p.grid_size ** 2)
+        occupancy = np.bincount(episode.located, minlength=p.grid_size**2)
         for t, (cells, who, reported) in enumerate(episode.probes):
             where = f"seed {seed}, decision {t}"
             # The arms are the cells users are located in; their reports are counted there.
             assert np.all(occupancy[cells] >= 1), where
-            want = np.concatenate([np.full(min(p.users_per_cell, occupancy[c]), c)
-                                   for c in cells])
+            want = np.concatenate([np.full(min(p.users_per_cell, occupancy[c]), c) for c in cells])
             np.testing.assert_array_equal(episode.located[who], want, err_msg=where)
             # The value is still the reporting user's own true RSS (noise off, delay 0).
-            np.testing.assert_allclose(reported, truths[t][who], rtol=0, atol=EXACT,
-                                       err_msg=where)
+            np.testing.assert_allclose(reported, truths[t][who], rtol=0, atol=EXACT, err_msg=where)
     if share == 1.0:
         assert moved == users  # every user is moved (at the edge the step bounces inwards)
     else:  # binomial over 450 users: the share's sd is about 0.02
@@ -264,8 +280,9 @@ def test_noise_has_the_configured_spread_and_no_noise_is_exact(town, loop, truth
             for t, (_, who, reported) in enumerate(episode.probes):
                 error = reported - truths[t][who]
                 if noise == 0:
-                    np.testing.assert_allclose(error, 0.0, rtol=0, atol=EXACT,
-                                               err_msg=f"seed {seed}, decision {t}")
+                    np.testing.assert_allclose(
+                        error, 0.0, rtol=0, atol=EXACT, err_msg=f"seed {seed}, decision {t}"
+                    )
                 else:
                     residuals.append(error)
     r = np.concatenate(residuals)

@@ -29,8 +29,7 @@ def is_closed(mesh: SceneMesh) -> bool:
     This is trimesh's watertightness, relaxed for one valid case: where a hole touches its
     shell at a vertex, the vertical edge there bounds four walls (a pinch, not a leak).
     """
-    edges = np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]],
-                            mesh.faces[:, [2, 0]]])
+    edges = np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]], mesh.faces[:, [2, 0]]])
     forward = edges[:, 0] < edges[:, 1]
     key = np.sort(edges, axis=1)
     _, inverse = np.unique(key, axis=0, return_inverse=True)
@@ -38,20 +37,32 @@ def is_closed(mesh: SceneMesh) -> bool:
     return bool(np.all(balance == 0))
 
 
-COURTYARD = shapely.Polygon([(0, 0), (40, 0), (40, 30), (0, 30)],
-                            [[(10, 10), (10, 20), (30, 20), (30, 10)]])
+COURTYARD = shapely.Polygon(
+    [(0, 0), (40, 0), (40, 30), (0, 30)], [[(10, 10), (10, 20), (30, 20), (30, 10)]]
+)
 L_SHAPE = shapely.Polygon([(0, 0), (20, 0), (20, 5), (5, 5), (5, 20), (0, 20)])
 # Collinear points give earcut zero-area triangles, which must be wound like the rest.
-COLLINEAR = shapely.Polygon([(0, 0), (5, 0), (10, 0), (20, 0), (20, 20), (0, 20)],
-                            [[(5, 5), (5, 15), (15, 15), (15, 10), (15, 7), (15, 5), (8, 5)]])
+COLLINEAR = shapely.Polygon(
+    [(0, 0), (5, 0), (10, 0), (20, 0), (20, 20), (0, 20)],
+    [[(5, 5), (5, 15), (15, 15), (15, 10), (15, 7), (15, 5), (8, 5)]],
+)
 # Valid, with a hole that touches the shell at (0, 10): the point is in both rings.
-TOUCHING_HOLE = shapely.Polygon([(0, 0), (20, 0), (20, 20), (0, 20), (0, 10)],
-                                [[(0, 10), (10, 5), (10, 15)]])
+TOUCHING_HOLE = shapely.Polygon(
+    [(0, 0), (20, 0), (20, 20), (0, 20), (0, 10)], [[(0, 10), (10, 5), (10, 15)]]
+)
 
 
-@pytest.mark.parametrize("polygon", [shapely.box(0, 0, 10, 20), COURTYARD, L_SHAPE,
-                                     TOUCHING_HOLE, COLLINEAR,
-                                     shapely.Polygon([(0, 0), (0, 10), (10, 10), (10, 0)])])
+@pytest.mark.parametrize(
+    "polygon",
+    [
+        shapely.box(0, 0, 10, 20),
+        COURTYARD,
+        L_SHAPE,
+        TOUCHING_HOLE,
+        COLLINEAR,
+        shapely.Polygon([(0, 0), (0, 10), (10, 10), (10, 0)]),
+    ],
+)
 def test_prism_is_closed_with_exact_volume(polygon):
     mesh = extrude_parts(np.array([polygon], dtype=object), np.array([2.0]), np.array([17.0]))
     tm = _trimesh(mesh)
@@ -70,8 +81,12 @@ def test_prism_is_closed_with_exact_volume(polygon):
 
 
 def test_scene_mesh_has_ground_then_buildings():
-    mesh = mesh_from_parts(np.array([COURTYARD], dtype=object), np.zeros(1), np.full(1, 10.0),
-                           (-100.0, -100.0, 100.0, 100.0))
+    mesh = mesh_from_parts(
+        np.array([COURTYARD], dtype=object),
+        np.zeros(1),
+        np.full(1, 10.0),
+        (-100.0, -100.0, 100.0, 100.0),
+    )
     ground = mesh.select(GROUND)
     assert ground.n_triangles == 2
     assert _trimesh(ground).area == pytest.approx(200.0 * 200.0)
@@ -81,8 +96,9 @@ def test_scene_mesh_has_ground_then_buildings():
 
 
 def test_ply_round_trip_keeps_materials(tmp_path):
-    mesh = mesh_from_parts(np.array([L_SHAPE], dtype=object), np.zeros(1), np.full(1, 6.0),
-                           (-50.0, -50.0, 50.0, 50.0))
+    mesh = mesh_from_parts(
+        np.array([L_SHAPE], dtype=object), np.zeros(1), np.full(1, 6.0), (-50.0, -50.0, 50.0, 50.0)
+    )
     path = tmp_path / "scene.ply"
     path.write_bytes(ply_bytes(mesh, with_material=True))
     back = read_ply(path)
@@ -94,15 +110,18 @@ def test_ply_round_trip_keeps_materials(tmp_path):
     assert trimesh.load(plain, process=False).faces.shape == mesh.faces.shape
     # The bytes are the binary PLY format itself, decoded here independently of read_ply.
     data = ply_bytes(mesh, True)
-    header = (b"ply\nformat binary_little_endian 1.0\ncomment written by sparsepilot\n"
-              b"element vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
-              b"element face %d\nproperty list uchar int vertex_indices\n"
-              b"property uchar material\nend_header\n") % (len(mesh.vertices), len(mesh.faces))
+    header = (
+        b"ply\nformat binary_little_endian 1.0\ncomment written by sparsepilot\n"
+        b"element vertex %d\nproperty float x\nproperty float y\nproperty float z\n"
+        b"element face %d\nproperty list uchar int vertex_indices\n"
+        b"property uchar material\nend_header\n"
+    ) % (len(mesh.vertices), len(mesh.faces))
     assert data.startswith(header)
-    body = data[len(header):]
+    body = data[len(header) :]
     vertices = np.frombuffer(body, "<f4", 3 * len(mesh.vertices)).reshape(-1, 3)
-    faces = np.frombuffer(body, np.dtype([("n", "u1"), ("v", "<i4", 3), ("m", "u1")]),
-                          offset=vertices.nbytes)
+    faces = np.frombuffer(
+        body, np.dtype([("n", "u1"), ("v", "<i4", 3), ("m", "u1")]), offset=vertices.nbytes
+    )
     assert len(body) == vertices.nbytes + faces.nbytes
     np.testing.assert_array_equal(vertices, mesh.vertices.astype(np.float32))
     assert (faces["n"] == 3).all()

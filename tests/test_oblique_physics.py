@@ -64,18 +64,23 @@ DIELECTRICS = [m for m in TABLE3 if m != "metal"]
 
 # --- the closed forms ---------------------------------------------------------------------
 
+
 def eta_itu(material: str, f_hz: float = F_HZ) -> complex:
     a, b, c, d, _, _ = TABLE3[material]
     f_ghz = f_hz / 1e9
-    return complex(a * f_ghz ** b, -c * f_ghz ** d / (2 * np.pi * f_hz * EPS_0))
+    return complex(a * f_ghz**b, -c * f_ghz**d / (2 * np.pi * f_hz * EPS_0))
 
 
 def interface(theta: np.ndarray, eta: complex) -> tuple[np.ndarray, ...]:
     """``(R_TE, R_TM, T_TE, T_TM)`` of a vacuum/medium interface, from the angle."""
     cos, s2 = np.cos(theta), np.sin(theta) ** 2
     root = np.sqrt(eta - s2 + 0j)
-    return ((cos - root) / (cos + root), (eta * cos - root) / (eta * cos + root),
-            2 * cos / (cos + root), 2 * np.sqrt(eta + 0j) * cos / (eta * cos + root))
+    return (
+        (cos - root) / (cos + root),
+        (eta * cos - root) / (eta * cos + root),
+        2 * cos / (cos + root),
+        2 * np.sqrt(eta + 0j) * cos / (eta * cos + root),
+    )
 
 
 def interface_back(theta: np.ndarray, eta: complex) -> tuple[np.ndarray, np.ndarray]:
@@ -94,7 +99,7 @@ def slab(theta: np.ndarray, eta: complex, d_m: float) -> tuple[np.ndarray, ...]:
     out_r, out_t = [], []
     for r12, t12, t21 in ((r_te, t_te, b_te), (r_tm, t_tm, b_tm)):
         r21 = -r12
-        loop = 1 - r21 ** 2 * np.exp(-2j * q)
+        loop = 1 - r21**2 * np.exp(-2j * q)
         out_r.append(r12 + t12 * t21 * r21 * np.exp(-2j * q) / loop)
         out_t.append(t12 * t21 * np.exp(-1j * q) / loop)
     return out_r[0], out_r[1], out_t[0], out_t[1]
@@ -124,11 +129,12 @@ def friis(length_m: np.ndarray) -> np.ndarray:
 
 def _mutant_fresnel(cos_theta, eta):
     """The plausible bug: ``eta + (1 - cos^2)`` under the root instead of ``eta - ...``."""
-    a = np.sqrt(eta + (1.0 - cos_theta ** 2) + 0j)
+    a = np.sqrt(eta + (1.0 - cos_theta**2) + 0j)
     return (cos_theta - a) / (cos_theta + a), (eta * cos_theta - a) / (eta * cos_theta + a)
 
 
 # --- Table 3 and the permittivities -------------------------------------------------------
+
 
 @pytest.mark.parametrize("material", sorted(TABLE3))
 def test_table3_parameters_are_itu_p2040s(material):
@@ -145,8 +151,10 @@ def test_every_material_a_scene_can_use_is_checked():
     """Buildings, the ground and every OSM material tag the scene stage maps to an ITU
     material have their Table 3 literals here."""
     scene = load_params().scene
-    used = set(itu.OSM_MATERIALS.values()) | {scene.building_material.removeprefix("itu_"),
-                                              scene.ground_material.removeprefix("itu_")}
+    used = set(itu.OSM_MATERIALS.values()) | {
+        scene.building_material.removeprefix("itu_"),
+        scene.ground_material.removeprefix("itu_"),
+    }
     assert used <= set(TABLE3), sorted(used - set(TABLE3))
 
 
@@ -173,6 +181,7 @@ def test_permittivity_by_hand():
 
 
 # --- one interface ---------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("material", sorted(TABLE3))
 def test_interface_reflection_at_oblique_incidence(material):
@@ -203,8 +212,12 @@ def test_interface_limits():
 
 # Walls and roofs are 0.2 m slabs, the ground a 1 m one (params.yaml, ours); thinner ones
 # make the echo from the far face count.
-SLABS = [(m, 0.2) for m in sorted(TABLE3)] + [("medium_dry_ground", 1.0), ("concrete", 0.05),
-                                              ("glass", 0.01), ("wood", 0.03)]
+SLABS = [(m, 0.2) for m in sorted(TABLE3)] + [
+    ("medium_dry_ground", 1.0),
+    ("concrete", 0.05),
+    ("glass", 0.01),
+    ("wood", 0.03),
+]
 
 
 @pytest.mark.parametrize("material, thickness_m", SLABS)
@@ -265,8 +278,13 @@ HALF_M = 400.0
 def reflections_only():
     """The converged engine with nothing but specular reflection: no line of sight, no
     refraction, an isotropic element, receivers as points."""
-    radio = dataclasses.replace(load_params().radio, antenna_pattern="iso", los=False,
-                                refraction=False, converged_subsamples=1)
+    radio = dataclasses.replace(
+        load_params().radio,
+        antenna_pattern="iso",
+        los=False,
+        refraction=False,
+        converged_subsamples=1,
+    )
     return EmbreeSolver(radio, "converged")
 
 
@@ -289,12 +307,17 @@ GROUND_ANGLES = np.array([30.0, 60.0, 70.0, 75.0, 85.0])
 
 
 @pytest.mark.parametrize("polarization, coefficient", [("V", 1), ("H", 0)])
-def test_ground_reflection_path_gain_at_oblique_incidence(reflections_only, polarization,
-                                                          coefficient):
+def test_ground_reflection_path_gain_at_oblique_incidence(
+    reflections_only, polarization, coefficient
+):
     """Image method over the ground, in the vertical plane y = 0: there V (theta_hat) is
     TM, H (phi_hat = y) is TE; gain = (lambda / 4 pi L)^2 |R_slab(theta)|^2."""
-    geometry = SceneGeometry.from_mesh(ground_plane((-HALF_M, -HALF_M, HALF_M, HALF_M)),
-                                       GROUND, RadioMaterial("itu_concrete", 0.2), "ground")
+    geometry = SceneGeometry.from_mesh(
+        ground_plane((-HALF_M, -HALF_M, HALF_M, HALF_M)),
+        GROUND,
+        RadioMaterial("itu_concrete", 0.2),
+        "ground",
+    )
     theta, points, length = _ground_case(GROUND_ANGLES)
     got = _engine_gain_db(reflections_only, geometry, (0.0, 0.0, 30.0), polarization, points)
     r = slab(theta, eta_itu("medium_dry_ground"), 1.0)[coefficient]
@@ -314,16 +337,18 @@ WALL_ANGLES = np.array([45.0, 60.0, 70.0, 80.0])
 
 @pytest.mark.parametrize("material", ["concrete", "brick", "glass", "wood", "metal"])
 @pytest.mark.parametrize("polarization, coefficient", [("V", 1), ("H", 0)])
-def test_wall_reflection_path_gain_at_oblique_incidence(reflections_only, material,
-                                                        polarization, coefficient):
+def test_wall_reflection_path_gain_at_oblique_incidence(
+    reflections_only, material, polarization, coefficient
+):
     """A transmitter at (0, 0, 150) m, the wall's image at (40, 0, 150) m, receivers at
     1.5 m in the plane y = 0 (V is TM, H is TE at the wall) where the reflection meets the
     wall at ``WALL_ANGLES`` from its normal (-x)."""
     theta = np.radians(WALL_ANGLES)
     dx = (150.0 - 1.5) / np.tan(theta)  # horizontal distance from the image
     points = np.column_stack([40.0 - dx, np.zeros_like(dx), np.full_like(dx, 1.5)])
-    got = _engine_gain_db(reflections_only, _wall_geometry(material), (0.0, 0.0, 150.0),
-                          polarization, points)
+    got = _engine_gain_db(
+        reflections_only, _wall_geometry(material), (0.0, 0.0, 150.0), polarization, points
+    )
     length = np.hypot(dx, 150.0 - 1.5)
     r = slab(theta, eta_itu(material), 0.2)[coefficient]
     expected = 10 * np.log10(friis(length) * np.abs(r) ** 2)
@@ -334,11 +359,16 @@ def test_the_engine_check_catches_a_wrong_sign_under_the_root(reflections_only, 
     """The engine's ground reflection with the mutated Fresnel formula misses the closed
     form by more than 1 dB (the check above allows 0.05 dB). The tabulated coefficients
     are cached: they are dropped before and after, so no other test sees the mutant's."""
-    geometry = SceneGeometry.from_mesh(ground_plane((-HALF_M, -HALF_M, HALF_M, HALF_M)),
-                                       GROUND, RadioMaterial("itu_concrete", 0.2), "ground")
+    geometry = SceneGeometry.from_mesh(
+        ground_plane((-HALF_M, -HALF_M, HALF_M, HALF_M)),
+        GROUND,
+        RadioMaterial("itu_concrete", 0.2),
+        "ground",
+    )
     theta, points, length = _ground_case(GROUND_ANGLES)
-    expected = 10 * np.log10(friis(length) * np.abs(slab(theta, eta_itu(
-        "medium_dry_ground"), 1.0)[1]) ** 2)
+    expected = 10 * np.log10(
+        friis(length) * np.abs(slab(theta, eta_itu("medium_dry_ground"), 1.0)[1]) ** 2
+    )
     monkeypatch.setattr(materials_module, "fresnel_coefficients", _mutant_fresnel)
     interaction._slab_table.cache_clear()
     interaction.slab_tables.cache_clear()

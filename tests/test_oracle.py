@@ -18,14 +18,14 @@ def _rss(covers: np.ndarray) -> np.ndarray:
 
 
 def _best_subset(covers: np.ndarray, base: np.ndarray, m: int) -> float:
-    return max(oracle.coverage_of(s, covers, base)
-               for s in itertools.combinations(range(len(covers)), m))
+    return max(
+        oracle.coverage_of(s, covers, base) for s in itertools.combinations(range(len(covers)), m)
+    )
 
 
 def _best_assignment(covers: np.ndarray, base: np.ndarray, reach: np.ndarray) -> float:
     options = [np.flatnonzero(r) for r in reach]
-    return max(oracle.coverage_of(pick, covers, base)
-               for pick in itertools.product(*options))
+    return max(oracle.coverage_of(pick, covers, base) for pick in itertools.product(*options))
 
 
 def test_coverage_matrix_and_base_use_the_threshold_inclusively():
@@ -66,8 +66,11 @@ def test_greedy_against_brute_force(seed):
     base = rng.random(n_u) < 0.2
     indices, _ = oracle.greedy_cover(covers, base, m)
     assert len(set(indices.tolist())) == m
-    got, best, floor = (oracle.coverage_of(indices, covers, base),
-                        _best_subset(covers, base, m), base.mean())
+    got, best, floor = (
+        oracle.coverage_of(indices, covers, base),
+        _best_subset(covers, base, m),
+        base.mean(),
+    )
     assert got <= best + 1e-12
     assert got - floor >= (1 - 1 / np.e) * (best - floor) - 1e-12
 
@@ -78,9 +81,11 @@ def test_weighted_cover_equals_the_mean_of_episodes():
     bases = [rng.random(k) < 0.2 for k in (4, 7, 9)]
     placement = oracle.fixed_placement(covers, bases, m=2)
     assert placement.coverage == pytest.approx(
-        oracle.mean_coverage_of(placement.indices, covers, bases))
+        oracle.mean_coverage_of(placement.indices, covers, bases)
+    )
     assert placement.gains.sum() == pytest.approx(
-        placement.coverage - np.mean([b.mean() for b in bases]))
+        placement.coverage - np.mean([b.mean() for b in bases])
+    )
 
 
 def test_fixed_placement_maximises_mean_coverage_on_a_toy_set():
@@ -93,8 +98,9 @@ def test_fixed_placement_maximises_mean_coverage_on_a_toy_set():
     assert one.indices.tolist() == [2] and one.coverage == pytest.approx(0.5)
     for m in (1, 2, 3):
         placement = oracle.fixed_placement([a, b], bases, m)
-        best = max(oracle.mean_coverage_of(s, [a, b], bases)
-                   for s in itertools.combinations(range(4), m))
+        best = max(
+            oracle.mean_coverage_of(s, [a, b], bases) for s in itertools.combinations(range(4), m)
+        )
         if m < 3:  # greedy is optimal here
             assert placement.coverage == pytest.approx(best)
         else:  # {2, 3, 0} = 7/8 against {0, 1, 3} = 1: greedy, within its guarantee
@@ -113,39 +119,43 @@ def test_fixed_placement_is_within_the_greedy_bound_of_brute_force(seed):
     bases = [rng.random(10) < 0.2 for _ in range(3)]
     placement = oracle.fixed_placement(covers, bases, 3)
     floor = np.mean([b.mean() for b in bases])
-    best = max(oracle.mean_coverage_of(s, covers, bases)
-               for s in itertools.combinations(range(7), 3))
+    best = max(
+        oracle.mean_coverage_of(s, covers, bases) for s in itertools.combinations(range(7), 3)
+    )
     assert placement.coverage <= best + 1e-12
     assert placement.coverage - floor >= (1 - 1 / np.e) * (best - floor) - 1e-12
 
 
 def test_reachability_by_hand():
     # T = 2 steps of 100 m (per axis) and 10 m vertically: a box of 200 m x 200 m x 20 m.
-    candidates = np.array([
-        [200.0, 200.0, 60.0],   # corner of the box: reachable (per-axis limits)
-        [200.1, 0.0, 60.0],     # just beyond in x
-        [0.0, -200.0, 80.0],    # 20 m up: reachable
-        [0.0, 0.0, 81.0],       # 21 m up: not
-        [0.0, 0.0, 45.0],       # within 20 m but below the altitude range
-        [-100.0, 100.0, 50.0],  # reachable, on the range's lower end
-    ])
+    candidates = np.array(
+        [
+            [200.0, 200.0, 60.0],  # corner of the box: reachable (per-axis limits)
+            [200.1, 0.0, 60.0],  # just beyond in x
+            [0.0, -200.0, 80.0],  # 20 m up: reachable
+            [0.0, 0.0, 81.0],  # 21 m up: not
+            [0.0, 0.0, 45.0],  # within 20 m but below the altitude range
+            [-100.0, 100.0, 50.0],  # reachable, on the range's lower end
+        ]
+    )
     start = np.array([0.0, 0.0, 60.0])
     got = oracle.reachable(candidates, start, 2, 100.0, 10.0, (50.0, 220.0))
     assert got.tolist() == [True, False, True, False, False, True]
-    two = oracle.reachable(candidates, np.array([start, [300.0, 0.0, 60.0]]), 2, 100.0,
-                           10.0, (50.0, 220.0))
+    two = oracle.reachable(
+        candidates, np.array([start, [300.0, 0.0, 60.0]]), 2, 100.0, 10.0, (50.0, 220.0)
+    )
     assert two.shape == (2, 6) and two[1].tolist() == [True, True, False, False, False, False]
     # Slack shrinks the box; reachable from all = reachable from each.
     slack = oracle.reachable(candidates, start, 2, 100.0, 10.0, (50.0, 220.0), (60.0, 0.0))
     assert slack.tolist() == [False, False, False, False, False, True]
-    both = oracle.reachable_from_all(candidates, np.array([start, [300.0, 0.0, 60.0]]), 2,
-                                     100.0, 10.0, (50.0, 220.0))
+    both = oracle.reachable_from_all(
+        candidates, np.array([start, [300.0, 0.0, 60.0]]), 2, 100.0, 10.0, (50.0, 220.0)
+    )
     assert both.tolist() == [True, False, False, False, False, False]
 
 
 def test_greedy_assignment_respects_each_uavs_reach():
-    covers = np.array([[1, 1, 1, 0, 0], [0, 0, 0, 1, 1], [1, 1, 0, 0, 0], [0, 0, 1, 1, 0]],
-                      bool)
+    covers = np.array([[1, 1, 1, 0, 0], [0, 0, 0, 1, 1], [1, 1, 0, 0, 0], [0, 0, 1, 1, 0]], bool)
     base = np.zeros(5, bool)
     # UAV 0 reaches only candidate 1 or 3; UAV 1 reaches 0, 2.
     reach = np.array([[False, True, False, True], [True, False, True, False]])
@@ -155,7 +165,8 @@ def test_greedy_assignment_respects_each_uavs_reach():
     # One reach for all: the same as the plain greedy.
     same = np.ones((2, 4), bool)
     assert sorted(oracle.greedy_assignment(covers, base, same)[0].tolist()) == sorted(
-        oracle.greedy_cover(covers, base, 2)[0].tolist())
+        oracle.greedy_cover(covers, base, 2)[0].tolist()
+    )
     # A UAV that reaches nothing gets -1 and adds nothing.
     none = np.array([[True, False, False, False], [False] * 4])
     indices, _ = oracle.greedy_assignment(covers, base, none)
@@ -181,11 +192,16 @@ def test_greedy_assignment_against_brute_force(seed):
     swapped = oracle.improve_by_swaps(covers, base, indices, allowed=reach)
     for i, c in enumerate(swapped):
         assert (c == indices[i] == -1) or reach[i, c]
-    assert (oracle.coverage_of(indices, covers, base) - 1e-12
-            <= oracle.coverage_of(swapped, covers, base)
-            <= _best_assignment(covers, base, reach) + 1e-12)
-    got, best, floor = (oracle.coverage_of(indices, covers, base),
-                        _best_assignment(covers, base, reach), base.mean())
+    assert (
+        oracle.coverage_of(indices, covers, base) - 1e-12
+        <= oracle.coverage_of(swapped, covers, base)
+        <= _best_assignment(covers, base, reach) + 1e-12
+    )
+    got, best, floor = (
+        oracle.coverage_of(indices, covers, base),
+        _best_assignment(covers, base, reach),
+        base.mean(),
+    )
     assert got <= best + 1e-12
     assert got - floor >= 0.5 * (best - floor) - 1e-12  # partition matroid: 1/2
 
@@ -200,8 +216,10 @@ def test_determinism():
     assert first.coverage == again.coverage
     covers = [oracle.coverage_matrix(rng.normal(-90, 8, size=(30, 40)), THR) for _ in range(4)]
     bases = [np.zeros(40, bool)] * 4
-    assert (oracle.fixed_placement(covers, bases, 5).indices.tolist()
-            == oracle.fixed_placement([c.copy() for c in covers], bases, 5).indices.tolist())
+    assert (
+        oracle.fixed_placement(covers, bases, 5).indices.tolist()
+        == oracle.fixed_placement([c.copy() for c in covers], bases, 5).indices.tolist()
+    )
 
 
 @pytest.mark.parametrize("seed", range(20))
@@ -217,8 +235,11 @@ def test_exact_cover_and_swaps_against_brute_force(seed):
     assert upper == pytest.approx(best)
     greedy = oracle.greedy_cover(covers, base, m)[0]
     swapped = oracle.improve_by_swaps(covers, base, greedy)
-    assert (oracle.coverage_of(greedy, covers, base) - 1e-12
-            <= oracle.coverage_of(swapped, covers, base) <= best + 1e-12)
+    assert (
+        oracle.coverage_of(greedy, covers, base) - 1e-12
+        <= oracle.coverage_of(swapped, covers, base)
+        <= best + 1e-12
+    )
     assert len(set(swapped.tolist())) == len(swapped) == m
 
 

@@ -114,8 +114,9 @@ def test_outer_ring_split_over_two_ways_is_assembled(tmp_path, scene):
     osm = OSMBuilder()
     a = osm.way([(0, 0), (30, 0), (30, 20)], closed=False)
     b = osm.way([(30, 20), (0, 20), (0, 0)], closed=False)
-    rid = osm.relation([("way", a, "outer"), ("way", b, "outer")],
-                       {"type": "multipolygon", "building": "yes"})
+    rid = osm.relation(
+        [("way", a, "outer"), ("way", b, "outer")], {"type": "multipolygon", "building": "yes"}
+    )
     raw = read(osm, tmp_path)
     assert raw.osm_id == (rid,)
     assert raw.counts["unassembled_relations"] == 0
@@ -127,9 +128,11 @@ def test_outer_ring_split_over_two_ways_is_assembled(tmp_path, scene):
 
 def test_multipolygon_with_two_outers_is_exploded(tmp_path, scene):
     osm = OSMBuilder()
-    rid = osm.multipolygon([[(0, 0), (20, 0), (20, 20), (0, 20)],
-                            [(50, 0), (60, 0), (60, 30), (50, 30)]], [],
-                           {"building": "yes", "building:levels": "2"})
+    rid = osm.multipolygon(
+        [[(0, 0), (20, 0), (20, 20), (0, 20)], [(50, 0), (60, 0), (60, 30), (50, 30)]],
+        [],
+        {"building": "yes", "building:levels": "2"},
+    )
     raw = read(osm, tmp_path)
     assert raw.geometry[0].geom_type == "MultiPolygon"
 
@@ -138,8 +141,10 @@ def test_multipolygon_with_two_outers_is_exploded(tmp_path, scene):
     assert fp.counts["exploded_multipolygons"] == 1
     assert fp.parts["ref"].tolist() == [ref("relation", rid)] * 2
     assert fp.parts["building_id"].nunique() == 1 and fp.n_buildings == 1
-    assert sorted(fp.parts["area_m2"]) == [pytest.approx(300, rel=AREA_REL),
-                                           pytest.approx(400, rel=AREA_REL)]
+    assert sorted(fp.parts["area_m2"]) == [
+        pytest.approx(300, rel=AREA_REL),
+        pytest.approx(400, rel=AREA_REL),
+    ]
     assert set(fp.parts["height_m"]) == {6.0}
     assert set(fp.parts["height_source"]) == {"levels"}
 
@@ -165,8 +170,9 @@ def test_building_parts_replace_their_outline(tmp_path, scene):
     assert fp.n_buildings == 1
     # No footprint counted twice: the parts tile the outline exactly.
     assert fp.parts["area_m2"].sum() == pytest.approx(outline_area, rel=1e-3)
-    assert shapely.union_all(fp.polygons()).area == pytest.approx(fp.parts["area_m2"].sum(),
-                                                                  rel=1e-4)
+    assert shapely.union_all(fp.polygons()).area == pytest.approx(
+        fp.parts["area_m2"].sum(), rel=1e-4
+    )
 
     t = parts_of(fp, ref("way", tall)).iloc[0]
     assert (t["base_m"], t["height_m"], t["height_source"]) == (10.0, 50.0, "height")
@@ -214,8 +220,10 @@ def test_building_part_no_is_still_an_outline(tmp_path, scene):
 def test_type_building_relation_is_skipped_but_its_ways_are_read(tmp_path, scene):
     osm = OSMBuilder()
     outline, tall, plain = _outline_with_two_parts(osm)
-    osm.relation([("way", outline, "outline"), ("way", tall, "part"), ("way", plain, "part")],
-                 {"type": "building", "building": "yes"})
+    osm.relation(
+        [("way", outline, "outline"), ("way", tall, "part"), ("way", plain, "part")],
+        {"type": "building", "building": "yes"},
+    )
     raw = read(osm, tmp_path)
     assert raw.counts["skipped_type_building_relations"] == 1
     assert raw.osm_type == ("way",) * 3
@@ -225,19 +233,33 @@ def test_type_building_relation_is_skipped_but_its_ways_are_read(tmp_path, scene
 # --- heights through the whole reader -----------------------------------------------
 
 
-@pytest.mark.parametrize(("tags", "height", "source", "repaired"), [
-    ({"height": "40'"}, 40 * 0.3048, "height", 0),
-    ({"height": "12;15"}, 15.0, "height", 0),
-    ({"building:height": "18 ft"}, 18 * 0.3048, "building:height", 0),
-    ({"building:levels": "4", "roof:levels": "1"}, 15.0, "levels", 0),
-    ({}, DEFAULT_H, "default", 0),
-    ({"height": "abc"}, DEFAULT_H, "default", 1),
-    ({"height": "abc", "building:levels": "3"}, 9.0, "levels", 1),
-    ({"height": "-5"}, DEFAULT_H, "default", 1),
-    ({"height": "0"}, DEFAULT_H, "default", 1),
-    ({"height": "5000"}, DEFAULT_H, "default", 1),
-], ids=["feet", "semicolon-max", "building-height-ft", "levels+roof", "no-tags", "abc",
-        "abc-then-levels", "negative", "zero", "absurd"])
+@pytest.mark.parametrize(
+    ("tags", "height", "source", "repaired"),
+    [
+        ({"height": "40'"}, 40 * 0.3048, "height", 0),
+        ({"height": "12;15"}, 15.0, "height", 0),
+        ({"building:height": "18 ft"}, 18 * 0.3048, "building:height", 0),
+        ({"building:levels": "4", "roof:levels": "1"}, 15.0, "levels", 0),
+        ({}, DEFAULT_H, "default", 0),
+        ({"height": "abc"}, DEFAULT_H, "default", 1),
+        ({"height": "abc", "building:levels": "3"}, 9.0, "levels", 1),
+        ({"height": "-5"}, DEFAULT_H, "default", 1),
+        ({"height": "0"}, DEFAULT_H, "default", 1),
+        ({"height": "5000"}, DEFAULT_H, "default", 1),
+    ],
+    ids=[
+        "feet",
+        "semicolon-max",
+        "building-height-ft",
+        "levels+roof",
+        "no-tags",
+        "abc",
+        "abc-then-levels",
+        "negative",
+        "zero",
+        "absurd",
+    ],
+)
 def test_height_tags(tmp_path, scene, tags, height, source, repaired):
     assert scene.level_height_m == 3.0  # the levels cases assume 3 m per level
     osm = OSMBuilder()
@@ -357,11 +379,16 @@ def _mixed_city() -> OSMBuilder:
     """Ways, a courtyard, a two-outer relation and parts, all valid and closed."""
     osm = OSMBuilder()
     osm.rect(0, 0, 20, 30, {"building": "yes", "height": "12"})
-    osm.multipolygon([[(100, 0), (140, 0), (140, 40), (100, 40)]],
-                     [[(110, 10), (130, 10), (130, 30), (110, 30)]], {"building": "yes"})
-    osm.multipolygon([[(200, 0), (220, 0), (220, 20), (200, 20)],
-                      [(250, 0), (270, 0), (270, 20), (250, 20)]], [],
-                     {"building": "apartments", "name": "Zwilling Höfe"})
+    osm.multipolygon(
+        [[(100, 0), (140, 0), (140, 40), (100, 40)]],
+        [[(110, 10), (130, 10), (130, 30), (110, 30)]],
+        {"building": "yes"},
+    )
+    osm.multipolygon(
+        [[(200, 0), (220, 0), (220, 20), (200, 20)], [(250, 0), (270, 0), (270, 20), (250, 20)]],
+        [],
+        {"building": "apartments", "name": "Zwilling Höfe"},
+    )
     _outline_with_two_parts(osm)
     osm.rect(-200, -100, -170, -60, {"building": "yes", "building:levels": "5"})
     return osm
@@ -379,8 +406,9 @@ def test_unsorted_file_reads_like_sorted(tmp_path):
     osm = _mixed_city()
     sorted_raw = read(osm, tmp_path, "sorted.osm")
     unsorted_raw = read(osm, tmp_path, "unsorted.osm", ways_first=True)
-    assert (tmp_path / "unsorted.osm").read_text().index("<way") < \
-        (tmp_path / "unsorted.osm").read_text().index("<node")
+    assert (tmp_path / "unsorted.osm").read_text().index("<way") < (
+        tmp_path / "unsorted.osm"
+    ).read_text().index("<node")
     _same_raw(sorted_raw, unsorted_raw, tol=0.0)
     assert sorted_raw.counts == unsorted_raw.counts
 
@@ -438,7 +466,8 @@ def test_osmnx_gdf_matches_file_reader(tmp_path, scene):
     assert fp_gdf.parts["ref"].tolist() == fp_file.parts["ref"].tolist()
     assert fp_gdf.parts["building_id"].tolist() == fp_file.parts["building_id"].tolist()
     assert fp_gdf.parts["area_m2"].to_numpy() == pytest.approx(
-        fp_file.parts["area_m2"].to_numpy(), rel=1e-6)
+        fp_file.parts["area_m2"].to_numpy(), rel=1e-6
+    )
     assert fp_gdf.parts["height_m"].tolist() == fp_file.parts["height_m"].tolist()
 
 
@@ -456,22 +485,33 @@ BAD_FILES = {
     "binary-as-xml": ("not well-formed", AGAIN),
     "html-page": ("Unknown top-level element: html", AGAIN),
     "old-osm-version": ("it is not OSM XML version 0.6", AGAIN),
-    "lat-500": ("a node with an unreadable coordinate (wrong format for coordinate: '500.0', "
-                "node 1 at line 3)", "Fix or delete that node; otherwise " + AGAIN),
+    "lat-500": (
+        "a node with an unreadable coordinate (wrong format for coordinate: '500.0', "
+        "node 1 at line 3)",
+        "Fix or delete that node; otherwise " + AGAIN,
+    ),
     "lat-95": ("node 1 at line 3 with latitude 95.0000000", "Fix or delete that node"),
-    "lon-minus-181": ("longitude -181.0000000, outside -90..90 / -180..180",
-                      "Fix or delete that node"),
-    "lat-not-a-number": ("unreadable coordinate (wrong format for coordinate: 'abc', node 1",
-                         "Fix or delete that node"),
+    "lon-minus-181": (
+        "longitude -181.0000000, outside -90..90 / -180..180",
+        "Fix or delete that node",
+    ),
+    "lat-not-a-number": (
+        "unreadable coordinate (wrong format for coordinate: 'abc', node 1",
+        "Fix or delete that node",
+    ),
     "lon-empty": ("wrong format for coordinate: '', node 1 at line 3", "Fix or delete that node"),
     "lat-decimal-comma": ("characters after coordinate: ',0', node 1", "decimal degrees"),
-    "node-ref-not-a-number": ("invalid attribute (illegal id: 'abc' at line ",
-                              "Fix that element; otherwise " + AGAIN),
+    "node-ref-not-a-number": (
+        "invalid attribute (illegal id: 'abc' at line ",
+        "Fix that element; otherwise " + AGAIN,
+    ),
     "bad-version-attribute": ("illegal version: 'x', node 1 at line 3", "Fix that element"),
-    "ways-without-nodes": ("40 buildings but none of them can be drawn: their ways use 160 "
-                           "nodes that are not in the file", "--strategy complete_ways"),
-    "truncated-pbf": ("unexpected EOF): it is truncated, corrupted or not an OSM PBF file",
-                      AGAIN),
+    "ways-without-nodes": (
+        "40 buildings but none of them can be drawn: their ways use 160 "
+        "nodes that are not in the file",
+        "--strategy complete_ways",
+    ),
+    "truncated-pbf": ("unexpected EOF): it is truncated, corrupted or not an OSM PBF file", AGAIN),
     "corrupted-pbf": ("it is truncated, corrupted or not an OSM PBF file", AGAIN),
     "garbage-pbf": ("PBF error", AGAIN),
     "xml-named-pbf": ("not an OSM PBF file", AGAIN),
@@ -480,8 +520,10 @@ BAD_FILES = {
     "truncated-bz2": ("it is truncated or not a bzip2 file", AGAIN),
     "bz2-of-garbage": ("its content is truncated or not OSM XML", AGAIN),
     "bz2-of-truncated-xml": ("unclosed token): its content is truncated or not OSM XML", AGAIN),
-    "bz2-lat-500": ("wrong format for coordinate: '500.0', node 1 at line 3",
-                    "Fix or delete that node"),
+    "bz2-lat-500": (
+        "wrong format for coordinate: '500.0', node 1 at line 3",
+        "Fix or delete that node",
+    ),
 }
 
 
@@ -535,9 +577,22 @@ def test_cli_reports_a_malformed_file_in_one_line(tmp_path, case):
 
     path = write_malformed(tmp_path, case)
     artifacts = tmp_path / "artifacts"
-    result = CliRunner().invoke(app, [
-        "scenes", "build", "--name", "myplace", "--bbox", "34.999,-80.001,35.001,-79.999",
-        "--osm-file", str(path), "--artifacts", str(artifacts)], env={OSM_DIR_ENV: ""})
+    result = CliRunner().invoke(
+        app,
+        [
+            "scenes",
+            "build",
+            "--name",
+            "myplace",
+            "--bbox",
+            "34.999,-80.001,35.001,-79.999",
+            "--osm-file",
+            str(path),
+            "--artifacts",
+            str(artifacts),
+        ],
+        env={OSM_DIR_ENV: ""},
+    )
     assert result.exit_code == 1, result.output
     errors = [line for line in result.output.splitlines() if line.startswith("error:")]
     assert len(errors) == 1 and str(path) in errors[0], result.output
@@ -562,8 +617,13 @@ def test_file_without_buildings_raises_no_buildings(tmp_path):
 
 def _place(osm: OSMBuilder, x: float, y: float) -> Place:
     lon, lat = osm.lonlat(x, y)
-    return Place(name="test-place", display_name="Test", area="", center=(lat, lon),
-                 default_building_height_m=DEFAULT_H)
+    return Place(
+        name="test-place",
+        display_name="Test",
+        area="",
+        center=(lat, lon),
+        default_building_height_m=DEFAULT_H,
+    )
 
 
 def _spread_city() -> OSMBuilder:

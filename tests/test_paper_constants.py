@@ -114,8 +114,9 @@ PAPER: dict[str, object] = {
     # Sec. V-A "Evaluation metrics": "evaluated over 20 random episodes per city"
     "eval.episodes": 20,
     # Sec. V-A "Scenario configuration": the seven cities
-    "eval.cities": frozenset({"raleigh", "atlanta", "chicago", "seattle", "boston",
-                              "san_francisco", "los_angeles"}),
+    "eval.cities": frozenset(
+        {"raleigh", "atlanta", "chicago", "seattle", "boston", "san_francisco", "los_angeles"}
+    ),
     # Sec. V-C, Fig. 6: "from T = 1 to T = 5"
     "studies.horizons": (1, 2, 3, 4, 5),
     # Sec. V-C: the probing budget is varied "in Raleigh" (Fig. 7)
@@ -226,11 +227,14 @@ def _loaded(params, key: str) -> object:
 
 @pytest.fixture(scope="module")
 def loaded():
-    return {"load_params()": load_params(), "load_params(profile='full')":
-            load_params(profile="full")}
+    return {
+        "load_params()": load_params(),
+        "load_params(profile='full')": load_params(profile="full"),
+    }
 
 
 # --- the tests ------------------------------------------------------------------------------
+
 
 def test_every_paper_value_is_pinned_to_the_paper(loaded):
     """Each paper-marked parameter, as loaded (plain and full profile) and as written in
@@ -277,8 +281,11 @@ def test_the_marker_reader_sees_every_parameter(loaded):
     its layout), and a key without a marker of its own sits in an ``ours`` section."""
     keys, sections = _markers()
     params = loaded["load_params()"]
-    known = {f"{f.name}.{g.name}" for f in dataclasses.fields(params)
-             for g in dataclasses.fields(getattr(params, f.name))}
+    known = {
+        f"{f.name}.{g.name}"
+        for f in dataclasses.fields(params)
+        for g in dataclasses.fields(getattr(params, f.name))
+    }
     assert set(keys) == known
     for key, marker in keys.items():
         if not marker:
@@ -287,8 +294,10 @@ def test_the_marker_reader_sees_every_parameter(loaded):
 
 def test_the_full_profile_overrides_no_paper_value():
     """The ``full`` profile is the paper's settings: it lays nothing over a paper value."""
-    profile = yaml.safe_load((PARAMS_YAML.parent / "profiles" / "full.yaml").read_text(
-        encoding="utf-8")) or {}
+    profile = (
+        yaml.safe_load((PARAMS_YAML.parent / "profiles" / "full.yaml").read_text(encoding="utf-8"))
+        or {}
+    )
     overridden = {f"{s}.{k}" for s, values in profile.items() for k in (values or {})}
     assert not overridden & (set(PAPER) | set(DIFFERENT))
 

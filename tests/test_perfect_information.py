@@ -18,13 +18,19 @@ from sparsepilot.studies.result import StudyRequest
 @pytest.fixture(scope="module")
 def coarse(small):
     """The test town's parameters with a coarse lattice and few training episodes."""
-    return small.replace("perfect_information", train_episodes=3, lattice_xy_m=250.0,
-                         lattice_z_m=40.0, time_limit_s=1.0)
+    return small.replace(
+        "perfect_information",
+        train_episodes=3,
+        lattice_xy_m=250.0,
+        lattice_z_m=40.0,
+        time_limit_s=1.0,
+    )
 
 
 def test_a_city_is_a_task_with_the_same_result_on_every_executor(town_artifacts, coarse):
-    shared = city_inputs(coarse, ArtifactLayout(town_artifacts), ["town"], episodes=2,
-                         seed=coarse.eval.seed)
+    shared = city_inputs(
+        coarse, ArtifactLayout(town_artifacts), ["town"], episodes=2, seed=coarse.eval.seed
+    )
     [here] = SerialExecutor().map(run_city, ["town"], names=["town"], shared=shared)
     [there] = ProcessExecutor(1).map(run_city, ["town"], names=["town"], shared=shared)
     pd.testing.assert_frame_equal(here.episodes, there.episodes)
@@ -39,17 +45,23 @@ def test_a_city_is_a_task_with_the_same_result_on_every_executor(town_artifacts,
     assert "BSs alone" in coverage["deployment"].tolist()
 
 
-def test_the_study_writes_its_tables_with_a_manifest_of_its_parameters(town_artifacts,
-                                                                         coarse, tmp_path):
+def test_the_study_writes_its_tables_with_a_manifest_of_its_parameters(
+    town_artifacts, coarse, tmp_path
+):
     layout = ArtifactLayout(tmp_path)
     for folder in ("scenes", "radiomaps"):
         (tmp_path / folder).symlink_to(town_artifacts / folder)
-    result = run_study(coarse, layout, SerialExecutor(),
-                       StudyRequest("perfect-information", cities=("town",), episodes=2))
+    result = run_study(
+        coarse,
+        layout,
+        SerialExecutor(),
+        StudyRequest("perfect-information", cities=("town",), episodes=2),
+    )
     assert result.directory == layout.eval("perfect-information")
     manifest = verify_artifact(result.directory)
-    assert {"episodes.csv", "summary.csv", "average.csv", "placements.csv",
-            "table.md"} <= set(manifest["files"])
+    assert {"episodes.csv", "summary.csv", "average.csv", "placements.csv", "table.md"} <= set(
+        manifest["files"]
+    )
     assert manifest["stage"] == "perfect-information" and manifest["package_version"]
     assert set(manifest["inputs"]["scenes"]) == {"town"}
     # The knobs of params.yaml reach the study and its record.
@@ -61,13 +73,21 @@ def test_the_study_writes_its_tables_with_a_manifest_of_its_parameters(town_arti
     average = pd.read_csv(result.directory / "average.csv")
     assert average["deployment"].tolist() == list(DEPLOYMENTS)
     assert json.loads((result.directory / "manifest.json").read_text())["summary"][
-        "city_seconds"].keys() == {"town"}
+        "city_seconds"
+    ].keys() == {"town"}
 
 
 def test_training_episodes_that_overlap_the_evaluation_are_refused(coarse, tmp_path):
     overlapping = coarse.replace("perfect_information", train_seed=coarse.eval.seed + 1)
-    with pytest.raises(ConfigError, match=r"perfect_information.train_seed = 1001 is invalid"
-                                          r".*set it past 1001"):
-        run_study(overlapping, ArtifactLayout(tmp_path), SerialExecutor(),
-                  StudyRequest("perfect-information", cities=("town",), episodes=2))
+    with pytest.raises(
+        ConfigError,
+        match=r"perfect_information.train_seed = 1001 is invalid"
+        r".*set it past 1001",
+    ):
+        run_study(
+            overlapping,
+            ArtifactLayout(tmp_path),
+            SerialExecutor(),
+            StudyRequest("perfect-information", cities=("town",), episodes=2),
+        )
     assert not any(tmp_path.iterdir())  # nothing written

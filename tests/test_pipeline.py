@@ -47,8 +47,16 @@ def test_every_figure_and_table_appears(project):
     for name in FIGURES:
         stem = project / "paper_figures" / name
         assert any(stem.with_suffix(s).is_file() for s in (".png", ".md")), name
-    for study in ("cross-city", "probing", "fairness", "motivation", "horizon", "budget",
-                  "robustness", "fidelity"):
+    for study in (
+        "cross-city",
+        "probing",
+        "fairness",
+        "motivation",
+        "horizon",
+        "budget",
+        "robustness",
+        "fidelity",
+    ):
         assert (project / "artifacts" / "eval" / study / "tables.md").is_file(), study
     report = (project / "REPRODUCTION.md").read_text()
     assert "The paper's headline numbers beside ours" in report
@@ -66,8 +74,9 @@ def test_every_learned_method_is_trained_and_evaluated_per_seed(project):
     seeds = params["sac"]["seeds"]
     for method in ("sparsepilot", "sparsepilot-random", "raw-sac"):
         for seed in seeds:
-            assert (project / "artifacts" / "models" / method / f"seed-{seed}" /
-                    "model.zip").is_file(), (method, seed)
+            assert (
+                project / "artifacts" / "models" / method / f"seed-{seed}" / "model.zip"
+            ).is_file(), (method, seed)
     frame = pd.read_parquet(project / "artifacts" / "eval" / "cross-city" / "episodes.parquet")
     learned = frame[frame["method"] == "sparsepilot"]
     assert sorted(learned["train_seed"].unique()) == seeds
@@ -78,8 +87,14 @@ def test_metrics_and_plots_are_declared(project):
     shown = _run(["dvc", "metrics", "show"], project)
     assert "cross-city/metrics/sparsepilot.json" in shown
     plots = _run(["dvc", "plots", "show", "--json"], project)
-    for name in ("cross_city", "training_reward", "training_losses", "horizon", "budget",
-                 "robustness"):
+    for name in (
+        "cross_city",
+        "training_reward",
+        "training_losses",
+        "horizon",
+        "budget",
+        "robustness",
+    ):
         assert name in plots, name
 
 

@@ -23,8 +23,9 @@ from sparsepilot.probing import (
 
 
 def test_cells_cover_the_closed_region():
-    xy = np.array([[-1000.0, -1000.0], [999.9, -1000.0], [1000.0, 1000.0], [0.0, 0.0],
-                   [-0.01, 199.0]])
+    xy = np.array(
+        [[-1000.0, -1000.0], [999.9, -1000.0], [1000.0, 1000.0], [0.0, 0.0], [-0.01, 199.0]]
+    )
     # 200 m cells: (0,0), (9,0), (9,9) for the closed corner, (5,5), (4,5).
     assert cell_of(xy, 1000.0, 10).tolist() == [0, 9, 99, 55, 54]
     occupied = occupied_cells(np.array([3, 3, 7]), 10)
@@ -34,8 +35,12 @@ def test_cells_cover_the_closed_region():
 def test_ucb_score_by_hand():
     state = ProbingState(np.array([0.0, 0.5, 0.2, 0.9]), np.array([0, 3, 1, 8]))
     # t = 0: log(2); n + 1 in the denominator.
-    expected = [0.0 + math.sqrt(math.log(2) / 1), 0.5 + math.sqrt(math.log(2) / 4),
-                0.2 + math.sqrt(math.log(2) / 2), 0.9 + math.sqrt(math.log(2) / 9)]
+    expected = [
+        0.0 + math.sqrt(math.log(2) / 1),
+        0.5 + math.sqrt(math.log(2) / 4),
+        0.2 + math.sqrt(math.log(2) / 2),
+        0.9 + math.sqrt(math.log(2) / 9),
+    ]
     assert ucb_scores(state, 0, 1.0) == pytest.approx(expected)
     assert ucb_scores(state, 3, 2.0)[1] == pytest.approx(0.5 + 2 * math.sqrt(math.log(5) / 4))
 
@@ -43,8 +48,10 @@ def test_ucb_score_by_hand():
 def test_ucb_never_picks_empty_cells_and_breaks_ties_at_random():
     state = ProbingState.initial(6)  # all scores equal at the start
     occupied = np.array([False, True, False, True, True, True])
-    draws = [UCBProbing(1.0).select(state, 0, occupied, 3, np.random.default_rng(s)).tolist()
-             for s in range(400)]
+    draws = [
+        UCBProbing(1.0).select(state, 0, occupied, 3, np.random.default_rng(s)).tolist()
+        for s in range(400)
+    ]
     assert all(len(set(d)) == 3 and set(d) <= {1, 3, 4, 5} for d in draws)
     # Uniform ties: each of the 4 occupied cells is in 3 of 4 draws; the old index rule
     # would never pick cell 5 and always pick cell 1.
@@ -52,8 +59,9 @@ def test_ucb_never_picks_empty_cells_and_breaks_ties_at_random():
     assert counts[[0, 2]].tolist() == [0.0, 0.0]
     assert counts[[1, 3, 4, 5]] == pytest.approx(0.75, abs=0.07)
     # The same generator state, the same choice.
-    assert draws[7] == UCBProbing(1.0).select(state, 0, occupied, 3,
-                                              np.random.default_rng(7)).tolist()
+    assert (
+        draws[7] == UCBProbing(1.0).select(state, 0, occupied, 3, np.random.default_rng(7)).tolist()
+    )
     # Fewer occupied cells than K_c: all of them.
     few = np.array([False, False, True, False, False, False])
     assert UCBProbing().select(state, 0, few, 3, np.random.default_rng(0)).tolist() == [2]
@@ -63,8 +71,10 @@ def test_ucb_ties_only_among_equal_scores():
     # Cells 0 and 2 tie above cells 1 and 3 (which tie too): the top 2 are always {0, 2}
     # and the third pick is either of the lower pair.
     state = ProbingState(np.array([0.6, 0.2, 0.6, 0.2]), np.array([1, 1, 1, 1]))
-    picks = [UCBProbing(1.0).select(state, 2, np.ones(4, bool), 3,
-                                    np.random.default_rng(s)).tolist() for s in range(50)]
+    picks = [
+        UCBProbing(1.0).select(state, 2, np.ones(4, bool), 3, np.random.default_rng(s)).tolist()
+        for s in range(50)
+    ]
     assert all(set(p[:2]) == {0, 2} for p in picks)
     assert {p[2] for p in picks} == {1, 3}
 
@@ -99,8 +109,9 @@ def test_probe_users_draws_without_replacement_and_takes_all_of_small_cells():
 
 def test_cell_report_by_hand():
     # tau = -90, D_max = 60, alpha = 0.7.
-    report = report_cells(np.array([2, 5]), [np.array([-100.0, -80.0]), np.array([-170.0])],
-                          -90.0, 60.0, 0.7)
+    report = report_cells(
+        np.array([2, 5]), [np.array([-100.0, -80.0]), np.array([-170.0])], -90.0, 60.0, 0.7
+    )
     assert report.outage.tolist() == [0.5, 1.0]
     # (10 / 60 + 0) / 2 and clip(80 / 60) = 1.
     assert report.deficiency.tolist() == pytest.approx([10 / 120, 1.0])
@@ -119,8 +130,9 @@ def test_belief_map_initial_and_update():
     assert np.all(array[..., 2] == 1.0)
     counts = np.zeros(100, np.int64)
     counts[[12, 45]] = [1, 3]
-    updated = belief.update(np.array([12, 45]), np.array([1.0, 0.25]), np.array([0.4, 0.1]),
-                            counts, eta=1.0)
+    updated = belief.update(
+        np.array([12, 45]), np.array([1.0, 0.25]), np.array([0.4, 0.1]), counts, eta=1.0
+    )
     grid = updated.as_array()
     assert grid[1, 2].tolist() == pytest.approx([1.0, 0.4, 1 / math.sqrt(2)])
     assert grid[4, 5].tolist() == pytest.approx([0.25, 0.1, 0.5])
@@ -140,12 +152,15 @@ def test_random_and_epsilon_greedy_probing():
     greedy = EpsilonGreedyProbing(0.0).select(state, 0, occupied, 2, rng)
     assert greedy.tolist() == [1, 3]  # by estimated badness
     # Its ties (three cells at q = 0 for the third pick) are random too.
-    thirds = {int(EpsilonGreedyProbing(0.0).select(state, 0, occupied, 3,
-                                                   np.random.default_rng(s))[2])
-              for s in range(40)}
+    thirds = {
+        int(EpsilonGreedyProbing(0.0).select(state, 0, occupied, 3, np.random.default_rng(s))[2])
+        for s in range(40)
+    }
     assert thirds == {0, 4}
-    explore = [EpsilonGreedyProbing(1.0).select(state, 0, occupied, 2, np.random.default_rng(s))
-               for s in range(30)]
+    explore = [
+        EpsilonGreedyProbing(1.0).select(state, 0, occupied, 2, np.random.default_rng(s))
+        for s in range(30)
+    ]
     assert all(2 not in c for c in explore) and len({tuple(c) for c in explore}) > 3
     assert strategy_for("ucb", 1.0, 0.1).name == "ucb"
     with pytest.raises(ValueError, match="unknown probing strategy"):
@@ -161,8 +176,9 @@ def test_measurement_budget_of_an_episode():
     for t in range(5):
         cells = UCBProbing().select(state, t, occupied, 3, rng)
         users = probe_users(user_cells, cells, 2, rng)
-        report = report_cells(cells, [rng.normal(-90, 10, size=len(u)) for u in users],
-                              -90.0, 60.0, 0.7)
+        report = report_cells(
+            cells, [rng.normal(-90, 10, size=len(u)) for u in users], -90.0, 60.0, 0.7
+        )
         state = state.update(cells, report.badness)
         total += report.measurements
     assert total <= 30 and state.n.sum() == 15

@@ -36,8 +36,13 @@ def _geometry(boxes=(), with_ground=False, half=200.0) -> SceneGeometry:
         polys = np.array([shapely.box(*b[:4]) for b in boxes], dtype=object)
         meshes.append(extrude_parts(polys, np.zeros(len(boxes)), np.array([b[4] for b in boxes])))
     if not meshes:  # Embree needs one triangle: a speck far outside the region
-        meshes.append(SceneMesh(np.array([[9e3, 9e3, 0], [9e3 + 1, 9e3, 0], [9e3, 9e3 + 1, 0]]),
-                                np.array([[0, 1, 2]]), np.array([GROUND], np.uint8)))
+        meshes.append(
+            SceneMesh(
+                np.array([[9e3, 9e3, 0], [9e3 + 1, 9e3, 0], [9e3, 9e3 + 1, 0]]),
+                np.array([[0, 1, 2]]),
+                np.array([GROUND], np.uint8),
+            )
+        )
     return SceneGeometry.from_mesh(SceneMesh.concatenate(meshes), GROUND_MAT, CONCRETE, "test")
 
 
@@ -53,10 +58,11 @@ def _iso(position, kind="uav"):
 
 # --- units and building blocks ----------------------------------------------------------
 
+
 def test_materials_match_closed_forms():
     eta = CONCRETE.permittivity(F)
     # ITU-R P.2040 concrete at 3.5 GHz: eps_r = 5.24, sigma = 0.0462 * 3.5^0.7822 S/m.
-    sigma = 0.0462 * 3.5 ** 0.7822
+    sigma = 0.0462 * 3.5**0.7822
     assert eta.real == pytest.approx(5.24)
     assert -eta.imag == pytest.approx(sigma / (8.8541878128e-12 * 2 * np.pi * F))
     r_te, r_tm = fresnel_coefficients(np.array([1.0]), eta)
@@ -80,10 +86,12 @@ def test_tr38901_pattern_in_degrees_and_radians():
     assert tr38901_gain_db(np.array([np.pi / 2]), np.array([np.pi]))[0] == pytest.approx(-22.0)
     # A UAV's boresight points down: straight down gets the full 8 dBi; the horizon is
     # 90 degrees off boresight in the element's vertical cut: 8 - 12 (90 / 65)^2 dBi.
-    down = field_world(np.array([[0.0, 0.0, -1.0], [1.0, 0, 0]]), "tr38901",
-                       rotation_matrix(0.0, np.pi / 2, 0.0))
-    assert 10 * np.log10(np.sum(np.abs(down) ** 2, axis=1)) == \
-        pytest.approx([8.0, 8.0 - 12 * (90 / 65) ** 2])
+    down = field_world(
+        np.array([[0.0, 0.0, -1.0], [1.0, 0, 0]]), "tr38901", rotation_matrix(0.0, np.pi / 2, 0.0)
+    )
+    assert 10 * np.log10(np.sum(np.abs(down) ** 2, axis=1)) == pytest.approx(
+        [8.0, 8.0 - 12 * (90 / 65) ** 2]
+    )
 
 
 def test_fibonacci_directions_are_sionnas_lattice():
@@ -94,6 +102,7 @@ def test_fibonacci_directions_are_sionnas_lattice():
 
 
 # --- free space ------------------------------------------------------------------------
+
 
 def test_converged_free_space_is_friis(radio):
     geometry = _geometry()
@@ -113,12 +122,16 @@ def test_converged_cells_average_over_subpoints_at_shadow_edges(radio):
     grid = RadioGrid(100.0, 5.0, 1.5)
     tx = _iso((0.0, 0.0, 30.0))
     r = dataclasses.replace(radio, specular_reflection=False, refraction=False)
-    averaged = EmbreeSolver(dataclasses.replace(r, converged_subsamples=2),
-                            "converged")(geometry, tx, grid).path_gain.reshape(-1)
+    averaged = EmbreeSolver(dataclasses.replace(r, converged_subsamples=2), "converged")(
+        geometry, tx, grid
+    ).path_gain.reshape(-1)
     point = EmbreeSolver(r, "converged")
     centres = grid.cell_points()
-    subs = [point.rss_at(geometry, tx, centres + [dx, dy, 0.0], grid)
-            for dx in (-1.25, 1.25) for dy in (-1.25, 1.25)]
+    subs = [
+        point.rss_at(geometry, tx, centres + [dx, dy, 0.0], grid)
+        for dx in (-1.25, 1.25)
+        for dy in (-1.25, 1.25)
+    ]
     mean = np.mean([10 ** ((v - 44.0) / 10) * (v > -140) for v in subs], axis=0)
     centre = 10 ** ((point.rss_at(geometry, tx, centres, grid) - 44.0) / 10)
     partly_lit = (np.min(subs, axis=0) == -140.0) & (np.max(subs, axis=0) > -140.0)
@@ -138,8 +151,13 @@ def test_paper_free_space_is_unbiased(radio):
     sub = (np.arange(8) + 0.5) / 8 * 5.0 - 2.5
     points = grid.cell_points()
     ox, oy = np.meshgrid(sub, sub)
-    avg = np.mean([friis(np.linalg.norm(points + [dx, dy, 0] - np.array(tx.position), axis=1))
-                   for dx, dy in zip(ox.ravel(), oy.ravel())], axis=0).reshape(grid.shape)
+    avg = np.mean(
+        [
+            friis(np.linalg.norm(points + [dx, dy, 0] - np.array(tx.position), axis=1))
+            for dx, dy in zip(ox.ravel(), oy.ravel())
+        ],
+        axis=0,
+    ).reshape(grid.shape)
     near = np.hypot(*np.meshgrid(grid.centers, grid.centers)) < 40
     assert gain[near].sum() == pytest.approx(avg[near].sum(), rel=0.01)
     rel = gain[near] / avg[near]
@@ -147,6 +165,7 @@ def test_paper_free_space_is_unbiased(radio):
 
 
 # --- the ground: two rays --------------------------------------------------------------
+
 
 def test_ground_plane_is_the_two_ray_model(radio):
     geometry = _geometry(with_ground=True)
@@ -166,11 +185,11 @@ def test_ground_plane_is_the_two_ray_model(radio):
 
 # --- one wall: the image method ---------------------------------------------------------
 
+
 @pytest.mark.parametrize("polarization, component", [("V", 1), ("H", 0)])
 def test_one_wall_is_the_image_method(radio, polarization, component):
     geometry = _geometry(boxes=[(50, -60, 70, 60, 40.0)])
-    tx = Transmitter("tx", (0.0, 0.0, 20.0), "uav", 44.0, pattern="iso",
-                     polarization=polarization)
+    tx = Transmitter("tx", (0.0, 0.0, 20.0), "uav", 44.0, pattern="iso", polarization=polarization)
     solver = EmbreeSolver(dataclasses.replace(radio, refraction=False), "converged")
     x = np.linspace(5.0, 45.0, 9)
     points = np.column_stack([x, np.zeros_like(x), np.full_like(x, 1.5)])
@@ -186,6 +205,7 @@ def test_one_wall_is_the_image_method(radio, polarization, component):
 
 
 # --- a receiver behind a tall box -------------------------------------------------------
+
 
 def test_behind_a_box_gets_only_what_the_mechanisms_allow(radio):
     geometry = _geometry(boxes=[(20, -30, 40, 30, 100.0)])
@@ -206,18 +226,25 @@ def test_behind_a_box_gets_only_what_the_mechanisms_allow(radio):
     # One slab crossing fewer than needed: nothing gets through.
     assert np.all(rss(specular_reflection=False, max_depth=1) == floor)
     # The paper estimator agrees on what is possible: no ray reaches with LoS only.
-    paper = EmbreeSolver(dataclasses.replace(radio, refraction=False, specular_reflection=False),
-                         "paper")(geometry, tx, grid)
-    assert not paper.reached[grid.flat_index(behind)[0] // grid.n,
-                             grid.flat_index(behind)[0] % grid.n]
+    paper = EmbreeSolver(
+        dataclasses.replace(radio, refraction=False, specular_reflection=False), "paper"
+    )(geometry, tx, grid)
+    assert not paper.reached[
+        grid.flat_index(behind)[0] // grid.n, grid.flat_index(behind)[0] % grid.n
+    ]
 
 
 # --- bounds, agreement and determinism on a real scene ---------------------------------
 
+
 @pytest.fixture(scope="module")
 def town():
-    boxes = [(-80, -60, -40, -20, 30.0), (30, 20, 70, 90, 45.0), (-20, 60, 10, 80, 12.0),
-             (50, -90, 90, -50, 60.0)]
+    boxes = [
+        (-80, -60, -40, -20, 30.0),
+        (30, 20, 70, 90, 45.0),
+        (-20, 60, 10, 80, 12.0),
+        (50, -90, 90, -50, 60.0),
+    ]
     return _geometry(boxes=boxes, with_ground=True, half=200.0)
 
 
@@ -228,7 +255,7 @@ def test_no_cell_above_power_plus_antenna_gain(town, params):
         radio_map = EmbreeSolver(params.radio, fidelity)(town, tx, grid, seed=1)
         points = grid.cell_points()
         nearest = np.linalg.norm(points - tx.position, axis=1) - grid.cell_size_m / np.sqrt(2)
-        bound = 4 * 10 ** 0.8 * friis(np.maximum(nearest, 1.0))  # 8 dBi, <= 4 paths
+        bound = 4 * 10**0.8 * friis(np.maximum(nearest, 1.0))  # 8 dBi, <= 4 paths
         assert np.all(radio_map.path_gain.reshape(-1) <= bound)
         assert radio_map.rss_dbm.max() <= 44.0 + 8.0
 
@@ -238,8 +265,9 @@ def test_paper_averaged_over_seeds_agrees_with_converged(town, radio):
     r = dataclasses.replace(radio, max_depth=1)
     grid = RadioGrid(200.0, 5.0, 1.5)
     tx = _iso((10.0, -5.0, 50.0))
-    mean = np.mean([paper_path_gain(town, tx, grid, r, seed=s, samples=1_000_000)[0]
-                    for s in range(3)], axis=0)
+    mean = np.mean(
+        [paper_path_gain(town, tx, grid, r, seed=s, samples=1_000_000)[0] for s in range(3)], axis=0
+    )
     converged = EmbreeSolver(r, "converged")(town, tx, grid).path_gain
     near = np.hypot(*np.meshgrid(grid.centers - 10, grid.centers + 5)) < 150
     assert mean[near].sum() == pytest.approx(converged[near].sum(), rel=0.03)
@@ -259,12 +287,16 @@ def test_converged_points_agree_with_the_map(town, params):
     tx = Transmitter("tx", (-5.0, 15.0, 70.0), "uav", 44.0)
     solver = EmbreeSolver(params.radio, "converged")
     radio_map = solver(town, tx, grid)
-    idx = np.random.default_rng(0).choice(grid.n ** 2, 200, replace=False)
-    np.testing.assert_allclose(solver.rss_at(town, tx, grid.cell_points()[idx], grid),
-                               radio_map.rss_dbm.reshape(-1)[idx], atol=1e-9)
+    idx = np.random.default_rng(0).choice(grid.n**2, 200, replace=False)
+    np.testing.assert_allclose(
+        solver.rss_at(town, tx, grid.cell_points()[idx], grid),
+        radio_map.rss_dbm.reshape(-1)[idx],
+        atol=1e-9,
+    )
 
 
 # --- bad input --------------------------------------------------------------------------
+
 
 def test_bad_transmitters_and_grids(town, params):
     grid = RadioGrid(200.0, 5.0, 1.5)

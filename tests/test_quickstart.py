@@ -22,7 +22,6 @@ from sparsepilot.quickstart import quickstart_project
 REPO = Path(__file__).resolve().parents[1]
 
 
-
 @pytest.fixture(autouse=True)
 def _git_installed():
     if shutil.which("git") is None:
@@ -33,8 +32,7 @@ def _git_installed():
 def project(tmp_path_factory):
     if shutil.which("git") is None:
         skip_or_fail("git is not installed")
-    return quickstart_project(REPO, tmp_path_factory.mktemp("qs") / "quick",
-                              REPO / "tests")
+    return quickstart_project(REPO, tmp_path_factory.mktemp("qs") / "quick", REPO / "tests")
 
 
 def test_the_project_runs_the_quick_profile_on_its_cities(project):
@@ -42,8 +40,7 @@ def test_the_project_runs_the_quick_profile_on_its_cities(project):
     run = yaml.safe_load((root / "pipeline" / "run.yaml").read_text())
     assert run["profile"] == "quick"
     assert run["belief_value"] == ["default"]
-    assert run["scenes"] == {"source": "scene",
-                             "args": f"--scene-dir {(REPO / 'tests').resolve()}"}
+    assert run["scenes"] == {"source": "scene", "args": f"--scene-dir {(REPO / 'tests').resolve()}"}
     quick = yaml.safe_load((REPO / "pipeline" / "profiles" / "quick.yaml").read_text())
     params = yaml.safe_load((root / "pipeline" / "params.yaml").read_text())
     assert params["eval"]["cities"] == quick["eval"]["cities"]
@@ -61,8 +58,9 @@ def test_the_project_is_the_code_without_the_full_runs_outputs(project):
         assert not (root / output).exists(), output
     assert project.report == root / "REPRODUCTION.md"
     assert project.figures == root / "paper_figures"
-    status = subprocess.run(["git", "status", "--porcelain"], cwd=root, capture_output=True,
-                            text=True, check=True).stdout
+    status = subprocess.run(
+        ["git", "status", "--porcelain"], cwd=root, capture_output=True, text=True, check=True
+    ).stdout
     assert status == ""  # committed: DVC needs a git repository
 
 
@@ -88,9 +86,18 @@ def test_a_folder_without_the_pipeline_is_refused(tmp_path):
 
 
 def test_the_cli_names_a_missing_scene_folder_and_writes_nothing(tmp_path):
-    result = CliRunner().invoke(app, ["quickstart", "--repo", str(REPO), "--out",
-                                      str(tmp_path / "quick"), "--scene-dir",
-                                      str(tmp_path / "nowhere")])
+    result = CliRunner().invoke(
+        app,
+        [
+            "quickstart",
+            "--repo",
+            str(REPO),
+            "--out",
+            str(tmp_path / "quick"),
+            "--scene-dir",
+            str(tmp_path / "nowhere"),
+        ],
+    )
     assert result.exit_code == 1
     assert "--scene-dir" in result.output and "no such folder" in result.output
     assert list(tmp_path.iterdir()) == []

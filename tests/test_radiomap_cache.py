@@ -24,10 +24,18 @@ from sparsepilot.scene.mesh import SceneMesh, extrude_parts, ground_plane
 @pytest.fixture(scope="module")
 def geometry():
     boxes = np.array([shapely.box(-40, -40, -10, 10), shapely.box(20, 5, 45, 60)], dtype=object)
-    mesh = SceneMesh.concatenate([ground_plane((-100, -100, 100, 100)),
-                                  extrude_parts(boxes, np.zeros(2), np.array([25.0, 40.0]))])
-    return SceneGeometry.from_mesh(mesh, RadioMaterial("itu_medium_dry_ground", 1.0),
-                                   RadioMaterial("itu_concrete", 0.2), "scene-hash-1")
+    mesh = SceneMesh.concatenate(
+        [
+            ground_plane((-100, -100, 100, 100)),
+            extrude_parts(boxes, np.zeros(2), np.array([25.0, 40.0])),
+        ]
+    )
+    return SceneGeometry.from_mesh(
+        mesh,
+        RadioMaterial("itu_medium_dry_ground", 1.0),
+        RadioMaterial("itu_concrete", 0.2),
+        "scene-hash-1",
+    )
 
 
 GRID = RadioGrid(100.0, 5.0, 1.5)
@@ -51,8 +59,13 @@ def test_keys_change_with_every_input(geometry, params):
     variants = [
         map_key("scene-hash-2", solver, TX, GRID, 0),
         map_key("scene-hash-1", solver.with_fidelity("converged"), TX, GRID, 0),
-        map_key("scene-hash-1", EmbreeSolver(dataclasses.replace(params.radio, max_depth=1)),
-                TX, GRID, 0),
+        map_key(
+            "scene-hash-1",
+            EmbreeSolver(dataclasses.replace(params.radio, max_depth=1)),
+            TX,
+            GRID,
+            0,
+        ),
         map_key("scene-hash-1", solver, moved, GRID, 0),
         map_key("scene-hash-1", solver, TX, RadioGrid(100.0, 10.0, 1.5), 0),
         map_key("scene-hash-1", solver, TX, GRID, 1),
@@ -107,8 +120,14 @@ def _own_key(value: float) -> str:  # a key of its own (entries are named by 32 
 
 def _constant_map(value: float) -> RadioMap:
     gain = np.full(GRID.shape, value, np.float32)
-    return RadioMap(GRID, TX, gain, np.zeros(GRID.shape, bool), (-140.0, -20.0),
-                    {"fidelity": "paper", "engine": "test"})
+    return RadioMap(
+        GRID,
+        TX,
+        gain,
+        np.zeros(GRID.shape, bool),
+        (-140.0, -20.0),
+        {"fidelity": "paper", "engine": "test"},
+    )
 
 
 def test_concurrent_writers_never_leave_an_entry_that_reads_wrong(tmp_path):
@@ -122,8 +141,10 @@ def test_concurrent_writers_never_leave_an_entry_that_reads_wrong(tmp_path):
     barrier = context.Barrier(5)
     values = [[1e-9 * (w + 1) + 1e-12 * i for i in range(15)] for w in range(4)]
     written = {v for vs in values for v in vs}
-    writers = [context.Process(target=_write_entries, args=(str(tmp_path), key, vs, barrier))
-               for vs in values]
+    writers = [
+        context.Process(target=_write_entries, args=(str(tmp_path), key, vs, barrier))
+        for vs in values
+    ]
     for w in writers:
         w.start()
     reader = RadioMapCache(tmp_path)
@@ -163,13 +184,16 @@ def test_uav_lattice_snaps_and_memoises(geometry, params):
 
 def test_radiomap_commands(tmp_path):
     runner = CliRunner()
-    result = runner.invoke(app, ["radiomap", "build", "--city", "nowhere",
-                                 "--artifacts", str(tmp_path)])
+    result = runner.invoke(
+        app, ["radiomap", "build", "--city", "nowhere", "--artifacts", str(tmp_path)]
+    )
     assert result.exit_code == 1 and "scenes build" in " ".join(result.output.split())
     # A bad --fidelity is refused before the scene is looked for (here it exists).
     (tmp_path / "scenes" / "x").mkdir(parents=True)
-    result = runner.invoke(app, ["radiomap", "build", "--city", "x", "--fidelity", "exact",
-                                 "--artifacts", str(tmp_path)])
+    result = runner.invoke(
+        app,
+        ["radiomap", "build", "--city", "x", "--fidelity", "exact", "--artifacts", str(tmp_path)],
+    )
     assert result.exit_code == 1 and "--fidelity" in result.output
     assert "exact" in result.output and "scenes build" not in result.output
 
@@ -196,8 +220,13 @@ provider = uav_provider(geometry_from_scene(scene), grid_for(scene.half_size_m, 
 provider.map_at(np.array([120.0, -80.0, 100.0]))
 """
     subprocess.run([sys.executable, "-c", script], check=True)
-    provider = uav_provider(geometry_from_scene(town), grid_for(town.half_size_m, small.radio),
-                            small.radio, "paper", RadioMapCache(tmp_path))
+    provider = uav_provider(
+        geometry_from_scene(town),
+        grid_for(town.half_size_m, small.radio),
+        small.radio,
+        "paper",
+        RadioMapCache(tmp_path),
+    )
     assert provider.map_at(np.array([120.0, -80.0, 100.0])).metadata.get("cached")
 
 

@@ -16,8 +16,13 @@ from sparsepilot.evaluation.metrics import NO_SEED
 from sparsepilot.report import previous_values, reproduction_report
 
 PAPER = yaml.safe_load((Path(__file__).parents[1] / "pipeline" / "paper.yaml").read_text())
-LEARNED = {"sparsepilot", "sparsepilot-random", "sparsepilot-epsilon", "sparsepilot-blind",
-           "raw-sac"}
+LEARNED = {
+    "sparsepilot",
+    "sparsepilot-random",
+    "sparsepilot-epsilon",
+    "sparsepilot-blind",
+    "raw-sac",
+}
 SEEDS = (0, 1, 2)
 CITIES = ("raleigh", "boston")
 N = 30  # episodes per city
@@ -38,14 +43,22 @@ def rows(points, *, seeds=SEEDS, cities=CITIES, noise=1.0, rng=0) -> pd.DataFram
     for columns, effects in points:
         for k in seeds if columns["method"] in LEARNED else [NO_SEED]:
             for (city, s), shared in episode.items():
-                row = {"variant": "default", "measurements": 23.0, **columns, "city": city,
-                       "train_seed": k, "seed": 1000 + s}
+                row = {
+                    "variant": "default",
+                    "measurements": 23.0,
+                    **columns,
+                    "city": city,
+                    "train_seed": k,
+                    "seed": 1000 + s,
+                }
                 for metric, (base, scale) in BASE.items():
                     shift = seed_effect.get(k, 0.0) + shared + g.normal(0, noise)
                     row[metric] = base + effects.get(metric, 0.0) + scale * shift
-                row |= {"coverage_gain": row["coverage"] - 25.0,
-                        "mean_rss_dbm": -90.0 + row["coverage"] / 10,
-                        "measurement_share": row["measurements"] / 800}
+                row |= {
+                    "coverage_gain": row["coverage"] - 25.0,
+                    "mean_rss_dbm": -90.0 + row["coverage"] / 10,
+                    "measurement_share": row["measurements"] / 800,
+                }
                 out.append(row)
     return pd.DataFrame(out)
 
@@ -54,9 +67,16 @@ def methods(effects: dict[str, float], **kw) -> pd.DataFrame:
     return rows([({"method": m}, {"coverage": e}) for m, e in effects.items()], **kw)
 
 
-CLEAR = {"sparsepilot": 10.0, "sparsepilot-epsilon": 8.0, "sparsepilot-random": 6.0,
-         "raw-sac": 3.0, "greedy": 0.0, "static": -20.0, "sparsepilot-blind": -5.0,
-         "random": -15.0}
+CLEAR = {
+    "sparsepilot": 10.0,
+    "sparsepilot-epsilon": 8.0,
+    "sparsepilot-random": 6.0,
+    "raw-sac": 3.0,
+    "greedy": 0.0,
+    "static": -20.0,
+    "sparsepilot-blind": -5.0,
+    "random": -15.0,
+}
 
 
 def write(artifacts: Path, study: str, frame: pd.DataFrame) -> None:
@@ -64,20 +84,32 @@ def write(artifacts: Path, study: str, frame: pd.DataFrame) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     frame.assign(study=study).to_parquet(folder / "episodes.parquet", index=False)
     if study == "cross-city":
-        manifest = {"package_version": "0.0-test",
-                    "params": {"eval": {"seed": 1000},
-                               "radio": {"fidelity": "paper", "samples_per_tx": 100000}},
-                    "summary": {"cities": list(CITIES), "episodes": len(frame),
-                                "seconds": 60.0}}
+        manifest = {
+            "package_version": "0.0-test",
+            "params": {
+                "eval": {"seed": 1000},
+                "radio": {"fidelity": "paper", "samples_per_tx": 100000},
+            },
+            "summary": {"cities": list(CITIES), "episodes": len(frame), "seconds": 60.0},
+        }
         (folder / "manifest.json").write_text(json.dumps(manifest))
 
 
 def write_model(artifacts: Path, method: str, seed: int, steps: int = 200_000) -> None:
     folder = artifacts / "models" / method / f"seed-{seed}"
     folder.mkdir(parents=True)
-    (folder / "manifest.json").write_text(json.dumps({
-        "inputs": {"city": "raleigh", "method": method, "seed": seed},
-        "summary": {"steps": steps, "seconds": 120.0 * (seed + 1), "steps_per_second": 50.0}}))
+    (folder / "manifest.json").write_text(
+        json.dumps(
+            {
+                "inputs": {"city": "raleigh", "method": method, "seed": seed},
+                "summary": {
+                    "steps": steps,
+                    "seconds": 120.0 * (seed + 1),
+                    "steps_per_second": 50.0,
+                },
+            }
+        )
+    )
 
 
 def report(artifacts: Path) -> str:
@@ -118,17 +150,25 @@ def test_clear_ordering_reproduces_with_its_numbers(artifacts):
     md = report(artifacts)
     result, evidence = check(md, "SparsePilot > w/o UCB")
     assert result == "reproduces"
-    for a, b, name in [("sparsepilot", "sparsepilot-random", "SparsePilot − SparsePilot w/o UCB"),
-                       ("sparsepilot-random", "raw-sac", "SparsePilot w/o UCB − Raw SAC"),
-                       ("raw-sac", "greedy", "Raw SAC − Greedy")]:
+    for a, b, name in [
+        ("sparsepilot", "sparsepilot-random", "SparsePilot − SparsePilot w/o UCB"),
+        ("sparsepilot-random", "raw-sac", "SparsePilot w/o UCB − Raw SAC"),
+        ("raw-sac", "greedy", "Raw SAC − Greedy"),
+    ]:
         assert f"{name}: {difference(cross, a, b):+.2f} [" in evidence
     assert evidence.count(f"pp (3 seeds × {len(CITIES) * N} episodes)") == 3
     assert check(md, "the policy uses its belief map")[0] == "reproduces"
     result, evidence = check(md, "about 3 %")
     assert result == "reproduces" and "2.88 %" in evidence  # 23 of 800 reports
     # Studies that have not run say so.
-    for claim in ("coverage rises", "diminishing", "RSS noise", "UCB >", "closed-loop",
-                  "SparsePilot best on Jain"):
+    for claim in (
+        "coverage rises",
+        "diminishing",
+        "RSS noise",
+        "UCB >",
+        "closed-loop",
+        "SparsePilot best on Jain",
+    ):
         assert check(md, claim)[0] == "not run"
 
 
@@ -146,8 +186,9 @@ def test_a_tie_is_within_noise(artifacts):
     result, evidence = check(report(artifacts), "SparsePilot > w/o UCB")
     assert result == "within noise"
     # The tied pair's interval holds zero; the other pairs still exclude it.
-    low, high = (float(x) for x in evidence.split("w/o UCB: ")[1].split("[")[1]
-                 .split("]")[0].split(","))
+    low, high = (
+        float(x) for x in evidence.split("w/o UCB: ")[1].split("[")[1].split("]")[0].split(",")
+    )
     assert low < 0 < high
 
 
@@ -165,8 +206,13 @@ def test_headline_table_intervals_across_seeds(artifacts):
     md = report(artifacts)
     line = next(x for x in md.splitlines() if x.startswith("| cross-city coverage, SparsePilot ["))
     ours = line.split(" | ")[2]
-    per_seed = (cross[cross.method == "sparsepilot"].groupby(["train_seed", "city"])["coverage"]
-                .mean().groupby("train_seed").mean())
+    per_seed = (
+        cross[cross.method == "sparsepilot"]
+        .groupby(["train_seed", "city"])["coverage"]
+        .mean()
+        .groupby("train_seed")
+        .mean()
+    )
     assert ours.startswith(f"{per_seed.mean():.2f} ± ") and "[" in ours
     greedy = next(x for x in md.splitlines() if x.startswith("| cross-city coverage, Greedy"))
     ours = greedy.split(" | ")[2]
@@ -178,11 +224,12 @@ def test_previous_values_stand_beside_todays(artifacts):
     earlier = reproduction_report(artifacts, artifacts / "figures", PAPER, artifacts)
     label, values = previous_values(earlier)
     assert values["cross-city coverage, SparsePilot [%]"] == next(
-        x for x in earlier.splitlines()
-        if x.startswith("| cross-city coverage, SparsePilot [")).split(" | ")[2].rstrip(" |")
+        x for x in earlier.splitlines() if x.startswith("| cross-city coverage, SparsePilot [")
+    ).split(" | ")[2].rstrip(" |")
     old = {k: "12.34 ± 5.67" for k in values} | {"cross-city coverage, Greedy [%]": "9.99"}
-    md = reproduction_report(artifacts, artifacts / "figures", PAPER, artifacts,
-                             previous=("2026-12-12", old))
+    md = reproduction_report(
+        artifacts, artifacts / "figures", PAPER, artifacts, previous=("2026-12-12", old)
+    )
     greedy = next(x for x in md.splitlines() if x.startswith("| cross-city coverage, Greedy"))
     assert greedy.rstrip(" |").endswith("| 9.99")
     assert "previously (2026-12-12)" in md and "generated on 2026-12-12" in md
@@ -195,18 +242,24 @@ def test_the_best_fixed_deployment_stands_in_the_cross_city_table(artifacts):
     assert "best fixed deployment" not in report(artifacts)  # the stage has not run
     folder = artifacts / "eval" / "perfect-information"
     folder.mkdir(parents=True)
-    pd.DataFrame({"deployment": ["static", "fixed_flown", "oracle_reach"],
-                  "name": ["Static", "best fixed deployment, flown within the limits (blind)",
-                           "per-episode oracle, reachable (perfect information)"],
-                  "coverage_mean": [25.0, 86.25, 97.5], "coverage_std": [4.0, 1.5, 0.5]}
-                 ).to_csv(folder / "average.csv", index=False)
+    pd.DataFrame(
+        {
+            "deployment": ["static", "fixed_flown", "oracle_reach"],
+            "name": [
+                "Static",
+                "best fixed deployment, flown within the limits (blind)",
+                "per-episode oracle, reachable (perfect information)",
+            ],
+            "coverage_mean": [25.0, 86.25, 97.5],
+            "coverage_std": [4.0, 1.5, 0.5],
+        }
+    ).to_csv(folder / "average.csv", index=False)
     (folder / "table.md").write_text("| deployment | raleigh |\n| --- | --- |\n| x | 1 |\n")
-    manifest = {"inputs": {"cities": ["raleigh", "boston"]},
-                "summary": {"seconds": 300.0}}
+    manifest = {"inputs": {"cities": ["raleigh", "boston"]}, "summary": {"seconds": 300.0}}
     (folder / "manifest.json").write_text(json.dumps(manifest))
     lines = report(artifacts).splitlines()
     assert "| eval perfect-information | 5.0 min | 2 cities, 1 worker |" in lines
-    section = "\n".join(lines[lines.index("## What a belief can be worth"):])
+    section = "\n".join(lines[lines.index("## What a belief can be worth") :])
     assert "| x | 1 |" in section and "The belief-value study has not run" in section
     fixed = next(x for x in lines if "best fixed deployment, flown within the limits" in x)
     assert [c.strip(" |") for c in fixed.split(" | ")[1:3]] == ["–", "86.25 ± 1.50"]
@@ -220,8 +273,9 @@ def test_a_resumed_training_says_its_time_is_the_rests(artifacts):
     data = json.loads(manifest.read_text())
     data["summary"] |= {"resumed_from_step": 14_000, "seconds": 90.0, "steps_per_second": 66.7}
     manifest.write_text(json.dumps(data))
-    line = next(x for x in report(artifacts).splitlines()
-                if x.startswith("| train sparsepilot (seed 0)"))
+    line = next(
+        x for x in report(artifacts).splitlines() if x.startswith("| train sparsepilot (seed 0)")
+    )
     assert "resumed at step 14,000 of 200,000" in line and "1.5 min" in line
 
 
@@ -249,16 +303,24 @@ def test_models_manifests_per_seed(artifacts):
 @pytest.mark.parametrize("sign, expected", [(1, "reproduces"), (-1, "does not reproduce")])
 def test_probing_and_motivation(artifacts, sign, expected):
     write(artifacts, "cross-city", methods(CLEAR))
-    probing = methods({"sparsepilot": 3.0 * sign, "sparsepilot-epsilon": 0.0,
-                       "sparsepilot-random": -3.0 * sign, "sparsepilot-blind": -9.0})
+    probing = methods(
+        {
+            "sparsepilot": 3.0 * sign,
+            "sparsepilot-epsilon": 0.0,
+            "sparsepilot-random": -3.0 * sign,
+            "sparsepilot-blind": -9.0,
+        }
+    )
     write(artifacts, "probing", probing)
     motivation = methods({"closed-loop": 5.0 * sign, "open-loop": 0.0, "static": -5.0 * sign})
     write(artifacts, "motivation", motivation)
     md = report(artifacts)
     result, evidence = check(md, "UCB > epsilon-greedy")
     assert result == expected
-    assert (f"SparsePilot − SparsePilot w/ eps-greedy: "
-            f"{difference(probing, 'sparsepilot', 'sparsepilot-epsilon'):+.2f} [") in evidence
+    assert (
+        f"SparsePilot − SparsePilot w/ eps-greedy: "
+        f"{difference(probing, 'sparsepilot', 'sparsepilot-epsilon'):+.2f} ["
+    ) in evidence
     result, evidence = check(md, "closed-loop > open-loop")
     assert result == expected
     # Two baselines pair per episode only: no training seeds to count.
@@ -268,8 +330,10 @@ def test_probing_and_motivation(artifacts, sign, expected):
 def test_fairness_needs_every_comparison(artifacts):
     write(artifacts, "cross-city", methods(CLEAR))
     better = {"fairness": 0.05, "load_variance": -3.0}
-    points = [({"method": m}, better if m == "sparsepilot" else {})
-              for m in ("sparsepilot", "greedy", "raw-sac", "static")]
+    points = [
+        ({"method": m}, better if m == "sparsepilot" else {})
+        for m in ("sparsepilot", "greedy", "raw-sac", "static")
+    ]
     fairness = rows(points)
     write(artifacts, "fairness", fairness)
     result, evidence = check(report(artifacts), "SparsePilot best on Jain")
@@ -285,12 +349,15 @@ def test_fairness_needs_every_comparison(artifacts):
     assert check(report(artifacts), "SparsePilot best on Jain")[0] == "does not reproduce"
 
 
-@pytest.mark.parametrize("gain, expected", [(5.0, "reproduces"), (-5.0, "does not reproduce"),
-                                            (0.0, "within noise")])
+@pytest.mark.parametrize(
+    "gain, expected", [(5.0, "reproduces"), (-5.0, "does not reproduce"), (0.0, "within noise")]
+)
 def test_horizon(artifacts, gain, expected):
     write(artifacts, "cross-city", methods(CLEAR))
-    points = [({"method": "sparsepilot", "variant": f"T={t}", "horizon": t},
-               {"coverage": gain * t}) for t in (1, 3, 5)]
+    points = [
+        ({"method": "sparsepilot", "variant": f"T={t}", "horizon": t}, {"coverage": gain * t})
+        for t in (1, 3, 5)
+    ]
     frame = rows(points, noise=3.0)
     write(artifacts, "horizon", frame)
     result, evidence = check(report(artifacts), "coverage rises with the horizon")
@@ -300,13 +367,19 @@ def test_horizon(artifacts, gain, expected):
     assert f"T=5 − T=1: {means[5] - means[1]:+.2f} [" in evidence
 
 
-@pytest.mark.parametrize("curve, expected", [(np.sqrt, "reproduces"),
-                                             (np.square, "does not reproduce")])
+@pytest.mark.parametrize(
+    "curve, expected", [(np.sqrt, "reproduces"), (np.square, "does not reproduce")]
+)
 def test_budget_diminishing_returns(artifacts, curve, expected):
     write(artifacts, "cross-city", methods(CLEAR))
     reports = [2.0, 6.0, 10.0, 16.0, 24.0]  # written out of order on purpose
-    points = [({"method": "sparsepilot", "variant": f"b{i}", "measurements": m},
-               {"coverage": 30 * curve(m / 24)}) for i, m in enumerate(reports[::-1])]
+    points = [
+        (
+            {"method": "sparsepilot", "variant": f"b{i}", "measurements": m},
+            {"coverage": 30 * curve(m / 24)},
+        )
+        for i, m in enumerate(reports[::-1])
+    ]
     write(artifacts, "budget", rows(points, cities=("raleigh",)))
     result, evidence = check(report(artifacts), "diminishing returns")
     assert result == expected
@@ -319,14 +392,24 @@ def test_budget_diminishing_returns(artifacts, curve, expected):
     assert "from 2.0 to 10.0 reports" in evidence and f"(3 seeds × {N} episodes)" in evidence
 
 
-@pytest.mark.parametrize("delay_cost, expected", [(3.0, "reproduces"),
-                                                  (-3.0, "does not reproduce")])
+@pytest.mark.parametrize(
+    "delay_cost, expected", [(3.0, "reproduces"), (-3.0, "does not reproduce")]
+)
 def test_robustness(artifacts, delay_cost, expected):
     write(artifacts, "cross-city", methods(CLEAR))
-    points = ([({"method": "sparsepilot", "impairment": "rss_noise_db", "level": x},
-                {"coverage": -0.1 * x}) for x in (0.0, 2.0, 6.0)]
-              + [({"method": "sparsepilot", "impairment": "delay_steps", "level": float(x)},
-                  {"coverage": -0.6 - delay_cost * x / 2}) for x in (0, 1, 2)])
+    points = [
+        (
+            {"method": "sparsepilot", "impairment": "rss_noise_db", "level": x},
+            {"coverage": -0.1 * x},
+        )
+        for x in (0.0, 2.0, 6.0)
+    ] + [
+        (
+            {"method": "sparsepilot", "impairment": "delay_steps", "level": float(x)},
+            {"coverage": -0.6 - delay_cost * x / 2},
+        )
+        for x in (0, 1, 2)
+    ]
     frame = rows(points, cities=("raleigh",))
     write(artifacts, "robustness", frame)
     md = report(artifacts)
@@ -354,14 +437,20 @@ def test_the_fidelity_section_pairs_the_methods_at_each_fidelity(tmp_path):
     # At the sparse maps SparsePilot leads Greedy by 10 pp; at the converged ones by 1.
     sparse = methods({"sparsepilot": 10.0, "raw-sac": 3.0, "greedy": 0.0, "static": -20.0})
     dense = methods({"sparsepilot": 41.0, "raw-sac": 40.5, "greedy": 40.0, "static": 20.0})
-    write(tmp_path, "fidelity", pd.concat([sparse.assign(variant="paper-100000"),
-                                           dense.assign(variant="converged")]))
+    write(
+        tmp_path,
+        "fidelity",
+        pd.concat([sparse.assign(variant="paper-100000"), dense.assign(variant="converged")]),
+    )
     lines = _fidelity(tmp_path)
     header = next(line for line in lines if "SparsePilot − Greedy" in line)
     column = header.strip("| ").split(" | ").index("SparsePilot − Greedy")
-    intervals = {cells[0]: cells[column] for line in lines
-                 if line.startswith("| ") and "[" in line
-                 for cells in [line.strip("| ").split(" | ")]}
+    intervals = {
+        cells[0]: cells[column]
+        for line in lines
+        if line.startswith("| ") and "[" in line
+        for cells in [line.strip("| ").split(" | ")]
+    }
     assert set(intervals) == {"paper-100000", "converged"}
     assert intervals["paper-100000"].startswith("+10.")
     assert intervals["converged"].startswith("+1.")

@@ -25,8 +25,7 @@ from sparsepilot.scene.osm import raw_buildings_from_file
 from sparsepilot.scene.sites import auto_bs_sites
 from sparsepilot.scene.stage import build_scene, import_scene
 
-SHARED = Path(os.environ.get("SPARSEPILOT_SHARED",
-                            Path(__file__).resolve().parents[2] / "shared"))
+SHARED = Path(os.environ.get("SPARSEPILOT_SHARED", Path(__file__).resolve().parents[2] / "shared"))
 
 
 def shared_path(*parts: str) -> Path:
@@ -49,8 +48,9 @@ def _roof_area_of_source(xml: Path, shift_m, half_size_m: float) -> float:
     for shape in root.iter("shape"):
         filename = shape.find("string[@name='filename']")
         ref = shape.find("ref")
-        kind, _ = material_kind(ref.get("id") if ref is not None else "",
-                                f"{shape.get('id')} {filename.get('value')}")
+        kind, _ = material_kind(
+            ref.get("id") if ref is not None else "", f"{shape.get('id')} {filename.get('value')}"
+        )
         if kind != "building":
             continue
         mesh = trimesh.load(xml.parent / filename.get("value"), process=False)
@@ -69,8 +69,9 @@ def _check_scene_artifact(directory, params) -> None:
     parts = scene.footprints.parts
     h = params.scene.region_half_size_m
     assert shapely.within(scene.footprints.polygons(), shapely.box(-h, -h, h, h).buffer(1e-6)).all()
-    assert all(p.is_valid and p.area >= params.scene.min_footprint_area_m2
-               for p in parts["footprint"])
+    assert all(
+        p.is_valid and p.area >= params.scene.min_footprint_area_m2 for p in parts["footprint"]
+    )
     assert (parts["height_m"] > parts["base_m"]).all()
     assert parts["height_m"].max() <= params.scene.max_building_height_m
     mesh = scene.mesh()
@@ -78,17 +79,20 @@ def _check_scene_artifact(directory, params) -> None:
     solids = trimesh.Trimesh(mesh.vertices, solid, process=False)
     assert is_closed(SceneMesh(mesh.vertices, solid, mesh.material[mesh.material != GROUND]))
     assert solids.volume == pytest.approx(
-        float(np.sum(parts["area_m2"] * (parts["height_m"] - parts["base_m"]))), rel=2e-3)
+        float(np.sum(parts["area_m2"] * (parts["height_m"] - parts["base_m"]))), rel=2e-3
+    )
     ground = mesh.select(GROUND)
     assert np.ptp(ground.vertices[:, 0]) == pytest.approx(2 * h)
     # The scene XML: well-formed, ITU radio materials, every mesh present and readable.
     root = ET.parse(directory / "scene.xml").getroot()
-    materials = {b.get("id"): b.find("string[@name='type']").get("value")
-                 for b in root.iter("bsdf")}
+    materials = {
+        b.get("id"): b.find("string[@name='type']").get("value") for b in root.iter("bsdf")
+    }
     # The ground's and every material of a wall or roof (Raleigh: brick and metal).
     used = scene.manifest["summary"]["materials"]
-    assert set(materials.values()) == {m.removeprefix("itu_") for m in (
-        params.scene.ground_material, *used["wall"], *used["roof"])}
+    assert set(materials.values()) == {
+        m.removeprefix("itu_") for m in (params.scene.ground_material, *used["wall"], *used["roof"])
+    }
     total = 0
     for shape in root.iter("shape"):
         assert shape.find("ref").get("id") in materials
@@ -107,8 +111,7 @@ def test_import_shared_scene(city, tmp_path, params):
     # The footprints cover what the source's roofs cover (within 5 %: slivers, parts
     # lower than a building and clipping at the region's edge): a lost, duplicated or
     # misplaced building would show.
-    shift = footprints_from_scene_xml(xml, params.scene,
-                                      place.default_building_height_m).shift_m
+    shift = footprints_from_scene_xml(xml, params.scene, place.default_building_height_m).shift_m
     roofs = _roof_area_of_source(xml, shift, params.scene.region_half_size_m)
     covered = shapely.union_all(scene.footprints.polygons()).area
     assert covered == pytest.approx(roofs, rel=0.05), (covered, roofs)
@@ -116,10 +119,10 @@ def test_import_shared_scene(city, tmp_path, params):
     assert manifest["inputs"]["source"]["inputs_sha256"]
     _check_scene_artifact(tmp_path / "scenes" / city, params)
     # The registry's sites are what the documented rule picks on this scene ...
-    sites = auto_bs_sites(scene.footprints, params.scene.region_half_size_m,
-                          n=len(place.base_stations))
-    assert [(s.x_m, s.y_m) for s in sites] == \
-        [(s.x_m, s.y_m) for s in place.base_stations]
+    sites = auto_bs_sites(
+        scene.footprints, params.scene.region_half_size_m, n=len(place.base_stations)
+    )
+    assert [(s.x_m, s.y_m) for s in sites] == [(s.x_m, s.y_m) for s in place.base_stations]
     # ... and every site stands on a roof of that rule (15-60 m, at least 300 m^2), inside
     # that roof's footprint, its antenna a mast above the roof.
     parts = scene.footprints.parts
@@ -150,8 +153,9 @@ def test_build_shared_osm_extract(filename, tmp_path, params):
     raw = raw_buildings_from_file(path)
     # Centre on the core of the extract (the median building), which the registry
     # centres are not: the extracts show other parts of these cities.
-    centroids = shapely.get_coordinates(shapely.centroid(
-        np.array([g for g in raw.geometry if g is not None], dtype=object)))
+    centroids = shapely.get_coordinates(
+        shapely.centroid(np.array([g for g in raw.geometry if g is not None], dtype=object))
+    )
     lon, lat = np.median(centroids, axis=0)
     name = filename.split(".")[0].replace("_", "-") + "-extract"
     place = custom_place(name, center=(float(lat), float(lon)), default_building_height_m=12.0)

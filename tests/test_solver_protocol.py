@@ -38,11 +38,24 @@ from sparsepilot.scene.mesh import SceneMesh, extrude_parts, ground_plane
 
 # The defaults of params.yaml when the keys below were recorded (written out, so that a
 # change to params.yaml does not move them).
-RADIO = RadioParams(carrier_frequency_hz=3.5e9, tx_power_dbm=44.0, antenna_pattern="tr38901",
-                    polarization="V", cell_size_m=5.0, rx_height_m=1.5,
-                    rss_clip_dbm=(-140.0, -20.0), max_depth=2, samples_per_tx=100_000,
-                    los=True, specular_reflection=True, refraction=True, fidelity="paper",
-                    converged_subsamples=2, uav_lattice_xy_m=50.0, uav_lattice_z_m=20.0)
+RADIO = RadioParams(
+    carrier_frequency_hz=3.5e9,
+    tx_power_dbm=44.0,
+    antenna_pattern="tr38901",
+    polarization="V",
+    cell_size_m=5.0,
+    rx_height_m=1.5,
+    rss_clip_dbm=(-140.0, -20.0),
+    max_depth=2,
+    samples_per_tx=100_000,
+    los=True,
+    specular_reflection=True,
+    refraction=True,
+    fidelity="paper",
+    converged_subsamples=2,
+    uav_lattice_xy_m=50.0,
+    uav_lattice_z_m=20.0,
+)
 GRID = RadioGrid(100.0, 5.0, 1.5)
 TX = Transmitter("uav", (0.0, -60.0, 60.0), "uav", 44.0)
 MATERIALS = (RadioMaterial("itu_medium_dry_ground", 1.0), RadioMaterial("itu_concrete", 0.2))
@@ -76,8 +89,12 @@ def _sionna_rt_version() -> str | None:
 @pytest.fixture(scope="module")
 def geometry():
     boxes = np.array([shapely.box(-40, -40, -10, 10), shapely.box(20, 5, 45, 60)], dtype=object)
-    mesh = SceneMesh.concatenate([ground_plane((-100, -100, 100, 100)),
-                                  extrude_parts(boxes, np.zeros(2), np.array([25.0, 40.0]))])
+    mesh = SceneMesh.concatenate(
+        [
+            ground_plane((-100, -100, 100, 100)),
+            extrude_parts(boxes, np.zeros(2), np.array([25.0, 40.0])),
+        ]
+    )
     return SceneGeometry.from_mesh(mesh, *MATERIALS, "scene-hash-1")
 
 
@@ -112,13 +129,14 @@ def test_a_registered_engine_is_found_by_name(monkeypatch):
 def test_the_sionna_engine_is_loaded_only_when_asked_for():
     """Nothing of Sionna is imported by the factories, the stages or the environment:
     only a Sionna solver asked for by name needs the extra."""
-    code = ("import sys\n"
-            "import sparsepilot.env.sparsepilot_env, sparsepilot.propagation.lattice\n"
-            "import sparsepilot.propagation.lookup, sparsepilot.propagation.stage\n"
-            "print(sorted(m for m in sys.modules if m.split('.')[0] in "
-            "('sionna', 'drjit', 'mitsuba') or m.endswith('sionna_engine')))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
+    code = (
+        "import sys\n"
+        "import sparsepilot.env.sparsepilot_env, sparsepilot.propagation.lattice\n"
+        "import sparsepilot.propagation.lookup, sparsepilot.propagation.stage\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in "
+        "('sionna', 'drjit', 'mitsuba') or m.endswith('sionna_engine')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
     try:
         check_sionna()
@@ -138,15 +156,17 @@ def _propagation_imports(path: Path) -> set[str]:
     out: set[str] = set()
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.ImportFrom) and node.level == 1:
-            out |= ({node.module.split(".")[0]} if node.module
-                    else {a.name for a in node.names})
+            out |= {node.module.split(".")[0]} if node.module else {a.name for a in node.names}
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             parts = node.module.split(".")
             if parts[:2] == ["sparsepilot", "propagation"]:
                 out |= {parts[2]} if len(parts) > 2 else {a.name for a in node.names}
         elif isinstance(node, ast.Import):
-            out |= {a.name.split(".")[2] for a in node.names
-                    if a.name.startswith("sparsepilot.propagation.")}
+            out |= {
+                a.name.split(".")[2]
+                for a in node.names
+                if a.name.startswith("sparsepilot.propagation.")
+            }
     return out
 
 
@@ -161,29 +181,37 @@ def test_the_propagation_modules_import_one_another_without_a_cycle():
 
 @pytest.mark.parametrize("module", ["cache", "solver"])
 def test_the_cache_and_the_solver_contract_each_import_alone(module):
-    code = (f"import sys, sparsepilot.propagation.{module}\n"
-            f"print('sparsepilot.propagation.cache' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
+    code = (
+        f"import sys, sparsepilot.propagation.{module}\n"
+        f"print('sparsepilot.propagation.cache' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == str(module == "cache")
 
 
 def test_embree_keys_of_existing_entries_are_unchanged():
-    solvers = {"paper": EmbreeSolver(RADIO, "paper"),
-               "converged": EmbreeSolver(RADIO, "converged"),
-               "paper-depth-1": EmbreeSolver(dataclasses.replace(
-                   RADIO, max_depth=1, samples_per_tx=20_000), "paper")}
+    solvers = {
+        "paper": EmbreeSolver(RADIO, "paper"),
+        "converged": EmbreeSolver(RADIO, "converged"),
+        "paper-depth-1": EmbreeSolver(
+            dataclasses.replace(RADIO, max_depth=1, samples_per_tx=20_000), "paper"
+        ),
+    }
     for (name, seed), key in EMBREE_KEYS.items():
         assert map_key("scene-hash-1", solvers[name], TX, GRID, seed, MATERIALS) == key
 
 
 def test_sionna_keys_of_existing_entries_are_unchanged():
     if _sionna_rt_version() != "2.2.0":  # the version pyproject.toml's sionna extra pins
-        skip_or_fail(f"the recorded Sionna keys are sionna-rt 2.2.0's, not "
-                     f"{_sionna_rt_version()}'s")
-    solvers = {"paper": SionnaSolver(RADIO, "paper"),
-               "converged": SionnaSolver(RADIO, "converged", reference_samples=4_000_000,
-                                         reference_seeds=3)}
+        skip_or_fail(
+            f"the recorded Sionna keys are sionna-rt 2.2.0's, not {_sionna_rt_version()}'s"
+        )
+    solvers = {
+        "paper": SionnaSolver(RADIO, "paper"),
+        "converged": SionnaSolver(
+            RADIO, "converged", reference_samples=4_000_000, reference_seeds=3
+        ),
+    }
     for (name, seed), key in SIONNA_KEYS.items():
         assert map_key("scene-hash-1", solvers[name], TX, GRID, seed, MATERIALS) == key
 
@@ -201,8 +229,14 @@ class _ConstantSolver:
 
     def __call__(self, geometry, tx, grid, seed=0):
         self.calls.append(seed)
-        return RadioMap(grid, tx, np.full(grid.shape, self.gain), np.zeros(grid.shape, bool),
-                        self.radio.rss_clip_dbm, {"engine": "constant", "fidelity": "paper"})
+        return RadioMap(
+            grid,
+            tx,
+            np.full(grid.shape, self.gain),
+            np.zeros(grid.shape, bool),
+            self.radio.rss_clip_dbm,
+            {"engine": "constant", "fidelity": "paper"},
+        )
 
     def rss_at(self, geometry, tx, points, grid, seed=0, cache=None):
         raise NotImplementedError
@@ -228,8 +262,13 @@ def test_the_cache_serves_any_radio_solver_by_its_cache_key(tmp_path, geometry):
 
 
 def test_radio_key_leaves_out_what_does_not_change_the_path_gain():
-    louder = dataclasses.replace(RADIO, tx_power_dbm=20.0, rss_clip_dbm=(-150.0, 0.0),
-                                 uav_lattice_xy_m=10.0, fidelity="converged")
+    louder = dataclasses.replace(
+        RADIO,
+        tx_power_dbm=20.0,
+        rss_clip_dbm=(-150.0, 0.0),
+        uav_lattice_xy_m=10.0,
+        fidelity="converged",
+    )
     assert radio_key(louder, "paper") == radio_key(RADIO, "paper")
     assert "samples_per_tx" not in radio_key(RADIO, "converged")
     assert "converged_subsamples" not in radio_key(RADIO, "paper")
@@ -238,10 +277,15 @@ def test_radio_key_leaves_out_what_does_not_change_the_path_gain():
 def _planted(cache: RadioMapCache, solver, geometry, value: float) -> RadioMap:
     """A map stored under ``solver``'s key that no engine would compute: whatever reads
     it back was served from the cache."""
-    planted = RadioMap(GRID, TX, np.full(GRID.shape, value), np.zeros(GRID.shape, bool),
-                       RADIO.rss_clip_dbm, {"fidelity": solver.mode, "engine": "planted"})
-    cache.put(map_key(geometry.content_hash, solver, TX, GRID, 0, geometry.materials),
-              planted)
+    planted = RadioMap(
+        GRID,
+        TX,
+        np.full(GRID.shape, value),
+        np.zeros(GRID.shape, bool),
+        RADIO.rss_clip_dbm,
+        {"fidelity": solver.mode, "engine": "planted"},
+    )
+    cache.put(map_key(geometry.content_hash, solver, TX, GRID, 0, geometry.materials), planted)
     return planted
 
 
@@ -252,18 +296,17 @@ def test_paper_rss_at_is_served_from_the_cache(tmp_path, geometry):
     solver = EmbreeSolver(dataclasses.replace(RADIO, samples_per_tx=20_000), "paper")
     cache = RadioMapCache(tmp_path)
     planted = _planted(cache, solver, geometry, 1e-10)
-    np.testing.assert_allclose(solver.rss_at(geometry, TX, POINTS, GRID, cache=cache),
-                               planted.rss_at(POINTS), rtol=1e-6)
+    np.testing.assert_allclose(
+        solver.rss_at(geometry, TX, POINTS, GRID, cache=cache), planted.rss_at(POINTS), rtol=1e-6
+    )
     # Absent from the cache: computed once, stored, then read.
     elsewhere = RadioMapCache(tmp_path / "other")
     first = solver.rss_at(geometry, TX, POINTS, GRID, seed=4, cache=elsewhere)
     assert len(elsewhere.entries()) == 1
-    np.testing.assert_allclose(first, elsewhere.get(solver, geometry, TX, GRID, 4)
-                               .rss_at(POINTS))
+    np.testing.assert_allclose(first, elsewhere.get(solver, geometry, TX, GRID, 4).rss_at(POINTS))
     assert elsewhere.get(solver, geometry, TX, GRID, 4).metadata.get("cached")
     # Without a cache, the map is computed (the same estimator, the same seed).
-    np.testing.assert_allclose(solver.rss_at(geometry, TX, POINTS, GRID, seed=4), first,
-                               atol=1e-4)
+    np.testing.assert_allclose(solver.rss_at(geometry, TX, POINTS, GRID, seed=4), first, atol=1e-4)
 
 
 def test_converged_rss_at_is_evaluated_at_the_points_not_cached(tmp_path, geometry):
@@ -283,8 +326,9 @@ def test_sionna_rss_at_is_served_from_the_cache(tmp_path, geometry, fidelity):
     solver = SionnaSolver(RADIO, fidelity)
     cache = RadioMapCache(tmp_path)
     planted = _planted(cache, solver, geometry, 3e-11)
-    np.testing.assert_allclose(solver.rss_at(geometry, TX, POINTS, GRID, cache=cache),
-                               planted.rss_at(POINTS), rtol=1e-6)
+    np.testing.assert_allclose(
+        solver.rss_at(geometry, TX, POINTS, GRID, cache=cache), planted.rss_at(POINTS), rtol=1e-6
+    )
 
 
 def test_sionna_scenes_are_explicit_shared_and_pickle_empty():
@@ -319,8 +363,9 @@ def test_sionna_maps_do_not_depend_on_an_earlier_call(town, small):
     tx = uav_transmitter((20.0, -30.0, 120.0), small.radio)
     shared = SionnaScenes()
     a = SionnaSolver(small.radio, "paper", scenes=shared)
-    b = SionnaSolver(dataclasses.replace(small.radio, carrier_frequency_hz=5.8e9), "paper",
-                     scenes=shared)
+    b = SionnaSolver(
+        dataclasses.replace(small.radio, carrier_frequency_hz=5.8e9), "paper", scenes=shared
+    )
     b(geometry, dataclasses.replace(tx, pattern="iso", name="other"), grid)
     after = a(geometry, tx, grid).path_gain
     alone = SionnaSolver(small.radio, "paper")(geometry, tx, grid).path_gain

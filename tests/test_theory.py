@@ -27,8 +27,15 @@ from sparsepilot.evaluation.theory import (
     theorem1_rows,
 )
 
-C = Constants(grid_size=2, cells_per_step=1, users_per_cell=2, threshold_dbm=-90.0,
-              deficiency_max_db=60.0, alpha=0.7, delta=0.05)
+C = Constants(
+    grid_size=2,
+    cells_per_step=1,
+    users_per_cell=2,
+    threshold_dbm=-90.0,
+    deficiency_max_db=60.0,
+    alpha=0.7,
+    delta=0.05,
+)
 CELLS = np.array([0, 0, 1, 1, 1, 2])
 # Decision 0: cell 0 (-100, -80): o = 1/2, d = (10/60 + 0)/2 = 1/12, mu = 0.35 + 0.025 = 0.375;
 # cell 1 (-120, -95, -70): o = 2/3, d = (30 + 5 + 0)/60/3 = 7/36, mu = 0.525; cell 2 (-60): 0.
@@ -41,17 +48,49 @@ PRIOR_O = 0.5
 
 def _step(t, rss, selected, users, q, n, outage, deficiency, coverage, reward):
     outage, deficiency = np.array(outage, float), np.array(deficiency, float)
-    return ProbeStep(t, rss, tuple(selected), tuple(users), np.array(q, float),
-                     np.array(n), outage, deficiency, outage, deficiency, coverage, reward)
+    return ProbeStep(
+        t,
+        rss,
+        tuple(selected),
+        tuple(users),
+        np.array(q, float),
+        np.array(n),
+        outage,
+        deficiency,
+        outage,
+        deficiency,
+        coverage,
+        reward,
+    )
 
 
 def _estimated():
     # t = 0 probes cell 1, users 2 and 4 (-120, -70): o = 1/2, d = 1/4, q~ = 0.35 + 0.075.
-    s0 = _step(0, RSS0, [1], [2, 4], [0, 0.425, 0, 0], [0, 1, 0, 0], [PRIOR_O] * 4,
-               [0, 0.25, 0, 0], 0.4, 1.0)
+    s0 = _step(
+        0,
+        RSS0,
+        [1],
+        [2, 4],
+        [0, 0.425, 0, 0],
+        [0, 1, 0, 0],
+        [PRIOR_O] * 4,
+        [0, 0.25, 0, 0],
+        0.4,
+        1.0,
+    )
     # t = 1 probes cell 0, both its users report: o = 1/2, d = 1/12, q~ = 0.375.
-    s1 = _step(1, RSS1, [0], [0, 1], [0.375, 0.425, 0, 0], [1, 1, 0, 0], [PRIOR_O] * 4,
-               [1 / 12, 0.25, 0, 0], 0.5, 2.0)
+    s1 = _step(
+        1,
+        RSS1,
+        [0],
+        [0, 1],
+        [0.375, 0.425, 0, 0],
+        [1, 1, 0, 0],
+        [PRIOR_O] * 4,
+        [1 / 12, 0.25, 0, 0],
+        0.5,
+        2.0,
+    )
     return TheoryEpisode("sparsepilot", "ucb", "estimated", 0, 7, CELLS, 0.3, (s0, s1))
 
 
@@ -109,14 +148,28 @@ def test_lemma2_regret_by_hand():
     log_term = math.log(2) / 0.05 + math.log(2) / 0.1625
     assert rows["bound_log"].iloc[-1] == pytest.approx(log_term)
     assert rows["bound_auer"].iloc[-1] == pytest.approx(
-        8 * log_term + (1 + math.pi ** 2 / 3) * (0.05 + 0.1625))
+        8 * log_term + (1 + math.pi**2 / 3) * (0.05 + 0.1625)
+    )
     assert rows["bound_log"].iloc[0] == 0  # ln 1
 
 
 def test_lemma2_regret_is_zero_when_the_oracle_is_probed():
     e = _estimated()
-    oracle = (e.steps[0], _step(1, RSS1, [2], [5], [0, 0.425, 0.85, 0], [0, 1, 1, 0],
-                                [PRIOR_O] * 4, [0, 0.25, 0.5, 0], 0.5, 2.0))
+    oracle = (
+        e.steps[0],
+        _step(
+            1,
+            RSS1,
+            [2],
+            [5],
+            [0, 0.425, 0.85, 0],
+            [0, 1, 1, 0],
+            [PRIOR_O] * 4,
+            [0, 0.25, 0.5, 0],
+            0.5,
+            2.0,
+        ),
+    )
     rows = lemma2_rows(TheoryEpisode("m", "ucb", "estimated", 0, 7, CELLS, 0.3, oracle), C)
     assert rows["cumulative"].tolist() == [0.0, 0.0]
 
@@ -125,14 +178,17 @@ def test_lemma2_bound_ignores_ties_and_small_grids():
     occupied = np.ones(4, bool)
     # mu_(2) = 0.5; the cell tied with it has no gap, the last one a gap of 0.5.
     assert lemma2_bound(np.array([0.9, 0.5, 0.5, 0.0]), occupied, 2, 5) == pytest.approx(
-        (math.log(5) / 0.5, 8 * math.log(5) / 0.5 + (1 + math.pi ** 2 / 3) * 0.5))
+        (math.log(5) / 0.5, 8 * math.log(5) / 0.5 + (1 + math.pi**2 / 3) * 0.5)
+    )
     assert lemma2_bound(np.array([0.9, 0.5, 0.5, 0.0]), occupied, 4, 5) == (0.0, 0.0)
 
 
 def test_theorem1_pairs_ideal_with_estimated():
     est = _estimated()
-    steps = tuple(ProbeStep(**{**s.__dict__, "coverage": c, "reward": r})
-                  for s, c, r in zip(est.steps, (0.5, 0.6), (1.0, 3.0)))
+    steps = tuple(
+        ProbeStep(**{**s.__dict__, "coverage": c, "reward": r})
+        for s, c, r in zip(est.steps, (0.5, 0.6), (1.0, 3.0))
+    )
     ideal = TheoryEpisode("sparsepilot", "ucb", "ideal-probed", 0, 7, CELLS, 0.3, steps)
     other = TheoryEpisode("sparsepilot", "ucb", "ideal-probed", 0, 8, CELLS, 0.3, steps)
     rows = theorem1_rows([est, ideal, other], C)  # seed 8 has no estimated twin
@@ -169,8 +225,7 @@ def test_substitute_belief_rewrites_only_outage_and_deficiency():
     head = np.arange(5, dtype=np.float32)
     belief = np.stack([np.full(4, 0.5), np.zeros(4), np.ones(4)], axis=-1)  # per cell o, d, u
     obs = np.concatenate([head, belief.reshape(2, 2, 3).ravel()]).astype(np.float32)
-    new = substitute_belief(obs, np.array([0.1, 0.2, 0.3, 0.4]), np.array([1, 2, 3, 4]) / 10,
-                            2)
+    new = substitute_belief(obs, np.array([0.1, 0.2, 0.3, 0.4]), np.array([1, 2, 3, 4]) / 10, 2)
     np.testing.assert_array_equal(new[:5], head)
     tail = new[5:].reshape(4, 3)
     np.testing.assert_allclose(tail[:, 0], [0.1, 0.2, 0.3, 0.4])
@@ -206,7 +261,7 @@ def test_recorder_shows_the_ideal_belief_and_leaves_the_env_alone(town, small):
     for step, shown in zip(ideal.steps, policy.seen):
         truth = cell_truth(step.rss_dbm, ideal.user_cells, c)
         probed = step.n >= 1
-        tail = shown[-3 * m:].reshape(m, 3)
+        tail = shown[-3 * m :].reshape(m, 3)
         np.testing.assert_allclose(tail[probed, 0], truth.outage[probed], atol=1e-6)
         np.testing.assert_allclose(tail[probed, 1], truth.deficiency[probed], atol=1e-6)
         np.testing.assert_allclose(tail[:, 2], 1 / np.sqrt(step.n + 1), atol=1e-6)
@@ -223,8 +278,14 @@ def test_seed_episode_interval_and_interval_by():
 
     from sparsepilot.evaluation.theory import interval_by, seed_episode_interval
 
-    frame = pd.DataFrame({"train_seed": [0, 0, 0, 1, 1], "seed": [1, 2, 3, 1, 2],
-                          "x": [1.0, 2.0, 3.0, 5.0, 7.0], "n": [1, 1, 2, 1, 2]})
+    frame = pd.DataFrame(
+        {
+            "train_seed": [0, 0, 0, 1, 1],
+            "seed": [1, 2, 3, 1, 2],
+            "x": [1.0, 2.0, 3.0, 5.0, 7.0],
+            "n": [1, 1, 2, 1, 2],
+        }
+    )
     one = seed_episode_interval(frame[frame["train_seed"] == 0], "x")
     assert one.mean == pytest.approx(2.0) and one.episodes == 3  # a t interval over episodes
     both = seed_episode_interval(frame, "x")  # only the episodes both seeds ran: 1 and 2
@@ -266,8 +327,7 @@ def trained(town_artifacts, small, tmp_path_factory):
     root = tmp_path_factory.mktemp("theory")
     for folder in ("scenes", "radiomaps"):
         (root / folder).symlink_to(town_artifacts / folder)
-    train_method("sparsepilot", "town", small.replace("sac", seeds=(0,)), root, seed=0,
-                 steps=60)
+    train_method("sparsepilot", "town", small.replace("sac", seeds=(0,)), root, seed=0, steps=60)
     return root
 
 
@@ -277,12 +337,12 @@ def _theory(params, root, **request):
     from sparsepilot.studies.registry import run_study
     from sparsepilot.studies.result import StudyRequest
 
-    return run_study(params, ArtifactLayout(root), SerialExecutor(),
-                     StudyRequest("theory", **request))
+    return run_study(
+        params, ArtifactLayout(root), SerialExecutor(), StudyRequest("theory", **request)
+    )
 
 
-def test_the_study_writes_its_tables_with_a_manifest_of_its_parameters(trained, small,
-                                                                         tmp_path):
+def test_the_study_writes_its_tables_with_a_manifest_of_its_parameters(trained, small, tmp_path):
     import pandas as pd
 
     from sparsepilot.artifacts import verify_artifact
@@ -291,22 +351,31 @@ def test_the_study_writes_its_tables_with_a_manifest_of_its_parameters(trained, 
     p = small.replace("sac", seeds=(0,)).replace("theory", delta=0.1)
     result = _theory(p, trained, cities=("town",), episodes=1)
     manifest = verify_artifact(result.directory)
-    assert {"lemma1.parquet", "lemma2.parquet", "theorem1.parquet", "episodes.parquet",
-            "table.md"} == set(manifest["files"])
-    assert manifest["stage"] == "theory" and set(manifest["inputs"]["models"]) == {
-        "sparsepilot"}
+    assert {
+        "lemma1.parquet",
+        "lemma2.parquet",
+        "theorem1.parquet",
+        "episodes.parquet",
+        "table.md",
+    } == set(manifest["files"])
+    assert manifest["stage"] == "theory" and set(manifest["inputs"]["models"]) == {"sparsepilot"}
     # theory.delta of the parameters reaches the study, its tables and its record.
     assert manifest["params"]["theory"] == {"delta": 0.1}
     assert result.tables[0][0].startswith("Lemma 1 (delta = 0.1, N_g = 10)")
     assert "delta = 0.1" in (result.directory / "table.md").read_text()
     # The random-probing model is not trained: its run is left out, and said so.
     [warning] = result.warnings
-    assert "sparsepilot-random seed 0" in warning and "sparsepilot train --method " \
-        "sparsepilot-random --train-seed 0" in warning
+    assert (
+        "sparsepilot-random seed 0" in warning
+        and "sparsepilot train --method sparsepilot-random --train-seed 0" in warning
+    )
     episodes = pd.read_parquet(result.directory / "episodes.parquet")
     assert sorted(set(zip(episodes["method"], episodes["belief"]))) == [
-        ("sparsepilot", "estimated"), ("sparsepilot", "ideal-occupied"),
-        ("sparsepilot", "ideal-probed"), ("sparsepilot-epsilon", "estimated")]
+        ("sparsepilot", "estimated"),
+        ("sparsepilot", "ideal-occupied"),
+        ("sparsepilot", "ideal-probed"),
+        ("sparsepilot-epsilon", "estimated"),
+    ]
     # The figure takes delta from the study's manifest.
     assert [p.name for p in make_theory(trained, tmp_path)] == ["theory.pdf", "theory.png"]
 

@@ -26,8 +26,9 @@ def test_short_training_writes_model_curves_and_manifest(town, small):
     assert manifest["inputs"]["method"] == "sparsepilot" and manifest["inputs"]["seed"] == 3
     # Every episode's report count is that of T probing rounds, before each decision.
     p = small.probing
-    assert (episodes["measurements"] <= small.episode.horizon * p.cells_per_step *
-            p.users_per_cell).all()
+    assert (
+        episodes["measurements"] <= small.episode.horizon * p.cells_per_step * p.users_per_cell
+    ).all()
 
 
 def test_missing_scene_and_unknown_method(tmp_path, small):

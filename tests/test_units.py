@@ -72,8 +72,7 @@ def test_path_gain_db_and_rss_dbm_by_hand():
     assert radio_map.rss_dbm[2, 1] == -20.0  # 30 - 40 = -10 dBm, clipped to -20
     # The environment's per-user read, at flat cells iy * 4 + ix.
     cells = np.array([1 * 4 + 2, 0 * 4 + 1, 0, 15, 2 * 4 + 1])
-    np.testing.assert_allclose(radio_map.rss_at_cells(cells),
-                               [-70.0, -90.0, -140.0, -140.0, -20.0])
+    np.testing.assert_allclose(radio_map.rss_at_cells(cells), [-70.0, -90.0, -140.0, -140.0, -20.0])
     # Receivers read the cell they stand in; outside the region the floor.
     points = np.array([[1.0, -3.0], [4.99, -0.01], [-9.0, 9.0], [-9.0, -9.0], [20.0, 0.0]])
     np.testing.assert_allclose(radio_map.rss_at(points), [-70.0, -70.0, -90.0, -140.0, -140.0])
@@ -101,17 +100,23 @@ def test_antenna_gain_in_dbi_is_the_fields_power():
     boresight = field_world(down, "tr38901", uav)
     assert np.sum(np.abs(boresight) ** 2) == pytest.approx(6.30957, rel=1e-5)
     half_beam = np.radians(32.5)  # off boresight in the element's horizontal cut
-    off = field_world(np.array([[np.cos(half_beam), np.sin(half_beam), 0.0]]), "tr38901",
-                      np.eye(3))
-    assert np.sum(np.abs(off) ** 2) == pytest.approx(10 ** 0.5, rel=1e-9)  # 5 dBi
+    off = field_world(np.array([[np.cos(half_beam), np.sin(half_beam), 0.0]]), "tr38901", np.eye(3))
+    assert np.sum(np.abs(off) ** 2) == pytest.approx(10**0.5, rel=1e-9)  # 5 dBi
 
 
 def _empty_geometry() -> SceneGeometry:
     # Embree needs a triangle: a speck far outside any region.
-    mesh = SceneMesh(np.array([[9e3, 9e3, 0], [9e3 + 1, 9e3, 0], [9e3, 9e3 + 1, 0]]),
-                     np.array([[0, 1, 2]]), np.array([GROUND], np.uint8))
-    return SceneGeometry.from_mesh(mesh, RadioMaterial("itu_medium_dry_ground", 1.0),
-                                   RadioMaterial("itu_concrete", 0.2), "empty")
+    mesh = SceneMesh(
+        np.array([[9e3, 9e3, 0], [9e3 + 1, 9e3, 0], [9e3, 9e3 + 1, 0]]),
+        np.array([[0, 1, 2]]),
+        np.array([GROUND], np.uint8),
+    )
+    return SceneGeometry.from_mesh(
+        mesh,
+        RadioMaterial("itu_medium_dry_ground", 1.0),
+        RadioMaterial("itu_concrete", 0.2),
+        "empty",
+    )
 
 
 def _free_space_loss_db(d_m: np.ndarray) -> np.ndarray:
@@ -122,8 +127,13 @@ def _free_space_loss_db(d_m: np.ndarray) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def free_space_solver(params):
-    radio = dataclasses.replace(params.radio, antenna_pattern="iso", specular_reflection=False,
-                                refraction=False, converged_subsamples=1)
+    radio = dataclasses.replace(
+        params.radio,
+        antenna_pattern="iso",
+        specular_reflection=False,
+        refraction=False,
+        converged_subsamples=1,
+    )
     return EmbreeSolver(radio, "converged")
 
 
@@ -156,6 +166,7 @@ def test_a_cached_map_read_at_another_power(free_space_solver, tmp_path):
 
 # --- the environment's per-user RSS ------------------------------------------------------------
 
+
 def test_env_reads_each_users_rss_from_its_cell(town, small):
     """Hand-built BS maps over the town (5 m cells over [-500, 500]^2 m): BS 1 has path
     gain 10^-0.5 (-5 dB) everywhere, BS 2 1 (0 dB) in the cells whose column ix is even and
@@ -173,10 +184,18 @@ def test_env_reads_each_users_rss_from_its_cell(town, small):
     n = grid.n
     assert n == 200  # 1000 m / 5 m
     column = np.broadcast_to(np.arange(n)[None, :], (n, n))
-    gains = (np.full((n, n), 10 ** -0.5), np.where(column % 2 == 0, 1.0, 10 ** -1.5))
-    maps = [RadioMap(grid, tx, g, np.zeros((n, n), bool), p.radio.rss_clip_dbm,
-                     {"fidelity": p.radio.fidelity})
-            for tx, g in zip(bs_transmitters(town, p.radio), gains)]
+    gains = (np.full((n, n), 10**-0.5), np.where(column % 2 == 0, 1.0, 10**-1.5))
+    maps = [
+        RadioMap(
+            grid,
+            tx,
+            g,
+            np.zeros((n, n), bool),
+            p.radio.rss_clip_dbm,
+            {"fidelity": p.radio.fidelity},
+        )
+        for tx, g in zip(bs_transmitters(town, p.radio), gains)
+    ]
     env = SparsePilotEnv(town, p, bs_maps=maps)
     _, info = env.reset(seed=3)
     users = env.users
@@ -198,14 +217,19 @@ def test_env_reads_each_users_rss_from_its_cell(town, small):
 
 # --- what the probing and the reward make of dBm ----------------------------------------------
 
+
 def test_probe_deficiency_is_a_db_shortfall_over_d_max():
     """tau = -90 dBm, D_max = 60 dB (Sec. V-A), alpha = 0.7: -120 dBm is 30 dB short, 0.5 of
     D_max; -160 dBm is 70 dB short, clipped to 1; -90 dBm is covered; -85 dBm has none."""
     from sparsepilot.probing import report_cells
 
-    report = report_cells(np.array([4, 7, 9]),
-                          [np.array([-120.0, -85.0]), np.array([-160.0]), np.array([-90.0])],
-                          -90.0, 60.0, 0.7)
+    report = report_cells(
+        np.array([4, 7, 9]),
+        [np.array([-120.0, -85.0]), np.array([-160.0]), np.array([-90.0])],
+        -90.0,
+        60.0,
+        0.7,
+    )
     np.testing.assert_allclose(report.outage, [0.5, 1.0, 0.0])
     np.testing.assert_allclose(report.deficiency, [0.25, 1.0, 0.0])
     np.testing.assert_allclose(report.badness, [0.7 * 0.5 + 0.3 * 0.25, 1.0, 0.0])
@@ -213,8 +237,7 @@ def test_probe_deficiency_is_a_db_shortfall_over_d_max():
 
 
 def test_network_state_takes_the_best_rss_in_dbm():
-    rss = np.array([[-70.0, -99.0, -100.0, -140.0, -140.0],
-                    [-75.0, -95.0, -130.0, -85.0, -140.0]])
+    rss = np.array([[-70.0, -99.0, -100.0, -140.0, -140.0], [-75.0, -95.0, -130.0, -85.0, -140.0]])
     state = network_state(rss, -90.0, 10, floor_dbm=-140.0, load_users="all")
     np.testing.assert_allclose(state.best_rss_dbm, [-70.0, -95.0, -100.0, -85.0, -140.0])
     np.testing.assert_array_equal(state.serving[:4], [0, 1, 0, 1])
@@ -230,9 +253,18 @@ def test_network_state_takes_the_best_rss_in_dbm():
 def test_reward_terms_are_in_db():
     """Eq. (15) with the paper's weights (Sec. V-A), typed here: p^k from -90 to -85 dBm
     (+5 dB), r-bar from -100 to -98 dBm (+2 dB), r_tar = -80 dBm."""
-    weights = RewardParams(percentile=10, w_coverage_gain=20.0, w_percentile_gain=0.20,
-                           w_mean_gain=0.05, w_coverage=2.0, w_percentile=0.03, w_load=0.02,
-                           w_movement=0.01, w_invalid=30.0, load_users="all")
+    weights = RewardParams(
+        percentile=10,
+        w_coverage_gain=20.0,
+        w_percentile_gain=0.20,
+        w_mean_gain=0.05,
+        w_coverage=2.0,
+        w_percentile=0.03,
+        w_load=0.02,
+        w_movement=0.01,
+        w_invalid=30.0,
+        load_users="all",
+    )
     coverage = CoverageParams(threshold_dbm=-90.0, target_rss_dbm=-80.0)
     empty = np.zeros(0)
     before = NetworkState(empty, empty, 0.25, -90.0, -100.0, np.array([3, 1]))

@@ -16,8 +16,16 @@ import numpy as np
 
 from ..env.view import NetworkView
 
-__all__ = ["Policy", "StaticPolicy", "RandomPolicy", "GreedyPolicy",
-           "OpenLoopPolicy", "ClosedLoopPolicy", "kmeans", "BASELINES"]
+__all__ = [
+    "Policy",
+    "StaticPolicy",
+    "RandomPolicy",
+    "GreedyPolicy",
+    "OpenLoopPolicy",
+    "ClosedLoopPolicy",
+    "kmeans",
+    "BASELINES",
+]
 
 
 _T = TypeVar("_T")
@@ -45,9 +53,14 @@ def _towards(view: NetworkView, targets_xy: np.ndarray) -> np.ndarray:
     return action.ravel().astype(np.float32)
 
 
-def kmeans(points: np.ndarray, k: int, rng: np.random.Generator, iterations: int = 20,
-           weights: np.ndarray | None = None, init: np.ndarray | None = None
-           ) -> np.ndarray:  # [k, 2]
+def kmeans(
+    points: np.ndarray,
+    k: int,
+    rng: np.random.Generator,
+    iterations: int = 20,
+    weights: np.ndarray | None = None,
+    init: np.ndarray | None = None,
+) -> np.ndarray:  # [k, 2]
     """Lloyd's k-means (weighted if ``weights`` [n] are given) from ``init`` centres or
     k-means++ seeding; fewer points than k: points repeated."""
     if len(points) == 0:
@@ -65,8 +78,14 @@ def kmeans(points: np.ndarray, k: int, rng: np.random.Generator, iterations: int
         centres = np.array(seeds)
     for _ in range(iterations):
         label = np.argmin(((points[:, None] - centres[None]) ** 2).sum(-1), axis=1)
-        centres = np.array([np.average(points[label == j], axis=0, weights=w[label == j])
-                            if np.any(label == j) else centres[j] for j in range(k)])
+        centres = np.array(
+            [
+                np.average(points[label == j], axis=0, weights=w[label == j])
+                if np.any(label == j)
+                else centres[j]
+                for j in range(k)
+            ]
+        )
     return centres
 
 
@@ -114,8 +133,13 @@ class RandomPolicy:
         return rng.uniform(-1.0, 1.0, 3 * len(view.uavs)).astype(np.float32)
 
 
-def _separated_targets(uavs_xy: np.ndarray, centroid: np.ndarray, limits_xy: np.ndarray,
-                       separation_m: float, fractions: int = 101) -> np.ndarray:  # [M, 2]
+def _separated_targets(
+    uavs_xy: np.ndarray,
+    centroid: np.ndarray,
+    limits_xy: np.ndarray,
+    separation_m: float,
+    fractions: int = 101,
+) -> np.ndarray:  # [M, 2]
     """Each UAV's step straight towards ``centroid`` within the limits, the UAVs nearest to
     it first, each stopping (on a path of ``fractions`` points) before it would come within
     ``separation_m`` of a UAV placed before it, or closer to one than it already is."""
@@ -166,8 +190,9 @@ class GreedyPolicy:
         uncovered = view.users[~view.covered]
         if len(uncovered) == 0:
             return np.zeros(3 * len(view.uavs), np.float32)
-        targets = _separated_targets(view.uavs[:, :2], uncovered.mean(axis=0),
-                                     view.limits[:2], self.separation_m)
+        targets = _separated_targets(
+            view.uavs[:, :2], uncovered.mean(axis=0), view.limits[:2], self.separation_m
+        )
         return _towards(view, targets)
 
 
@@ -208,11 +233,17 @@ class ClosedLoopPolicy:
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
         weights = 1.0 + self.uncovered_weight * (~view.covered)
-        self._targets = kmeans(view.users, len(view.uavs), _after_reset(self._rng),
-                               weights=weights, init=self._targets)
+        self._targets = kmeans(
+            view.users, len(view.uavs), _after_reset(self._rng), weights=weights, init=self._targets
+        )
         return _towards(view, self._targets)
 
 
 #: The baselines by name; each call makes a fresh policy.
-BASELINES = {"static": StaticPolicy, "random": RandomPolicy, "greedy": GreedyPolicy,
-             "open-loop": OpenLoopPolicy, "closed-loop": ClosedLoopPolicy}
+BASELINES = {
+    "static": StaticPolicy,
+    "random": RandomPolicy,
+    "greedy": GreedyPolicy,
+    "open-loop": OpenLoopPolicy,
+    "closed-loop": ClosedLoopPolicy,
+}

@@ -129,14 +129,18 @@ class _ReplayableReset(gym.Wrapper):
             self._replay = None
             if state is not None:
                 self.unwrapped.np_random.bit_generator.state = copy.deepcopy(state)
-        state = None if seed is not None else \
-            copy.deepcopy(self.unwrapped.np_random.bit_generator.state)
+        state = (
+            None
+            if seed is not None
+            else copy.deepcopy(self.unwrapped.np_random.bit_generator.state)
+        )
         self.last_reset = (seed, state)
         return self.env.reset(seed=seed, options=options)
 
 
-def _callback(progress: Callable[[int], None], checkpoint: Callable[[Any], None] | None,
-              every: int):
+def _callback(
+    progress: Callable[[int], None], checkpoint: Callable[[Any], None] | None, every: int
+):
     from stable_baselines3.common.callbacks import BaseCallback
 
     class Recorder(BaseCallback):
@@ -152,17 +156,25 @@ def _callback(progress: Callable[[int], None], checkpoint: Callable[[Any], None]
             self._return += reward
             if done:
                 info = self.locals["infos"][0]
-                self.episodes.append({"step": self.num_timesteps,
-                                      "episode_reward": self._return,
-                                      "coverage": info["coverage"],
-                                      "measurements": info["measurements"]})
+                self.episodes.append(
+                    {
+                        "step": self.num_timesteps,
+                        "episode_reward": self._return,
+                        "coverage": info["coverage"],
+                        "measurements": info["measurements"],
+                    }
+                )
                 self._return = 0.0
             values = self.model.logger.name_to_value
             if "train/actor_loss" in values:
-                self.updates.append({"step": self.num_timesteps,
-                                     "actor_loss": values["train/actor_loss"],
-                                     "critic_loss": values["train/critic_loss"],
-                                     "ent_coef": values.get("train/ent_coef", np.nan)})
+                self.updates.append(
+                    {
+                        "step": self.num_timesteps,
+                        "actor_loss": values["train/actor_loss"],
+                        "critic_loss": values["train/critic_loss"],
+                        "ent_coef": values.get("train/ent_coef", np.nan),
+                    }
+                )
             progress(self.num_timesteps)
             return True
 
@@ -171,8 +183,7 @@ def _callback(progress: Callable[[int], None], checkpoint: Callable[[Any], None]
             n = self.model.num_timesteps
             starts = self.model._last_episode_starts
             assert starts is not None  # SB3 sets it before the first rollout
-            if checkpoint is not None and n - self.last_checkpoint >= every and \
-                    bool(starts[0]):
+            if checkpoint is not None and n - self.last_checkpoint >= every and bool(starts[0]):
                 checkpoint(self)
                 self.last_checkpoint = n
 
@@ -182,8 +193,7 @@ def _callback(progress: Callable[[int], None], checkpoint: Callable[[Any], None]
                 self.last_checkpoint = self.model.num_timesteps
 
         def state(self) -> dict[str, Any]:
-            return {"episodes": self.episodes, "updates": self.updates,
-                    "return": self._return}
+            return {"episodes": self.episodes, "updates": self.updates, "return": self._return}
 
         def restore(self, state: dict[str, Any], steps_done: int) -> None:
             self.episodes, self.updates = list(state["episodes"]), list(state["updates"])
@@ -196,20 +206,34 @@ def _new_model(env, sac: SACParams, seed: int, steps: int):
     from stable_baselines3 import SAC
     from stable_baselines3.common.logger import Logger
 
-    model = SAC("MlpPolicy", env, learning_rate=sac.learning_rate,
-                buffer_size=min(sac.buffer_size, steps), batch_size=sac.batch_size,
-                tau=sac.tau, gamma=sac.gamma, ent_coef=sac.ent_coef,
-                policy_kwargs={"net_arch": list(sac.net_arch)},
-                seed=seed, device="cpu", verbose=0)
+    model = SAC(
+        "MlpPolicy",
+        env,
+        learning_rate=sac.learning_rate,
+        buffer_size=min(sac.buffer_size, steps),
+        batch_size=sac.batch_size,
+        tau=sac.tau,
+        gamma=sac.gamma,
+        ent_coef=sac.ent_coef,
+        policy_kwargs={"net_arch": list(sac.net_arch)},
+        seed=seed,
+        device="cpu",
+        verbose=0,
+    )
     # SB3 would make a logger (and a temporary folder) per learn(); this one writes nothing
     # and its current values (the losses the curves read) are part of a checkpoint.
     model.set_logger(Logger(folder=None, output_formats=[]))
     return model
 
 
-def train_sac(env: gym.Env, sac: SACParams, seed: int, steps: int | None = None,
-              progress: Callable[[int], None] = lambda step: None,
-              checkpoint_dir: Path | None = None):
+def train_sac(
+    env: gym.Env,
+    sac: SACParams,
+    seed: int,
+    steps: int | None = None,
+    progress: Callable[[int], None] = lambda step: None,
+    checkpoint_dir: Path | None = None,
+):
     """Train SAC on ``env`` with ``seed``; return the model and its curves.
 
     Parameters
@@ -245,16 +269,22 @@ def train_sac(env: gym.Env, sac: SACParams, seed: int, steps: int | None = None,
     steps = steps or sac.total_steps
     wrapped = _ReplayableReset(env)
     if checkpoint_dir is None:
-        model, recorder, done = (_new_model(wrapped, sac, seed, steps),
-                                 _callback(progress, None, sac.checkpoint_every), 0)
+        model, recorder, done = (
+            _new_model(wrapped, sac, seed, steps),
+            _callback(progress, None, sac.checkpoint_every),
+            0,
+        )
     else:
-        model, recorder, done = _resumable(wrapped, sac, seed, steps, progress,
-                                           Path(checkpoint_dir))
+        model, recorder, done = _resumable(
+            wrapped, sac, seed, steps, progress, Path(checkpoint_dir)
+        )
     if done < steps:
-        model.learn(total_timesteps=steps - done, callback=recorder,
-                    reset_num_timesteps=done == 0)
-    updates = pd.DataFrame(recorder.updates).drop_duplicates("step") if recorder.updates \
+        model.learn(total_timesteps=steps - done, callback=recorder, reset_num_timesteps=done == 0)
+    updates = (
+        pd.DataFrame(recorder.updates).drop_duplicates("step")
+        if recorder.updates
         else pd.DataFrame(columns=_UPDATE_COLUMNS)
+    )
     return model, TrainingCurves(pd.DataFrame(recorder.episodes), updates, done)
 
 
@@ -263,16 +293,25 @@ class _Unusable(Exception):
     """Why a checkpoint cannot be resumed from."""
 
 
-def _resumable(wrapped: _ReplayableReset, sac: SACParams, seed: int, steps: int,
-               progress: Callable[[int], None], directory: Path):
+def _resumable(
+    wrapped: _ReplayableReset,
+    sac: SACParams,
+    seed: int,
+    steps: int,
+    progress: Callable[[int], None],
+    directory: Path,
+):
     """A model and recorder that checkpoint to ``directory``, resumed from its newest usable
     checkpoint; and the steps already done."""
     key, identity = _checkpoint_key(wrapped, sac, seed, steps)
 
     def fresh():
         model = _new_model(wrapped, sac, seed, steps)
-        return model, _callback(progress, lambda recorder: _write_checkpoint(
-            directory, key, identity, model, wrapped, recorder), sac.checkpoint_every)
+        return model, _callback(
+            progress,
+            lambda recorder: _write_checkpoint(directory, key, identity, model, wrapped, recorder),
+            sac.checkpoint_every,
+        )
 
     _remove_leftovers(directory)
     model, recorder = fresh()
@@ -284,14 +323,18 @@ def _resumable(wrapped: _ReplayableReset, sac: SACParams, seed: int, steps: int,
         return model, recorder, _restore(model, wrapped, recorder, state, steps)
     except Exception as error:  # noqa: BLE001 - any failure to resume means: start over
         wrapped.replay_next_reset(None)
-        warnings.warn(f"training checkpoint {path} ignored: {error}; training starts from "
-                      "zero", CheckpointIgnored, stacklevel=3)
+        warnings.warn(
+            f"training checkpoint {path} ignored: {error}; training starts from zero",
+            CheckpointIgnored,
+            stacklevel=3,
+        )
         model, recorder = fresh()
         return model, recorder, 0
 
 
-def _checkpoint_key(env: gym.Env, sac: SACParams, seed: int, steps: int
-                    ) -> tuple[str, dict[str, Any]]:
+def _checkpoint_key(
+    env: gym.Env, sac: SACParams, seed: int, steps: int
+) -> tuple[str, dict[str, Any]]:
     """What a checkpoint must have been made with to be resumed, and its hash."""
     import stable_baselines3
     import torch
@@ -300,57 +343,90 @@ def _checkpoint_key(env: gym.Env, sac: SACParams, seed: int, steps: int
     params = getattr(u, "params", None)
     provider = getattr(getattr(u, "_radio", None), "provider", None)  # engine and fidelity
     solver = getattr(provider, "solver", None)
-    sections = {name: dataclasses.asdict(getattr(params, name)) for name in _ENV_SECTIONS
-                } if dataclasses.is_dataclass(params) else repr(params)
+    sections = (
+        {name: dataclasses.asdict(getattr(params, name)) for name in _ENV_SECTIONS}
+        if dataclasses.is_dataclass(params)
+        else repr(params)
+    )
     identity = {
-        "format": _FORMAT, "seed": seed, "steps": steps,
+        "format": _FORMAT,
+        "seed": seed,
+        "steps": steps,
         # The schedule and the other seeds do not change this training.
-        "sac": {k: v for k, v in dataclasses.asdict(sac).items()
-                if k not in ("checkpoint_every", "seeds", "total_steps")},
-        "env": {"class": f"{type(u).__module__}.{type(u).__qualname__}",
-                "observation_space": repr(env.observation_space),
-                "action_space": repr(env.action_space), "params": sections,
-                "scene": getattr(getattr(u, "scene", None), "content_hash", None),
-                "observation": getattr(u, "observation_kind", None),
-                "probing": repr(getattr(u, "strategy", None)),
-                "imperfections": repr(getattr(u, "imperfections", None)),
-                "radio": [type(solver).__name__, getattr(solver, "mode", None),
-                          getattr(provider, "seed", None)]},
-        "versions": {"stable_baselines3": stable_baselines3.__version__,
-                     "torch": torch.__version__, "numpy": np.__version__,
-                     "gymnasium": gym.__version__}}
+        "sac": {
+            k: v
+            for k, v in dataclasses.asdict(sac).items()
+            if k not in ("checkpoint_every", "seeds", "total_steps")
+        },
+        "env": {
+            "class": f"{type(u).__module__}.{type(u).__qualname__}",
+            "observation_space": repr(env.observation_space),
+            "action_space": repr(env.action_space),
+            "params": sections,
+            "scene": getattr(getattr(u, "scene", None), "content_hash", None),
+            "observation": getattr(u, "observation_kind", None),
+            "probing": repr(getattr(u, "strategy", None)),
+            "imperfections": repr(getattr(u, "imperfections", None)),
+            "radio": [
+                type(solver).__name__,
+                getattr(solver, "mode", None),
+                getattr(provider, "seed", None),
+            ],
+        },
+        "versions": {
+            "stable_baselines3": stable_baselines3.__version__,
+            "torch": torch.__version__,
+            "numpy": np.__version__,
+            "gymnasium": gym.__version__,
+        },
+    }
     text = json.dumps(identity, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest(), json.loads(text)
 
 
-def _write_checkpoint(directory: Path, key: str, identity: dict[str, Any], model,
-                      wrapped: _ReplayableReset, recorder) -> None:
+def _write_checkpoint(
+    directory: Path, key: str, identity: dict[str, Any], model, wrapped: _ReplayableReset, recorder
+) -> None:
     import torch
     from stable_baselines3.common.save_util import recursive_getattr
 
     n = model.num_timesteps
     _, variables = model._get_torch_save_params()
-    tensors = {"state_dicts": model.get_parameters(),
-               "variables": {name: recursive_getattr(model, name).detach().clone()
-                             for name in variables},
-               "rng": torch.get_rng_state()}
+    tensors = {
+        "state_dicts": model.get_parameters(),
+        "variables": {name: recursive_getattr(model, name).detach().clone() for name in variables},
+        "rng": torch.get_rng_state(),
+    }
     buffer = model.replay_buffer
     filled = buffer.buffer_size if buffer.full else buffer.pos
-    arrays = {name: value[:filled] for name, value in vars(buffer).items()
-              if isinstance(value, np.ndarray) and value.shape[:1] == (buffer.buffer_size,)}
+    arrays = {
+        name: value[:filled]
+        for name, value in vars(buffer).items()
+        if isinstance(value, np.ndarray) and value.shape[:1] == (buffer.buffer_size,)
+    }
     logger = model.logger
-    state = {"num_timesteps": n, "episode_num": model._episode_num,
-             "n_updates": model._n_updates, "last_obs": model._last_obs,
-             "last_episode_starts": model._last_episode_starts,
-             "ep_info": list(model.ep_info_buffer or ()),
-             "ep_success": list(model.ep_success_buffer or ()),
-             "logger": {"values": dict(logger.name_to_value),
-                        "counts": dict(logger.name_to_count),
-                        "excluded": dict(logger.name_to_excluded)},
-             "buffer": {"pos": buffer.pos, "full": buffer.full},
-             "last_reset": wrapped.last_reset, "recorder": recorder.state(),
-             "rng": {"python": random.getstate(), "numpy": np.random.get_state(),
-                     "action_space": model.action_space.np_random.bit_generator.state}}
+    state = {
+        "num_timesteps": n,
+        "episode_num": model._episode_num,
+        "n_updates": model._n_updates,
+        "last_obs": model._last_obs,
+        "last_episode_starts": model._last_episode_starts,
+        "ep_info": list(model.ep_info_buffer or ()),
+        "ep_success": list(model.ep_success_buffer or ()),
+        "logger": {
+            "values": dict(logger.name_to_value),
+            "counts": dict(logger.name_to_count),
+            "excluded": dict(logger.name_to_excluded),
+        },
+        "buffer": {"pos": buffer.pos, "full": buffer.full},
+        "last_reset": wrapped.last_reset,
+        "recorder": recorder.state(),
+        "rng": {
+            "python": random.getstate(),
+            "numpy": np.random.get_state(),
+            "action_space": model.action_space.np_random.bit_generator.state,
+        },
+    }
     final = directory / f"step-{n:09d}"
     with atomic_directory(final) as tmp:
         torch.save(tensors, tmp / "model.pt")
@@ -358,8 +434,13 @@ def _write_checkpoint(directory: Path, key: str, identity: dict[str, Any], model
             # The buffer's arrays are numeric; _read_checkpoint loads them without pickle.
             np.savez(fh, allow_pickle=False, **arrays)
         (tmp / "state.pkl").write_bytes(pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL))
-        meta = {"format": _FORMAT, "key": key, "steps_done": n, "identity": identity,
-                "files": {name: sha256_file(tmp / name) for name in _FILES}}
+        meta = {
+            "format": _FORMAT,
+            "key": key,
+            "steps_done": n,
+            "identity": identity,
+            "files": {name: sha256_file(tmp / name) for name in _FILES},
+        }
         (tmp / "checkpoint.json").write_text(json.dumps(meta, indent=1) + "\n")
     for other in directory.iterdir():  # the older ones, and any of other inputs
         if other != final and _STEP_DIR.fullmatch(other.name):
@@ -379,14 +460,21 @@ def _latest_checkpoint(directory: Path, key: str) -> tuple[Path, dict[str, Any]]
     a :class:`CheckpointIgnored` warning."""
     if not directory.is_dir():
         return None
-    found = sorted(((int(m.group(1)), p) for p in directory.iterdir()
-                    if (m := _STEP_DIR.fullmatch(p.name)) and p.is_dir()), reverse=True)
+    found = sorted(
+        (
+            (int(m.group(1)), p)
+            for p in directory.iterdir()
+            if (m := _STEP_DIR.fullmatch(p.name)) and p.is_dir()
+        ),
+        reverse=True,
+    )
     for _, path in found:
         try:
             return path, _read_checkpoint(path, key)
         except _Unusable as why:
-            warnings.warn(f"training checkpoint {path} ignored: {why}", CheckpointIgnored,
-                          stacklevel=4)
+            warnings.warn(
+                f"training checkpoint {path} ignored: {why}", CheckpointIgnored, stacklevel=4
+            )
     return None
 
 
@@ -399,8 +487,10 @@ def _read_checkpoint(path: Path, key: str) -> dict[str, Any]:
     except (OSError, ValueError, KeyError, TypeError) as error:
         raise _Unusable(f"checkpoint.json cannot be read ({error})") from error
     if meta.get("format") != _FORMAT or meta.get("key") != key:
-        raise _Unusable("it was made with other inputs (SAC parameters, steps, seed, "
-                        "environment or library versions)")
+        raise _Unusable(
+            "it was made with other inputs (SAC parameters, steps, seed, "
+            "environment or library versions)"
+        )
     for name in _FILES:
         if not (path / name).is_file():
             raise _Unusable(f"{name} is missing")
@@ -419,8 +509,7 @@ def _read_checkpoint(path: Path, key: str) -> dict[str, Any]:
     return state
 
 
-def _restore(model, wrapped: _ReplayableReset, recorder, state: dict[str, Any],
-             steps: int) -> int:
+def _restore(model, wrapped: _ReplayableReset, recorder, state: dict[str, Any], steps: int) -> int:
     """Put the checkpoint's training state into a model just made with the same inputs;
     return the steps it had done."""
     import torch
@@ -434,7 +523,7 @@ def _restore(model, wrapped: _ReplayableReset, recorder, state: dict[str, Any],
             recursive_getattr(model, name).copy_(value)  # in place: the optimizer holds it
     buffer = model.replay_buffer
     for name, value in state["buffer"]["arrays"].items():
-        getattr(buffer, name)[:len(value)] = value
+        getattr(buffer, name)[: len(value)] = value
     buffer.pos, buffer.full = state["buffer"]["pos"], state["buffer"]["full"]
     model.num_timesteps, model._episode_num = done, state["episode_num"]
     model._n_updates = state["n_updates"]
@@ -452,8 +541,10 @@ def _restore(model, wrapped: _ReplayableReset, recorder, state: dict[str, Any],
         wrapped.replay_next_reset(state["last_reset"])
         obs = model.env.reset()
         if not np.array_equal(obs, state["last_obs"]):
-            raise _Unusable("the environment's reset does not give the checkpoint's "
-                            "observation (another scene or radio map?)")
+            raise _Unusable(
+                "the environment's reset does not give the checkpoint's "
+                "observation (another scene or radio map?)"
+            )
     model._last_obs = state["last_obs"]
     recorder.restore(state["recorder"], done)
     rng = state["rng"]

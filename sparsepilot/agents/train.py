@@ -33,8 +33,14 @@ from ..propagation.radiomap import RadioMap
 from ..scene.export import SceneArtifact, read_scene
 from .sac import env_kwargs_for, train_sac
 
-__all__ = ["train_method", "train_models", "train_seeds", "TrainedModel", "TrainingProgress",
-           "MODEL_SECTIONS"]
+__all__ = [
+    "train_method",
+    "train_models",
+    "train_seeds",
+    "TrainedModel",
+    "TrainingProgress",
+    "MODEL_SECTIONS",
+]
 
 # The sections a trained model depends on, recorded in its manifest.
 MODEL_SECTIONS = ("sac", "episode", "probing", "belief", "reward", "radio", "coverage")
@@ -70,83 +76,146 @@ class _Trained:
     resumed_from_step: int
 
 
-def _train(job: _Job, inputs: _Inputs,
-           progress: Callable[[int], None] = lambda step: None) -> _Trained:
-    env = gym.make(ENV_ID, scene=inputs.scene, params=inputs.params, uav_cache_dir=inputs.memo,
-                   bs_maps=inputs.bs_maps, **env_kwargs_for(job.method))
+def _train(
+    job: _Job, inputs: _Inputs, progress: Callable[[int], None] = lambda step: None
+) -> _Trained:
+    env = gym.make(
+        ENV_ID,
+        scene=inputs.scene,
+        params=inputs.params,
+        uav_cache_dir=inputs.memo,
+        bs_maps=inputs.bs_maps,
+        **env_kwargs_for(job.method),
+    )
     core = unwrap(env)
     start = time.perf_counter()
-    model, curves = train_sac(env, inputs.params.sac, job.seed, job.steps, progress,
-                              checkpoint_dir=Path(job.checkpoint_dir))
+    model, curves = train_sac(
+        env,
+        inputs.params.sac,
+        job.seed,
+        job.steps,
+        progress,
+        checkpoint_dir=Path(job.checkpoint_dir),
+    )
     buffer = io.BytesIO()
     model.save(buffer)
-    return _Trained(buffer.getvalue(), curves.episodes, curves.updates,
-                    time.perf_counter() - start, core.radio_maps_fetched,
-                    curves.resumed_from_step)
+    return _Trained(
+        buffer.getvalue(),
+        curves.episodes,
+        curves.updates,
+        time.perf_counter() - start,
+        core.radio_maps_fetched,
+        curves.resumed_from_step,
+    )
 
 
-def _write(layout: ArtifactLayout, job: _Job, city: str, scene: SceneArtifact,
-           params: Params, trained: _Trained, executor: dict[str, Any]) -> dict[str, Any]:
+def _write(
+    layout: ArtifactLayout,
+    job: _Job,
+    city: str,
+    scene: SceneArtifact,
+    params: Params,
+    trained: _Trained,
+    executor: dict[str, Any],
+) -> dict[str, Any]:
     with atomic_directory(layout.model(job.method, job.seed)) as tmp:
         (tmp / MODEL_FILE).write_bytes(trained.model)
         trained.episodes.to_csv(tmp / "episodes.csv", index=False)
         trained.updates.to_csv(tmp / "updates.csv", index=False)
         trained_here = job.steps - trained.resumed_from_step
-        summary = {"steps": job.steps, "seconds": round(trained.seconds, 1),
-                   "resumed_from_step": trained.resumed_from_step,
-                   "steps_per_second": (round(trained_here / trained.seconds, 1)
-                                        if trained_here else None),
-                   "episodes": len(trained.episodes),
-                   "final_mean_reward_last_20": float(
-                       trained.episodes["episode_reward"].tail(20).mean())
-                   if len(trained.episodes) else None,
-                   "radio_maps_fetched": trained.radio_maps_fetched, "executor": executor}
-        manifest = write_manifest(tmp, stage="train",
-                                  inputs={"scene": scene.content_hash, "city": city,
-                                          "region_half_size_m": scene.half_size_m,
-                                          "method": job.method, "seed": job.seed},
-                                  params={k: dataclasses.asdict(getattr(params, k))
-                                          for k in MODEL_SECTIONS}, summary=summary)
+        summary = {
+            "steps": job.steps,
+            "seconds": round(trained.seconds, 1),
+            "resumed_from_step": trained.resumed_from_step,
+            "steps_per_second": (
+                round(trained_here / trained.seconds, 1) if trained_here else None
+            ),
+            "episodes": len(trained.episodes),
+            "final_mean_reward_last_20": float(trained.episodes["episode_reward"].tail(20).mean())
+            if len(trained.episodes)
+            else None,
+            "radio_maps_fetched": trained.radio_maps_fetched,
+            "executor": executor,
+        }
+        manifest = write_manifest(
+            tmp,
+            stage="train",
+            inputs={
+                "scene": scene.content_hash,
+                "city": city,
+                "region_half_size_m": scene.half_size_m,
+                "method": job.method,
+                "seed": job.seed,
+            },
+            params={k: dataclasses.asdict(getattr(params, k)) for k in MODEL_SECTIONS},
+            summary=summary,
+        )
     shutil.rmtree(job.checkpoint_dir, ignore_errors=True)  # the model supersedes it
     return manifest
 
 
-def _prepare(method: str, city: str, params: Params, artifacts: Path, seeds: Sequence[int],
-             steps: int | None) -> tuple[ArtifactLayout, SceneArtifact, list[_Job], _Inputs]:
+def _prepare(
+    method: str, city: str, params: Params, artifacts: Path, seeds: Sequence[int], steps: int | None
+) -> tuple[ArtifactLayout, SceneArtifact, list[_Job], _Inputs]:
     layout = ArtifactLayout(artifacts)
     scene = read_scene(layout.require_scene(city))
     steps = steps or params.sac.total_steps
-    jobs = [_Job(method, int(s), steps, str(layout.checkpoint(method, s).resolve()))
-            for s in seeds]
-    inputs = _Inputs(params, scene, bs_maps_for(layout, city, scene, params.radio),
-                     str(layout.uav_maps(city).resolve()))
+    jobs = [_Job(method, int(s), steps, str(layout.checkpoint(method, s).resolve())) for s in seeds]
+    inputs = _Inputs(
+        params,
+        scene,
+        bs_maps_for(layout, city, scene, params.radio),
+        str(layout.uav_maps(city).resolve()),
+    )
     return layout, scene, jobs, inputs
 
 
-def train_models(method: str, city: str, params: Params, artifacts: Path,
-                 seeds: Sequence[int], steps: int | None = None,
-                 executor: Executor | None = None,
-                 progress: Callable[[int], None] = lambda done: None) -> list[dict[str, Any]]:
+def train_models(
+    method: str,
+    city: str,
+    params: Params,
+    artifacts: Path,
+    seeds: Sequence[int],
+    steps: int | None = None,
+    executor: Executor | None = None,
+    progress: Callable[[int], None] = lambda done: None,
+) -> list[dict[str, Any]]:
     """Train ``method`` in ``city`` once per seed (SAC's and its environment's), one task
     each on ``executor`` (default: serial); write each model, its curves and a manifest
     to ``<artifacts>/models/<method>/seed-<seed>/`` and return the manifests in seed
     order. ``progress`` is called with the number of seeds done."""
     executor = executor or SerialExecutor()
     layout, scene, jobs, inputs = _prepare(method, city, params, artifacts, seeds, steps)
-    trained = executor.map(_train, jobs, names=[j.name for j in jobs], shared=inputs,
-                           progress=progress)
-    return [_write(layout, job, city, scene, params, t, executor.describe())
-            for job, t in zip(jobs, trained)]
+    trained = executor.map(
+        _train, jobs, names=[j.name for j in jobs], shared=inputs, progress=progress
+    )
+    return [
+        _write(layout, job, city, scene, params, t, executor.describe())
+        for job, t in zip(jobs, trained)
+    ]
 
 
-def train_method(method: str, city: str, params: Params, artifacts: Path, seed: int,
-                 steps: int | None = None,
-                 progress: Callable[[int], None] = lambda step: None) -> dict[str, Any]:
+def train_method(
+    method: str,
+    city: str,
+    params: Params,
+    artifacts: Path,
+    seed: int,
+    steps: int | None = None,
+    progress: Callable[[int], None] = lambda step: None,
+) -> dict[str, Any]:
     """Train one seed here, reporting ``progress`` per SAC step (what a single training
     from the command line shows); otherwise as :func:`train_models`."""
     layout, scene, jobs, inputs = _prepare(method, city, params, artifacts, [seed], steps)
-    return _write(layout, jobs[0], city, scene, params, _train(jobs[0], inputs, progress),
-                  SerialExecutor().describe())
+    return _write(
+        layout,
+        jobs[0],
+        city,
+        scene,
+        params,
+        _train(jobs[0], inputs, progress),
+        SerialExecutor().describe(),
+    )
 
 
 @dataclass(frozen=True)
@@ -181,9 +250,16 @@ class TrainedModel:
     def from_manifest(cls, layout: ArtifactLayout, manifest: dict[str, Any]) -> TrainedModel:
         method, seed = manifest["inputs"]["method"], int(manifest["inputs"]["seed"])
         summary = manifest["summary"]
-        return cls(method, seed, int(summary["steps"]), float(summary["seconds"]),
-                   summary["steps_per_second"], int(summary["episodes"]),
-                   summary["final_mean_reward_last_20"], layout.model(method, seed) / MODEL_FILE)
+        return cls(
+            method,
+            seed,
+            int(summary["steps"]),
+            float(summary["seconds"]),
+            summary["steps_per_second"],
+            int(summary["episodes"]),
+            summary["final_mean_reward_last_20"],
+            layout.model(method, seed) / MODEL_FILE,
+        )
 
 
 @dataclass(frozen=True)
@@ -198,11 +274,16 @@ class TrainingProgress:
     total: int
 
 
-def train_seeds(method: str, city: str, params: Params, artifacts: Path,
-                seeds: Sequence[int], steps: int | None = None,
-                executor: Executor | None = None,
-                progress: Callable[[TrainingProgress], None] = lambda _: None
-                ) -> list[TrainedModel]:
+def train_seeds(
+    method: str,
+    city: str,
+    params: Params,
+    artifacts: Path,
+    seeds: Sequence[int],
+    steps: int | None = None,
+    executor: Executor | None = None,
+    progress: Callable[[TrainingProgress], None] = lambda _: None,
+) -> list[TrainedModel]:
     """Train ``method`` in ``city`` once per seed, as :func:`train_models`, the way that
     reports progress best: one seed after the other in this process, step by step, where
     the executor would run one task at a time here anyway (serial, or local processes for
@@ -220,12 +301,20 @@ def train_seeds(method: str, city: str, params: Params, artifacts: Path,
             def step_progress(step: int, label: str = label) -> None:
                 progress(TrainingProgress(label, "steps", step, total_steps))
 
-            manifests.append(train_method(method, city, params, artifacts, seed, steps,
-                                          progress=step_progress))
+            manifests.append(
+                train_method(method, city, params, artifacts, seed, steps, progress=step_progress)
+            )
     else:
         label = f"training {method}, {len(seeds)} seeds on {executor.kind}"
         progress(TrainingProgress(label, "seeds", 0, len(seeds)))
-        manifests = train_models(method, city, params, artifacts, seeds, steps, executor,
-                                 progress=lambda done: progress(
-                                     TrainingProgress(label, "seeds", done, len(seeds))))
+        manifests = train_models(
+            method,
+            city,
+            params,
+            artifacts,
+            seeds,
+            steps,
+            executor,
+            progress=lambda done: progress(TrainingProgress(label, "seeds", done, len(seeds))),
+        )
     return [TrainedModel.from_manifest(layout, manifest) for manifest in manifests]

@@ -23,8 +23,11 @@ from .report import report
 from .scenes import app as scenes_app
 from .train import train
 
-app = App(name="sparsepilot", help="SparsePilot reproduction toolkit: scenes, radio maps, "
-                                   "training, evaluation and the paper's figures.")
+app = App(
+    name="sparsepilot",
+    help="SparsePilot reproduction toolkit: scenes, radio maps, "
+    "training, evaluation and the paper's figures.",
+)
 app.command("quickstart")(quickstart)
 app.add_typer(scenes_app, name="scenes")
 app.add_typer(radiomap_app, name="radiomap")
@@ -44,9 +47,14 @@ def _print_version(value: bool) -> None:
 
 
 @app.callback()
-def _root(version: Annotated[bool, typer.Option(
-              "--version", callback=_print_version, is_eager=True,
-              help="Print the version and exit.")] = False) -> None:
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_print_version, is_eager=True, help="Print the version and exit."
+        ),
+    ] = False,
+) -> None:
     """SparsePilot reproduction toolkit."""
 
 

@@ -116,8 +116,14 @@ class _Count(ProgressColumn):
 def progress_bar() -> Progress:
     """The progress display of every command: a task's description (plain text), bar,
     count (``add_task(..., unit="episodes")``), time elapsed and left."""
-    return Progress(TextColumn("{task.description}", style="bold", markup=False), BarColumn(),
-                    _Count(), TimeElapsedColumn(), TimeRemainingColumn(), console=console)
+    return Progress(
+        TextColumn("{task.description}", style="bold", markup=False),
+        BarColumn(),
+        _Count(),
+        TimeElapsedColumn(),
+        TimeRemainingColumn(),
+        console=console,
+    )
 
 
 # --- choices --------------------------------------------------------------------------
@@ -131,12 +137,14 @@ def choices(enum: type[Enum]) -> list[str]:
 def choice_option(*names: str, enum: type[Enum], help: str, **kwargs: Any) -> Any:
     """``typer.Option`` of a choice: ``help`` followed by the choices of ``enum`` (a
     registry's, however long: a help text wraps them where a type column would not)."""
-    return typer.Option(*names, help=f"{help} One of: {', '.join(choices(enum))}.",
-                        show_choices=False, **kwargs)
+    return typer.Option(
+        *names, help=f"{help} One of: {', '.join(choices(enum))}.", show_choices=False, **kwargs
+    )
 
 
-def unknown_choice(option: str, bad: list[str], known: list[str], repeatable: bool = False,
-                   noun: str | None = None) -> str:
+def unknown_choice(
+    option: str, bad: list[str], known: list[str], repeatable: bool = False, noun: str | None = None
+) -> str:
     """The message for values of ``option`` outside ``known``: ``--study 'x': no such
     study; choose from a, b.`` (a repeatable option lists every unknown value given; the
     noun is the option's name unless given)."""
@@ -189,8 +197,7 @@ class Command(TyperCommand):
             print_error(message)
             raise typer.Exit(code=1) from None
 
-    def _unknown_choice(self, ctx: Any, args: list[str], exc: typer.BadParameter
-                        ) -> str | None:
+    def _unknown_choice(self, ctx: Any, args: list[str], exc: typer.BadParameter) -> str | None:
         param = exc.param
         if param is None or param.name is None or self.callback is None:
             return None
@@ -205,8 +212,12 @@ class Command(TyperCommand):
         bad = [v for v in values if v not in known]
         if not bad:
             return None
-        return unknown_choice(param.opts[0] if param.opts else param.name, bad, known,
-                              repeatable=bool(getattr(param, "multiple", False)))
+        return unknown_choice(
+            param.opts[0] if param.opts else param.name,
+            bad,
+            known,
+            repeatable=bool(getattr(param, "multiple", False)),
+        )
 
 
 class Group(TyperGroup):
@@ -227,8 +238,9 @@ class App(typer.Typer):
         kwargs.setdefault("add_completion", False)
         super().__init__(**kwargs)
 
-    def command(self, name: str | None = None, **kwargs: Any
-                ) -> Callable[[CommandFunctionType], CommandFunctionType]:
+    def command(
+        self, name: str | None = None, **kwargs: Any
+    ) -> Callable[[CommandFunctionType], CommandFunctionType]:
         kwargs.setdefault("cls", Command)
         return super().command(name, **kwargs)
 
@@ -239,42 +251,93 @@ class App(typer.Typer):
 def at_least(minimum: int) -> Callable[[int | None], int | None]:
     """A typer callback refusing a count below ``minimum`` with a message that names the
     value (typer's own ``min=`` names only the bound)."""
+
     def check(value: int | None) -> int | None:
         if value is not None and value < minimum:
             raise typer.BadParameter(f"{value}; it must be at least {minimum}.")
         return value
+
     return check
 
 
 _PARAMETERS = "Parameters and artifacts"
 _EXECUTION = "Execution"
 
-ParamsOption = Annotated[Path | None, typer.Option(
-    "--params", dir_okay=False, show_default="pipeline/params.yaml",
-    help="The parameter file.", rich_help_panel=_PARAMETERS)]
-ProfileOption = Annotated[str | None, typer.Option(
-    "--profile", help="A profile over the parameters: quick, full "
-    "(pipeline/profiles/<name>.yaml) or a YAML file.", rich_help_panel=_PARAMETERS)]
-SetOption = Annotated[list[str] | None, typer.Option(
-    "--set", help="Override a parameter: section.name=value (repeatable), e.g. --set "
-    "scene.fetch_margin_m=200.", rich_help_panel=_PARAMETERS)]
-ArtifactsOption = Annotated[Path, typer.Option(
-    "--artifacts", file_okay=False, help="The root folder of the artifacts.",
-    rich_help_panel=_PARAMETERS)]
-JobsOption = Annotated[int | None, typer.Option(
-    "--jobs", callback=at_least(1), show_default="executor.kind and executor.jobs",
-    help="Local worker processes, one task each (1: in this process).",
-    rich_help_panel=_EXECUTION)]
-RayOption = Annotated[bool, typer.Option(
-    "--ray", help="Run the tasks on the Ray cluster $RAY_ADDRESS names (none: a local one); "
-    "needs sparsepilot[ray].", rich_help_panel=_EXECUTION)]
-RayAddressOption = Annotated[str | None, typer.Option(
-    "--ray-address", help="Run the tasks on the Ray cluster at this address, e.g. "
-    "10.0.0.1:6379.", rich_help_panel=_EXECUTION)]
-ThreadsOption = Annotated[int, typer.Option(
-    "--threads", callback=at_least(1), help="Torch threads per process: the paper's small "
-    "networks run fastest on one, and more oversubscribe a machine shared with the radio "
-    "engine.", rich_help_panel=_EXECUTION)]
+ParamsOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--params",
+        dir_okay=False,
+        show_default="pipeline/params.yaml",
+        help="The parameter file.",
+        rich_help_panel=_PARAMETERS,
+    ),
+]
+ProfileOption = Annotated[
+    str | None,
+    typer.Option(
+        "--profile",
+        help="A profile over the parameters: quick, full "
+        "(pipeline/profiles/<name>.yaml) or a YAML file.",
+        rich_help_panel=_PARAMETERS,
+    ),
+]
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--set",
+        help="Override a parameter: section.name=value (repeatable), e.g. --set "
+        "scene.fetch_margin_m=200.",
+        rich_help_panel=_PARAMETERS,
+    ),
+]
+ArtifactsOption = Annotated[
+    Path,
+    typer.Option(
+        "--artifacts",
+        file_okay=False,
+        help="The root folder of the artifacts.",
+        rich_help_panel=_PARAMETERS,
+    ),
+]
+JobsOption = Annotated[
+    int | None,
+    typer.Option(
+        "--jobs",
+        callback=at_least(1),
+        show_default="executor.kind and executor.jobs",
+        help="Local worker processes, one task each (1: in this process).",
+        rich_help_panel=_EXECUTION,
+    ),
+]
+RayOption = Annotated[
+    bool,
+    typer.Option(
+        "--ray",
+        help="Run the tasks on the Ray cluster $RAY_ADDRESS names (none: a local one); "
+        "needs sparsepilot[ray].",
+        rich_help_panel=_EXECUTION,
+    ),
+]
+RayAddressOption = Annotated[
+    str | None,
+    typer.Option(
+        "--ray-address",
+        help="Run the tasks on the Ray cluster at this address, e.g. 10.0.0.1:6379.",
+        rich_help_panel=_EXECUTION,
+    ),
+]
+ThreadsOption = Annotated[
+    int,
+    typer.Option(
+        "--threads",
+        callback=at_least(1),
+        help="Torch threads per process: the paper's small "
+        "networks run fastest on one, and more oversubscribe a machine shared with the radio "
+        "engine.",
+        rich_help_panel=_EXECUTION,
+    ),
+]
 
 #: The default of ``--artifacts``.
 ARTIFACTS = Path("artifacts")
@@ -315,10 +378,17 @@ class Context:
         return executor_for(self.params, self.jobs, self.ray, self.ray_address)
 
 
-def make_context(params: Path | None = None, profile: str | None = None,
-                 overrides: list[str] | None = None, artifacts: Path = ARTIFACTS, *,
-                 jobs: int | None = None, ray: bool = False, ray_address: str | None = None,
-                 threads: int | None = None) -> Context:
+def make_context(
+    params: Path | None = None,
+    profile: str | None = None,
+    overrides: list[str] | None = None,
+    artifacts: Path = ARTIFACTS,
+    *,
+    jobs: int | None = None,
+    ray: bool = False,
+    ray_address: str | None = None,
+    threads: int | None = None,
+) -> Context:
     """The :class:`Context` of the common options; ``threads``: set torch's threads.
 
     Raises
@@ -326,8 +396,13 @@ def make_context(params: Path | None = None, profile: str | None = None,
     ConfigError
         For a bad parameter file, profile or override.
     """
-    context = Context(apply_overrides(load_params(params, profile), overrides or []),
-                      ArtifactLayout(artifacts), jobs, ray, ray_address)
+    context = Context(
+        apply_overrides(load_params(params, profile), overrides or []),
+        ArtifactLayout(artifacts),
+        jobs,
+        ray,
+        ray_address,
+    )
     if threads is not None:
         import torch
 
@@ -345,8 +420,9 @@ def parse_floats(text: str, n: int, option: str, example: str) -> tuple[float, .
     except ValueError:
         values = ()
     if len(values) != n:
-        raise CityError(f"{option} {text!r} must be {n} comma-separated numbers, e.g. "
-                        f"{option} {example}.")
+        raise CityError(
+            f"{option} {text!r} must be {n} comma-separated numbers, e.g. {option} {example}."
+        )
     return values
 
 
@@ -366,22 +442,30 @@ def _bbox(text: str) -> tuple[float, float, float, float]:
     return south, west, north, east
 
 
-def place_from_options(city: str | None, name: str | None, center: str | None,
-                       bbox: str | None, default_height: float = 12.0) -> Place:
+def place_from_options(
+    city: str | None,
+    name: str | None,
+    center: str | None,
+    bbox: str | None,
+    default_height: float = 12.0,
+) -> Place:
     """``--city`` picks a registry city; ``--name`` with ``--center``/``--bbox`` a new place."""
     if city and (name or center or bbox):
-        raise CityError("give either --city NAME or --name NAME with --center/--bbox, "
-                        "not both.")
+        raise CityError("give either --city NAME or --name NAME with --center/--bbox, not both.")
     if city:
         return place_from_registry(city, load_registry())
     if not name:
-        raise CityError(f"no place given: use --city NAME (one of "
-                        f"{', '.join(load_registry())}) or --name NAME with --center "
-                        f"LAT,LON or --bbox SOUTH,WEST,NORTH,EAST.")
+        raise CityError(
+            f"no place given: use --city NAME (one of "
+            f"{', '.join(load_registry())}) or --name NAME with --center "
+            f"LAT,LON or --bbox SOUTH,WEST,NORTH,EAST."
+        )
     return custom_place(
         name,
-        center=_center(center) if center else None, bbox=_bbox(bbox) if bbox else None,
-        default_building_height_m=default_height)
+        center=_center(center) if center else None,
+        bbox=_bbox(bbox) if bbox else None,
+        default_building_height_m=default_height,
+    )
 
 
 def env_path(variable: str) -> Path | None:

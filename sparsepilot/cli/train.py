@@ -38,29 +38,57 @@ if TYPE_CHECKING:
 TrainedMethod = StrEnum("TrainedMethod", [(n, n) for n in TRAINED])  # type: ignore[misc]
 
 
-def train(method: Annotated[TrainedMethod | None, choice_option(
-              "--method", enum=TrainedMethod, help="The method to train.",
-              show_default="sparsepilot")] = None,
-          belief_config: Annotated[str | None, typer.Option(
-              "--belief-config", help="Train a belief-value configuration's SparsePilot and "
-              "its twin trained without reports (default, or <name> of "
-              "pipeline/profiles/belief-value-<name>.yaml), the first "
-              "belief_value.train_seeds of sac.seeds, into "
-              "artifacts/experiments/belief-value-<name>/models/.")] = None,
-          city: Annotated[str | None, typer.Option(
-              "--city", help="The training city.", show_default="sac.train_city")] = None,
-          steps: Annotated[int | None, typer.Option(
-              "--steps", callback=at_least(1), help="Environment steps per training seed.",
-              show_default="sac.total_steps")] = None,
-          train_seed: Annotated[list[int] | None, typer.Option(
-              "--train-seed", help="A training seed, SAC's and its environment's "
-              "(repeatable).", show_default="every seed of sac.seeds")] = None,
-          params: ParamsOption = None, profile: ProfileOption = None, set_: SetOption = None,
-          jobs: JobsOption = None, ray: RayOption = False, ray_address: RayAddressOption = None,
-          threads: ThreadsOption = 1, artifacts: ArtifactsOption = ARTIFACTS) -> None:
+def train(
+    method: Annotated[
+        TrainedMethod | None,
+        choice_option(
+            "--method", enum=TrainedMethod, help="The method to train.", show_default="sparsepilot"
+        ),
+    ] = None,
+    belief_config: Annotated[
+        str | None,
+        typer.Option(
+            "--belief-config",
+            help="Train a belief-value configuration's SparsePilot and "
+            "its twin trained without reports (default, or <name> of "
+            "pipeline/profiles/belief-value-<name>.yaml), the first "
+            "belief_value.train_seeds of sac.seeds, into "
+            "artifacts/experiments/belief-value-<name>/models/.",
+        ),
+    ] = None,
+    city: Annotated[
+        str | None, typer.Option("--city", help="The training city.", show_default="sac.train_city")
+    ] = None,
+    steps: Annotated[
+        int | None,
+        typer.Option(
+            "--steps",
+            callback=at_least(1),
+            help="Environment steps per training seed.",
+            show_default="sac.total_steps",
+        ),
+    ] = None,
+    train_seed: Annotated[
+        list[int] | None,
+        typer.Option(
+            "--train-seed",
+            help="A training seed, SAC's and its environment's (repeatable).",
+            show_default="every seed of sac.seeds",
+        ),
+    ] = None,
+    params: ParamsOption = None,
+    profile: ProfileOption = None,
+    set_: SetOption = None,
+    jobs: JobsOption = None,
+    ray: RayOption = False,
+    ray_address: RayAddressOption = None,
+    threads: ThreadsOption = 1,
+    artifacts: ArtifactsOption = ARTIFACTS,
+) -> None:
     """Train a SAC agent (SparsePilot, w/o UCB, or Raw SAC), one model per training seed,
     into artifacts/models/<method>/seed-<seed>/; or, with --belief-config, a belief-value
     configuration's models."""
+
     def body() -> None:
         if belief_config is not None:
             _train_configuration(belief_config)
@@ -68,21 +96,38 @@ def train(method: Annotated[TrainedMethod | None, choice_option(
             _train_method(method.value if method is not None else "sparsepilot")
 
     def context() -> Context:
-        return make_context(params, profile, set_, artifacts, jobs=jobs, ray=ray,
-                            ray_address=ray_address, threads=threads)
+        return make_context(
+            params,
+            profile,
+            set_,
+            artifacts,
+            jobs=jobs,
+            ray=ray,
+            ray_address=ray_address,
+            threads=threads,
+        )
 
     def _train_configuration(config: str) -> None:
         from ..studies.belief_configs import check_configuration
         from ..studies.belief_training import train_configuration
 
         check_configuration(config)
-        given = [option for option, value in (("--method", method), ("--city", city),
-                                              ("--steps", steps), ("--train-seed", train_seed))
-                 if value]
+        given = [
+            option
+            for option, value in (
+                ("--method", method),
+                ("--city", city),
+                ("--steps", steps),
+                ("--train-seed", train_seed),
+            )
+            if value
+        ]
         if given:
-            raise ConfigError(f"--belief-config {config} trains its own methods in "
-                              f"sac.train_city for sac.total_steps: leave out "
-                              f"{', '.join(given)} (or --set those parameters).")
+            raise ConfigError(
+                f"--belief-config {config} trains its own methods in "
+                f"sac.train_city for sac.total_steps: leave out "
+                f"{', '.join(given)} (or --set those parameters)."
+            )
         ctx = context()
         result = train_configuration(ctx.params, ctx.layout, ctx.executor, config)
         for caption, frame in result.tables:
@@ -107,15 +152,33 @@ def train(method: Annotated[TrainedMethod | None, choice_option(
                     tasks[at.label] = bar.add_task(at.label, total=at.total, unit=at.unit)
                 bar.update(tasks[at.label], completed=at.done)
 
-            trained = train_seeds(name, city or ctx.params.sac.train_city, ctx.params,
-                                  ctx.artifacts, seeds, steps, ctx.executor, progress=show)
+            trained = train_seeds(
+                name,
+                city or ctx.params.sac.train_city,
+                ctx.params,
+                ctx.artifacts,
+                seeds,
+                steps,
+                ctx.executor,
+                progress=show,
+            )
         for model in trained:
-            rate = (f"{model.steps_per_second:.0f} steps/s" if model.steps_per_second
-                    else "resumed with nothing left to train")
-            mean = (f"{model.mean_return_last_20:.3f}" if model.mean_return_last_20 is not None
-                    else "no episode")
-            console.print(f"trained {model.method}, seed {model.seed}: {model.steps} steps in "
-                          f"{model.seconds:.0f} s ({rate}), {model.episodes} episodes, mean "
-                          f"return of the last 20: {mean}", soft_wrap=True)
+            rate = (
+                f"{model.steps_per_second:.0f} steps/s"
+                if model.steps_per_second
+                else "resumed with nothing left to train"
+            )
+            mean = (
+                f"{model.mean_return_last_20:.3f}"
+                if model.mean_return_last_20 is not None
+                else "no episode"
+            )
+            console.print(
+                f"trained {model.method}, seed {model.seed}: {model.steps} steps in "
+                f"{model.seconds:.0f} s ({rate}), {model.episodes} episodes, mean "
+                f"return of the last 20: {mean}",
+                soft_wrap=True,
+            )
             console.print(f"model: {model.model}", soft_wrap=True)
+
     guarded(body)

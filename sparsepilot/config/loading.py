@@ -31,8 +31,9 @@ __all__ = [
 def params_from_dict(data: Mapping[str, Any]) -> Params:
     """Validate a parsed ``params.yaml`` mapping into :class:`Params`."""
     if not isinstance(data, Mapping):
-        raise ConfigError(f"params.yaml must hold a mapping of sections, "
-                          f"got {type(data).__name__}.")
+        raise ConfigError(
+            f"params.yaml must hold a mapping of sections, got {type(data).__name__}."
+        )
     return validate_params(data)
 
 
@@ -46,16 +47,20 @@ def apply_overrides(params: Params, overrides: list[str]) -> Params:
         key, sep, text = item.partition("=")
         section, dot, name = key.strip().partition(".")
         if not sep or not dot or not name:
-            raise ConfigError(f"override {item!r} must look like section.name=value, "
-                              f"e.g. scene.fetch_margin_m=200.")
+            raise ConfigError(
+                f"override {item!r} must look like section.name=value, "
+                f"e.g. scene.fetch_margin_m=200."
+            )
         if section not in SECTIONS:
-            raise ConfigError(f"override {item!r}: unknown section {section!r}; known: "
-                              f"{', '.join(SECTIONS)}.")
+            raise ConfigError(
+                f"override {item!r}: unknown section {section!r}; known: {', '.join(SECTIONS)}."
+            )
         try:
             data[section][name] = yaml.safe_load(text)
         except yaml.YAMLError as exc:
-            raise ConfigError(f"override {item!r}: the value is not valid YAML "
-                              f"({str(exc).splitlines()[0]}).") from None
+            raise ConfigError(
+                f"override {item!r}: the value is not valid YAML ({str(exc).splitlines()[0]})."
+            ) from None
         origin[f"{section}.{name}"] = f"the override {item!r}"
     return validate_params(data, origin)
 
@@ -95,23 +100,28 @@ def profile_path(profile: str | Path) -> Path:
     return pipeline_file(f"profiles/{text}.yaml")
 
 
-def with_profile(data: Mapping[str, Any], profile: Mapping[str, Any] | None,
-                 where: str) -> dict[str, Any]:
+def with_profile(
+    data: Mapping[str, Any], profile: Mapping[str, Any] | None, where: str
+) -> dict[str, Any]:
     """``params.yaml`` data with a profile's sections laid over it, key by key."""
     merged = {k: dict(v) if isinstance(v, Mapping) else v for k, v in data.items()}
     if profile is not None and not isinstance(profile, Mapping):
-        raise ConfigError(f"profile {where}: must hold a mapping of sections, "
-                          f"got {type(profile).__name__}.")
+        raise ConfigError(
+            f"profile {where}: must hold a mapping of sections, got {type(profile).__name__}."
+        )
     for section, values in (profile or {}).items():
         if section not in merged:
-            raise ConfigError(f"profile {where}: unknown section {section!r}; known: "
-                              f"{', '.join(merged)}.")
+            raise ConfigError(
+                f"profile {where}: unknown section {section!r}; known: {', '.join(merged)}."
+            )
         if not isinstance(values, Mapping):
             raise ConfigError(f"profile {where}: section {section!r} must be a mapping.")
         unknown = sorted(set(values) - set(merged[section]))
         if unknown:
-            raise ConfigError(f"profile {where}: unknown parameter(s) "
-                              f"{', '.join(f'{section}.{u}' for u in unknown)}.")
+            raise ConfigError(
+                f"profile {where}: unknown parameter(s) "
+                f"{', '.join(f'{section}.{u}' for u in unknown)}."
+            )
         merged[section].update(values)
     return merged
 
@@ -128,17 +138,25 @@ def load_params(path: str | Path | None = None, profile: str | Path | None = Non
         parameters, e.g. the quick profile's short training; ``None``: the paper's settings.
     """
     path = Path(path) if path is not None else default_params_path()
-    data = _read_yaml(path, "params file", "pass --params PATH or run from the repository "
-                      "root (pipeline/params.yaml).")
+    data = _read_yaml(
+        path,
+        "params file",
+        "pass --params PATH or run from the repository root (pipeline/params.yaml).",
+    )
     if not isinstance(data, Mapping):
-        raise ConfigError(f"params file {str(path)!r} must hold a mapping of sections, "
-                          f"got {type(data).__name__}.")
+        raise ConfigError(
+            f"params file {str(path)!r} must hold a mapping of sections, got {type(data).__name__}."
+        )
     origin = {}
     if profile is not None:
         where = profile_path(profile)
-        overlay = _read_yaml(where, "profile", "pass a name of pipeline/profiles/ (quick, "
-                             "full) or a path.")
+        overlay = _read_yaml(
+            where, "profile", "pass a name of pipeline/profiles/ (quick, full) or a path."
+        )
         data = with_profile(data, overlay, str(where))
-        origin = {f"{s}.{k}": f"the profile {str(where)!r}"
-                  for s, values in (overlay or {}).items() for k in values}
+        origin = {
+            f"{s}.{k}": f"the profile {str(where)!r}"
+            for s, values in (overlay or {}).items()
+            for k in values
+        }
     return validate_params(data, origin)

@@ -24,11 +24,18 @@ from ..errors import ConfigError
 __all__ = ["config_error", "section_fields"]
 
 _UNKNOWN = {"unexpected_keyword_argument", "extra_forbidden", "invalid_key"}
-_KINDS = {"int_type": "an integer", "int_parsing": "an integer", "int_from_float": "an integer",
-          "float_type": "a number", "float_parsing": "a number",
-          "finite_number": "a finite number", "bool_type": "true or false",
-          "bool_parsing": "true or false", "string_type": "a string",
-          "string_too_short": "a non-empty string"}
+_KINDS = {
+    "int_type": "an integer",
+    "int_parsing": "an integer",
+    "int_from_float": "an integer",
+    "float_type": "a number",
+    "float_parsing": "a number",
+    "finite_number": "a finite number",
+    "bool_type": "true or false",
+    "bool_parsing": "true or false",
+    "string_type": "a string",
+    "string_too_short": "a non-empty string",
+}
 _BOUNDS = {"greater_than", "greater_than_equal", "less_than", "less_than_equal"}
 _LISTS = {"tuple_type", "list_type", "too_short", "too_long", "missing"}
 _SYMBOLS = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
@@ -50,15 +57,21 @@ def _interval(metadata: list) -> str:
     bounds: dict[str, float] = {}
     for item in metadata:
         for m in item.metadata if isinstance(item, FieldInfo) else [item]:
-            for kind in (annotated_types.Gt, annotated_types.Ge, annotated_types.Lt,
-                         annotated_types.Le):
+            for kind in (
+                annotated_types.Gt,
+                annotated_types.Ge,
+                annotated_types.Lt,
+                annotated_types.Le,
+            ):
                 if isinstance(m, kind):
                     bounds[kind.__name__.lower()] = getattr(m, kind.__name__.lower())
     low_op, low = ("gt", bounds["gt"]) if "gt" in bounds else ("ge", bounds.get("ge"))
     high_op, high = ("lt", bounds["lt"]) if "lt" in bounds else ("le", bounds.get("le"))
     if low is not None and high is not None:
-        return (f"in {'(' if low_op == 'gt' else '['}{_number_text(low)}, "
-                f"{_number_text(high)}{')' if high_op == 'lt' else ']'}")
+        return (
+            f"in {'(' if low_op == 'gt' else '['}{_number_text(low)}, "
+            f"{_number_text(high)}{')' if high_op == 'lt' else ']'}"
+        )
     op, bound = (low_op, low) if low is not None else (high_op, high)
     assert bound is not None, "a bound's error on a type without bounds"
     return f"{_SYMBOLS[op]} {_number_text(bound)}"
@@ -72,8 +85,11 @@ def _type_at(sections: Mapping[str, type], loc: tuple, path: tuple) -> tuple[Any
     for index in path:
         args = typing.get_args(annotation)
         item = args[0] if len(args) == 2 and args[1] is Ellipsis else args[index]
-        annotation, metadata = (item.__origin__, list(item.__metadata__)) \
-            if typing.get_origin(item) is Annotated else (item, [])
+        annotation, metadata = (
+            (item.__origin__, list(item.__metadata__))
+            if typing.get_origin(item) is Annotated
+            else (item, [])
+        )
     return annotation, metadata
 
 
@@ -92,9 +108,13 @@ def _lookup(data: Any, keys: list[str]) -> Any:
     return data
 
 
-def config_error(exc: ValidationError, data: Any, sections: Mapping[str, type],
-                 origin: Mapping[str, str] | None = None,
-                 prefix: tuple[str, ...] = ()) -> ConfigError:
+def config_error(
+    exc: ValidationError,
+    data: Any,
+    sections: Mapping[str, type],
+    origin: Mapping[str, str] | None = None,
+    prefix: tuple[str, ...] = (),
+) -> ConfigError:
     """One line for the first of pydantic's errors: unknown and missing keys first.
 
     Parameters
@@ -120,27 +140,38 @@ def config_error(exc: ValidationError, data: Any, sections: Mapping[str, type],
     for depth, what in ((1, "section"), (2, "parameter")):
         for e in errors:
             if len(e["loc"]) == 1 == depth and e["type"] == "dataclass_type":
-                return ConfigError(f"section {e['loc'][0]!r} must be a mapping, got "
-                                   f"{e['input']!r}.")
+                return ConfigError(
+                    f"section {e['loc'][0]!r} must be a mapping, got {e['input']!r}."
+                )
         for kinds in (_UNKNOWN, {"missing"}):
-            keys = [".".join(map(str, e["loc"])) for e in errors
-                    if len(e["loc"]) == depth and e["type"] in kinds]
+            keys = [
+                ".".join(map(str, e["loc"]))
+                for e in errors
+                if len(e["loc"]) == depth and e["type"] in kinds
+            ]
             keys = [k for k in keys if k.rpartition(".")[0] == keys[0].rpartition(".")[0]]
             if not keys:
                 continue
             where = origin.get(keys[0], "params.yaml")
             if kinds is _UNKNOWN:
-                known = list(sections) if depth == 1 else [
-                    f"{keys[0].partition('.')[0]}.{n}"
-                    for n in section_fields(sections[keys[0].partition(".")[0]])]
-                return ConfigError(f"unknown {what}(s) {', '.join(keys)} in {where}; "
-                                   f"known: {', '.join(known)}.")
+                known = (
+                    list(sections)
+                    if depth == 1
+                    else [
+                        f"{keys[0].partition('.')[0]}.{n}"
+                        for n in section_fields(sections[keys[0].partition(".")[0]])
+                    ]
+                )
+                return ConfigError(
+                    f"unknown {what}(s) {', '.join(keys)} in {where}; known: {', '.join(known)}."
+                )
             return ConfigError(f"missing {what}(s) {', '.join(keys)} in {where}.")
     e = errors[0]
     loc, kind, ctx = e["loc"], e["type"], e.get("ctx", {})
     if len(loc) < 2 and kind != "invalid_parameter":
-        return ConfigError(f"{'.'.join(map(str, loc)) or 'params.yaml'}: {e['msg']}. "
-                           f"Fix it in params.yaml.")
+        return ConfigError(
+            f"{'.'.join(map(str, loc)) or 'params.yaml'}: {e['msg']}. Fix it in params.yaml."
+        )
     path: tuple = ()
     if kind == "invalid_parameter":
         key = ctx["name"] if "." in ctx["name"] else f"{loc[0]}.{ctx['name']}"
@@ -161,10 +192,15 @@ def config_error(exc: ValidationError, data: Any, sections: Mapping[str, type],
     value = _lookup(data, key.split("."))
     if value is dataclasses.MISSING:
         value = ctx.get("value", e["input"])
-    fix = f"Fix it in {origin[key]}." if key in origin else \
-        "Fix it in params.yaml or on the command line."
+    fix = (
+        f"Fix it in {origin[key]}."
+        if key in origin
+        else "Fix it in params.yaml or on the command line."
+    )
     if path:
-        return ConfigError(f"{key} = {value!r} is invalid: entry "
-                           f"{''.join(f'[{i}]' for i in path)} = {e['input']!r} must be "
-                           f"{requirement}. {fix}")
+        return ConfigError(
+            f"{key} = {value!r} is invalid: entry "
+            f"{''.join(f'[{i}]' for i in path)} = {e['input']!r} must be "
+            f"{requirement}. {fix}"
+        )
     return ConfigError(f"{key} = {value!r} is invalid: it must be {requirement}. {fix}")

@@ -106,8 +106,10 @@ def _overpass_date(value: Any) -> Any:
     if value is None:
         return None
     try:
-        if datetime.datetime.strptime(value, "%Y-%m-%dT%H:%M:%SZ").strftime(
-                "%Y-%m-%dT%H:%M:%SZ") == value:
+        if (
+            datetime.datetime.strptime(value, "%Y-%m-%dT%H:%M:%SZ").strftime("%Y-%m-%dT%H:%M:%SZ")
+            == value
+        ):
             return value
     except (TypeError, ValueError):
         pass
@@ -154,8 +156,11 @@ Names = Annotated[tuple[Name, ...], NonEmpty, AfterValidator(_distinct)]
 def _require(condition: bool, name: str, value: Any, requirement: str) -> None:
     """A rule between fields: ``name`` (``section.name`` across sections) must be so."""
     if not condition:
-        raise PydanticCustomError("invalid_parameter", "it must be {requirement}",
-                                  {"name": name, "value": value, "requirement": requirement})
+        raise PydanticCustomError(
+            "invalid_parameter",
+            "it must be {requirement}",
+            {"name": name, "value": value, "requirement": requirement},
+        )
 
 
 _CONFIG = ConfigDict(extra="forbid", allow_inf_nan=False)  # frozen: by the decorator
@@ -177,8 +182,9 @@ def _section(name: str | None) -> Callable[[type[_T]], type[_T]]:
                 validate(self, *args, **kwargs)
             except ValidationError as exc:
                 given = {**dict(zip(fields, args)), **kwargs}
-                raise config_error(exc, {name: given} if name else given, SECTIONS,
-                                   prefix=(name,) if name else ()) from None
+                raise config_error(
+                    exc, {name: given} if name else given, SECTIONS, prefix=(name,) if name else ()
+                ) from None
 
         # setattr: a deliberate replacement of a method, which type checkers refuse to assign
         setattr(made, "__init__", __init__)  # noqa: B010
@@ -213,12 +219,18 @@ class SceneParams:
 
     @model_validator(mode="after")
     def _between_fields(self) -> SceneParams:
-        _require(self.max_building_height_m > self.min_building_height_m,
-                 "max_building_height_m", self.max_building_height_m,
-                 f"greater than scene.min_building_height_m = {self.min_building_height_m}")
-        _require(self.ground_material != self.building_material, "ground_material",
-                 self.ground_material, "another material than scene.building_material (each "
-                 "has its own slab thickness)")
+        _require(
+            self.max_building_height_m > self.min_building_height_m,
+            "max_building_height_m",
+            self.max_building_height_m,
+            f"greater than scene.min_building_height_m = {self.min_building_height_m}",
+        )
+        _require(
+            self.ground_material != self.building_material,
+            "ground_material",
+            self.ground_material,
+            "another material than scene.building_material (each has its own slab thickness)",
+        )
         return self
 
     @property
@@ -259,9 +271,12 @@ class CoverageParams:
 
     @model_validator(mode="after")
     def _between_fields(self) -> CoverageParams:
-        _require(self.target_rss_dbm > self.threshold_dbm, "target_rss_dbm",
-                 self.target_rss_dbm,
-                 f"greater than coverage.threshold_dbm = {self.threshold_dbm}")
+        _require(
+            self.target_rss_dbm > self.threshold_dbm,
+            "target_rss_dbm",
+            self.target_rss_dbm,
+            f"greater than coverage.threshold_dbm = {self.threshold_dbm}",
+        )
         return self
 
 
@@ -287,11 +302,19 @@ class EpisodeParams:
 
     @model_validator(mode="after")
     def _between_fields(self) -> EpisodeParams:
-        _require(self.n_hotspots >= 1, "n_hotspots", self.n_hotspots,
-                 ">= 1 (episode.hotspot_share: 0 places every user uniformly)")
+        _require(
+            self.n_hotspots >= 1,
+            "n_hotspots",
+            self.n_hotspots,
+            ">= 1 (episode.hotspot_share: 0 places every user uniformly)",
+        )
         (lo, hi), (z0, z1) = self.uav_z_range_m, self.initial_z_m
-        _require(lo <= z0 <= z1 <= hi, "initial_z_m", self.initial_z_m,
-                 f"[low, high] with low <= high inside episode.uav_z_range_m = [{lo}, {hi}]")
+        _require(
+            lo <= z0 <= z1 <= hi,
+            "initial_z_m",
+            self.initial_z_m,
+            f"[low, high] with low <= high inside episode.uav_z_range_m = [{lo}, {hi}]",
+        )
         return self
 
 
@@ -351,8 +374,12 @@ class SACParams:
 
     @model_validator(mode="after")
     def _between_fields(self) -> SACParams:
-        _require(self.buffer_size >= self.batch_size, "buffer_size", self.buffer_size,
-                 f">= sac.batch_size = {self.batch_size}")
+        _require(
+            self.buffer_size >= self.batch_size,
+            "buffer_size",
+            self.buffer_size,
+            f">= sac.batch_size = {self.batch_size}",
+        )
         return self
 
 
@@ -446,8 +473,12 @@ class Params:
         lo, hi = self.radio.rss_clip_dbm
         for name in ("threshold_dbm", "target_rss_dbm"):
             value = getattr(self.coverage, name)
-            _require(lo < value < hi, f"coverage.{name}", value,
-                     f"strictly inside radio.rss_clip_dbm = [{lo}, {hi}]")
+            _require(
+                lo < value < hi,
+                f"coverage.{name}",
+                value,
+                f"strictly inside radio.rss_clip_dbm = [{lo}, {hi}]",
+            )
         return self
 
     def replace(self, section: str, **changes: Any) -> Params:
@@ -456,8 +487,9 @@ class Params:
             raise ConfigError(f"unknown section {section!r}; known: {', '.join(SECTIONS)}.")
         data = self.to_dict()
         data[section].update(changes)
-        return validate_params(data, {f"{section}.{k}": f"replace({section!r}, {k}={v!r})"
-                                      for k, v in changes.items()})
+        return validate_params(
+            data, {f"{section}.{k}": f"replace({section!r}, {k}={v!r})" for k, v in changes.items()}
+        )
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values (tuples, numbers, strings), as the run names hash them."""
@@ -469,8 +501,7 @@ SECTIONS: dict[str, type] = typing.get_type_hints(Params)
 _PARAMS = TypeAdapter(Params)
 
 
-def validate_params(data: Mapping[str, Any], origin: Mapping[str, str] | None = None
-                    ) -> Params:
+def validate_params(data: Mapping[str, Any], origin: Mapping[str, str] | None = None) -> Params:
     """``data`` (a mapping of sections) as :class:`Params`, or a :class:`ConfigError`;
     ``origin`` says where a ``section.name`` value came from when not from params.yaml (an
     override, a profile)."""

@@ -35,8 +35,10 @@ class Obstacles:
     @classmethod
     def from_parts(cls, parts) -> Obstacles:
         """From a scene's parts table (``buildings.parquet``)."""
-        return cls(np.asarray(parts["footprint"].to_numpy(), dtype=object),
-                   parts["height_m"].to_numpy(dtype=float))
+        return cls(
+            np.asarray(parts["footprint"].to_numpy(), dtype=object),
+            parts["height_m"].to_numpy(dtype=float),
+        )
 
     def _tree(self) -> shapely.STRtree:
         return shapely.STRtree(self.footprints)
@@ -60,8 +62,13 @@ class Obstacles:
         return inside
 
 
-def sample_users(rng: np.random.Generator, obstacles: Obstacles, half_size_m: float,
-                 params: EpisodeParams, max_rounds: int = 100) -> np.ndarray:  # [N_u, 2]
+def sample_users(
+    rng: np.random.Generator,
+    obstacles: Obstacles,
+    half_size_m: float,
+    params: EpisodeParams,
+    max_rounds: int = 100,
+) -> np.ndarray:  # [N_u, 2]
     """Outdoor ground users [m]: a hotspot share around Gaussian hotspots, the rest uniform.
 
     The layout (ours): ``n_hotspots`` centres uniform in ``|x|, |y| <= hotspot_extent_m``;
@@ -70,8 +77,9 @@ def sample_users(rng: np.random.Generator, obstacles: Obstacles, half_size_m: fl
     outside the region are drawn again.
     """
     h = half_size_m
-    centres = rng.uniform(-params.hotspot_extent_m, params.hotspot_extent_m,
-                          size=(params.n_hotspots, 2))
+    centres = rng.uniform(
+        -params.hotspot_extent_m, params.hotspot_extent_m, size=(params.n_hotspots, 2)
+    )
     users = np.zeros((0, 2))
     for _ in range(max_rounds):
         need = params.n_users - len(users)
@@ -80,20 +88,24 @@ def sample_users(rng: np.random.Generator, obstacles: Obstacles, half_size_m: fl
         hot = rng.random(need) < params.hotspot_share
         draw = rng.uniform(-h, h, size=(need, 2))
         which = rng.integers(0, params.n_hotspots, size=need)
-        draw[hot] = centres[which[hot]] + rng.normal(0, params.hotspot_std_m,
-                                                     size=(int(hot.sum()), 2))
+        draw[hot] = centres[which[hot]] + rng.normal(
+            0, params.hotspot_std_m, size=(int(hot.sum()), 2)
+        )
         keep = np.all(np.abs(draw) <= h, axis=1)
         keep[keep] = ~obstacles.indoor(draw[keep])
         users = np.concatenate([users, draw[keep]])
     if len(users) < params.n_users:
-        raise SceneError(f"could not place {params.n_users} outdoor users in {max_rounds} "
-                         f"rounds: the region is almost all buildings; pick a larger region "
-                         f"(--bbox) or lower episode.n_users.")
-    return users[:params.n_users]
+        raise SceneError(
+            f"could not place {params.n_users} outdoor users in {max_rounds} "
+            f"rounds: the region is almost all buildings; pick a larger region "
+            f"(--bbox) or lower episode.n_users."
+        )
+    return users[: params.n_users]
 
 
-def initial_deployment(rng: np.random.Generator, half_size_m: float,
-                       params: EpisodeParams) -> np.ndarray:  # [M, 3]
+def initial_deployment(
+    rng: np.random.Generator, half_size_m: float, params: EpisodeParams
+) -> np.ndarray:  # [M, 3]
     """The UAVs' start (ours): clustered low around a depot at the region's edge.
 
     The depot is ``initial_depot_radius_m`` from the centre in a random direction; each UAV
@@ -110,8 +122,9 @@ def initial_deployment(rng: np.random.Generator, half_size_m: float,
     return np.column_stack([xy, z])
 
 
-def invalid_placements(positions: np.ndarray, obstacles: Obstacles,
-                       params: EpisodeParams) -> np.ndarray:  # [M] bool
+def invalid_placements(
+    positions: np.ndarray, obstacles: Obstacles, params: EpisodeParams
+) -> np.ndarray:  # [M] bool
     """Inside a footprint and below its top plus the safety margin (the paper's Sec. III-A)."""
     positions = np.asarray(positions, float)
     roof = obstacles.roof_at(positions[:, :2])

@@ -31,18 +31,18 @@ class Imperfections:
     localisation_error: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.rss_noise_db < 0 or self.delay_steps < 0 or \
-                not 0 <= self.localisation_error <= 1:
-            raise ValueError(f"imperfections {self} are invalid: noise and delay must be "
-                             f">= 0 and the localisation error in [0, 1].")
+        if self.rss_noise_db < 0 or self.delay_steps < 0 or not 0 <= self.localisation_error <= 1:
+            raise ValueError(
+                f"imperfections {self} are invalid: noise and delay must be "
+                f">= 0 and the localisation error in [0, 1]."
+            )
 
     def noisy(self, rss_dbm: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         if self.rss_noise_db == 0:
             return rss_dbm
         return rss_dbm + rng.normal(0.0, self.rss_noise_db, size=np.shape(rss_dbm))
 
-    def mislocated(self, cells: np.ndarray, grid_size: int, rng: np.random.Generator
-                   ) -> np.ndarray:
+    def mislocated(self, cells: np.ndarray, grid_size: int, rng: np.random.Generator) -> np.ndarray:
         """Each user's reported cell: its own, or with the error's probability a random
         4-neighbour inside the grid."""
         cells = np.asarray(cells, np.int64).copy()

@@ -6,8 +6,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LOAD_USERS", "state_from_serving", "NetworkState", "network_state", "jain_index",
-           "load_variance", "user_loads"]
+__all__ = [
+    "LOAD_USERS",
+    "state_from_serving",
+    "NetworkState",
+    "network_state",
+    "jain_index",
+    "load_variance",
+    "user_loads",
+]
 
 #: Which users a transmitter's load l_j counts (``reward.load_users``): ``all`` every user
 #: that hears any transmitter, associated with its strongest (max-RSS association, covered
@@ -28,7 +35,7 @@ def jain_index(loads: np.ndarray) -> float:
     serving = loads[loads > 0]
     if len(serving) == 0:
         return 0.0
-    return float(serving.sum() ** 2 / (len(serving) * np.sum(serving ** 2)))
+    return float(serving.sum() ** 2 / (len(serving) * np.sum(serving**2)))
 
 
 @dataclass(frozen=True)
@@ -68,8 +75,14 @@ class NetworkState:
         return jain_index(self.loads)
 
 
-def user_loads(best_rss_dbm: np.ndarray, serving: np.ndarray, n_tx: int, threshold_dbm: float,
-               floor_dbm: float, load_users: str) -> np.ndarray:  # [n_tx] int
+def user_loads(
+    best_rss_dbm: np.ndarray,
+    serving: np.ndarray,
+    n_tx: int,
+    threshold_dbm: float,
+    floor_dbm: float,
+    load_users: str,
+) -> np.ndarray:  # [n_tx] int
     """l_j: how many users each transmitter serves.
 
     ``load_users="all"``: every user associated with its max-RSS transmitter, except a user
@@ -83,23 +96,49 @@ def user_loads(best_rss_dbm: np.ndarray, serving: np.ndarray, n_tx: int, thresho
     return np.bincount(np.asarray(serving, np.int64)[counted], minlength=n_tx)
 
 
-def network_state(rss_dbm: np.ndarray, threshold_dbm: float, percentile: float, *,
-                  floor_dbm: float, load_users: str) -> NetworkState:
+def network_state(
+    rss_dbm: np.ndarray,
+    threshold_dbm: float,
+    percentile: float,
+    *,
+    floor_dbm: float,
+    load_users: str,
+) -> NetworkState:
     """The state from RSS ``[n_tx, N_u]`` [dBm] of every transmitter at every user."""
     rss_dbm = np.asarray(rss_dbm, float)
     serving = np.argmax(rss_dbm, axis=0)
     best = rss_dbm[serving, np.arange(rss_dbm.shape[1])]
-    return state_from_serving(best, serving, rss_dbm.shape[0], threshold_dbm, percentile,
-                              floor_dbm=floor_dbm, load_users=load_users)
+    return state_from_serving(
+        best,
+        serving,
+        rss_dbm.shape[0],
+        threshold_dbm,
+        percentile,
+        floor_dbm=floor_dbm,
+        load_users=load_users,
+    )
 
 
-def state_from_serving(best_rss_dbm: np.ndarray, serving: np.ndarray, n_tx: int,
-                       threshold_dbm: float, percentile: float, *, floor_dbm: float,
-                       load_users: str) -> NetworkState:
+def state_from_serving(
+    best_rss_dbm: np.ndarray,
+    serving: np.ndarray,
+    n_tx: int,
+    threshold_dbm: float,
+    percentile: float,
+    *,
+    floor_dbm: float,
+    load_users: str,
+) -> NetworkState:
     """The state from each user's best RSS [dBm] and serving transmitter (``[N_u]`` each),
     e.g. as an episode log records them."""
     best = np.asarray(best_rss_dbm, float)
     serving = np.asarray(serving, np.int64)
     loads = user_loads(best, serving, n_tx, threshold_dbm, floor_dbm, load_users)
-    return NetworkState(best, serving, float((best >= threshold_dbm).mean()),
-                        float(np.percentile(best, percentile)), float(best.mean()), loads)
+    return NetworkState(
+        best,
+        serving,
+        float((best >= threshold_dbm).mean()),
+        float(np.percentile(best, percentile)),
+        float(best.mean()),
+        loads,
+    )

@@ -24,15 +24,19 @@ def movement_cost(displacement: np.ndarray, episode: EpisodeParams) -> float:
     return float(np.mean(np.linalg.norm(scaled, axis=1)) / np.sqrt(3))
 
 
-def reward_terms(previous: NetworkState, current: NetworkState, movement: float,
-                 invalid: int, weights: RewardParams, coverage: CoverageParams
-                 ) -> dict[str, float]:
+def reward_terms(
+    previous: NetworkState,
+    current: NetworkState,
+    movement: float,
+    invalid: int,
+    weights: RewardParams,
+    coverage: CoverageParams,
+) -> dict[str, float]:
     """Every weighted term (positive for the rewards, negative for the costs) and the total."""
     w = weights
     terms = {
         "coverage_gain": w.w_coverage_gain * (current.coverage - previous.coverage),
-        "percentile_gain": w.w_percentile_gain * (current.percentile_dbm -
-                                                  previous.percentile_dbm),
+        "percentile_gain": w.w_percentile_gain * (current.percentile_dbm - previous.percentile_dbm),
         "mean_gain": w.w_mean_gain * (current.mean_rss_dbm - previous.mean_rss_dbm),
         "coverage": w.w_coverage * current.coverage,
         "percentile": w.w_percentile * (current.percentile_dbm - coverage.target_rss_dbm),

@@ -93,12 +93,20 @@ class SparsePilotEnv(gym.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(self, scene: SceneArtifact, params: Params, probing: str = "ucb",
-                 observation: str = "belief", imperfections: Imperfections = Imperfections(),
-                 cache_dir: str | None = None, uav_cache_dir: str | None = None,
-                 engine: str = "embree",
-                 fidelity: str | None = None, radio_seed: int = 0,
-                 bs_maps: Sequence[RadioMap] | None = None) -> None:
+    def __init__(
+        self,
+        scene: SceneArtifact,
+        params: Params,
+        probing: str = "ucb",
+        observation: str = "belief",
+        imperfections: Imperfections = Imperfections(),
+        cache_dir: str | None = None,
+        uav_cache_dir: str | None = None,
+        engine: str = "embree",
+        fidelity: str | None = None,
+        radio_seed: int = 0,
+        bs_maps: Sequence[RadioMap] | None = None,
+    ) -> None:
         if observation not in OBSERVATIONS:
             raise ValueError(f"observation {observation!r} is not one of {OBSERVATIONS}")
         self.scene, self.params, self.observation_kind = scene, params, observation
@@ -112,15 +120,22 @@ class SparsePilotEnv(gym.Env):
         self.bs_mask = np.zeros(MAX_BS)
         for k, bs in enumerate(stations):
             self.bs_positions[k], self.bs_mask[k] = bs.position, 1.0
-        self._radio = self._make_radio(cache_dir, uav_cache_dir or cache_dir, engine,
-                                       fidelity or params.radio.fidelity, radio_seed, bs_maps)
+        self._radio = self._make_radio(
+            cache_dir,
+            uav_cache_dir or cache_dir,
+            engine,
+            fidelity or params.radio.fidelity,
+            radio_seed,
+            bs_maps,
+        )
         e, m = params.episode, params.episode.n_uavs
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(3 * m,), dtype=np.float32)
         low, high = self._bounds()
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
         self._limits = np.array([e.max_dxy_m, e.max_dxy_m, e.max_dz_m])
-        self._prior = BeliefMap.initial(params.probing.grid_size, params.belief.init
-                                        ).as_array().ravel()  # what "blind" always sees
+        self._prior = (
+            BeliefMap.initial(params.probing.grid_size, params.belief.init).as_array().ravel()
+        )  # what "blind" always sees
 
     # --- radio ---------------------------------------------------------------------------
     def _make_radio(self, cache_dir, uav_cache_dir, engine, fidelity, seed, bs_maps) -> _Radio:
@@ -134,14 +149,20 @@ class SparsePilotEnv(gym.Env):
         if bs_maps is not None:
             bs = tuple(bs_maps)
             if [m.transmitter.key() for m in bs] != [tx.key() for tx in transmitters] or any(
-                    m.grid != grid or m.metadata.get("fidelity") != fidelity for m in bs):
-                raise ValueError(f"bs_maps are not the {fidelity} maps of the base stations "
-                                 f"of scene {self.scene.name!r} on its grid")
+                m.grid != grid or m.metadata.get("fidelity") != fidelity for m in bs
+            ):
+                raise ValueError(
+                    f"bs_maps are not the {fidelity} maps of the base stations "
+                    f"of scene {self.scene.name!r} on its grid"
+                )
         else:
-            bs = tuple(self._bs_map(cache, uav_cache, solver, geometry, tx, grid, seed)
-                       for tx in transmitters)
-        return _Radio(uav_provider(geometry, grid, radio, fidelity, uav_cache, seed, engine), bs,
-                      grid)
+            bs = tuple(
+                self._bs_map(cache, uav_cache, solver, geometry, tx, grid, seed)
+                for tx in transmitters
+            )
+        return _Radio(
+            uav_provider(geometry, grid, radio, fidelity, uav_cache, seed, engine), bs, grid
+        )
 
     @staticmethod
     def _bs_map(cache, memo, solver, geometry, tx, grid, seed):
@@ -151,8 +172,11 @@ class SparsePilotEnv(gym.Env):
         if found is not None:
             return found
         store = memo or cache
-        return store.get(solver, geometry, tx, grid, seed) if store else solver(
-            geometry, tx, grid, seed)
+        return (
+            store.get(solver, geometry, tx, grid, seed)
+            if store
+            else solver(geometry, tx, grid, seed)
+        )
 
     def _rss(self, uavs: np.ndarray) -> np.ndarray:  # [n_uav + n_bs, N_u] [dBm]
         uav = self._radio.provider.rss(uavs, self._user_map_cells)
@@ -160,8 +184,13 @@ class SparsePilotEnv(gym.Env):
 
     def _network_state(self, uavs: np.ndarray) -> NetworkState:
         p = self.params
-        return network_state(self._rss(uavs), p.coverage.threshold_dbm, p.reward.percentile,
-                             floor_dbm=p.radio.rss_clip_dbm[0], load_users=p.reward.load_users)
+        return network_state(
+            self._rss(uavs),
+            p.coverage.threshold_dbm,
+            p.reward.percentile,
+            floor_dbm=p.radio.rss_clip_dbm[0],
+            load_users=p.reward.load_users,
+        )
 
     # --- observation ---------------------------------------------------------------------
     def _bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -170,10 +199,12 @@ class SparsePilotEnv(gym.Env):
         g = self.params.probing.grid_size
         extra = n_u * 4 if self.observation_kind == "full" else g * g * 3
         before, after = m * 3 + MAX_BS * 4, 1 + extra
-        low = np.concatenate([np.full(before, -1.0), np.zeros(len(self.phi)),
-                              np.full(after, -1.0)]).astype(np.float32)
-        high = np.concatenate([np.ones(before), np.full(len(self.phi), np.inf),
-                               np.ones(after)]).astype(np.float32)
+        low = np.concatenate(
+            [np.full(before, -1.0), np.zeros(len(self.phi)), np.full(after, -1.0)]
+        ).astype(np.float32)
+        high = np.concatenate(
+            [np.ones(before), np.full(len(self.phi), np.inf), np.ones(after)]
+        ).astype(np.float32)
         return low, high
 
     def _normalise(self, positions: np.ndarray) -> np.ndarray:
@@ -182,21 +213,25 @@ class SparsePilotEnv(gym.Env):
 
     def _observe(self) -> np.ndarray:
         e = self.params.episode
-        parts = [self._normalise(self._uavs).ravel(),
-                 np.column_stack([self._normalise(self.bs_positions), self.bs_mask]).ravel(),
-                 self.phi, [self._t / e.horizon]]
+        parts = [
+            self._normalise(self._uavs).ravel(),
+            np.column_stack([self._normalise(self.bs_positions), self.bs_mask]).ravel(),
+            self.phi,
+            [self._t / e.horizon],
+        ]
         if self.observation_kind == "full":
             low, high = self.params.radio.rss_clip_dbm
             state = self._state
-            parts += [(self._users / self.half).ravel(),
-                      (state.best_rss_dbm - low) / (high - low),
-                      (state.best_rss_dbm >= self.params.coverage.threshold_dbm)]
+            parts += [
+                (self._users / self.half).ravel(),
+                (state.best_rss_dbm - low) / (high - low),
+                (state.best_rss_dbm >= self.params.coverage.threshold_dbm),
+            ]
         elif self.observation_kind == "blind":
             parts.append(self._prior)
         else:
             parts.append(self._belief.as_array().ravel())
-        return np.concatenate([np.asarray(p, np.float64).ravel() for p in parts]
-                              ).astype(np.float32)
+        return np.concatenate([np.asarray(p, np.float64).ravel() for p in parts]).astype(np.float32)
 
     # --- episode ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -213,8 +248,9 @@ class SparsePilotEnv(gym.Env):
         rng, p = self.np_random, self.params
         self._users = sample_users(rng, self.obstacles, self.half, p.episode)
         self._user_map_cells = self._radio.grid.flat_index(self._users)
-        self._bs_rss = np.array([m.rss_at_cells(self._user_map_cells)
-                                 for m in self._radio.bs_maps]).reshape(-1, len(self._users))
+        self._bs_rss = np.array(
+            [m.rss_at_cells(self._user_map_cells) for m in self._radio.bs_maps]
+        ).reshape(-1, len(self._users))
         self._uavs = initial_deployment(rng, self.half, p.episode)
         true_cells = cell_of(self._users, self.half, p.probing.grid_size)
         # Users are located once per episode, after the hidden state is drawn (so that the
@@ -222,7 +258,7 @@ class SparsePilotEnv(gym.Env):
         self._user_cells = self.imperfections.mislocated(true_cells, p.probing.grid_size, rng)
         self._occupied = occupied_cells(self._user_cells, p.probing.grid_size)
         self._t = 0
-        self._probing = ProbingState.initial(p.probing.grid_size ** 2)
+        self._probing = ProbingState.initial(p.probing.grid_size**2)
         self._belief = BeliefMap.initial(p.probing.grid_size, p.belief.init)
         self._state = self._network_state(self._uavs)
         self._initial_coverage = self._state.coverage
@@ -246,25 +282,37 @@ class SparsePilotEnv(gym.Env):
         p, e = self.params, self.params.episode
         action = np.clip(np.asarray(action, float).reshape(e.n_uavs, 3), -1.0, 1.0)
         target = self._uavs + action * self._limits
-        moved = np.column_stack([np.clip(target[:, :2], -self.half, self.half),
-                                 np.clip(target[:, 2], *e.uav_z_range_m)])
+        moved = np.column_stack(
+            [np.clip(target[:, :2], -self.half, self.half), np.clip(target[:, 2], *e.uav_z_range_m)]
+        )
         displacement = moved - self._uavs
         self._uavs = moved
         invalid = invalid_placements(moved, self.obstacles, e)
         previous = self._state
         self._state = self._network_state(moved)
         self._history.append(self._state)
-        terms = reward_terms(previous, self._state, movement_cost(displacement, e),
-                             int(invalid.sum()), p.reward, p.coverage)
+        terms = reward_terms(
+            previous,
+            self._state,
+            movement_cost(displacement, e),
+            int(invalid.sum()),
+            p.reward,
+            p.coverage,
+        )
         self._t += 1
         done = self._t >= e.horizon
         probe = self._no_probe() if done else self._probe()
-        info = {"coverage": self._state.coverage,
-                "coverage_gain": self._state.coverage - self._initial_coverage,
-                "mean_rss_dbm": self._state.mean_rss_dbm,
-                "percentile_rss_dbm": self._state.percentile_dbm,
-                "invalid": int(invalid.sum()), **probe, "reward_terms": terms,
-                "fairness": self._state.fairness, "load_variance": self._state.load_variance}
+        info = {
+            "coverage": self._state.coverage,
+            "coverage_gain": self._state.coverage - self._initial_coverage,
+            "mean_rss_dbm": self._state.mean_rss_dbm,
+            "percentile_rss_dbm": self._state.percentile_dbm,
+            "invalid": int(invalid.sum()),
+            **probe,
+            "reward_terms": terms,
+            "fairness": self._state.fairness,
+            "load_variance": self._state.load_variance,
+        }
         return self._observe(), terms["total"], done, False, info
 
     @property
@@ -288,35 +336,48 @@ class SparsePilotEnv(gym.Env):
 
     def network_view(self) -> NetworkView:
         """The privileged view (users, coverage, UAVs) for the baselines allowed it."""
-        return NetworkView(self._uavs.copy(), self._users.copy(),
-                           self._state.best_rss_dbm >= self.params.coverage.threshold_dbm,
-                           self._limits.copy())
+        return NetworkView(
+            self._uavs.copy(),
+            self._users.copy(),
+            self._state.best_rss_dbm >= self.params.coverage.threshold_dbm,
+            self._limits.copy(),
+        )
 
     def _no_probe(self) -> dict[str, Any]:
-        return {"probed_cells": [], "probed_users": [], "reported_rss_dbm": [],
-                "measurements": self._measurements,
-                "distinct_cells": int(np.count_nonzero(self._probing.n))}
+        return {
+            "probed_cells": [],
+            "probed_users": [],
+            "reported_rss_dbm": [],
+            "measurements": self._measurements,
+            "distinct_cells": int(np.count_nonzero(self._probing.n)),
+        }
 
     def _probe(self) -> dict[str, Any]:
         """Probe the current deployment and update q, n and the belief; return the probe's
         ``info`` keys: the cells, the users and what they reported, the episode's reports
         so far and how many distinct cells have been probed."""
         p, rng = self.params, self.np_random
-        cells = self.strategy.select(self._probing, self._t, self._occupied,
-                                     p.probing.cells_per_step, rng)
+        cells = self.strategy.select(
+            self._probing, self._t, self._occupied, p.probing.cells_per_step, rng
+        )
         users = probe_users(self._user_cells, cells, p.probing.users_per_cell, rng)
         # Delayed reports describe the network as it was some steps ago.
         seen = self._history[max(0, len(self._history) - 1 - self.imperfections.delay_steps)]
         reported = [self.imperfections.noisy(seen.best_rss_dbm[u], rng) for u in users]
-        report = report_cells(cells, reported, p.coverage.threshold_dbm,
-                              p.probing.deficiency_max_db, p.probing.alpha)
+        report = report_cells(
+            cells, reported, p.coverage.threshold_dbm, p.probing.deficiency_max_db, p.probing.alpha
+        )
         self._probing = self._probing.update(cells, report.badness)
-        self._belief = self._belief.update(cells, report.outage, report.deficiency,
-                                           self._probing.n, p.belief.eta)
+        self._belief = self._belief.update(
+            cells, report.outage, report.deficiency, self._probing.n, p.belief.eta
+        )
         self._measurements += report.measurements
-        return {**self._no_probe(), "probed_cells": [int(c) for c in cells],
-                "probed_users": [int(u) for u in np.concatenate([[], *users])],
-                "reported_rss_dbm": [float(r) for r in np.concatenate([[], *reported])]}
+        return {
+            **self._no_probe(),
+            "probed_cells": [int(c) for c in cells],
+            "probed_users": [int(u) for u in np.concatenate([[], *users])],
+            "reported_rss_dbm": [float(r) for r in np.concatenate([[], *reported])],
+        }
 
 
 def unwrap(env: gym.Env) -> SparsePilotEnv:

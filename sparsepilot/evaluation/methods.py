@@ -24,8 +24,13 @@ __all__ = ["Predictor", "LearnedPolicy", "policy_for", "policy_from_model"]
 class Predictor(Protocol):
     """What a policy needs of a trained model: SB3's ``predict`` (an SB3 ``SAC`` has it)."""
 
-    def predict(self, observation: np.ndarray, state: Any = None, episode_start: Any = None,
-                deterministic: bool = False) -> tuple[np.ndarray, Any]: ...
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, Any]: ...
 
 
 @dataclass
@@ -49,15 +54,16 @@ def policy_for(method: Method, artifacts: Path | None, seed: int) -> Policy:
     if method.baseline is not None:
         return BASELINES[method.baseline]()
     if artifacts is None:
-        raise TypeError(f"method {method.name!r} loads its model from an artifacts folder; "
-                         "none was given")
-    path = ArtifactLayout(artifacts).require_model(method.trained_model, seed,
-                                                   needed_by=f"method {method.name!r}")
+        raise TypeError(
+            f"method {method.name!r} loads its model from an artifacts folder; none was given"
+        )
+    path = ArtifactLayout(artifacts).require_model(
+        method.trained_model, seed, needed_by=f"method {method.name!r}"
+    )
     return policy_from_model(method, path.read_bytes(), seed, str(path))
 
 
-def policy_from_model(method: Method, model: bytes | None, seed: int, source: str
-                      ) -> Policy:
+def policy_from_model(method: Method, model: bytes | None, seed: int, source: str) -> Policy:
     """A fresh policy for ``method`` from its model's bytes (``model.zip``, as a stage's
     driver sends them to its tasks; None for a baseline); ``source`` names the file in
     an error."""
@@ -69,7 +75,9 @@ def policy_from_model(method: Method, model: bytes | None, seed: int, source: st
         # No bytes fail to load as an empty file does.
         loaded = SAC.load(io.BytesIO(model or b""), device="cpu")
     except Exception as exc:  # SB3, zipfile and torch raise their own types for a bad file
-        raise ArtifactError(f"cannot load the model {source!r}: it is damaged or not a "
-                            f"SAC model ({type(exc).__name__}); train it again: "
-                            f"{train_command(method.trained_model, seed)}") from None
+        raise ArtifactError(
+            f"cannot load the model {source!r}: it is damaged or not a "
+            f"SAC model ({type(exc).__name__}); train it again: "
+            f"{train_command(method.trained_model, seed)}"
+        ) from None
     return LearnedPolicy(method.name, loaded)

@@ -12,8 +12,17 @@ from ..methods import METHODS
 from ..records import EpisodeRecord
 from .stats import crossed_interval, t_interval
 
-__all__ = ["METRICS", "NO_SEED", "episode_metrics", "summary_table", "city_average",
-           "city_spread", "cross_city_table", "paired_differences", "paired_table"]
+__all__ = [
+    "METRICS",
+    "NO_SEED",
+    "episode_metrics",
+    "summary_table",
+    "city_average",
+    "city_spread",
+    "cross_city_table",
+    "paired_differences",
+    "paired_table",
+]
 
 #: metric column -> (label, unit, format)
 METRICS = {
@@ -29,8 +38,14 @@ METRICS = {
 }
 
 
-def episode_metrics(record: EpisodeRecord, threshold_dbm: float, percentile: float, *,
-                    floor_dbm: float, load_users: str) -> dict[str, float]:
+def episode_metrics(
+    record: EpisodeRecord,
+    threshold_dbm: float,
+    percentile: float,
+    *,
+    floor_dbm: float,
+    load_users: str,
+) -> dict[str, float]:
     """The metrics of one episode, all from its record (so a log can recompute them).
 
     Coverage and its gain are in percent and percentage points; RSS values are of the final
@@ -40,35 +55,50 @@ def episode_metrics(record: EpisodeRecord, threshold_dbm: float, percentile: flo
     ``distinct_cells``: probing cells probed at least once in the episode.
     """
     final = record.steps[-1]
-    states = {users: state_from_serving(final.best_rss_dbm, final.serving,
-                                        record.n_transmitters, threshold_dbm, percentile,
-                                        floor_dbm=floor_dbm, load_users=users)
-              for users in LOAD_USERS}
+    states = {
+        users: state_from_serving(
+            final.best_rss_dbm,
+            final.serving,
+            record.n_transmitters,
+            threshold_dbm,
+            percentile,
+            floor_dbm=floor_dbm,
+            load_users=users,
+        )
+        for users in LOAD_USERS
+    }
     state = states[load_users]
-    by_definition = {f"{name}_{users}": getattr(states[users], name)
-                     for users in LOAD_USERS for name in ("fairness", "load_variance")}
+    by_definition = {
+        f"{name}_{users}": getattr(states[users], name)
+        for users in LOAD_USERS
+        for name in ("fairness", "load_variance")
+    }
     n_users, steps = len(record.users), len(record.steps)
-    measurements = METHODS[record.method].measurements(record.probing_measurements, n_users,
-                                                       steps)
-    return {"coverage": 100 * state.coverage,
-            "coverage_gain": 100 * (state.coverage - record.initial_coverage),
-            "initial_coverage": 100 * record.initial_coverage,
-            "mean_rss_dbm": state.mean_rss_dbm, "p10_rss_dbm": state.percentile_dbm,
-            "reward": float(sum(s.reward for s in record.steps)),
-            "fairness": state.fairness, "load_variance": state.load_variance,
-            **by_definition,
-            "measurements": float(measurements),
-            "distinct_cells": float(record.steps[-1].distinct_cells),
-            "measurement_share": measurements / (n_users * steps),
-            "invalid": float(sum(s.invalid for s in record.steps))}
+    measurements = METHODS[record.method].measurements(record.probing_measurements, n_users, steps)
+    return {
+        "coverage": 100 * state.coverage,
+        "coverage_gain": 100 * (state.coverage - record.initial_coverage),
+        "initial_coverage": 100 * record.initial_coverage,
+        "mean_rss_dbm": state.mean_rss_dbm,
+        "p10_rss_dbm": state.percentile_dbm,
+        "reward": float(sum(s.reward for s in record.steps)),
+        "fairness": state.fairness,
+        "load_variance": state.load_variance,
+        **by_definition,
+        "measurements": float(measurements),
+        "distinct_cells": float(record.steps[-1].distinct_cells),
+        "measurement_share": measurements / (n_users * steps),
+        "invalid": float(sum(s.invalid for s in record.steps)),
+    }
 
 
 #: ``train_seed`` of a method that is not trained (a baseline).
 NO_SEED = -1
 
 
-def _seed_summary(per_seed: pd.DataFrame, keys: list[str], metrics, confidence: float
-                  ) -> pd.DataFrame:
+def _seed_summary(
+    per_seed: pd.DataFrame, keys: list[str], metrics, confidence: float
+) -> pd.DataFrame:
     """Per ``keys``: the mean over seeds of ``per_seed``'s values and a t interval across
     seeds (NaN with one seed)."""
     rows = []
@@ -76,15 +106,19 @@ def _seed_summary(per_seed: pd.DataFrame, keys: list[str], metrics, confidence: 
         row = dict(zip(keys, key if isinstance(key, tuple) else (key,)))
         for metric in metrics:
             interval = t_interval(g[metric].to_numpy(), confidence)
-            row |= {f"{metric}_mean": interval.mean, f"{metric}_ci_low": interval.low,
-                    f"{metric}_ci_high": interval.high}
+            row |= {
+                f"{metric}_mean": interval.mean,
+                f"{metric}_ci_low": interval.low,
+                f"{metric}_ci_high": interval.high,
+            }
         row["seeds"] = len(g)
         rows.append(row)
     return pd.DataFrame(rows)
 
 
-def summary_table(episodes: pd.DataFrame, keys=("city", "method"), confidence: float = 0.95
-                  ) -> pd.DataFrame:
+def summary_table(
+    episodes: pd.DataFrame, keys=("city", "method"), confidence: float = 0.95
+) -> pd.DataFrame:
     """Per ``keys`` group: the mean over training seeds of each seed's mean over episodes
     (``_mean``), the 95 % interval of it across seeds (``_ci_low``, ``_ci_high``; NaN for a
     baseline or one seed) and the across-episode std, averaged over seeds (``_std``, the
@@ -94,8 +128,9 @@ def summary_table(episodes: pd.DataFrame, keys=("city", "method"), confidence: f
     out = _seed_summary(grouped.mean().reset_index(), keys, metrics, confidence)
     std = grouped.std(ddof=1).groupby(level=list(range(len(keys))), sort=False).mean()
     out = out.merge(std.add_suffix("_std").reset_index(), on=keys, how="left")
-    out["episodes"] = grouped.size().groupby(level=list(range(len(keys))), sort=False
-                                             ).mean().to_numpy()
+    out["episodes"] = (
+        grouped.size().groupby(level=list(range(len(keys))), sort=False).mean().to_numpy()
+    )
     return out
 
 
@@ -131,8 +166,9 @@ def city_spread(episodes: pd.DataFrame, keys, metrics) -> pd.DataFrame:
     return by_key.std(ddof=1).assign(cities=by_key.size()).reset_index()
 
 
-def cross_city_table(episodes: pd.DataFrame, extra_keys=(), confidence: float = 0.95
-                     ) -> pd.DataFrame:
+def cross_city_table(
+    episodes: pd.DataFrame, extra_keys=(), confidence: float = 0.95
+) -> pd.DataFrame:
     """Per method: the cross-city average (mean over seeds of each seed's mean over cities
     of the per-city means), its 95 % interval across seeds, and the std across the city
     means (how the paper's probing table reports it)."""
@@ -140,12 +176,12 @@ def cross_city_table(episodes: pd.DataFrame, extra_keys=(), confidence: float = 
     metrics = [m for m in METRICS if m in episodes]
     out = _seed_summary(city_average(episodes, keys, metrics), keys, metrics, confidence)
     spread = city_spread(episodes, keys, metrics)
-    return out.merge(spread.rename(columns={m: f"{m}_std" for m in metrics}), on=keys,
-                     how="left")
+    return out.merge(spread.rename(columns={m: f"{m}_std" for m in metrics}), on=keys, how="left")
 
 
-def paired_differences(frame: pd.DataFrame, method: str, reference: str, metric: str,
-                       episode_keys) -> pd.DataFrame:
+def paired_differences(
+    frame: pd.DataFrame, method: str, reference: str, metric: str, episode_keys
+) -> pd.DataFrame:
     """``method - reference`` as a table ``[training seed, episode]``.
 
     Episodes pair on ``episode_keys`` (e.g. city and seed); two learned methods also pair
@@ -155,32 +191,44 @@ def paired_differences(frame: pd.DataFrame, method: str, reference: str, metric:
     columns = episode_keys + ["train_seed", metric]
     a = frame.loc[frame["method"] == method, columns]
     b = frame.loc[frame["method"] == reference, columns]
-    both_learned = bool((a["train_seed"] != NO_SEED).any() and
-                        (b["train_seed"] != NO_SEED).any())
-    merged = a.merge(b, on=episode_keys + (["train_seed"] if both_learned else []),
-                     suffixes=("", "@ref"))
+    both_learned = bool((a["train_seed"] != NO_SEED).any() and (b["train_seed"] != NO_SEED).any())
+    merged = a.merge(
+        b, on=episode_keys + (["train_seed"] if both_learned else []), suffixes=("", "@ref")
+    )
     if not both_learned:  # the learned side's seed names the row (a baseline's is NO_SEED)
         merged["train_seed"] = np.maximum(merged["train_seed"], merged["train_seed@ref"])
     merged["d"] = merged[metric] - merged[metric + "@ref"]
-    return merged.pivot_table(index="train_seed", columns=episode_keys, values="d",
-                              aggfunc="first").dropna(axis=1)
+    return merged.pivot_table(
+        index="train_seed", columns=episode_keys, values="d", aggfunc="first"
+    ).dropna(axis=1)
 
 
-def paired_table(episodes: pd.DataFrame, reference: str = "sparsepilot",
-                 metrics=("coverage", "mean_rss_dbm"), confidence: float = 0.95,
-                 keys=("city",)) -> pd.DataFrame:
+def paired_table(
+    episodes: pd.DataFrame,
+    reference: str = "sparsepilot",
+    metrics=("coverage", "mean_rss_dbm"),
+    confidence: float = 0.95,
+    keys=("city",),
+) -> pd.DataFrame:
     """Paired differences ``method - reference`` per ``keys`` group and over all cities
     together, with the 95 % interval of :func:`~.stats.crossed_interval` over training
     seeds and episodes (``pairs`` episodes x ``seeds``)."""
     keys = list(keys)
     rows = []
-    frames = [(dict(zip(keys, k if isinstance(k, tuple) else (k,))), g, ["seed"])
-              for k, g in episodes.groupby(keys, sort=False)]
+    frames = [
+        (dict(zip(keys, k if isinstance(k, tuple) else (k,))), g, ["seed"])
+        for k, g in episodes.groupby(keys, sort=False)
+    ]
     others = [k for k in keys if k != "city"]
-    for k, g in (episodes.groupby(others, sort=False) if others else [((), episodes)]):
+    for k, g in episodes.groupby(others, sort=False) if others else [((), episodes)]:
         where = dict(zip(others, k if isinstance(k, tuple) else (k,)))
-        frames.append(({**where, "city": "all"} if "city" in keys else where, g,
-                       ["city", "seed"] if "city" in keys else ["seed"]))
+        frames.append(
+            (
+                {**where, "city": "all"} if "city" in keys else where,
+                g,
+                ["city", "seed"] if "city" in keys else ["seed"],
+            )
+        )
     for where, frame, episode_keys in frames:
         if reference not in set(frame["method"]):
             continue
@@ -192,8 +240,17 @@ def paired_table(episodes: pd.DataFrame, reference: str = "sparsepilot",
                 if table.size == 0:
                     continue
                 interval = crossed_interval(table.to_numpy(), confidence)
-                rows.append({**where, "method": method, "reference": reference,
-                             "metric": metric, "pairs": interval.episodes,
-                             "seeds": interval.seeds, "mean_diff": interval.mean,
-                             "ci_low": interval.low, "ci_high": interval.high})
+                rows.append(
+                    {
+                        **where,
+                        "method": method,
+                        "reference": reference,
+                        "metric": metric,
+                        "pairs": interval.episodes,
+                        "seeds": interval.seeds,
+                        "mean_diff": interval.mean,
+                        "ci_low": interval.low,
+                        "ci_high": interval.high,
+                    }
+                )
     return pd.DataFrame(rows)

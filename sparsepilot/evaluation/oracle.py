@@ -30,10 +30,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Placement", "coverage_matrix", "base_coverage", "coverage_of", "greedy_cover",
-           "greedy_placement", "reachable", "reachable_from_all", "greedy_assignment",
-           "reachable_placement", "fixed_placement", "mean_coverage_of", "sequential_gains",
-           "improve_by_swaps", "exact_cover", "exact_assignment"]
+__all__ = [
+    "Placement",
+    "coverage_matrix",
+    "base_coverage",
+    "coverage_of",
+    "greedy_cover",
+    "greedy_placement",
+    "reachable",
+    "reachable_from_all",
+    "greedy_assignment",
+    "reachable_placement",
+    "fixed_placement",
+    "mean_coverage_of",
+    "sequential_gains",
+    "improve_by_swaps",
+    "exact_cover",
+    "exact_assignment",
+]
 
 #: Gains within this of the best count as tied (the weights of a mean are floats).
 _TIE = 1e-12
@@ -77,8 +91,7 @@ def coverage_matrix(uav_rss_dbm: np.ndarray, threshold_dbm: float) -> np.ndarray
     return np.asarray(uav_rss_dbm, float) >= threshold_dbm
 
 
-def base_coverage(bs_rss_dbm: np.ndarray | None, n_users: int,
-                  threshold_dbm: float) -> np.ndarray:
+def base_coverage(bs_rss_dbm: np.ndarray | None, n_users: int, threshold_dbm: float) -> np.ndarray:
     """The users the BSs alone cover.
 
     Parameters
@@ -100,8 +113,7 @@ def base_coverage(bs_rss_dbm: np.ndarray | None, n_users: int,
     return np.any(bs >= threshold_dbm, axis=0)
 
 
-def coverage_of(indices: Sequence[int] | np.ndarray, covers: np.ndarray,
-                base: np.ndarray) -> float:
+def coverage_of(indices: Sequence[int] | np.ndarray, covers: np.ndarray, base: np.ndarray) -> float:
     """The share of users covered by the BSs (``base``) and the candidates ``indices``.
 
     Parameters
@@ -125,8 +137,9 @@ def _first_best(gains: np.ndarray) -> int:
     return int(np.flatnonzero(gains >= gains.max() - _TIE)[0])
 
 
-def _gains(covers: np.ndarray, uncovered: np.ndarray, weights: np.ndarray | None,
-           rows: int = 2048) -> np.ndarray:
+def _gains(
+    covers: np.ndarray, uncovered: np.ndarray, weights: np.ndarray | None, rows: int = 2048
+) -> np.ndarray:
     """``[n_c]`` weighted count of the uncovered items each candidate covers, by blocks of
     rows (a large stacked matrix is never copied whole). Unit weights count exactly (an
     integer, then divided by N), so ties between equal counts are exact."""
@@ -134,15 +147,22 @@ def _gains(covers: np.ndarray, uncovered: np.ndarray, weights: np.ndarray | None
     out = np.empty(n_c)
     w = None if weights is None else np.asarray(weights, float)[uncovered]
     for lo in range(0, n_c, rows):
-        block = covers[lo:lo + rows][:, uncovered]
-        out[lo:lo + rows] = (np.count_nonzero(block, axis=1) / max(n, 1) if w is None
-                             else block.astype(np.float64) @ w)
+        block = covers[lo : lo + rows][:, uncovered]
+        out[lo : lo + rows] = (
+            np.count_nonzero(block, axis=1) / max(n, 1)
+            if w is None
+            else block.astype(np.float64) @ w
+        )
     return out
 
 
-def greedy_cover(covers: np.ndarray, base: np.ndarray, m: int,
-                 weights: np.ndarray | None = None,
-                 allowed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def greedy_cover(
+    covers: np.ndarray,
+    base: np.ndarray,
+    m: int,
+    weights: np.ndarray | None = None,
+    allowed: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Greedy maximum weighted coverage: ``m`` distinct candidates, each the best next one.
 
     Parameters
@@ -182,8 +202,9 @@ def greedy_cover(covers: np.ndarray, base: np.ndarray, m: int,
     return np.array(indices, np.int64), np.array(gains)
 
 
-def greedy_placement(uav_rss_dbm: np.ndarray, bs_rss_dbm: np.ndarray | None,
-                     threshold_dbm: float, m: int = 5) -> Placement:
+def greedy_placement(
+    uav_rss_dbm: np.ndarray, bs_rss_dbm: np.ndarray | None, threshold_dbm: float, m: int = 5
+) -> Placement:
     """The per-episode oracle: ``m`` positions chosen greedily with the true users and maps.
 
     Parameters
@@ -208,9 +229,15 @@ def greedy_placement(uav_rss_dbm: np.ndarray, bs_rss_dbm: np.ndarray | None,
     return Placement(indices, coverage_of(indices, covers, base), gains)
 
 
-def reachable(candidates_m: np.ndarray, starts_m: np.ndarray, horizon: int,
-              max_dxy_m: float, max_dz_m: float, z_range_m: tuple[float, float],
-              slack_m: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+def reachable(
+    candidates_m: np.ndarray,
+    starts_m: np.ndarray,
+    horizon: int,
+    max_dxy_m: float,
+    max_dz_m: float,
+    z_range_m: tuple[float, float],
+    slack_m: tuple[float, float] = (0.0, 0.0),
+) -> np.ndarray:
     """Which candidates each start can reach in ``horizon`` steps.
 
     The environment moves a UAV by at most ``max_dxy_m`` per horizontal axis and
@@ -252,18 +279,35 @@ def reachable(candidates_m: np.ndarray, starts_m: np.ndarray, horizon: int,
     return ok[0] if single else ok
 
 
-def reachable_from_all(candidates_m: np.ndarray, starts_m: np.ndarray, horizon: int,
-                       max_dxy_m: float, max_dz_m: float, z_range_m: tuple[float, float],
-                       slack_m: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+def reachable_from_all(
+    candidates_m: np.ndarray,
+    starts_m: np.ndarray,
+    horizon: int,
+    max_dxy_m: float,
+    max_dz_m: float,
+    z_range_m: tuple[float, float],
+    slack_m: tuple[float, float] = (0.0, 0.0),
+) -> np.ndarray:
     """The candidates reachable from every one of ``starts_m`` (``[k, 3]``) [m]: those a
     fixed deployment may use whatever the start. See :func:`reachable`. Returns ``[n_c]``
     bool."""
-    return np.all(reachable(candidates_m, np.asarray(starts_m, float).reshape(-1, 3),
-                            horizon, max_dxy_m, max_dz_m, z_range_m, slack_m), axis=0)
+    return np.all(
+        reachable(
+            candidates_m,
+            np.asarray(starts_m, float).reshape(-1, 3),
+            horizon,
+            max_dxy_m,
+            max_dz_m,
+            z_range_m,
+            slack_m,
+        ),
+        axis=0,
+    )
 
 
-def greedy_assignment(covers: np.ndarray, base: np.ndarray,
-                      reach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def greedy_assignment(
+    covers: np.ndarray, base: np.ndarray, reach: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Greedy positions for UAVs that each have their own reachable candidates.
 
     At every round, among the UAVs without a position and the candidates each can reach
@@ -311,8 +355,9 @@ def greedy_assignment(covers: np.ndarray, base: np.ndarray,
     return indices, np.array(gains)
 
 
-def reachable_placement(uav_rss_dbm: np.ndarray, bs_rss_dbm: np.ndarray | None,
-                        threshold_dbm: float, reach: np.ndarray) -> Placement:
+def reachable_placement(
+    uav_rss_dbm: np.ndarray, bs_rss_dbm: np.ndarray | None, threshold_dbm: float, reach: np.ndarray
+) -> Placement:
     """The per-episode oracle held to the movement limits: :func:`greedy_assignment` on
     the hidden RSS (``uav_rss_dbm`` ``[n_c, N_u]``, ``bs_rss_dbm`` ``[n_bs, N_u]`` [dBm])
     with ``reach`` ``[M, n_c]`` bool from each UAV's start."""
@@ -322,8 +367,9 @@ def reachable_placement(uav_rss_dbm: np.ndarray, bs_rss_dbm: np.ndarray | None,
     return Placement(indices, coverage_of(indices, covers, base), gains)
 
 
-def _stack(covers_per_episode: Sequence[np.ndarray], base_per_episode: Sequence[np.ndarray]
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+def _stack(
+    covers_per_episode: Sequence[np.ndarray], base_per_episode: Sequence[np.ndarray]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Episodes side by side: ``[n_c, sum N_u]``, ``[sum N_u]``, and weights that make a
     weighted count the mean of the episodes' covered shares (None when every episode has
     as many users: the plain share is then that mean)."""
@@ -336,16 +382,24 @@ def _stack(covers_per_episode: Sequence[np.ndarray], base_per_episode: Sequence[
     return covers, base, weights
 
 
-def mean_coverage_of(indices: Sequence[int] | np.ndarray, covers_per_episode: Sequence[np.ndarray],
-                     base_per_episode: Sequence[np.ndarray]) -> float:
+def mean_coverage_of(
+    indices: Sequence[int] | np.ndarray,
+    covers_per_episode: Sequence[np.ndarray],
+    base_per_episode: Sequence[np.ndarray],
+) -> float:
     """Mean over episodes of :func:`coverage_of` for one fixed set of candidates."""
-    return float(np.mean([coverage_of(indices, c, b)
-                          for c, b in zip(covers_per_episode, base_per_episode)]))
+    return float(
+        np.mean([coverage_of(indices, c, b) for c, b in zip(covers_per_episode, base_per_episode)])
+    )
 
 
-def fixed_placement(covers_per_episode: Sequence[np.ndarray],
-                    base_per_episode: Sequence[np.ndarray], m: int = 5,
-                    allowed: np.ndarray | None = None, swaps: bool = False) -> Placement:
+def fixed_placement(
+    covers_per_episode: Sequence[np.ndarray],
+    base_per_episode: Sequence[np.ndarray],
+    m: int = 5,
+    allowed: np.ndarray | None = None,
+    swaps: bool = False,
+) -> Placement:
     """The best blind deployment: one set of ``m`` candidates for every episode, chosen
     greedily for the MEAN coverage over the given (training) episodes.
 
@@ -378,16 +432,21 @@ def fixed_placement(covers_per_episode: Sequence[np.ndarray],
     if swaps:
         indices = improve_by_swaps(covers, base, indices, weights, allowed)
         gains = sequential_gains(covers, base, indices, weights)
-    return Placement(indices, mean_coverage_of(indices, covers_per_episode, base_per_episode),
-                     gains)
+    return Placement(
+        indices, mean_coverage_of(indices, covers_per_episode, base_per_episode), gains
+    )
 
 
 def _weighted(covered: np.ndarray, weights: np.ndarray | None) -> float:
     return float(covered.mean() if weights is None else np.asarray(weights)[covered].sum())
 
 
-def sequential_gains(covers: np.ndarray, base: np.ndarray, indices: Sequence[int] | np.ndarray,
-                     weights: np.ndarray | None = None) -> np.ndarray:
+def sequential_gains(
+    covers: np.ndarray,
+    base: np.ndarray,
+    indices: Sequence[int] | np.ndarray,
+    weights: np.ndarray | None = None,
+) -> np.ndarray:
     """``[len(indices)]`` what each of ``indices`` adds to the weighted coverage, added in
     that order (as :func:`greedy_cover` reports its own choice)."""
     covers = np.asarray(covers, bool)
@@ -400,9 +459,14 @@ def sequential_gains(covers: np.ndarray, base: np.ndarray, indices: Sequence[int
     return np.array(gains)
 
 
-def improve_by_swaps(covers: np.ndarray, base: np.ndarray, indices: Sequence[int] | np.ndarray,
-                     weights: np.ndarray | None = None, allowed: np.ndarray | None = None,
-                     max_rounds: int = 100) -> np.ndarray:
+def improve_by_swaps(
+    covers: np.ndarray,
+    base: np.ndarray,
+    indices: Sequence[int] | np.ndarray,
+    weights: np.ndarray | None = None,
+    allowed: np.ndarray | None = None,
+    max_rounds: int = 100,
+) -> np.ndarray:
     """1-swap local search: each chosen candidate in turn is replaced by the best other one
     (lowest index among ties) whenever that raises the weighted coverage by more than a
     rounding error; rounds repeat until none does (or ``max_rounds``).
@@ -426,8 +490,11 @@ def improve_by_swaps(covers: np.ndarray, base: np.ndarray, indices: Sequence[int
     """
     covers = np.asarray(covers, bool)
     chosen = [int(i) for i in indices]
-    open_ = (np.ones((len(chosen), len(covers)), bool) if allowed is None else
-             np.broadcast_to(np.asarray(allowed, bool), (len(chosen), len(covers))))
+    open_ = (
+        np.ones((len(chosen), len(covers)), bool)
+        if allowed is None
+        else np.broadcast_to(np.asarray(allowed, bool), (len(chosen), len(covers)))
+    )
     base = np.asarray(base, bool)
 
     def value(subset):
@@ -441,7 +508,7 @@ def improve_by_swaps(covers: np.ndarray, base: np.ndarray, indices: Sequence[int
         for k in range(len(chosen)):
             if chosen[k] < 0:
                 continue
-            rest = chosen[:k] + chosen[k + 1:]
+            rest = chosen[:k] + chosen[k + 1 :]
             covered, kept = value(rest)
             gain = _gains(covers, ~covered, weights)
             gain[~open_[k]] = -np.inf
@@ -463,15 +530,19 @@ def _undominated(sub: np.ndarray, rows: int = 1024) -> np.ndarray:
     size = f.sum(axis=1)
     keep = np.ones(len(sub), bool)
     for lo in range(0, len(sub), rows):
-        inter = f[lo:lo + rows] @ f.T  # [b, k] shared users
-        mine = size[lo:lo + rows, None]
-        keep[lo:lo + rows] = ~np.any((inter >= mine - 0.5) & (size[None, :] > mine), axis=1)
+        inter = f[lo : lo + rows] @ f.T  # [b, k] shared users
+        mine = size[lo : lo + rows, None]
+        keep[lo : lo + rows] = ~np.any((inter >= mine - 0.5) & (size[None, :] > mine), axis=1)
     return keep
 
 
-def _milp_cover(covers: np.ndarray, base: np.ndarray, groups: list[tuple[np.ndarray, int]],
-                weights: np.ndarray | None, time_limit_s: float | None
-                ) -> tuple[np.ndarray, np.ndarray, bool, float]:
+def _milp_cover(
+    covers: np.ndarray,
+    base: np.ndarray,
+    groups: list[tuple[np.ndarray, int]],
+    weights: np.ndarray | None,
+    time_limit_s: float | None,
+) -> tuple[np.ndarray, np.ndarray, bool, float]:
     """Maximum weighted coverage with one cardinality per group of candidates, exactly.
 
     ``groups``: list of (candidate indices, how many of them to take). Variables: x_j
@@ -492,8 +563,12 @@ def _milp_cover(covers: np.ndarray, base: np.ndarray, groups: list[tuple[np.ndar
     floor = _weighted(np.asarray(base, bool), weights)
     if not users.any():  # nothing left to cover: any choice is optimal
         picks = [np.asarray(c, np.int64)[:cap] for c, cap in groups]
-        return (np.concatenate(picks), np.concatenate(
-            [np.full(len(c), g) for g, c in enumerate(picks)]), True, floor)
+        return (
+            np.concatenate(picks),
+            np.concatenate([np.full(len(c), g) for g, c in enumerate(picks)]),
+            True,
+            floor,
+        )
     columns: list[np.ndarray] = []
     owners: list[np.ndarray] = []
     counts: list[int] = []
@@ -515,14 +590,23 @@ def _milp_cover(covers: np.ndarray, base: np.ndarray, groups: list[tuple[np.ndar
     member = csr_matrix((np.ones(k), (owner, np.arange(k))), shape=(len(groups), k))
     caps = np.array(counts, float)
     pick = hstack([member, csr_matrix((len(groups), u))])
-    constraints = [LinearConstraint(vstack([link, pick]).tocsr(),
-                                    np.concatenate([np.full(u, -np.inf), caps]),
-                                    np.concatenate([np.zeros(u), caps]))]
+    constraints = [
+        LinearConstraint(
+            vstack([link, pick]).tocsr(),
+            np.concatenate([np.full(u, -np.inf), caps]),
+            np.concatenate([np.zeros(u), caps]),
+        )
+    ]
     objective = np.concatenate([np.zeros(k), -w])
     integrality = np.concatenate([np.ones(k), np.zeros(u)])
     options = {} if time_limit_s is None else {"time_limit": time_limit_s}
-    res = milp(objective, constraints=constraints, integrality=integrality,
-               bounds=Bounds(0.0, 1.0), options=options)
+    res = milp(
+        objective,
+        constraints=constraints,
+        integrality=integrality,
+        bounds=Bounds(0.0, 1.0),
+        options=options,
+    )
     if res.x is None:
         raise RuntimeError(f"the coverage MILP found no solution: {res.message}")
     chosen = np.round(res.x[:k]) > 0.5
@@ -531,9 +615,14 @@ def _milp_cover(covers: np.ndarray, base: np.ndarray, groups: list[tuple[np.ndar
     return cand[chosen], owner[chosen], bool(res.status == 0), float(min(upper, 1.0))
 
 
-def exact_cover(covers: np.ndarray, base: np.ndarray, m: int,
-                weights: np.ndarray | None = None, allowed: np.ndarray | None = None,
-                time_limit_s: float | None = None) -> tuple[np.ndarray, float, bool]:
+def exact_cover(
+    covers: np.ndarray,
+    base: np.ndarray,
+    m: int,
+    weights: np.ndarray | None = None,
+    allowed: np.ndarray | None = None,
+    time_limit_s: float | None = None,
+) -> tuple[np.ndarray, float, bool]:
     """The best ``m`` candidates for (weighted) coverage, by integer programming (HiGHS).
 
     Parameters
@@ -554,13 +643,15 @@ def exact_cover(covers: np.ndarray, base: np.ndarray, m: int,
     """
     n_c = len(covers)
     open_ = np.ones(n_c, bool) if allowed is None else np.asarray(allowed, bool)
-    indices, _, optimal, upper = _milp_cover(covers, base, [(np.flatnonzero(open_), m)],
-                                             weights, time_limit_s)
+    indices, _, optimal, upper = _milp_cover(
+        covers, base, [(np.flatnonzero(open_), m)], weights, time_limit_s
+    )
     return np.sort(indices), upper, optimal
 
 
-def exact_assignment(covers: np.ndarray, base: np.ndarray, reach: np.ndarray,
-                     time_limit_s: float | None = None) -> tuple[np.ndarray, float, bool]:
+def exact_assignment(
+    covers: np.ndarray, base: np.ndarray, reach: np.ndarray, time_limit_s: float | None = None
+) -> tuple[np.ndarray, float, bool]:
     """The best assignment of one reachable candidate per UAV, by integer programming.
 
     Parameters
@@ -583,8 +674,13 @@ def exact_assignment(covers: np.ndarray, base: np.ndarray, reach: np.ndarray,
     # The best m-subset of the union bounds every assignment; when the UAVs can be
     # matched to it one to one, it is the best assignment (found without the MILP's
     # symmetry between UAVs that reach nearly the same candidates).
-    union, upper, optimal = exact_cover(covers, base, int(reach.any(axis=1).sum()),
-                                        allowed=np.any(reach, axis=0), time_limit_s=time_limit_s)
+    union, upper, optimal = exact_cover(
+        covers,
+        base,
+        int(reach.any(axis=1).sum()),
+        allowed=np.any(reach, axis=0),
+        time_limit_s=time_limit_s,
+    )
     matched = _match(reach[:, union])
     if optimal and (matched >= 0).sum() == len(union):
         indices[matched >= 0] = union[matched[matched >= 0]]
@@ -592,7 +688,8 @@ def exact_assignment(covers: np.ndarray, base: np.ndarray, reach: np.ndarray,
             indices[i] = np.flatnonzero(reach[i])[0]  # adds nothing, but a position
         return indices, upper, True
     chosen, owner, optimal, upper = _milp_cover(
-        covers, base, [(np.flatnonzero(r), 1) for r in reach], None, time_limit_s)
+        covers, base, [(np.flatnonzero(r), 1) for r in reach], None, time_limit_s
+    )
     indices[owner] = chosen
     return indices, upper, optimal
 
@@ -605,6 +702,6 @@ def _match(reach: np.ndarray) -> np.ndarray:
 
     if reach.size == 0:
         return np.full(len(reach), -1, np.int64)
-    return np.asarray(maximum_bipartite_matching(csr_matrix(reach.astype(np.int8)),
-                                                 perm_type="column"), np.int64)
-
+    return np.asarray(
+        maximum_bipartite_matching(csr_matrix(reach.astype(np.int8)), perm_type="column"), np.int64
+    )

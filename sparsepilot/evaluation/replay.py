@@ -20,17 +20,27 @@ def replay_metrics(log: EpisodeLog) -> pd.DataFrame:
     """One row per episode (city, method, variant, seed, every metric), recomputed with
     :func:`~sparsepilot.evaluation.metrics.episode_metrics` from the logged records alone."""
     run = log.run
-    rows = [{"city": run["city"], "method": record.method, "variant": run["variant"],
-             "train_seed": int(run["train_seed"]), "seed": int(record.seed),
-             **episode_metrics(record, float(run["threshold_dbm"]), float(run["percentile"]),
-                               floor_dbm=float(run["rss_floor_dbm"]),
-                               load_users=run["load_users"])}
-            for record, _ in log.episodes]
+    rows = [
+        {
+            "city": run["city"],
+            "method": record.method,
+            "variant": run["variant"],
+            "train_seed": int(run["train_seed"]),
+            "seed": int(record.seed),
+            **episode_metrics(
+                record,
+                float(run["threshold_dbm"]),
+                float(run["percentile"]),
+                floor_dbm=float(run["rss_floor_dbm"]),
+                load_users=run["load_users"],
+            ),
+        }
+        for record, _ in log.episodes
+    ]
     return pd.DataFrame(rows, columns=None if rows else KEYS)
 
 
-def check_replay(replayed: pd.DataFrame, table: pd.DataFrame, tol: float = 1e-6
-                 ) -> pd.DataFrame:
+def check_replay(replayed: pd.DataFrame, table: pd.DataFrame, tol: float = 1e-6) -> pd.DataFrame:
     """Mismatches between replayed metrics and an eval table.
 
     Rows are matched on :data:`KEYS`; every metric of
@@ -49,8 +59,7 @@ def check_replay(replayed: pd.DataFrame, table: pd.DataFrame, tol: float = 1e-6
         raise ArtifactError(f"the eval table lacks the column(s) {', '.join(missing)}.")
     metrics = [m for m in METRICS if m in table.columns and m in replayed.columns]
     if not metrics:
-        raise ArtifactError(f"the eval table has none of the metric columns "
-                            f"{', '.join(METRICS)}.")
+        raise ArtifactError(f"the eval table has none of the metric columns {', '.join(METRICS)}.")
     columns = KEYS + ["metric", "replayed", "table"]
     if replayed.empty:
         return pd.DataFrame(columns=columns)

@@ -41,8 +41,12 @@ def run_episode(env: gym.Env, method: Method, policy: Policy, seed: int) -> Epis
     core = unwrap(env)
     observation, info = env.reset(seed=seed)
     state = core.hidden_state
-    initial = (core.network_view().uavs, state.best_rss_dbm.copy(), state.serving.copy(),
-               state.coverage)
+    initial = (
+        core.network_view().uavs,
+        state.best_rss_dbm.copy(),
+        state.serving.copy(),
+        state.coverage,
+    )
     policy.reset(np.random.default_rng([seed, 1]), core.network_view())
     steps: list[StepRecord] = []
     done, probe = False, info
@@ -52,12 +56,31 @@ def run_episode(env: gym.Env, method: Method, policy: Policy, seed: int) -> Epis
         observation, reward, terminated, truncated, info = env.step(action)
         done = terminated or truncated
         state = core.hidden_state
-        steps.append(StepRecord(
-            len(steps) + 1, action, core.network_view().uavs, tuple(probe["probed_cells"]),
-            tuple(probe["probed_users"]), tuple(probe["reported_rss_dbm"]),
-            int(probe["distinct_cells"]), belief, state.best_rss_dbm.copy(),
-            state.serving.copy(), state.coverage, float(reward),
-            {k: float(v) for k, v in info["reward_terms"].items()}, int(info["invalid"])))
+        steps.append(
+            StepRecord(
+                len(steps) + 1,
+                action,
+                core.network_view().uavs,
+                tuple(probe["probed_cells"]),
+                tuple(probe["probed_users"]),
+                tuple(probe["reported_rss_dbm"]),
+                int(probe["distinct_cells"]),
+                belief,
+                state.best_rss_dbm.copy(),
+                state.serving.copy(),
+                state.coverage,
+                float(reward),
+                {k: float(v) for k, v in info["reward_terms"].items()},
+                int(info["invalid"]),
+            )
+        )
         probe = info
-    return EpisodeRecord(method.name, seed, core.users, *initial, len(state.loads),
-                         int(info["measurements"]), tuple(steps))
+    return EpisodeRecord(
+        method.name,
+        seed,
+        core.users,
+        *initial,
+        len(state.loads),
+        int(info["measurements"]),
+        tuple(steps),
+    )

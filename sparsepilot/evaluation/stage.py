@@ -66,12 +66,28 @@ from .tables import latex, markdown, mean_std_frame
 if TYPE_CHECKING:
     from ..logs.writer import EpisodeLogWriter
 
-__all__ = ["EvalResult", "StudyTables", "evaluate_study", "study_tables", "check_inputs",
-           "training_half_size", "region_warnings"]
+__all__ = [
+    "EvalResult",
+    "StudyTables",
+    "evaluate_study",
+    "study_tables",
+    "check_inputs",
+    "training_half_size",
+    "region_warnings",
+]
 
 # The sections an evaluation reads, recorded in its manifest.
-_SECTIONS = ("episode", "probing", "belief", "reward", "radio", "coverage", "sac", "eval",
-             "studies")
+_SECTIONS = (
+    "episode",
+    "probing",
+    "belief",
+    "reward",
+    "radio",
+    "coverage",
+    "sac",
+    "eval",
+    "studies",
+)
 
 
 @dataclass(frozen=True)
@@ -132,8 +148,9 @@ def params_hash(params: Params) -> str:
 
 def _file_name(task: _Shard) -> str:
     seed = "" if task.train_seed == NO_SEED else f"__seed-{task.train_seed}"
-    return re.sub(r"[^A-Za-z0-9._=,-]", "-",
-                  f"{task.city}__{task.method}__{task.variant.name}{seed}")
+    return re.sub(
+        r"[^A-Za-z0-9._=,-]", "-", f"{task.city}__{task.method}__{task.variant.name}{seed}"
+    )
 
 
 def check_inputs(artifacts: Path, cities, methods, seeds) -> dict[str, Any]:
@@ -156,8 +173,11 @@ def check_inputs(artifacts: Path, cities, methods, seeds) -> dict[str, Any]:
 def _scene_half_size(scene_dir: Path) -> float | None:
     """The region half-size [m] a scene artifact records, or None if it cannot be read."""
     try:
-        return float(json.loads((scene_dir / "features.json").read_text(encoding="utf-8"))[
-            "region_half_size_m"])
+        return float(
+            json.loads((scene_dir / "features.json").read_text(encoding="utf-8"))[
+                "region_half_size_m"
+            ]
+        )
     except (OSError, ValueError, KeyError, TypeError):
         return None
 
@@ -181,17 +201,21 @@ def training_half_size(manifest: dict[str, Any], artifacts: Path) -> tuple[float
         return None, "its training manifest names neither the region nor the city"
     scene_dir = ArtifactLayout(artifacts).scene(str(city))
     try:
-        if (scene_dir / MANIFEST).is_file() and read_scene(
-                scene_dir).content_hash == inputs.get("scene"):
+        if (scene_dir / MANIFEST).is_file() and read_scene(scene_dir).content_hash == inputs.get(
+            "scene"
+        ):
             return _scene_half_size(scene_dir), f"its training scene {city!r}"
     except ArtifactError:
         pass
-    return None, (f"its training scene {city!r} is not in {scene_dir} as it was trained "
-                  f"(missing or rebuilt since)")
+    return None, (
+        f"its training scene {city!r} is not in {scene_dir} as it was trained "
+        f"(missing or rebuilt since)"
+    )
 
 
-def region_warnings(artifacts: Path, cities: list[str], methods, seeds: list[int],
-                    params: Params) -> list[str]:
+def region_warnings(
+    artifacts: Path, cities: list[str], methods, seeds: list[int], params: Params
+) -> list[str]:
     """One warning per (trained model, city) whose region size differs from the region
     the model was trained on, or cannot be compared with it.
 
@@ -220,13 +244,16 @@ def region_warnings(artifacts: Path, cities: list[str], methods, seeds: list[int
             if half is None:
                 continue
             for trained_half, model_seeds in trained.items():
-                which = (f"the {model!r} model (training seed"
-                         f"{'s' if len(model_seeds) > 1 else ''} "
-                         f"{', '.join(map(str, model_seeds))})")
+                which = (
+                    f"the {model!r} model (training seed"
+                    f"{'s' if len(model_seeds) > 1 else ''} "
+                    f"{', '.join(map(str, model_seeds))})"
+                )
                 if trained_half is None:
                     warnings.append(
                         f"cannot compare the region of {city!r} (half-size {half:g} m) with "
-                        f"the one {which} was trained on: {why[None]}.")
+                        f"the one {which} was trained on: {why[None]}."
+                    )
                 elif abs(trained_half - half) > 1e-6:
                     e = params.episode
                     warnings.append(
@@ -236,7 +263,8 @@ def region_warnings(artifacts: Path, cities: list[str], methods, seeds: list[int
                         f"divides positions by the half-size, so a normalised position here "
                         f"stands for {half / trained_half:.2f} times the distance it did in "
                         f"training, while its moves stay in metres (up to {e.max_dxy_m:g} m "
-                        f"across and {e.max_dz_m:g} m up a step).")
+                        f"across and {e.max_dz_m:g} m up a step)."
+                    )
     return warnings
 
 
@@ -245,10 +273,16 @@ def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
     method = METHODS[task.method]
     p = apply_overrides(inputs.params, list(task.variant.overrides))
     scene = inputs.scenes[task.city]
-    env = gym.make(ENV_ID, scene=scene, params=p, probing=method.probing,
-                   observation=method.observation, imperfections=task.variant.imperfections,
-                   uav_cache_dir=inputs.memo[task.city],
-                   bs_maps=inputs.bs_maps[(task.city, task.variant.name)])
+    env = gym.make(
+        ENV_ID,
+        scene=scene,
+        params=p,
+        probing=method.probing,
+        observation=method.observation,
+        imperfections=task.variant.imperfections,
+        uav_cache_dir=inputs.memo[task.city],
+        bs_maps=inputs.bs_maps[(task.city, task.variant.name)],
+    )
     model: bytes | None = None
     source = ""
     if method.learned:
@@ -260,52 +294,80 @@ def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
         with _log_writer(task, inputs, p, scene, path) as writer:
             for e in range(inputs.episodes):
                 record = run_episode(env, method, policy, inputs.seed + e)
-                metrics = episode_metrics(record, p.coverage.threshold_dbm,
-                                          p.reward.percentile,
-                                          floor_dbm=p.radio.rss_clip_dbm[0],
-                                          load_users=p.reward.load_users)
+                metrics = episode_metrics(
+                    record,
+                    p.coverage.threshold_dbm,
+                    p.reward.percentile,
+                    floor_dbm=p.radio.rss_clip_dbm[0],
+                    load_users=p.reward.load_users,
+                )
                 if writer is not None:
                     writer.write_episode(record, metrics)
-                rows.append({"study": task.study, "city": task.city, "method": task.method,
-                             "variant": task.variant.name, **task.variant.values,
-                             "train_seed": task.train_seed, "seed": inputs.seed + e,
-                             **metrics})
+                rows.append(
+                    {
+                        "study": task.study,
+                        "city": task.city,
+                        "method": task.method,
+                        "variant": task.variant.name,
+                        **task.variant.values,
+                        "train_seed": task.train_seed,
+                        "seed": inputs.seed + e,
+                        **metrics,
+                    }
+                )
         return _ShardResult(rows, path.read_bytes() if inputs.logs else None)
 
 
-def _log_writer(task: _Shard, inputs: _Inputs, p: Params, scene: SceneArtifact, path: Path
-                ) -> contextlib.AbstractContextManager[EpisodeLogWriter | None]:
+def _log_writer(
+    task: _Shard, inputs: _Inputs, p: Params, scene: SceneArtifact, path: Path
+) -> contextlib.AbstractContextManager[EpisodeLogWriter | None]:
     """The shard's MCAP log writer at ``path``, or (no logs asked for) a writer of None."""
     if not inputs.logs:
         return contextlib.nullcontext()
     from .. import __version__
     from ..logs.writer import EpisodeLogWriter
 
-    run = {"study": task.study, "city": task.city, "method": task.method,
-           "variant": task.variant.name, "train_seed": task.train_seed,
-           "params_hash": params_hash(p), "code_version": __version__,
-           "threshold_dbm": p.coverage.threshold_dbm,
-           "percentile": float(p.reward.percentile),
-           "rss_floor_dbm": p.radio.rss_clip_dbm[0],
-           "load_users": p.reward.load_users,
-           "half_size_m": scene.half_size_m, "grid_size": p.probing.grid_size}
+    run = {
+        "study": task.study,
+        "city": task.city,
+        "method": task.method,
+        "variant": task.variant.name,
+        "train_seed": task.train_seed,
+        "params_hash": params_hash(p),
+        "code_version": __version__,
+        "threshold_dbm": p.coverage.threshold_dbm,
+        "percentile": float(p.reward.percentile),
+        "rss_floor_dbm": p.radio.rss_clip_dbm[0],
+        "load_users": p.reward.load_users,
+        "half_size_m": scene.half_size_m,
+        "grid_size": p.probing.grid_size,
+    }
     return EpisodeLogWriter(path, scene=scene, run=run)
 
 
-def _inputs(layout: ArtifactLayout, tasks: list[_Shard], params: Params, episodes: int,
-            seed: int, logs: bool) -> _Inputs:
-    scenes = {city: read_scene(layout.scene(city)) for city in dict.fromkeys(t.city
-                                                                             for t in tasks)}
+def _inputs(
+    layout: ArtifactLayout,
+    tasks: list[_Shard],
+    params: Params,
+    episodes: int,
+    seed: int,
+    logs: bool,
+) -> _Inputs:
+    scenes = {city: read_scene(layout.scene(city)) for city in dict.fromkeys(t.city for t in tasks)}
     variants = {(t.city, t.variant.name): t.variant for t in tasks}
-    bs_maps = {key: bs_maps_for(layout, key[0], scenes[key[0]],
-                             apply_overrides(params, list(v.overrides)).radio)
-               for key, v in variants.items()}
+    bs_maps = {
+        key: bs_maps_for(
+            layout, key[0], scenes[key[0]], apply_overrides(params, list(v.overrides)).radio
+        )
+        for key, v in variants.items()
+    }
     models: dict[tuple[str, int], tuple[bytes, str]] = {}
     for t in tasks:
         method = METHODS[t.method]
         if method.learned and (method.trained_model, t.train_seed) not in models:
-            path = layout.require_model(method.trained_model, t.train_seed,
-                                        needed_by=f"method {method.name!r}")
+            path = layout.require_model(
+                method.trained_model, t.train_seed, needed_by=f"method {method.name!r}"
+            )
             models[(method.trained_model, t.train_seed)] = (path.read_bytes(), str(path))
     memo = {city: str(layout.uav_maps(city).resolve()) for city in scenes}
     return _Inputs(params, episodes, seed, logs, scenes, bs_maps, models, memo)
@@ -317,13 +379,15 @@ def _display(frame: pd.DataFrame, index: list[str], metrics) -> pd.DataFrame:
     return mean_std_frame(frame, index, metrics)
 
 
-def _per_city(summary: pd.DataFrame, average: pd.DataFrame | None, keys: list[str],
-              metric: str) -> pd.DataFrame:
+def _per_city(
+    summary: pd.DataFrame, average: pd.DataFrame | None, keys: list[str], metric: str
+) -> pd.DataFrame:
     """Rows ``keys`` + method, one "mean ± std" column per city (and the average)."""
     cells = _display(summary, keys + ["method", "city"], [metric])
     value = cells.columns[-1]
-    table = cells.pivot_table(index=keys + ["method"], columns="city", values=value,
-                              aggfunc="first", sort=False)
+    table = cells.pivot_table(
+        index=keys + ["method"], columns="city", values=value, aggfunc="first", sort=False
+    )
     table = table[list(dict.fromkeys(summary["city"]))]
     if average is not None:
         avg = _display(average, keys + ["method"], [metric]).set_index(keys + ["method"])
@@ -347,8 +411,10 @@ class StudyTables:
 
     @property
     def latex(self) -> str:
-        return "\n".join(latex(frame, caption, f"tab:{self.study}-{i}")
-                         for i, (caption, frame) in enumerate(self.shown))
+        return "\n".join(
+            latex(frame, caption, f"tab:{self.study}-{i}")
+            for i, (caption, frame) in enumerate(self.shown)
+        )
 
 
 def study_tables(study: Study, episodes: pd.DataFrame) -> StudyTables:
@@ -367,20 +433,31 @@ def study_tables(study: Study, episodes: pd.DataFrame) -> StudyTables:
         tables["paired"] = paired_table(episodes, reference, keys=tuple(keys + ["city"]))
     seeds = episodes.loc[episodes["train_seed"] != NO_SEED, "train_seed"].nunique()
     per = episodes.groupby(keys + ["city", "method", "train_seed"]).size().max()
-    ci = (f"; [95 % interval across the {seeds} training seeds]" if seeds > 1 else
-          "; one training seed, no interval" if seeds == 1 else "")
-    shown = [(f"{study.title}: {'cross-city average' if multi_city else 'per city'}, "
-              f"mean ± std ({'across cities' if multi_city else 'across episodes'}; "
-              f"{per} episodes each{ci})",
-              _display(main, keys + ([] if multi_city else ["city"]) + ["method"],
-                       study.metrics))]
+    ci = (
+        f"; [95 % interval across the {seeds} training seeds]"
+        if seeds > 1
+        else "; one training seed, no interval"
+        if seeds == 1
+        else ""
+    )
+    shown = [
+        (
+            f"{study.title}: {'cross-city average' if multi_city else 'per city'}, "
+            f"mean ± std ({'across cities' if multi_city else 'across episodes'}; "
+            f"{per} episodes each{ci})",
+            _display(main, keys + ([] if multi_city else ["city"]) + ["method"], study.metrics),
+        )
+    ]
     if multi_city:
         for metric in ("coverage", "mean_rss_dbm"):
             if metric in study.metrics:
                 label, unit, _ = METRICS[metric]
-                shown.append((f"{study.title}: {label} [{unit}] per city, mean ± std across "
-                              f"episodes{ci}",
-                              _per_city(summary, main, keys, metric)))
+                shown.append(
+                    (
+                        f"{study.title}: {label} [{unit}] per city, mean ± std across episodes{ci}",
+                        _per_city(summary, main, keys, metric),
+                    )
+                )
     return StudyTables(study.name, tables, tuple(shown))
 
 
@@ -418,15 +495,21 @@ def _metrics_json(study: Study, tables: dict[str, pd.DataFrame]) -> dict[str, di
     out: dict[str, dict[str, float]] = {}
     for metric, key in _HEADLINES.items():
         if metric in study.metrics:
-            out[key] = {row["method"] if one_variant else variant(row):
-                        round(float(row[f"{metric}_mean"]), 2)
-                        for row in rows
-                        if one_method or one_variant or row["method"] == reference}
+            out[key] = {
+                row["method"] if one_variant else variant(row): round(
+                    float(row[f"{metric}_mean"]), 2
+                )
+                for row in rows
+                if one_method or one_variant or row["method"] == reference
+            }
     if paired is not None:  # and so a reference
         lead = paired[(paired["city"] == "all") & (paired["metric"] == "coverage")]
         out["lead"] = {
-            row["method"] if one_variant else f"{variant(row)}/{row['method']}":
-                round(-float(row["mean_diff"]), 2) for row in lead.to_dict("records")}
+            row["method"] if one_variant else f"{variant(row)}/{row['method']}": round(
+                -float(row["mean_diff"]), 2
+            )
+            for row in lead.to_dict("records")
+        }
     return out
 
 
@@ -443,11 +526,19 @@ def _metrics_by_row(metrics: dict[str, dict[str, float]]) -> dict[str, dict[str,
     return out
 
 
-def evaluate_study(study: Study, params: Params, artifacts: Path, *,
-                   cities: list[str] | None = None, methods: list[str] | None = None,
-                   episodes: int | None = None, seed: int | None = None,
-                   executor: Executor | None = None, logs: bool = True,
-                   progress: Callable[[int, int], None] = lambda d, t: None) -> EvalResult:
+def evaluate_study(
+    study: Study,
+    params: Params,
+    artifacts: Path,
+    *,
+    cities: list[str] | None = None,
+    methods: list[str] | None = None,
+    episodes: int | None = None,
+    seed: int | None = None,
+    executor: Executor | None = None,
+    logs: bool = True,
+    progress: Callable[[int, int], None] = lambda d, t: None,
+) -> EvalResult:
     """Run (or, for a derived study, read) ``study``'s episodes; write its tables and logs.
 
     Parameters
@@ -474,26 +565,38 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
     if study.derived_from is not None:
         source = layout.require_eval(study.derived_from, needed_by=f"the {study.name} study")
         frame = pd.read_parquet(source)
-        frame = frame[frame["method"].isin([m.name for m in chosen])
-                      & frame["city"].isin(cities)].assign(study=study.name)
+        frame = frame[
+            frame["method"].isin([m.name for m in chosen]) & frame["city"].isin(cities)
+        ].assign(study=study.name)
         if frame.empty:
-            raise ArtifactError(f"{source} has no episodes of {', '.join(m.name for m in chosen)}"
-                                f" in {', '.join(cities)}.")
+            raise ArtifactError(
+                f"{source} has no episodes of {', '.join(m.name for m in chosen)}"
+                f" in {', '.join(cities)}."
+            )
         inputs: dict[str, Any] = {"episodes": sha256_file(source)}
         warnings: tuple[str, ...] = ()
     else:
         seeds = list(params.sac.seeds)
         inputs = check_inputs(artifacts, cities, chosen, seeds)
         warnings = tuple(region_warnings(artifacts, cities, chosen, seeds, params))
-        tasks = [_Shard(study.name, c, m.name, v, k) for v in study.variants for c in cities
-                 for m in chosen for k in (seeds if m.learned else [NO_SEED])]
+        tasks = [
+            _Shard(study.name, c, m.name, v, k)
+            for v in study.variants
+            for c in cities
+            for m in chosen
+            for k in (seeds if m.learned else [NO_SEED])
+        ]
         shared = _inputs(layout, tasks, params, episodes, seed, logs)
         inputs["models"] = {}
         for (model, train_seed), (data, _) in shared.models.items():
             inputs["models"].setdefault(model, {})[f"seed-{train_seed}"] = sha256_bytes(data)
-        results = executor.map(_run_shard, tasks, names=[t.name for t in tasks], shared=shared,
-                               progress=lambda done: progress(done * episodes,
-                                                              len(tasks) * episodes))
+        results = executor.map(
+            _run_shard,
+            tasks,
+            names=[t.name for t in tasks],
+            shared=shared,
+            progress=lambda done: progress(done * episodes, len(tasks) * episodes),
+        )
         # Only the driver writes: the logs, then the tables.
         if logs:
             with atomic_directory(layout.logs(study.name)) as log_dir:
@@ -510,11 +613,18 @@ def evaluate_study(study: Study, params: Params, artifacts: Path, *,
         (tmp / "metrics").mkdir()
         for row, figures in _metrics_by_row(_metrics_json(study, tables.data)).items():
             (tmp / "metrics" / f"{row}.json").write_bytes(json_bytes(figures))
-        write_manifest(tmp, stage="eval", inputs={"study": study.name, **inputs},
-                       params={k: dataclasses.asdict(getattr(params, k)) for k in _SECTIONS},
-                       summary={"episodes": len(frame), "cities": cities,
-                                "methods": [m.name for m in chosen],
-                                "train_seeds": list(params.sac.seeds),
-                                "executor": executor.describe(),
-                                "seconds": round(time.perf_counter() - start, 1)})
+        write_manifest(
+            tmp,
+            stage="eval",
+            inputs={"study": study.name, **inputs},
+            params={k: dataclasses.asdict(getattr(params, k)) for k in _SECTIONS},
+            summary={
+                "episodes": len(frame),
+                "cities": cities,
+                "methods": [m.name for m in chosen],
+                "train_seeds": list(params.sac.seeds),
+                "executor": executor.describe(),
+                "seconds": round(time.perf_counter() - start, 1),
+            },
+        )
     return EvalResult(study.name, out_dir, frame, tables, warnings)

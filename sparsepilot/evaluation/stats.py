@@ -50,8 +50,9 @@ class Interval:
         return f"{self.mean:+.2f} [{self.low:+.2f}, {self.high:+.2f}]"
 
 
-def _interval(mean: float, variance: float, dof: float, confidence: float, seeds: int,
-              episodes: int) -> Interval:
+def _interval(
+    mean: float, variance: float, dof: float, confidence: float, seeds: int, episodes: int
+) -> Interval:
     if not (np.isfinite(variance) and dof > 0):
         return Interval(mean, np.nan, np.nan, dof, seeds, episodes)
     half = stats.t.ppf(0.5 + confidence / 2, dof) * np.sqrt(max(variance, 0.0))
@@ -90,13 +91,13 @@ def crossed_interval(table, confidence: float = 0.95) -> Interval:
     ms_s = e * np.sum((seed_means - mean) ** 2) / (s - 1)
     ms_e = s * np.sum((episode_means - mean) ** 2) / (e - 1)
     residual = x - seed_means[:, None] - episode_means[None, :] + mean
-    ms_r = np.sum(residual ** 2) / ((s - 1) * (e - 1))
+    ms_r = np.sum(residual**2) / ((s - 1) * (e - 1))
     # A negative combination (sampling noise when both effects are nil) is floored at the
     # residual's own share, the variance the table would have with no seed or episode effect.
     combined = max(ms_s + ms_e - ms_r, ms_r)
     terms = [(ms_s, s - 1), (ms_e, e - 1), (ms_r, (s - 1) * (e - 1))]
-    denominator = sum(ms ** 2 / df for ms, df in terms)
-    dof = combined ** 2 / denominator if denominator > 0 else np.inf
+    denominator = sum(ms**2 / df for ms, df in terms)
+    dof = combined**2 / denominator if denominator > 0 else np.inf
     # The residual's subtraction can push Satterthwaite's value below every mean square's
     # own degrees of freedom (below one with two seeds, a t quantile past 20); no
     # component is estimated on fewer than the smallest of them, the conservative floor.

@@ -18,8 +18,9 @@ def _cell(mean: float, std: float, low: float, high: float, fmt: str) -> str:
     return text if pd.isna(low) else f"{text} [{fmt.format(low)}, {fmt.format(high)}]"
 
 
-def mean_std_frame(summary: pd.DataFrame, index: list[str], metrics,
-                   labels: dict[str, str] | None = None) -> pd.DataFrame:
+def mean_std_frame(
+    summary: pd.DataFrame, index: list[str], metrics, labels: dict[str, str] | None = None
+) -> pd.DataFrame:
     """A display frame: ``index`` columns kept, each metric as one "mean ± std [CI]" column.
 
     ``summary`` has ``<metric>_mean``, ``<metric>_std`` and, where training seeds give one,
@@ -32,9 +33,15 @@ def mean_std_frame(summary: pd.DataFrame, index: list[str], metrics,
     for metric in metrics:
         label, unit, fmt = METRICS[metric]
         name = f"{label} [{unit}]" if unit else label
-        out[name] = [_cell(*values, fmt) for values in zip(
-            summary[f"{metric}_mean"], summary[f"{metric}_std"],
-            summary.get(f"{metric}_ci_low", nan), summary.get(f"{metric}_ci_high", nan))]
+        out[name] = [
+            _cell(*values, fmt)
+            for values in zip(
+                summary[f"{metric}_mean"],
+                summary[f"{metric}_std"],
+                summary.get(f"{metric}_ci_low", nan),
+                summary.get(f"{metric}_ci_high", nan),
+            )
+        ]
     if labels:
         out = out.rename(columns=labels)
     return out
@@ -49,8 +56,14 @@ def markdown(frame: pd.DataFrame, caption: str) -> str:
 
 
 def _tex(text: str) -> str:
-    for a, b in (("\\", r"\textbackslash{}"), ("&", r"\&"), ("%", r"\%"), ("_", r"\_"),
-                 ("#", r"\#"), ("±", r"$\pm$")):
+    for a, b in (
+        ("\\", r"\textbackslash{}"),
+        ("&", r"\&"),
+        ("%", r"\%"),
+        ("_", r"\_"),
+        ("#", r"\#"),
+        ("±", r"$\pm$"),
+    ):
         text = text.replace(a, b)
     return text
 
@@ -59,10 +72,18 @@ def latex(frame: pd.DataFrame, caption: str, label: str) -> str:
     """``frame`` as a LaTeX ``table`` (booktabs rules, left-aligned columns) with
     ``caption`` and ``label``; cells and headers are escaped."""
     spec = "l" * len(frame.columns)
-    lines = [r"\begin{table}[t]", r"\centering", rf"\caption{{{_tex(caption)}}}",
-             rf"\label{{{label}}}", rf"\begin{{tabular}}{{{spec}}}", r"\toprule",
-             " & ".join(_tex(str(c)) for c in frame.columns) + r" \\", r"\midrule"]
-    lines += [" & ".join(_tex(str(v)) for v in row) + r" \\"
-              for row in frame.itertuples(index=False)]
+    lines = [
+        r"\begin{table}[t]",
+        r"\centering",
+        rf"\caption{{{_tex(caption)}}}",
+        rf"\label{{{label}}}",
+        rf"\begin{{tabular}}{{{spec}}}",
+        r"\toprule",
+        " & ".join(_tex(str(c)) for c in frame.columns) + r" \\",
+        r"\midrule",
+    ]
+    lines += [
+        " & ".join(_tex(str(v)) for v in row) + r" \\" for row in frame.itertuples(index=False)
+    ]
     lines += [r"\bottomrule", r"\end{tabular}", r"\end{table}", ""]
     return "\n".join(lines)

@@ -37,10 +37,26 @@ from ..env.network import NetworkState
 from ..env.view import NetworkView
 from .stats import Interval, crossed_interval, t_interval
 
-__all__ = ["DELTA", "BELIEFS", "Constants", "ProbeStep", "TheoryEpisode", "CellTruth",
-           "cell_truth", "hoeffding_radius", "ideal_belief", "substitute_belief",
-           "record_episode", "lemma1_rows", "lemma2_rows", "lemma2_bound", "theorem1_rows",
-           "episodes_frame", "seed_episode_interval", "interval_by"]
+__all__ = [
+    "DELTA",
+    "BELIEFS",
+    "Constants",
+    "ProbeStep",
+    "TheoryEpisode",
+    "CellTruth",
+    "cell_truth",
+    "hoeffding_radius",
+    "ideal_belief",
+    "substitute_belief",
+    "record_episode",
+    "lemma1_rows",
+    "lemma2_rows",
+    "lemma2_bound",
+    "theorem1_rows",
+    "episodes_frame",
+    "seed_episode_interval",
+    "interval_by",
+]
 
 #: The confidence parameter of Lemma 1 and Theorem 1 (the paper names none).
 DELTA = 0.05
@@ -64,8 +80,15 @@ class Constants:
     @classmethod
     def from_params(cls, params, delta: float = DELTA) -> Constants:
         p = params.probing
-        return cls(p.grid_size, p.cells_per_step, p.users_per_cell,
-                   params.coverage.threshold_dbm, p.deficiency_max_db, p.alpha, delta)
+        return cls(
+            p.grid_size,
+            p.cells_per_step,
+            p.users_per_cell,
+            params.coverage.threshold_dbm,
+            p.deficiency_max_db,
+            p.alpha,
+            delta,
+        )
 
     @property
     def n_cells(self) -> int:
@@ -135,8 +158,9 @@ def cell_truth(rss_dbm: np.ndarray, user_cells: np.ndarray, c: Constants) -> Cel
     users = np.bincount(cells, minlength=c.n_cells)
     short = np.clip(np.maximum(0.0, c.threshold_dbm - rss) / c.deficiency_max_db, 0.0, 1.0)
     with np.errstate(invalid="ignore", divide="ignore"):
-        outage = np.bincount(cells, (rss < c.threshold_dbm).astype(float),
-                             minlength=c.n_cells) / users
+        outage = (
+            np.bincount(cells, (rss < c.threshold_dbm).astype(float), minlength=c.n_cells) / users
+        )
         deficiency = np.bincount(cells, short, minlength=c.n_cells) / users
     outage[users == 0] = np.nan
     deficiency[users == 0] = np.nan
@@ -153,8 +177,9 @@ def hoeffding_radius(n, delta: float = DELTA, arms: int = 1) -> np.ndarray:
     return np.where(n >= 1, r, np.nan)
 
 
-def ideal_belief(outage: np.ndarray, deficiency: np.ndarray, n: np.ndarray,
-                 truth: CellTruth, mode: str) -> tuple[np.ndarray, np.ndarray]:
+def ideal_belief(
+    outage: np.ndarray, deficiency: np.ndarray, n: np.ndarray, truth: CellTruth, mode: str
+) -> tuple[np.ndarray, np.ndarray]:
     """The ideal belief B's outage and deficiency channels.
 
     ``ideal-probed`` (the reading of Theorem 1): every cell probed at least once
@@ -177,8 +202,9 @@ def ideal_belief(outage: np.ndarray, deficiency: np.ndarray, n: np.ndarray,
     return o, d
 
 
-def substitute_belief(observation: np.ndarray, outage: np.ndarray, deficiency: np.ndarray,
-                      grid_size: int) -> np.ndarray:
+def substitute_belief(
+    observation: np.ndarray, outage: np.ndarray, deficiency: np.ndarray, grid_size: int
+) -> np.ndarray:
     """``observation`` with its belief slot's outage and deficiency channels replaced.
 
     The belief is the observation's last ``3 N_g^2`` entries, ``B.as_array().ravel()``: per
@@ -187,13 +213,14 @@ def substitute_belief(observation: np.ndarray, outage: np.ndarray, deficiency: n
     """
     obs = np.array(observation, np.float32, copy=True)
     m = grid_size * grid_size
-    belief = obs[-3 * m:].reshape(m, 3)
+    belief = obs[-3 * m :].reshape(m, 3)
     belief[:, 0], belief[:, 1] = outage, deficiency
-    obs[-3 * m:] = belief.ravel()
+    obs[-3 * m :] = belief.ravel()
     return obs
 
 
 # --- the recorder: the one function that touches an environment ------------------------
+
 
 class _Belief(Protocol):
     @property
@@ -245,20 +272,34 @@ class _Recorded(Protocol):
     def network_view(self) -> NetworkView: ...
 
 
-def _probe_step(core: _Recorded, t: int, info: dict[str, Any],
-                seen: tuple[np.ndarray, np.ndarray]) -> dict[str, Any]:
+def _probe_step(
+    core: _Recorded, t: int, info: dict[str, Any], seen: tuple[np.ndarray, np.ndarray]
+) -> dict[str, Any]:
     belief = core._belief
-    return {"t": t, "rss_dbm": core.hidden_state.best_rss_dbm.copy(),
-            "selected": tuple(int(c) for c in info["probed_cells"]),
-            "probed_users": tuple(int(u) for u in info["probed_users"]),
-            "q": core._probing.q.copy(), "n": core._probing.n.copy(),
-            "outage": belief.outage.copy(), "deficiency": belief.deficiency.copy(),
-            "seen_outage": np.asarray(seen[0], float), "seen_deficiency":
-                np.asarray(seen[1], float)}
+    return {
+        "t": t,
+        "rss_dbm": core.hidden_state.best_rss_dbm.copy(),
+        "selected": tuple(int(c) for c in info["probed_cells"]),
+        "probed_users": tuple(int(u) for u in info["probed_users"]),
+        "q": core._probing.q.copy(),
+        "n": core._probing.n.copy(),
+        "outage": belief.outage.copy(),
+        "deficiency": belief.deficiency.copy(),
+        "seen_outage": np.asarray(seen[0], float),
+        "seen_deficiency": np.asarray(seen[1], float),
+    }
 
 
-def record_episode(env: gym.Env, policy, seed: int, c: Constants, belief: str = "estimated",
-                   *, method: str = "", train_seed: int = -1) -> TheoryEpisode:
+def record_episode(
+    env: gym.Env,
+    policy,
+    seed: int,
+    c: Constants,
+    belief: str = "estimated",
+    *,
+    method: str = "",
+    train_seed: int = -1,
+) -> TheoryEpisode:
     """Run ``policy`` (``reset(rng, view)``, ``act(observation, view)``) for one episode of a
     belief-observation ``SparsePilot-v0`` from ``reset(seed=seed)``, showing it the
     ``belief`` of :func:`ideal_belief`.
@@ -283,29 +324,38 @@ def record_episode(env: gym.Env, policy, seed: int, c: Constants, belief: str = 
     policy.reset(np.random.default_rng([seed, 1]), core.network_view())
     steps, done, t = [], False, 0
     while not done:
-        if not np.allclose(observation[-3 * m:], core.belief_map.ravel()):
+        if not np.allclose(observation[-3 * m :], core.belief_map.ravel()):
             raise RuntimeError("the observation's last 3 N_g^2 entries are not the belief map")
         truth = cell_truth(core.hidden_state.best_rss_dbm, user_cells, c)
         b = core._belief
         seen = ideal_belief(b.outage, b.deficiency, core._probing.n, truth, belief)
         probe = _probe_step(core, t, info, seen)
-        shown = (observation if belief == "estimated" else
-                 substitute_belief(observation, *seen, c.grid_size))
+        shown = (
+            observation
+            if belief == "estimated"
+            else substitute_belief(observation, *seen, c.grid_size)
+        )
         action = np.asarray(policy.act(shown, core.network_view()), np.float32)
         observation, reward, terminated, truncated, info = env.step(action)
         done = terminated or truncated
-        steps.append(ProbeStep(**probe, coverage=float(info["coverage"]),
-                               reward=float(reward)))
+        steps.append(ProbeStep(**probe, coverage=float(info["coverage"]), reward=float(reward)))
         t += 1
-    return TheoryEpisode(method, core.strategy.name, belief, train_seed, seed, user_cells,
-                         initial, tuple(steps))
+    return TheoryEpisode(
+        method, core.strategy.name, belief, train_seed, seed, user_cells, initial, tuple(steps)
+    )
 
 
 # --- Lemma 1 ----------------------------------------------------------------------------
 
+
 def _keys(e: TheoryEpisode) -> dict:
-    return {"method": e.method, "probing": e.probing, "belief": e.belief,
-            "train_seed": e.train_seed, "seed": e.seed}
+    return {
+        "method": e.method,
+        "probing": e.probing,
+        "belief": e.belief,
+        "train_seed": e.train_seed,
+        "seed": e.seed,
+    }
 
 
 def lemma1_rows(episode: TheoryEpisode, c: Constants) -> pd.DataFrame:
@@ -326,31 +376,46 @@ def lemma1_rows(episode: TheoryEpisode, c: Constants) -> pd.DataFrame:
         mus.append(truth.mu)
         for cell in step.selected:
             probed_at.setdefault(cell, []).append(len(mus) - 1)
-        reporters = np.bincount(episode.user_cells[list(step.probed_users)],
-                                minlength=c.n_cells) if step.probed_users else \
-            np.zeros(c.n_cells, np.int64)
+        reporters = (
+            np.bincount(episode.user_cells[list(step.probed_users)], minlength=c.n_cells)
+            if step.probed_users
+            else np.zeros(c.n_cells, np.int64)
+        )
         selected = set(step.selected)
         for flat in np.flatnonzero(np.asarray(step.n) >= 1):
             cell = int(flat)
             n = int(step.n[cell])
-            mu_probed = float(np.mean([mus[k][cell] for k in probed_at.get(cell, [])])) \
-                if cell in probed_at else np.nan
+            mu_probed = (
+                float(np.mean([mus[k][cell] for k in probed_at.get(cell, [])]))
+                if cell in probed_at
+                else np.nan
+            )
             e_o = abs(step.outage[cell] - truth.outage[cell])
             e_d = abs(step.deficiency[cell] - truth.deficiency[cell])
             fresh = cell in selected
-            rows.append({**_keys(episode), "t": step.t, "cell": cell, "n": n,
-                         "users": int(truth.users[cell]), "fresh": fresh,
-                         "complete": bool(fresh and reporters[cell] == truth.users[cell]),
-                         "err_q": abs(step.q[cell] - truth.mu[cell]),
-                         "err_q_probed": abs(step.q[cell] - mu_probed),
-                         "err_outage": e_o, "err_deficiency": e_d,
-                         "err_belief": (e_o + e_d) / 2,
-                         "bound": float(hoeffding_radius(n, c.delta, c.n_cells)),
-                         "bound_cell": float(hoeffding_radius(n, c.delta))})
+            rows.append(
+                {
+                    **_keys(episode),
+                    "t": step.t,
+                    "cell": cell,
+                    "n": n,
+                    "users": int(truth.users[cell]),
+                    "fresh": fresh,
+                    "complete": bool(fresh and reporters[cell] == truth.users[cell]),
+                    "err_q": abs(step.q[cell] - truth.mu[cell]),
+                    "err_q_probed": abs(step.q[cell] - mu_probed),
+                    "err_outage": e_o,
+                    "err_deficiency": e_d,
+                    "err_belief": (e_o + e_d) / 2,
+                    "bound": float(hoeffding_radius(n, c.delta, c.n_cells)),
+                    "bound_cell": float(hoeffding_radius(n, c.delta)),
+                }
+            )
     return pd.DataFrame(rows)
 
 
 # --- Lemma 2 ----------------------------------------------------------------------------
+
 
 def _top_sum(values: np.ndarray, candidates: np.ndarray, k: int) -> tuple[float, np.ndarray]:
     idx = np.flatnonzero(candidates)
@@ -358,8 +423,7 @@ def _top_sum(values: np.ndarray, candidates: np.ndarray, k: int) -> tuple[float,
     return float(values[top].sum()), top
 
 
-def lemma2_bound(mu: np.ndarray, occupied: np.ndarray, k: int, horizon: int
-                 ) -> tuple[float, float]:
+def lemma2_bound(mu: np.ndarray, occupied: np.ndarray, k: int, horizon: int) -> tuple[float, float]:
     """Lemma 2's bound for arm means ``mu`` over the ``occupied`` cells, after ``horizon``
     decisions: ``(sum ln T / Delta_m, sum (8 ln T / Delta_m + (1 + pi^2/3) Delta_m))``
     over the cells outside the top k with ``Delta_m = mu_(k) - mu_m > 0``: the O-term read
@@ -372,8 +436,10 @@ def lemma2_bound(mu: np.ndarray, occupied: np.ndarray, k: int, horizon: int
     gaps = ordered[k - 1] - ordered[k:]
     gaps = gaps[gaps > 0]
     log_t = math.log(horizon) if horizon > 0 else 0.0
-    return (float(np.sum(log_t / gaps)),
-            float(np.sum(8 * log_t / gaps + (1 + math.pi ** 2 / 3) * gaps)))
+    return (
+        float(np.sum(log_t / gaps)),
+        float(np.sum(8 * log_t / gaps + (1 + math.pi**2 / 3) * gaps)),
+    )
 
 
 def lemma2_rows(episode: TheoryEpisode, c: Constants) -> pd.DataFrame:
@@ -402,19 +468,28 @@ def lemma2_rows(episode: TheoryEpisode, c: Constants) -> pd.DataFrame:
         fixed = best_fixed - float(np.sum(mu_bar[chosen]))
         total, total_fixed, ceiling = total + regret, total_fixed + fixed, ceiling + best
         bound_log, bound_auer = lemma2_bound(mu_bar, occupied, c.cells_per_step, step.t + 1)
-        rows.append({**_keys(episode), "t": step.t + 1, "regret": regret,
-                     "cumulative": total, "regret_fixed": fixed,
-                     "cumulative_fixed": total_fixed, "oracle_cumulative": ceiling,
-                     "overlap": len(set(chosen) & {int(x) for x in oracle}),
-                     "bound_log": bound_log, "bound_auer": bound_auer,
-                     "occupied": int(occupied.sum())})
+        rows.append(
+            {
+                **_keys(episode),
+                "t": step.t + 1,
+                "regret": regret,
+                "cumulative": total,
+                "regret_fixed": fixed,
+                "cumulative_fixed": total_fixed,
+                "oracle_cumulative": ceiling,
+                "overlap": len(set(chosen) & {int(x) for x in oracle}),
+                "bound_log": bound_log,
+                "bound_auer": bound_auer,
+                "occupied": int(occupied.sum()),
+            }
+        )
     return pd.DataFrame(rows)
 
 
 # --- Theorem 1 --------------------------------------------------------------------------
 
-def _belief_terms(episode: TheoryEpisode, c: Constants, reading: str
-                  ) -> tuple[float, float, float]:
+
+def _belief_terms(episode: TheoryEpisode, c: Constants, reading: str) -> tuple[float, float, float]:
     """Means over the decisions of ``episode`` (the estimated-belief run) of:
 
     - ``||B - B^||_{1,w}`` with B :func:`ideal_belief` ``ideal-probed`` at that decision's
@@ -434,12 +509,14 @@ def _belief_terms(episode: TheoryEpisode, c: Constants, reading: str
         w /= w.sum()
         e = (np.abs(step.outage - truth.outage) + np.abs(step.deficiency - truth.deficiency)) / 2
         errors.append(float(np.sum(w[probed] * e[probed])))
-        terms.append(float(np.sum(w[probed] * hoeffding_radius(step.n[probed], c.delta,
-                                                                c.n_cells))))
+        terms.append(
+            float(np.sum(w[probed] * hoeffding_radius(step.n[probed], c.delta, c.n_cells)))
+        )
         o, d = ideal_belief(step.outage, step.deficiency, step.n, truth, reading)
         density = truth.users / truth.users.sum()
-        distances.append(float(np.sum(density * (np.abs(o - step.outage) +
-                                                  np.abs(d - step.deficiency)) / 2)))
+        distances.append(
+            float(np.sum(density * (np.abs(o - step.outage) + np.abs(d - step.deficiency)) / 2))
+        )
     return float(np.mean(errors)), float(np.mean(terms)), float(np.mean(distances))
 
 
@@ -457,8 +534,7 @@ def theorem1_rows(episodes: Iterable[TheoryEpisode], c: Constants) -> pd.DataFra
     likewise for the return).
     """
     episodes = list(episodes)
-    estimated = {(e.method, e.train_seed, e.seed): e for e in episodes
-                 if e.belief == "estimated"}
+    estimated = {(e.method, e.train_seed, e.seed): e for e in episodes if e.belief == "estimated"}
     rows = []
     for e in episodes:
         base = estimated.get((e.method, e.train_seed, e.seed))
@@ -467,41 +543,60 @@ def theorem1_rows(episodes: Iterable[TheoryEpisode], c: Constants) -> pd.DataFra
         error, term, distance = _belief_terms(base, c, e.belief)
         gap = 100 * (e.final_coverage - base.final_coverage)
         ret = e.episode_return - base.episode_return
-        rows.append({**_keys(e), "coverage_gap": gap, "return_gap": ret,
-                     "coverage_ideal": 100 * e.final_coverage,
-                     "coverage_estimated": 100 * base.final_coverage,
-                     "return_ideal": e.episode_return, "return_estimated": base.episode_return,
-                     "belief_error": error, "term": term, "distance": distance,
-                     "lb_needed": abs(gap) / term if term > 0 else np.nan,
-                     "lb_needed_return": abs(ret) / term if term > 0 else np.nan})
+        rows.append(
+            {
+                **_keys(e),
+                "coverage_gap": gap,
+                "return_gap": ret,
+                "coverage_ideal": 100 * e.final_coverage,
+                "coverage_estimated": 100 * base.final_coverage,
+                "return_ideal": e.episode_return,
+                "return_estimated": base.episode_return,
+                "belief_error": error,
+                "term": term,
+                "distance": distance,
+                "lb_needed": abs(gap) / term if term > 0 else np.nan,
+                "lb_needed_return": abs(ret) / term if term > 0 else np.nan,
+            }
+        )
     return pd.DataFrame(rows)
 
 
 def episodes_frame(episodes: Sequence[TheoryEpisode]) -> pd.DataFrame:
     """One row per episode: coverage [%] (initial, final), return, reports, distinct cells."""
-    return pd.DataFrame([{**_keys(e), "initial_coverage": 100 * e.initial_coverage,
-                          "coverage": 100 * e.final_coverage, "return": e.episode_return,
-                          "reports": sum(len(s.probed_users) for s in e.steps),
-                          "distinct_cells": int(np.count_nonzero(e.steps[-1].n))}
-                         for e in episodes])
+    return pd.DataFrame(
+        [
+            {
+                **_keys(e),
+                "initial_coverage": 100 * e.initial_coverage,
+                "coverage": 100 * e.final_coverage,
+                "return": e.episode_return,
+                "reports": sum(len(s.probed_users) for s in e.steps),
+                "distinct_cells": int(np.count_nonzero(e.steps[-1].n)),
+            }
+            for e in episodes
+        ]
+    )
 
 
 # --- intervals ----------------------------------------------------------------------------
 
-def seed_episode_interval(frame: pd.DataFrame, column: str, confidence: float = 0.95
-                          ) -> Interval:
+
+def seed_episode_interval(frame: pd.DataFrame, column: str, confidence: float = 0.95) -> Interval:
     """The 95 % interval of the mean of a per-episode ``column`` over the crossed table
     [training seeds, episodes] (:func:`~sparsepilot.evaluation.stats.crossed_interval`),
     on the episodes every seed ran; rows of one episode are averaged first."""
-    table = frame.pivot_table(index="train_seed", columns="seed", values=column,
-                              aggfunc="mean").dropna(axis=1)
+    table = frame.pivot_table(
+        index="train_seed", columns="seed", values=column, aggfunc="mean"
+    ).dropna(axis=1)
     if table.size == 0:
         return Interval(np.nan, np.nan, np.nan, 0, 0, 0)
     return crossed_interval(table.to_numpy(), confidence)
 
 
-def interval_by(rows: pd.DataFrame, column: str, by: str = "n", confidence: float = 0.95
-                ) -> pd.DataFrame:
+def interval_by(
+    rows: pd.DataFrame, column: str, by: str = "n", confidence: float = 0.95
+) -> pd.DataFrame:
     """Per value of ``by``: the mean of ``column`` within each episode (training seed x
     seed), then the mean over those episodes with its t interval (episodes that hold no row
     of that value drop out). Columns ``by``, ``mean``, ``low``, ``high``, ``episodes``,
@@ -510,6 +605,14 @@ def interval_by(rows: pd.DataFrame, column: str, by: str = "n", confidence: floa
     for value, group in rows.groupby(by):
         per_episode = group.groupby(["train_seed", "seed"])[column].mean()
         interval = t_interval(per_episode.to_numpy(), confidence)
-        out.append({by: value, "mean": interval.mean, "low": interval.low,
-                    "high": interval.high, "episodes": len(per_episode), "rows": len(group)})
+        out.append(
+            {
+                by: value,
+                "mean": interval.mean,
+                "low": interval.low,
+                "high": interval.high,
+                "episodes": len(per_episode),
+                "rows": len(group),
+            }
+        )
     return pd.DataFrame(out, columns=[by, "mean", "low", "high", "episodes", "rows"])

@@ -29,9 +29,21 @@ from .rss_maps import make_rss_maps
 from .theory import make_theory
 from .training import make_training
 
-__all__ = ["FIGURES", "make_rss_maps", "make_motivation", "make_training", "make_cross_city",
-           "make_horizon", "make_budget", "make_robustness", "make_fairness",
-           "make_fidelity", "make_theory", "make_belief_value", "make_probing_table"]
+__all__ = [
+    "FIGURES",
+    "make_rss_maps",
+    "make_motivation",
+    "make_training",
+    "make_cross_city",
+    "make_horizon",
+    "make_budget",
+    "make_robustness",
+    "make_fairness",
+    "make_fidelity",
+    "make_theory",
+    "make_belief_value",
+    "make_probing_table",
+]
 
 #: figure name -> function, in the paper's order.
 FIGURES: dict[str, Callable[..., list[Path]]] = {

@@ -22,10 +22,10 @@ __all__ = ["make_belief_value", "draw_belief_value", "axis_limit_pp"]
 _CONFIG_LABELS = {"paper-1m": "1M-sample maps"}
 
 #: contrast reference -> (legend label, colour of the method)
-_REFERENCES = {"sparsepilot-noinfo": ("against the policy trained without reports",
-                                      "sparsepilot"),
-               "sparsepilot-blind": ("against its own policy given no reports",
-                                     "sparsepilot-blind")}
+_REFERENCES = {
+    "sparsepilot-noinfo": ("against the policy trained without reports", "sparsepilot"),
+    "sparsepilot-blind": ("against its own policy given no reports", "sparsepilot-blind"),
+}
 
 
 @styled
@@ -49,8 +49,15 @@ def draw_belief_value(artifacts: Path) -> Figure:
         rows = values[values["reference"] == reference].set_index("config").reindex(configs)
         y = np.arange(len(configs)) + offset
         low, high = rows["low_pp"].clip(-limit, limit), rows["high_pp"].clip(-limit, limit)
-        ax.errorbar(rows["mean_pp"], y, xerr=[rows["mean_pp"] - low, high - rows["mean_pp"]],
-                    fmt="o", color=method_color(colour), capsize=3, label=label)
+        ax.errorbar(
+            rows["mean_pp"],
+            y,
+            xerr=[rows["mean_pp"] - low, high - rows["mean_pp"]],
+            fmt="o",
+            color=method_color(colour),
+            capsize=3,
+            label=label,
+        )
         # An interval wider than the axis ends in an arrow at the edge, its end printed.
         for edge, ends in ((-limit, rows["low_pp"]), (limit, rows["high_pp"])):
             for yi, end in zip(y, ends):
@@ -58,17 +65,20 @@ def draw_belief_value(artifacts: Path) -> Figure:
                     _mark_clipped(ax, edge, yi, end, method_color(colour))
     ax.set_xlim(-limit, limit)
     ax.axvline(0.0, color="#444444", linewidth=0.8)
-    ax.set_yticks(range(len(configs)), [_CONFIG_LABELS.get(c, c.replace("-", " "))
-                                         for c in configs])
+    ax.set_yticks(
+        range(len(configs)), [_CONFIG_LABELS.get(c, c.replace("-", " ")) for c in configs]
+    )
     ax.invert_yaxis()
     ax.set_xlabel("SparsePilot's coverage minus the twin's [pp]")
-    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, fontsize=7.5,
-              frameon=False)
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, fontsize=7.5, frameon=False)
     per = values.iloc[0]
-    add_note(fig, f"Paired by episode and training seed ({int(per['seeds'])} seeds x "
-                  f"{int(per['episodes'])} episodes per configuration); bars: 95 % intervals "
-                  f"of the crossed seeds x episodes design (an arrow: past the axis, its end "
-                  f"printed). Right of zero, the belief pays.")
+    add_note(
+        fig,
+        f"Paired by episode and training seed ({int(per['seeds'])} seeds x "
+        f"{int(per['episodes'])} episodes per configuration); bars: 95 % intervals "
+        f"of the crossed seeds x episodes design (an arrow: past the axis, its end "
+        f"printed). Right of zero, the belief pays.",
+    )
     return fig
 
 
@@ -95,8 +105,13 @@ def axis_limit_pp(values: pd.DataFrame) -> float:
 
 
 def _mark_clipped(ax: Axes, edge: float, y: float, end: float, colour: str) -> None:
-    ax.annotate(f"{end:+.0f}", xy=(edge, y), xytext=(-4 if edge > 0 else 4, 4),
-                textcoords="offset points", ha="right" if edge > 0 else "left",
-                fontsize=7, color=colour)
-    ax.plot([edge], [y], marker=">" if edge > 0 else "<", color=colour, markersize=6,
-            clip_on=False)
+    ax.annotate(
+        f"{end:+.0f}",
+        xy=(edge, y),
+        xytext=(-4 if edge > 0 else 4, 4),
+        textcoords="offset points",
+        ha="right" if edge > 0 else "left",
+        fontsize=7,
+        color=colour,
+    )
+    ax.plot([edge], [y], marker=">" if edge > 0 else "<", color=colour, markersize=6, clip_on=False)

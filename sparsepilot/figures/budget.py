@@ -34,8 +34,9 @@ def draw_budget(artifacts: Path) -> Figure:
     (study ``budget``, its one method): mean with std error bars on both axes (across
     episodes in one city, across the city means in several); a top axis in percent of all
     user reports where the table's ``measurement_share`` is a fixed multiple of the count."""
-    frame, method = single_method(read_episodes(artifacts, "budget",
-                                                [*_KEYS, "coverage", "measurements"]))
+    frame, method = single_method(
+        read_episodes(artifacts, "budget", [*_KEYS, "coverage", "measurements"])
+    )
     coverage, spread = spread_summary(frame, _KEYS, "coverage")
     cost, _ = spread_summary(frame, _KEYS, "measurements")
     points = coverage.merge(cost, on=_KEYS, suffixes=("", "_x")).sort_values("mean_x")
@@ -43,20 +44,35 @@ def draw_budget(artifacts: Path) -> Figure:
     ax = axes[0, 0]
     color = method_color(method)
     ax.plot(points["mean_x"], points["mean"], color=color, alpha=0.35, linewidth=1)
-    ax.errorbar(points["mean_x"], points["mean"], xerr=points["std_x"], yerr=points["std"],
-                fmt="o", color=color, markersize=4.5, elinewidth=0.8)
+    ax.errorbar(
+        points["mean_x"],
+        points["mean"],
+        xerr=points["std_x"],
+        yerr=points["std"],
+        fmt="o",
+        color=color,
+        markersize=4.5,
+        elinewidth=0.8,
+    )
     for k, row in enumerate(points.itertuples()):
         # Alternate above and below the curve: neighbouring budgets cost alike.
-        ax.annotate(f"{row.cells_per_step}×{row.users_per_cell}", (row.mean_x, row.mean),
-                    xytext=(5, 6 if k % 2 == 0 else -11), textcoords="offset points",
-                    fontsize=7.5)
+        ax.annotate(
+            f"{row.cells_per_step}×{row.users_per_cell}",
+            (row.mean_x, row.mean),
+            xytext=(5, 6 if k % 2 == 0 else -11),
+            textcoords="offset points",
+            fontsize=7.5,
+        )
     ax.set_xlabel(axis_label("measurements"))
     ax.set_ylabel(axis_label("coverage"))
     _share_axis(ax, frame)
     cities = ", ".join(city_label(c) for c in dict.fromkeys(frame["city"]))
     ax.set_title(f"Probing budget: {method_label(method)} in {cities}")
-    add_note(fig, f"Labels: K_c cells × K_u users probed per step. Error bars: {spread} on "
-                  f"both axes ({episodes_note(frame, ['city', *_KEYS], 'budget')}).")
+    add_note(
+        fig,
+        f"Labels: K_c cells × K_u users probed per step. Error bars: {spread} on "
+        f"both axes ({episodes_note(frame, ['city', *_KEYS], 'budget')}).",
+    )
     return fig
 
 

@@ -28,8 +28,10 @@ def _baseline(artifacts: Path, cities: list[str]) -> tuple[str, list[float]] | N
     if not set(cities) <= set(rows.index):
         return None
     values = [float(rows.loc[c, "coverage_mean"]) for c in cities]
-    return (str(rows["name"].iloc[0]),
-            values + ([sum(values) / len(values)] if len(cities) > 1 else []))
+    return (
+        str(rows["name"].iloc[0]),
+        values + ([sum(values) / len(values)] if len(cities) > 1 else []),
+    )
 
 
 @styled
@@ -41,18 +43,35 @@ def draw_cross_city(artifacts: Path) -> Figure:
     in every city, its best fixed deployment flown within the limits (its ``summary.csv``'s
     ``coverage_mean``) is a dashed line over each group of the coverage panel."""
     frame = read_episodes(artifacts, "cross-city", ["coverage", "mean_rss_dbm"])
-    fig = city_bar_panels(frame, ["coverage", "mean_rss_dbm"],
-                          "Cross-city evaluation (policies trained in Raleigh)", average=True)
+    fig = city_bar_panels(
+        frame,
+        ["coverage", "mean_rss_dbm"],
+        "Cross-city evaluation (policies trained in Raleigh)",
+        average=True,
+    )
     found = _baseline(artifacts, list(dict.fromkeys(frame["city"])))
     if found is not None:
         label, baseline = found
         ax = fig.axes[0]
         for i, value in enumerate(baseline):
-            ax.hlines(value, i - 0.45, i + 0.45, colors="#111111", linestyles="--",
-                      linewidth=1.1, zorder=5)
+            ax.hlines(
+                value,
+                i - 0.45,
+                i + 0.45,
+                colors="#111111",
+                linestyles="--",
+                linewidth=1.1,
+                zorder=5,
+            )
         # Labelled on the first line itself: the method legend above holds bars only.
-        ax.annotate(label, (-0.45, baseline[0]), xytext=(0, 3),
-                    textcoords="offset points", fontsize="small", va="bottom")
+        ax.annotate(
+            label,
+            (-0.45, baseline[0]),
+            xytext=(0, 3),
+            textcoords="offset points",
+            fontsize="small",
+            va="bottom",
+        )
         ax.set_ylim(top=max(ax.get_ylim()[1], max(baseline) + 12))
     return fig
 

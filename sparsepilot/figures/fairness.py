@@ -19,8 +19,12 @@ def draw_fairness(artifacts: Path) -> Figure:
     std error bars; the average's std is across the city means); from
     ``eval/fairness/episodes.parquet`` (study ``fairness``)."""
     frame = read_episodes(artifacts, "fairness", ["fairness", "load_variance"])
-    return city_bar_panels(frame, ["fairness", "load_variance"],
-                           "Load balance over the serving transmitters", average=True)
+    return city_bar_panels(
+        frame,
+        ["fairness", "load_variance"],
+        "Load balance over the serving transmitters",
+        average=True,
+    )
 
 
 @styled

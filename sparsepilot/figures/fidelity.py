@@ -41,15 +41,21 @@ def draw_fidelity(artifacts: Path) -> Figure:
     fidelity, from ``eval/fidelity/episodes.parquet`` (study ``fidelity``): paper mode at
     each sample count (ascending), then converged, one tick each (:func:`fidelity_label`);
     mean and std error bars, the methods dodged apart along x."""
-    frame = read_episodes(artifacts, "fidelity",
-                          ["fidelity", "samples_per_tx", "coverage", "mean_rss_dbm"])
+    frame = read_episodes(
+        artifacts, "fidelity", ["fidelity", "samples_per_tx", "coverage", "mean_rss_dbm"]
+    )
     # Paper mode by increasing samples, converged last: the x axis runs towards exactness.
-    points = (frame[["fidelity", "samples_per_tx"]].drop_duplicates()
-              .assign(converged=lambda f: f["fidelity"] != "paper")
-              .sort_values(["converged", "samples_per_tx"]).reset_index(drop=True))
+    points = (
+        frame[["fidelity", "samples_per_tx"]]
+        .drop_duplicates()
+        .assign(converged=lambda f: f["fidelity"] != "paper")
+        .sort_values(["converged", "samples_per_tx"])
+        .reset_index(drop=True)
+    )
     points["x"] = points.index.astype(float)
-    frame = frame.merge(points[["fidelity", "samples_per_tx", "x"]],
-                        on=["fidelity", "samples_per_tx"])
+    frame = frame.merge(
+        points[["fidelity", "samples_per_tx", "x"]], on=["fidelity", "samples_per_tx"]
+    )
     methods = ordered(frame["method"])
     fig, axes = new_figure(1, 2, (8.4, 3.6))
     spread = "std across episodes"
@@ -59,15 +65,27 @@ def draw_fidelity(artifacts: Path) -> Figure:
             table, spread = spread_summary(frame[frame["method"] == method], ["x"], metric)
             series.append((method_label(method), table, {"color": method_color(method)}))
         error_lines(ax, series, "x", metric, dodge=0.05)
-        ax.set_xticks(points["x"], [fidelity_label(f, int(n)) for f, n in
-                                    zip(points["fidelity"], points["samples_per_tx"])])
+        ax.set_xticks(
+            points["x"],
+            [
+                fidelity_label(f, int(n))
+                for f, n in zip(points["fidelity"], points["samples_per_tx"])
+            ],
+        )
         ax.set_xlabel("radio-map fidelity [samples per transmitter]")
         ax.set_xlim(-0.4, len(points) - 0.6)
     cities = ", ".join(city_label(c) for c in dict.fromkeys(frame["city"]))
-    method_legend(fig, methods, f"Twin fidelity: the methods under paper-mode and converged "
-                                f"maps, {cities}", lines=True)
-    add_note(fig, f"Error bars: {spread} "
-                  f"({episodes_note(frame, ['city', 'method', 'x'], 'method and fidelity')}).")
+    method_legend(
+        fig,
+        methods,
+        f"Twin fidelity: the methods under paper-mode and converged maps, {cities}",
+        lines=True,
+    )
+    add_note(
+        fig,
+        f"Error bars: {spread} "
+        f"({episodes_note(frame, ['city', 'method', 'x'], 'method and fidelity')}).",
+    )
     return fig
 
 
@@ -81,4 +99,3 @@ def make_fidelity(artifacts: Path, out_dir: Path) -> list[Path]:
         ``<out_dir>/fidelity.pdf`` and ``.png``.
     """
     return savefig(draw_fidelity(artifacts), out_dir, "fidelity")
-

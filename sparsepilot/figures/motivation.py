@@ -17,8 +17,12 @@ def draw_motivation(artifacts: Path) -> Figure:
     episodes, std error bars), side by side; from ``eval/motivation/episodes.parquet``
     (study ``motivation``)."""
     frame = read_episodes(artifacts, "motivation", ["coverage", "mean_rss_dbm"])
-    return city_bar_panels(frame, ["coverage", "mean_rss_dbm"],
-                           "Motivation: static vs open-loop vs closed-loop", stacked=False)
+    return city_bar_panels(
+        frame,
+        ["coverage", "mean_rss_dbm"],
+        "Motivation: static vs open-loop vs closed-loop",
+        stacked=False,
+    )
 
 
 @styled

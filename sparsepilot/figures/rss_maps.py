@@ -49,16 +49,16 @@ def _logs(layout: ArtifactLayout) -> tuple[str, dict[str, Path]]:
     """The city drawn and its cross-city log per shown method (a baseline's log, named
     ``<city>__<method>__default.mcap``)."""
     found: dict[str, dict[str, Path]] = {}
-    for path in layout.require_logs("cross-city", [f"*__{m}__default.mcap"
-                                                   for m in SHOWN_METHODS]):
+    for path in layout.require_logs("cross-city", [f"*__{m}__default.mcap" for m in SHOWN_METHODS]):
         city, method, _ = path.stem.split("__")
         found.setdefault(city, {})[method] = path
     city = PREFERRED_CITY if PREFERRED_CITY in found else next(iter(found))
     return city, {m: found[city][m] for m in SHOWN_METHODS if m in found[city]}  # panel order
 
 
-def _deployments(logs: dict[str, Path], seed: int | None) -> tuple[int, float, np.ndarray,
-                                                                   list[Deployment]]:
+def _deployments(
+    logs: dict[str, Path], seed: int | None
+) -> tuple[int, float, np.ndarray, list[Deployment]]:
     """The episode seed, threshold [dBm], users [N_u, 2] and the panels: the initial
     deployment, then each method's final one, all from the same seed (same users, same
     start)."""
@@ -71,18 +71,32 @@ def _deployments(logs: dict[str, Path], seed: int | None) -> tuple[int, float, n
     if seed is None and common:
         seed = common[0]
     if seed not in common:
-        raise ArtifactError(f"no episode of seed {seed} in every log of "
-                            f"{', '.join(str(p) for p in logs.values())}; seeds in all: "
-                            f"{common or 'none'}.")
+        raise ArtifactError(
+            f"no episode of seed {seed} in every log of "
+            f"{', '.join(str(p) for p in logs.values())}; seeds in all: "
+            f"{common or 'none'}."
+        )
     assert threshold is not None  # require_logs found a log; each records its threshold
     first = records[next(iter(records))][seed]
-    panels = [Deployment("initial deployment", first.initial_uavs,
-                         first.initial_best_rss_dbm, first.initial_coverage)]
+    panels = [
+        Deployment(
+            "initial deployment",
+            first.initial_uavs,
+            first.initial_best_rss_dbm,
+            first.initial_coverage,
+        )
+    ]
     for method, by_seed in records.items():
         record = by_seed[seed]
         final = record.steps[-1]
-        panels.append(Deployment(f"{method_label(method)} after T = {final.t}", final.uavs,
-                                 final.best_rss_dbm, final.coverage))
+        panels.append(
+            Deployment(
+                f"{method_label(method)} after T = {final.t}",
+                final.uavs,
+                final.best_rss_dbm,
+                final.coverage,
+            )
+        )
     return seed, threshold, first.users, panels
 
 
@@ -95,8 +109,7 @@ def _best_rss(provider, bs_maps, uavs: np.ndarray) -> np.ndarray:
 
 
 @styled
-def draw_rss_maps(artifacts: Path, params: Params | None = None,
-                  seed: int | None = None) -> Figure:
+def draw_rss_maps(artifacts: Path, params: Params | None = None, seed: int | None = None) -> Figure:
     """Dense best-RSS maps [dBm] of one city (Raleigh, else the first with a cross-city log)
     under the initial deployment and the final deployments of Static, Greedy and
     SparsePilot (:data:`SHOWN_METHODS`, those with a log), for one episode: the episode
@@ -121,29 +134,48 @@ def draw_rss_maps(artifacts: Path, params: Params | None = None,
     bs_dir, uav_dir = layout.require_radiomaps(city), layout.uav_maps(city)
     geometry, grid = geometry_from_scene(scene), grid_for(scene.half_size_m, radio)
     solver = solver_for("embree", radio, radio.fidelity)
-    bs_maps = [RadioMapCache(bs_dir).get(solver, geometry, tx, grid, seed=0)
-               for tx in bs_transmitters(scene, radio)]
+    bs_maps = [
+        RadioMapCache(bs_dir).get(solver, geometry, tx, grid, seed=0)
+        for tx in bs_transmitters(scene, radio)
+    ]
     provider = uav_provider(geometry, grid, radio, radio.fidelity, RadioMapCache(uav_dir))
 
     h = scene.half_size_m
     outlines = [np.asarray(p.exterior.coords)[:, :2] for p in scene.footprints.polygons()]
-    fig, axes = new_figure(1, len(panels), (2.9 * len(panels) + 1.0, 3.9),
-                           sharex=True, sharey=True)
+    fig, axes = new_figure(1, len(panels), (2.9 * len(panels) + 1.0, 3.9), sharex=True, sharey=True)
     for ax, panel in zip(axes.flat, panels):
         ax.set_facecolor("#d9d9d9")
-        image = ax.imshow(_best_rss(provider, bs_maps, panel.uavs), origin="lower",
-                          extent=(-h, h, -h, h), cmap="inferno", vmin=SCALE_DBM[0],
-                          vmax=SCALE_DBM[1], interpolation="nearest")
-        ax.add_collection(PolyCollection(outlines, facecolors="none", edgecolors="white",
-                                         linewidths=0.35, alpha=0.7))
+        image = ax.imshow(
+            _best_rss(provider, bs_maps, panel.uavs),
+            origin="lower",
+            extent=(-h, h, -h, h),
+            cmap="inferno",
+            vmin=SCALE_DBM[0],
+            vmax=SCALE_DBM[1],
+            interpolation="nearest",
+        )
+        ax.add_collection(
+            PolyCollection(
+                outlines, facecolors="none", edgecolors="white", linewidths=0.35, alpha=0.7
+            )
+        )
         covered = panel.user_rss_dbm >= threshold
-        ax.scatter(*users[covered].T, s=7, color=_COVERED, edgecolors="black",
-                   linewidths=0.3, zorder=3)
-        ax.scatter(*users[~covered].T, s=9, color=_UNCOVERED, marker="x", linewidths=0.8,
-                   zorder=3)
+        ax.scatter(
+            *users[covered].T, s=7, color=_COVERED, edgecolors="black", linewidths=0.3, zorder=3
+        )
+        ax.scatter(*users[~covered].T, s=9, color=_UNCOVERED, marker="x", linewidths=0.8, zorder=3)
         # Unclipped: a UAV at the region's edge (the depot) stays visible.
-        ax.scatter(panel.uavs[:, 0], panel.uavs[:, 1], s=45, marker="^", color="white",
-                   edgecolors="black", linewidths=0.8, zorder=4, clip_on=False)
+        ax.scatter(
+            panel.uavs[:, 0],
+            panel.uavs[:, 1],
+            s=45,
+            marker="^",
+            color="white",
+            edgecolors="black",
+            linewidths=0.8,
+            zorder=4,
+            clip_on=False,
+        )
         ax.set_title(f"{panel.title}\ncoverage {100 * panel.coverage:.1f} %")
         ax.set_xlabel("east [m]")
         ax.set_xlim(-h, h)
@@ -154,24 +186,47 @@ def draw_rss_maps(artifacts: Path, params: Params | None = None,
     bar = fig.colorbar(image, ax=list(axes.flat), shrink=0.85, pad=0.02)
     bar.set_label("best RSS [dBm]")
     bar.ax.axhline(threshold, color="white", linewidth=1.2)
-    handles = [Line2D([], [], marker="^", linestyle="", color="white", markeredgecolor="black",
-                      label="UAV"),
-               Line2D([], [], marker="o", linestyle="", color=_COVERED, markeredgecolor="black",
-                      markersize=4, label=f"covered user (≥ {threshold:g} dBm)"),
-               Line2D([], [], marker="x", linestyle="", color=_UNCOVERED, label="uncovered user")]
-    detail = (f"{radio.samples_per_tx:,} samples per transmitter" if radio.fidelity == "paper"
-              else "converged maps")
-    title_legend(fig, handles, f"{city_label(city)}: best RSS over UAVs and base stations "
-                               f"({radio.fidelity} fidelity, {detail})", ncol=3)
-    add_note(fig, f"One episode (seed {seed}) of the cross-city logs; the same users and start "
-                  f"for every method. Grey: no ray reaches the cell. White line on the colour "
-                  f"bar: the coverage threshold.")
+    handles = [
+        Line2D(
+            [], [], marker="^", linestyle="", color="white", markeredgecolor="black", label="UAV"
+        ),
+        Line2D(
+            [],
+            [],
+            marker="o",
+            linestyle="",
+            color=_COVERED,
+            markeredgecolor="black",
+            markersize=4,
+            label=f"covered user (≥ {threshold:g} dBm)",
+        ),
+        Line2D([], [], marker="x", linestyle="", color=_UNCOVERED, label="uncovered user"),
+    ]
+    detail = (
+        f"{radio.samples_per_tx:,} samples per transmitter"
+        if radio.fidelity == "paper"
+        else "converged maps"
+    )
+    title_legend(
+        fig,
+        handles,
+        f"{city_label(city)}: best RSS over UAVs and base stations "
+        f"({radio.fidelity} fidelity, {detail})",
+        ncol=3,
+    )
+    add_note(
+        fig,
+        f"One episode (seed {seed}) of the cross-city logs; the same users and start "
+        f"for every method. Grey: no ray reaches the cell. White line on the colour "
+        f"bar: the coverage threshold.",
+    )
     return fig
 
 
 @styled
-def make_rss_maps(artifacts: Path, out_dir: Path, params: Params | None = None,
-                  seed: int | None = None) -> list[Path]:
+def make_rss_maps(
+    artifacts: Path, out_dir: Path, params: Params | None = None, seed: int | None = None
+) -> list[Path]:
     """Write :func:`draw_rss_maps`'s figure (the parameters are its).
 
     Returns

@@ -27,19 +27,48 @@ from ..errors import ArtifactError, SparsePilotError
 from ..evaluation.metrics import METRICS, NO_SEED, city_average, city_spread
 from ..methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
 
-__all__ = ["METHOD_ORDER", "METHOD_COLORS", "RSS_FLOOR_DBM", "DPI", "RC", "method_label",
-           "method_color", "city_label", "city_color", "axis_label", "read_episodes",
-           "episodes_note", "mean_std", "cross_city_mean_std", "spread_summary", "single_method",
-           "ordered", "styled", "new_figure", "grouped_bars", "error_lines", "title_legend",
-           "method_legend", "add_note", "city_bar_panels", "savefig"]
+__all__ = [
+    "METHOD_ORDER",
+    "METHOD_COLORS",
+    "RSS_FLOOR_DBM",
+    "DPI",
+    "RC",
+    "method_label",
+    "method_color",
+    "city_label",
+    "city_color",
+    "axis_label",
+    "read_episodes",
+    "episodes_note",
+    "mean_std",
+    "cross_city_mean_std",
+    "spread_summary",
+    "single_method",
+    "ordered",
+    "styled",
+    "new_figure",
+    "grouped_bars",
+    "error_lines",
+    "title_legend",
+    "method_legend",
+    "add_note",
+    "city_bar_panels",
+    "savefig",
+]
 
 #: Every figure lists methods in this order: baselines first, SparsePilot last.
 METHOD_ORDER = tuple(dict.fromkeys(MAIN_METHODS + MOTIVATION_METHODS + tuple(METHODS)))
 #: Okabe-Ito colours (colour-blind safe), one per method, the same in every figure.
 METHOD_COLORS = {
-    "static": "#999999", "random": "#CC79A7", "greedy": "#E69F00", "raw-sac": "#D55E00",
-    "sparsepilot-random": "#009E73", "sparsepilot-epsilon": "#56B4E9",
-    "sparsepilot": "#0072B2", "sparsepilot-blind": "#8FB8D8", "open-loop": "#A6761D",
+    "static": "#999999",
+    "random": "#CC79A7",
+    "greedy": "#E69F00",
+    "raw-sac": "#D55E00",
+    "sparsepilot-random": "#009E73",
+    "sparsepilot-epsilon": "#56B4E9",
+    "sparsepilot": "#0072B2",
+    "sparsepilot-blind": "#8FB8D8",
+    "open-loop": "#A6761D",
     "closed-loop": "#6A3D9A",
 }
 _CITY_PALETTE = ("#d62728", "#2ca02c", "#9467bd", "#8c564b", "#1f77b4", "#ff7f0e", "#17becf")
@@ -47,10 +76,20 @@ _CITY_PALETTE = ("#d62728", "#2ca02c", "#9467bd", "#8c564b", "#1f77b4", "#ff7f0e
 RSS_FLOOR_DBM = -140.0
 DPI = 150
 RC: dict[RcKeyType, Any] = {
-    "font.size": 9, "axes.titlesize": 10, "axes.labelsize": 9, "legend.fontsize": 8,
-    "xtick.labelsize": 8, "ytick.labelsize": 8, "axes.spines.top": False,
-    "axes.spines.right": False, "axes.grid": True, "axes.axisbelow": True,
-    "grid.alpha": 0.3, "errorbar.capsize": 2.5, "pdf.fonttype": 42}
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "axes.grid": True,
+    "axes.axisbelow": True,
+    "grid.alpha": 0.3,
+    "errorbar.capsize": 2.5,
+    "pdf.fonttype": 42,
+}
 #: Units for the metrics METRICS leaves without one: every axis names its unit.
 _UNITS = {"reward": "-", "fairness": "0-1", "measurements": "reports/episode"}
 # The eval stage's columns may carry their unit ("coverage [%]"); figures use the bare key.
@@ -114,8 +153,10 @@ def read_episodes(artifacts: Path, study: str, columns: Iterable[str] = ()) -> p
         frame["train_seed"] = NO_SEED
     missing = [c for c in ("city", "method", "seed", *columns) if c not in frame.columns]
     if missing:
-        raise ArtifactError(f"{str(path)!r} lacks the column(s) {', '.join(missing)}: "
-                            f"{make} (again, with this version).")
+        raise ArtifactError(
+            f"{str(path)!r} lacks the column(s) {', '.join(missing)}: "
+            f"{make} (again, with this version)."
+        )
     if frame.empty:
         raise ArtifactError(f"{str(path)!r} holds no episode: {make}.")
     return frame
@@ -138,8 +179,7 @@ def mean_std(frame: pd.DataFrame, keys: Sequence[str], metric: str) -> pd.DataFr
     return out.fillna({"std": 0.0}).reset_index()
 
 
-def cross_city_mean_std(frame: pd.DataFrame, keys: Sequence[str], metric: str
-                        ) -> pd.DataFrame:
+def cross_city_mean_std(frame: pd.DataFrame, keys: Sequence[str], metric: str) -> pd.DataFrame:
     """:func:`mean_std` of the cross-city average: per ``keys`` group, ``mean`` (the
     eval tables' cross-city average, :func:`~sparsepilot.evaluation.metrics.city_average`,
     over training seeds), ``std`` across the city means (0 for one city,
@@ -151,8 +191,9 @@ def cross_city_mean_std(frame: pd.DataFrame, keys: Sequence[str], metric: str
     return out.fillna({"std": 0.0}).reset_index()
 
 
-def spread_summary(frame: pd.DataFrame, keys: Sequence[str], metric: str
-                   ) -> tuple[pd.DataFrame, str]:
+def spread_summary(
+    frame: pd.DataFrame, keys: Sequence[str], metric: str
+) -> tuple[pd.DataFrame, str]:
     """:func:`mean_std` for one city, :func:`cross_city_mean_std` for several; and what the
     std is across, for the figure's note."""
     cities = frame["city"].nunique()
@@ -184,24 +225,34 @@ def styled(make: Callable[_P, _R]) -> Callable[_P, _R]:
     """Run a figure function under :data:`RC`: matplotlib reads most settings when an
     artist is made or saved, so the whole function (drawing, and saving where it saves)
     runs inside it."""
+
     @functools.wraps(make)
     def wrapper(*args: _P.args, **kwargs: _P.kwargs) -> _R:
         with matplotlib.rc_context(RC):
             return make(*args, **kwargs)
+
     return wrapper
 
 
-def new_figure(nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (6.4, 3.6),
-               **kwargs) -> tuple[Figure, np.ndarray]:
+def new_figure(
+    nrows: int = 1, ncols: int = 1, size: tuple[float, float] = (6.4, 3.6), **kwargs
+) -> tuple[Figure, np.ndarray]:
     """A figure (in the caller's style context, see :func:`styled`) and its axes, always as
     a 2-d array."""
     fig = Figure(figsize=size, layout="constrained")
     return fig, fig.subplots(nrows, ncols, squeeze=False, **kwargs)
 
 
-def grouped_bars(ax: Axes, table: pd.DataFrame, group: str, groups: Sequence,
-                 methods: Sequence[str], metric: str, group_labels: Sequence[str] | None = None,
-                 separate_last: bool = False) -> None:
+def grouped_bars(
+    ax: Axes,
+    table: pd.DataFrame,
+    group: str,
+    groups: Sequence,
+    methods: Sequence[str],
+    metric: str,
+    group_labels: Sequence[str] | None = None,
+    separate_last: bool = False,
+) -> None:
     """Bars of ``table`` (columns ``group``, ``method``, ``mean``, ``std``): one cluster per
     group, one bar per method, std error bars.
 
@@ -216,9 +267,16 @@ def grouped_bars(ax: Axes, table: pd.DataFrame, group: str, groups: Sequence,
     for k, method in enumerate(methods):
         rows = index.reindex([(g, method) for g in groups])
         x = np.arange(len(groups)) + (k - (len(methods) - 1) / 2) * width
-        ax.bar(x, rows["mean"] - base, width * 0.92, bottom=base, yerr=rows["std"],
-               color=method_color(method), label=method_label(method),
-               error_kw={"elinewidth": 0.8, "capsize": 2, "ecolor": "#222222"})
+        ax.bar(
+            x,
+            rows["mean"] - base,
+            width * 0.92,
+            bottom=base,
+            yerr=rows["std"],
+            color=method_color(method),
+            label=method_label(method),
+            error_kw={"elinewidth": 0.8, "capsize": 2, "ecolor": "#222222"},
+        )
     ax.set_xticks(np.arange(len(groups)), group_labels or [str(g) for g in groups])
     ax.set_xlim(-0.5, len(groups) - 0.5)
     ax.set_ylabel(axis_label(metric))
@@ -230,16 +288,26 @@ def grouped_bars(ax: Axes, table: pd.DataFrame, group: str, groups: Sequence,
         ax.axvspan(len(groups) - 1.5, len(groups) - 0.5, color="#f0f0f0", zorder=0)
 
 
-def error_lines(ax: Axes, series: Sequence[tuple[str, pd.DataFrame, dict]], x: str,
-                metric: str, dodge: float = 0.0) -> None:
+def error_lines(
+    ax: Axes,
+    series: Sequence[tuple[str, pd.DataFrame, dict]],
+    x: str,
+    metric: str,
+    dodge: float = 0.0,
+) -> None:
     """One line with std error bars per ``(label, table, style)``; ``table`` has columns
     ``x``, ``mean`` and ``std``. ``dodge`` shifts the series apart along x (in x units) so
     that their error bars stay readable."""
     for k, (label, table, style) in enumerate(series):
         table = table.sort_values(x)
         shift = (k - (len(series) - 1) / 2) * dodge
-        ax.errorbar(table[x].to_numpy(float) + shift, table["mean"], yerr=table["std"],
-                    label=label, **{"marker": "o", "markersize": 4, "linewidth": 1.4, **style})
+        ax.errorbar(
+            table[x].to_numpy(float) + shift,
+            table["mean"],
+            yerr=table["std"],
+            label=label,
+            **{"marker": "o", "markersize": 4, "linewidth": 1.4, **style},
+        )
     ax.set_ylabel(axis_label(metric))
 
 
@@ -247,20 +315,37 @@ def title_legend(fig: Figure, handles: Sequence, title: str, ncol: int) -> None:
     """The figure's title with a legend under it, above every panel, so it never covers
     data. (A suptitle and an outside legend would overlap in constrained layout: both
     claim the top edge; as the legend's title they stack.)"""
-    fig.legend(handles=handles, loc="outside upper center", ncol=ncol, frameon=False,
-               title=title, title_fontproperties={"size": RC["axes.titlesize"] + 1})
+    fig.legend(
+        handles=handles,
+        loc="outside upper center",
+        ncol=ncol,
+        frameon=False,
+        title=title,
+        title_fontproperties={"size": RC["axes.titlesize"] + 1},
+    )
 
 
-def method_legend(fig: Figure, methods: Sequence[str], title: str, ncol: int | None = None,
-                  lines: bool = False, labels: Sequence[str] | None = None) -> None:
+def method_legend(
+    fig: Figure,
+    methods: Sequence[str],
+    title: str,
+    ncol: int | None = None,
+    lines: bool = False,
+    labels: Sequence[str] | None = None,
+) -> None:
     """:func:`title_legend` of the method colours, as patches (bars) or ``lines``."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     labels = labels or [method_label(m) for m in methods]
-    handles = [Line2D([], [], color=method_color(m), marker="o" if lines else None,
-                      markersize=4, label=label) if lines else
-               Patch(color=method_color(m), label=label) for m, label in zip(methods, labels)]
+    handles = [
+        Line2D(
+            [], [], color=method_color(m), marker="o" if lines else None, markersize=4, label=label
+        )
+        if lines
+        else Patch(color=method_color(m), label=label)
+        for m, label in zip(methods, labels)
+    ]
     title_legend(fig, handles, title, ncol or min(len(methods), 4))
 
 
@@ -279,14 +364,20 @@ def savefig(fig: Figure, out_dir: Path, name: str) -> list[Path]:
     for fmt, meta in (("pdf", {"CreationDate": None}), ("png", {"Software": None})):
         path = Path(out_dir) / f"{name}.{fmt}"
         with atomic_file(path) as fh:
-            fig.savefig(fh, format=fmt, dpi=DPI, metadata=meta, bbox_inches="tight",
-                        pad_inches=0.08)
+            fig.savefig(
+                fh, format=fmt, dpi=DPI, metadata=meta, bbox_inches="tight", pad_inches=0.08
+            )
         paths.append(path)
     return paths
 
 
-def city_bar_panels(frame: pd.DataFrame, metrics: Sequence[str], title: str,
-                    average: bool = False, stacked: bool = True) -> Figure:
+def city_bar_panels(
+    frame: pd.DataFrame,
+    metrics: Sequence[str],
+    title: str,
+    average: bool = False,
+    stacked: bool = True,
+) -> Figure:
     """Grouped bars per city (and the cross-city average), one panel per metric, with the
     method legend above and the error-bar note below.
 
@@ -305,13 +396,17 @@ def city_bar_panels(frame: pd.DataFrame, metrics: Sequence[str], title: str,
     groups = cities + (["average"] if average else [])
     labels = [city_label(c) for c in cities] + (["average"] if average else [])
     width = max(6.4, 0.16 * len(groups) * len(methods) + 1.5)
-    fig, axes = (new_figure(len(metrics), 1, (width, 2.5 * len(metrics) + 0.8)) if stacked
-                 else new_figure(1, len(metrics), (max(width, 3.4 * len(metrics)), 3.3)))
+    fig, axes = (
+        new_figure(len(metrics), 1, (width, 2.5 * len(metrics) + 0.8))
+        if stacked
+        else new_figure(1, len(metrics), (max(width, 3.4 * len(metrics)), 3.3))
+    )
     for ax, metric in zip(axes.flat, metrics):
         table = mean_std(frame, ["city", "method"], metric)
         if average:
-            table = pd.concat([table, cross_city_mean_std(frame, ["method"], metric).assign(
-                city="average")])
+            table = pd.concat(
+                [table, cross_city_mean_std(frame, ["method"], metric).assign(city="average")]
+            )
         grouped_bars(ax, table, "city", groups, methods, metric, labels, separate_last=average)
     method_legend(fig, methods, title, ncol=min(len(methods), 4 if stacked else len(methods)))
     note = f"Error bars: std across episodes ({episodes_note(frame, ['city', 'method'])})"

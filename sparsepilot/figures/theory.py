@@ -21,12 +21,16 @@ from .style import add_note, method_color, new_figure, savefig, styled
 __all__ = ["make_theory", "draw_theory", "PROBING_ORDER", "READINGS"]
 
 #: probing strategy -> (label, the method whose colour it takes)
-PROBING_ORDER = {"ucb": ("UCB", "sparsepilot"),
-                 "epsilon-greedy": ("ε-greedy", "sparsepilot-epsilon"),
-                 "random": ("random", "sparsepilot-random")}
+PROBING_ORDER = {
+    "ucb": ("UCB", "sparsepilot"),
+    "epsilon-greedy": ("ε-greedy", "sparsepilot-epsilon"),
+    "random": ("random", "sparsepilot-random"),
+}
 #: ideal-belief reading -> (label, colour)
-READINGS = {"ideal-probed": ("ideal B at the probed cells", "#D55E00"),
-            "ideal-occupied": ("ideal B at every occupied cell", "#CC79A7")}
+READINGS = {
+    "ideal-probed": ("ideal B at the probed cells", "#D55E00"),
+    "ideal-occupied": ("ideal B at every occupied cell", "#CC79A7"),
+}
 _TABLES = ("lemma1", "lemma2", "theorem1")
 
 
@@ -46,28 +50,42 @@ def _strategies(frame: pd.DataFrame) -> list[str]:
     return [p for p in PROBING_ORDER if p in present]
 
 
-def _band(ax, table: pd.DataFrame, x: str, color: str, style: str = "-",
-          dodge: float = 0.0) -> None:
+def _band(
+    ax, table: pd.DataFrame, x: str, color: str, style: str = "-", dodge: float = 0.0
+) -> None:
     """Means with their 95 % intervals; an interval's low end is clipped at 0 (the errors
     and regrets are non-negative; a t interval of a few episodes may reach below)."""
     xs = table[x].to_numpy(float) + dodge
     mean = table["mean"].to_numpy(float)
     low = np.clip(np.where(np.isfinite(table["low"]), table["low"], mean), 0, None)
     high = np.where(np.isfinite(table["high"]), table["high"], mean)
-    ax.errorbar(xs, mean, yerr=np.clip(np.vstack([mean - low, high - mean]), 0, None),
-                color=color, linestyle=style, marker="o", markersize=3.5, linewidth=1.3)
+    ax.errorbar(
+        xs,
+        mean,
+        yerr=np.clip(np.vstack([mean - low, high - mean]), 0, None),
+        color=color,
+        linestyle=style,
+        marker="o",
+        markersize=3.5,
+        linewidth=1.3,
+    )
 
 
 def _style_legend(ax, styles: dict[str, LineStyleType], loc: str = "lower right") -> None:
     from matplotlib.lines import Line2D
 
-    ax.legend(handles=[Line2D([], [], color="#555555", linestyle=style, marker="o",
-                              markersize=3, label=label) for label, style in styles.items()],
-              fontsize=7, frameon=False, loc=loc)
+    ax.legend(
+        handles=[
+            Line2D([], [], color="#555555", linestyle=style, marker="o", markersize=3, label=label)
+            for label, style in styles.items()
+        ],
+        fontsize=7,
+        frameon=False,
+        loc=loc,
+    )
 
 
-def _lemma1_panel(ax, rows: pd.DataFrame, delta: float, cells: int, columns, title: str
-                  ) -> None:
+def _lemma1_panel(ax, rows: pd.DataFrame, delta: float, cells: int, columns, title: str) -> None:
     strategies = _strategies(rows)
     for k, probing in enumerate(strategies):
         dodge = (k - (len(strategies) - 1) / 2) * 0.08
@@ -90,14 +108,23 @@ def _lemma2_panel(ax, rows: pd.DataFrame) -> None:
     strategies = _strategies(rows)
     for k, probing in enumerate(strategies):
         table = interval_by(rows[rows["probing"] == probing], "cumulative", by="t")
-        _band(ax, table, "t", method_color(PROBING_ORDER[probing][1]),
-              dodge=(k - (len(strategies) - 1) / 2) * 0.06)
+        _band(
+            ax,
+            table,
+            "t",
+            method_color(PROBING_ORDER[probing][1]),
+            dodge=(k - (len(strategies) - 1) / 2) * 0.06,
+        )
     ucb = rows[rows["probing"] == "ucb"] if "ucb" in set(rows["probing"]) else rows
-    for column, style in (("bound_auer", ":"), ("bound_log", "-."),
-                          ("oracle_cumulative", "-")):
+    for column, style in (("bound_auer", ":"), ("bound_log", "-."), ("oracle_cumulative", "-")):
         mean = ucb.groupby("t")[column].mean()
-        ax.plot(mean.index, mean.to_numpy(), color="#222222" if column != "oracle_cumulative"
-                else "#999999", linestyle=style, linewidth=1.1)
+        ax.plot(
+            mean.index,
+            mean.to_numpy(),
+            color="#222222" if column != "oracle_cumulative" else "#999999",
+            linestyle=style,
+            linewidth=1.1,
+        )
     ax.set_yscale("symlog", linthresh=1.0, linscale=0.5)
     ax.set_ylim(bottom=0)
     ax.set_xticks(sorted(rows["t"].unique()))
@@ -115,8 +142,15 @@ def _theorem1_panel(ax, rows: pd.DataFrame) -> None:
             continue
         ci = seed_episode_interval(part, "coverage_gap")
         interval = "" if not np.isfinite(ci.low) else f" [{ci.low:+.1f}, {ci.high:+.1f}]"
-        ax.scatter(part["distance"], part["coverage_gap"], s=10, color=color, alpha=0.75,
-                   linewidths=0, label=f"{label}:\nmean {ci.mean:+.1f} pp{interval}")
+        ax.scatter(
+            part["distance"],
+            part["coverage_gap"],
+            s=10,
+            color=color,
+            alpha=0.75,
+            linewidths=0,
+            label=f"{label}:\nmean {ci.mean:+.1f} pp{interval}",
+        )
     ax.axhline(0, color="#555555", linewidth=0.8)
     ax.set_xscale("symlog", linthresh=0.01, linscale=0.5)
     ax.set_xlim(left=0)
@@ -131,23 +165,34 @@ def _legend(fig, strategies: list[str], delta: float) -> None:
 
     from .style import title_legend
 
-    handles = [Line2D([], [], color=method_color(PROBING_ORDER[p][1]), marker="o",
-                      markersize=4, label=f"{PROBING_ORDER[p][0]} probing") for p in strategies]
-    handles += [Line2D([], [], color="#222222", label=f"Lemma 1 bound (union over cells, "
-                                                      f"δ = {delta:g})"),
-                Line2D([], [], color="#777777", linestyle="--",
-                       label="one cell's Hoeffding radius"),
-                Line2D([], [], color="#222222", linestyle=":",
-                       label="Lemma 2: UCB1 bound (Auer et al.)"),
-                Line2D([], [], color="#222222", linestyle="-.",
-                       label="Lemma 2: Σ ln t / Δ_m (constant 1)"),
-                Line2D([], [], color="#999999", label="oracle's own Σ μ (regret ceiling)")]
+    handles = [
+        Line2D(
+            [],
+            [],
+            color=method_color(PROBING_ORDER[p][1]),
+            marker="o",
+            markersize=4,
+            label=f"{PROBING_ORDER[p][0]} probing",
+        )
+        for p in strategies
+    ]
+    handles += [
+        Line2D([], [], color="#222222", label=f"Lemma 1 bound (union over cells, δ = {delta:g})"),
+        Line2D([], [], color="#777777", linestyle="--", label="one cell's Hoeffding radius"),
+        Line2D([], [], color="#222222", linestyle=":", label="Lemma 2: UCB1 bound (Auer et al.)"),
+        Line2D([], [], color="#222222", linestyle="-.", label="Lemma 2: Σ ln t / Δ_m (constant 1)"),
+        Line2D([], [], color="#999999", label="oracle's own Σ μ (regret ceiling)"),
+    ]
     title_legend(fig, handles, "The paper's theory measured on rollouts", ncol=4)
 
 
 @styled
-def draw_theory(artifacts: Path, source: Path | None = None, delta: float | None = None,
-                cells: int | None = None) -> Figure:
+def draw_theory(
+    artifacts: Path,
+    source: Path | None = None,
+    delta: float | None = None,
+    cells: int | None = None,
+) -> Figure:
     """Four panels from the theory study's tables: (a) Lemma 1's |q_m - mu_m| (solid) and
     its error at the cell's probes (dotted) against n_m, per probing strategy (mean over
     episodes with its 95 % t interval, ``lemma1.parquet``, the estimated belief), beside
@@ -176,30 +221,48 @@ def draw_theory(artifacts: Path, source: Path | None = None, delta: float | None
     lemma1 = lemma1[lemma1["belief"] == "estimated"]
     fig, axes = new_figure(2, 2, (9.0, 7.6))
     _legend(fig, _strategies(lemma1), delta)
-    _lemma1_panel(axes[0, 0], lemma1, delta, cells,
-                  {"err_q": ("|q − μ(t)|", "-"), "err_q_probed": ("|q − μ at its probes|", ":")},
-                  "(a) Lemma 1: running score q_m")
-    _lemma1_panel(axes[0, 1], lemma1, delta, cells,
-                  {"err_outage": ("|ô − o(t)|", "-"), "err_deficiency": ("|d̂ − d(t)|", ":")},
-                  "(b) Lemma 1 on the belief channels")
+    _lemma1_panel(
+        axes[0, 0],
+        lemma1,
+        delta,
+        cells,
+        {"err_q": ("|q − μ(t)|", "-"), "err_q_probed": ("|q − μ at its probes|", ":")},
+        "(a) Lemma 1: running score q_m",
+    )
+    _lemma1_panel(
+        axes[0, 1],
+        lemma1,
+        delta,
+        cells,
+        {"err_outage": ("|ô − o(t)|", "-"), "err_deficiency": ("|d̂ − d(t)|", ":")},
+        "(b) Lemma 1 on the belief channels",
+    )
     lemma2 = frames["lemma2"]
     _lemma2_panel(axes[1, 0], lemma2[lemma2["belief"] == "estimated"])
     _theorem1_panel(axes[1, 1], frames["theorem1"])
     seeds = sorted(lemma1["train_seed"].unique())
     episodes = lemma1.groupby("train_seed")["seed"].nunique().max()
-    add_note(fig, f"(a-c) Mean over episodes with 95 % t intervals ({episodes} episodes per "
-                  f"training seed, seeds {', '.join(map(str, seeds))}); errors are against "
-                  f"the cell's true values over all its users at that decision; axes "
-                  f"logarithmic above 0.01 (a, b) and 1 (c), linear below. (c) Bounds and "
-                  f"ceiling at the episode's mean μ_m, UCB episodes. (d) One point per "
-                  f"episode and training seed, the distance measured in the estimated run; "
-                  f"intervals crossed over seeds and episodes.")
+    add_note(
+        fig,
+        f"(a-c) Mean over episodes with 95 % t intervals ({episodes} episodes per "
+        f"training seed, seeds {', '.join(map(str, seeds))}); errors are against "
+        f"the cell's true values over all its users at that decision; axes "
+        f"logarithmic above 0.01 (a, b) and 1 (c), linear below. (c) Bounds and "
+        f"ceiling at the episode's mean μ_m, UCB episodes. (d) One point per "
+        f"episode and training seed, the distance measured in the estimated run; "
+        f"intervals crossed over seeds and episodes.",
+    )
     return fig
 
 
 @styled
-def make_theory(artifacts: Path, out_dir: Path, source: Path | None = None,
-                delta: float | None = None, cells: int | None = None) -> list[Path]:
+def make_theory(
+    artifacts: Path,
+    out_dir: Path,
+    source: Path | None = None,
+    delta: float | None = None,
+    cells: int | None = None,
+) -> list[Path]:
     """Write :func:`draw_theory`'s figure (the parameters are its).
 
     Returns

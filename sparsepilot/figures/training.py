@@ -33,17 +33,20 @@ TRAINED = {"sparsepilot": "UCB probing", "sparsepilot-random": "random probing"}
 WINDOW = 20
 
 
-def _curves(layout: ArtifactLayout, method: str, seed: int
-            ) -> tuple[pd.DataFrame, pd.DataFrame]:
+def _curves(layout: ArtifactLayout, method: str, seed: int) -> tuple[pd.DataFrame, pd.DataFrame]:
     """One seed's episode returns and losses."""
     frames = []
-    for path, columns in zip(layout.require_training_curves(method, seed),
-                             (["step", "episode_reward"], ["step", "actor_loss", "critic_loss"])):
+    for path, columns in zip(
+        layout.require_training_curves(method, seed),
+        (["step", "episode_reward"], ["step", "actor_loss", "critic_loss"]),
+    ):
         frame = pd.read_csv(path)
         missing = [c for c in columns if c not in frame.columns]
         if missing:
-            raise ArtifactError(f"{str(path)!r} lacks the column(s) {', '.join(missing)}: run "
-                                f"'{train_command(method, seed)}' again.")
+            raise ArtifactError(
+                f"{str(path)!r} lacks the column(s) {', '.join(missing)}: run "
+                f"'{train_command(method, seed)}' again."
+            )
         frames.append(frame.sort_values("step"))
     return frames[0], frames[1]
 
@@ -55,8 +58,7 @@ def _smooth(y: pd.Series) -> pd.Series:
 def _seed_curves(ax: Axes, curves: list[tuple[pd.Series, pd.Series]], color: str) -> None:
     """Each seed's moving average over :data:`WINDOW` thin, and their mean over seeds
     (each seed's average interpolated onto common steps) solid."""
-    grid = np.linspace(max(x.iloc[0] for x, _ in curves), min(x.iloc[-1] for x, _ in curves),
-                       200)
+    grid = np.linspace(max(x.iloc[0] for x, _ in curves), min(x.iloc[-1] for x, _ in curves), 200)
     for x, y in curves:
         ax.plot(x, _smooth(y), color=color, alpha=0.35, linewidth=0.7)
     mean = np.mean([np.interp(grid, x, _smooth(y)) for x, y in curves], axis=0)
@@ -84,8 +86,10 @@ def draw_training(artifacts: Path) -> Figure:
     and ``updates.csv``: each seed's moving average over :data:`WINDOW` rows thin, their
     mean over seeds (on 200 common steps) solid."""
     layout = ArtifactLayout(artifacts)
-    curves = {method: [_curves(layout, method, seed) for seed in layout.require_trained(method)]
-              for method in TRAINED}
+    curves = {
+        method: [_curves(layout, method, seed) for seed in layout.require_trained(method)]
+        for method in TRAINED
+    }
     fig, axes = new_figure(1, 3, (10.0, 3.3))
     counts = []
     for method, seeds in curves.items():
@@ -95,10 +99,10 @@ def draw_training(artifacts: Path) -> Figure:
             losses = [(u["step"], u[column]) for _, u in seeds if not u.empty]
             if losses:
                 _seed_curves(ax, losses, color)
-        counts.append(f"{len(seeds)} seed(s), {len(seeds[0][0])} episodes each "
-                      f"({method_label(method)})")
-    for ax, title in zip(axes.flat, ("episode reward [-]", "actor loss [-]",
-                                     "critic loss [-]")):
+        counts.append(
+            f"{len(seeds)} seed(s), {len(seeds[0][0])} episodes each ({method_label(method)})"
+        )
+    for ax, title in zip(axes.flat, ("episode reward [-]", "actor loss [-]", "critic loss [-]")):
         ax.set_ylabel(title)
         ax.set_xlabel("environment steps")
         ax.xaxis.set_major_formatter(EngFormatter(sep=""))  # 5k, 10k: no offset text
@@ -108,14 +112,22 @@ def draw_training(artifacts: Path) -> Figure:
         axes[0, 2].set_yscale("log")
         # 0.5, 2 rather than 5x10^-1, 2x10^0; of the minor ticks only 2s and 5s are named.
         axes[0, 2].yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
-        axes[0, 2].yaxis.set_minor_formatter(FuncFormatter(
-            lambda v, _: f"{v:g}" if f"{v:.0e}"[0] in "25" else ""))
-    method_legend(fig, list(curves), f"Training{_training_city(artifacts)}: UCB against random "
-                                     f"probing", lines=True,
-                  labels=[f"{method_label(m)} ({how})" for m, how in TRAINED.items()])
-    add_note(fig, f"Thin: each training seed's moving average over {WINDOW} episodes "
-                  f"(losses: {WINDOW} logged updates); solid: their mean over seeds. "
-                  f"{', '.join(counts)}.")
+        axes[0, 2].yaxis.set_minor_formatter(
+            FuncFormatter(lambda v, _: f"{v:g}" if f"{v:.0e}"[0] in "25" else "")
+        )
+    method_legend(
+        fig,
+        list(curves),
+        f"Training{_training_city(artifacts)}: UCB against random probing",
+        lines=True,
+        labels=[f"{method_label(m)} ({how})" for m, how in TRAINED.items()],
+    )
+    add_note(
+        fig,
+        f"Thin: each training seed's moving average over {WINDOW} episodes "
+        f"(losses: {WINDOW} logged updates); solid: their mean over seeds. "
+        f"{', '.join(counts)}.",
+    )
     return fig
 
 

@@ -21,8 +21,17 @@ __all__ = ["EpisodeLog", "read_log", "log_channels"]
 
 _RECORD_TOPICS = ("/run", "/episode", "/step")
 #: What reading a damaged or foreign file can raise (beyond our own ArtifactError).
-_READ_ERRORS = (McapError, OSError, EOFError, struct.error, ValueError, KeyError, TypeError,
-                IndexError, AssertionError)
+_READ_ERRORS = (
+    McapError,
+    OSError,
+    EOFError,
+    struct.error,
+    ValueError,
+    KeyError,
+    TypeError,
+    IndexError,
+    AssertionError,
+)
 
 
 @dataclass(frozen=True)
@@ -43,8 +52,9 @@ def _damaged(path: Path, exc: Exception) -> ArtifactError:
 
 def _messages(path: Path, topics) -> Iterator[tuple[str, dict[str, Any]]]:
     with open(path, "rb") as fh:
-        for _, channel, message in make_reader(fh).iter_messages(topics=list(topics),
-                                                                log_time_order=False):
+        for _, channel, message in make_reader(fh).iter_messages(
+            topics=list(topics), log_time_order=False
+        ):
             yield channel.topic, json.loads(message.data)
 
 
@@ -58,8 +68,12 @@ def log_channels(path: str | Path) -> dict[str, int]:
             counts = summary.statistics.channel_message_counts
             return {c.topic: counts.get(cid, 0) for cid, c in summary.channels.items()}
         with open(path, "rb") as fh:
-            return dict(Counter(channel.topic for _, channel, _ in
-                                make_reader(fh).iter_messages(log_time_order=False)))
+            return dict(
+                Counter(
+                    channel.topic
+                    for _, channel, _ in make_reader(fh).iter_messages(log_time_order=False)
+                )
+            )
     except FileNotFoundError:
         raise ArtifactError(f"no episode log at {str(path)!r}.") from None
     except ArtifactError:
@@ -70,29 +84,36 @@ def log_channels(path: str | Path) -> dict[str, int]:
 
 def _step(m: dict[str, Any]) -> StepRecord:
     return StepRecord(
-        t=int(m["t"]), action=np.asarray(m["action"], np.float32),
+        t=int(m["t"]),
+        action=np.asarray(m["action"], np.float32),
         uavs=np.asarray(m["uavs"], float).reshape(-1, 3),
         probed_cells=tuple(int(c) for c in m["probed_cells"]),
         probed_users=tuple(int(u) for u in m["probed_users"]),
         reported_rss_dbm=tuple(float(r) for r in m["reported_rss_dbm"]),
-        distinct_cells=int(m["distinct_cells"]), belief=np.asarray(m["belief"], np.float32),
+        distinct_cells=int(m["distinct_cells"]),
+        belief=np.asarray(m["belief"], np.float32),
         best_rss_dbm=np.asarray(m["best_rss_dbm"], float),
-        serving=np.asarray(m["serving"], np.int64), coverage=float(m["coverage"]),
+        serving=np.asarray(m["serving"], np.int64),
+        coverage=float(m["coverage"]),
         reward=float(m["reward"]),
         reward_terms={k: float(v) for k, v in m["reward_terms"].items()},
-        invalid=int(m["invalid"]))
+        invalid=int(m["invalid"]),
+    )
 
 
 def _record(m: dict[str, Any], steps: list[StepRecord]) -> EpisodeRecord:
     return EpisodeRecord(
-        method=m["method"], seed=int(m["seed"]),
+        method=m["method"],
+        seed=int(m["seed"]),
         users=np.asarray(m["users"], float).reshape(-1, 2),
         initial_uavs=np.asarray(m["initial_uavs"], float).reshape(-1, 3),
         initial_best_rss_dbm=np.asarray(m["initial_best_rss_dbm"], float),
         initial_serving=np.asarray(m["initial_serving"], np.int64),
-        initial_coverage=float(m["initial_coverage"]), n_transmitters=int(m["n_transmitters"]),
+        initial_coverage=float(m["initial_coverage"]),
+        n_transmitters=int(m["n_transmitters"]),
         probing_measurements=int(m["probing_measurements"]),
-        steps=tuple(sorted(steps, key=lambda s: s.t)))
+        steps=tuple(sorted(steps, key=lambda s: s.t)),
+    )
 
 
 def _assemble(path: Path, messages) -> EpisodeLog:
@@ -114,8 +135,10 @@ def _assemble(path: Path, messages) -> EpisodeLog:
         # A log cut short (a crash mid-episode cannot leave one, but a copy can) is refused
         # rather than replayed into metrics of a shorter episode.
         if sorted(s.t for s in mine) != list(range(1, int(m["horizon"]) + 1)):
-            raise _bad(path, f"episode {index} (seed {m['seed']}) has {len(mine)} of its "
-                             f"{m['horizon']} steps")
+            raise _bad(
+                path,
+                f"episode {index} (seed {m['seed']}) has {len(mine)} of its {m['horizon']} steps",
+            )
         metrics = {k: float("nan") if v is None else float(v) for k, v in m["metrics"].items()}
         out.append((_record(m, mine), metrics))
     return EpisodeLog(run, tuple(out))

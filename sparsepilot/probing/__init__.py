@@ -9,15 +9,27 @@ from .belief import BeliefMap
 from .cells import cell_of, occupied_cells
 from .measure import CellReport, probe_users, report_cells
 from .strategies import (
-                         STRATEGIES,
-                         EpsilonGreedyProbing,
-                         ProbingState,
-                         RandomProbing,
-                         UCBProbing,
-                         strategy_for,
-                         ucb_scores,
+    STRATEGIES,
+    EpsilonGreedyProbing,
+    ProbingState,
+    RandomProbing,
+    UCBProbing,
+    strategy_for,
+    ucb_scores,
 )
 
-__all__ = ["BeliefMap", "cell_of", "occupied_cells", "CellReport", "probe_users",
-           "report_cells", "STRATEGIES", "EpsilonGreedyProbing", "ProbingState",
-           "RandomProbing", "UCBProbing", "strategy_for", "ucb_scores"]
+__all__ = [
+    "BeliefMap",
+    "cell_of",
+    "occupied_cells",
+    "CellReport",
+    "probe_users",
+    "report_cells",
+    "STRATEGIES",
+    "EpsilonGreedyProbing",
+    "ProbingState",
+    "RandomProbing",
+    "UCBProbing",
+    "strategy_for",
+    "ucb_scores",
+]

@@ -34,8 +34,14 @@ class BeliefMap:
         m = grid_size * grid_size
         return cls(np.full(m, init[0]), np.full(m, init[1]), np.full(m, init[2]), grid_size)
 
-    def update(self, cells: np.ndarray, outage: np.ndarray, deficiency: np.ndarray,
-               counts: np.ndarray, eta: float) -> BeliefMap:
+    def update(
+        self,
+        cells: np.ndarray,
+        outage: np.ndarray,
+        deficiency: np.ndarray,
+        counts: np.ndarray,
+        eta: float,
+    ) -> BeliefMap:
         """Blend the probed cells' statistics in with weight ``eta`` (1: replace); the
         uncertainty of every cell becomes ``1 / sqrt(n + 1)`` from the probe ``counts``."""
         o, d = self.outage.copy(), self.deficiency.copy()
@@ -46,5 +52,8 @@ class BeliefMap:
     def as_array(self) -> np.ndarray:  # [N_g, N_g, 3] float32
         """The map as the observation holds it (channels: outage, deficiency, uncertainty)."""
         n = self.grid_size
-        return np.stack([self.outage, self.deficiency, self.uncertainty],
-                        axis=-1).reshape(n, n, 3).astype(np.float32)
+        return (
+            np.stack([self.outage, self.deficiency, self.uncertainty], axis=-1)
+            .reshape(n, n, 3)
+            .astype(np.float32)
+        )

@@ -9,8 +9,9 @@ import numpy as np
 __all__ = ["probe_users", "CellReport", "report_cells"]
 
 
-def probe_users(user_cells: np.ndarray, cells: np.ndarray, users_per_cell: int,
-                rng: np.random.Generator) -> list[np.ndarray]:
+def probe_users(
+    user_cells: np.ndarray, cells: np.ndarray, users_per_cell: int, rng: np.random.Generator
+) -> list[np.ndarray]:
     """In each probed cell, ``users_per_cell`` users drawn uniformly without replacement
     (all of them where fewer). The draw sees only where users are, never their RSS."""
     chosen = []
@@ -51,8 +52,13 @@ class CellReport:
         return int(self.reports.sum())
 
 
-def report_cells(cells: np.ndarray, rss_dbm: list[np.ndarray], threshold_dbm: float,
-                 deficiency_max_db: float, alpha: float) -> CellReport:
+def report_cells(
+    cells: np.ndarray,
+    rss_dbm: list[np.ndarray],
+    threshold_dbm: float,
+    deficiency_max_db: float,
+    alpha: float,
+) -> CellReport:
     """Per-cell outage, deficiency and badness from the probed users' reported RSS [dBm].
 
     A cell with no report (it cannot happen for an occupied cell, but a report can be
@@ -65,7 +71,8 @@ def report_cells(cells: np.ndarray, rss_dbm: list[np.ndarray], threshold_dbm: fl
         reports[i] = len(rss)
         if len(rss):
             outage[i] = np.mean(rss < threshold_dbm)
-            deficiency[i] = np.mean(np.clip(np.maximum(0.0, threshold_dbm - rss) /
-                                            deficiency_max_db, 0.0, 1.0))
+            deficiency[i] = np.mean(
+                np.clip(np.maximum(0.0, threshold_dbm - rss) / deficiency_max_db, 0.0, 1.0)
+            )
     badness = alpha * outage + (1 - alpha) * deficiency
     return CellReport(np.asarray(cells, np.int64), outage, deficiency, badness, reports)

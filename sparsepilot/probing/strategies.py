@@ -17,8 +17,16 @@ from typing import Protocol
 
 import numpy as np
 
-__all__ = ["ProbingState", "ucb_scores", "ProbingStrategy", "UCBProbing", "RandomProbing",
-           "EpsilonGreedyProbing", "STRATEGIES", "strategy_for"]
+__all__ = [
+    "ProbingState",
+    "ucb_scores",
+    "ProbingStrategy",
+    "UCBProbing",
+    "RandomProbing",
+    "EpsilonGreedyProbing",
+    "STRATEGIES",
+    "strategy_for",
+]
 
 
 @dataclass(frozen=True)
@@ -45,8 +53,9 @@ def ucb_scores(state: ProbingState, t: int, beta: float) -> np.ndarray:
     return state.q + beta * np.sqrt(np.log(t + 2) / (state.n + 1))
 
 
-def _top(scores: np.ndarray, candidates: np.ndarray, k: int, rng: np.random.Generator
-         ) -> np.ndarray:
+def _top(
+    scores: np.ndarray, candidates: np.ndarray, k: int, rng: np.random.Generator
+) -> np.ndarray:
     """The ``k`` best candidates by score, best first; ties in a uniformly random order."""
     idx = rng.permutation(np.flatnonzero(candidates))
     return idx[np.argsort(-scores[idx], kind="stable")[:k]]
@@ -60,8 +69,9 @@ class ProbingStrategy(Protocol):
         """The strategy's name, one of :data:`STRATEGIES`."""
         ...
 
-    def select(self, state: ProbingState, t: int, occupied: np.ndarray, k: int,
-               rng: np.random.Generator) -> np.ndarray:
+    def select(
+        self, state: ProbingState, t: int, occupied: np.ndarray, k: int, rng: np.random.Generator
+    ) -> np.ndarray:
         """Up to ``k`` distinct cell indices of ``occupied`` (a boolean ``[N_g^2]`` mask) to
         probe at step ``t``, drawing any randomness from ``rng``."""
         ...
@@ -74,8 +84,9 @@ class UCBProbing:
     beta: float = 1.0
     name: str = "ucb"
 
-    def select(self, state: ProbingState, t: int, occupied: np.ndarray, k: int,
-               rng: np.random.Generator) -> np.ndarray:
+    def select(
+        self, state: ProbingState, t: int, occupied: np.ndarray, k: int, rng: np.random.Generator
+    ) -> np.ndarray:
         return _top(ucb_scores(state, t, self.beta), occupied, k, rng)
 
 
@@ -85,8 +96,9 @@ class RandomProbing:
 
     name: str = "random"
 
-    def select(self, state: ProbingState, t: int, occupied: np.ndarray, k: int,
-               rng: np.random.Generator) -> np.ndarray:
+    def select(
+        self, state: ProbingState, t: int, occupied: np.ndarray, k: int, rng: np.random.Generator
+    ) -> np.ndarray:
         idx = np.flatnonzero(occupied)
         return np.sort(rng.choice(idx, size=min(k, len(idx)), replace=False))
 
@@ -99,8 +111,9 @@ class EpsilonGreedyProbing:
     epsilon: float = 0.1
     name: str = "epsilon-greedy"
 
-    def select(self, state: ProbingState, t: int, occupied: np.ndarray, k: int,
-               rng: np.random.Generator) -> np.ndarray:
+    def select(
+        self, state: ProbingState, t: int, occupied: np.ndarray, k: int, rng: np.random.Generator
+    ) -> np.ndarray:
         remaining = occupied.copy()
         chosen = []
         for _ in range(min(k, int(occupied.sum()))):

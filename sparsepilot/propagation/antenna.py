@@ -37,8 +37,14 @@ PATTERNS = {"tr38901": tr38901_gain_db, "iso": _iso_gain_db}
 
 def rotation_matrix(yaw: float, pitch: float, roll: float) -> np.ndarray:  # [3, 3]
     """``Rz(yaw) Ry(pitch) Rx(roll)`` [rad]."""
-    cz, sz, cy, sy, cx, sx = (np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch),
-                              np.cos(roll), np.sin(roll))
+    cz, sz, cy, sy, cx, sx = (
+        np.cos(yaw),
+        np.sin(yaw),
+        np.cos(pitch),
+        np.sin(pitch),
+        np.cos(roll),
+        np.sin(roll),
+    )
     rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
     ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
     rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
@@ -50,14 +56,14 @@ def orientation_for(kind: str, position: np.ndarray) -> tuple[float, float, floa
     if kind == "uav":
         return (0.0, np.pi / 2, 0.0)
     if kind == "bs":
-        yaw = float(np.arctan2(-position[1], -position[0])) if np.hypot(*position[:2]) > 1 \
-            else 0.0
+        yaw = float(np.arctan2(-position[1], -position[0])) if np.hypot(*position[:2]) > 1 else 0.0
         return (yaw, np.radians(BS_DOWNTILT_DEG), 0.0)
     raise ValueError(f"unknown transmitter kind {kind!r}; use 'uav' or 'bs'")
 
 
-def field_world(directions: np.ndarray, pattern: str, rotation: np.ndarray,
-                polarization: str = "V") -> np.ndarray:  # [n, 3] complex
+def field_world(
+    directions: np.ndarray, pattern: str, rotation: np.ndarray, polarization: str = "V"
+) -> np.ndarray:  # [n, 3] complex
     """The element's far-field vector in world coordinates for unit ``directions`` [n, 3].
 
     ``|E|^2`` is the gain (linear); the vector is perpendicular to the direction, along

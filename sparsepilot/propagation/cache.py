@@ -47,8 +47,14 @@ from .transmitter import Transmitter
 __all__ = ["RadioMapCache", "map_key"]
 
 
-def map_key(scene_hash: str, solver: RadioSolver, tx: Transmitter, grid: RadioGrid,
-            seed: int, materials: tuple = ()) -> str:
+def map_key(
+    scene_hash: str,
+    solver: RadioSolver,
+    tx: Transmitter,
+    grid: RadioGrid,
+    seed: int,
+    materials: tuple = (),
+) -> str:
     """The cache key of a map (hex SHA-256); ``materials`` are the scene's radio materials.
 
     The solver's part is its :meth:`~.solver.RadioSolver.cache_key`, whatever the engine;
@@ -56,10 +62,18 @@ def map_key(scene_hash: str, solver: RadioSolver, tx: Transmitter, grid: RadioGr
     """
     transmitter = tx.key()
     transmitter.pop("power_dbm")  # changes the RSS read from a map, not its path gain
-    return sha256_bytes(json_bytes({
-        **solver.cache_key(), "scene": scene_hash,
-        "materials": [(m.name, m.thickness_m) for m in materials],
-        "grid": asdict(grid), "tx": transmitter, "seed": seed if solver.seeded else None}))
+    return sha256_bytes(
+        json_bytes(
+            {
+                **solver.cache_key(),
+                "scene": scene_hash,
+                "materials": [(m.name, m.thickness_m) for m in materials],
+                "grid": asdict(grid),
+                "tx": transmitter,
+                "seed": seed if solver.seeded else None,
+            }
+        )
+    )
 
 
 def _encode(path_gain: np.ndarray, indoor: np.ndarray) -> tuple[bytes, dict[str, Any]]:
@@ -76,8 +90,9 @@ def _encode(path_gain: np.ndarray, indoor: np.ndarray) -> tuple[bytes, dict[str,
     return data, {"gain": "sparse" if sparse else "dense", "reached": len(reached)}
 
 
-def _decode(data: bytes, layout: dict[str, Any], shape: tuple[int, int]
-            ) -> tuple[np.ndarray, np.ndarray]:
+def _decode(
+    data: bytes, layout: dict[str, Any], shape: tuple[int, int]
+) -> tuple[np.ndarray, np.ndarray]:
     """(path gain, indoor) ``[n_y, n_x]`` from an entry's bytes."""
     n = shape[0] * shape[1]
     if layout["gain"] == "sparse":
@@ -118,8 +133,13 @@ class EncodedMap:
     @classmethod
     def of(cls, key: str, radio_map: RadioMap) -> EncodedMap:
         data, layout = _encode(radio_map.path_gain, radio_map.indoor)
-        return cls(key, data, layout, {"name": radio_map.transmitter.name,
-                                       **radio_map.transmitter.key()}, radio_map.metadata)
+        return cls(
+            key,
+            data,
+            layout,
+            {"name": radio_map.transmitter.name, **radio_map.transmitter.key()},
+            radio_map.metadata,
+        )
 
 
 class RadioMapCache:
@@ -148,8 +168,9 @@ class RadioMapCache:
                 continue
         return records
 
-    def _load(self, key: str, fidelity: str, tx: Transmitter, grid: RadioGrid,
-              clip: tuple[float, float]) -> RadioMap | None:
+    def _load(
+        self, key: str, fidelity: str, tx: Transmitter, grid: RadioGrid, clip: tuple[float, float]
+    ) -> RadioMap | None:
         record_path = self._record_path(key, fidelity)
         if not record_path.is_file():
             return None
@@ -158,21 +179,36 @@ class RadioMapCache:
             data = (self.directory / record["file"]).read_bytes()
             if record["key"] != key or sha256_bytes(data) != record["sha256"]:
                 raise ValueError("mismatch")
-            gain, indoor = (_decode(data, record["layout"], grid.shape) if "layout" in record
-                            else _decode_legacy_npz(data, grid.shape))
+            gain, indoor = (
+                _decode(data, record["layout"], grid.shape)
+                if "layout" in record
+                else _decode_legacy_npz(data, grid.shape)
+            )
         except (ValueError, KeyError, TypeError, OSError, json.JSONDecodeError):
             self.recomputed_corrupt += 1
             return None
         return RadioMap(grid, tx, gain, indoor, clip, dict(record["metadata"], cached=True))
 
-    def find(self, solver: RadioSolver, geometry: SceneGeometry, tx: Transmitter,
-             grid: RadioGrid, seed: int = 0) -> RadioMap | None:
+    def find(
+        self,
+        solver: RadioSolver,
+        geometry: SceneGeometry,
+        tx: Transmitter,
+        grid: RadioGrid,
+        seed: int = 0,
+    ) -> RadioMap | None:
         """The map if the cache holds it intact, else None (nothing is computed)."""
         key = map_key(geometry.content_hash, solver, tx, grid, seed, geometry.materials)
         return self._load(key, solver.mode, tx, grid, solver.radio.rss_clip_dbm)
 
-    def get(self, solver: RadioSolver, geometry: SceneGeometry, tx: Transmitter,
-            grid: RadioGrid, seed: int = 0) -> RadioMap:
+    def get(
+        self,
+        solver: RadioSolver,
+        geometry: SceneGeometry,
+        tx: Transmitter,
+        grid: RadioGrid,
+        seed: int = 0,
+    ) -> RadioMap:
         """The map from the cache, or computed (and stored) if absent or corrupted."""
         key = map_key(geometry.content_hash, solver, tx, grid, seed, geometry.materials)
         cached = self._load(key, solver.mode, tx, grid, solver.radio.rss_clip_dbm)
@@ -183,8 +219,7 @@ class RadioMapCache:
         # What later reads will see (the stored precision), so that a run that computed
         # a map and one that read it go on identically.
         gain, indoor = _decode(entry.data, entry.layout, grid.shape)
-        return RadioMap(grid, tx, gain, indoor, radio_map.rss_clip_dbm,
-                        radio_map.metadata)
+        return RadioMap(grid, tx, gain, indoor, radio_map.rss_clip_dbm, radio_map.metadata)
 
     def put(self, key: str, radio_map: RadioMap) -> EncodedMap:
         """Store ``radio_map`` under ``key``; return the entry as stored."""
@@ -201,7 +236,12 @@ class RadioMapCache:
         atomic_write_bytes(data_path, entry.data)
         # No timing in the record: the BS maps' folder is a stage output that must rebuild
         # byte for byte (see artifacts.write_manifest).
-        record = {"key": entry.key, "file": data_path.name, "sha256": digest,
-                  "layout": entry.layout, "transmitter": entry.transmitter,
-                  "metadata": {k: v for k, v in entry.metadata.items() if k != "seconds"}}
+        record = {
+            "key": entry.key,
+            "file": data_path.name,
+            "sha256": digest,
+            "layout": entry.layout,
+            "transmitter": entry.transmitter,
+            "metadata": {k: v for k, v in entry.metadata.items() if k != "seconds"},
+        }
         atomic_write_bytes(record_path, json_bytes(record))

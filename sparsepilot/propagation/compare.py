@@ -30,12 +30,14 @@ def map_errors(radio_map: RadioMap, reference: RadioMap, threshold_dbm: float) -
     d = np.abs(radio_map.path_gain_db[both] - reference.path_gain_db[both])
     outdoor = ~reference.indoor
     agree = (radio_map.rss_dbm >= threshold_dbm) == (reference.rss_dbm >= threshold_dbm)
-    return {"median_abs_drss_db": float(np.median(d)) if d.size else float("nan"),
-            "p90_abs_drss_db": float(np.percentile(d, 90)) if d.size else float("nan"),
-            "reached_by_one_only": float((radio_map.reached ^ reference.reached).mean()),
-            "coverage_decision_agreement": float(agree[outdoor].mean()),
-            "reached_share": float(radio_map.reached.mean()),
-            "coverage_share": radio_map.coverage_share(threshold_dbm)}
+    return {
+        "median_abs_drss_db": float(np.median(d)) if d.size else float("nan"),
+        "p90_abs_drss_db": float(np.percentile(d, 90)) if d.size else float("nan"),
+        "reached_by_one_only": float((radio_map.reached ^ reference.reached).mean()),
+        "coverage_decision_agreement": float(agree[outdoor].mean()),
+        "reached_share": float(radio_map.reached.mean()),
+        "coverage_share": radio_map.coverage_share(threshold_dbm),
+    }
 
 
 @dataclass(frozen=True)
@@ -46,9 +48,15 @@ class EngineComparison:
     rows: list[dict] = field(default_factory=list)
 
 
-def compare_engines(scene_dir: Path, radio: RadioParams, coverage: CoverageParams,
-                    position: tuple[float, float, float], reference_samples: int = 10_000_000,
-                    reference_seeds: int = 10, seed: int = 0) -> EngineComparison:
+def compare_engines(
+    scene_dir: Path,
+    radio: RadioParams,
+    coverage: CoverageParams,
+    position: tuple[float, float, float],
+    reference_samples: int = 10_000_000,
+    reference_seeds: int = 10,
+    seed: int = 0,
+) -> EngineComparison:
     """Ours and Sionna's maps of one UAV, paper and converged, and their errors.
 
     The reference is Sionna at ``reference_seeds`` x ``reference_samples``; the rows
@@ -68,12 +76,15 @@ def compare_engines(scene_dir: Path, radio: RadioParams, coverage: CoverageParam
     embree.with_fidelity("converged")(geometry, tx, grid, seed)
     sionna(geometry, tx, grid, seed)
     # The same loaded scenes (sionna.scenes) at the reference's sample count.
-    sionna_10m = dataclasses.replace(sionna, radio=dataclasses.replace(
-        radio, samples_per_tx=reference_samples))
+    sionna_10m = dataclasses.replace(
+        sionna, radio=dataclasses.replace(radio, samples_per_tx=reference_samples)
+    )
     runs: dict[str, tuple[RadioSolver, int]] = {
-        "embree / paper": (embree, seed), "sionna / paper": (sionna, seed),
+        "embree / paper": (embree, seed),
+        "sionna / paper": (sionna, seed),
         "embree / converged": (embree.with_fidelity("converged"), seed),
-        f"sionna / paper at {reference_samples:,}": (sionna_10m, seed)}
+        f"sionna / paper at {reference_samples:,}": (sionna_10m, seed),
+    }
     maps: dict[str, RadioMap] = {}
     seconds: dict[str, float] = {}
     for name, (solver, s) in runs.items():
@@ -81,11 +92,22 @@ def compare_engines(scene_dir: Path, radio: RadioParams, coverage: CoverageParam
         maps[name] = solver(geometry, tx, grid, s)
         seconds[name] = time.perf_counter() - start
     reference_maps = [maps[f"sionna / paper at {reference_samples:,}"]] + [
-        sionna_10m(geometry, tx, grid, seed + k + 1) for k in range(reference_seeds - 1)]
+        sionna_10m(geometry, tx, grid, seed + k + 1) for k in range(reference_seeds - 1)
+    ]
     mean = np.mean([m.path_gain for m in reference_maps], axis=0)
-    reference = RadioMap(grid, tx, mean, reference_maps[0].indoor, radio.rss_clip_dbm,
-                         {"engine": "sionna", "fidelity": "reference",
-                          "samples_per_tx": reference_samples, "seeds": reference_seeds})
+    reference = RadioMap(
+        grid,
+        tx,
+        mean,
+        reference_maps[0].indoor,
+        radio.rss_clip_dbm,
+        {
+            "engine": "sionna",
+            "fidelity": "reference",
+            "samples_per_tx": reference_samples,
+            "seeds": reference_seeds,
+        },
+    )
     rest = np.mean([m.path_gain for m in reference_maps[1:]], axis=0)
     floor = RadioMap(grid, tx, rest, reference_maps[0].indoor, radio.rss_clip_dbm, {})
     maps["reference"] = reference
@@ -94,15 +116,22 @@ def compare_engines(scene_dir: Path, radio: RadioParams, coverage: CoverageParam
         if name == "reference":
             continue
         against = floor if name.startswith("sionna / paper at") else reference
-        rows.append({"run": name, "seconds_per_map": round(seconds[name], 3),
-                     **{k: round(v, 4) for k, v in
-                        map_errors(radio_map, against, coverage.threshold_dbm).items()}})
+        rows.append(
+            {
+                "run": name,
+                "seconds_per_map": round(seconds[name], 3),
+                **{
+                    k: round(v, 4)
+                    for k, v in map_errors(radio_map, against, coverage.threshold_dbm).items()
+                },
+            }
+        )
     return EngineComparison(maps, rows)
 
 
-
-def write_comparison(result: EngineComparison, scene_dir: Path, directory: Path, stem: str,
-                     threshold_dbm: float) -> tuple[Path, Path]:
+def write_comparison(
+    result: EngineComparison, scene_dir: Path, directory: Path, stem: str, threshold_dbm: float
+) -> tuple[Path, Path]:
     """Write the comparison's figure ``<stem>.png`` and its rows ``<stem>.csv`` (one per
     engine and fidelity) into ``directory``; return their paths."""
     from .plot import write_comparison_png

@@ -56,8 +56,13 @@ def _free_space(length: np.ndarray, wavelength: float) -> np.ndarray:
     return (wavelength / (4 * np.pi * np.maximum(length, 1e-3))) ** 2
 
 
-def _straight(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-              radio: RadioParams, wavelength: float) -> np.ndarray:
+def _straight(
+    geometry: SceneGeometry,
+    tx: Transmitter,
+    points: np.ndarray,
+    radio: RadioParams,
+    wavelength: float,
+) -> np.ndarray:
     """Line of sight and slab-crossing paths along the straight segment."""
     origin = np.asarray(tx.position, float)
     delta = points - origin
@@ -72,33 +77,66 @@ def _straight(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
     o32, d32 = np.ascontiguousarray(o, np.float32), np.ascontiguousarray(d, np.float32)
     tables = slab_tables(geometry.materials, radio.carrier_frequency_hz)
     for crossings in range(radio.max_depth + 1):
-        tfar, prim = geometry.cast(o32[:len(active)], d32[:len(active)])
+        tfar, prim = geometry.cast(o32[: len(active)], d32[: len(active)])
         last = crossings == radio.max_depth or not radio.refraction
         # The paths that go on are compacted in place (into active, o32, d32).
-        k = straight_step(active, tfar, prim, crossings > 0 or radio.los, last, o, d, e,
-                          remaining, length, wavelength, gain, geometry.normals,
-                          geometry.triangle_material, tables, SURFACE_OFFSET_M, active,
-                          o32, d32)
+        k = straight_step(
+            active,
+            tfar,
+            prim,
+            crossings > 0 or radio.los,
+            last,
+            o,
+            d,
+            e,
+            remaining,
+            length,
+            wavelength,
+            gain,
+            geometry.normals,
+            geometry.triangle_material,
+            tables,
+            SURFACE_OFFSET_M,
+            active,
+            o32,
+            d32,
+        )
         if k == 0:
             break
         active = active[:k]
     return gain
 
 
-def _reflect(geometry: SceneGeometry, triangles: np.ndarray, d: np.ndarray, e: np.ndarray,
-             frequency_hz: float) -> tuple[np.ndarray, np.ndarray]:
+def _reflect(
+    geometry: SceneGeometry,
+    triangles: np.ndarray,
+    d: np.ndarray,
+    e: np.ndarray,
+    frequency_hz: float,
+) -> tuple[np.ndarray, np.ndarray]:
     """Fields ``e`` along unit ``d`` specularly reflected off ``triangles``: the
     reflected ``(field, direction)`` (:func:`.kernels.reflect_fields`)."""
     e_out, d_out = np.empty((len(d), 3), complex), np.empty((len(d), 3))
-    reflect_fields(np.ascontiguousarray(triangles, np.int64), np.ascontiguousarray(d),
-                   np.ascontiguousarray(e, complex), geometry.normals,
-                   geometry.triangle_material, slab_tables(geometry.materials, frequency_hz),
-                   e_out, d_out)
+    reflect_fields(
+        np.ascontiguousarray(triangles, np.int64),
+        np.ascontiguousarray(d),
+        np.ascontiguousarray(e, complex),
+        geometry.normals,
+        geometry.triangle_material,
+        slab_tables(geometry.materials, frequency_hz),
+        e_out,
+        d_out,
+    )
     return e_out, d_out
 
 
-def _ground_reflection(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-                       radio: RadioParams, wavelength: float) -> np.ndarray:
+def _ground_reflection(
+    geometry: SceneGeometry,
+    tx: Transmitter,
+    points: np.ndarray,
+    radio: RadioParams,
+    wavelength: float,
+) -> np.ndarray:
     origin = np.asarray(tx.position, float)
     image = origin * [1.0, 1.0, -1.0]
     s = origin[2] / (origin[2] + points[:, 2])
@@ -116,8 +154,9 @@ def _ground_reflection(geometry: SceneGeometry, tx: Transmitter, points: np.ndar
     d_in /= np.linalg.norm(d_in, axis=1, keepdims=True)
     e = field_world(d_in, tx.pattern, tx.rotation, tx.polarization)
     ground_triangle = int(np.flatnonzero(geometry.material_index == 0)[0])
-    e_r, _ = _reflect(geometry, np.full(int(ok.sum()), ground_triangle), d_in, e,
-                      radio.carrier_frequency_hz)
+    e_r, _ = _reflect(
+        geometry, np.full(int(ok.sum()), ground_triangle), d_in, e, radio.carrier_frequency_hz
+    )
     length = np.linalg.norm(points[ok] - image, axis=1)
     gain[ok] = np.sum(np.abs(e_r) ** 2, axis=1) * _free_space(length, wavelength)
     return gain
@@ -128,8 +167,7 @@ def _lit_walls(geometry: SceneGeometry, tx: Transmitter) -> np.ndarray:
     d = fibonacci_directions(WALL_PROBE_RAYS)
     _, prim = geometry.intersect(np.broadcast_to(np.asarray(tx.position, float), d.shape), d)
     prim = np.unique(prim[prim >= 0])
-    walls = prim[(geometry.material_index[prim] != 0) &
-                 (np.abs(geometry.normals[prim, 2]) < 0.1)]
+    walls = prim[(geometry.material_index[prim] != 0) & (np.abs(geometry.normals[prim, 2]) < 0.1)]
     return walls
 
 
@@ -141,9 +179,16 @@ def _on_ground(geometry: SceneGeometry, lifted: np.ndarray) -> np.ndarray:  # [n
     return on
 
 
-def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-                      grid_lookup, radio: RadioParams, wavelength: float, walls: np.ndarray,
-                      via_ground: bool = False) -> np.ndarray:
+def _wall_reflections(
+    geometry: SceneGeometry,
+    tx: Transmitter,
+    points: np.ndarray,
+    grid_lookup,
+    radio: RadioParams,
+    wavelength: float,
+    walls: np.ndarray,
+    via_ground: bool = False,
+) -> np.ndarray:
     """Paths tx -> wall -> receiver, or with ``via_ground`` tx -> wall -> ground -> receiver.
 
     The image of the transmitter in the wall's plane sees the receiver straight; for the
@@ -173,20 +218,21 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
         clipped[:, :, 2] = np.maximum(clipped[:, :, 2], h + 1e-3)
         source, plane_n, plane_v = image, normal, tri[:, 0]
     scale = (h - source[:, None, 2]) / (clipped[:, :, 2] - source[:, None, 2])
-    footprint = source[:, None, :2] + scale[:, :, None] * (clipped[:, :, :2] -
-                                                           source[:, None, :2])
+    footprint = source[:, None, :2] + scale[:, :, None] * (clipped[:, :, :2] - source[:, None, :2])
     box = np.prod(footprint.max(axis=1) - footprint.min(axis=1), axis=1)
     small = box <= _MAX_FOOTPRINT_BOX_M2
     normal, walls, source, footprint, plane_n, plane_v = (
-        a[small] for a in (normal, walls, source, footprint, plane_n, plane_v))
+        a[small] for a in (normal, walls, source, footprint, plane_n, plane_v)
+    )
     cand_wall, cand_cell = grid_lookup(footprint)
     if len(cand_cell) == 0:
         return gain
     # A receiver sees the wall's reflection when it lies in the wall's footprint, the
     # central projection of the (clipped) wall triangle from the image onto the plane,
     # and the segment from the image to it crosses the wall's plane.
-    ok, s = footprint_hits(points, np.ascontiguousarray(footprint), source, plane_n,
-                           plane_v, cand_wall, cand_cell)
+    ok, s = footprint_hits(
+        points, np.ascontiguousarray(footprint), source, plane_n, plane_v, cand_wall, cand_cell
+    )
     if not len(ok):
         return gain
     cand_wall, cells = cand_wall[ok], cand_cell[ok]
@@ -214,16 +260,26 @@ def _wall_reflections(geometry: SceneGeometry, tx: Transmitter, points: np.ndarr
     e, d_out = _reflect(geometry, wall_ids[clear], d_in, e, radio.carrier_frequency_hz)
     if via_ground:
         d_out /= np.linalg.norm(d_out, axis=1, keepdims=True)
-        ground_triangle = np.full(int(clear.sum()),
-                                  int(np.flatnonzero(geometry.material_index == 0)[0]))
+        ground_triangle = np.full(
+            int(clear.sum()), int(np.flatnonzero(geometry.material_index == 0)[0])
+        )
         e, _ = _reflect(geometry, ground_triangle, d_out, e, radio.carrier_frequency_hz)
     length = np.linalg.norm(p[clear] - src[clear], axis=1)
-    return np.bincount(cells[clear], np.sum(np.abs(e) ** 2, axis=1) *
-                       _free_space(length, wavelength), minlength=len(points))
+    return np.bincount(
+        cells[clear],
+        np.sum(np.abs(e) ** 2, axis=1) * _free_space(length, wavelength),
+        minlength=len(points),
+    )
 
 
-def _near(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray, radio: RadioParams,
-          wavelength: float, ground: bool) -> np.ndarray:
+def _near(
+    geometry: SceneGeometry,
+    tx: Transmitter,
+    points: np.ndarray,
+    radio: RadioParams,
+    wavelength: float,
+    ground: bool,
+) -> np.ndarray:
     gain = _straight(geometry, tx, points, radio, wavelength)
     if ground:
         gain += _ground_reflection(geometry, tx, points, radio, wavelength)
@@ -234,8 +290,13 @@ def _db(gain: np.ndarray) -> np.ndarray:
     return 10 * np.log10(np.maximum(gain, 1e-30))
 
 
-def converged_path_gain(geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-                        radio: RadioParams, grid: RadioGrid | None = None) -> np.ndarray:
+def converged_path_gain(
+    geometry: SceneGeometry,
+    tx: Transmitter,
+    points: np.ndarray,
+    radio: RadioParams,
+    grid: RadioGrid | None = None,
+) -> np.ndarray:
     """Path gain (linear) of receivers at ``points`` [m, 3], local ENU [m].
 
     Each receiver stands for the cell around it (``radio.cell_size_m``), as a user is read
@@ -248,11 +309,16 @@ def converged_path_gain(geometry: SceneGeometry, tx: Transmitter, points: np.nda
     query at a cell centre equals the map there.
     """
     if len(points) and np.ptp(points[:, 2]) > 1e-6:
-        raise RadioMapError("converged receivers must share one height (the wall-reflection "
-                            "footprints are computed on that plane).")
+        raise RadioMapError(
+            "converged receivers must share one height (the wall-reflection "
+            "footprints are computed on that plane)."
+        )
     wavelength = 299_792_458.0 / radio.carrier_frequency_hz
-    ground = radio.specular_reflection and radio.max_depth >= 1 and \
-        bool(np.any(geometry.material_index == 0))
+    ground = (
+        radio.specular_reflection
+        and radio.max_depth >= 1
+        and bool(np.any(geometry.material_index == 0))
+    )
     gain = _near(geometry, tx, points, radio, wavelength, ground)
     k, c = radio.converged_subsamples, radio.cell_size_m
     if k > 1 and len(points):
@@ -260,39 +326,49 @@ def converged_path_gain(geometry: SceneGeometry, tx: Transmitter, points: np.nda
         if grid is not None:
             padded = np.pad(level.reshape(grid.shape), 1, mode="edge")
             n = grid.n
-            steps = [padded[1 + dy:1 + dy + n, 1 + dx:1 + dx + n].reshape(-1)
-                     for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
+            steps = [
+                padded[1 + dy : 1 + dy + n, 1 + dx : 1 + dx + n].reshape(-1)
+                for dy in (-1, 0, 1)
+                for dx in (-1, 0, 1)
+            ]
         else:
-            steps = [_db(_near(geometry, tx, points + [dx * c, dy * c, 0.0], radio,
-                               wavelength, ground))
-                     for dy in (-1, 0, 1) for dx in (-1, 0, 1)]
+            steps = [
+                _db(_near(geometry, tx, points + [dx * c, dy * c, 0.0], radio, wavelength, ground))
+                for dy in (-1, 0, 1)
+                for dx in (-1, 0, 1)
+            ]
         edge = np.flatnonzero(np.max(np.abs(np.stack(steps) - level), axis=0) > _EDGE_DB)
         offsets = ((np.arange(k) + 0.5) / k - 0.5) * c
         total = np.zeros(len(edge))
         for dx in offsets:
             for dy in offsets:
-                total += _near(geometry, tx, points[edge] + [dx, dy, 0.0], radio, wavelength,
-                               ground)
+                total += _near(
+                    geometry, tx, points[edge] + [dx, dy, 0.0], radio, wavelength, ground
+                )
         gain[edge] = total / (k * k)
     if radio.specular_reflection and radio.max_depth >= 1:
         lookup = grid_candidates(grid) if grid is not None else _points_lookup(points)
         walls = _lit_walls(geometry, tx)  # one probe serves both kinds of wall path
         gain += _wall_reflections(geometry, tx, points, lookup, radio, wavelength, walls)
         if ground and radio.max_depth >= 2:
-            gain += _wall_reflections(geometry, tx, points, lookup, radio, wavelength, walls,
-                                      via_ground=True)
+            gain += _wall_reflections(
+                geometry, tx, points, lookup, radio, wavelength, walls, via_ground=True
+            )
     return gain
 
 
 def grid_candidates(grid):
     """A ``grid_lookup`` for the cell centres of ``grid``: the centres inside each
     footprint triangle, found row by row (scanline), not by its bounding box."""
+
     def lookup(footprints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         h, c, n = grid.half_size_m, grid.cell_size_m, grid.n
         y_lo = np.ceil((footprints[:, :, 1].min(axis=1) + h) / c - 0.5)
         y_hi = np.floor((footprints[:, :, 1].max(axis=1) + h) / c - 0.5)
-        y_lo, y_hi = np.clip(y_lo, 0, n - 1).astype(np.int64), \
-            np.clip(y_hi, -1, n - 1).astype(np.int64)
+        y_lo, y_hi = (
+            np.clip(y_lo, 0, n - 1).astype(np.int64),
+            np.clip(y_hi, -1, n - 1).astype(np.int64),
+        )
         rows = np.maximum(y_hi - y_lo + 1, 0)
         wall = np.repeat(np.arange(len(footprints)), rows)
         iy = y_lo[wall] + np.arange(int(rows.sum())) - np.repeat(np.cumsum(rows) - rows, rows)
@@ -306,28 +382,31 @@ def grid_candidates(grid):
             flat = np.abs(dy) < 1e-12
             t = np.where(flat, 0.0, (y - a[:, 1]) / np.where(flat, 1.0, dy))
             x = a[:, 0] + t * (b[:, 0] - a[:, 0])
-            x_min = np.where(crosses, np.minimum(x_min, np.where(flat, np.minimum(a[:, 0],
-                                                                               b[:, 0]), x)),
-                             x_min)
-            x_max = np.where(crosses, np.maximum(x_max, np.where(flat, np.maximum(a[:, 0],
-                                                                               b[:, 0]), x)),
-                             x_max)
+            x_min = np.where(
+                crosses, np.minimum(x_min, np.where(flat, np.minimum(a[:, 0], b[:, 0]), x)), x_min
+            )
+            x_max = np.where(
+                crosses, np.maximum(x_max, np.where(flat, np.maximum(a[:, 0], b[:, 0]), x)), x_max
+            )
         ix_lo = np.clip(np.ceil((x_min + h) / c - 0.5), 0, n).astype(np.int64)
         ix_hi = np.clip(np.floor((x_max + h) / c - 0.5), -1, n - 1).astype(np.int64)
         count = np.maximum(ix_hi - ix_lo + 1, 0)
         row = np.repeat(np.arange(len(y)), count)
-        ix = ix_lo[row] + np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count,
-                                                                   count)
+        ix = ix_lo[row] + np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
         return wall[row], iy[row] * n + ix
+
     return lookup
 
 
 def _points_lookup(points: np.ndarray):
     """A ``grid_lookup`` for arbitrary points: those in each footprint's box."""
+
     def lookup(footprints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         lo, hi = footprints.min(axis=1), footprints.max(axis=1)  # [w, 2]
-        inside = np.all((points[None, :, :2] >= lo[:, None]) &
-                        (points[None, :, :2] <= hi[:, None]), axis=2)  # [w, m]
+        inside = np.all(
+            (points[None, :, :2] >= lo[:, None]) & (points[None, :, :2] <= hi[:, None]), axis=2
+        )  # [w, m]
         walls, cells = np.nonzero(inside)
         return walls, cells
+
     return lookup

@@ -58,32 +58,43 @@ class EmbreeSolver:
     def mode(self) -> str:
         return self.fidelity or self.radio.fidelity
 
-    def __call__(self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
-                 seed: int = 0) -> RadioMap:
+    def __call__(
+        self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid, seed: int = 0
+    ) -> RadioMap:
         check_transmitter(geometry, tx, grid)
         start = time.perf_counter()
         if self.mode == "paper":
             gain, stats = paper_path_gain(geometry, tx, grid, self.radio, seed)
         else:
-            gain = converged_path_gain(geometry, tx, grid.cell_points(), self.radio,
-                                       grid).reshape(grid.shape)
+            gain = converged_path_gain(geometry, tx, grid.cell_points(), self.radio, grid).reshape(
+                grid.shape
+            )
             stats = {}
         seconds = time.perf_counter() - start
         indoor = geometry.indoor_mask(grid.cell_points()).reshape(grid.shape)
-        metadata = {"engine": self.engine, "engine_version": ENGINE_VERSION,
-                    "fidelity": self.mode, "seed": seed, "seconds": round(seconds, 4),
-                    **self.mechanisms, **stats}
+        metadata = {
+            "engine": self.engine,
+            "engine_version": ENGINE_VERSION,
+            "fidelity": self.mode,
+            "seed": seed,
+            "seconds": round(seconds, 4),
+            **self.mechanisms,
+            **stats,
+        }
         return RadioMap(grid, tx, gain, indoor, self.radio.rss_clip_dbm, metadata)
 
     @property
     def mechanisms(self) -> dict:
         r = self.radio
-        return {"max_depth": r.max_depth, "los": r.los,
-                "specular_reflection": r.specular_reflection, "refraction": r.refraction,
-                "samples_per_tx": r.samples_per_tx if self.mode == "paper" else None,
-                "converged_subsamples": None if self.mode == "paper" else
-                r.converged_subsamples,
-                "carrier_frequency_hz": r.carrier_frequency_hz}
+        return {
+            "max_depth": r.max_depth,
+            "los": r.los,
+            "specular_reflection": r.specular_reflection,
+            "refraction": r.refraction,
+            "samples_per_tx": r.samples_per_tx if self.mode == "paper" else None,
+            "converged_subsamples": None if self.mode == "paper" else r.converged_subsamples,
+            "carrier_frequency_hz": r.carrier_frequency_hz,
+        }
 
     @property
     def seeded(self) -> bool:
@@ -91,13 +102,23 @@ class EmbreeSolver:
         return self.mode == "paper"
 
     def cache_key(self) -> dict[str, Any]:
-        return {"engine": self.engine, "engine_version": ENGINE_VERSION,
-                "fidelity": self.mode, "radio": radio_key(self.radio, self.mode),
-                "reference": None}
+        return {
+            "engine": self.engine,
+            "engine_version": ENGINE_VERSION,
+            "fidelity": self.mode,
+            "radio": radio_key(self.radio, self.mode),
+            "reference": None,
+        }
 
-    def rss_at(self, geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-               grid: RadioGrid, seed: int = 0, cache: MapSource | None = None
-               ) -> np.ndarray:  # [m] [dBm]
+    def rss_at(
+        self,
+        geometry: SceneGeometry,
+        tx: Transmitter,
+        points: np.ndarray,
+        grid: RadioGrid,
+        seed: int = 0,
+        cache: MapSource | None = None,
+    ) -> np.ndarray:  # [m] [dBm]
         """RSS at receivers ``points`` [m, 3]: evaluated there (converged; ``cache`` is
         not used, as there is no map), or read from the cell they lie in (paper, as the
         paper reads user RSS) of the map, which comes from ``cache`` where one is given."""

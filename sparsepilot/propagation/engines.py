@@ -71,6 +71,7 @@ def solver_for(engine: str, radio: RadioParams, fidelity: str | None = None) -> 
     try:
         factory = _ENGINES[engine]
     except KeyError:
-        raise RadioMapError(f"engine {engine!r} is not one of "
-                            f"{', '.join(engine_names())}.") from None
+        raise RadioMapError(
+            f"engine {engine!r} is not one of {', '.join(engine_names())}."
+        ) from None
     return factory(radio, fidelity)

@@ -17,8 +17,14 @@ from .grid import RadioGrid
 from .transmitter import Transmitter
 from .uav import UAVMapProvider
 
-__all__ = ["solver_for", "grid_for", "scene_grid", "bs_transmitters", "uav_transmitter",
-           "uav_provider"]
+__all__ = [
+    "solver_for",
+    "grid_for",
+    "scene_grid",
+    "bs_transmitters",
+    "uav_transmitter",
+    "uav_provider",
+]
 
 
 def grid_for(half_size_m: float, radio: RadioParams) -> RadioGrid:
@@ -39,22 +45,51 @@ def scene_grid(scene, radio: RadioParams) -> RadioGrid:
 
 def bs_transmitters(scene, radio: RadioParams) -> list[Transmitter]:
     """The scene's base stations as transmitters, at ``radio``'s power and antenna."""
-    return [Transmitter(bs.name, bs.position, "bs", radio.tx_power_dbm, radio.antenna_pattern,
-                        radio.polarization) for bs in scene.base_stations]
+    return [
+        Transmitter(
+            bs.name,
+            bs.position,
+            "bs",
+            radio.tx_power_dbm,
+            radio.antenna_pattern,
+            radio.polarization,
+        )
+        for bs in scene.base_stations
+    ]
 
 
-def uav_transmitter(position: tuple[float, float, float], radio: RadioParams,
-                    name: str = "uav") -> Transmitter:
+def uav_transmitter(
+    position: tuple[float, float, float], radio: RadioParams, name: str = "uav"
+) -> Transmitter:
     """A UAV transmitter at ``position`` [m], at ``radio``'s power and antenna."""
     x, y, z = position
-    return Transmitter(name, (float(x), float(y), float(z)), "uav", radio.tx_power_dbm,
-                       radio.antenna_pattern, radio.polarization)
+    return Transmitter(
+        name,
+        (float(x), float(y), float(z)),
+        "uav",
+        radio.tx_power_dbm,
+        radio.antenna_pattern,
+        radio.polarization,
+    )
 
 
-def uav_provider(geometry: SceneGeometry, grid: RadioGrid, radio: RadioParams, fidelity: str,
-                 cache: RadioMapCache | None, seed: int = 0,
-                 engine: str = "embree") -> UAVMapProvider:
+def uav_provider(
+    geometry: SceneGeometry,
+    grid: RadioGrid,
+    radio: RadioParams,
+    fidelity: str,
+    cache: RadioMapCache | None,
+    seed: int = 0,
+    engine: str = "embree",
+) -> UAVMapProvider:
     """The UAV maps of a scene on the lattice of ``radio.uav_lattice_*``."""
-    return UAVMapProvider(solver_for(engine, radio, fidelity), geometry, grid,
-                          uav_transmitter((0.0, 0.0, 100.0), radio), cache,
-                          radio.uav_lattice_xy_m, radio.uav_lattice_z_m, seed=seed)
+    return UAVMapProvider(
+        solver_for(engine, radio, fidelity),
+        geometry,
+        grid,
+        uav_transmitter((0.0, 0.0, 100.0), radio),
+        cache,
+        radio.uav_lattice_xy_m,
+        radio.uav_lattice_z_m,
+        seed=seed,
+    )

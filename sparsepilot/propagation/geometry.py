@@ -69,8 +69,9 @@ def _pool(threads: int) -> ThreadPoolExecutor:
     global _POOL
     with _POOL_LOCK:
         if _POOL is None or _POOL.pid != os.getpid() or _POOL.threads < threads:
-            _POOL = _TracingPool(os.getpid(), threads,
-                                 ThreadPoolExecutor(threads, thread_name_prefix="embree"))
+            _POOL = _TracingPool(
+                os.getpid(), threads, ThreadPoolExecutor(threads, thread_name_prefix="embree")
+            )
         return _POOL.pool
 
 
@@ -119,11 +120,16 @@ class SceneGeometry:
     _indoor_memo: list = field(default_factory=list, init=False, repr=False, compare=False)
 
     @classmethod
-    def from_mesh(cls, mesh: SceneMesh, ground: RadioMaterial, building: RadioMaterial,
-                  content_hash: str = "", scene_xml: str = "") -> SceneGeometry:
+    def from_mesh(
+        cls,
+        mesh: SceneMesh,
+        ground: RadioMaterial,
+        building: RadioMaterial,
+        content_hash: str = "",
+        scene_xml: str = "",
+    ) -> SceneGeometry:
         index = np.where(mesh.material == GROUND, 0, 1).astype(np.int8)
-        return cls(mesh.vertices, mesh.faces, index, (ground, building), content_hash,
-                   scene_xml)
+        return cls(mesh.vertices, mesh.faces, index, (ground, building), content_hash, scene_xml)
 
     @cached_property
     def top_z(self) -> float:
@@ -152,9 +158,11 @@ class SceneGeometry:
         tri = self.vertices[self.faces]
         top = tri[:, :, 2].max(axis=1)
         order = np.argsort(-top, kind="stable")
-        return (np.ascontiguousarray(top[order]),
-                np.ascontiguousarray(tri[order, :, :2].min(axis=1)),
-                np.ascontiguousarray(tri[order, :, :2].max(axis=1)))
+        return (
+            np.ascontiguousarray(top[order]),
+            np.ascontiguousarray(tri[order, :, :2].min(axis=1)),
+            np.ascontiguousarray(tri[order, :, :2].max(axis=1)),
+        )
 
     def tall_triangles(self, z: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(top, xy_min, xy_max)`` of the triangles that reach above height ``z``."""
@@ -169,8 +177,7 @@ class SceneGeometry:
         index.setflags(write=False)
         return index
 
-    def cast(self, origins: np.ndarray, directions: np.ndarray
-             ) -> tuple[np.ndarray, np.ndarray]:
+    def cast(self, origins: np.ndarray, directions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Embree's first hit along rays given as contiguous float32 ``[n, 3]`` arrays:
         ``(tfar, triangle)``, float32 and int32 as Embree returns them, triangle -1 on
         a miss (where ``tfar`` is meaningless)."""
@@ -179,8 +186,9 @@ class SceneGeometry:
         out = split_run(self.scene, origins, directions, output=1)
         return out["tfar"], out["primID"]
 
-    def cast_slices(self, origins: np.ndarray, directions: np.ndarray
-                    ) -> Iterator[tuple[int, int, np.ndarray, np.ndarray]]:
+    def cast_slices(
+        self, origins: np.ndarray, directions: np.ndarray
+    ) -> Iterator[tuple[int, int, np.ndarray, np.ndarray]]:
         """:meth:`cast` in consecutive slices ``(start, stop, tfar, triangle)``, yielded
         in order as they are ready.
 
@@ -231,13 +239,18 @@ class SceneGeometry:
             for helper in helpers:  # none still reads the caller's arrays
                 helper.result()
 
-    def intersect(self, origins: np.ndarray, directions: np.ndarray
-                  ) -> tuple[np.ndarray, np.ndarray]:
+    def intersect(
+        self, origins: np.ndarray, directions: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
         """First hit along rays: ``(t [m], triangle)``, ``(inf, -1)`` on a miss."""
         if len(origins) == 0:
             return np.zeros(0), np.zeros(0, np.int64)
-        out = split_run(self.scene, np.ascontiguousarray(origins, np.float32),
-                   np.ascontiguousarray(directions, np.float32), output=1)
+        out = split_run(
+            self.scene,
+            np.ascontiguousarray(origins, np.float32),
+            np.ascontiguousarray(directions, np.float32),
+            output=1,
+        )
         prim = out["primID"].astype(np.int64)
         t = np.where(prim >= 0, out["tfar"].astype(np.float64), np.inf)
         return t, prim
@@ -249,9 +262,13 @@ class SceneGeometry:
         delta = targets - origins
         dist = np.linalg.norm(delta, axis=1)
         d = delta / np.maximum(dist, 1e-12)[:, None]
-        hit = split_run(self.scene, np.ascontiguousarray(origins, np.float32),
-                   np.ascontiguousarray(d, np.float32), query="OCCLUDED",
-                   dists=np.ascontiguousarray(dist, np.float32))
+        hit = split_run(
+            self.scene,
+            np.ascontiguousarray(origins, np.float32),
+            np.ascontiguousarray(d, np.float32),
+            query="OCCLUDED",
+            dists=np.ascontiguousarray(dist, np.float32),
+        )
         return np.asarray(hit) >= 0
 
     def indoor_mask(self, points: np.ndarray) -> np.ndarray:  # [n] bool
@@ -266,8 +283,14 @@ class SceneGeometry:
             return self._indoor(points)
         memo = self._indoor_memo
         with _MEMO_LOCK:
-            known = next((mask for seen, mask in memo if seen.shape == points.shape
-                          and np.array_equal(seen, points)), None)
+            known = next(
+                (
+                    mask
+                    for seen, mask in memo
+                    if seen.shape == points.shape and np.array_equal(seen, points)
+                ),
+                None,
+            )
         if known is None:
             known = self._indoor(points)
             with _MEMO_LOCK:
@@ -280,8 +303,9 @@ class SceneGeometry:
         down = np.tile([0.0, 0.0, -1.0], (len(points), 1))
         t, prim = self.intersect(top, down)
         hit_z = 5000.0 - t
-        return (prim >= 0) & (self.material_index[np.maximum(prim, 0)] != 0) & \
-            (hit_z >= points[:, 2])
+        return (
+            (prim >= 0) & (self.material_index[np.maximum(prim, 0)] != 0) & (hit_z >= points[:, 2])
+        )
 
 
 def geometry_from_scene(scene) -> SceneGeometry:
@@ -289,17 +313,23 @@ def geometry_from_scene(scene) -> SceneGeometry:
     its mesh, each surface with the radio material and slab thickness the scene records
     (a scene written before surfaces had materials of their own: its ground and
     building materials)."""
-    materials = tuple(RadioMaterial(name, thickness)
-                      for name, thickness in scene.radio_materials())
+    materials = tuple(RadioMaterial(name, thickness) for name, thickness in scene.radio_materials())
     mesh = scene.mesh()
     if mesh.radio is None:
         index = np.where(mesh.material == GROUND, 0, 1)
     elif len(mesh.radio) and int(mesh.radio.max()) >= len(materials):
-        raise ArtifactError(f"the scene in {str(scene.directory)!r} gives a surface radio "
-                            f"material {int(mesh.radio.max())} of {len(materials)}; rebuild it "
-                            f"with 'sparsepilot scenes build' or 'scenes import'.")
+        raise ArtifactError(
+            f"the scene in {str(scene.directory)!r} gives a surface radio "
+            f"material {int(mesh.radio.max())} of {len(materials)}; rebuild it "
+            f"with 'sparsepilot scenes build' or 'scenes import'."
+        )
     else:
         index = mesh.radio
-    return SceneGeometry(mesh.vertices, mesh.faces, np.asarray(index, np.int8), materials,
-                         content_hash=scene.content_hash,
-                         scene_xml=str(scene.directory.resolve() / "scene.xml"))
+    return SceneGeometry(
+        mesh.vertices,
+        mesh.faces,
+        np.asarray(index, np.int8),
+        materials,
+        content_hash=scene.content_hash,
+        scene_xml=str(scene.directory.resolve() / "scene.xml"),
+    )

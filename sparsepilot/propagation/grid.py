@@ -56,13 +56,18 @@ def grid_misfit(half_size_m: float, cell_size_m: float) -> str | None:
     above = math.ceil(half_size_m / half_cell) * half_cell
     sizes = " or ".join(_short(h) for h in (below, above) if h > 0)
     cell = _dividing_cell(side, cell_size_m)
-    other_cell = (f", or use --set radio.cell_size_m={_short(cell)}, which divides it"
-                  if cell is not None else "")
-    return (f"radio.cell_size_m = {_short(cell_size_m)} m does not divide the {_short(side)} m "
-            f"wide region ({_short(side / cell_size_m)} cells a side): set "
-            f"scene.region_half_size_m to a multiple of {_short(half_cell)} m, e.g. {sizes}, "
-            f"and build the scene again ('scenes build --bbox' rounds a box to whole cells "
-            f"of the radio.cell_size_m it is given){other_cell}.")
+    other_cell = (
+        f", or use --set radio.cell_size_m={_short(cell)}, which divides it"
+        if cell is not None
+        else ""
+    )
+    return (
+        f"radio.cell_size_m = {_short(cell_size_m)} m does not divide the {_short(side)} m "
+        f"wide region ({_short(side / cell_size_m)} cells a side): set "
+        f"scene.region_half_size_m to a multiple of {_short(half_cell)} m, e.g. {sizes}, "
+        f"and build the scene again ('scenes build --bbox' rounds a box to whole cells "
+        f"of the radio.cell_size_m it is given){other_cell}."
+    )
 
 
 @dataclass(frozen=True)
@@ -80,8 +85,10 @@ class RadioGrid:
 
     def __post_init__(self) -> None:
         if self.cell_size_m <= 0 or self.half_size_m <= 0:
-            raise RadioMapError(f"radio grid: cell size {self.cell_size_m} m and half size "
-                                f"{self.half_size_m} m must be positive.")
+            raise RadioMapError(
+                f"radio grid: cell size {self.cell_size_m} m and half size "
+                f"{self.half_size_m} m must be positive."
+            )
         problem = grid_misfit(self.half_size_m, self.cell_size_m)
         if problem is not None:
             raise RadioMapError(problem)
@@ -97,7 +104,7 @@ class RadioGrid:
 
     @property
     def cell_area_m2(self) -> float:
-        return self.cell_size_m ** 2
+        return self.cell_size_m**2
 
     @cached_property
     def centers(self) -> np.ndarray:  # [n] cell-centre coordinates along x (and y) [m]

@@ -27,23 +27,29 @@ _COS_GRID = np.linspace(0.0, 1.0, 8193)
 
 
 @lru_cache(maxsize=16)
-def _slab_table(material: RadioMaterial, frequency_hz: float, wavelength: float
-                ) -> np.ndarray:  # [4, len(_COS_GRID)] complex: r_te, r_tm, t_te, t_tm
-    table = np.array(slab_coefficients(_COS_GRID, material.permittivity(frequency_hz),
-                                       material.thickness_m, wavelength))
+def _slab_table(
+    material: RadioMaterial, frequency_hz: float, wavelength: float
+) -> np.ndarray:  # [4, len(_COS_GRID)] complex: r_te, r_tm, t_te, t_tm
+    table = np.array(
+        slab_coefficients(
+            _COS_GRID, material.permittivity(frequency_hz), material.thickness_m, wavelength
+        )
+    )
     table.setflags(write=False)
     return table
 
 
 @lru_cache(maxsize=16)
-def slab_tables(materials: tuple[RadioMaterial, ...], frequency_hz: float
-                ) -> np.ndarray:  # [len(materials), len(_COS_GRID), 4] complex, read-only
+def slab_tables(
+    materials: tuple[RadioMaterial, ...], frequency_hz: float
+) -> np.ndarray:  # [len(materials), len(_COS_GRID), 4] complex, read-only
     """The slab tables of ``materials`` stacked, for the compiled kernels
     (:mod:`.kernels`): ``[k, i, c]`` is coefficient ``c`` (r_te, r_tm, t_te, t_tm) of
     material ``k`` at ``cos(theta) = _COS_GRID[i]`` (the four side by side: one lookup
     reads two neighbouring cache lines)."""
     wavelength = 299_792_458.0 / frequency_hz
-    tables = np.ascontiguousarray(np.stack([_slab_table(m, frequency_hz, wavelength).T
-                                            for m in materials]))
+    tables = np.ascontiguousarray(
+        np.stack([_slab_table(m, frequency_hz, wavelength).T for m in materials])
+    )
     tables.setflags(write=False)
     return tables

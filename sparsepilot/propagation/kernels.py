@@ -30,8 +30,16 @@ from llvmlite import ir
 from numba import njit, types
 from numba.core.extending import intrinsic
 
-__all__ = ["trace_slice", "settle", "horizon", "passes_over", "crosses_plane", "straight_step",
-           "reflect_fields", "footprint_hits"]
+__all__ = [
+    "trace_slice",
+    "settle",
+    "horizon",
+    "passes_over",
+    "crosses_plane",
+    "straight_step",
+    "reflect_fields",
+    "footprint_hits",
+]
 
 
 class _Options(TypedDict):
@@ -63,8 +71,7 @@ def _fma(typingctx, a, b, c):
 @njit(inline="always", **_JIT)
 def _cmul(a, b):
     """``a * b`` as numpy's complex multiply loop forms it."""
-    return complex(_fma(a.real, b.real, -(a.imag * b.imag)),
-                   _fma(a.real, b.imag, a.imag * b.real))
+    return complex(_fma(a.real, b.real, -(a.imag * b.imag)), _fma(a.real, b.imag, a.imag * b.real))
 
 
 @njit(inline="always", **_JIT)
@@ -87,8 +94,12 @@ def _coefficients(table, cos_theta):
     i = min(int(x), table.shape[0] - 2)
     f = x - i
     g = 1.0 - f
-    return (_lerp(table, i, 0, g, f), _lerp(table, i, 1, g, f), _lerp(table, i, 2, g, f),
-            _lerp(table, i, 3, g, f))
+    return (
+        _lerp(table, i, 0, g, f),
+        _lerp(table, i, 1, g, f),
+        _lerp(table, i, 2, g, f),
+        _lerp(table, i, 3, g, f),
+    )
 
 
 @njit(inline="always", **_JIT)
@@ -112,8 +123,9 @@ def _frame(normal, dx, dy, dz):
 @njit(inline="always", **_JIT)
 def _project(e0, e1, e2, ax, ay, az):
     """``e . a`` for a complex field and a real vector, summed left to right."""
-    return complex(e0.real * ax + e1.real * ay + e2.real * az,
-                   e0.imag * ax + e1.imag * ay + e2.imag * az)
+    return complex(
+        e0.real * ax + e1.real * ay + e2.real * az, e0.imag * ax + e1.imag * ay + e2.imag * az
+    )
 
 
 @njit(inline="always", **_JIT)
@@ -142,8 +154,11 @@ def _deposit(o, d, e, tfar, prim, plane_z, half, cell, n_side, weight, acc):
         if not (0.0 <= fx < n_side and 0.0 <= fy < n_side):
             continue
         e0, e1, e2 = e[i, 0], e[i, 1], e[i, 2]
-        power = (e0.real * e0.real + e0.imag * e0.imag) + \
-            (e1.real * e1.real + e1.imag * e1.imag) + (e2.real * e2.real + e2.imag * e2.imag)
+        power = (
+            (e0.real * e0.real + e0.imag * e0.imag)
+            + (e1.real * e1.real + e1.imag * e1.imag)
+            + (e2.real * e2.real + e2.imag * e2.imag)
+        )
         acc[int(fy) * n_side + int(fx)] += power / abs(dz) * weight
         count += 1
     return count
@@ -164,7 +179,7 @@ def take_rows(src, index, out):
     for j in range(index.shape[0]):
         i = index[j]
         out[j, 0], out[j, 1], out[j, 2] = src[i, 0], src[i, 1], src[i, 2]
-    return out[:index.shape[0]]
+    return out[: index.shape[0]]
 
 
 @njit(**_JIT)
@@ -217,9 +232,32 @@ def _settle(a, front, back, end):
 
 
 @njit(**_JIT)
-def trace_slice(o, d, e, tfar, prim, deposit, plane_z, half, cell, n_side, weight, acc,
-                u, normals, material, tables, specular, refraction, offset,
-                o_out, d_out, e_out, front, back):
+def trace_slice(
+    o,
+    d,
+    e,
+    tfar,
+    prim,
+    deposit,
+    plane_z,
+    half,
+    cell,
+    n_side,
+    weight,
+    acc,
+    u,
+    normals,
+    material,
+    tables,
+    specular,
+    refraction,
+    offset,
+    o_out,
+    d_out,
+    e_out,
+    front,
+    back,
+):
     """One depth of the paper estimator for consecutive rays, after their cast.
 
     A depth's rays may come in several slices, in order (the next slice is traced while
@@ -286,8 +324,19 @@ def trace_slice(o, d, e, tfar, prim, deposit, plane_z, half, cell, n_side, weigh
             c = 2.0 * cos_theta
             ox, oy, oz = dx + c * nx, dy + c * ny, dz + c * nz
             qx, qy, qz = sy * oz - sz * oy, sz * ox - sx * oz, sx * oy - sy * ox
-            _combine(_cmul(r_te, e_s), _cmul(r_tm, e_p), sx, sy, sz, qx, qy, qz,
-                     1.0 / math.sqrt(pr), e_out, front)
+            _combine(
+                _cmul(r_te, e_s),
+                _cmul(r_tm, e_p),
+                sx,
+                sy,
+                sz,
+                qx,
+                qy,
+                qz,
+                1.0 / math.sqrt(pr),
+                e_out,
+                front,
+            )
             norm = math.sqrt(ox * ox + oy * oy + oz * oz)
             d_out[front, 0], d_out[front, 1], d_out[front, 2] = ox / norm, oy / norm, oz / norm
             o_out[front, 0] = hx + offset * nx
@@ -296,8 +345,19 @@ def trace_slice(o, d, e, tfar, prim, deposit, plane_z, half, cell, n_side, weigh
             front += 1
         else:
             back -= 1
-            _combine(_cmul(t_te, e_s), _cmul(t_tm, e_p), sx, sy, sz, px, py, pz,
-                     1.0 / math.sqrt(1.0 - pr), e_out, back)
+            _combine(
+                _cmul(t_te, e_s),
+                _cmul(t_tm, e_p),
+                sx,
+                sy,
+                sz,
+                px,
+                py,
+                pz,
+                1.0 / math.sqrt(1.0 - pr),
+                e_out,
+                back,
+            )
             d_out[back, 0], d_out[back, 1], d_out[back, 2] = dx, dy, dz
             o_out[back, 0] = hx - offset * nx
             o_out[back, 1] = hy - offset * ny
@@ -375,10 +435,29 @@ def passes_over(sector, ray_slope, slope):
 
 # --- converged fidelity ------------------------------------------------------------------
 
+
 @njit(**_JIT)
-def straight_step(active, tfar, prim, deposit, last, o, d, e, remaining, length,
-                  wavelength, gain, normals, material, tables, offset, next_active, o32,
-                  d32):
+def straight_step(
+    active,
+    tfar,
+    prim,
+    deposit,
+    last,
+    o,
+    d,
+    e,
+    remaining,
+    length,
+    wavelength,
+    gain,
+    normals,
+    material,
+    tables,
+    offset,
+    next_active,
+    o32,
+    d32,
+):
     """One crossing of the straight paths (converged fidelity), after its cast.
 
     ``active`` indexes the paths still travelling (``tfar``, ``prim``: Embree's answer
@@ -406,9 +485,19 @@ def straight_step(active, tfar, prim, deposit, last, o, d, e, remaining, length,
         _, _, t_te, t_tm = _coefficients(tables[material[p]], cos_theta)
         e0, e1, e2 = e[i, 0], e[i, 1], e[i, 2]
         px, py, pz = sy * dz - sz * dy, sz * dx - sx * dz, sx * dy - sy * dx
-        _combine(_cmul(t_te, _project(e0, e1, e2, sx, sy, sz)),
-                 _cmul(t_tm, _project(e0, e1, e2, px, py, pz)), sx, sy, sz, px, py, pz,
-                 1.0, e, i)
+        _combine(
+            _cmul(t_te, _project(e0, e1, e2, sx, sy, sz)),
+            _cmul(t_tm, _project(e0, e1, e2, px, py, pz)),
+            sx,
+            sy,
+            sz,
+            px,
+            py,
+            pz,
+            1.0,
+            e,
+            i,
+        )
         step = t + offset
         o[i, 0] += step * dx
         o[i, 1] += step * dy
@@ -437,9 +526,19 @@ def reflect_fields(prim, d, e, normals, material, tables, e_out, d_out):
         c = 2.0 * cos_theta
         ox, oy, oz = dx + c * nx, dy + c * ny, dz + c * nz
         qx, qy, qz = sy * oz - sz * oy, sz * ox - sx * oz, sx * oy - sy * ox
-        _combine(_cmul(r_te, _project(e0, e1, e2, sx, sy, sz)),
-                 _cmul(r_tm, _project(e0, e1, e2, px, py, pz)), sx, sy, sz, qx, qy, qz,
-                 1.0, e_out, i)
+        _combine(
+            _cmul(r_te, _project(e0, e1, e2, sx, sy, sz)),
+            _cmul(r_tm, _project(e0, e1, e2, px, py, pz)),
+            sx,
+            sy,
+            sz,
+            qx,
+            qy,
+            qz,
+            1.0,
+            e_out,
+            i,
+        )
         d_out[i, 0], d_out[i, 1], d_out[i, 2] = ox, oy, oz
 
 
@@ -458,18 +557,23 @@ def footprint_hits(points, footprint, source, plane_n, plane_v, cand_wall, cand_
         pos, neg = True, True
         for v in range(3):
             u = (v + 1) % 3
-            edge = (footprint[w, u, 0] - footprint[w, v, 0]) * (qy - footprint[w, v, 1]) - \
-                (footprint[w, u, 1] - footprint[w, v, 1]) * (qx - footprint[w, v, 0])
+            edge = (footprint[w, u, 0] - footprint[w, v, 0]) * (qy - footprint[w, v, 1]) - (
+                footprint[w, u, 1] - footprint[w, v, 1]
+            ) * (qx - footprint[w, v, 0])
             pos = pos and edge >= 0
             neg = neg and edge <= 0
         if not (pos or neg):
             continue
-        num = (plane_v[w, 0] - source[w, 0]) * plane_n[w, 0] + \
-            (plane_v[w, 1] - source[w, 1]) * plane_n[w, 1] + \
-            (plane_v[w, 2] - source[w, 2]) * plane_n[w, 2]
-        den = (points[c, 0] - source[w, 0]) * plane_n[w, 0] + \
-            (points[c, 1] - source[w, 1]) * plane_n[w, 1] + \
-            (points[c, 2] - source[w, 2]) * plane_n[w, 2]
+        num = (
+            (plane_v[w, 0] - source[w, 0]) * plane_n[w, 0]
+            + (plane_v[w, 1] - source[w, 1]) * plane_n[w, 1]
+            + (plane_v[w, 2] - source[w, 2]) * plane_n[w, 2]
+        )
+        den = (
+            (points[c, 0] - source[w, 0]) * plane_n[w, 0]
+            + (points[c, 1] - source[w, 1]) * plane_n[w, 1]
+            + (points[c, 2] - source[w, 2]) * plane_n[w, 2]
+        )
         s = num / den
         if s > 0 and s < 1:
             keep[k], where[k] = j, s

@@ -57,30 +57,51 @@ class _LatticeInputs:
     engine: str
 
 
-def _lattice_maps(points: tuple[tuple[float, float, float], ...], inputs: _LatticeInputs
-                  ) -> list[EncodedMap]:
+def _lattice_maps(
+    points: tuple[tuple[float, float, float], ...], inputs: _LatticeInputs
+) -> list[EncodedMap]:
     """The cache entries of some lattice points (a task of :func:`build_uav_lattice`),
     encoded here: the driver only writes them."""
     geometry = _worker_geometry(inputs.scene)
-    provider = uav_provider(geometry, scene_grid(inputs.scene, inputs.radio), inputs.radio,
-                            inputs.fidelity, None, inputs.seed, inputs.engine)
+    provider = uav_provider(
+        geometry,
+        scene_grid(inputs.scene, inputs.radio),
+        inputs.radio,
+        inputs.fidelity,
+        None,
+        inputs.seed,
+        inputs.engine,
+    )
     entries = []
     for point in points:
         tx = provider.transmitter_at(point)
-        key = map_key(geometry.content_hash, provider.solver, tx, provider.grid, inputs.seed,
-                      geometry.materials)
-        entries.append(EncodedMap.of(key, provider.solver(geometry, tx, provider.grid,
-                                                         inputs.seed)))
+        key = map_key(
+            geometry.content_hash,
+            provider.solver,
+            tx,
+            provider.grid,
+            inputs.seed,
+            geometry.materials,
+        )
+        entries.append(
+            EncodedMap.of(key, provider.solver(geometry, tx, provider.grid, inputs.seed))
+        )
     return entries
 
 
-def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
-                      z_range_m: tuple[float, float], fidelity: str, seed: int = 0,
-                      progress: Callable[[int, int], None] = lambda done, total: None,
-                      engine: str = "embree", executor: Executor | None = None,
-                      points_per_task: int = 32,
-                      only: Sequence[tuple[float, float, float]] | None = None
-                      ) -> dict[str, Any]:
+def build_uav_lattice(
+    scene_dir: Path,
+    cache_dir: Path,
+    radio: RadioParams,
+    z_range_m: tuple[float, float],
+    fidelity: str,
+    seed: int = 0,
+    progress: Callable[[int, int], None] = lambda done, total: None,
+    engine: str = "embree",
+    executor: Executor | None = None,
+    points_per_task: int = 32,
+    only: Sequence[tuple[float, float, float]] | None = None,
+) -> dict[str, Any]:
     """Precompute every UAV lattice map into the cache; report counts and time.
 
     The maps not yet cached are computed ``points_per_task`` to a task on ``executor``
@@ -91,15 +112,19 @@ def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
     scene = read_scene(scene_dir)
     geometry = geometry_from_scene(scene)
     cache = RadioMapCache(cache_dir)
-    provider = uav_provider(geometry, scene_grid(scene, radio), radio, fidelity, cache, seed,
-                            engine)
+    provider = uav_provider(
+        geometry, scene_grid(scene, radio), radio, fidelity, cache, seed, engine
+    )
     points = list(only) if only is not None else lattice_points(provider, z_range_m)
     start = time.perf_counter()
 
-    todo = [p for p in points if cache.find(provider.solver, geometry,
-                                            provider.transmitter_at(p), provider.grid,
-                                            seed) is None]
-    chunks = [tuple(todo[i:i + points_per_task]) for i in range(0, len(todo), points_per_task)]
+    todo = [
+        p
+        for p in points
+        if cache.find(provider.solver, geometry, provider.transmitter_at(p), provider.grid, seed)
+        is None
+    ]
+    chunks = [tuple(todo[i : i + points_per_task]) for i in range(0, len(todo), points_per_task)]
     done = len(points) - len(todo)
     progress(done, len(points))
 
@@ -110,10 +135,19 @@ def build_uav_lattice(scene_dir: Path, cache_dir: Path, radio: RadioParams,
         done += len(entries)
         progress(done, len(points))
 
-    executor.map(_lattice_maps, chunks, names=[f"lattice {scene.name} {fidelity} {i}"
-                                               for i in range(len(chunks))],
-                 shared=_LatticeInputs(scene, radio, fidelity, seed, engine), on_result=store)
-    return {"fidelity": fidelity, "points": len(points), "computed": len(todo),
-            "quantum_m": [provider.quantum_xy_m, provider.quantum_z_m],
-            "seconds": round(time.perf_counter() - start, 1), "executor": executor.describe(),
-            "recomputed_corrupt_entries": cache.recomputed_corrupt}
+    executor.map(
+        _lattice_maps,
+        chunks,
+        names=[f"lattice {scene.name} {fidelity} {i}" for i in range(len(chunks))],
+        shared=_LatticeInputs(scene, radio, fidelity, seed, engine),
+        on_result=store,
+    )
+    return {
+        "fidelity": fidelity,
+        "points": len(points),
+        "computed": len(todo),
+        "quantum_m": [provider.quantum_xy_m, provider.quantum_z_m],
+        "seconds": round(time.perf_counter() - start, 1),
+        "executor": executor.describe(),
+        "recomputed_corrupt_entries": cache.recomputed_corrupt,
+    }

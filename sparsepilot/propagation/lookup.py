@@ -30,26 +30,40 @@ FIDELITIES: tuple[str, ...] = get_args(get_type_hints(RadioParams)["fidelity"])
 TRANSMITTER_KINDS = ("uav", "bs")
 
 
-def radio_map_for(artifacts: Path, city: str, position: tuple[float, float, float],
-                  kind: str, radio: RadioParams, fidelity: str, seed: int = 0,
-                  engine: str = "embree") -> tuple[RadioMap, SceneArtifact]:
+def radio_map_for(
+    artifacts: Path,
+    city: str,
+    position: tuple[float, float, float],
+    kind: str,
+    radio: RadioParams,
+    fidelity: str,
+    seed: int = 0,
+    engine: str = "embree",
+) -> tuple[RadioMap, SceneArtifact]:
     """One transmitter's map over a built scene, through the city's cache (BS maps with
     the BS maps, any other kind with the UAV maps); and the scene."""
     layout = ArtifactLayout(artifacts)
     scene = read_scene(layout.require_scene(city))
     geometry = geometry_from_scene(scene)
     x, y, z = position
-    tx = Transmitter(f"{kind}-show", (float(x), float(y), float(z)), kind,
-                     radio.tx_power_dbm, radio.antenna_pattern, radio.polarization)
+    tx = Transmitter(
+        f"{kind}-show",
+        (float(x), float(y), float(z)),
+        kind,
+        radio.tx_power_dbm,
+        radio.antenna_pattern,
+        radio.polarization,
+    )
     cache_dir = layout.radiomaps(city) if kind == "bs" else layout.uav_maps(city)
     radio_map = RadioMapCache(cache_dir).get(
-        solver_for(engine, radio, fidelity), geometry, tx, scene_grid(scene, radio),
-        seed)
+        solver_for(engine, radio, fidelity), geometry, tx, scene_grid(scene, radio), seed
+    )
     return radio_map, scene
 
 
-def bs_maps_for(layout: ArtifactLayout, city: str, scene, radio: RadioParams
-                ) -> tuple[RadioMap, ...] | None:
+def bs_maps_for(
+    layout: ArtifactLayout, city: str, scene, radio: RadioParams
+) -> tuple[RadioMap, ...] | None:
     """The BS maps of ``city``'s scene under ``radio`` from the radio-map stage's cache or
     the memo, to send to a stage's tasks by value; None if some are in neither (a task
     computes those into its memo)."""
@@ -59,8 +73,9 @@ def bs_maps_for(layout: ArtifactLayout, city: str, scene, radio: RadioParams
     caches = [RadioMapCache(layout.radiomaps(city)), RadioMapCache(layout.uav_maps(city))]
     maps = []
     for tx in bs_transmitters(scene, radio):
-        found = next((m for c in caches if (m := c.find(solver, geometry, tx, grid))
-                      is not None), None)
+        found = next(
+            (m for c in caches if (m := c.find(solver, geometry, tx, grid)) is not None), None
+        )
         if found is None:
             return None
         maps.append(found)

@@ -69,9 +69,13 @@ def fibonacci_directions(n: int) -> np.ndarray:  # [n, 3], read-only
 
 
 @lru_cache(maxsize=8)
-def _initial_rays(n: int, pattern: str, orientation: tuple[float, float, float],
-                  polarization: str, downwards: bool
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _initial_rays(
+    n: int,
+    pattern: str,
+    orientation: tuple[float, float, float],
+    polarization: str,
+    downwards: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The first generation's directions (float64 and float32) and fields, all of the
     lattice or only the rays that leave downwards. Private and never written (left
     writable: numba compiles read-only arrays as another type)."""
@@ -112,8 +116,14 @@ def _first_cast(geometry: SceneGeometry, tx: Transmitter, n: int) -> np.ndarray 
     return None if keep.all() else np.flatnonzero(keep)
 
 
-def _cast(geometry: SceneGeometry, o32: np.ndarray, d32: np.ndarray,
-          index: np.ndarray | None, one_origin: bool, scratch):
+def _cast(
+    geometry: SceneGeometry,
+    o32: np.ndarray,
+    d32: np.ndarray,
+    index: np.ndarray | None,
+    one_origin: bool,
+    scratch,
+):
     """:meth:`SceneGeometry.cast_slices` over a generation's rays; with ``index`` only
     those rays are cast, the others count as misses (``one_origin``: all rows of
     ``o32`` are the same). Slices ``(start, stop, tfar, triangle)`` cover all rays, in
@@ -127,7 +137,7 @@ def _cast(geometry: SceneGeometry, o32: np.ndarray, d32: np.ndarray,
         all_prim[:m] = -1
         yield 0, m, all_tfar[:m], all_prim[:m]
         return
-    origins = o32[:len(index)] if one_origin else take_rows(o32, index, o_cast)
+    origins = o32[: len(index)] if one_origin else take_rows(o32, index, o_cast)
     for a, b, tfar, prim in geometry.cast_slices(origins, take_rows(d32, index, d_cast)):
         stop = int(index[b - 1]) + 1 if b < len(index) else m
         spread_hits(index[a:b], tfar, prim, all_tfar, all_prim, start, stop)
@@ -144,12 +154,23 @@ class _Buffers(threading.local):
     def get(self, n: int, cells: int):
         if n > self.size:
             self.size = n
-            self.rays = [(np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3), complex),
-                          np.empty((n, 3), np.float32), np.empty((n, 3), np.float32))
-                         for _ in range(2)]
+            self.rays = [
+                (
+                    np.empty((n, 3)),
+                    np.empty((n, 3)),
+                    np.empty((n, 3), complex),
+                    np.empty((n, 3), np.float32),
+                    np.empty((n, 3), np.float32),
+                )
+                for _ in range(2)
+            ]
             # For the casts of a subset of a generation (_cast).
-            self.scratch = (np.empty((n, 3), np.float32), np.empty((n, 3), np.float32),
-                            np.empty(n, np.float32), np.empty(n, np.int32))
+            self.scratch = (
+                np.empty((n, 3), np.float32),
+                np.empty((n, 3), np.float32),
+                np.empty(n, np.float32),
+                np.empty(n, np.int32),
+            )
         if cells != self.cells:
             self.cells, self.acc = cells, np.empty(cells)
         return self.rays, self.acc, self.scratch
@@ -159,9 +180,14 @@ _BUFFERS = _Buffers()
 _NO_DRAWS = np.zeros(0)
 
 
-def paper_path_gain(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
-                    radio: RadioParams, seed: int, samples: int | None = None
-                    ) -> tuple[np.ndarray, dict[str, int]]:
+def paper_path_gain(
+    geometry: SceneGeometry,
+    tx: Transmitter,
+    grid: RadioGrid,
+    radio: RadioParams,
+    seed: int,
+    samples: int | None = None,
+) -> tuple[np.ndarray, dict[str, int]]:
     """Monte-Carlo path gain ``[n_y, n_x]`` (linear) and ray statistics.
 
     Embree casts each depth's rays in one batch, in slices over the tracing threads
@@ -176,8 +202,7 @@ def paper_path_gain(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
     weight = 4 * np.pi / n * (wavelength / (4 * np.pi)) ** 2 / grid.cell_area_m2
     # Rays leaving upwards from above every building and the plane meet nothing.
     downwards = bool(tx.position[2] > max(geometry.top_z, grid.height_m))
-    d0, d0_32, e0 = _initial_rays(n, tx.pattern, tuple(tx.orientation), tx.polarization,
-                                  downwards)
+    d0, d0_32, e0 = _initial_rays(n, tx.pattern, tuple(tx.orientation), tx.polarization, downwards)
     m = len(d0)
     (current, following), acc, scratch = _BUFFERS.get(m, grid.n * grid.n)
     o, _, _, o32, _ = current
@@ -206,8 +231,11 @@ def paper_path_gain(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
         if depth == 0 and not downwards:
             index = _first_cast(geometry, tx, n)
         if last:
-            keep = crosses_plane(o, d, grid.height_m, grid.half_size_m, grid.cell_size_m,
-                                 grid.n) if deposit else np.zeros(len(o), bool)
+            keep = (
+                crosses_plane(o, d, grid.height_m, grid.half_size_m, grid.cell_size_m, grid.n)
+                if deposit
+                else np.zeros(len(o), bool)
+            )
             if index is not None:
                 keep[np.setdiff1d(np.arange(len(o)), index)] = False
             index = None if keep.all() else np.flatnonzero(keep)
@@ -216,10 +244,31 @@ def paper_path_gain(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
             hits = 0 if last else int(np.count_nonzero(prim >= 0))
             u = rng.random(hits) if hits else _NO_DRAWS
             count, front, back = trace_slice(
-                o[a:b], d[a:b], e[a:b], tfar, prim, deposit, grid.height_m,
-                grid.half_size_m, grid.cell_size_m, grid.n, weight, into, u, normals,
-                material, tables, radio.specular_reflection, radio.refraction,
-                SURFACE_OFFSET_M, o_out, d_out, e_out, front, back)
+                o[a:b],
+                d[a:b],
+                e[a:b],
+                tfar,
+                prim,
+                deposit,
+                grid.height_m,
+                grid.half_size_m,
+                grid.cell_size_m,
+                grid.n,
+                weight,
+                into,
+                u,
+                normals,
+                material,
+                tables,
+                radio.specular_reflection,
+                radio.refraction,
+                SURFACE_OFFSET_M,
+                o_out,
+                d_out,
+                e_out,
+                front,
+                back,
+            )
             stats["deposits"] += count
         if deposited:
             gain += acc

@@ -30,12 +30,19 @@ from .radiomap import RadioMap
 from .solver import MapSource, check_transmitter, map_rss_at, radio_key
 from .transmitter import Transmitter
 
-__all__ = ["SionnaSolver", "SionnaScenes", "check_sionna", "sionna_engine_version",
-           "SIONNA_ENGINE_VERSION"]
+__all__ = [
+    "SionnaSolver",
+    "SionnaScenes",
+    "check_sionna",
+    "sionna_engine_version",
+    "SIONNA_ENGINE_VERSION",
+]
 
 SIONNA_ENGINE_VERSION = "sionna-1"
-_INSTALL = ('the fix: pip install -e ".[sionna]" and, on a CPU, Debian\'s LLVM 19 '
-            '(apt-get install libllvm19), or DRJIT_LIBLLVM_PATH pointing at a libLLVM >= 16')
+_INSTALL = (
+    'the fix: pip install -e ".[sionna]" and, on a CPU, Debian\'s LLVM 19 '
+    "(apt-get install libllvm19), or DRJIT_LIBLLVM_PATH pointing at a libLLVM >= 16"
+)
 
 
 # libLLVM-15.so.1, libLLVM.so.19.1, libLLVM-19.so: the major version after the name.
@@ -70,8 +77,9 @@ def check_sionna() -> str:
         raise RadioMapError(f"Dr.Jit found no LLVM library for its CPU backend; {_INSTALL}.")
     major = _loaded_llvm_major()
     if major is not None and major < 16:
-        raise RadioMapError(f"Dr.Jit loaded libLLVM {major}, which aborts in Sionna's kernels; "
-                            f"{_INSTALL}.")
+        raise RadioMapError(
+            f"Dr.Jit loaded libLLVM {major}, which aborts in Sionna's kernels; {_INSTALL}."
+        )
     return version("sionna-rt")
 
 
@@ -126,32 +134,56 @@ class SionnaScenes:
             self._loaded[key] = (rt.load_scene(geometry.scene_xml), rt.RadioMapSolver())
         return self._loaded[key]
 
-    def path_gain(self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
-                  radio: RadioParams, samples: int, seed: int) -> np.ndarray:
+    def path_gain(
+        self,
+        geometry: SceneGeometry,
+        tx: Transmitter,
+        grid: RadioGrid,
+        radio: RadioParams,
+        samples: int,
+        seed: int,
+    ) -> np.ndarray:
         """Sionna's path gain ``[n_y, n_x]`` of ``tx`` over ``grid`` at ``samples``."""
         if not geometry.scene_xml:
-            raise RadioMapError("the Sionna engine needs the scene XML: build the geometry "
-                                "with geometry_from_scene from a scene artifact.")
+            raise RadioMapError(
+                "the Sionna engine needs the scene XML: build the geometry "
+                "with geometry_from_scene from a scene artifact."
+            )
         import sionna.rt as rt
 
         with self._lock:
             scene, solver = self._get(geometry)
             scene.frequency = radio.carrier_frequency_hz
-            scene.tx_array = rt.PlanarArray(num_rows=1, num_cols=1, pattern=tx.pattern,
-                                            polarization=tx.polarization)
-            scene.rx_array = rt.PlanarArray(num_rows=1, num_cols=1, pattern="iso",
-                                            polarization=tx.polarization)
+            scene.tx_array = rt.PlanarArray(
+                num_rows=1, num_cols=1, pattern=tx.pattern, polarization=tx.polarization
+            )
+            scene.rx_array = rt.PlanarArray(
+                num_rows=1, num_cols=1, pattern="iso", polarization=tx.polarization
+            )
             for name in list(scene.transmitters):
                 scene.remove(name)
-            scene.add(rt.Transmitter(tx.name, position=list(tx.position),
-                                     orientation=list(tx.orientation),
-                                     power_dbm=tx.power_dbm))
+            scene.add(
+                rt.Transmitter(
+                    tx.name,
+                    position=list(tx.position),
+                    orientation=list(tx.orientation),
+                    power_dbm=tx.power_dbm,
+                )
+            )
             size = 2 * grid.half_size_m
-            rm = solver(scene, center=[0.0, 0.0, grid.height_m], orientation=[0.0, 0.0, 0.0],
-                        size=[size, size], cell_size=[grid.cell_size_m, grid.cell_size_m],
-                        samples_per_tx=int(samples), max_depth=radio.max_depth,
-                        los=radio.los, specular_reflection=radio.specular_reflection,
-                        refraction=radio.refraction, seed=int(seed))
+            rm = solver(
+                scene,
+                center=[0.0, 0.0, grid.height_m],
+                orientation=[0.0, 0.0, 0.0],
+                size=[size, size],
+                cell_size=[grid.cell_size_m, grid.cell_size_m],
+                samples_per_tx=int(samples),
+                max_depth=radio.max_depth,
+                los=radio.los,
+                specular_reflection=radio.specular_reflection,
+                refraction=radio.refraction,
+                seed=int(seed),
+            )
             return np.array(rm.path_gain, dtype=np.float64)[0]  # [n_y, n_x]
 
 
@@ -193,43 +225,71 @@ class SionnaSolver:
         return True
 
     def cache_key(self) -> dict[str, Any]:
-        reference = ({"samples": self.reference_samples, "seeds": self.reference_seeds}
-                     if self.mode != "paper" else None)
-        return {"engine": self.engine, "engine_version": sionna_engine_version(),
-                "fidelity": self.mode, "radio": radio_key(self.radio, self.mode),
-                "reference": reference}
+        reference = (
+            {"samples": self.reference_samples, "seeds": self.reference_seeds}
+            if self.mode != "paper"
+            else None
+        )
+        return {
+            "engine": self.engine,
+            "engine_version": sionna_engine_version(),
+            "fidelity": self.mode,
+            "radio": radio_key(self.radio, self.mode),
+            "reference": reference,
+        }
 
     def with_fidelity(self, fidelity: str) -> SionnaSolver:
         return replace(self, fidelity=fidelity)
 
-    def __call__(self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
-                 seed: int = 0) -> RadioMap:
+    def __call__(
+        self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid, seed: int = 0
+    ) -> RadioMap:
         check_transmitter(geometry, tx, grid)
         start = time.perf_counter()
         if self.mode == "paper":
-            gain = self.scenes.path_gain(geometry, tx, grid, self.radio,
-                                         self.radio.samples_per_tx, seed)
+            gain = self.scenes.path_gain(
+                geometry, tx, grid, self.radio, self.radio.samples_per_tx, seed
+            )
             samples, seeds = self.radio.samples_per_tx, 1
         else:
             seeds = self.reference_seeds
-            gain = np.mean([self.scenes.path_gain(geometry, tx, grid, self.radio,
-                                                  self.reference_samples, seed * seeds + k)
-                            for k in range(seeds)], axis=0)
+            gain = np.mean(
+                [
+                    self.scenes.path_gain(
+                        geometry, tx, grid, self.radio, self.reference_samples, seed * seeds + k
+                    )
+                    for k in range(seeds)
+                ],
+                axis=0,
+            )
             samples = self.reference_samples
         seconds = time.perf_counter() - start
         indoor = geometry.indoor_mask(grid.cell_points()).reshape(grid.shape)
-        metadata = {"engine": self.engine, "engine_version": SIONNA_ENGINE_VERSION,
-                    "fidelity": self.mode, "seed": seed, "seconds": round(seconds, 4),
-                    "max_depth": self.radio.max_depth, "los": self.radio.los,
-                    "specular_reflection": self.radio.specular_reflection,
-                    "refraction": self.radio.refraction, "samples_per_tx": samples,
-                    "seeds_averaged": seeds,
-                    "carrier_frequency_hz": self.radio.carrier_frequency_hz}
+        metadata = {
+            "engine": self.engine,
+            "engine_version": SIONNA_ENGINE_VERSION,
+            "fidelity": self.mode,
+            "seed": seed,
+            "seconds": round(seconds, 4),
+            "max_depth": self.radio.max_depth,
+            "los": self.radio.los,
+            "specular_reflection": self.radio.specular_reflection,
+            "refraction": self.radio.refraction,
+            "samples_per_tx": samples,
+            "seeds_averaged": seeds,
+            "carrier_frequency_hz": self.radio.carrier_frequency_hz,
+        }
         return RadioMap(grid, tx, gain, indoor, self.radio.rss_clip_dbm, metadata)
 
-    def rss_at(self, geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-               grid: RadioGrid, seed: int = 0, cache: MapSource | None = None
-               ) -> np.ndarray:  # [m] [dBm]
+    def rss_at(
+        self,
+        geometry: SceneGeometry,
+        tx: Transmitter,
+        points: np.ndarray,
+        grid: RadioGrid,
+        seed: int = 0,
+        cache: MapSource | None = None,
+    ) -> np.ndarray:  # [m] [dBm]
         """RSS at receivers, read from the cell each lies in (as the paper reads users)
         of the map, which comes from ``cache`` where one is given."""
         return map_rss_at(self, geometry, tx, points, grid, seed, cache)

@@ -54,14 +54,21 @@ class RadioSolver(Protocol):
     @property
     def seeded(self) -> bool: ...
 
-    def __call__(self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid,
-                 seed: int = 0) -> RadioMap:
+    def __call__(
+        self, geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid, seed: int = 0
+    ) -> RadioMap:
         """The map of ``tx`` over ``grid``."""
         ...
 
-    def rss_at(self, geometry: SceneGeometry, tx: Transmitter, points: np.ndarray,
-               grid: RadioGrid, seed: int = 0, cache: MapSource | None = None
-               ) -> np.ndarray:
+    def rss_at(
+        self,
+        geometry: SceneGeometry,
+        tx: Transmitter,
+        points: np.ndarray,
+        grid: RadioGrid,
+        seed: int = 0,
+        cache: MapSource | None = None,
+    ) -> np.ndarray:
         """RSS [dBm] at receivers ``points`` [m, 3]; a map it reads comes from ``cache``
         (computed into it if absent) where one is given."""
         ...
@@ -80,8 +87,14 @@ class MapSource(Protocol):
     """Where an engine's :meth:`~RadioSolver.rss_at` reads a map from: the radio-map
     cache (:class:`~.cache.RadioMapCache`), or anything with its ``get``."""
 
-    def get(self, solver: RadioSolver, geometry: SceneGeometry, tx: Transmitter,
-            grid: RadioGrid, seed: int = 0) -> RadioMap:
+    def get(
+        self,
+        solver: RadioSolver,
+        geometry: SceneGeometry,
+        tx: Transmitter,
+        grid: RadioGrid,
+        seed: int = 0,
+    ) -> RadioMap:
         """The map of ``tx`` by ``solver``: stored, or computed (and stored)."""
         ...
 
@@ -91,21 +104,29 @@ def radio_key(radio: RadioParams, mode: str) -> dict[str, Any]:
     :meth:`RadioSolver.cache_key` of every engine holds under ``"radio"``)."""
     key = asdict(radio)
     # Power and clipping change the RSS read from a map, not the path gain it stores.
-    for name in ("fidelity", "uav_lattice_xy_m", "uav_lattice_z_m", "tx_power_dbm",
-                 "rss_clip_dbm"):
+    for name in ("fidelity", "uav_lattice_xy_m", "uav_lattice_z_m", "tx_power_dbm", "rss_clip_dbm"):
         key.pop(name)
     key.pop("samples_per_tx" if mode != "paper" else "converged_subsamples")
     return key
 
 
-def map_rss_at(solver: RadioSolver, geometry: SceneGeometry, tx: Transmitter,
-               points: np.ndarray, grid: RadioGrid, seed: int = 0,
-               cache: MapSource | None = None) -> np.ndarray:  # [m] [dBm]
+def map_rss_at(
+    solver: RadioSolver,
+    geometry: SceneGeometry,
+    tx: Transmitter,
+    points: np.ndarray,
+    grid: RadioGrid,
+    seed: int = 0,
+    cache: MapSource | None = None,
+) -> np.ndarray:  # [m] [dBm]
     """RSS at ``points`` read from the cell each lies in, of the solver's map of ``tx``:
     from ``cache`` (computed and stored there if absent), or computed where no cache is
     given."""
-    radio_map = (cache.get(solver, geometry, tx, grid, seed) if cache is not None
-                 else solver(geometry, tx, grid, seed))
+    radio_map = (
+        cache.get(solver, geometry, tx, grid, seed)
+        if cache is not None
+        else solver(geometry, tx, grid, seed)
+    )
     return radio_map.rss_at(points)
 
 
@@ -114,8 +135,12 @@ def check_transmitter(geometry: SceneGeometry, tx: Transmitter, grid: RadioGrid)
     x, y, z = tx.position
     h = grid.half_size_m
     if not (-h <= x <= h and -h <= y <= h) or not np.isfinite(z) or z <= 0:
-        raise RadioMapError(f"transmitter {tx.name!r} at {tx.position} lies outside the "
-                            f"region x, y in [{-h:g}, {h:g}] m, z > 0; move it inside.")
+        raise RadioMapError(
+            f"transmitter {tx.name!r} at {tx.position} lies outside the "
+            f"region x, y in [{-h:g}, {h:g}] m, z > 0; move it inside."
+        )
     if geometry.indoor_mask(np.array([tx.position], float))[0]:
-        raise RadioMapError(f"transmitter {tx.name!r} at {tx.position} is inside a building; "
-                            f"raise it above the roof or move it.")
+        raise RadioMapError(
+            f"transmitter {tx.name!r} at {tx.position} is inside a building; "
+            f"raise it above the roof or move it."
+        )

@@ -45,8 +45,9 @@ class Transmitter:
 
     def __post_init__(self) -> None:
         if self.kind not in ("bs", "uav"):
-            raise RadioMapError(f"transmitter {self.name!r}: kind {self.kind!r} is not one of "
-                                f"'bs', 'uav'.")
+            raise RadioMapError(
+                f"transmitter {self.name!r}: kind {self.kind!r} is not one of 'bs', 'uav'."
+            )
 
     @property
     def orientation(self) -> tuple[float, float, float]:
@@ -59,6 +60,10 @@ class Transmitter:
 
     def key(self) -> dict:
         """What determines this transmitter's map, for cache keys (positions to 1 mm)."""
-        return {"position": [round(float(v), 3) for v in self.position], "kind": self.kind,
-                "power_dbm": self.power_dbm, "pattern": self.pattern,
-                "polarization": self.polarization}
+        return {
+            "position": [round(float(v), 3) for v in self.position],
+            "kind": self.kind,
+            "power_dbm": self.power_dbm,
+            "pattern": self.pattern,
+            "polarization": self.polarization,
+        }

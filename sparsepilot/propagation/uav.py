@@ -81,8 +81,14 @@ class UAVMapProvider:
 
     def transmitter_at(self, point: tuple[float, float, float]) -> Transmitter:
         """The UAV transmitter at lattice point ``point`` [m] (:meth:`snap`)."""
-        return Transmitter(f"uav@{point}", point, self.template.kind, self.template.power_dbm,
-                           self.template.pattern, self.template.polarization)
+        return Transmitter(
+            f"uav@{point}",
+            point,
+            self.template.kind,
+            self.template.power_dbm,
+            self.template.pattern,
+            self.template.polarization,
+        )
 
     def map_at(self, position: np.ndarray) -> RadioMap:
         key = self.snap(position)
@@ -92,9 +98,11 @@ class UAVMapProvider:
             return self._memory[key]
         self.misses += 1
         tx = self.transmitter_at(key)
-        radio_map = (self.cache.get(self.solver, self.geometry, tx, self.grid, self.seed)
-                     if self.cache is not None else
-                     self.solver(self.geometry, tx, self.grid, self.seed))
+        radio_map = (
+            self.cache.get(self.solver, self.geometry, tx, self.grid, self.seed)
+            if self.cache is not None
+            else self.solver(self.geometry, tx, self.grid, self.seed)
+        )
         self._memory[key] = radio_map
         if len(self._memory) > self.memory_maps:
             self._memory.popitem(last=False)

@@ -20,8 +20,13 @@ from .mesh import SceneMesh, mesh_from_parts
 from .osm import RawBuildings
 from .sites import BaseStation, auto_bs_sites, resolve_bs_sites
 
-__all__ = ["Scene", "scene_params_for", "clip_raw_to_fetch_area", "scene_from_raw",
-           "scene_from_scene_xml"]
+__all__ = [
+    "Scene",
+    "scene_params_for",
+    "clip_raw_to_fetch_area",
+    "scene_from_raw",
+    "scene_from_scene_xml",
+]
 
 
 @dataclass(frozen=True)
@@ -64,17 +69,23 @@ class Scene:
         p, parts = self.params, self.footprints.parts
         used = set(parts["wall_material"]) | set(parts["roof_material"])
         others = sorted(used - {p.building_material})
-        return ((p.ground_material, p.ground_thickness_m),
-                *((m, p.building_thickness_m) for m in [p.building_material, *others]))
+        return (
+            (p.ground_material, p.ground_thickness_m),
+            *((m, p.building_thickness_m) for m in [p.building_material, *others]),
+        )
 
     @cached_property
     def mesh(self) -> SceneMesh:
         parts = self.footprints.parts
         index = {name: i for i, (name, _) in enumerate(self.radio_materials)}
-        return mesh_from_parts(self.footprints.polygons(), parts["base_m"].to_numpy(),
-                               parts["height_m"].to_numpy(), self.params.region_bounds,
-                               parts["wall_material"].map(index).to_numpy(),
-                               parts["roof_material"].map(index).to_numpy())
+        return mesh_from_parts(
+            self.footprints.polygons(),
+            parts["base_m"].to_numpy(),
+            parts["height_m"].to_numpy(),
+            self.params.region_bounds,
+            parts["wall_material"].map(index).to_numpy(),
+            parts["roof_material"].map(index).to_numpy(),
+        )
 
     @cached_property
     def features(self) -> dict[str, Any]:
@@ -95,9 +106,13 @@ class Scene:
             "base_stations": len(self.base_stations),
             "counts": self.counts,
             "radio_materials": [{"name": n, "thickness_m": t} for n, t in self.radio_materials],
-            "materials": {surface: {k: int(v) for k, v in
-                                    sorted(parts[f"{surface}_material"].value_counts().items())}
-                          for surface in ("wall", "roof")},
+            "materials": {
+                surface: {
+                    k: int(v)
+                    for k, v in sorted(parts[f"{surface}_material"].value_counts().items())
+                }
+                for surface in ("wall", "roof")
+            },
         }
 
 
@@ -113,14 +128,14 @@ def scene_params_for(place: Place, params: SceneParams) -> SceneParams:
     return replace(params, region_half_size_m=place.region_half_size_m)
 
 
-def _with_sites(place: Place, params: SceneParams, footprints: Footprints
-                ) -> tuple[BaseStation, ...]:
+def _with_sites(
+    place: Place, params: SceneParams, footprints: Footprints
+) -> tuple[BaseStation, ...]:
     sites = place.base_stations or auto_bs_sites(footprints, params.region_half_size_m)
     return resolve_bs_sites(sites, footprints, params)
 
 
-def clip_raw_to_fetch_area(raw: RawBuildings, place: Place, params: SceneParams
-                           ) -> RawBuildings:
+def clip_raw_to_fetch_area(raw: RawBuildings, place: Place, params: SceneParams) -> RawBuildings:
     """Keep the elements that reach into the region plus the fetch margin.
 
     Raises
@@ -133,22 +148,34 @@ def clip_raw_to_fetch_area(raw: RawBuildings, place: Place, params: SceneParams
     coverage = raw.coverage_of(frame, params.region_half_size_m)
     if coverage < params.min_osm_coverage:
         extent = raw.extent
-        shown = "no building geometry" if extent is None else (
-            f"lat {extent[1]:.5f}..{extent[3]:.5f}, lon {extent[0]:.5f}..{extent[2]:.5f}")
+        shown = (
+            "no building geometry"
+            if extent is None
+            else (f"lat {extent[1]:.5f}..{extent[3]:.5f}, lon {extent[0]:.5f}..{extent[2]:.5f}")
+        )
         centre = "" if extent is None else _covered_area_hint(extent, params.min_osm_coverage)
         raise OSMFileError(
             f"the OSM data ({raw.source.get('path', raw.source.get('kind'))}) covers "
             f"{coverage:.0%} of the {2 * params.region_half_size_m:.0f} m region around "
             f"{place.center} of '{place.name}' (at least {params.min_osm_coverage:.0%} "
-            f"needed); its buildings span {shown}.{centre}")
+            f"needed); its buildings span {shown}.{centre}"
+        )
     reach = params.region_half_size_m + params.fetch_margin_m
     box = shapely.box(*frame.bounds_to_lonlat((-reach, -reach, reach, reach)))
     keep = [i for i, g in enumerate(raw.geometry) if g is None or g.intersects(box)]
-    counts = {**raw.counts, "outside_fetch_area": len(raw) - len(keep),
-              "region_coverage_permille": int(round(coverage * 1000))}
-    return RawBuildings(tuple(raw.osm_type[i] for i in keep), tuple(raw.osm_id[i] for i in keep),
-                        tuple(raw.tags[i] for i in keep), tuple(raw.geometry[i] for i in keep),
-                        raw.source, counts)
+    counts = {
+        **raw.counts,
+        "outside_fetch_area": len(raw) - len(keep),
+        "region_coverage_permille": int(round(coverage * 1000)),
+    }
+    return RawBuildings(
+        tuple(raw.osm_type[i] for i in keep),
+        tuple(raw.osm_id[i] for i in keep),
+        tuple(raw.tags[i] for i in keep),
+        tuple(raw.geometry[i] for i in keep),
+        raw.source,
+        counts,
+    )
 
 
 def _covered_area_hint(extent: tuple[float, float, float, float], min_coverage: float) -> str:
@@ -162,36 +189,53 @@ def _covered_area_hint(extent: tuple[float, float, float, float], min_coverage: 
     south, west = math.floor(lat_min * 1e5) / 1e5, math.floor(lon_min * 1e5) / 1e5
     north, east = math.ceil(lat_max * 1e5) / 1e5, math.ceil(lon_max * 1e5) / 1e5
     north, east = max(north, south + 1e-5), max(east, west + 1e-5)
-    hint = (f" To build the area it does cover: --name NAME --bbox "
-            f"{south:.5f},{west:.5f},{north:.5f},{east:.5f}")
+    hint = (
+        f" To build the area it does cover: --name NAME --bbox "
+        f"{south:.5f},{west:.5f},{north:.5f},{east:.5f}"
+    )
     x0, y0, x1, y1 = LocalFrame((south + north) / 2, (west + east) / 2).bounds_to_local(
-        (west, south, east, north))
+        (west, south, east, north)
+    )
     share = (x1 - x0) * (y1 - y0) / max(x1 - x0, y1 - y0) ** 2  # of the square around it
     if share < min_coverage:
         # Below the share with a margin: rounding the region to whole cells grows it.
         lower = max(math.floor(share * 800) / 1000, 0.001)
-        hint += (f" with --set scene.min_osm_coverage={lower:g} (the buildings span a "
-                 f"strip, {share:.0%} of the square region around it)")
+        hint += (
+            f" with --set scene.min_osm_coverage={lower:g} (the buildings span a "
+            f"strip, {share:.0%} of the square region around it)"
+        )
     return hint + "."
 
 
 def scene_from_raw(raw: RawBuildings, place: Place, params: SceneParams) -> Scene:
     """Build a scene from OSM buildings: project, clean, resolve heights, place BSs."""
     params = scene_params_for(place, params)
-    footprints = footprints_from_raw(raw, LocalFrame(*place.center), params,
-                                     place.default_building_height_m)
-    return Scene(place, params, footprints, _with_sites(place, params, footprints),
-                 {"kind": "osm", "fetch": raw.source}, footprints.counts)
+    footprints = footprints_from_raw(
+        raw, LocalFrame(*place.center), params, place.default_building_height_m
+    )
+    return Scene(
+        place,
+        params,
+        footprints,
+        _with_sites(place, params, footprints),
+        {"kind": "osm", "fetch": raw.source},
+        footprints.counts,
+    )
 
 
 def scene_from_scene_xml(xml_path: str | Path, place: Place, params: SceneParams) -> Scene:
     """Import an existing Sionna/Mitsuba scene of the place (see :mod:`.importer`)."""
     params = scene_params_for(place, params)
     imported = footprints_from_scene_xml(xml_path, params, place.default_building_height_m)
-    source = {"kind": "import", "xml": str(Path(xml_path).resolve()),
-              "origin": place.scene.origin if place.scene else "user-supplied scene",
-              "shift_m": [round(v, 3) for v in imported.shift_m],
-              "had_ground_plane": imported.has_ground, "inputs_sha256": imported.inputs}
+    source = {
+        "kind": "import",
+        "xml": str(Path(xml_path).resolve()),
+        "origin": place.scene.origin if place.scene else "user-supplied scene",
+        "shift_m": [round(v, 3) for v in imported.shift_m],
+        "had_ground_plane": imported.has_ground,
+        "inputs_sha256": imported.inputs,
+    }
     footprints = imported.footprints
-    return Scene(place, params, footprints, _with_sites(place, params, footprints), source,
-                 imported.counts)
+    return Scene(
+        place, params, footprints, _with_sites(place, params, footprints), source, imported.counts
+    )

@@ -42,8 +42,16 @@ from .osm import RawBuildings
 from .preview import write_preview
 from .sites import BaseStation
 
-__all__ = ["SCENE_STAGE", "OSM_STAGE", "scene_xml", "write_scene", "SceneArtifact", "read_scene",
-           "write_raw_buildings", "read_raw_buildings"]
+__all__ = [
+    "SCENE_STAGE",
+    "OSM_STAGE",
+    "scene_xml",
+    "write_scene",
+    "SceneArtifact",
+    "read_scene",
+    "write_raw_buildings",
+    "read_raw_buildings",
+]
 
 SCENE_STAGE = "scene"
 
@@ -51,25 +59,33 @@ SCENE_STAGE = "scene"
 def _mesh_name(role: int, material: str, default: str) -> str:
     """``wall``, ``roof``, ``ground`` for the default materials; ``wall-brick`` else."""
     name = MATERIAL_NAMES[role]
-    return name if material == default or role == GROUND else \
-        f"{name}-{material.removeprefix('itu_')}"
+    return (
+        name if material == default or role == GROUND else f"{name}-{material.removeprefix('itu_')}"
+    )
 
 
-def _surfaces(mesh: SceneMesh, radio_materials: tuple[tuple[str, float], ...],
-              params: SceneParams) -> list[tuple[str, int, int]]:
+def _surfaces(
+    mesh: SceneMesh, radio_materials: tuple[tuple[str, float], ...], params: SceneParams
+) -> list[tuple[str, int, int]]:
     """``(mesh name, role, radio material index)`` of every non-empty surface group, in
     role then table order; a mesh without radio materials has two: 0 the ground's, 1
     every building surface's."""
     if mesh.radio is None:
         return [(MATERIAL_NAMES[role], role, int(role != GROUND)) for role in MATERIAL_NAMES]
     present = set(zip(mesh.material.tolist(), mesh.radio.tolist()))
-    return [(_mesh_name(role, radio_materials[k][0], params.building_material), role, k)
-            for role in MATERIAL_NAMES for k in range(len(radio_materials))
-            if (role, k) in present]
+    return [
+        (_mesh_name(role, radio_materials[k][0], params.building_material), role, k)
+        for role in MATERIAL_NAMES
+        for k in range(len(radio_materials))
+        if (role, k) in present
+    ]
 
 
-def scene_xml(params: SceneParams, radio_materials: tuple[tuple[str, float], ...] | None = None,
-              surfaces: list[tuple[str, int, int]] | None = None) -> str:
+def scene_xml(
+    params: SceneParams,
+    radio_materials: tuple[tuple[str, float], ...] | None = None,
+    surfaces: list[tuple[str, int, int]] | None = None,
+) -> str:
     """The Mitsuba 3 scene of Sionna RT (>= 1.0): ITU radio materials over the PLY meshes.
 
     ``radio_materials``: ``(itu name, thickness [m])``, the ground's first; ``surfaces``:
@@ -77,33 +93,41 @@ def scene_xml(params: SceneParams, radio_materials: tuple[tuple[str, float], ...
     walls and roofs of the scene's two default materials.
     """
     if radio_materials is None:
-        radio_materials = ((params.ground_material, params.ground_thickness_m),
-                           (params.building_material, params.building_thickness_m))
+        radio_materials = (
+            (params.ground_material, params.ground_thickness_m),
+            (params.building_material, params.building_thickness_m),
+        )
     if surfaces is None:
         surfaces = [(MATERIAL_NAMES[role], role, int(role != GROUND)) for role in MATERIAL_NAMES]
 
     def material(mat: str, thickness: float) -> str:
         kind = mat.removeprefix("itu_")
-        return (f'  <bsdf type="itu-radio-material" id={quoteattr("mat-" + mat)}>\n'
-                f'    <string name="type" value={quoteattr(kind)}/>\n'
-                f'    <float name="thickness" value="{thickness}"/>\n'
-                f'  </bsdf>\n')
+        return (
+            f'  <bsdf type="itu-radio-material" id={quoteattr("mat-" + mat)}>\n'
+            f'    <string name="type" value={quoteattr(kind)}/>\n'
+            f'    <float name="thickness" value="{thickness}"/>\n'
+            f"  </bsdf>\n"
+        )
 
     def shape(name: str, mat: str) -> str:
-        return (f'  <shape type="ply" id={quoteattr(name)}>\n'
-                f'    <string name="filename" value={quoteattr(f"meshes/{name}.ply")}/>\n'
-                f'    <boolean name="face_normals" value="true"/>\n'
-                f'    <ref id={quoteattr("mat-" + mat)} name="bsdf"/>\n'
-                f'  </shape>\n')
+        return (
+            f'  <shape type="ply" id={quoteattr(name)}>\n'
+            f'    <string name="filename" value={quoteattr(f"meshes/{name}.ply")}/>\n'
+            f'    <boolean name="face_normals" value="true"/>\n'
+            f'    <ref id={quoteattr("mat-" + mat)} name="bsdf"/>\n'
+            f"  </shape>\n"
+        )
 
     used = sorted({k for _, _, k in surfaces})
     # Building materials first, then the ground's: a fixed order that keeps the XML (and
     # so the hash) of a scene of the two default materials stable.
     order = [k for k in used if k != 0] + [k for k in used if k == 0]
-    return ('<?xml version="1.0" encoding="utf-8"?>\n<scene version="2.1.0">\n'
-            + "".join(material(*radio_materials[k]) for k in order)
-            + "".join(shape(name, radio_materials[k][0]) for name, _, k in surfaces)
-            + "</scene>\n")
+    return (
+        '<?xml version="1.0" encoding="utf-8"?>\n<scene version="2.1.0">\n'
+        + "".join(material(*radio_materials[k]) for k in order)
+        + "".join(shape(name, radio_materials[k][0]) for name, _, k in surfaces)
+        + "</scene>\n"
+    )
 
 
 def _parts_table(footprints: Footprints) -> Any:
@@ -114,11 +138,18 @@ def _parts_table(footprints: Footprints) -> Any:
     columns["footprint"] = shapely.to_wkb(footprints.polygons(), output_dimension=2)
     table = pa.table({c: columns[c] for c in PART_COLUMNS})
     # GeoParquet 1.1 metadata; crs null = an engineering frame (local ENU), not WGS84.
-    geo = {"version": "1.1.0", "primary_column": "footprint",
-           "columns": {"footprint": {"encoding": "WKB", "geometry_types": ["Polygon"],
-                                     "crs": None,
-                                     "bbox": [float(v) for v in
-                                              shapely.total_bounds(footprints.polygons())]}}}
+    geo = {
+        "version": "1.1.0",
+        "primary_column": "footprint",
+        "columns": {
+            "footprint": {
+                "encoding": "WKB",
+                "geometry_types": ["Polygon"],
+                "crs": None,
+                "bbox": [float(v) for v in shapely.total_bounds(footprints.polygons())],
+            }
+        },
+    }
     return table.replace_schema_metadata({"geo": json.dumps(geo, sort_keys=True)})
 
 
@@ -139,25 +170,37 @@ def write_scene(scene: Scene, directory: str | Path, inputs: dict[str, Any]) -> 
         (tmp / "scene.ply").write_bytes(ply_bytes(mesh, with_material=True))
         surfaces = _surfaces(mesh, scene.radio_materials, params)
         for name, role, k in surfaces:
-            (tmp / "meshes" / f"{name}.ply").write_bytes(ply_bytes(
-                mesh.select(role, k if mesh.radio is not None else None),
-                with_material=False))
-        (tmp / "scene.xml").write_text(scene_xml(params, scene.radio_materials, surfaces),
-                                       encoding="utf-8")
-        pq.write_table(_parts_table(scene.footprints), tmp / "buildings.parquet",
-                       compression="zstd")
-        (tmp / "features.json").write_bytes(json_bytes(
-            {"region_half_size_m": scene.half_size_m, "features": scene.features,
-             "vector_names": list(FEATURE_NAMES)}))
-        (tmp / "base_stations.json").write_bytes(json_bytes(
-            [dataclasses.asdict(bs) for bs in scene.base_stations]))
+            (tmp / "meshes" / f"{name}.ply").write_bytes(
+                ply_bytes(
+                    mesh.select(role, k if mesh.radio is not None else None), with_material=False
+                )
+            )
+        (tmp / "scene.xml").write_text(
+            scene_xml(params, scene.radio_materials, surfaces), encoding="utf-8"
+        )
+        pq.write_table(
+            _parts_table(scene.footprints), tmp / "buildings.parquet", compression="zstd"
+        )
+        (tmp / "features.json").write_bytes(
+            json_bytes(
+                {
+                    "region_half_size_m": scene.half_size_m,
+                    "features": scene.features,
+                    "vector_names": list(FEATURE_NAMES),
+                }
+            )
+        )
+        (tmp / "base_stations.json").write_bytes(
+            json_bytes([dataclasses.asdict(bs) for bs in scene.base_stations])
+        )
         write_preview(scene, tmp / "preview.png")
         manifest = write_manifest(
-            tmp, stage=SCENE_STAGE,
+            tmp,
+            stage=SCENE_STAGE,
             inputs={"source": scene.source, **inputs},
-            params={"scene": dataclasses.asdict(params),
-                    "place": dataclasses.asdict(scene.place)},
-            summary=scene.summary)
+            params={"scene": dataclasses.asdict(params), "place": dataclasses.asdict(scene.place)},
+            summary=scene.summary,
+        )
     return manifest
 
 
@@ -185,8 +228,11 @@ class SceneArtifact:
         from ..artifacts import sha256_bytes
 
         files = self.manifest["files"]
-        return sha256_bytes(json_bytes({k: files[k] for k in
-                                        ("scene.ply", "buildings.parquet", "base_stations.json")}))
+        return sha256_bytes(
+            json_bytes(
+                {k: files[k] for k in ("scene.ply", "buildings.parquet", "base_stations.json")}
+            )
+        )
 
     def mesh(self) -> SceneMesh:
         """The scene's mesh; its ``radio`` indexes :meth:`radio_materials` (None in a
@@ -208,12 +254,16 @@ class SceneArtifact:
             return tuple((m["name"], float(m["thickness_m"])) for m in table)
         p = self.manifest["params"]["scene"]
         try:
-            return ((p["ground_material"], float(p["ground_thickness_m"])),
-                    (p["building_material"], float(p["building_thickness_m"])))
+            return (
+                (p["ground_material"], float(p["ground_thickness_m"])),
+                (p["building_material"], float(p["building_thickness_m"])),
+            )
         except KeyError as exc:
-            raise ArtifactError(f"the scene in {str(self.directory)!r} was written by an "
-                                f"older version (no {exc.args[0]!r}); rebuild it with "
-                                f"'sparsepilot scenes build' or 'scenes import'.") from None
+            raise ArtifactError(
+                f"the scene in {str(self.directory)!r} was written by an "
+                f"older version (no {exc.args[0]!r}); rebuild it with "
+                f"'sparsepilot scenes build' or 'scenes import'."
+            ) from None
 
 
 def read_scene(directory: str | Path) -> SceneArtifact:
@@ -228,28 +278,38 @@ def read_scene(directory: str | Path) -> SceneArtifact:
 
     directory = Path(directory)
     if not directory.is_dir():
-        raise ArtifactError(f"no scene at {str(directory)!r}; build it first with "
-                            f"'sparsepilot scenes build' or 'sparsepilot scenes import'.")
+        raise ArtifactError(
+            f"no scene at {str(directory)!r}; build it first with "
+            f"'sparsepilot scenes build' or 'sparsepilot scenes import'."
+        )
     manifest = verify_artifact(directory)
     if manifest.get("stage") != SCENE_STAGE:
-        raise ArtifactError(f"{str(directory)!r} holds a {manifest.get('stage')!r} artifact, "
-                            f"not a scene.")
+        raise ArtifactError(
+            f"{str(directory)!r} holds a {manifest.get('stage')!r} artifact, not a scene."
+        )
     table = pq.read_table(directory / "buildings.parquet").to_pandas()
     table["footprint"] = list(shapely.from_wkb(table["footprint"].to_numpy()))
     counts = manifest["summary"].get("counts", {})
     features = json.loads((directory / "features.json").read_text(encoding="utf-8"))
-    stations = tuple(BaseStation(**bs) for bs in
-                     json.loads((directory / "base_stations.json").read_text(encoding="utf-8")))
-    return SceneArtifact(directory, manifest, Footprints(pd.DataFrame(table), counts),
-                         {"region_half_size_m": features["region_half_size_m"],
-                          **features["features"]}, stations)
+    stations = tuple(
+        BaseStation(**bs)
+        for bs in json.loads((directory / "base_stations.json").read_text(encoding="utf-8"))
+    )
+    return SceneArtifact(
+        directory,
+        manifest,
+        Footprints(pd.DataFrame(table), counts),
+        {"region_half_size_m": features["region_half_size_m"], **features["features"]},
+        stations,
+    )
 
 
 OSM_STAGE = "osm"
 
 
-def write_raw_buildings(raw: RawBuildings, directory: str | Path,
-                        query: dict[str, Any]) -> dict[str, Any]:
+def write_raw_buildings(
+    raw: RawBuildings, directory: str | Path, query: dict[str, Any]
+) -> dict[str, Any]:
     """Cache fetched OSM buildings as GeoParquet (WGS84) with their provenance."""
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -257,16 +317,27 @@ def write_raw_buildings(raw: RawBuildings, directory: str | Path,
     frame = raw.to_frame()
     table = pa.Table.from_pandas(frame, preserve_index=False)
     extent = raw.extent
-    geo = {"version": "1.1.0", "primary_column": "geometry",
-           "columns": {"geometry": {"encoding": "WKB",
-                                    "geometry_types": ["Polygon", "MultiPolygon"],
-                                    **({"bbox": list(extent)} if extent else {})}}}
+    geo = {
+        "version": "1.1.0",
+        "primary_column": "geometry",
+        "columns": {
+            "geometry": {
+                "encoding": "WKB",
+                "geometry_types": ["Polygon", "MultiPolygon"],
+                **({"bbox": list(extent)} if extent else {}),
+            }
+        },
+    }
     table = table.replace_schema_metadata({"geo": json.dumps(geo, sort_keys=True)})
     with atomic_directory(directory) as tmp:
         pq.write_table(table, tmp / "buildings_raw.parquet", compression="zstd")
-        manifest = write_manifest(tmp, stage=OSM_STAGE, inputs={"source": raw.source},
-                                  params={"query": query},
-                                  summary={"elements": len(raw), "counts": raw.counts})
+        manifest = write_manifest(
+            tmp,
+            stage=OSM_STAGE,
+            inputs={"source": raw.source},
+            params={"query": query},
+            summary={"elements": len(raw), "counts": raw.counts},
+        )
     return manifest
 
 
@@ -277,8 +348,10 @@ def read_raw_buildings(directory: str | Path) -> RawBuildings:
     directory = Path(directory)
     manifest = verify_artifact(directory)
     if manifest.get("stage") != OSM_STAGE:
-        raise ArtifactError(f"{str(directory)!r} holds a {manifest.get('stage')!r} artifact, "
-                            f"not an OSM fetch.")
+        raise ArtifactError(
+            f"{str(directory)!r} holds a {manifest.get('stage')!r} artifact, not an OSM fetch."
+        )
     frame = pq.read_table(directory / "buildings_raw.parquet").to_pandas()
-    return RawBuildings.from_frame(frame, manifest["inputs"]["source"],
-                                   manifest["summary"]["counts"])
+    return RawBuildings.from_frame(
+        frame, manifest["inputs"]["source"], manifest["summary"]["counts"]
+    )

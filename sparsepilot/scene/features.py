@@ -44,8 +44,11 @@ def scene_features(footprints: Footprints, half_size_m: float) -> dict[str, Any]
     parts = footprints.parts
     region_area = (2 * half_size_m) ** 2
     by_building = parts.groupby("building_id", sort=True)
-    building_area = by_building["footprint"].agg(
-        lambda geoms: shapely.union_all(np.asarray(geoms, dtype=object)).area).to_numpy()
+    building_area = (
+        by_building["footprint"]
+        .agg(lambda geoms: shapely.union_all(np.asarray(geoms, dtype=object)).area)
+        .to_numpy()
+    )
     building_height = by_building["height_m"].max().to_numpy()
     built = shapely.union_all(footprints.polygons()).area
     features = {
@@ -60,13 +63,13 @@ def scene_features(footprints: Footprints, half_size_m: float) -> dict[str, Any]
         "height_std_m": float(building_height.std()),
         "height_p90_m": float(np.percentile(building_height, 90)),
         "height_max_m": float(building_height.max()),
-        "height_area_weighted_mean_m": float(np.average(parts["height_m"],
-                                                        weights=parts["area_m2"])),
+        "height_area_weighted_mean_m": float(
+            np.average(parts["height_m"], weights=parts["area_m2"])
+        ),
     }
     return {k: round(float(v), 6) for k, v in features.items()}
 
 
 def normalised_features(features: dict[str, Any]) -> np.ndarray:  # [len(FEATURE_NAMES)]
     """The feature vector of the observation, in :data:`FEATURE_NAMES` order."""
-    return np.array([features[name] / _SCALES[name] for name in FEATURE_NAMES],
-                    dtype=np.float32)
+    return np.array([features[name] / _SCALES[name] for name in FEATURE_NAMES], dtype=np.float32)

@@ -28,12 +28,32 @@ from .osm import RawBuildings
 __all__ = ["REPAIR_PREFIXES", "PART_COLUMNS", "Footprints", "clean_parts", "footprints_from_raw"]
 
 #: Prefixes of the ``counts`` keys that report a repair or a drop (the rest is information).
-REPAIR_PREFIXES = ("repaired_", "dropped_", "clipped_", "exploded_", "outlines_replaced",
-                   "unclosed_", "missing_", "unassembled_")
+REPAIR_PREFIXES = (
+    "repaired_",
+    "dropped_",
+    "clipped_",
+    "exploded_",
+    "outlines_replaced",
+    "unclosed_",
+    "missing_",
+    "unassembled_",
+)
 
 #: Columns of the parts table, in ``buildings.parquet`` order.
-PART_COLUMNS = ("part_id", "building_id", "ref", "is_part", "footprint", "base_m", "height_m",
-                "height_source", "area_m2", "source_material", "wall_material", "roof_material")
+PART_COLUMNS = (
+    "part_id",
+    "building_id",
+    "ref",
+    "is_part",
+    "footprint",
+    "base_m",
+    "height_m",
+    "height_source",
+    "area_m2",
+    "source_material",
+    "wall_material",
+    "roof_material",
+)
 
 
 @dataclass(frozen=True)
@@ -130,34 +150,44 @@ def clean_parts(records: list[dict[str, Any]], params: SceneParams) -> Footprint
         counts["dropped_slivers"] += int((~keep).sum())
         rows = [r for r, k in zip(rows, keep) if k]
     if not rows:
-        raise NoBuildingsError("no building footprint remains inside the region after "
-                               "cleaning; check the centre, the region size or the input file.")
+        raise NoBuildingsError(
+            "no building footprint remains inside the region after "
+            "cleaning; check the centre, the region size or the input file."
+        )
 
     rows.sort(key=lambda r: (str(r["building_key"]), r["base_m"], r["geometry"].wkb))
-    building_ids = {key: i for i, key in enumerate(dict.fromkeys(str(r["building_key"])
-                                                                 for r in rows))}
-    parts = pd.DataFrame({
-        "part_id": np.arange(len(rows), dtype=np.int64),
-        "building_id": np.array([building_ids[str(r["building_key"])] for r in rows],
-                                dtype=np.int64),
-        "ref": [str(r["ref"]) for r in rows],
-        "is_part": np.array([bool(r["is_part"]) for r in rows]),
-        "footprint": [r["geometry"] for r in rows],
-        "base_m": np.array([r["base_m"] for r in rows], dtype=np.float64),
-        "height_m": np.array([r["height_m"] for r in rows], dtype=np.float64),
-        "height_source": [str(r["height_source"]) for r in rows],
-        "area_m2": shapely.area(np.array([r["geometry"] for r in rows], dtype=object)),
-        "source_material": [str(r["source_material"]) for r in rows],
-        "wall_material": [str(r.get("wall_material") or params.building_material)
-                          for r in rows],
-        "roof_material": [str(r.get("roof_material") or params.building_material)
-                          for r in rows],
-    }, columns=list(PART_COLUMNS))
+    building_ids = {
+        key: i for i, key in enumerate(dict.fromkeys(str(r["building_key"]) for r in rows))
+    }
+    parts = pd.DataFrame(
+        {
+            "part_id": np.arange(len(rows), dtype=np.int64),
+            "building_id": np.array(
+                [building_ids[str(r["building_key"])] for r in rows], dtype=np.int64
+            ),
+            "ref": [str(r["ref"]) for r in rows],
+            "is_part": np.array([bool(r["is_part"]) for r in rows]),
+            "footprint": [r["geometry"] for r in rows],
+            "base_m": np.array([r["base_m"] for r in rows], dtype=np.float64),
+            "height_m": np.array([r["height_m"] for r in rows], dtype=np.float64),
+            "height_source": [str(r["height_source"]) for r in rows],
+            "area_m2": shapely.area(np.array([r["geometry"] for r in rows], dtype=object)),
+            "source_material": [str(r["source_material"]) for r in rows],
+            "wall_material": [
+                str(r.get("wall_material") or params.building_material) for r in rows
+            ],
+            "roof_material": [
+                str(r.get("roof_material") or params.building_material) for r in rows
+            ],
+        },
+        columns=list(PART_COLUMNS),
+    )
     return Footprints(parts, dict(sorted(counts.items())))
 
 
-def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParams,
-                        default_height_m: float) -> Footprints:
+def footprints_from_raw(
+    raw: RawBuildings, frame: LocalFrame, params: SceneParams, default_height_m: float
+) -> Footprints:
     """Clean OSM buildings into parts: heights, ``building:part`` resolution, cleaning.
 
     An outline that has ``building:part`` pieces inside it is replaced by them (the
@@ -177,18 +207,20 @@ def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParam
     outlines: list[int] = []
     parts: list[int] = []
     for i, tags in enumerate(raw.tags):
-        is_outline = tags.get("building", "no") != "no" and \
-            tags.get("building:part", "no") == "no"
+        is_outline = tags.get("building", "no") != "no" and tags.get("building:part", "no") == "no"
         (outlines if is_outline else parts).append(i)
 
     def ref(i: int) -> str:
         return f"{raw.osm_type[i]}/{raw.osm_id[i]}"
 
     def heights(i: int, parent: float | None = None) -> HeightResult:
-        result = height_from_tags(raw.tags[i], level_height_m=params.level_height_m,
-                                  default_height_m=default_height_m,
-                                  max_height_m=params.max_building_height_m,
-                                  parent_height_m=parent)
+        result = height_from_tags(
+            raw.tags[i],
+            level_height_m=params.level_height_m,
+            default_height_m=default_height_m,
+            max_height_m=params.max_building_height_m,
+            parent_height_m=parent,
+        )
         counts.update(f"repaired_tag_{key}" for key in result.repaired)
         return result
 
@@ -198,9 +230,13 @@ def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParam
         tag = tags.get("building:material") or parent.get("tag")
         roof_tag = tags.get("roof:material") or parent.get("roof_tag")
         walls = osm_material(tag)
-        return {"tag": tag, "roof_tag": roof_tag,
-                "source_material": f"osm:{tag}" if tag else "osm",
-                "wall_material": walls, "roof_material": osm_material(roof_tag) or walls}
+        return {
+            "tag": tag,
+            "roof_tag": roof_tag,
+            "source_material": f"osm:{tag}" if tag else "osm",
+            "wall_material": walls,
+            "roof_material": osm_material(roof_tag) or walls,
+        }
 
     def usable(geom: Any) -> bool:
         return geom is not None and not geom.is_empty
@@ -233,21 +269,48 @@ def footprints_from_raw(raw: RawBuildings, frame: LocalFrame, params: SceneParam
             geom = local[i]
         # An outline its parts cover entirely leaves only float noise: nothing to keep.
         if i not in children or geom.area >= params.min_footprint_area_m2:
-            records.append({"building_key": ref(i), "ref": ref(i), "is_part": False,
-                            "geometry": geom, "base_m": h.base_m, "height_m": h.height_m,
-                            "height_source": h.source, **m})
+            records.append(
+                {
+                    "building_key": ref(i),
+                    "ref": ref(i),
+                    "is_part": False,
+                    "geometry": geom,
+                    "base_m": h.base_m,
+                    "height_m": h.height_m,
+                    "height_source": h.source,
+                    **m,
+                }
+            )
         for c in children.get(i, []):
             parent_height = h.height_m if h.source != "default" else None
             hc = heights(c, parent_height)
-            records.append({"building_key": ref(i), "ref": ref(c), "is_part": True,
-                            "geometry": local[c], "base_m": hc.base_m, "height_m": hc.height_m,
-                            "height_source": hc.source, **materials(c, m)})
+            records.append(
+                {
+                    "building_key": ref(i),
+                    "ref": ref(c),
+                    "is_part": True,
+                    "geometry": local[c],
+                    "base_m": hc.base_m,
+                    "height_m": hc.height_m,
+                    "height_source": hc.source,
+                    **materials(c, m),
+                }
+            )
     for i in parts:
         if i not in parent_of:
             h = heights(i)
-            records.append({"building_key": ref(i), "ref": ref(i), "is_part": True,
-                            "geometry": local[i], "base_m": h.base_m, "height_m": h.height_m,
-                            "height_source": h.source, **materials(i)})
+            records.append(
+                {
+                    "building_key": ref(i),
+                    "ref": ref(i),
+                    "is_part": True,
+                    "geometry": local[i],
+                    "base_m": h.base_m,
+                    "height_m": h.height_m,
+                    "height_source": h.source,
+                    **materials(i),
+                }
+            )
     cleaned = clean_parts(records, params)
     counts.update(cleaned.counts)
     source = cleaned.parts["source_material"]

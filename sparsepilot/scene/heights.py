@@ -11,11 +11,25 @@ _FEET_M = 0.3048
 _INCH_M = 0.0254
 _NUMBER = r"[-+]?\d+(?:[.,]\d+)?"
 _FEET_INCHES = re.compile(
-    rf"^({_NUMBER})\s*(?:'|ft|feet|foot)\s*(?:({_NUMBER})\s*(?:\"|in|inch|inches))?$")
+    rf"^({_NUMBER})\s*(?:'|ft|feet|foot)\s*(?:({_NUMBER})\s*(?:\"|in|inch|inches))?$"
+)
 _WITH_UNIT = re.compile(rf"^({_NUMBER})\s*(m|meters?|metres?|km|cm|ft|feet|foot|'|\"|in)?$")
-_UNIT_M = {None: 1.0, "m": 1.0, "meter": 1.0, "meters": 1.0, "metre": 1.0, "metres": 1.0,
-           "km": 1000.0, "cm": 0.01, "ft": _FEET_M, "feet": _FEET_M, "foot": _FEET_M,
-           "'": _FEET_M, '"': _INCH_M, "in": _INCH_M}
+_UNIT_M = {
+    None: 1.0,
+    "m": 1.0,
+    "meter": 1.0,
+    "meters": 1.0,
+    "metre": 1.0,
+    "metres": 1.0,
+    "km": 1000.0,
+    "cm": 0.01,
+    "ft": _FEET_M,
+    "feet": _FEET_M,
+    "foot": _FEET_M,
+    "'": _FEET_M,
+    '"': _INCH_M,
+    "in": _INCH_M,
+}
 
 
 def _number(text: str) -> float:
@@ -87,8 +101,14 @@ class HeightResult:
     repaired: tuple[str, ...] = ()
 
 
-def height_from_tags(tags: dict[str, str], *, level_height_m: float, default_height_m: float,
-                     max_height_m: float, parent_height_m: float | None = None) -> HeightResult:
+def height_from_tags(
+    tags: dict[str, str],
+    *,
+    level_height_m: float,
+    default_height_m: float,
+    max_height_m: float,
+    parent_height_m: float | None = None,
+) -> HeightResult:
     """The height of one OSM building or part, by the first rule that gives a sane value.
 
     Rules, in order: ``height``; ``building:height``; ``building:levels`` (+

@@ -70,7 +70,7 @@ def _normalise_material(material_id: str) -> str:
     name = material_id.lower()
     for prefix in ("mat-", "mat_", "itu_", "itu-"):
         if name.startswith(prefix):
-            name = name[len(prefix):]
+            name = name[len(prefix) :]
     return name
 
 
@@ -118,8 +118,9 @@ class ImportedScene:
 
 
 _EXPORT_AGAIN = "export the scene again, or pass another --scene-xml"
-_DROP_OR_EXPORT = "remove that <shape> from the XML, export the scene again, or pass another " \
-                  "--scene-xml"
+_DROP_OR_EXPORT = (
+    "remove that <shape> from the XML, export the scene again, or pass another --scene-xml"
+)
 
 
 def _shapes(xml_path: Path) -> list[tuple[str, Path, str]]:
@@ -127,59 +128,87 @@ def _shapes(xml_path: Path) -> list[tuple[str, Path, str]]:
     try:
         root = ET.parse(xml_path).getroot()
     except ET.ParseError as exc:
-        raise SceneImportError(f"scene XML {str(xml_path)!r} is not well-formed XML ({exc}); "
-                               f"it is truncated or not a scene file: {_EXPORT_AGAIN}.") from exc
+        raise SceneImportError(
+            f"scene XML {str(xml_path)!r} is not well-formed XML ({exc}); "
+            f"it is truncated or not a scene file: {_EXPORT_AGAIN}."
+        ) from exc
     except (LookupError, ValueError) as exc:  # an unknown or unsupported declared encoding
-        raise SceneImportError(f"scene XML {str(xml_path)!r} cannot be decoded ({exc}); save "
-                               f"it as UTF-8 or {_EXPORT_AGAIN}.") from exc
+        raise SceneImportError(
+            f"scene XML {str(xml_path)!r} cannot be decoded ({exc}); save "
+            f"it as UTF-8 or {_EXPORT_AGAIN}."
+        ) from exc
     except OSError as exc:
-        raise SceneImportError(f"scene XML {str(xml_path)!r} cannot be read ({exc}); check "
-                               f"its permissions, or {_EXPORT_AGAIN}.") from exc
+        raise SceneImportError(
+            f"scene XML {str(xml_path)!r} cannot be read ({exc}); check "
+            f"its permissions, or {_EXPORT_AGAIN}."
+        ) from exc
     if root.tag != "scene":
-        raise SceneImportError(f"{str(xml_path)!r} is not a Mitsuba scene (root element "
-                               f"<{root.tag}>, expected <scene>); pass the scene's XML file "
-                               f"with --scene-xml.")
+        raise SceneImportError(
+            f"{str(xml_path)!r} is not a Mitsuba scene (root element "
+            f"<{root.tag}>, expected <scene>); pass the scene's XML file "
+            f"with --scene-xml."
+        )
     shapes = []
     for shape in root.iter("shape"):
         kind = shape.get("type")
         filename = shape.find("string[@name='filename']")
         if kind not in ("ply", "obj"):
-            raise SceneImportError(f"scene XML {str(xml_path)!r}: shape {shape.get('id')!r} of "
-                                   f"type {kind!r} is not supported; only ply and obj meshes "
-                                   f"are: {_DROP_OR_EXPORT}.")
+            raise SceneImportError(
+                f"scene XML {str(xml_path)!r}: shape {shape.get('id')!r} of "
+                f"type {kind!r} is not supported; only ply and obj meshes "
+                f"are: {_DROP_OR_EXPORT}."
+            )
         value = filename.get("value") if filename is not None else None
         if not value:
-            raise SceneImportError(f"scene XML {str(xml_path)!r}: shape {shape.get('id')!r} "
-                                   f"names no mesh file (no <string name=\"filename\" "
-                                   f"value=...>); {_DROP_OR_EXPORT}.")
+            raise SceneImportError(
+                f"scene XML {str(xml_path)!r}: shape {shape.get('id')!r} "
+                f'names no mesh file (no <string name="filename" '
+                f"value=...>); {_DROP_OR_EXPORT}."
+            )
         ref = shape.find("ref")
         nested = shape.find("bsdf")
-        material = ref.get("id") if ref is not None else (
-            nested.get("id") or nested.get("type") if nested is not None else None)
+        material = (
+            ref.get("id")
+            if ref is not None
+            else (nested.get("id") or nested.get("type") if nested is not None else None)
+        )
         try:
             path = (xml_path.parent / value).resolve()
             exists = path.is_file()
         except OSError as exc:  # e.g. a file name too long for the file system
-            raise SceneImportError(f"scene XML {str(xml_path)!r} references the mesh "
-                                   f"{value!r}, which cannot be looked up ({exc}); "
-                                   f"{_EXPORT_AGAIN}.") from exc
+            raise SceneImportError(
+                f"scene XML {str(xml_path)!r} references the mesh "
+                f"{value!r}, which cannot be looked up ({exc}); "
+                f"{_EXPORT_AGAIN}."
+            ) from exc
         if not exists:
-            raise SceneImportError(f"scene XML {str(xml_path)!r} references the mesh "
-                                   f"{value!r}, which is not a file at {str(path)!r}; copy "
-                                   f"the scene's meshes next to the XML as it expects, or "
-                                   f"{_EXPORT_AGAIN}.")
+            raise SceneImportError(
+                f"scene XML {str(xml_path)!r} references the mesh "
+                f"{value!r}, which is not a file at {str(path)!r}; copy "
+                f"the scene's meshes next to the XML as it expects, or "
+                f"{_EXPORT_AGAIN}."
+            )
         shapes.append((shape.get("id") or path.stem, path, material or "unknown"))
     if not shapes:
-        raise SceneImportError(f"scene XML {str(xml_path)!r} references no mesh (no <shape> "
-                               f"of type ply or obj); {_EXPORT_AGAIN}.")
+        raise SceneImportError(
+            f"scene XML {str(xml_path)!r} references no mesh (no <shape> "
+            f"of type ply or obj); {_EXPORT_AGAIN}."
+        )
     return shapes
 
 
 #: What reading a broken mesh raises: trimesh's parsers fail with these (fuzzed:
 #: truncated and bit-flipped PLY files); UnboundLocalError is a trimesh bug on some
 #: corrupt headers.
-_MESH_READ_ERRORS = (ValueError, OSError, EOFError, KeyError, IndexError, TypeError,
-                     UnboundLocalError)
+_MESH_READ_ERRORS = (
+    ValueError,
+    OSError,
+    EOFError,
+    KeyError,
+    IndexError,
+    TypeError,
+    UnboundLocalError,
+)
 
 
 def _read_mesh(path: Path) -> SceneMesh:
@@ -187,32 +216,47 @@ def _read_mesh(path: Path) -> SceneMesh:
     try:
         mesh = read_ply(path) if path.suffix.lower() == ".ply" else _read_other(path)
     except NotImplementedError as exc:  # trimesh knows no such format
-        raise SceneImportError(f"mesh {str(path)!r} is in a format that cannot be read ({exc}); "
-                               f"give it as .ply or .obj: {_DROP_OR_EXPORT}.") from exc
+        raise SceneImportError(
+            f"mesh {str(path)!r} is in a format that cannot be read ({exc}); "
+            f"give it as .ply or .obj: {_DROP_OR_EXPORT}."
+        ) from exc
     except _MESH_READ_ERRORS as exc:
-        raise SceneImportError(f"mesh {str(path)!r} cannot be read ({type(exc).__name__}: "
-                               f"{exc}); it is truncated or corrupt: {_DROP_OR_EXPORT}.") from exc
+        raise SceneImportError(
+            f"mesh {str(path)!r} cannot be read ({type(exc).__name__}: "
+            f"{exc}); it is truncated or corrupt: {_DROP_OR_EXPORT}."
+        ) from exc
     vertices, faces = mesh.vertices, mesh.faces
     problem = None
-    if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.ndim != 2 or faces.shape[1] != 3 \
-            or len(mesh.material) != len(faces):
-        problem = (f"its arrays have unexpected shapes (vertices {vertices.shape}, faces "
-                   f"{faces.shape}, materials {mesh.material.shape})")
+    if (
+        vertices.ndim != 2
+        or vertices.shape[1] != 3
+        or faces.ndim != 2
+        or faces.shape[1] != 3
+        or len(mesh.material) != len(faces)
+    ):
+        problem = (
+            f"its arrays have unexpected shapes (vertices {vertices.shape}, faces "
+            f"{faces.shape}, materials {mesh.material.shape})"
+        )
     elif len(faces) == 0:
         problem = "it holds no triangle"
     elif faces.min() < 0 or faces.max() >= len(vertices):
-        problem = (f"a triangle uses vertex {int(faces.min() if faces.min() < 0 else faces.max())}"
-                   f" of {len(vertices)}")
+        problem = (
+            f"a triangle uses vertex {int(faces.min() if faces.min() < 0 else faces.max())}"
+            f" of {len(vertices)}"
+        )
     elif not np.isfinite(vertices).all():
         problem = f"{int((~np.isfinite(vertices)).any(axis=1).sum())} vertices are not finite"
     if problem is not None:
-        raise SceneImportError(f"mesh {str(path)!r} is not a usable triangle mesh ({problem}); "
-                               f"{_DROP_OR_EXPORT}.")
+        raise SceneImportError(
+            f"mesh {str(path)!r} is not a usable triangle mesh ({problem}); {_DROP_OR_EXPORT}."
+        )
     return mesh
 
 
-def _components(mesh: SceneMesh, owner: np.ndarray, faces: np.ndarray, *,
-                across_shapes: bool = False) -> list[tuple[np.ndarray, int]]:
+def _components(
+    mesh: SceneMesh, owner: np.ndarray, faces: np.ndarray, *, across_shapes: bool = False
+) -> list[tuple[np.ndarray, int]]:
     """Connected components of some faces: ``(face indices, owning shape index)`` each.
 
     Vertices are welded at 1 cm so that the triangles of one roof connect; unless
@@ -224,8 +268,12 @@ def _components(mesh: SceneMesh, owner: np.ndarray, faces: np.ndarray, *,
     if len(faces) == 0:
         return []
     group = np.zeros_like(owner) if across_shapes else owner
-    key = np.column_stack([np.round(mesh.vertices * 100).astype(np.int64)[mesh.faces[faces]]
-                           .reshape(-1, 3), np.repeat(group[faces], 3)])
+    key = np.column_stack(
+        [
+            np.round(mesh.vertices * 100).astype(np.int64)[mesh.faces[faces]].reshape(-1, 3),
+            np.repeat(group[faces], 3),
+        ]
+    )
     _, welded = np.unique(key, axis=0, return_inverse=True)
     welded = welded.reshape(-1, 3)
     edges = np.concatenate([welded[:, [0, 1]], welded[:, [1, 2]], welded[:, [2, 0]]])
@@ -236,8 +284,9 @@ def _components(mesh: SceneMesh, owner: np.ndarray, faces: np.ndarray, *,
     return [(faces[idx], int(owner[faces[idx[0]]])) for idx in np.split(order, splits)]
 
 
-def _roof_parts(mesh: SceneMesh, owner: np.ndarray, candidates: np.ndarray
-                ) -> list[tuple[np.ndarray, int]]:
+def _roof_parts(
+    mesh: SceneMesh, owner: np.ndarray, candidates: np.ndarray
+) -> list[tuple[np.ndarray, int]]:
     """Connected components of the roof faces (normal within 60 degrees of vertical)."""
     v = mesh.vertices[mesh.faces]  # [n_f, 3, 3]
     normal = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
@@ -246,8 +295,9 @@ def _roof_parts(mesh: SceneMesh, owner: np.ndarray, candidates: np.ndarray
     return _components(mesh, owner, np.flatnonzero(roof))
 
 
-def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
-                              default_height_m: float) -> ImportedScene:
+def footprints_from_scene_xml(
+    xml_path: str | Path, params: SceneParams, default_height_m: float
+) -> ImportedScene:
     """Derive building parts from a Mitsuba/Sionna scene.
 
     Parameters
@@ -266,15 +316,20 @@ def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
     """
     xml_path = Path(xml_path)
     if xml_path.is_dir():
-        raise SceneImportError(f"scene XML {str(xml_path)!r} is a directory; pass the scene's "
-                               f"XML file itself.")
+        raise SceneImportError(
+            f"scene XML {str(xml_path)!r} is a directory; pass the scene's XML file itself."
+        )
     if not xml_path.is_file():
         raise SceneImportError(f"scene XML {str(xml_path)!r} does not exist; check the path.")
     counts: Counter[str] = Counter()
     shapes = _shapes(xml_path)
     inputs = {xml_path.name: _sha256(xml_path)}
-    inputs.update({Path(os.path.relpath(p, xml_path.parent.resolve())).as_posix(): _sha256(p)
-                   for p in sorted({p for _, p, _ in shapes})})
+    inputs.update(
+        {
+            Path(os.path.relpath(p, xml_path.parent.resolve())).as_posix(): _sha256(p)
+            for p in sorted({p for _, p, _ in shapes})
+        }
+    )
     building_meshes: list[SceneMesh] = []
     names: list[str] = []
     materials: list[str] = []
@@ -294,9 +349,11 @@ def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
         names.append(path.stem)
         materials.append(material)
     if not building_meshes:
-        raise SceneImportError(f"scene {str(xml_path)!r} has no building mesh (only "
-                               f"ground, vegetation or water); import a scene with buildings, "
-                               f"or build the place from OSM with 'sparsepilot scenes build'.")
+        raise SceneImportError(
+            f"scene {str(xml_path)!r} has no building mesh (only "
+            f"ground, vegetation or water); import a scene with buildings, "
+            f"or build the place from OSM with 'sparsepilot scenes build'."
+        )
 
     owner = np.concatenate([np.full(m.n_triangles, i) for i, m in enumerate(building_meshes)])
     mesh = SceneMesh.concatenate(building_meshes)
@@ -308,18 +365,29 @@ def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
 
     face_z = mesh.vertices[mesh.faces][:, :, 2]  # [n_f, 3]
     absurd = face_z.max(axis=1) - float(mesh.vertices[:, 2].min()) > params.max_building_height_m
-    roofs = [_record(mesh, faces, f"{names[shape]}#{k}", materials[shape])
-             for k, (faces, shape) in enumerate(_roof_parts(mesh, owner, ~absurd))]
+    roofs = [
+        _record(mesh, faces, f"{names[shape]}#{k}", materials[shape])
+        for k, (faces, shape) in enumerate(_roof_parts(mesh, owner, ~absurd))
+    ]
     records = [r for r in roofs if r is not None]
     counts["roof_components"] = len(records)
     # Absurd geometry (a roof kilometres high) keeps its footprint, at the default height.
     # Walls and roof of one absurd building are separate shapes: weld across them.
-    for k, (faces, shape) in enumerate(_components(mesh, owner, np.flatnonzero(absurd),
-                                                   across_shapes=True)):
-        hull = shapely.convex_hull(shapely.multipoints(mesh.vertices[mesh.faces[faces]]
-                                                       .reshape(-1, 3)[:, :2]))
-        records.append({"ref": f"{names[shape]}#absurd{k}", "geometry": hull, "top_z": None,
-                        "height_source": "default", "source_material": materials[shape]})
+    for k, (faces, shape) in enumerate(
+        _components(mesh, owner, np.flatnonzero(absurd), across_shapes=True)
+    ):
+        hull = shapely.convex_hull(
+            shapely.multipoints(mesh.vertices[mesh.faces[faces]].reshape(-1, 3)[:, :2])
+        )
+        records.append(
+            {
+                "ref": f"{names[shape]}#absurd{k}",
+                "geometry": hull,
+                "top_z": None,
+                "height_source": "default",
+                "source_material": materials[shape],
+            }
+        )
         counts["repaired_absurd_geometry"] += 1
 
     _set_materials(records, mesh, owner, materials, ~absurd)
@@ -335,12 +403,16 @@ def footprints_from_scene_xml(xml_path: str | Path, params: SceneParams,
     records = [r for r in records if r["height_m"] >= params.min_building_height_m]
     cleaned = clean_parts(records, params)
     counts.update(cleaned.counts)
-    return ImportedScene(Footprints(cleaned.parts, dict(sorted(counts.items()))), shift,
-                         has_ground, dict(sorted(counts.items())), inputs)
+    return ImportedScene(
+        Footprints(cleaned.parts, dict(sorted(counts.items()))),
+        shift,
+        has_ground,
+        dict(sorted(counts.items())),
+        inputs,
+    )
 
 
-def _record(mesh: SceneMesh, faces: np.ndarray, ref: str, material: str
-            ) -> dict[str, Any] | None:
+def _record(mesh: SceneMesh, faces: np.ndarray, ref: str, material: str) -> dict[str, Any] | None:
     """A part from roof faces: the union of their ground projections, and the roof's top."""
     tri = mesh.vertices[mesh.faces[faces]]  # [n, 3, 3]
     polygons = shapely.polygons(np.concatenate([tri, tri[:, :1]], axis=1)[:, :, :2])
@@ -356,13 +428,22 @@ def _record(mesh: SceneMesh, faces: np.ndarray, ref: str, material: str
         outline = None
     if outline is None or not outline.is_valid:
         outline = shapely.union_all(polygons)
-    return {"ref": ref, "geometry": outline,
-            "top_z": float(tri[:, :, 2].max()), "height_source": "mesh",
-            "source_material": material}
+    return {
+        "ref": ref,
+        "geometry": outline,
+        "top_z": float(tri[:, :, 2].max()),
+        "height_source": "mesh",
+        "source_material": material,
+    }
 
 
-def _set_materials(records: list[dict[str, Any]], mesh: SceneMesh, owner: np.ndarray,
-                   materials: list[str], sane: np.ndarray) -> None:
+def _set_materials(
+    records: list[dict[str, Any]],
+    mesh: SceneMesh,
+    owner: np.ndarray,
+    materials: list[str],
+    sane: np.ndarray,
+) -> None:
     """Each part's ``roof_material`` (its roof mesh's) and ``wall_material``: the material
     with the most wall area (faces steeper than a roof's) whose centres lie within
     ``_WALL_DISTANCE_M`` of the part's outline, the roof's where there is none; None
@@ -373,12 +454,14 @@ def _set_materials(records: list[dict[str, Any]], mesh: SceneMesh, owner: np.nda
     wall = np.flatnonzero(sane & (norm > 1e-9) & (np.abs(normal[:, 2]) <= _ROOF_NORMAL_Z * norm))
     kinds = np.array(materials, dtype=object)[owner[wall]]
     # buffer(0): a polygon or multipolygon, whose boundary is its rings.
-    outlines = shapely.boundary(shapely.buffer(np.array([r["geometry"] for r in records],
-                                                        dtype=object), 0))
+    outlines = shapely.boundary(
+        shapely.buffer(np.array([r["geometry"] for r in records], dtype=object), 0)
+    )
     if len(wall):
         centres = shapely.points(v[wall].mean(axis=1)[:, :2])
-        near_part, near_face = STRtree(centres).query(outlines, predicate="dwithin",
-                                                      distance=_WALL_DISTANCE_M)
+        near_part, near_face = STRtree(centres).query(
+            outlines, predicate="dwithin", distance=_WALL_DISTANCE_M
+        )
     else:
         near_part = near_face = np.zeros(0, np.int64)
     area: dict[int, dict[str, float]] = {}  # part -> source material -> wall area
@@ -392,8 +475,9 @@ def _set_materials(records: list[dict[str, Any]], mesh: SceneMesh, owner: np.nda
         rec["wall_material"], rec["roof_material"] = itu_name(walls), itu_name(own)
 
 
-def _set_heights(records: list[dict[str, Any]], mesh: SceneMesh, sane: np.ndarray,
-                 default_height_m: float) -> None:
+def _set_heights(
+    records: list[dict[str, Any]], mesh: SceneMesh, sane: np.ndarray, default_height_m: float
+) -> None:
     """Heights above the local ground: the lowest wall vertex near each part.
 
     Blosm scenes without terrain leave buildings at their terrain elevation. On our flat
@@ -404,9 +488,9 @@ def _set_heights(records: list[dict[str, Any]], mesh: SceneMesh, sane: np.ndarra
     points = mesh.vertices[mesh.faces[sane]].reshape(-1, 3)
     points = points[np.unique(np.round(points * 100), axis=0, return_index=True)[1]]
     geoms = np.array([r["geometry"] for r in records], dtype=object)
-    near_point, near_part = STRtree(geoms).query(shapely.points(points[:, :2]),
-                                                 predicate="dwithin",
-                                                 distance=_GROUND_RADIUS_M)
+    near_point, near_part = STRtree(geoms).query(
+        shapely.points(points[:, :2]), predicate="dwithin", distance=_GROUND_RADIUS_M
+    )
     ground = np.full(len(records), float(mesh.vertices[:, 2].min()))
     found = np.full(len(records), np.inf)
     np.minimum.at(found, near_part, points[near_point, 2])
@@ -420,8 +504,10 @@ def _sha256(path: Path) -> str:
     try:
         return sha256_file(path)
     except OSError as exc:
-        raise SceneImportError(f"scene file {str(path)!r} cannot be read ({exc}); check its "
-                               f"permissions, or {_EXPORT_AGAIN}.") from exc
+        raise SceneImportError(
+            f"scene file {str(path)!r} cannot be read ({exc}); check its "
+            f"permissions, or {_EXPORT_AGAIN}."
+        ) from exc
 
 
 def _read_other(path: Path) -> SceneMesh:
@@ -429,8 +515,11 @@ def _read_other(path: Path) -> SceneMesh:
 
     # force="mesh" always returns a Trimesh; trimesh.load is annotated as any Geometry.
     loaded = cast(trimesh.Trimesh, trimesh.load(str(path), process=False, force="mesh"))
-    return SceneMesh(np.asarray(loaded.vertices, float), np.asarray(loaded.faces, np.int64),
-                     np.ones(len(loaded.faces), np.uint8))
+    return SceneMesh(
+        np.asarray(loaded.vertices, float),
+        np.asarray(loaded.faces, np.int64),
+        np.ones(len(loaded.faces), np.uint8),
+    )
 
 
 def _drop_duplicates(records: list[dict[str, Any]], counts: Counter[str]) -> list[dict[str, Any]]:

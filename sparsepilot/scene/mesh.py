@@ -17,8 +17,18 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-__all__ = ["GROUND", "WALL", "ROOF", "MATERIAL_NAMES", "SceneMesh", "extrude_parts",
-           "ground_plane", "mesh_from_parts", "ply_bytes", "read_ply"]
+__all__ = [
+    "GROUND",
+    "WALL",
+    "ROOF",
+    "MATERIAL_NAMES",
+    "SceneMesh",
+    "extrude_parts",
+    "ground_plane",
+    "mesh_from_parts",
+    "ply_bytes",
+    "read_ply",
+]
 
 GROUND, WALL, ROOF = 0, 1, 2
 MATERIAL_NAMES = {GROUND: "ground", WALL: "wall", ROOF: "roof"}
@@ -59,19 +69,28 @@ class SceneMesh:
             keep &= self.radio == radio
         faces = self.faces[keep]
         used, inverse = np.unique(faces, return_inverse=True)
-        return SceneMesh(self.vertices[used], inverse.reshape(-1, 3).astype(np.int64),
-                         np.full(len(faces), material, dtype=np.uint8),
-                         None if self.radio is None else self.radio[keep])
+        return SceneMesh(
+            self.vertices[used],
+            inverse.reshape(-1, 3).astype(np.int64),
+            np.full(len(faces), material, dtype=np.uint8),
+            None if self.radio is None else self.radio[keep],
+        )
 
     @staticmethod
     def concatenate(meshes: list[SceneMesh]) -> SceneMesh:
         """One mesh of several; radio materials kept if every mesh has them."""
         offsets = np.cumsum([0] + [len(m.vertices) for m in meshes[:-1]])
-        radio = (np.concatenate([m.radio for m in meshes]).astype(np.uint8)
-                 if all(m.radio is not None for m in meshes) else None)
-        return SceneMesh(np.concatenate([m.vertices for m in meshes]),
-                         np.concatenate([m.faces + o for m, o in zip(meshes, offsets)]),
-                         np.concatenate([m.material for m in meshes]), radio)
+        radio = (
+            np.concatenate([m.radio for m in meshes]).astype(np.uint8)
+            if all(m.radio is not None for m in meshes)
+            else None
+        )
+        return SceneMesh(
+            np.concatenate([m.vertices for m in meshes]),
+            np.concatenate([m.faces + o for m, o in zip(meshes, offsets)]),
+            np.concatenate([m.material for m in meshes]),
+            radio,
+        )
 
 
 def _rings(polygon: Polygon) -> list[np.ndarray]:
@@ -84,8 +103,7 @@ def _rings(polygon: Polygon) -> list[np.ndarray]:
     return [np.asarray(r.coords)[:-1, :2] for r in (polygon.exterior, *polygon.interiors)]
 
 
-def _prism(polygon: Polygon, base: float, top: float) -> tuple[np.ndarray, np.ndarray,
-                                                               np.ndarray]:
+def _prism(polygon: Polygon, base: float, top: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     rings = _rings(polygon)
     xy = np.concatenate(rings)  # [n, 2]
     n = len(xy)
@@ -111,15 +129,20 @@ def _prism(polygon: Polygon, base: float, top: float) -> tuple[np.ndarray, np.nd
         xy, n = unique_xy[order], len(unique_xy)
         caps, walls = canon[caps], canon[walls % len(canon)] + n * (walls >= len(canon))
     faces = np.concatenate([caps[:, ::-1], caps + n, walls])
-    vertices = np.concatenate([np.column_stack([xy, np.full(n, base)]),
-                               np.column_stack([xy, np.full(n, top)])])
+    vertices = np.concatenate(
+        [np.column_stack([xy, np.full(n, base)]), np.column_stack([xy, np.full(n, top)])]
+    )
     material = np.concatenate([np.full(2 * len(caps), ROOF), np.full(len(walls), WALL)])
     return vertices, faces, material.astype(np.uint8)
 
 
-def extrude_parts(footprints: np.ndarray, base_m: np.ndarray, height_m: np.ndarray,
-                  wall_radio: np.ndarray | None = None, roof_radio: np.ndarray | None = None
-                  ) -> SceneMesh:
+def extrude_parts(
+    footprints: np.ndarray,
+    base_m: np.ndarray,
+    height_m: np.ndarray,
+    wall_radio: np.ndarray | None = None,
+    roof_radio: np.ndarray | None = None,
+) -> SceneMesh:
     """One closed prism per footprint, from ``base_m`` to ``height_m`` [m] above ground.
 
     Parameters
@@ -135,18 +158,26 @@ def extrude_parts(footprints: np.ndarray, base_m: np.ndarray, height_m: np.ndarr
     pieces = [_prism(p, float(b), float(h)) for p, b, h in zip(footprints, base_m, height_m)]
     with_radio = wall_radio is not None and roof_radio is not None
     if not pieces:
-        return SceneMesh(np.zeros((0, 3)), np.zeros((0, 3), np.int64), np.zeros(0, np.uint8),
-                         np.zeros(0, np.uint8) if with_radio else None)
+        return SceneMesh(
+            np.zeros((0, 3)),
+            np.zeros((0, 3), np.int64),
+            np.zeros(0, np.uint8),
+            np.zeros(0, np.uint8) if with_radio else None,
+        )
     offsets = np.cumsum([0] + [len(v) for v, _, _ in pieces[:-1]])
     material = np.concatenate([m for _, _, m in pieces])
     radio = None
     if with_radio:
         part = np.repeat(np.arange(len(pieces)), [len(m) for _, _, m in pieces])
-        radio = np.where(material == WALL, np.asarray(wall_radio)[part],
-                         np.asarray(roof_radio)[part]).astype(np.uint8)
-    return SceneMesh(np.concatenate([v for v, _, _ in pieces]),
-                     np.concatenate([f + o for (_, f, _), o in zip(pieces, offsets)]),
-                     material, radio)
+        radio = np.where(
+            material == WALL, np.asarray(wall_radio)[part], np.asarray(roof_radio)[part]
+        ).astype(np.uint8)
+    return SceneMesh(
+        np.concatenate([v for v, _, _ in pieces]),
+        np.concatenate([f + o for (_, f, _), o in zip(pieces, offsets)]),
+        material,
+        radio,
+    )
 
 
 def ground_plane(bounds: tuple[float, float, float, float], z: float = 0.0) -> SceneMesh:
@@ -154,28 +185,43 @@ def ground_plane(bounds: tuple[float, float, float, float], z: float = 0.0) -> S
     (radio material 0, the ground's)."""
     xmin, ymin, xmax, ymax = bounds
     vertices = np.array([[xmin, ymin, z], [xmax, ymin, z], [xmax, ymax, z], [xmin, ymax, z]])
-    return SceneMesh(vertices, np.array([[0, 1, 2], [0, 2, 3]]),
-                     np.full(2, GROUND, dtype=np.uint8), np.zeros(2, np.uint8))
+    return SceneMesh(
+        vertices,
+        np.array([[0, 1, 2], [0, 2, 3]]),
+        np.full(2, GROUND, dtype=np.uint8),
+        np.zeros(2, np.uint8),
+    )
 
 
-def mesh_from_parts(footprints: np.ndarray, base_m: np.ndarray, height_m: np.ndarray,
-                    bounds: tuple[float, float, float, float],
-                    wall_radio: np.ndarray | None = None,
-                    roof_radio: np.ndarray | None = None) -> SceneMesh:
+def mesh_from_parts(
+    footprints: np.ndarray,
+    base_m: np.ndarray,
+    height_m: np.ndarray,
+    bounds: tuple[float, float, float, float],
+    wall_radio: np.ndarray | None = None,
+    roof_radio: np.ndarray | None = None,
+) -> SceneMesh:
     """The scene mesh: the ground plane over the region, then every building prism (with
     their radio materials, where given)."""
-    return SceneMesh.concatenate([ground_plane(bounds),
-                                  extrude_parts(footprints, base_m, height_m, wall_radio,
-                                                roof_radio)])
+    return SceneMesh.concatenate(
+        [ground_plane(bounds), extrude_parts(footprints, base_m, height_m, wall_radio, roof_radio)]
+    )
 
 
 def ply_bytes(mesh: SceneMesh, with_material: bool) -> bytes:
     """A binary little-endian PLY (float32 vertices), optionally with a face ``material``
     (and ``radio_material``, where the mesh has radio materials)."""
-    header = ["ply", "format binary_little_endian 1.0", "comment written by sparsepilot",
-              f"element vertex {len(mesh.vertices)}", "property float x", "property float y",
-              "property float z", f"element face {len(mesh.faces)}",
-              "property list uchar int vertex_indices"]
+    header = [
+        "ply",
+        "format binary_little_endian 1.0",
+        "comment written by sparsepilot",
+        f"element vertex {len(mesh.vertices)}",
+        "property float x",
+        "property float y",
+        "property float z",
+        f"element face {len(mesh.faces)}",
+        "property list uchar int vertex_indices",
+    ]
     face_fields = [("n", "u1"), ("idx", "<i4", (3,))]
     radio = with_material and mesh.radio is not None
     if with_material:
@@ -192,8 +238,11 @@ def ply_bytes(mesh: SceneMesh, with_material: bool) -> bytes:
         faces["material"] = mesh.material
     if radio:
         faces["radio_material"] = mesh.radio
-    return ("\n".join(header) + "\n").encode("ascii") + \
-        mesh.vertices.astype("<f4").tobytes() + faces.tobytes()
+    return (
+        ("\n".join(header) + "\n").encode("ascii")
+        + mesh.vertices.astype("<f4").tobytes()
+        + faces.tobytes()
+    )
 
 
 def read_ply(path: str | Path) -> SceneMesh:
@@ -213,8 +262,14 @@ def read_ply(path: str | Path) -> SceneMesh:
         material = face_data["material"]
     else:
         material = np.full(len(mesh.faces), WALL, dtype=np.uint8)
-    radio = (np.asarray(face_data["radio_material"], dtype=np.uint8).reshape(-1)
-             if "radio_material" in names else None)
-    return SceneMesh(np.asarray(mesh.vertices, dtype=np.float64),
-                     np.asarray(mesh.faces, dtype=np.int64),
-                     np.asarray(material, dtype=np.uint8).reshape(-1), radio)
+    radio = (
+        np.asarray(face_data["radio_material"], dtype=np.uint8).reshape(-1)
+        if "radio_material" in names
+        else None
+    )
+    return SceneMesh(
+        np.asarray(mesh.vertices, dtype=np.float64),
+        np.asarray(mesh.faces, dtype=np.int64),
+        np.asarray(material, dtype=np.uint8).reshape(-1),
+        radio,
+    )

@@ -45,8 +45,16 @@ OSM_DIR_ENV = "SPARSEPILOT_OSM_DIR"
 
 _BUILDING_KEYS = ("building", "building:part")
 # Overpass/osmnx columns that are not OSM tags.
-_NON_TAG_COLUMNS = {"geometry", "nodes", "ways", "members", "element", "id", "element_type",
-                    "osmid"}
+_NON_TAG_COLUMNS = {
+    "geometry",
+    "nodes",
+    "ways",
+    "members",
+    "element",
+    "id",
+    "element_type",
+    "osmid",
+}
 
 
 @dataclass(frozen=True)
@@ -87,22 +95,29 @@ class RawBuildings:
         if not geoms:
             return None
         lon_min, lat_min, lon_max, lat_max = (
-            float(v) for v in shapely.total_bounds(np.array(geoms, dtype=object)))
+            float(v) for v in shapely.total_bounds(np.array(geoms, dtype=object))
+        )
         return lon_min, lat_min, lon_max, lat_max
 
     def to_frame(self) -> pd.DataFrame:
         """The table as written to ``buildings_raw.parquet`` (geometry as WKB)."""
         wkb = [None if g is None else shapely.to_wkb(g, output_dimension=2) for g in self.geometry]
-        return pd.DataFrame({
-            "osm_type": list(self.osm_type),
-            "osm_id": np.asarray(self.osm_id, dtype=np.int64),
-            "tags": [json.dumps(t, sort_keys=True, ensure_ascii=False) for t in self.tags],
-            "geometry": wkb,
-        })
+        return pd.DataFrame(
+            {
+                "osm_type": list(self.osm_type),
+                "osm_id": np.asarray(self.osm_id, dtype=np.int64),
+                "tags": [json.dumps(t, sort_keys=True, ensure_ascii=False) for t in self.tags],
+                "geometry": wkb,
+            }
+        )
 
     @classmethod
-    def from_frame(cls, frame: pd.DataFrame, source: dict[str, Any] | None = None,
-                   counts: dict[str, int] | None = None) -> RawBuildings:
+    def from_frame(
+        cls,
+        frame: pd.DataFrame,
+        source: dict[str, Any] | None = None,
+        counts: dict[str, int] | None = None,
+    ) -> RawBuildings:
         geoms = tuple(None if b is None else shapely.from_wkb(b) for b in frame["geometry"])
         return cls(
             osm_type=tuple(frame["osm_type"]),
@@ -146,7 +161,8 @@ def _apply(path: Path, entity: Any) -> Iterable[Any]:
         raise OSMFileError(
             f"OSM file {str(path)!r} has a node with an unreadable coordinate ({exc}{at}); "
             f"coordinates are decimal degrees, latitude in -90..90 and longitude in "
-            f"-180..180. Fix or delete that node; otherwise {_AGAIN}.") from exc
+            f"-180..180. Fix or delete that node; otherwise {_AGAIN}."
+        ) from exc
     except ValueError as exc:
         # pyosmium's attribute parsers: "illegal id: 'x1'", "illegal version: 'x'",
         # "can not parse timestamp: 'yesterday'", ...
@@ -155,11 +171,14 @@ def _apply(path: Path, entity: Any) -> Iterable[Any]:
         raise OSMFileError(
             f"OSM file {str(path)!r} has an element with an invalid attribute ({exc}{at}); "
             f"ids, versions, changesets and uids are whole numbers, timestamps ISO 8601. "
-            f"Fix that element; otherwise {_AGAIN}.") from exc
+            f"Fix that element; otherwise {_AGAIN}."
+        ) from exc
     except (RuntimeError, OSError) as exc:
         # libosmium's xml_error, pbf_error, bzip2_error, io_error, format_version_error.
-        raise OSMFileError(f"OSM file {str(path)!r} cannot be read ({exc}): "
-                           f"{_what_is_wrong(path, str(exc))}; {_AGAIN}.") from exc
+        raise OSMFileError(
+            f"OSM file {str(path)!r} cannot be read ({exc}): "
+            f"{_what_is_wrong(path, str(exc))}; {_AGAIN}."
+        ) from exc
 
 
 def _what_is_wrong(path: Path, message: str) -> str:
@@ -194,8 +213,15 @@ def _located(path: Path, pattern: str, *, element: bool = True) -> str:
         with opener(path, "rt", encoding="utf-8", errors="replace") as lines:
             for number, line in enumerate(lines, start=1):
                 if regex.search(line):
-                    opened = re.search(r"""<(node|way|relation)\s[^>]*?\bid\s*=\s*["']"""
-                                       r"""([^"']*)""", line) if element else None
+                    opened = (
+                        re.search(
+                            r"""<(node|way|relation)\s[^>]*?\bid\s*=\s*["']"""
+                            r"""([^"']*)""",
+                            line,
+                        )
+                        if element
+                        else None
+                    )
                     name = f", {opened.group(1)} {opened.group(2)}" if opened else ""
                     return f"{name} at line {number}"
     except (OSError, EOFError, ValueError):  # a bz2 stream that is itself broken
@@ -230,13 +256,17 @@ def raw_buildings_from_file(path: str | Path) -> RawBuildings:
 
     path = Path(path)
     if path.is_dir():
-        raise OSMFileError(f"OSM file {str(path)!r} is a directory; pass the extract file "
-                           f"itself (.osm, .osm.bz2 or .osm.pbf).")
+        raise OSMFileError(
+            f"OSM file {str(path)!r} is a directory; pass the extract file "
+            f"itself (.osm, .osm.bz2 or .osm.pbf)."
+        )
     if not path.is_file():
         raise OSMFileError(f"OSM file {str(path)!r} does not exist; check the path.")
     if not any(path.name.endswith(s) for s in OSM_SUFFIXES):
-        raise OSMFileError(f"OSM file {str(path)!r} has an unknown suffix; expected one of "
-                           f"{', '.join(OSM_SUFFIXES)}.")
+        raise OSMFileError(
+            f"OSM file {str(path)!r} has an unknown suffix; expected one of "
+            f"{', '.join(OSM_SUFFIXES)}."
+        )
     if path.stat().st_size == 0:
         raise OSMFileError(f"OSM file {str(path)!r} is empty; download it again.")
 
@@ -277,16 +307,20 @@ def raw_buildings_from_file(path: str | Path) -> RawBuildings:
         elif loc.x != _UNDEFINED_COORDINATE or loc.y != _UNDEFINED_COORDINATE:
             # Well-formed but out of range (e.g. lat 95): as wrong as lat="500.0", which
             # osmium itself refuses; a node without coordinates counts as missing.
-            at = _located(path, rf"""<node\s[^>]*?\bid\s*=\s*["']{node.id}["']""",
-                          element=False)
+            at = _located(path, rf"""<node\s[^>]*?\bid\s*=\s*["']{node.id}["']""", element=False)
             raise OSMFileError(
                 f"OSM file {str(path)!r} has node {node.id}{at} with latitude "
                 f"{loc.lat_without_check():.7f} and longitude {loc.lon_without_check():.7f}, "
                 f"outside -90..90 / -180..180 degrees. Fix or delete that node; otherwise "
-                f"{_AGAIN}.")
+                f"{_AGAIN}."
+            )
 
-    counts = {"unclosed_rings": 0, "missing_nodes": 0, "unassembled_relations": 0,
-              "skipped_type_building_relations": skipped_building_relations}
+    counts = {
+        "unclosed_rings": 0,
+        "missing_nodes": 0,
+        "unassembled_relations": 0,
+        "skipped_type_building_relations": skipped_building_relations,
+    }
 
     def line(refs: list[int]) -> LineString | None:
         coords = [nodes[r] for r in refs if r in nodes]
@@ -341,16 +375,24 @@ def raw_buildings_from_file(path: str | Path) -> RawBuildings:
             f"drawn: their ways use {len(needed) - len(nodes)} nodes that are not in the file; "
             f"export the extract with the nodes of its ways (osmium extract --strategy "
             f"complete_ways, or Overpass 'out body; >; out skel qt;'), or pass another "
-            f"--osm-file.")
+            f"--osm-file."
+        )
     if not osm_id:
-        raise NoBuildingsError(f"OSM file {str(path)!r} holds no element tagged building or "
-                               f"building:part; pick an extract that contains buildings.")
+        raise NoBuildingsError(
+            f"OSM file {str(path)!r} holds no element tagged building or "
+            f"building:part; pick an extract that contains buildings."
+        )
     from ..artifacts import sha256_file
 
-    source = {"kind": "file", "path": str(path.resolve()), "sha256": sha256_file(path),
-              "reader": f"pyosmium {_pyosmium_version()}"}
-    return RawBuildings(tuple(osm_type), tuple(osm_id), tuple(tag_list), tuple(geometry),
-                        source, counts)
+    source = {
+        "kind": "file",
+        "path": str(path.resolve()),
+        "sha256": sha256_file(path),
+        "reader": f"pyosmium {_pyosmium_version()}",
+    }
+    return RawBuildings(
+        tuple(osm_type), tuple(osm_id), tuple(tag_list), tuple(geometry), source, counts
+    )
 
 
 def _pyosmium_version() -> str:
@@ -380,13 +422,19 @@ def raw_buildings_from_gdf(gdf: Any, source: dict[str, Any]) -> RawBuildings:
         tags.append({k: str(v) for k, v in row.items() if isinstance(v, str) or pd.notna(v)})
         geometry.append(geom)
     order = sorted(range(len(osm_id)), key=lambda i: (osm_type[i] != "way", osm_id[i]))
-    return RawBuildings(tuple(osm_type[i] for i in order), tuple(osm_id[i] for i in order),
-                        tuple(tags[i] for i in order), tuple(geometry[i] for i in order),
-                        source, counts)
+    return RawBuildings(
+        tuple(osm_type[i] for i in order),
+        tuple(osm_id[i] for i in order),
+        tuple(tags[i] for i in order),
+        tuple(geometry[i] for i in order),
+        source,
+        counts,
+    )
 
 
-def raw_buildings_from_osmnx(lat: float, lon: float, dist_m: float,
-                             overpass_date: str | None = None) -> RawBuildings:
+def raw_buildings_from_osmnx(
+    lat: float, lon: float, dist_m: float, overpass_date: str | None = None
+) -> RawBuildings:
     """Download building features around a point with osmnx (Overpass).
 
     Parameters
@@ -407,16 +455,17 @@ def raw_buildings_from_osmnx(lat: float, lon: float, dist_m: float,
     import osmnx as ox
 
     tags: dict[str, bool | str | list[str]] = {k: True for k in _BUILDING_KEYS}
-    query = {"center": [lat, lon], "dist_m": dist_m, "tags": tags,
-             "overpass_date": overpass_date}
+    query = {"center": [lat, lon], "dist_m": dist_m, "tags": tags, "overpass_date": overpass_date}
     saved = ox.settings.overpass_settings
     if overpass_date:
         ox.settings.overpass_settings = saved + f'[date:"{overpass_date}"]'
     try:
         gdf = ox.features_from_point((lat, lon), tags=tags, dist=dist_m)
     except ox._errors.InsufficientResponseError as exc:
-        raise NoBuildingsError(f"Overpass returned no building around ({lat}, {lon}) within "
-                               f"{dist_m} m; check the centre.") from exc
+        raise NoBuildingsError(
+            f"Overpass returned no building around ({lat}, {lon}) within "
+            f"{dist_m} m; check the centre."
+        ) from exc
     except OSError as exc:  # requests' ConnectionError and timeouts are OSErrors
         raise OSMUnavailableError(
             f"cannot reach Overpass ({type(exc).__name__}: {exc}). Either connect to the "
@@ -425,9 +474,13 @@ def raw_buildings_from_osmnx(lat: float, lon: float, dist_m: float,
         ) from exc
     finally:
         ox.settings.overpass_settings = saved
-    source = {"kind": "overpass", "query": query, "osmnx_version": ox.__version__,
-              "overpass_url": ox.settings.overpass_url,
-              "downloaded": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")}
+    source = {
+        "kind": "overpass",
+        "query": query,
+        "osmnx_version": ox.__version__,
+        "overpass_url": ox.settings.overpass_url,
+        "downloaded": datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+    }
     return raw_buildings_from_gdf(gdf, source)
 
 

@@ -42,8 +42,9 @@ class BaseStation:
         return (self.x_m, self.y_m, self.z_m)
 
 
-def resolve_bs_sites(sites: tuple[BSSite, ...], footprints: Footprints,
-                     params: SceneParams) -> tuple[BaseStation, ...]:
+def resolve_bs_sites(
+    sites: tuple[BSSite, ...], footprints: Footprints, params: SceneParams
+) -> tuple[BaseStation, ...]:
     """Put each site's antenna ``bs_mast_height_m`` above the highest roof at (x, y)."""
     lo, hi = -params.region_half_size_m, params.region_half_size_m
     polygons = footprints.polygons()
@@ -51,8 +52,10 @@ def resolve_bs_sites(sites: tuple[BSSite, ...], footprints: Footprints,
     stations = []
     for site in sites:
         if not (lo < site.x_m < hi and lo < site.y_m < hi):
-            raise SceneError(f"base station {site.name!r} at ({site.x_m}, {site.y_m}) m lies "
-                             f"outside the region [{lo}, {hi}] m; fix its site in the registry.")
+            raise SceneError(
+                f"base station {site.name!r} at ({site.x_m}, {site.y_m}) m lies "
+                f"outside the region [{lo}, {hi}] m; fix its site in the registry."
+            )
         hits = tree.query(shapely.Point(site.x_m, site.y_m), predicate="within")
         if len(hits):
             top = hits[np.argmax(footprints.parts["height_m"].to_numpy()[hits])]
@@ -74,23 +77,28 @@ def auto_bs_sites(footprints: Footprints, half_size_m: float, n: int = 2) -> tup
     anchors = [(0.0, 0.0)] if n == 1 else [(-0.45, -0.35), (0.45, 0.35)][:n]
     parts = footprints.parts
     height = parts["height_m"].to_numpy()
-    ok = (height >= _ROOF_RANGE_M[0]) & (height <= _ROOF_RANGE_M[1]) & \
-        (parts["area_m2"].to_numpy() >= _MIN_ROOF_AREA_M2)
+    ok = (
+        (height >= _ROOF_RANGE_M[0])
+        & (height <= _ROOF_RANGE_M[1])
+        & (parts["area_m2"].to_numpy() >= _MIN_ROOF_AREA_M2)
+    )
     polygons = footprints.polygons()
     tree = shapely.STRtree(polygons)
     points = shapely.get_coordinates(shapely.point_on_surface(polygons))
     sites = []
     for k, (ax, ay) in enumerate(anchors):
         anchor = np.array([ax, ay]) * half_size_m
-        near = np.flatnonzero(ok & (np.hypot(*(points - anchor).T) <
-                                    _ANCHOR_RADIUS * half_size_m))
+        near = np.flatnonzero(ok & (np.hypot(*(points - anchor).T) < _ANCHOR_RADIUS * half_size_m))
         site = None
         for i in near[np.argsort(-height[near], kind="stable")]:
             # The antenna stands on the highest roof at its point: a point of this roof
             # under a taller part (a tower on a podium) would put it on the tower instead.
             over = [j for j in tree.query(polygons[i]) if height[j] > height[i]]
-            free = shapely.difference(polygons[i], shapely.union_all(polygons[over])) \
-                if over else polygons[i]
+            free = (
+                shapely.difference(polygons[i], shapely.union_all(polygons[over]))
+                if over
+                else polygons[i]
+            )
             if free.area >= _MIN_ROOF_AREA_M2:
                 x, y = shapely.get_coordinates(shapely.point_on_surface(free))[0]
                 site = (x, y), f"roof of {height[i]:.1f} m"

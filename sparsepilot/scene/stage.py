@@ -37,8 +37,16 @@ from .osm import (
 )
 from .sites import BaseStation
 
-__all__ = ["SOURCES", "fetch_osm", "fetched_elements", "record_scene_source", "build_scene",
-           "import_scene", "SceneSummary", "scene_summary"]
+__all__ = [
+    "SOURCES",
+    "fetch_osm",
+    "fetched_elements",
+    "record_scene_source",
+    "build_scene",
+    "import_scene",
+    "SceneSummary",
+    "scene_summary",
+]
 
 #: Where a scene comes from: an OSM download (osmnx), local OSM files, or an existing
 #: Sionna/Mitsuba scene.
@@ -52,8 +60,9 @@ def _silent(_: str) -> None:
     pass
 
 
-def _raw_for(place: Place, params: SceneParams, osm_file: Path | None, osm_dir: Path | None,
-             report: Report) -> RawBuildings:
+def _raw_for(
+    place: Place, params: SceneParams, osm_file: Path | None, osm_dir: Path | None, report: Report
+) -> RawBuildings:
     path = osm_file or osm_file_for_city(place.name, osm_dir)
     if path is not None:
         report(f"reading {path}")
@@ -67,19 +76,28 @@ def _raw_for(place: Place, params: SceneParams, osm_file: Path | None, osm_dir: 
         raise OSMUnavailableError(f"{exc}{hint}") from exc
 
 
-def fetch_osm(place: Place, params: SceneParams, layout: ArtifactLayout, *,
-              osm_file: Path | None = None, osm_dir: Path | None = None,
-              report: Report = _silent) -> dict[str, Any]:
+def fetch_osm(
+    place: Place,
+    params: SceneParams,
+    layout: ArtifactLayout,
+    *,
+    osm_file: Path | None = None,
+    osm_dir: Path | None = None,
+    report: Report = _silent,
+) -> dict[str, Any]:
     """Get the place's OSM buildings (file, directory, or Overpass) and cache them.
 
     Returns the manifest of ``artifacts/osm/<name>/``.
     """
     params = scene_params_for(place, params)
-    raw = clip_raw_to_fetch_area(_raw_for(place, params, osm_file, osm_dir, report), place,
-                                 params)
-    query = {"center": list(place.center), "region_half_size_m": params.region_half_size_m,
-             "fetch_margin_m": params.fetch_margin_m, "overpass_date": params.overpass_date,
-             "frame": LocalFrame(*place.center).proj4}
+    raw = clip_raw_to_fetch_area(_raw_for(place, params, osm_file, osm_dir, report), place, params)
+    query = {
+        "center": list(place.center),
+        "region_half_size_m": params.region_half_size_m,
+        "fetch_margin_m": params.fetch_margin_m,
+        "overpass_date": params.overpass_date,
+        "frame": LocalFrame(*place.center).proj4,
+    }
     return write_raw_buildings(raw, layout.osm(place.name), query)
 
 
@@ -102,12 +120,17 @@ def record_scene_source(place: Place, xml_path: Path, layout: ArtifactLayout) ->
     """
     xml_path = Path(xml_path).resolve()
     if not xml_path.is_file():
-        raise SceneImportError(f"scene XML {str(xml_path)!r} does not exist; pass the scene "
-                               f"folder with --scene-dir.")
+        raise SceneImportError(
+            f"scene XML {str(xml_path)!r} does not exist; pass the scene folder with --scene-dir."
+        )
     with atomic_directory(layout.osm(place.name)) as tmp:
-        return write_manifest(tmp, stage=SCENE_SOURCE_STAGE,
-                              inputs={"scene_xml": str(xml_path), "files": _scene_files(xml_path)},
-                              params={}, summary={"place": place.name})
+        return write_manifest(
+            tmp,
+            stage=SCENE_SOURCE_STAGE,
+            inputs={"scene_xml": str(xml_path), "files": _scene_files(xml_path)},
+            params={},
+            summary={"place": place.name},
+        )
 
 
 def _recorded_scene_xml(directory: Path) -> Path | None:
@@ -118,15 +141,24 @@ def _recorded_scene_xml(directory: Path) -> Path | None:
         return None
     xml_path = Path(manifest["inputs"]["scene_xml"])
     if not xml_path.is_file() or _scene_files(xml_path) != manifest["inputs"]["files"]:
-        raise SceneImportError(f"the scene recorded in {directory} ({xml_path}) is missing or "
-                               f"has changed since it was fetched; run 'sparsepilot scenes "
-                               f"fetch --source scene' again.")
+        raise SceneImportError(
+            f"the scene recorded in {directory} ({xml_path}) is missing or "
+            f"has changed since it was fetched; run 'sparsepilot scenes "
+            f"fetch --source scene' again."
+        )
     return xml_path
 
 
-def build_scene(place: Place, params: SceneParams, layout: ArtifactLayout, *,
-                osm_file: Path | None = None, osm_dir: Path | None = None,
-                refetch: bool = False, report: Report = _silent) -> tuple[Scene, dict[str, Any]]:
+def build_scene(
+    place: Place,
+    params: SceneParams,
+    layout: ArtifactLayout,
+    *,
+    osm_file: Path | None = None,
+    osm_dir: Path | None = None,
+    refetch: bool = False,
+    report: Report = _silent,
+) -> tuple[Scene, dict[str, Any]]:
     """OSM buildings to scene artifacts, fetching first unless a cached fetch exists.
 
     A given ``osm_file`` or ``refetch`` always fetches again. A cached fetch that records
@@ -149,14 +181,19 @@ def build_scene(place: Place, params: SceneParams, layout: ArtifactLayout, *,
     return scene, write_scene(scene, layout.scene(place.name), inputs)
 
 
-def import_scene(place: Place, params: SceneParams, layout: ArtifactLayout, xml_path: Path,
-                 *, report: Report = _silent) -> tuple[Scene, dict[str, Any]]:
+def import_scene(
+    place: Place,
+    params: SceneParams,
+    layout: ArtifactLayout,
+    xml_path: Path,
+    *,
+    report: Report = _silent,
+) -> tuple[Scene, dict[str, Any]]:
     """An existing Sionna/Mitsuba scene to scene artifacts."""
     report(f"importing {xml_path}")
     scene = scene_from_scene_xml(xml_path, place, params)
     report(f"writing {layout.scene(place.name)}")
     return scene, write_scene(scene, layout.scene(place.name), {})
-
 
 
 @dataclass(frozen=True)
@@ -228,14 +265,21 @@ def scene_summary(directory: Path) -> SceneSummary:
     lat, lon = scene.manifest["params"]["place"]["center"]
     features = scene.features
     return SceneSummary(
-        name=scene.name, source=source["kind"], origin=origin, center=(lat, lon),
-        half_size_m=scene.half_size_m, buildings=int(summary["buildings"]),
-        parts=int(summary["parts"]), height_sources=dict(summary["height_sources"]),
+        name=scene.name,
+        source=source["kind"],
+        origin=origin,
+        center=(lat, lon),
+        half_size_m=scene.half_size_m,
+        buildings=int(summary["buildings"]),
+        parts=int(summary["parts"]),
+        height_sources=dict(summary["height_sources"]),
         built_up_ratio=float(summary["built_up_ratio"]),
         height_mean_m=float(features["height_mean_m"]),
         height_p90_m=float(features["height_p90_m"]),
-        height_max_m=float(features["height_max_m"]), triangles=int(summary["triangles"]),
+        height_max_m=float(features["height_max_m"]),
+        triangles=int(summary["triangles"]),
         base_stations=scene.base_stations,
-        repairs={k: v for k, v in summary["counts"].items()
-                 if v and k.startswith(REPAIR_PREFIXES)},
-        preview=directory / "preview.png", record=summary)
+        repairs={k: v for k, v in summary["counts"].items() if v and k.startswith(REPAIR_PREFIXES)},
+        preview=directory / "preview.png",
+        record=summary,
+    )

@@ -20,8 +20,15 @@ from ..artifacts import MANIFEST, ArtifactLayout, belief_train_command, run_firs
 from ..config import Params, default_params_path, params_from_dict, with_profile
 from ..errors import ConfigError
 
-__all__ = ["DEFAULT", "TRAINED", "configurations", "check_configuration",
-           "configuration_params", "configuration_layout", "require_models"]
+__all__ = [
+    "DEFAULT",
+    "TRAINED",
+    "configurations",
+    "check_configuration",
+    "configuration_params",
+    "configuration_layout",
+    "require_models",
+]
 
 DEFAULT = "default"
 #: The models each configuration trains: SparsePilot and its twin trained without reports.
@@ -40,17 +47,21 @@ def _profile(config: str) -> Path:
 
 def configurations() -> tuple[str, ...]:
     """``default``, then every ``belief-value-<name>`` profile's name, sorted."""
-    return (DEFAULT, *sorted(p.stem.removeprefix(_PREFIX)
-                             for p in _profiles().glob(f"{_PREFIX}*.yaml")))
+    return (
+        DEFAULT,
+        *sorted(p.stem.removeprefix(_PREFIX) for p in _profiles().glob(f"{_PREFIX}*.yaml")),
+    )
 
 
 def check_configuration(config: str) -> str:
     """``config``, or a :class:`ConfigError` naming the configurations there are."""
     known = configurations()
     if config not in known:
-        raise ConfigError(f"no belief-value configuration is named {config!r}; the "
-                          f"configurations: {', '.join(known)} (a new one is a profile "
-                          f"{_profile(config)}).")
+        raise ConfigError(
+            f"no belief-value configuration is named {config!r}; the "
+            f"configurations: {', '.join(known)} (a new one is a profile "
+            f"{_profile(config)})."
+        )
     return config
 
 
@@ -63,10 +74,12 @@ def configuration_params(params: Params, config: str) -> Params:
         try:
             overlay = yaml.safe_load(path.read_text(encoding="utf-8"))
         except yaml.YAMLError as exc:
-            raise ConfigError(f"the belief-value configuration {str(path)!r} is not valid "
-                              f"YAML: {' '.join(str(exc).split())}") from None
+            raise ConfigError(
+                f"the belief-value configuration {str(path)!r} is not valid "
+                f"YAML: {' '.join(str(exc).split())}"
+            ) from None
         params = params_from_dict(with_profile(params.to_dict(), overlay, str(path)))
-    return params.replace("sac", seeds=params.sac.seeds[:params.belief_value.train_seeds])
+    return params.replace("sac", seeds=params.sac.seeds[: params.belief_value.train_seeds])
 
 
 def configuration_layout(main: ArtifactLayout, config: str) -> ArtifactLayout:
@@ -89,6 +102,8 @@ def require_models(main: ArtifactLayout, config: str, params: Params) -> None:
     for method in TRAINED:
         for seed in params.sac.seeds:
             if not (layout.model(method, seed) / MANIFEST).is_file():
-                raise run_first(f"the {config!r} belief-value configuration has no {method} "
-                                f"model for seed {seed}", belief_train_command(config))
-
+                raise run_first(
+                    f"the {config!r} belief-value configuration has no {method} "
+                    f"model for seed {seed}",
+                    belief_train_command(config),
+                )

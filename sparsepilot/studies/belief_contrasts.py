@@ -16,9 +16,14 @@ __all__ = ["METHODS", "CONTRASTS", "Contrast", "contrasts"]
 #: The methods each configuration evaluates, on the same paired episodes.
 METHODS = ("static", "sparsepilot-blind", "sparsepilot-noinfo", "sparsepilot")
 #: (label, method, reference): each contrast is method - reference in coverage.
-CONTRASTS = (("value of the belief (SparsePilot - trained without reports)", "sparsepilot",
-              "sparsepilot-noinfo"),
-             ("SparsePilot - its policy given no reports", "sparsepilot", "sparsepilot-blind"))
+CONTRASTS = (
+    (
+        "value of the belief (SparsePilot - trained without reports)",
+        "sparsepilot",
+        "sparsepilot-noinfo",
+    ),
+    ("SparsePilot - its policy given no reports", "sparsepilot", "sparsepilot-blind"),
+)
 #: The verdict on a contrast, from its interval's (:func:`~..evaluation.stats.verdict`).
 _SAYS = {"reproduces": "pays", "within noise": "within noise", "does not reproduce": "hurts"}
 
@@ -41,9 +46,17 @@ class Contrast:
     def row(self) -> dict[str, Any]:
         """The contrast as a row of ``values.csv``."""
         i = self.interval
-        return {"contrast": self.label, "method": self.method, "reference": self.reference,
-                "mean_pp": i.mean, "low_pp": i.low, "high_pp": i.high, "seeds": i.seeds,
-                "episodes": i.episodes, "verdict": self.verdict}
+        return {
+            "contrast": self.label,
+            "method": self.method,
+            "reference": self.reference,
+            "mean_pp": i.mean,
+            "low_pp": i.low,
+            "high_pp": i.high,
+            "seeds": i.seeds,
+            "episodes": i.episodes,
+            "verdict": self.verdict,
+        }
 
 
 def contrasts(frame: pd.DataFrame) -> list[Contrast]:

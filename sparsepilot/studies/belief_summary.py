@@ -24,12 +24,15 @@ from .result import StudyRequest, StudyResult
 
 __all__ = ["run"]
 
-_CAPTION = ("The value of the belief per configuration: SparsePilot's coverage minus each "
-            "no-information twin's, paired by training seed and episode")
+_CAPTION = (
+    "The value of the belief per configuration: SparsePilot's coverage minus each "
+    "no-information twin's, paired by training seed and episode"
+)
 
 
-def run(params: Params, layout: ArtifactLayout, executor: Executor,
-        request: StudyRequest) -> StudyResult:
+def run(
+    params: Params, layout: ArtifactLayout, executor: Executor, request: StudyRequest
+) -> StudyResult:
     """Summarise every configuration evaluated (``eval/belief-value/<config>/``); it
     reads no parameter and runs no task.
 
@@ -50,20 +53,30 @@ def run(params: Params, layout: ArtifactLayout, executor: Executor,
         rows += [{"config": config, **c.row(), "text": str(c.interval)} for c in found]
         inputs[config] = sha256_file(source)
     if not rows:
-        raise run_first(f"no belief-value configuration is evaluated in "
-                        f"{layout.eval('belief-value')}",
-                        eval_command("belief-value", belief_config=DEFAULT))
+        raise run_first(
+            f"no belief-value configuration is evaluated in {layout.eval('belief-value')}",
+            eval_command("belief-value", belief_config=DEFAULT),
+        )
     values = pd.DataFrame(rows)
-    table = pd.DataFrame({"configuration": values["config"], "contrast": values["contrast"],
-                          "mean [95 % CI], pp": values["text"],
-                          "seeds x episodes": [f"{r.seeds} x {r.episodes}"
-                                               for r in values.itertuples()],
-                          "verdict": values["verdict"]})
+    table = pd.DataFrame(
+        {
+            "configuration": values["config"],
+            "contrast": values["contrast"],
+            "mean [95 % CI], pp": values["text"],
+            "seeds x episodes": [f"{r.seeds} x {r.episodes}" for r in values.itertuples()],
+            "verdict": values["verdict"],
+        }
+    )
     out = layout.eval("belief-value-summary")
     with atomic_directory(out) as tmp:
         values.drop(columns="text").to_csv(tmp / "values.csv", index=False)
         pd.DataFrame(coverage).to_csv(tmp / "coverage.csv", index=False)
         (tmp / "table.md").write_text(markdown(table, _CAPTION), encoding="utf-8")
-        write_manifest(tmp, stage="belief-value-summary", inputs={"episodes": inputs},
-                       params={}, summary={"configurations": list(inputs)})
+        write_manifest(
+            tmp,
+            stage="belief-value-summary",
+            inputs={"episodes": inputs},
+            params={},
+            summary={"configurations": list(inputs)},
+        )
     return StudyResult("belief-value-summary", out, ((_CAPTION, table),))

@@ -34,17 +34,22 @@ def _same_inputs(manifest_path: Path, params: Params, city: str, steps: int) -> 
     except (OSError, ValueError):
         return False
     # As the manifest holds them: JSON (tuples read back as lists).
-    wanted = json.loads(json.dumps({k: dataclasses.asdict(getattr(params, k))
-                                    for k in MODEL_SECTIONS}))
+    wanted = json.loads(
+        json.dumps({k: dataclasses.asdict(getattr(params, k)) for k in MODEL_SECTIONS})
+    )
     for section in (manifest.get("params", {}), wanted):
         section.get("sac", {}).pop("seeds", None)  # one model is one seed
         section.get("sac", {}).pop("checkpoint_every", None)  # changes no result
-    return (manifest.get("params") == wanted and manifest.get("inputs", {}).get("city") == city
-            and manifest.get("summary", {}).get("steps") == steps)
+    return (
+        manifest.get("params") == wanted
+        and manifest.get("inputs", {}).get("city") == city
+        and manifest.get("summary", {}).get("steps") == steps
+    )
 
 
-def train_configuration(params: Params, main: ArtifactLayout, executor: Executor,
-                        config: str) -> StudyResult:
+def train_configuration(
+    params: Params, main: ArtifactLayout, executor: Executor, config: str
+) -> StudyResult:
     """Train what the configuration ``config`` lacks of :data:`~.belief_configs.TRAINED`,
     in ``sac.train_city`` for ``sac.total_steps``, into its
     ``experiments/belief-value-<config>/models/``.
@@ -83,10 +88,14 @@ def train_configuration(params: Params, main: ArtifactLayout, executor: Executor
                 todo.append(seed)
         if todo:
             manifests = train_models(method, city, params, layout.root, todo, steps, executor)
-            rows += [{"method": method, "seed": seed,
-                      "model": f"trained in {m['summary']['seconds'] / 60:.1f} min"}
-                     for seed, m in zip(todo, manifests)]
+            rows += [
+                {
+                    "method": method,
+                    "seed": seed,
+                    "model": f"trained in {m['summary']['seconds'] / 60:.1f} min",
+                }
+                for seed, m in zip(todo, manifests)
+            ]
     table = pd.DataFrame(rows, columns=["method", "seed", "model"])
-    caption = (f"Belief value ({config}): the models, {steps} steps in {city} "
-               f"({executor.kind})")
+    caption = f"Belief value ({config}): the models, {steps} steps in {city} ({executor.kind})"
     return StudyResult(f"belief-value-{config}", layout.root / "models", ((caption, table),))

@@ -11,8 +11,9 @@ from ..executor import Executor, executor_from
 __all__ = ["executor_for", "makespan"]
 
 
-def executor_for(params: Params, jobs: int | None = None, ray: bool = False,
-                 ray_address: str | None = None) -> Executor:
+def executor_for(
+    params: Params, jobs: int | None = None, ray: bool = False, ray_address: str | None = None
+) -> Executor:
     """The executor the choices name, else the one of ``params.executor``.
 
     Parameters
@@ -33,8 +34,7 @@ def executor_for(params: Params, jobs: int | None = None, ray: bool = False,
         kind = "serial" if jobs == 1 else "processes"
     else:
         kind = e.kind
-    return executor_from(kind, jobs or e.jobs, ray_address or e.address or None,
-                         e.max_retries)
+    return executor_from(kind, jobs or e.jobs, ray_address or e.address or None, e.max_retries)
 
 
 def makespan(tasks: Sequence[float], workers: int) -> float:

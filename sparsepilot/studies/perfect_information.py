@@ -96,42 +96,52 @@ from .placements import (
 )
 from .result import StudyRequest, StudyResult, Table, params_read
 
-__all__ = ["run", "run_city", "city_inputs", "CityInputs", "CityResult", "DEPLOYMENTS",
-           "SECTIONS"]
+__all__ = ["run", "run_city", "city_inputs", "CityInputs", "CityResult", "DEPLOYMENTS", "SECTIONS"]
 
 #: The deployments written to the study's tables, in their order, with their names.
-DEPLOYMENTS = {"bs": "BSs alone", "static": "Static (the start)",
-               "fixed_flown": "best fixed deployment, flown within the limits (blind)",
-               "fixed_reach": "best fixed deployment, reachable from every start (blind)",
-               "fixed": "best fixed placement, movement limits ignored (blind)",
-               "oracle_reach": "per-episode oracle, reachable (perfect information)",
-               "oracle": "per-episode oracle, limits ignored (perfect information)"}
+DEPLOYMENTS = {
+    "bs": "BSs alone",
+    "static": "Static (the start)",
+    "fixed_flown": "best fixed deployment, flown within the limits (blind)",
+    "fixed_reach": "best fixed deployment, reachable from every start (blind)",
+    "fixed": "best fixed placement, movement limits ignored (blind)",
+    "oracle_reach": "per-episode oracle, reachable (perfect information)",
+    "oracle": "per-episode oracle, limits ignored (perfect information)",
+}
 #: The sections the study reads, recorded in its manifest.
 SECTIONS = ("episode", "radio", "coverage", "eval", "perfect_information")
 #: A city's coverage rows: (label, key), in the order of its table.
-_COVERAGES = (("BSs alone", "bs"), ("Static (initial deployment)", "static"),
-              ("best fixed placement", "fixed"), ("  greedy alone, no swaps", "fixed_greedy"),
-              ("best fixed placement, reachable from every start", "fixed_reach"),
-              ("best fixed placement, flown within the limits", "fixed_flown"),
-              ("oracle (per episode: greedy + swaps)", "oracle"),
-              ("  greedy alone", "oracle_greedy"), ("  exact (MILP)", "oracle_exact"),
-              ("oracle, reachable (greedy assignment + swaps)", "oracle_reach"),
-              ("  greedy assignment alone", "oracle_reach_greedy"),
-              ("  exact (MILP)", "oracle_reach_exact"))
+_COVERAGES = (
+    ("BSs alone", "bs"),
+    ("Static (initial deployment)", "static"),
+    ("best fixed placement", "fixed"),
+    ("  greedy alone, no swaps", "fixed_greedy"),
+    ("best fixed placement, reachable from every start", "fixed_reach"),
+    ("best fixed placement, flown within the limits", "fixed_flown"),
+    ("oracle (per episode: greedy + swaps)", "oracle"),
+    ("  greedy alone", "oracle_greedy"),
+    ("  exact (MILP)", "oracle_exact"),
+    ("oracle, reachable (greedy assignment + swaps)", "oracle_reach"),
+    ("  greedy assignment alone", "oracle_reach_greedy"),
+    ("  exact (MILP)", "oracle_reach_exact"),
+)
 #: A city's paired gaps: (label, a, b) for a - b, in the order of its table.
-_GAPS = (("VALUE OF PERFECT INFORMATION: oracle - fixed", "oracle", "fixed"),
-         ("  with the exact oracle: exact oracle - fixed", "oracle_exact", "fixed"),
-         ("  within the limits: oracle (reach.) - fixed flown", "oracle_reach", "fixed_flown"),
-         ("  ... exact oracle (reach.) - fixed flown", "oracle_reach_exact", "fixed_flown"),
-         ("  oracle (reach.) - fixed (reachable from all)", "oracle_reach", "fixed_reach"),
-         ("fixed - Static", "fixed", "static"), ("fixed flown - Static", "fixed_flown", "static"),
-         ("fixed - fixed flown", "fixed", "fixed_flown"),
-         ("fixed flown - fixed (reachable from all)", "fixed_flown", "fixed_reach"),
-         ("oracle - oracle (reachable)", "oracle", "oracle_reach"),
-         ("oracle - greedy oracle", "oracle", "oracle_greedy"),
-         ("exact oracle - oracle", "oracle_exact", "oracle"),
-         ("exact oracle (reach.) - oracle (reach.)", "oracle_reach_exact", "oracle_reach"),
-         ("fixed - BSs alone", "fixed", "bs"))
+_GAPS = (
+    ("VALUE OF PERFECT INFORMATION: oracle - fixed", "oracle", "fixed"),
+    ("  with the exact oracle: exact oracle - fixed", "oracle_exact", "fixed"),
+    ("  within the limits: oracle (reach.) - fixed flown", "oracle_reach", "fixed_flown"),
+    ("  ... exact oracle (reach.) - fixed flown", "oracle_reach_exact", "fixed_flown"),
+    ("  oracle (reach.) - fixed (reachable from all)", "oracle_reach", "fixed_reach"),
+    ("fixed - Static", "fixed", "static"),
+    ("fixed flown - Static", "fixed_flown", "static"),
+    ("fixed - fixed flown", "fixed", "fixed_flown"),
+    ("fixed flown - fixed (reachable from all)", "fixed_flown", "fixed_reach"),
+    ("oracle - oracle (reachable)", "oracle", "oracle_reach"),
+    ("oracle - greedy oracle", "oracle", "oracle_greedy"),
+    ("exact oracle - oracle", "oracle_exact", "oracle"),
+    ("exact oracle (reach.) - oracle (reach.)", "oracle_reach_exact", "oracle_reach"),
+    ("fixed - BSs alone", "fixed", "bs"),
+)
 
 
 @dataclass(frozen=True)
@@ -159,8 +169,9 @@ class CityResult:
     seconds: float
 
 
-def city_inputs(params: Params, layout: ArtifactLayout, cities: list[str], episodes: int,
-                seed: int) -> CityInputs:
+def city_inputs(
+    params: Params, layout: ArtifactLayout, cities: list[str], episodes: int, seed: int
+) -> CityInputs:
     """The cities' inputs from ``layout``: their scenes, BS maps and memo folders (an
     :class:`~sparsepilot.errors.ArtifactError` naming the stage that makes a missing scene
     or radio-map stage); the candidates' lattice from ``perfect_information`` (else the
@@ -169,11 +180,15 @@ def city_inputs(params: Params, layout: ArtifactLayout, cities: list[str], episo
     for c in cities:
         layout.require_radiomaps(c)
     pi, radio = params.perfect_information, params.radio
-    return CityInputs(params, scenes,
-                      {c: bs_maps_for(layout, c, scenes[c], radio) for c in cities},
-                      {c: str(layout.uav_maps(c).resolve()) for c in cities}, episodes, seed,
-                      (pi.lattice_xy_m or radio.uav_lattice_xy_m,
-                       pi.lattice_z_m or radio.uav_lattice_z_m))
+    return CityInputs(
+        params,
+        scenes,
+        {c: bs_maps_for(layout, c, scenes[c], radio) for c in cities},
+        {c: str(layout.uav_maps(c).resolve()) for c in cities},
+        episodes,
+        seed,
+        (pi.lattice_xy_m or radio.uav_lattice_xy_m, pi.lattice_z_m or radio.uav_lattice_z_m),
+    )
 
 
 def _targets(candidates: np.ndarray, indices: np.ndarray) -> np.ndarray:
@@ -190,9 +205,15 @@ def run_city(city: str, inputs: CityInputs) -> CityResult:
     """One city's deployments on its evaluation episodes, a task of the executor."""
     start = time.perf_counter()
     params, pi, e = inputs.params, inputs.params.perfect_information, inputs.params.episode
-    env = gym.make(ENV_ID, scene=inputs.scenes[city], params=params, probing="ucb",
-                   observation="belief", uav_cache_dir=inputs.memo[city],
-                   bs_maps=inputs.bs_maps[city])
+    env = gym.make(
+        ENV_ID,
+        scene=inputs.scenes[city],
+        params=params,
+        probing="ucb",
+        observation="belief",
+        uav_cache_dir=inputs.memo[city],
+        bs_maps=inputs.bs_maps[city],
+    )
     m, horizon = e.n_uavs, e.horizon
     limits = (horizon, e.max_dxy_m, e.max_dz_m, e.uav_z_range_m)
     step_limits = np.array([e.max_dxy_m, e.max_dxy_m, e.max_dz_m])
@@ -200,16 +221,18 @@ def run_city(city: str, inputs: CityInputs) -> CityResult:
     evaluation = [read_episode(env, inputs.seed + k) for k in range(inputs.episodes)]
     training = [read_episode(env, pi.train_seed + k) for k in range(pi.train_episodes)]
     covers, maps = covers_per_episode(env, candidates, evaluation + training)
-    cov_eval, cov_train = covers[:len(evaluation)], covers[len(evaluation):]
+    cov_eval, cov_train = covers[: len(evaluation)], covers[len(evaluation) :]
 
     # The best blind deployments, on the training episodes only.
     everywhere = oracle.reachable_from_all(
-        candidates, depot_centres(params), *limits,
-        slack_m=(e.initial_spread_m, (e.initial_z_m[1] - e.initial_z_m[0]) / 2))
+        candidates,
+        depot_centres(params),
+        *limits,
+        slack_m=(e.initial_spread_m, (e.initial_z_m[1] - e.initial_z_m[0]) / 2),
+    )
     base_train = [ep.base for ep in training]
     fixed = oracle.fixed_placement(cov_train, base_train, m, swaps=True)
-    fixed_reach = oracle.fixed_placement(cov_train, base_train, m, allowed=everywhere,
-                                         swaps=True)
+    fixed_reach = oracle.fixed_placement(cov_train, base_train, m, allowed=everywhere, swaps=True)
     greedy_only = oracle.fixed_placement(cov_train, base_train, m)
 
     rows: dict[str, list[float]] = defaultdict(list)
@@ -220,69 +243,104 @@ def run_city(city: str, inputs: CityInputs) -> CityResult:
         best = oracle.improve_by_swaps(cov, ep.base, greedy)
         assigned = oracle.greedy_assignment(cov, ep.base, reach)[0]
         best_reach = oracle.improve_by_swaps(cov, ep.base, assigned, allowed=reach)
-        got = {"bs": float(ep.base.mean()), "static": ep.static,
-               "fixed": oracle.coverage_of(fixed.indices, cov, ep.base),
-               "fixed_greedy": oracle.coverage_of(greedy_only.indices, cov, ep.base),
-               "fixed_reach": oracle.coverage_of(fixed_reach.indices, cov, ep.base),
-               "oracle_greedy": oracle.coverage_of(greedy, cov, ep.base),
-               "oracle": oracle.coverage_of(best, cov, ep.base),
-               "oracle_reach_greedy": oracle.coverage_of(assigned, cov, ep.base),
-               "oracle_reach": oracle.coverage_of(best_reach, cov, ep.base),
-               "reach_share": float(reach.any(axis=0).mean()),
-               "fixed_flown": fly(env, ep.seed, assign_targets(
-                   ep.starts, candidates[fixed.indices], step_limits)),
-               "flown_fixed_reach": fly(env, ep.seed, candidates[fixed_reach.indices]),
-               "flown_oracle_reach": fly(env, ep.seed, _targets(candidates, best_reach))}
+        got = {
+            "bs": float(ep.base.mean()),
+            "static": ep.static,
+            "fixed": oracle.coverage_of(fixed.indices, cov, ep.base),
+            "fixed_greedy": oracle.coverage_of(greedy_only.indices, cov, ep.base),
+            "fixed_reach": oracle.coverage_of(fixed_reach.indices, cov, ep.base),
+            "oracle_greedy": oracle.coverage_of(greedy, cov, ep.base),
+            "oracle": oracle.coverage_of(best, cov, ep.base),
+            "oracle_reach_greedy": oracle.coverage_of(assigned, cov, ep.base),
+            "oracle_reach": oracle.coverage_of(best_reach, cov, ep.base),
+            "reach_share": float(reach.any(axis=0).mean()),
+            "fixed_flown": fly(
+                env, ep.seed, assign_targets(ep.starts, candidates[fixed.indices], step_limits)
+            ),
+            "flown_fixed_reach": fly(env, ep.seed, candidates[fixed_reach.indices]),
+            "flown_oracle_reach": fly(env, ep.seed, _targets(candidates, best_reach)),
+        }
         if pi.exact:
             exact, _, ok1 = oracle.exact_cover(cov, ep.base, m, time_limit_s=pi.time_limit_s)
-            exact_reach, _, ok2 = oracle.exact_assignment(cov, ep.base, reach,
-                                                          time_limit_s=pi.time_limit_s)
+            exact_reach, _, ok2 = oracle.exact_assignment(
+                cov, ep.base, reach, time_limit_s=pi.time_limit_s
+            )
             proved += ok1 and ok2
-            got |= {"oracle_exact": oracle.coverage_of(exact, cov, ep.base),
-                    "oracle_reach_exact": oracle.coverage_of(exact_reach, cov, ep.base)}
+            got |= {
+                "oracle_exact": oracle.coverage_of(exact, cov, ep.base),
+                "oracle_reach_exact": oracle.coverage_of(exact_reach, cov, ep.base),
+            }
         for key, value in got.items():
             rows[key].append(value)
     r = {k: np.array(v) for k, v in rows.items()}
 
     xy, z = inputs.lattice_m
-    head = (f"{city}: fidelity {unwrap(env)._radio.provider.solver.mode}, "
-            f"{len(evaluation)} evaluation episodes (seeds {evaluation[0].seed}.."
-            f"{evaluation[-1].seed}), fixed placements optimised on {len(training)} others "
-            f"({training[0].seed}..{training[-1].seed})")
-    notes = (f"candidates: {len(candidates)} (lattice {xy:g} m x {z:g} m, z "
-             f"{e.uav_z_range_m}, invalid placements dropped); {int(everywhere.sum())} "
-             f"reachable from every start; each episode's UAVs reach "
-             f"{100 * r['reach_share'].mean():.0f} % of them (T = {horizon}, "
-             f"{e.max_dxy_m:g} m / {e.max_dz_m:g} m a step)"
-             + (f"; MILP optimality proved in {proved}/{len(evaluation)} episodes"
-                if pi.exact else ""))
-    coverage = pd.DataFrame([(label, _interval(r[key])) for label, key in _COVERAGES
-                             if key in r], columns=["deployment", "mean [95 % t interval]"])
-    gaps = pd.DataFrame([(label, _interval(r[a] - r[b])) for label, a, b in _GAPS
-                         if a in r and b in r], columns=["gap", "mean [95 % t interval]"])
-    checks = [(f"flown in the env ({name})",
-               f"{np.nanmean(r[flown]) * 100:.1f} %, largest difference to the computed "
-               f"coverage {np.nanmax(np.abs(r[flown] - r[key])) * 100:.2f} pp")
-              for name, key, flown in (("fixed, reachable from all", "fixed_reach",
-                                        "flown_fixed_reach"),
-                                       ("oracle, reachable", "oracle_reach",
-                                        "flown_oracle_reach"))]
-    checks += [(f"{name} [m]", "; ".join(f"({x:+.0f}, {y:+.0f}, {z:.0f})"
-                                         for x, y, z in candidates[placement.indices])
-                + f"; training mean {100 * placement.coverage:.1f} %")
-               for name, placement in (("best fixed placement", fixed),
-                                       ("best fixed placement, reachable from all",
-                                        fixed_reach))]
-    tables = ((f"{head}: coverage [%], mean over episodes; {notes}", coverage),
-              (f"{city}: paired gaps [pp], per episode", gaps),
-              (f"{city}: the placements flown in the environment, and the fixed sets",
-               pd.DataFrame(checks, columns=["check", "value"])))
-    episodes = pd.DataFrame({"city": city, "seed": [ep.seed for ep in evaluation],
-                             **{k: r[k] for k in DEPLOYMENTS if k in r}})
+    head = (
+        f"{city}: fidelity {unwrap(env)._radio.provider.solver.mode}, "
+        f"{len(evaluation)} evaluation episodes (seeds {evaluation[0].seed}.."
+        f"{evaluation[-1].seed}), fixed placements optimised on {len(training)} others "
+        f"({training[0].seed}..{training[-1].seed})"
+    )
+    notes = (
+        f"candidates: {len(candidates)} (lattice {xy:g} m x {z:g} m, z "
+        f"{e.uav_z_range_m}, invalid placements dropped); {int(everywhere.sum())} "
+        f"reachable from every start; each episode's UAVs reach "
+        f"{100 * r['reach_share'].mean():.0f} % of them (T = {horizon}, "
+        f"{e.max_dxy_m:g} m / {e.max_dz_m:g} m a step)"
+        + (f"; MILP optimality proved in {proved}/{len(evaluation)} episodes" if pi.exact else "")
+    )
+    coverage = pd.DataFrame(
+        [(label, _interval(r[key])) for label, key in _COVERAGES if key in r],
+        columns=["deployment", "mean [95 % t interval]"],
+    )
+    gaps = pd.DataFrame(
+        [(label, _interval(r[a] - r[b])) for label, a, b in _GAPS if a in r and b in r],
+        columns=["gap", "mean [95 % t interval]"],
+    )
+    checks = [
+        (
+            f"flown in the env ({name})",
+            f"{np.nanmean(r[flown]) * 100:.1f} %, largest difference to the computed "
+            f"coverage {np.nanmax(np.abs(r[flown] - r[key])) * 100:.2f} pp",
+        )
+        for name, key, flown in (
+            ("fixed, reachable from all", "fixed_reach", "flown_fixed_reach"),
+            ("oracle, reachable", "oracle_reach", "flown_oracle_reach"),
+        )
+    ]
+    checks += [
+        (
+            f"{name} [m]",
+            "; ".join(f"({x:+.0f}, {y:+.0f}, {z:.0f})" for x, y, z in candidates[placement.indices])
+            + f"; training mean {100 * placement.coverage:.1f} %",
+        )
+        for name, placement in (
+            ("best fixed placement", fixed),
+            ("best fixed placement, reachable from all", fixed_reach),
+        )
+    ]
+    tables = (
+        (f"{head}: coverage [%], mean over episodes; {notes}", coverage),
+        (f"{city}: paired gaps [pp], per episode", gaps),
+        (
+            f"{city}: the placements flown in the environment, and the fixed sets",
+            pd.DataFrame(checks, columns=["check", "value"]),
+        ),
+    )
+    episodes = pd.DataFrame(
+        {
+            "city": city,
+            "seed": [ep.seed for ep in evaluation],
+            **{k: r[k] for k in DEPLOYMENTS if k in r},
+        }
+    )
     placements = pd.DataFrame(
-        [{"city": city, "placement": name, "uav": i, "x_m": x, "y_m": y, "z_m": z}
-         for name, placement in (("fixed", fixed), ("fixed_reach", fixed_reach))
-         for i, (x, y, z) in enumerate(candidates[placement.indices])])
+        [
+            {"city": city, "placement": name, "uav": i, "x_m": x, "y_m": y, "z_m": z}
+            for name, placement in (("fixed", fixed), ("fixed_reach", fixed_reach))
+            for i, (x, y, z) in enumerate(candidates[placement.indices])
+        ]
+    )
     return CityResult(episodes, placements, tables, maps, time.perf_counter() - start)
 
 
@@ -293,38 +351,62 @@ def _summary(episodes: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame, pd.Dat
     keys = [k for k in DEPLOYMENTS if k in episodes]
     rows = []
     for (city, key), values in episodes.melt(["city", "seed"], keys).groupby(
-            ["city", "variable"], sort=False)["value"]:
+        ["city", "variable"], sort=False
+    )["value"]:
         i = t_interval(values.to_numpy() * 100)
-        rows.append({"city": city, "deployment": key, "name": DEPLOYMENTS[key],
-                     "coverage_mean": i.mean, "coverage_low": i.low, "coverage_high": i.high})
+        rows.append(
+            {
+                "city": city,
+                "deployment": key,
+                "name": DEPLOYMENTS[key],
+                "coverage_mean": i.mean,
+                "coverage_low": i.low,
+                "coverage_high": i.high,
+            }
+        )
     summary = pd.DataFrame(rows)
     by_city = summary.pivot(index="city", columns="deployment", values="coverage_mean")
-    average = pd.DataFrame({"deployment": keys, "name": [DEPLOYMENTS[k] for k in keys],
-                            "coverage_mean": [by_city[k].mean() for k in keys],
-                            "coverage_std": [by_city[k].std(ddof=1) for k in keys]})
-    table = pd.DataFrame({"deployment": [DEPLOYMENTS[k] for k in keys],
-                          **{c: [f"{by_city.loc[c, k]:.1f}" for k in keys]
-                             for c in by_city.index},
-                          "average": [f"{a.coverage_mean:.1f}" + (
-                              "" if np.isnan(a.coverage_std) else f" ± {a.coverage_std:.1f}")
-                              for a in average.itertuples()]})
+    average = pd.DataFrame(
+        {
+            "deployment": keys,
+            "name": [DEPLOYMENTS[k] for k in keys],
+            "coverage_mean": [by_city[k].mean() for k in keys],
+            "coverage_std": [by_city[k].std(ddof=1) for k in keys],
+        }
+    )
+    table = pd.DataFrame(
+        {
+            "deployment": [DEPLOYMENTS[k] for k in keys],
+            **{c: [f"{by_city.loc[c, k]:.1f}" for k in keys] for c in by_city.index},
+            "average": [
+                f"{a.coverage_mean:.1f}"
+                + ("" if np.isnan(a.coverage_std) else f" ± {a.coverage_std:.1f}")
+                for a in average.itertuples()
+            ],
+        }
+    )
     return summary, average, table
 
 
 def _check_seeds(params: Params, episodes: int, seed: int) -> None:
     """The fixed deployments' training episodes must be none of the evaluation's."""
     pi = params.perfect_information
-    overlap = sorted(set(range(seed, seed + episodes))
-                     & set(range(pi.train_seed, pi.train_seed + pi.train_episodes)))
+    overlap = sorted(
+        set(range(seed, seed + episodes))
+        & set(range(pi.train_seed, pi.train_seed + pi.train_episodes))
+    )
     if overlap:
-        raise ConfigError(f"perfect_information.train_seed = {pi.train_seed} is invalid: its "
-                          f"{pi.train_episodes} episodes' seeds overlap the evaluation's "
-                          f"({', '.join(map(str, overlap[:5]))}...); set it past "
-                          f"{seed + episodes - 1}.")
+        raise ConfigError(
+            f"perfect_information.train_seed = {pi.train_seed} is invalid: its "
+            f"{pi.train_episodes} episodes' seeds overlap the evaluation's "
+            f"({', '.join(map(str, overlap[:5]))}...); set it past "
+            f"{seed + episodes - 1}."
+        )
 
 
-def run(params: Params, layout: ArtifactLayout, executor: Executor,
-        request: StudyRequest) -> StudyResult:
+def run(
+    params: Params, layout: ArtifactLayout, executor: Executor, request: StudyRequest
+) -> StudyResult:
     """Run the study in ``request.cities`` (default ``eval.cities``), on
     ``request.episodes`` evaluation episodes from ``request.seed`` (default ``eval.*``);
     write ``eval/perfect-information/``.
@@ -342,33 +424,47 @@ def run(params: Params, layout: ArtifactLayout, executor: Executor,
     cities = list(request.cities or params.eval.cities)
     inputs = city_inputs(params, layout, cities, episodes, seed)
     start = time.perf_counter()
-    results = executor.map(run_city, cities, names=cities, shared=inputs,
-                           progress=lambda done: request.progress(done * episodes,
-                                                                  len(cities) * episodes))
+    results = executor.map(
+        run_city,
+        cities,
+        names=cities,
+        shared=inputs,
+        progress=lambda done: request.progress(done * episodes, len(cities) * episodes),
+    )
     frame = pd.concat([r.episodes for r in results], ignore_index=True)
     summary, average, table = _summary(frame)
-    caption = (f"Coverage [%], the mean over {episodes} evaluation episodes per city (their "
-               f"95 % intervals: summary.csv) and over the cities ± the std across them; "
-               f"fixed deployments optimised on {params.perfect_information.train_episodes} "
-               f"other episodes (seeds from {params.perfect_information.train_seed})")
+    caption = (
+        f"Coverage [%], the mean over {episodes} evaluation episodes per city (their "
+        f"95 % intervals: summary.csv) and over the cities ± the std across them; "
+        f"fixed deployments optimised on {params.perfect_information.train_episodes} "
+        f"other episodes (seeds from {params.perfect_information.train_seed})"
+    )
     out = layout.eval("perfect-information")
     with atomic_directory(out) as tmp:
         frame.to_csv(tmp / "episodes.csv", index=False)
         summary.to_csv(tmp / "summary.csv", index=False)
         average.to_csv(tmp / "average.csv", index=False)
         pd.concat([r.placements for r in results], ignore_index=True).to_csv(
-            tmp / "placements.csv", index=False)
+            tmp / "placements.csv", index=False
+        )
         (tmp / "table.md").write_text(markdown(table, caption), encoding="utf-8")
-        write_manifest(tmp, stage="perfect-information",
-                       inputs={"cities": cities,
-                               "scenes": {c: s.content_hash for c, s in inputs.scenes.items()}},
-                       params=params_read(params, SECTIONS),
-                       summary={"episodes": len(frame), "first_seed": seed,
-                                "lattice_m": list(inputs.lattice_m),
-                                "seconds": round(time.perf_counter() - start, 1),
-                                "executor": executor.describe(),
-                                "city_seconds": {c: round(r.seconds, 1)
-                                                 for c, r in zip(cities, results)},
-                                "city_maps": dict(zip(cities, (r.maps for r in results)))})
+        write_manifest(
+            tmp,
+            stage="perfect-information",
+            inputs={
+                "cities": cities,
+                "scenes": {c: s.content_hash for c, s in inputs.scenes.items()},
+            },
+            params=params_read(params, SECTIONS),
+            summary={
+                "episodes": len(frame),
+                "first_seed": seed,
+                "lattice_m": list(inputs.lattice_m),
+                "seconds": round(time.perf_counter() - start, 1),
+                "executor": executor.describe(),
+                "city_seconds": {c: round(r.seconds, 1) for c, r in zip(cities, results)},
+                "city_maps": dict(zip(cities, (r.maps for r in results))),
+            },
+        )
     tables = (*(t for r in results for t in r.tables), (caption, table))
     return StudyResult("perfect-information", out, tables)

@@ -20,8 +20,15 @@ from ..env.episode import invalid_placements
 from ..env.sparsepilot_env import unwrap
 from ..evaluation import oracle
 
-__all__ = ["Episode", "candidate_positions", "read_episode", "covers_per_episode", "fly",
-           "assign_targets", "depot_centres"]
+__all__ = [
+    "Episode",
+    "candidate_positions",
+    "read_episode",
+    "covers_per_episode",
+    "fly",
+    "assign_targets",
+    "depot_centres",
+]
 
 
 @dataclass(frozen=True)
@@ -56,12 +63,19 @@ def read_episode(env: gym.Env, seed: int) -> Episode:
     radio, threshold = core._radio, core.params.coverage.threshold_dbm  # the env's own maps
     cells = radio.grid.flat_index(view.users)
     bs = np.array([m.rss_at_cells(cells) for m in radio.bs_maps]).reshape(-1, len(cells))
-    return Episode(seed, view.users, cells, view.uavs,
-                   oracle.base_coverage(bs, len(cells), threshold), float(info["coverage"]))
+    return Episode(
+        seed,
+        view.users,
+        cells,
+        view.uavs,
+        oracle.base_coverage(bs, len(cells), threshold),
+        float(info["coverage"]),
+    )
 
 
-def covers_per_episode(env: gym.Env, candidates: np.ndarray, episodes: list[Episode]
-                       ) -> tuple[list[np.ndarray], dict[str, int]]:
+def covers_per_episode(
+    env: gym.Env, candidates: np.ndarray, episodes: list[Episode]
+) -> tuple[list[np.ndarray], dict[str, int]]:
     """Each candidate's map read once (through the environment's provider) at every
     episode's users: ``[n_c, N_u]`` bool per episode, and how many maps were read and how
     many of them were computed (not in the memo)."""
@@ -115,5 +129,6 @@ def depot_centres(params: Params, angles: int = 720) -> np.ndarray:
     e = params.episode
     phi = np.arange(angles) * 2 * np.pi / angles
     z = np.full(angles, np.mean(e.initial_z_m))
-    return np.column_stack([e.initial_depot_radius_m * np.cos(phi),
-                            e.initial_depot_radius_m * np.sin(phi), z])
+    return np.column_stack(
+        [e.initial_depot_radius_m * np.cos(phi), e.initial_depot_radius_m * np.sin(phi), z]
+    )

@@ -42,20 +42,31 @@ class StudyEntry:
 _EVALUATION = frozenset({"cities", "methods", "episodes", "seed", "logs"})
 
 #: Every study, by name: the evaluation studies, then the others.
-STUDIES: dict[str, StudyEntry] = {e.name: e for e in (
-    *(StudyEntry(name, "sparsepilot.studies.evaluation", _EVALUATION) for name in STUDY_NAMES),
-    StudyEntry("theory", "sparsepilot.studies.theory",
-               frozenset({"cities", "episodes", "seed"})),
-    StudyEntry("perfect-information", "sparsepilot.studies.perfect_information",
-               frozenset({"cities", "episodes", "seed"})),
-    StudyEntry("belief-value", "sparsepilot.studies.belief_value",
-               frozenset({"belief_config", "episodes", "seed"})),
-    StudyEntry("belief-value-summary", "sparsepilot.studies.belief_summary", frozenset()),
-)}
+STUDIES: dict[str, StudyEntry] = {
+    e.name: e
+    for e in (
+        *(StudyEntry(name, "sparsepilot.studies.evaluation", _EVALUATION) for name in STUDY_NAMES),
+        StudyEntry(
+            "theory", "sparsepilot.studies.theory", frozenset({"cities", "episodes", "seed"})
+        ),
+        StudyEntry(
+            "perfect-information",
+            "sparsepilot.studies.perfect_information",
+            frozenset({"cities", "episodes", "seed"}),
+        ),
+        StudyEntry(
+            "belief-value",
+            "sparsepilot.studies.belief_value",
+            frozenset({"belief_config", "episodes", "seed"}),
+        ),
+        StudyEntry("belief-value-summary", "sparsepilot.studies.belief_summary", frozenset()),
+    )
+}
 
 
-def run_study(params: Params, layout: ArtifactLayout, executor: Executor,
-              request: StudyRequest) -> StudyResult:
+def run_study(
+    params: Params, layout: ArtifactLayout, executor: Executor, request: StudyRequest
+) -> StudyResult:
     """Run the study ``request`` names and write its artifact.
 
     Raises
@@ -65,11 +76,14 @@ def run_study(params: Params, layout: ArtifactLayout, executor: Executor,
     """
     entry = STUDIES.get(request.study)
     if entry is None:
-        raise ConfigError(f"no study is named {request.study!r}; the studies: "
-                          f"{', '.join(STUDIES)}.")
+        raise ConfigError(
+            f"no study is named {request.study!r}; the studies: {', '.join(STUDIES)}."
+        )
     unread = sorted(request.given() - entry.reads)
     if unread:
         reads = ", ".join(sorted(entry.reads)) or "none"
-        raise ConfigError(f"the {entry.name} study takes no {', '.join(unread)} (its choices: "
-                          f"{reads}); leave {'them' if len(unread) > 1 else 'it'} out.")
+        raise ConfigError(
+            f"the {entry.name} study takes no {', '.join(unread)} (its choices: "
+            f"{reads}); leave {'them' if len(unread) > 1 else 'it'} out."
+        )
     return importlib.import_module(entry.module).run(params, layout, executor, request)

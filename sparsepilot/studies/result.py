@@ -60,8 +60,11 @@ class StudyRequest:
     def given(self) -> set[str]:
         """The choices set away from their defaults (the study's name and the progress
         callback aside)."""
-        return {f.name for f in dataclasses.fields(self)
-                if f.name not in ("study", "progress") and getattr(self, f.name) != f.default}
+        return {
+            f.name
+            for f in dataclasses.fields(self)
+            if f.name not in ("study", "progress") and getattr(self, f.name) != f.default
+        }
 
 
 @dataclass(frozen=True)

@@ -57,12 +57,15 @@ from .theory_tables import lemma1_tables, lemma2_tables, theorem1_tables
 __all__ = ["run", "RUNS", "SECTIONS"]
 
 #: (method, belief shown to its policy), in the order of the tables and the tasks.
-RUNS = (("sparsepilot", "estimated"), ("sparsepilot-epsilon", "estimated"),
-        ("sparsepilot-random", "estimated"), ("sparsepilot", "ideal-probed"),
-        ("sparsepilot", "ideal-occupied"))
+RUNS = (
+    ("sparsepilot", "estimated"),
+    ("sparsepilot-epsilon", "estimated"),
+    ("sparsepilot-random", "estimated"),
+    ("sparsepilot", "ideal-probed"),
+    ("sparsepilot", "ideal-occupied"),
+)
 #: The sections the study reads, recorded in its manifest.
-SECTIONS = ("episode", "probing", "belief", "reward", "radio", "coverage", "sac", "eval",
-            "theory")
+SECTIONS = ("episode", "probing", "belief", "reward", "radio", "coverage", "sac", "eval", "theory")
 
 
 @dataclass(frozen=True)
@@ -95,17 +98,34 @@ class _Inputs:
 def _record(task: _Run, inputs: _Inputs) -> list[TheoryEpisode]:
     """A task's episodes, from its inputs alone."""
     method = METHODS[task.method]
-    env = gym.make(ENV_ID, scene=inputs.scene, params=inputs.params, probing=method.probing,
-                   observation="belief", uav_cache_dir=inputs.memo, bs_maps=inputs.bs_maps)
+    env = gym.make(
+        ENV_ID,
+        scene=inputs.scene,
+        params=inputs.params,
+        probing=method.probing,
+        observation="belief",
+        uav_cache_dir=inputs.memo,
+        bs_maps=inputs.bs_maps,
+    )
     model, source = inputs.models[(method.trained_model, task.train_seed)]
     policy = policy_from_model(method, model, task.train_seed, source)
-    return [record_episode(env, policy, inputs.seed + e, inputs.constants, task.belief,
-                           method=task.method, train_seed=task.train_seed)
-            for e in range(inputs.episodes)]
+    return [
+        record_episode(
+            env,
+            policy,
+            inputs.seed + e,
+            inputs.constants,
+            task.belief,
+            method=task.method,
+            train_seed=task.train_seed,
+        )
+        for e in range(inputs.episodes)
+    ]
 
 
-def _models(layout: ArtifactLayout, seeds: tuple[int, ...]
-            ) -> tuple[dict[tuple[str, int], tuple[bytes, str]], list[_Run], list[str]]:
+def _models(
+    layout: ArtifactLayout, seeds: tuple[int, ...]
+) -> tuple[dict[tuple[str, int], tuple[bytes, str]], list[_Run], list[str]]:
     """The models the runs need that are trained, the runs they allow, and one warning per
     model that is not."""
     models: dict[tuple[str, int], tuple[bytes, str] | None] = {}
@@ -134,8 +154,9 @@ def _markdown(table: Table) -> str:
     return markdown(shown, caption)
 
 
-def run(params: Params, layout: ArtifactLayout, executor: Executor,
-        request: StudyRequest) -> StudyResult:
+def run(
+    params: Params, layout: ArtifactLayout, executor: Executor, request: StudyRequest
+) -> StudyResult:
     """Record the study's rollouts in one city (``request.cities``, default
     ``sac.train_city``), ``request.episodes`` paired episodes per run from
     ``request.seed`` (default ``eval.*``), with ``theory.delta``; write ``eval/theory/``.
@@ -148,8 +169,10 @@ def run(params: Params, layout: ArtifactLayout, executor: Executor,
         If the scene, its BS maps, or every model the study runs, is missing.
     """
     if request.cities is not None and len(request.cities) != 1:
-        raise ConfigError(f"the theory study runs in one city, not {len(request.cities)} "
-                          f"({', '.join(request.cities)}); name one.")
+        raise ConfigError(
+            f"the theory study runs in one city, not {len(request.cities)} "
+            f"({', '.join(request.cities)}); name one."
+        )
     city = request.cities[0] if request.cities else params.sac.train_city
     episodes = request.episodes or params.eval.episodes
     seed = params.eval.seed if request.seed is None else request.seed
@@ -158,25 +181,52 @@ def run(params: Params, layout: ArtifactLayout, executor: Executor,
     layout.require_radiomaps(city)
     models, runs, skipped = _models(layout, params.sac.seeds)
     if not runs:
-        raise run_first(f"the theory study finds no trained model of its methods in "
-                        f"{layout.root / 'models'}", train_command("sparsepilot"))
-    inputs = _Inputs(params, c, scene, bs_maps_for(layout, city, scene, params.radio),
-                     str(layout.uav_maps(city).resolve()), models, episodes, seed)
+        raise run_first(
+            f"the theory study finds no trained model of its methods in {layout.root / 'models'}",
+            train_command("sparsepilot"),
+        )
+    inputs = _Inputs(
+        params,
+        c,
+        scene,
+        bs_maps_for(layout, city, scene, params.radio),
+        str(layout.uav_maps(city).resolve()),
+        models,
+        episodes,
+        seed,
+    )
     start = time.perf_counter()
-    recorded = [e for result in executor.map(
-        _record, runs, names=[r.name for r in runs], shared=inputs,
-        progress=lambda done: request.progress(done * episodes, len(runs) * episodes))
-        for e in result]
+    recorded = [
+        e
+        for result in executor.map(
+            _record,
+            runs,
+            names=[r.name for r in runs],
+            shared=inputs,
+            progress=lambda done: request.progress(done * episodes, len(runs) * episodes),
+        )
+        for e in result
+    ]
     estimated = [e for e in recorded if e.belief == "estimated"]
-    frames = {"lemma1": pd.concat([lemma1_rows(e, c) for e in estimated], ignore_index=True),
-              "lemma2": pd.concat([lemma2_rows(e, c) for e in estimated], ignore_index=True),
-              "theorem1": theorem1_rows(recorded, c), "episodes": episodes_frame(recorded)}
-    tables = (*lemma1_tables(frames["lemma1"], c), *lemma2_tables(frames["lemma2"], c),
-              *theorem1_tables(frames["theorem1"], c))
+    frames = {
+        "lemma1": pd.concat([lemma1_rows(e, c) for e in estimated], ignore_index=True),
+        "lemma2": pd.concat([lemma2_rows(e, c) for e in estimated], ignore_index=True),
+        "theorem1": theorem1_rows(recorded, c),
+        "episodes": episodes_frame(recorded),
+    }
+    tables = (
+        *lemma1_tables(frames["lemma1"], c),
+        *lemma2_tables(frames["lemma2"], c),
+        *theorem1_tables(frames["theorem1"], c),
+    )
     seeds = sorted({e.train_seed for e in recorded})
-    lines = [f"{city}, {episodes} paired episodes per run (seeds from {seed}), training "
-             f"seeds {seeds}.", "", *(f"(skipped: {s})" for s in skipped),
-             *([""] if skipped else []), *(_markdown(t) for t in tables)]
+    lines = [
+        f"{city}, {episodes} paired episodes per run (seeds from {seed}), training seeds {seeds}.",
+        "",
+        *(f"(skipped: {s})" for s in skipped),
+        *([""] if skipped else []),
+        *(_markdown(t) for t in tables),
+    ]
     out = layout.eval("theory")
     hashes: dict[str, dict[str, str]] = {}
     for (model, train_seed), (data, _) in models.items():
@@ -185,12 +235,20 @@ def run(params: Params, layout: ArtifactLayout, executor: Executor,
         for name, frame in frames.items():
             frame.to_parquet(tmp / f"{name}.parquet", index=False)
         (tmp / "table.md").write_text("\n".join(lines), encoding="utf-8")
-        write_manifest(tmp, stage="theory",
-                       inputs={"city": city, "scene": scene.content_hash, "models": hashes},
-                       params=params_read(params, SECTIONS),
-                       summary={"cities": [city], "episodes": len(recorded),
-                                "episodes_per_run": episodes, "first_seed": seed,
-                                "train_seeds": seeds, "skipped": skipped,
-                                "executor": executor.describe(),
-                                "seconds": round(time.perf_counter() - start, 1)})
+        write_manifest(
+            tmp,
+            stage="theory",
+            inputs={"city": city, "scene": scene.content_hash, "models": hashes},
+            params=params_read(params, SECTIONS),
+            summary={
+                "cities": [city],
+                "episodes": len(recorded),
+                "episodes_per_run": episodes,
+                "first_seed": seed,
+                "train_seeds": seeds,
+                "skipped": skipped,
+                "executor": executor.describe(),
+                "seconds": round(time.perf_counter() - start, 1),
+            },
+        )
     return StudyResult("theory", out, tables, tuple(f"skipped {s}" for s in skipped))

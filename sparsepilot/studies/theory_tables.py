@@ -15,10 +15,16 @@ from .result import Table
 __all__ = ["lemma1_tables", "lemma2_tables", "theorem1_tables", "READING_LABELS"]
 
 #: The ideal-belief readings of Theorem 1, as its table names them.
-READING_LABELS = {"ideal-probed": "B true at the probed cells (n_m >= 1)",
-                  "ideal-occupied": "B true at every occupied cell"}
-_ERRORS = {"err_q": "|q − μ(t)|", "err_q_probed": "|q − μ at its probes|",
-           "err_outage": "|ô − o(t)|", "err_deficiency": "|d̂ − d(t)|"}
+READING_LABELS = {
+    "ideal-probed": "B true at the probed cells (n_m >= 1)",
+    "ideal-occupied": "B true at every occupied cell",
+}
+_ERRORS = {
+    "err_q": "|q − μ(t)|",
+    "err_q_probed": "|q − μ at its probes|",
+    "err_outage": "|ô − o(t)|",
+    "err_deficiency": "|d̂ − d(t)|",
+}
 
 
 def _text(interval: Interval) -> str:
@@ -37,8 +43,11 @@ def _by_count(table: pd.DataFrame, n: int) -> str:
 
 def _strategies(rows: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
     """(label, rows) per probing strategy present, in the figures' order."""
-    return [(label, rows[rows["probing"] == probing])
-            for probing, (label, _) in PROBING_ORDER.items() if (rows["probing"] == probing).any()]
+    return [
+        (label, rows[rows["probing"] == probing])
+        for probing, (label, _) in PROBING_ORDER.items()
+        if (rows["probing"] == probing).any()
+    ]
 
 
 def lemma1_tables(rows: pd.DataFrame, c: Constants) -> list[Table]:
@@ -47,10 +56,18 @@ def lemma1_tables(rows: pd.DataFrame, c: Constants) -> list[Table]:
     ``rows``: :func:`~sparsepilot.evaluation.theory.lemma1_rows` of the estimated runs."""
     counts = range(1, int(rows["n"].max()) + 1)
     heads = [f"n = {n}" for n in counts]
-    radii = [["", "Lemma 1's radius sqrt(log(2 N_g²/δ)/(2n))",
-              *(f"{hoeffding_radius(n, c.delta, c.n_cells):.2f}" for n in counts)],
-             ["", "one cell's radius sqrt(log(2/δ)/(2n))",
-              *(f"{hoeffding_radius(n, c.delta):.2f}" for n in counts)]]
+    radii = [
+        [
+            "",
+            "Lemma 1's radius sqrt(log(2 N_g²/δ)/(2n))",
+            *(f"{hoeffding_radius(n, c.delta, c.n_cells):.2f}" for n in counts),
+        ],
+        [
+            "",
+            "one cell's radius sqrt(log(2/δ)/(2n))",
+            *(f"{hoeffding_radius(n, c.delta):.2f}" for n in counts),
+        ],
+    ]
     errors, over = [], []
     for label, part in _strategies(rows):
         for column, name in _ERRORS.items():
@@ -59,34 +76,53 @@ def lemma1_tables(rows: pd.DataFrame, c: Constants) -> list[Table]:
         exceeds = part["err_q"] > part["bound"]
         decisions = part.assign(over=exceeds).groupby(["train_seed", "seed", "t"])["over"].any()
         complete = part[part["complete"]]
-        worst = (complete[["err_outage", "err_deficiency"]].max().max() if len(complete)
-                 else float("nan"))
-        over.append([label, len(part), int(exceeds.sum()),
-                     f"{int(decisions.sum())} / {len(decisions)}",
-                     f"{(part['err_q'] > part['bound_cell']).mean():.1%} / "
-                     f"{(part['err_q_probed'] > part['bound_cell']).mean():.1%}",
-                     f"{part[part['fresh']]['err_belief'].mean():.3f} / "
-                     f"{part[~part['fresh']]['err_belief'].mean():.3f}",
-                     f"{len(complete)}: {worst:.3f}"])
-    return [(f"Lemma 1 (delta = {c.delta:g}, N_g = {c.grid_size}): mean error over the cells "
-             f"with n_m >= 1 after each probe [95 % t interval over episodes], against the "
-             f"cell's true values over all its users at that decision",
-             pd.DataFrame(radii + errors, columns=["probing", "error", *heads])),
-            ("Lemma 1: the cell-decisions whose error exceeds the radii",
-             pd.DataFrame(over, columns=[
-                 "probing", "cell-decisions", "cells > Lemma 1's radius (|q − μ(t)|)",
-                 "decisions with any cell over it",
-                 "cells > one cell's radius: vs μ(t) / vs μ at its probes",
-                 "belief error (ô, d̂ mean), probed at t / stale",
-                 "complete probes (every user reported): count, max belief error"]))]
+        worst = (
+            complete[["err_outage", "err_deficiency"]].max().max()
+            if len(complete)
+            else float("nan")
+        )
+        over.append(
+            [
+                label,
+                len(part),
+                int(exceeds.sum()),
+                f"{int(decisions.sum())} / {len(decisions)}",
+                f"{(part['err_q'] > part['bound_cell']).mean():.1%} / "
+                f"{(part['err_q_probed'] > part['bound_cell']).mean():.1%}",
+                f"{part[part['fresh']]['err_belief'].mean():.3f} / "
+                f"{part[~part['fresh']]['err_belief'].mean():.3f}",
+                f"{len(complete)}: {worst:.3f}",
+            ]
+        )
+    return [
+        (
+            f"Lemma 1 (delta = {c.delta:g}, N_g = {c.grid_size}): mean error over the cells "
+            f"with n_m >= 1 after each probe [95 % t interval over episodes], against the "
+            f"cell's true values over all its users at that decision",
+            pd.DataFrame(radii + errors, columns=["probing", "error", *heads]),
+        ),
+        (
+            "Lemma 1: the cell-decisions whose error exceeds the radii",
+            pd.DataFrame(
+                over,
+                columns=[
+                    "probing",
+                    "cell-decisions",
+                    "cells > Lemma 1's radius (|q − μ(t)|)",
+                    "decisions with any cell over it",
+                    "cells > one cell's radius: vs μ(t) / vs μ at its probes",
+                    "belief error (ô, d̂ mean), probed at t / stale",
+                    "complete probes (every user reported): count, max belief error",
+                ],
+            ),
+        ),
+    ]
 
 
 def _paired(frame: pd.DataFrame, column: str, a: str, b: str) -> Interval | None:
     """Probing ``a`` minus ``b`` in ``column``, paired by training seed and episode."""
-    x = frame[frame["probing"] == a].pivot_table(index="train_seed", columns="seed",
-                                                 values=column)
-    y = frame[frame["probing"] == b].pivot_table(index="train_seed", columns="seed",
-                                                 values=column)
+    x = frame[frame["probing"] == a].pivot_table(index="train_seed", columns="seed", values=column)
+    y = frame[frame["probing"] == b].pivot_table(index="train_seed", columns="seed", values=column)
     seeds, episodes = x.index.intersection(y.index), x.columns.intersection(y.columns)
     if len(seeds) == 0 or len(episodes) == 0:
         return None
@@ -100,29 +136,52 @@ def lemma2_tables(rows: pd.DataFrame, c: Constants) -> list[Table]:
     regret = []
     for label, part in _strategies(rows):
         final, first = part[part["t"] == horizon], part[part["t"] == 1]
-        regret.append([
-            label, _text(seed_episode_interval(final, "cumulative")),
-            _text(seed_episode_interval(final, "cumulative_fixed")),
-            _text(seed_episode_interval(first, "regret")),
-            _text(seed_episode_interval(final, "regret")), f"{part['overlap'].mean():.2f}",
-            f"{final['oracle_cumulative'].mean():.2f}",
-            f"{final['bound_log'].mean():.1f} [{final['bound_log'].min():.1f}]",
-            f"{final['bound_auer'].mean():.0f}",
-            f"{int((final['cumulative'] > final['bound_log']).sum())} / {len(final)}"])
+        regret.append(
+            [
+                label,
+                _text(seed_episode_interval(final, "cumulative")),
+                _text(seed_episode_interval(final, "cumulative_fixed")),
+                _text(seed_episode_interval(first, "regret")),
+                _text(seed_episode_interval(final, "regret")),
+                f"{part['overlap'].mean():.2f}",
+                f"{final['oracle_cumulative'].mean():.2f}",
+                f"{final['bound_log'].mean():.1f} [{final['bound_log'].min():.1f}]",
+                f"{final['bound_auer'].mean():.0f}",
+                f"{int((final['cumulative'] > final['bound_log']).sum())} / {len(final)}",
+            ]
+        )
     final = rows[rows["t"] == horizon]
-    paired = [[f"{PROBING_ORDER[a][0]} − {PROBING_ORDER[b][0]}", str(interval)]
-              for a, b in (("ucb", "random"), ("ucb", "epsilon-greedy"))
-              if (interval := _paired(final, "cumulative", a, b)) is not None]
-    return [(f"Lemma 2 (K_c = {c.cells_per_step}, T = {horizon}): cumulative regret R_T "
-             f"[95 % interval, crossed over seeds x episodes]; the bound at the episode's "
-             f"mean μ_m (Δ_m to the K_c-th largest)",
-             pd.DataFrame(regret, columns=[
-                 "probing", "R_T, oracle per decision", "R_T, lemma's fixed S*",
-                 "regret at t = 1", "regret at t = T", "oracle cells hit per decision (of K_c)",
-                 "oracle's Σ μ (ceiling of R_T)", "Σ ln T/Δ_m (constant 1), mean [min]",
-                 "UCB1 bound (Auer), mean", "episodes with R_T > Σ ln T/Δ_m"])),
-            ("Lemma 2: paired difference of R_T (oracle per decision) between probing "
-             "strategies", pd.DataFrame(paired, columns=["probing", "mean [95 % CI]"]))]
+    paired = [
+        [f"{PROBING_ORDER[a][0]} − {PROBING_ORDER[b][0]}", str(interval)]
+        for a, b in (("ucb", "random"), ("ucb", "epsilon-greedy"))
+        if (interval := _paired(final, "cumulative", a, b)) is not None
+    ]
+    return [
+        (
+            f"Lemma 2 (K_c = {c.cells_per_step}, T = {horizon}): cumulative regret R_T "
+            f"[95 % interval, crossed over seeds x episodes]; the bound at the episode's "
+            f"mean μ_m (Δ_m to the K_c-th largest)",
+            pd.DataFrame(
+                regret,
+                columns=[
+                    "probing",
+                    "R_T, oracle per decision",
+                    "R_T, lemma's fixed S*",
+                    "regret at t = 1",
+                    "regret at t = T",
+                    "oracle cells hit per decision (of K_c)",
+                    "oracle's Σ μ (ceiling of R_T)",
+                    "Σ ln T/Δ_m (constant 1), mean [min]",
+                    "UCB1 bound (Auer), mean",
+                    "episodes with R_T > Σ ln T/Δ_m",
+                ],
+            ),
+        ),
+        (
+            "Lemma 2: paired difference of R_T (oracle per decision) between probing strategies",
+            pd.DataFrame(paired, columns=["probing", "mean [95 % CI]"]),
+        ),
+    ]
 
 
 def theorem1_tables(rows: pd.DataFrame, c: Constants) -> list[Table]:
@@ -136,24 +195,47 @@ def theorem1_tables(rows: pd.DataFrame, c: Constants) -> list[Table]:
         cov = seed_episode_interval(part, "coverage_gap")
         ret = seed_episode_interval(part, "return_gap")
         term, distance = part["term"].mean(), part["distance"].mean()
-        per_seed = " / ".join(f"{v:+.1f}"
-                              for v in part.groupby("train_seed")["coverage_gap"].mean())
-        gaps.append([
-            label, f"{part['coverage_estimated'].mean():.1f} → "
-                   f"{part['coverage_ideal'].mean():.1f}",
-            _text(cov), per_seed, f"{part['coverage_gap'].abs().mean():.1f}", _text(ret),
-            f"{part['belief_error'].mean():.3f}", f"{term:.3f}",
-            f"{abs(cov.mean) / term:.2f} [{part['lb_needed'].max():.1f}]",
-            f"{abs(ret.mean) / term:.2f} [{part['lb_needed_return'].max():.1f}]",
-            f"{distance:.3f}", f"{abs(cov.mean) / distance:.0f}"])
-    return [(f"Theorem 1 (the SparsePilot model of each training seed, delta = {c.delta:g}): "
-             f"ideal − estimated, paired by seed and episode [95 % interval, crossed]; "
-             f"‖B − B̂‖₁,w and the term Σ w_m sqrt(log(2 N_g²/δ)/(2 n_m)) (w_m: users' share "
-             f"of the probed cells) of the estimated run, mean over decisions",
-             pd.DataFrame(gaps, columns=[
-                 "ideal belief", "coverage, estimated → ideal [%]", "coverage gap [pp]",
-                 "gap per training seed [pp]", "mean |gap| per episode [pp]", "return gap",
-                 "‖B − B̂‖₁,w at the probed cells", "the term",
-                 "L_B the theorem needs (coverage in pp): |mean gap| / term [max over "
-                 "episodes]", "same, return", "distance of this B to B̂ (user-density w)",
-                 "L_B Assumption 1 needs: |mean gap| / distance [pp]"]))]
+        per_seed = " / ".join(
+            f"{v:+.1f}" for v in part.groupby("train_seed")["coverage_gap"].mean()
+        )
+        gaps.append(
+            [
+                label,
+                f"{part['coverage_estimated'].mean():.1f} → {part['coverage_ideal'].mean():.1f}",
+                _text(cov),
+                per_seed,
+                f"{part['coverage_gap'].abs().mean():.1f}",
+                _text(ret),
+                f"{part['belief_error'].mean():.3f}",
+                f"{term:.3f}",
+                f"{abs(cov.mean) / term:.2f} [{part['lb_needed'].max():.1f}]",
+                f"{abs(ret.mean) / term:.2f} [{part['lb_needed_return'].max():.1f}]",
+                f"{distance:.3f}",
+                f"{abs(cov.mean) / distance:.0f}",
+            ]
+        )
+    return [
+        (
+            f"Theorem 1 (the SparsePilot model of each training seed, delta = {c.delta:g}): "
+            f"ideal − estimated, paired by seed and episode [95 % interval, crossed]; "
+            f"‖B − B̂‖₁,w and the term Σ w_m sqrt(log(2 N_g²/δ)/(2 n_m)) (w_m: users' share "
+            f"of the probed cells) of the estimated run, mean over decisions",
+            pd.DataFrame(
+                gaps,
+                columns=[
+                    "ideal belief",
+                    "coverage, estimated → ideal [%]",
+                    "coverage gap [pp]",
+                    "gap per training seed [pp]",
+                    "mean |gap| per episode [pp]",
+                    "return gap",
+                    "‖B − B̂‖₁,w at the probed cells",
+                    "the term",
+                    "L_B the theorem needs (coverage in pp): |mean gap| / term [max over episodes]",
+                    "same, return",
+                    "distance of this B to B̂ (user-density w)",
+                    "L_B Assumption 1 needs: |mean gap| / distance [pp]",
+                ],
+            ),
+        )
+    ]
