@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
+from mesh_checks import is_closed
 
 from sparsepilot.scene.mesh import (
     GROUND,
@@ -21,20 +22,6 @@ from sparsepilot.scene.mesh import (
 
 def _trimesh(mesh: SceneMesh) -> trimesh.Trimesh:
     return trimesh.Trimesh(mesh.vertices, mesh.faces, process=False)
-
-
-def is_closed(mesh: SceneMesh) -> bool:
-    """No boundary: every edge bounds an even number of faces, each direction equally often.
-
-    This is trimesh's watertightness, relaxed for one valid case: where a hole touches its
-    shell at a vertex, the vertical edge there bounds four walls (a pinch, not a leak).
-    """
-    edges = np.concatenate([mesh.faces[:, [0, 1]], mesh.faces[:, [1, 2]], mesh.faces[:, [2, 0]]])
-    forward = edges[:, 0] < edges[:, 1]
-    key = np.sort(edges, axis=1)
-    _, inverse = np.unique(key, axis=0, return_inverse=True)
-    balance = np.bincount(inverse.reshape(-1), weights=np.where(forward, 1, -1))
-    return bool(np.all(balance == 0))
 
 
 COURTYARD = shapely.Polygon(

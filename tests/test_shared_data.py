@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
+from mesh_checks import is_closed
 from required import require_module, skip_or_fail
-from test_mesh import is_closed  # noqa: E402  (tests/ is on sys.path under pytest)
 
 from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.cities import custom_place, load_registry
