@@ -1,11 +1,13 @@
-"""A short SAC run learns an easy configuration: it beats Random on held-out seeds.
+"""Short SAC runs learn an easy configuration: they beat Random on held-out seeds.
 
 Easy: every user in one hotspot at the centre of the test town, the UAVs starting 400 m
 away, so flying towards the centre is what pays. The load term is off here: with loads as
 numbers of users, one hotspot shared by several UAVs makes a large load variance, and a
 short SAC run can learn to pay for it with coverage (a higher return than Random's at a
 fraction of its coverage), which is the reward's optimum, not a failure to learn.
-Slow (a few minutes): marked ``slow``.
+A short run's outcome depends on its training seed (and, seed for seed, on the CPU: SAC is
+deterministic on one machine, not across them), so the verdict is the mean over three
+training seeds, not one run. Slow (a few minutes): marked ``slow``.
 """
 
 from __future__ import annotations
@@ -42,20 +44,23 @@ def test_short_sac_training_beats_random_on_an_easy_configuration(town, small, t
     )
     easy = easy.replace("reward", w_load=0.0)
     env = gymnasium.make(ENV_ID, scene=town, params=easy, cache_dir=str(tmp_path / "radiomaps"))
-    model, curves = train_sac(env, easy.sac, steps=1500, seed=0)
     seeds = range(10_000, 10_010)
-    sac_return, sac_coverage = _mean_return(
-        env, METHODS["sparsepilot"], LearnedPolicy("sparsepilot", model), seeds
-    )
+    returns, coverages = [], []
+    for train_seed in (0, 1, 2):
+        model, curves = train_sac(env, easy.sac, steps=1500, seed=train_seed)
+        sac_return, sac_coverage = _mean_return(
+            env, METHODS["sparsepilot"], LearnedPolicy("sparsepilot", model), seeds
+        )
+        returns.append(sac_return)
+        coverages.append(sac_coverage)
+        # The curves are recorded: every episode's return, and SAC's entropy coefficient
+        # falling as the policy grows surer. (The training returns themselves, under
+        # stochastic actions with a std of ~15 per episode, do not rise measurably in
+        # 1,500 steps, while the deterministic policy beats Random below.)
+        assert len(curves.episodes) == 1500 // easy.episode.horizon
+        ent = curves.updates["ent_coef"]
+        assert ent.tail(50).mean() < ent.head(50).mean(), (train_seed, ent.head(50).mean())
     random = policy_for(METHODS["random"], tmp_path, -1)
     random_return, random_coverage = _mean_return(env, METHODS["random"], random, seeds)
-    assert sac_return > random_return + 5.0
-    assert sac_coverage > random_coverage
-    # The curves are recorded: every episode's return, and SAC's entropy coefficient
-    # falling as the policy grows surer. (The training returns themselves, under
-    # stochastic actions with a std of ~15 per episode, do not rise measurably in 1,500
-    # steps: the last 100 episodes' mean was 7.0 against the random warm-up's 8.5 on
-    # this seed, while the deterministic policy beats Random by more than 5 above.)
-    assert len(curves.episodes) == 1500 // easy.episode.horizon
-    ent = curves.updates["ent_coef"]
-    assert ent.tail(50).mean() < ent.head(50).mean(), (ent.head(50).mean(), ent.tail(50).mean())
+    assert np.mean(returns) > random_return + 5.0, (returns, random_return)
+    assert np.mean(coverages) > random_coverage, (coverages, random_coverage)
