@@ -583,6 +583,75 @@ stages:
     outs:
       - artifacts/eval/belief-value-summary
 
+  twin-parity:                      # our UAV maps against Sionna RT on the original scene XML
+    cmd: sparsepilot eval --study twin-parity --profile ${profile}
+    deps:
+      - artifacts/scenes/raleigh
+      - artifacts/scenes/boston
+      - sparsepilot/cli/common.py
+      - sparsepilot/cli/evaluate.py
+      - sparsepilot/env/__init__.py
+      - sparsepilot/env/imperfections.py
+      - sparsepilot/env/network.py
+      - sparsepilot/evaluation/__init__.py
+      - sparsepilot/evaluation/metrics.py
+      - sparsepilot/evaluation/stats.py
+      - sparsepilot/evaluation/studies.py
+      - sparsepilot/evaluation/tables.py
+      - sparsepilot/propagation/__init__.py
+      - sparsepilot/propagation/antenna.py
+      - sparsepilot/propagation/cache.py
+      - sparsepilot/propagation/converged.py
+      - sparsepilot/propagation/embree_engine.py
+      - sparsepilot/propagation/engines.py
+      - sparsepilot/propagation/factory.py
+      - sparsepilot/propagation/geometry.py
+      - sparsepilot/propagation/grid.py
+      - sparsepilot/propagation/interaction.py
+      - sparsepilot/propagation/kernels.py
+      - sparsepilot/propagation/materials.py
+      - sparsepilot/propagation/original_scene.py
+      - sparsepilot/propagation/paper.py
+      - sparsepilot/propagation/parity.py
+      - sparsepilot/propagation/radiomap.py
+      - sparsepilot/propagation/sionna_engine.py
+      - sparsepilot/propagation/solver.py
+      - sparsepilot/propagation/transmitter.py
+      - sparsepilot/propagation/uav.py
+      - sparsepilot/scene/__init__.py
+      - sparsepilot/scene/build.py
+      - sparsepilot/scene/export.py
+      - sparsepilot/scene/features.py
+      - sparsepilot/scene/footprints.py
+      - sparsepilot/scene/heights.py
+      - sparsepilot/scene/importer.py
+      - sparsepilot/scene/mesh.py
+      - sparsepilot/scene/osm.py
+      - sparsepilot/scene/preview.py
+      - sparsepilot/scene/sites.py
+      - sparsepilot/studies/belief_configs.py
+      - sparsepilot/studies/registry.py
+      - sparsepilot/studies/result.py
+      - sparsepilot/studies/twin_parity.py
+      - sparsepilot/artifacts.py
+      - sparsepilot/cities.py
+      - sparsepilot/frame.py
+      - sparsepilot/itu.py
+      - sparsepilot/methods.py
+      - sparsepilot/records.py
+      - sparsepilot/config
+    params:
+      - pipeline/params.yaml:
+          - radio
+          - coverage
+          - twin_parity
+      - pipeline/profiles/${profile}.yaml:
+          - radio
+          - coverage
+          - twin_parity
+    outs:
+      - artifacts/eval/twin-parity
+
   figures:
     cmd: sparsepilot figures --out paper_figures --profile ${profile}
     deps:

@@ -126,6 +126,18 @@ perfect_information:                # the perfect-information study: best blind 
 belief_value:                       # the belief-value study, per configuration (pipeline/profiles/belief-value-*.yaml)
   train_seeds: 2                    # ours: each configuration trains and evaluates the first 2 of sac.seeds
 
+twin_parity:                        # the twin-parity study: our UAV maps against Sionna RT on the original scene XML (ours)
+  cities: [raleigh, boston]         # ours: the cities whose scenes are imported from the shared Sionna XML
+  positions_per_city: 20            # ours: UAV transmitters drawn per city
+  seed: 0                           # ours: the positions' random seed (with the city's name)
+  z_range_m: [50.0, 220.0]          # ours: [m] altitudes drawn in (the paper's UAV range, episode.uav_z_range_m)
+  roof_clearance_m: 1.0             # ours: [m] a position over a footprint is at least this above its roof
+  paper_samples: [100000, 1000000]  # ours: [rays] paper-mode samples per transmitter, ours and Sionna's at each
+  paper_seeds: 10                   # ours: Sionna's maps per paper sample count (their mean and std)
+  reference_samples: 10000000       # ours: [rays] per Sionna map of the converged-mode reference
+  reference_seeds: 10               # ours: the converged-mode reference is the mean of this many Sionna maps
+  coverage_target_pp: 3.0           # ours: [pp] converged coverage should lie within this of the reference's
+
 executor:                           # ours: how stages run their tasks; changes no result
   kind: processes                   # serial, processes (local) or ray (a cluster)
   jobs: 2                           # local worker processes (or CPUs of a local Ray cluster)

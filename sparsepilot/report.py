@@ -53,6 +53,7 @@ _FIGURES = [  # file stem, caption
     ("fidelity", "Twin fidelity: coverage per method against the radio map's fidelity"),
     ("theory", "The paper's theory (Lemma 1, Lemma 2, Theorem 1) measured on rollouts"),
     ("belief_value", "The value of the belief per configuration"),
+    ("twin_parity", "Twin parity: our maps against Sionna RT per UAV position"),
 ]
 NOT_RUN = "not run"
 # Weakest last: a reversed part sinks a claim, a part that could not be tested leaves it
@@ -708,6 +709,13 @@ def reproduction_report(
         "## Twin fidelity",
         "",
         *_fidelity(artifacts),
+        "",
+        "## Twin parity with Sionna RT",
+        "",
+        "Our UAV maps against Sionna RT on the original scene XML, per city (DVC stage "
+        "`twin-parity`, docs/twin-parity.md).",
+        "",
+        *_own_table(artifacts, "twin-parity", "twin-parity study", eval_command("twin-parity")),
         "",
         "## The paper's theory, measured",
         "",

@@ -207,6 +207,21 @@ BAD_VALUES = [
     ("perfect_information", "time_limit_s", 0.0, "> 0"),
     ("belief_value", "train_seeds", 0, ">= 1"),
     ("belief_value", "train_seeds", 1.5, "an integer"),
+    ("twin_parity", "cities", [], "a non-empty list"),
+    ("twin_parity", "cities", ["boston", "boston"], "distinct"),
+    ("twin_parity", "positions_per_city", 0, ">= 1"),
+    ("twin_parity", "seed", -1, ">= 0"),
+    ("twin_parity", "z_range_m", [220.0, 50.0], "low < high"),
+    ("twin_parity", "z_range_m", [0.0, 50.0], "> 0"),
+    ("twin_parity", "roof_clearance_m", -1.0, ">= 0"),
+    ("twin_parity", "paper_samples", [], "a non-empty list"),
+    ("twin_parity", "paper_samples", [100000, 100000], "distinct"),
+    ("twin_parity", "paper_samples", [0], ">= 1"),
+    ("twin_parity", "paper_seeds", 1, ">= 2"),
+    ("twin_parity", "reference_samples", 0, ">= 1"),
+    ("twin_parity", "reference_seeds", 1, ">= 2"),
+    ("twin_parity", "reference_seeds", 2.5, "an integer"),
+    ("twin_parity", "coverage_target_pp", 0.0, "> 0"),
 ]
 
 

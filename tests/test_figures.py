@@ -40,6 +40,12 @@ from sparsepilot.figures.rss_maps import draw_rss_maps
 from sparsepilot.figures.style import METHOD_COLORS, cross_city_mean_std, mean_std, read_episodes
 from sparsepilot.figures.theory import draw_theory
 from sparsepilot.figures.training import WINDOW, draw_training
+from sparsepilot.figures.twin_parity import (
+    CONVERGED_COLOR,
+    DODGE,
+    PAPER_COLORS,
+    draw_twin_parity,
+)
 from sparsepilot.logs import EpisodeLogWriter, read_log
 from sparsepilot.methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
 from sparsepilot.propagation.stage import build_bs_maps
@@ -225,7 +231,43 @@ def write_synthetic(
                 "ent_coef": 0.1,
             }
         ).to_csv(folder / "updates.csv", index=False)
+    write_twin_parity(artifacts)
     return artifacts
+
+
+def write_twin_parity(artifacts: Path, cities=("raleigh", "boston"), positions: int = 3) -> Path:
+    """A synthetic table of the twin-parity study: paper 100k and 1M, converged."""
+    from sparsepilot.propagation.parity import PARITY_COLUMNS
+    from sparsepilot.studies.twin_parity import ROW_KEYS
+
+    rng = np.random.default_rng(7)
+    maps = (("paper 100k", "paper", 100_000), ("paper 1M", "paper", 1_000_000))
+    maps += (("converged", "converged", 10_000_000),)
+    rows = []
+    for city, k, (name, mode, samples) in itertools.product(cities, range(positions), maps):
+        row = {c: float(rng.uniform(0, 1)) for c in PARITY_COLUMNS}
+        row |= {"reach_diff_pp": rng.normal(0, 2), "coverage_diff_pp": rng.normal(0, 3)}
+        row |= {"ref_reach_std": rng.uniform(0.001, 0.02), "cells_both": 1000}
+        rows.append(
+            {
+                "city": city,
+                "position": k,
+                "x_m": rng.uniform(-900, 900),
+                "y_m": rng.uniform(-900, 900),
+                "z_m": 50.0 + 40 * k + (city == "boston"),
+                "map": name,
+                "mode": mode,
+                "samples": samples,
+                "seeds": 10,
+                "coverage_target_pp": 3.0,
+                **row,
+            }
+        )
+    folder = artifacts / "eval" / "twin-parity"
+    folder.mkdir(parents=True, exist_ok=True)
+    frame = pd.DataFrame(rows, columns=[*ROW_KEYS, *PARITY_COLUMNS])
+    frame.to_parquet(folder / "positions.parquet", index=False)
+    return folder / "positions.parquet"
 
 
 @pytest.fixture(scope="module")
@@ -1333,6 +1375,65 @@ def test_probing_table_cells_are_the_episodes_cross_city_averages(synthetic, tmp
     assert latex_rows == rows
 
 
+# --- twin parity ----------------------------------------------------------------------------
+
+
+def test_twin_parity_points_are_each_positions_differences(synthetic):
+    frame = pd.read_parquet(synthetic / "eval" / "twin-parity" / "positions.parquet")
+    fig = draw_twin_parity(synthetic)
+    cities = ["raleigh", "boston"]
+    assert len(fig.axes) == 2 * len(cities)
+    for left, right, city in zip(fig.axes[::2], fig.axes[1::2], cities):
+        rows = frame[frame["city"] == city]
+        x = np.arange(rows["position"].nunique(), dtype=float)
+        altitudes = rows.drop_duplicates("position").sort_values("position")["z_m"]
+        assert ticklabels(left) == ticklabels(right) == [f"{z:.0f}" for z in altitudes]
+        assert left.get_title(loc="left") == f"{CITY_LABELS[city]}: paper mode"
+        assert right.get_title(loc="left") == f"{CITY_LABELS[city]}: converged"
+        points = {line.get_label(): line for line in left.lines}
+        bands = {c.get_label(): c for c in left.collections}
+        for k, name in enumerate(("paper 100k", "paper 1M")):
+            part = rows[rows["map"] == name].sort_values("position")
+            shift = (k - 0.5) * DODGE
+            line = points[f"ours, {name}"]
+            np.testing.assert_allclose(line.get_xdata(), x + shift)
+            np.testing.assert_allclose(line.get_ydata(), part["reach_diff_pp"])
+            assert rgba(line.get_color()) == rgba(PAPER_COLORS[k])
+            segments = np.asarray(bands[f"Sionna ±1 std, {name}"].get_segments())
+            np.testing.assert_allclose(segments[:, 0, 0], x + shift)
+            np.testing.assert_allclose(segments[:, 0, 1], -100 * part["ref_reach_std"])
+            np.testing.assert_allclose(segments[:, 1, 1], 100 * part["ref_reach_std"])
+        converged = rows[rows["mode"] == "converged"].sort_values("position")
+        [line] = [line for line in right.lines if line.get_label() == "ours, converged"]
+        np.testing.assert_allclose(line.get_xdata(), x)
+        np.testing.assert_allclose(line.get_ydata(), converged["coverage_diff_pp"])
+        assert rgba(line.get_color()) == rgba(CONVERGED_COLOR)
+        [band] = right.collections
+        segments = np.asarray(band.get_segments())
+        np.testing.assert_allclose(segments[:, 1, 1], 100 * converged["ref_coverage_std"])
+        targets = sorted(
+            line.get_ydata()[0] for line in right.lines if line.get_linestyle() == "--"
+        )
+        assert targets == [-3.0, 3.0]
+    title, texts = legend_texts(fig)
+    assert title == "Twin parity: our maps against Sionna RT on the original scene XML"
+    assert set(texts) == {
+        "Sionna ±1 std, paper 100k",
+        "ours, paper 100k",
+        "Sionna ±1 std, paper 1M",
+        "ours, paper 1M",
+        "Sionna ±1 std, converged",
+        "ours, converged",
+        "target ±3 pp",
+    }
+    assert "mean of 10 Sionna maps at 10,000,000 samples" in note(fig)
+
+
+def test_twin_parity_without_the_study_names_it(tmp_path):
+    with pytest.raises(ArtifactError, match="run 'sparsepilot eval --study twin-parity"):
+        FIGURES["twin_parity"](tmp_path / "artifacts", tmp_path / "out")
+
+
 # --- every figure is read back ------------------------------------------------------------
 
 READ_BACK = {
@@ -1348,6 +1449,7 @@ READ_BACK = {
     "theory": test_theory_panels_are_the_studys_tables,
     "belief_value": test_belief_value_rows_are_the_differences_and_their_intervals,
     "probing_table": test_probing_table_cells_are_the_episodes_cross_city_averages,
+    "twin_parity": test_twin_parity_points_are_each_positions_differences,
 }
 
 

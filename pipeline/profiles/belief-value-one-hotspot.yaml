@@ -18,3 +18,4 @@ studies: {}
 theory: {}
 perfect_information: {}
 belief_value: {}
+twin_parity: {}

@@ -16,3 +16,4 @@ studies: {}
 theory: {}
 perfect_information: {}
 belief_value: {}
+twin_parity: {}

@@ -19,3 +19,4 @@ studies: {}
 theory: {}
 perfect_information: {}
 belief_value: {}
+twin_parity: {}

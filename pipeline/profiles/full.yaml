@@ -15,3 +15,4 @@ studies: {}
 theory: {}
 perfect_information: {}
 belief_value: {}
+twin_parity: {}

@@ -32,3 +32,9 @@ studies:
 theory: {}
 perfect_information: {}
 belief_value: {}
+twin_parity:
+  positions_per_city: 2
+  paper_samples: [20000]
+  paper_seeds: 2
+  reference_samples: 20000
+  reference_seeds: 2

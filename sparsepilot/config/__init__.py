@@ -36,6 +36,7 @@ from .schema import (
     SceneParams,
     StudiesParams,
     TheoryParams,
+    TwinParityParams,
 )
 
 __all__ = [
@@ -52,6 +53,7 @@ __all__ = [
     "TheoryParams",
     "PerfectInformationParams",
     "BeliefValueParams",
+    "TwinParityParams",
     "ExecutorParams",
     "Params",
     "AntennaPattern",

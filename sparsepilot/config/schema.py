@@ -50,6 +50,7 @@ __all__ = [
     "TheoryParams",
     "PerfectInformationParams",
     "BeliefValueParams",
+    "TwinParityParams",
     "ExecutorParams",
     "Params",
     "AntennaPattern",
@@ -438,6 +439,25 @@ class BeliefValueParams:
     train_seeds: Count  # [models] the first this many of sac.seeds: each configuration's models
 
 
+@_section("twin_parity")
+class TwinParityParams:
+    """The twin-parity study (:mod:`sparsepilot.studies.twin_parity`): our engine's UAV maps
+    against Sionna RT's on the original scene XML."""
+
+    cities: Names  # each imported from an original Sionna scene (pipeline/cities.yaml)
+    positions_per_city: Count  # [positions] UAV transmitters drawn per city
+    seed: Index  # the positions' random seed (with the city's name)
+    z_range_m: Annotated[tuple[Positive, Positive], AfterValidator(_increasing)]
+    # [m] [low, high] altitude the positions are drawn in
+    roof_clearance_m: NonNegative  # [m] a position over a footprint is at least this above it
+    paper_samples: Annotated[tuple[Count, ...], NonEmpty, AfterValidator(_distinct)]
+    # [rays] per transmitter, paper mode: ours and Sionna's at each
+    paper_seeds: Annotated[Int, Field(ge=2)]  # [maps] Sionna's seeds per paper sample count
+    reference_samples: Count  # [rays] per Sionna map of the converged-mode reference
+    reference_seeds: Annotated[Int, Field(ge=2)]  # [maps] the reference is their mean
+    coverage_target_pp: Positive  # [pp] converged coverage within this of the reference's
+
+
 @_section("executor")
 class ExecutorParams:
     """How the stages run their tasks (:mod:`sparsepilot.executor`); no result depends on
@@ -466,6 +486,7 @@ class Params:
     theory: TheoryParams  # the theory study
     perfect_information: PerfectInformationParams  # the perfect-information study
     belief_value: BeliefValueParams  # the belief-value study
+    twin_parity: TwinParityParams  # the twin-parity study
     executor: ExecutorParams  # how stages run their tasks (no result depends on it)
 
     @model_validator(mode="after")

@@ -4,7 +4,8 @@ Every figure function has the signature ``make_<name>(artifacts, out_dir) -> lis
 it reads ``artifacts/`` (eval episodes, training curves, episode logs, the radio-map cache),
 never trains or evaluates, writes ``<out_dir>/<name>.pdf`` and ``.png`` and returns their
 paths; a missing input raises :class:`~sparsepilot.errors.ArtifactError` naming the command
-that makes it. :data:`FIGURES` lists them in the paper's order.
+that makes it. :data:`FIGURES` lists them in the paper's order, then ours (the twin's
+parity with Sionna RT).
 
 Each plotted figure is drawn by its module's ``draw_<name>(artifacts, ...) -> Figure`` (the
 same inputs, no file written), which ``make_<name>`` saves: what a figure shows can be read
@@ -28,6 +29,7 @@ from .robustness import make_robustness
 from .rss_maps import make_rss_maps
 from .theory import make_theory
 from .training import make_training
+from .twin_parity import make_twin_parity
 
 __all__ = [
     "FIGURES",
@@ -43,6 +45,7 @@ __all__ = [
     "make_theory",
     "make_belief_value",
     "make_probing_table",
+    "make_twin_parity",
 ]
 
 #: figure name -> function, in the paper's order.
@@ -59,4 +62,5 @@ FIGURES: dict[str, Callable[..., list[Path]]] = {
     "theory": make_theory,
     "belief_value": make_belief_value,
     "probing_table": make_probing_table,
+    "twin_parity": make_twin_parity,
 }

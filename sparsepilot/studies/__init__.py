@@ -11,5 +11,6 @@ prints or exits; :mod:`sparsepilot.studies.registry` names every study and runs 
 - :mod:`.perfect_information`: the best blind deployments and the per-episode oracles;
 - :mod:`.belief_value` and :mod:`.belief_summary`: SparsePilot against its twin trained
   without reports, per configuration (:mod:`.belief_configs`), and across them; the
-  configurations' trainings are :mod:`.belief_training` (``sparsepilot train``).
+  configurations' trainings are :mod:`.belief_training` (``sparsepilot train``);
+- :mod:`.twin_parity`: our engine's UAV maps against Sionna RT's on the original scenes.
 """

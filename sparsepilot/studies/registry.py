@@ -60,6 +60,7 @@ STUDIES: dict[str, StudyEntry] = {
             frozenset({"belief_config", "episodes", "seed"}),
         ),
         StudyEntry("belief-value-summary", "sparsepilot.studies.belief_summary", frozenset()),
+        StudyEntry("twin-parity", "sparsepilot.studies.twin_parity", frozenset({"cities"})),
     )
 }
 
