@@ -20,15 +20,11 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from ..artifacts import json_bytes, sha256_bytes, sha256_file
 from ..config import RadioParams
-from ..errors import ArtifactError, RadioMapError
+from ..errors import ArtifactError
 from .geometry import SceneGeometry
-from .grid import RadioGrid
 from .sionna_engine import SionnaScenes, SionnaSolver
-from .transmitter import Transmitter
 
 __all__ = [
     "OriginalScene",
@@ -129,6 +125,8 @@ class ShiftedSionnaScenes(SionnaScenes):
         ``(dx, dy)`` [m]: a point of the scene's XML at ``p`` is at ``p + shift_m`` in ours.
     """
 
+    xml_hint = "build the geometry with original_geometry from the scene and its original."
+
     def __init__(self, shift_m: tuple[float, float] = (0.0, 0.0)) -> None:
         super().__init__()
         self.shift_m = (float(shift_m[0]), float(shift_m[1]))
@@ -138,61 +136,6 @@ class ShiftedSionnaScenes(SionnaScenes):
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         ShiftedSionnaScenes.__init__(self, state["shift_m"])
-
-    def path_gain(
-        self,
-        geometry: SceneGeometry,
-        tx: Transmitter,
-        grid: RadioGrid,
-        radio: RadioParams,
-        samples: int,
-        seed: int,
-    ) -> np.ndarray:
-        """Sionna's path gain ``[n_y, n_x]`` of ``tx`` over ``grid`` (both in our frame)
-        at ``samples``, traced in the scene's own frame."""
-        if not geometry.scene_xml:
-            raise RadioMapError(
-                "the Sionna engine needs the scene XML: build the geometry with "
-                "original_geometry from the scene and its original."
-            )
-        import sionna.rt as rt
-
-        dx, dy = self.shift_m
-        x, y, z = tx.position
-        with self._lock:
-            scene, solver = self._get(geometry)
-            scene.frequency = radio.carrier_frequency_hz
-            scene.tx_array = rt.PlanarArray(
-                num_rows=1, num_cols=1, pattern=tx.pattern, polarization=tx.polarization
-            )
-            scene.rx_array = rt.PlanarArray(
-                num_rows=1, num_cols=1, pattern="iso", polarization=tx.polarization
-            )
-            for name in list(scene.transmitters):
-                scene.remove(name)
-            scene.add(
-                rt.Transmitter(
-                    tx.name,
-                    position=[x - dx, y - dy, z],
-                    orientation=list(tx.orientation),
-                    power_dbm=tx.power_dbm,
-                )
-            )
-            size = 2 * grid.half_size_m
-            rm = solver(
-                scene,
-                center=[-dx, -dy, grid.height_m],
-                orientation=[0.0, 0.0, 0.0],
-                size=[size, size],
-                cell_size=[grid.cell_size_m, grid.cell_size_m],
-                samples_per_tx=int(samples),
-                max_depth=radio.max_depth,
-                los=radio.los,
-                specular_reflection=radio.specular_reflection,
-                refraction=radio.refraction,
-                seed=int(seed),
-            )
-            return np.array(rm.path_gain, dtype=np.float64)[0]  # [n_y, n_x]
 
 
 def original_solver(radio: RadioParams, samples: int, scenes: ShiftedSionnaScenes) -> SionnaSolver:

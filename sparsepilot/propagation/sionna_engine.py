@@ -108,6 +108,13 @@ class SionnaScenes:
     sent to another process) arrives empty and loads its own.
     """
 
+    #: ``(dx, dy)`` [m]: a point of the scene XML at ``p`` is at ``p + shift_m`` in our
+    #: frame; the transmitter and the measurement plane are moved into the XML's frame.
+    #: Zero for the XML the scene stage writes (it is in our frame).
+    shift_m: tuple[float, float] = (0.0, 0.0)
+    #: How to build a geometry that holds the scene XML (the fix a missing XML names).
+    xml_hint = "build the geometry with geometry_from_scene from a scene artifact."
+
     def __init__(self) -> None:
         self._loaded: dict[tuple[str, str], tuple[Any, Any]] = {}
         self._lock = threading.Lock()
@@ -145,12 +152,11 @@ class SionnaScenes:
     ) -> np.ndarray:
         """Sionna's path gain ``[n_y, n_x]`` of ``tx`` over ``grid`` at ``samples``."""
         if not geometry.scene_xml:
-            raise RadioMapError(
-                "the Sionna engine needs the scene XML: build the geometry "
-                "with geometry_from_scene from a scene artifact."
-            )
+            raise RadioMapError(f"the Sionna engine needs the scene XML: {self.xml_hint}")
         import sionna.rt as rt
 
+        dx, dy = self.shift_m
+        x, y, z = tx.position
         with self._lock:
             scene, solver = self._get(geometry)
             scene.frequency = radio.carrier_frequency_hz
@@ -165,7 +171,7 @@ class SionnaScenes:
             scene.add(
                 rt.Transmitter(
                     tx.name,
-                    position=list(tx.position),
+                    position=[x - dx, y - dy, z],
                     orientation=list(tx.orientation),
                     power_dbm=tx.power_dbm,
                 )
@@ -173,7 +179,7 @@ class SionnaScenes:
             size = 2 * grid.half_size_m
             rm = solver(
                 scene,
-                center=[0.0, 0.0, grid.height_m],
+                center=[0.0 - dx, 0.0 - dy, grid.height_m],
                 orientation=[0.0, 0.0, 0.0],
                 size=[size, size],
                 cell_size=[grid.cell_size_m, grid.cell_size_m],
