@@ -93,6 +93,23 @@ def test_material_kinds():
     assert material_kind("mat-Material.001", "terrain")[0] == "ground"
     assert material_kind("mat-water", "river")[0] == "water"
     assert material_kind("mat-unobtainium", "tower") == ("building", "unknown")
+    assert material_kind("mat-itu_wet_ground", "None_trees_001")[0] == "vegetation"
+    assert material_kind("mat-itu_wet_ground", "city_park")[0] == "vegetation"
+
+
+@pytest.mark.parametrize(
+    "shape",
+    [
+        "mesh-Moore_Square_Parking_Deck-wall meshes/Moore_Square_Parking_Deck-wall.ply",
+        "mesh-227_Fayetteville_Street-roof meshes/227_Fayetteville_Street-roof.ply",
+        "mesh-Red_Hat_Tower_Public_Parking-roof",
+        "Treehouse_Apartments",
+    ],
+)
+def test_words_that_contain_a_vegetation_word_are_buildings(shape):
+    # "Parking" holds "park" and "Street" holds "tree": Raleigh's shared scene names ten
+    # buildings so, and a substring match dropped all of them as vegetation.
+    assert material_kind("mat-itu_brick", shape)[0] == "building"
 
 
 def test_boxes_on_terrain_get_heights_above_their_base(tmp_path, params):

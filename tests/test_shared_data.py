@@ -19,7 +19,7 @@ from required import require_module, skip_or_fail
 from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.cities import custom_place, load_registry
 from sparsepilot.scene.export import read_scene
-from sparsepilot.scene.importer import footprints_from_scene_xml, material_kind
+from sparsepilot.scene.importer import footprints_from_scene_xml
 from sparsepilot.scene.mesh import GROUND, SceneMesh
 from sparsepilot.scene.osm import raw_buildings_from_file
 from sparsepilot.scene.sites import auto_bs_sites
@@ -48,10 +48,10 @@ def _roof_area_of_source(xml: Path, shift_m, half_size_m: float) -> float:
     for shape in root.iter("shape"):
         filename = shape.find("string[@name='filename']")
         ref = shape.find("ref")
-        kind, _ = material_kind(
-            ref.get("id") if ref is not None else "", f"{shape.get('id')} {filename.get('value')}"
-        )
-        if kind != "building":
+        # Every mesh of a material that is no ground is a building here: the shared
+        # scenes give ground and vegetation (alone) ground materials. Not the importer's
+        # material_kind, whose mistakes this check is to catch.
+        if ref is None or "ground" in ref.get("id", ""):
             continue
         mesh = trimesh.load(xml.parent / filename.get("value"), process=False)
         v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
@@ -140,6 +140,7 @@ def test_import_shared_scene(city, tmp_path, params):
     if city == "raleigh":  # a ground plane of its own, and a concrete patch on it
         assert manifest["inputs"]["source"]["had_ground_plane"]
         assert counts["dropped_too_low"] >= 1
+        assert counts.get("meshes_vegetation", 0) == 0  # its parking decks are buildings
     if city in ("atlanta", "chicago", "seattle", "san_francisco", "los_angeles"):
         assert counts["meshes_vegetation"] >= 1
 

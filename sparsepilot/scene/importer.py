@@ -56,7 +56,11 @@ __all__ = ["ITU_MATERIALS", "ImportedScene", "footprints_from_scene_xml", "mater
 
 #: ITU-R P.2040 material names as Sionna RT spells them (without the ``itu_`` prefix).
 ITU_MATERIALS = tuple(name for name in ITU_PARAMETERS if name != "vacuum")
-_VEGETATION = re.compile(r"forest|vegetation|tree|grass|park|foliage", re.IGNORECASE)
+# Whole words only: Raleigh's "Moore_Square_Parking_Deck" and "227_Fayetteville_Street" are
+# buildings, not a park and a tree.
+_VEGETATION = re.compile(
+    r"(^|[^a-z])(forest|vegetation|trees?|grass|parks?|foliage)([^a-z]|$)", re.IGNORECASE
+)
 _WATER = re.compile(r"water", re.IGNORECASE)
 _GROUND_NAME = re.compile(r"(^|[^a-z])(plane|ground|terrain)([^a-z]|$)", re.IGNORECASE)
 _DUPLICATE_IOU = 0.9
