@@ -18,6 +18,7 @@ scene:
   ground_thickness_m: 1.0           # ours: thick enough that the ground acts as a half-space
   bs_mast_height_m: 5.0             # ours: base-station antenna height above the roof it stands on
   bs_ground_mast_height_m: 25.0     # ours: antenna height where a BS site has no building
+  surfaces: original                # ours: an imported scene's radio surfaces are its XML's (Sionna RT's), not our extrusion
 
 radio:
   carrier_frequency_hz: 3.5e9       # paper

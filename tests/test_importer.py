@@ -517,6 +517,7 @@ def test_surface_materials_reach_the_scene_artifact_and_both_engines(tmp_path, p
     from sparsepilot.scene.export import write_scene as write_artifact
     from sparsepilot.scene.mesh import GROUND, read_ply
 
+    params = params.replace("scene", surfaces="extruded")
     place = Place("mixed", "mixed", "test", (35.0, -80.0), DEFAULT_H, ())
     scene = scene_from_scene_xml(_material_scene(tmp_path / "in"), place, params.scene)
     write_artifact(scene, tmp_path / "out", {})
@@ -565,6 +566,77 @@ def test_surface_materials_reach_the_scene_artifact_and_both_engines(tmp_path, p
     np.testing.assert_allclose(
         [*walls.vertices[:, :2].min(0), *walls.vertices[:, :2].max(0)], a.bounds, atol=1e-3
     )  # building a's walls
+
+
+def _original_scene(directory: Path) -> Path:
+    """Two buildings, the second twice (a coincident copy under another name), a hedge of
+    vegetation over the street between them, no ground mesh."""
+    hedge = extrude_parts(
+        np.array([shapely.box(45, 0, 55, 30)], dtype=object), np.array([0.0]), np.array([6.0])
+    )
+    walls, roof = _blosm_meshes(shapely.box(60, 0, 100, 30), 0.0, 30.0)
+    return write_scene(
+        directory,
+        [
+            ("a", shapely.box(0, 0, 40, 40), 0.0, 10.0),
+            ("b", shapely.box(60, 0, 100, 30), 0.0, 30.0),
+        ],
+        extra=[
+            ("b_001-wall", "mat-itu_concrete", walls),
+            ("b_001-roof", "mat-itu_metal", roof),
+            ("None_vegetation", "mat-itu_wet_ground", hedge),
+        ],
+    )
+
+
+def test_original_surfaces_are_the_xmls_triangles_shifted(tmp_path, params):
+    """``scene.surfaces: original``: the mesh is every triangle of the XML, vegetation and
+    the duplicate included, moved by the import's shift alone, each with its material at
+    Sionna's default thickness; no ground where the XML has none; the footprints are
+    still the deduplicated extrusion's."""
+    from sparsepilot.cities import Place
+    from sparsepilot.scene.build import scene_from_scene_xml
+    from sparsepilot.scene.importer import SIONNA_DEFAULT_THICKNESS_M, _shapes
+    from sparsepilot.scene.mesh import GROUND, OTHER, read_ply
+
+    xml = _original_scene(tmp_path)
+    place = Place("orig", "orig", "test", (35.0, -80.0), DEFAULT_H, ())
+    scene = scene_from_scene_xml(xml, place, params.scene)
+    assert params.scene.surfaces == "original"
+    assert len(scene.footprints.parts) == 2  # the copy of b is no second building
+    shift = np.array([*footprints_from_scene_xml(xml, params.scene, DEFAULT_H).shift_m, 0.0])
+    sources = [read_ply(path) for _, path, _ in _shapes(xml)]
+    expected = np.concatenate([m.vertices[m.faces] for m in sources]) + shift  # [n_f, 3, 3]
+    mesh = scene.mesh
+    np.testing.assert_allclose(mesh.vertices[mesh.faces], expected)
+    assert not (mesh.material == GROUND).any()
+    hedge = sources[-1].n_triangles
+    assert (mesh.material[-hedge:] == OTHER).all() and (mesh.material[:-hedge] != OTHER).all()
+    table = scene.radio_materials
+    assert table[0][0] == params.scene.ground_material  # index 0 stays the ground's
+    assert {t for _, t in table[1:]} == {SIONNA_DEFAULT_THICKNESS_M}
+    assert [table[k][0] for k in mesh.radio[-hedge:]] == ["itu_wet_ground"] * hedge
+    assert scene.summary["surfaces"] == "original"
+
+
+def test_vegetation_is_no_building_for_the_indoor_mask(tmp_path, params):
+    """A cell under the hedge is outdoors, one under a roof indoors: the radio engines'
+    indoor mask looks for building faces, not for any face above the ground."""
+    from sparsepilot.cities import Place
+    from sparsepilot.propagation.geometry import geometry_from_scene
+    from sparsepilot.scene.build import scene_from_scene_xml
+    from sparsepilot.scene.export import read_scene
+    from sparsepilot.scene.export import write_scene as write_artifact
+
+    xml = _original_scene(tmp_path / "in")
+    place = Place("orig", "orig", "test", (35.0, -80.0), DEFAULT_H, ())
+    write_artifact(scene_from_scene_xml(xml, place, params.scene), tmp_path / "out", {})
+    geometry = geometry_from_scene(read_scene(tmp_path / "out"))
+    dx, dy = footprints_from_scene_xml(xml, params.scene, DEFAULT_H).shift_m
+    points = np.array(
+        [[50.0 + dx, 15.0 + dy, 1.5], [20.0 + dx, 20.0 + dy, 1.5], [50 + dx, 60 + dy, 1.5]]
+    )
+    assert geometry.indoor_mask(points).tolist() == [False, True, False]
 
 
 def test_a_scene_of_the_default_material_is_written_as_before(town, params):

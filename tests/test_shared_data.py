@@ -75,24 +75,32 @@ def _check_scene_artifact(directory, params) -> None:
     assert (parts["height_m"] > parts["base_m"]).all()
     assert parts["height_m"].max() <= params.scene.max_building_height_m
     mesh = scene.mesh()
-    solid = mesh.faces[mesh.material != GROUND]
-    solids = trimesh.Trimesh(mesh.vertices, solid, process=False)
-    assert is_closed(SceneMesh(mesh.vertices, solid, mesh.material[mesh.material != GROUND]))
-    assert solids.volume == pytest.approx(
-        float(np.sum(parts["area_m2"] * (parts["height_m"] - parts["base_m"]))), rel=2e-3
-    )
-    ground = mesh.select(GROUND)
-    assert np.ptp(ground.vertices[:, 0]) == pytest.approx(2 * h)
+    if scene.manifest["summary"]["surfaces"] == "extruded":
+        solid = mesh.faces[mesh.material != GROUND]
+        solids = trimesh.Trimesh(mesh.vertices, solid, process=False)
+        assert is_closed(SceneMesh(mesh.vertices, solid, mesh.material[mesh.material != GROUND]))
+        assert solids.volume == pytest.approx(
+            float(np.sum(parts["area_m2"] * (parts["height_m"] - parts["base_m"]))), rel=2e-3
+        )
+        ground = mesh.select(GROUND)
+        assert np.ptp(ground.vertices[:, 0]) == pytest.approx(2 * h)
+    else:  # the source's triangles, every one (read independently of the importer)
+        source = Path(scene.manifest["inputs"]["source"]["xml"])
+        assert mesh.n_triangles == sum(
+            len(trimesh.load(source.parent / f.get("value"), process=False).faces)
+            for f in ET.parse(source).getroot().iter("string")
+            if f.get("name") == "filename"
+        )
     # The scene XML: well-formed, ITU radio materials, every mesh present and readable.
     root = ET.parse(directory / "scene.xml").getroot()
     materials = {
         b.get("id"): b.find("string[@name='type']").get("value") for b in root.iter("bsdf")
     }
-    # The ground's and every material of a wall or roof (Raleigh: brick and metal).
-    used = scene.manifest["summary"]["materials"]
-    assert set(materials.values()) == {
-        m.removeprefix("itu_") for m in (params.scene.ground_material, *used["wall"], *used["roof"])
-    }
+    # Extruded: the ground's and every material of a wall or roof (Raleigh: brick and
+    # metal). Original: the radio materials the faces use.
+    table = scene.radio_materials()
+    used = {table[k][0].removeprefix("itu_") for k in np.unique(mesh.radio)}
+    assert set(materials.values()) == used
     total = 0
     for shape in root.iter("shape"):
         assert shape.find("ref").get("id") in materials
@@ -101,6 +109,16 @@ def _check_scene_artifact(directory, params) -> None:
     assert total == mesh.n_triangles
     for bs in scene.base_stations:
         assert abs(bs.x_m) < h and abs(bs.y_m) < h and bs.z_m > 0
+
+
+@pytest.mark.parametrize("city", ["raleigh", "boston"])
+def test_import_shared_scene_extruded(city, tmp_path, params):
+    """``scene.surfaces: extruded``: the mesh is the footprints' watertight extrusion."""
+    params = params.replace("scene", surfaces="extruded")
+    place = REGISTRY[city]
+    xml = shared_path("scenes", place.scene.folder, place.scene.xml)
+    import_scene(place, params.scene, ArtifactLayout(tmp_path), xml)
+    _check_scene_artifact(tmp_path / "scenes" / city, params)
 
 
 @pytest.mark.parametrize("city", list(REGISTRY))
@@ -189,6 +207,8 @@ def test_scene_xml_loads_in_sionna(tmp_path, params):
             skip_or_fail(f"Dr.Jit LLVM backend unavailable: {exc}")
         raise
     names = {o.radio_material.name for o in scene.objects.values()}
-    # Raleigh's own materials: brick walls, metal roofs (its two concrete plazas are
-    # lower than a building and dropped).
-    assert names == {"itu_brick", "itu_metal", "itu_medium_dry_ground"}
+    # Raleigh's own materials: brick walls, metal roofs, two concrete plazas and its
+    # ground, each at Sionna's default thickness, as the original XML gives them.
+    assert names == {"itu_brick", "itu_metal", "itu_concrete", "itu_medium_dry_ground"}
+    thickness = [float(o.radio_material.thickness[0]) for o in scene.objects.values()]
+    assert thickness == pytest.approx([0.1] * len(thickness))

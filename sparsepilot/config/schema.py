@@ -217,6 +217,8 @@ class SceneParams:
     ground_thickness_m: Positive  # [m] slab thickness of the ground
     bs_mast_height_m: Positive  # [m] BS antenna above the roof a BS site stands on
     bs_ground_mast_height_m: Positive  # [m] BS antenna above ground where a site has no building
+    surfaces: Literal["original", "extruded"]
+    # what an imported scene's radio engines trace: the XML's own surfaces, or the extrusion
 
     @model_validator(mode="after")
     def _between_fields(self) -> SceneParams:

@@ -22,7 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import ArtifactError
-from ..scene.mesh import GROUND, SceneMesh
+from ..scene.mesh import GROUND, ROOF, WALL, SceneMesh
 from .materials import RadioMaterial
 
 __all__ = ["SceneGeometry", "SURFACE_OFFSET_M", "geometry_from_scene"]
@@ -109,12 +109,17 @@ class SceneGeometry:
         ``[n_f]`` index into ``materials`` per triangle.
     materials
         The radio materials (ground first).
+    building
+        ``[n_f]`` bool, the triangles of buildings (walls and roofs): what
+        :meth:`indoor_mask` looks for. Neither the ground nor an imported scene's
+        vegetation and water are.
     """
 
     vertices: np.ndarray
     faces: np.ndarray
     material_index: np.ndarray
     materials: tuple[RadioMaterial, ...]
+    building: np.ndarray
     content_hash: str = ""
     scene_xml: str = ""  # the Sionna/Mitsuba XML of the same scene, for the Sionna engine
     _indoor_memo: list = field(default_factory=list, init=False, repr=False, compare=False)
@@ -129,7 +134,15 @@ class SceneGeometry:
         scene_xml: str = "",
     ) -> SceneGeometry:
         index = np.where(mesh.material == GROUND, 0, 1).astype(np.int8)
-        return cls(mesh.vertices, mesh.faces, index, (ground, building), content_hash, scene_xml)
+        return cls(
+            mesh.vertices,
+            mesh.faces,
+            index,
+            (ground, building),
+            _buildings(mesh),
+            content_hash,
+            scene_xml,
+        )
 
     @cached_property
     def top_z(self) -> float:
@@ -303,9 +316,11 @@ class SceneGeometry:
         down = np.tile([0.0, 0.0, -1.0], (len(points), 1))
         t, prim = self.intersect(top, down)
         hit_z = 5000.0 - t
-        return (
-            (prim >= 0) & (self.material_index[np.maximum(prim, 0)] != 0) & (hit_z >= points[:, 2])
-        )
+        return (prim >= 0) & self.building[np.maximum(prim, 0)] & (hit_z >= points[:, 2])
+
+
+def _buildings(mesh: SceneMesh) -> np.ndarray:  # [n_f] bool
+    return np.isin(mesh.material, (WALL, ROOF))
 
 
 def geometry_from_scene(scene) -> SceneGeometry:
@@ -330,6 +345,7 @@ def geometry_from_scene(scene) -> SceneGeometry:
         mesh.faces,
         np.asarray(index, np.int8),
         materials,
+        _buildings(mesh),
         content_hash=scene.content_hash,
         scene_xml=str(scene.directory.resolve() / "scene.xml"),
     )

@@ -15,7 +15,7 @@ from ..errors import OSMFileError
 from ..frame import LocalFrame
 from .features import scene_features
 from .footprints import Footprints, footprints_from_raw
-from .importer import footprints_from_scene_xml
+from .importer import OriginalSurfaces, footprints_from_scene_xml, surfaces_from_scene_xml
 from .mesh import SceneMesh, mesh_from_parts
 from .osm import RawBuildings
 from .sites import BaseStation, auto_bs_sites, resolve_bs_sites
@@ -47,6 +47,11 @@ class Scene:
         Provenance: ``{"kind": "osm" | "import", ...}`` with the inputs' details.
     counts
         Repairs and drops, from every step.
+    surfaces
+        For a scene imported with ``scene.surfaces: original``: the XML's own surfaces,
+        which the mesh then is (the radio engines trace them; the footprints, extruded
+        from the same XML, still give the buildings). None: the mesh is the footprints'
+        extrusion.
     """
 
     place: Place
@@ -55,6 +60,7 @@ class Scene:
     base_stations: tuple[BaseStation, ...]
     source: dict[str, Any] = field(default_factory=dict)
     counts: dict[str, int] = field(default_factory=dict)
+    surfaces: OriginalSurfaces | None = None
 
     @property
     def half_size_m(self) -> float:
@@ -65,7 +71,9 @@ class Scene:
         """The scene's radio materials ``(itu name, slab thickness [m])``, the index of
         :attr:`SceneMesh.radio`: the ground's, ``scene.building_material``, then every
         other material of a wall or roof, sorted. Every building material has the slab
-        thickness ``scene.building_thickness_m``."""
+        thickness ``scene.building_thickness_m``. With original surfaces, theirs."""
+        if self.surfaces is not None:
+            return self.surfaces.materials
         p, parts = self.params, self.footprints.parts
         used = set(parts["wall_material"]) | set(parts["roof_material"])
         others = sorted(used - {p.building_material})
@@ -76,6 +84,10 @@ class Scene:
 
     @cached_property
     def mesh(self) -> SceneMesh:
+        """What the radio engines trace: the original surfaces, else the extrusion of the
+        footprints on a ground plane over the region."""
+        if self.surfaces is not None:
+            return self.surfaces.mesh
         parts = self.footprints.parts
         index = {name: i for i, (name, _) in enumerate(self.radio_materials)}
         return mesh_from_parts(
@@ -102,6 +114,7 @@ class Scene:
             "parts": len(parts),
             "height_sources": self.footprints.height_sources,
             "built_up_ratio": self.features["built_up_ratio"],
+            "surfaces": "extruded" if self.surfaces is None else "original",
             "triangles": self.mesh.n_triangles,
             "base_stations": len(self.base_stations),
             "counts": self.counts,
@@ -236,6 +249,17 @@ def scene_from_scene_xml(xml_path: str | Path, place: Place, params: SceneParams
         "inputs_sha256": imported.inputs,
     }
     footprints = imported.footprints
+    surfaces = (
+        surfaces_from_scene_xml(xml_path, imported.shift_m, params)
+        if params.surfaces == "original"
+        else None
+    )
     return Scene(
-        place, params, footprints, _with_sites(place, params, footprints), source, imported.counts
+        place,
+        params,
+        footprints,
+        _with_sites(place, params, footprints),
+        source,
+        imported.counts,
+        surfaces,
     )

@@ -2,13 +2,14 @@
 
 Layout::
 
-    scene.ply          every triangle, with face properties ``material`` (0 ground, 1 wall,
-                       2 roof) and ``radio_material`` (index into the manifest's
-                       ``summary.radio_materials``)
+    scene.ply          every triangle the radio engines trace, with face properties
+                       ``material`` (0 ground, 1 wall, 2 roof, 3 other: an imported
+                       scene's vegetation or water) and ``radio_material`` (index into
+                       the manifest's ``summary.radio_materials``)
     scene.xml          Mitsuba/Sionna RT scene over meshes/, one ITU material per surface
     meshes/ground.ply  meshes/wall.ply  meshes/roof.ply: the surfaces of the default
                        building material; meshes/wall-<kind>.ply, roof-<kind>.ply: those of
-                       another (e.g. wall-brick.ply)
+                       another (e.g. wall-brick.ply); meshes/other-<kind>.ply
     buildings.parquet  one row per part: footprint (WKB, local ENU), base, height, source
     features.json      phi_scene, raw values with units
     base_stations.json resolved BS antennas
@@ -37,7 +38,7 @@ from ..errors import ArtifactError
 from .build import Scene
 from .features import FEATURE_NAMES
 from .footprints import PART_COLUMNS, Footprints
-from .mesh import GROUND, MATERIAL_NAMES, SceneMesh, ply_bytes, read_ply
+from .mesh import GROUND, MATERIAL_NAMES, ROOF, WALL, SceneMesh, ply_bytes, read_ply
 from .osm import RawBuildings
 from .preview import write_preview
 from .sites import BaseStation
@@ -71,7 +72,7 @@ def _surfaces(
     role then table order; a mesh without radio materials has two: 0 the ground's, 1
     every building surface's."""
     if mesh.radio is None:
-        return [(MATERIAL_NAMES[role], role, int(role != GROUND)) for role in MATERIAL_NAMES]
+        return [(MATERIAL_NAMES[role], role, int(role != GROUND)) for role in (GROUND, WALL, ROOF)]
     present = set(zip(mesh.material.tolist(), mesh.radio.tolist()))
     return [
         (_mesh_name(role, radio_materials[k][0], params.building_material), role, k)
@@ -98,7 +99,9 @@ def scene_xml(
             (params.building_material, params.building_thickness_m),
         )
     if surfaces is None:
-        surfaces = [(MATERIAL_NAMES[role], role, int(role != GROUND)) for role in MATERIAL_NAMES]
+        surfaces = [
+            (MATERIAL_NAMES[role], role, int(role != GROUND)) for role in (GROUND, WALL, ROOF)
+        ]
 
     def material(mat: str, thickness: float) -> str:
         kind = mat.removeprefix("itu_")

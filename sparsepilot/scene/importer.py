@@ -50,9 +50,17 @@ from ..config import SceneParams
 from ..errors import SceneImportError
 from ..itu import ITU_PARAMETERS, itu_name
 from .footprints import Footprints, clean_parts
-from .mesh import SceneMesh, read_ply
+from .mesh import GROUND, OTHER, ROOF, WALL, SceneMesh, read_ply
 
-__all__ = ["ITU_MATERIALS", "ImportedScene", "footprints_from_scene_xml", "material_kind"]
+__all__ = [
+    "ITU_MATERIALS",
+    "SIONNA_DEFAULT_THICKNESS_M",
+    "ImportedScene",
+    "OriginalSurfaces",
+    "footprints_from_scene_xml",
+    "material_kind",
+    "surfaces_from_scene_xml",
+]
 
 #: ITU-R P.2040 material names as Sionna RT spells them (without the ``itu_`` prefix).
 ITU_MATERIALS = tuple(name for name in ITU_PARAMETERS if name != "vacuum")
@@ -538,3 +546,101 @@ def _drop_duplicates(records: list[dict[str, Any]], counts: Counter[str]) -> lis
     duplicate = set(right[inter > _DUPLICATE_IOU * union].tolist())
     counts["dropped_duplicate_parts"] += len(duplicate)
     return [r for i, r in enumerate(records) if i not in duplicate]
+
+
+#: [m] the slab thickness Sionna RT gives a radio material the scene XML names no
+#: thickness for (``RadioMaterial``'s default).
+SIONNA_DEFAULT_THICKNESS_M = 0.1
+
+
+@dataclass(frozen=True)
+class OriginalSurfaces:
+    """Every surface of an imported scene as the XML gives it, in our frame.
+
+    Attributes
+    ----------
+    mesh
+        The XML's triangles, shifted by the import's ``shift_m`` (z unchanged): faces of
+        ground meshes :data:`~.mesh.GROUND`, of vegetation and water meshes
+        :data:`~.mesh.OTHER`, of every other mesh :data:`~.mesh.ROOF` where they face up
+        or down and :data:`~.mesh.WALL` else; ``radio`` indexes ``materials``.
+    materials
+        ``(itu name, slab thickness [m])`` per radio material; index 0 is the ground's
+        (the XML's ground material, or ``scene.ground_material`` where it has no ground),
+        used by ground faces alone. A thickness is the XML's where its material names one,
+        else Sionna RT's default :data:`SIONNA_DEFAULT_THICKNESS_M`.
+    """
+
+    mesh: SceneMesh
+    materials: tuple[tuple[str, float], ...]
+
+
+def _xml_thicknesses(xml_path: Path) -> dict[str, float]:
+    """``{material id: thickness [m]}`` for the XML's ``itu-radio-material`` bsdfs that
+    name a thickness."""
+    thickness = {}
+    for bsdf in ET.parse(xml_path).getroot().iter("bsdf"):
+        value = bsdf.find("float[@name='thickness']")
+        if bsdf.get("type") == "itu-radio-material" and value is not None and bsdf.get("id"):
+            thickness[str(bsdf.get("id"))] = float(value.get("value", SIONNA_DEFAULT_THICKNESS_M))
+    return thickness
+
+
+def surfaces_from_scene_xml(
+    xml_path: str | Path, shift_m: tuple[float, float], params: SceneParams
+) -> OriginalSurfaces:
+    """The surfaces Sionna RT traces in a Mitsuba/Sionna scene, in our frame.
+
+    Nothing is dropped, merged or repaired: vegetation, water, duplicate meshes and
+    geometry above ``scene.max_building_height_m`` are traced as the XML gives them, and a
+    scene without a ground mesh has no ground. A material that is no ITU material gets
+    ``scene.building_material``.
+
+    Parameters
+    ----------
+    xml_path
+        The scene XML; meshes are resolved relative to it.
+    shift_m
+        ``(dx, dy)`` [m] added to the XML's coordinates (:attr:`ImportedScene.shift_m`).
+    params
+        The scene section (the default materials).
+
+    Raises
+    ------
+    SceneImportError
+        On a malformed XML or a missing or unreadable mesh.
+    """
+    xml_path = Path(xml_path)
+    thickness = _xml_thicknesses(xml_path)
+    meshes: list[SceneMesh] = []
+    keys: list[tuple[str, float]] = []
+    ground_key: tuple[str, float] | None = None
+    for name, path, material_id in _shapes(xml_path):
+        kind, material = material_kind(material_id, f"{name} {path.name}")
+        itu = itu_name(material) or params.building_material
+        key = (itu, thickness.get(material_id, SIONNA_DEFAULT_THICKNESS_M))
+        mesh = _read_mesh(path)
+        v = mesh.vertices[mesh.faces]  # [n_f, 3, 3]
+        normal = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+        up = np.abs(normal[:, 2]) > _ROOF_NORMAL_Z * np.linalg.norm(normal, axis=1)
+        if kind == "ground":
+            role = np.full(mesh.n_triangles, GROUND, np.uint8)
+            ground_key = ground_key or key
+        elif kind in ("vegetation", "water"):
+            role = np.full(mesh.n_triangles, OTHER, np.uint8)
+        else:
+            role = np.where(up, ROOF, WALL).astype(np.uint8)
+        meshes.append(SceneMesh(mesh.vertices + np.array([*shift_m, 0.0]), mesh.faces, role))
+        keys.append(key)
+    ground = ground_key or (params.ground_material, params.ground_thickness_m)
+    others = sorted({k for k, m in zip(keys, meshes) if not (m.material == GROUND).all()})
+    table = (ground, *others)
+    index = {k: i for i, k in enumerate(others, start=1)}
+    radio = [
+        np.where(m.material == GROUND, 0, index.get(k, 0)).astype(np.uint8)
+        for k, m in zip(keys, meshes)
+    ]
+    mesh = SceneMesh.concatenate(
+        [SceneMesh(m.vertices, m.faces, m.material, r) for m, r in zip(meshes, radio)]
+    )
+    return OriginalSurfaces(mesh, table)

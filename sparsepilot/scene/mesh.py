@@ -1,7 +1,9 @@
 """Watertight prisms from footprints, a ground plane, and PLY input/output.
 
 Faces carry a material id: :data:`GROUND`, :data:`WALL` or :data:`ROOF` (horizontal
-building faces: tops and, so that every prism is closed, bottoms); and, in a scene's
+building faces: tops and, so that every prism is closed, bottoms), or :data:`OTHER`
+(a surface of an imported scene that is neither building nor ground: vegetation, water,
+traced by the radio engines but no building); and, in a scene's
 mesh, a radio material: an index into the scene's table of ITU materials (ground first,
 :attr:`SceneMesh.radio`).
 """
@@ -21,6 +23,7 @@ __all__ = [
     "GROUND",
     "WALL",
     "ROOF",
+    "OTHER",
     "MATERIAL_NAMES",
     "SceneMesh",
     "extrude_parts",
@@ -30,8 +33,8 @@ __all__ = [
     "read_ply",
 ]
 
-GROUND, WALL, ROOF = 0, 1, 2
-MATERIAL_NAMES = {GROUND: "ground", WALL: "wall", ROOF: "roof"}
+GROUND, WALL, ROOF, OTHER = 0, 1, 2, 3
+MATERIAL_NAMES = {GROUND: "ground", WALL: "wall", ROOF: "roof", OTHER: "other"}
 
 
 @dataclass(frozen=True)
@@ -45,7 +48,7 @@ class SceneMesh:
     faces
         ``[n_f, 3]`` int64, counter-clockwise seen from outside.
     material
-        ``[n_f]`` uint8, :data:`GROUND`, :data:`WALL` or :data:`ROOF`.
+        ``[n_f]`` uint8, :data:`GROUND`, :data:`WALL`, :data:`ROOF` or :data:`OTHER`.
     radio
         ``[n_f]`` uint8 index into the scene's radio materials (0: the ground's), or
         None where none is given (a mesh read from elsewhere, a scene written before
