@@ -35,7 +35,6 @@ import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from sparsepilot.artifacts import ArtifactLayout
