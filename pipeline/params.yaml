@@ -57,6 +57,7 @@ episode:
   initial_depot_radius_m: 800.0     # ours: the UAVs start clustered around a depot this far out
   initial_spread_m: 100.0           # ours: ... within this radius of it
   initial_z_m: [50.0, 70.0]         # ours: ... low (a degraded network; see README)
+  layout_seeds: null                # ours: null = fresh users and start every episode; [s, ...] = one of these seeds' layouts
 
 probing:
   grid_size: 10                     # paper: N_g

@@ -281,3 +281,38 @@ def test_first_probes_spread_over_the_grid(env, small):
         _, info = env.reset(seed=seed)
         rows |= {c // g for c in info["probed_cells"]}
     assert len(rows) >= 4
+
+
+def _layout(env, seed):
+    env.reset(seed=seed)
+    return env._users.copy(), env._uavs.copy()
+
+
+def test_layout_pool_shares_users_and_start_across_episodes(town, small):
+    """``episode.layout_seeds``: every episode's users and start are one pool member's
+    (the same whatever the episode's seed, for a pool of one); without it each episode
+    draws its own. The rest of the episode stays the episode's: the reports differ."""
+    fresh = SparsePilotEnv(town, small)
+    one = SparsePilotEnv(town, small.replace("episode", layout_seeds=(11,)))
+    pool = SparsePilotEnv(town, small.replace("episode", layout_seeds=(11, 12)))
+    a, b = _layout(one, 1), _layout(one, 2)
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x, y)
+    assert not np.array_equal(_layout(fresh, 1)[0], _layout(fresh, 2)[0])
+    members = {_layout(pool, s)[0].tobytes() for s in range(12)}
+    assert members == {
+        _layout(one, 0)[0].tobytes(),
+        _layout(SparsePilotEnv(town, small.replace("episode", layout_seeds=(12,))), 0)[0].tobytes(),
+    }
+    noisy = Imperfections(rss_noise_db=6.0)
+    shared = SparsePilotEnv(town, small.replace("episode", layout_seeds=(11,)), imperfections=noisy)
+    assert (
+        shared.reset(seed=1)[1]["reported_rss_dbm"] != shared.reset(seed=2)[1]["reported_rss_dbm"]
+    )
+
+
+def test_layout_pool_must_name_a_seed(small):
+    from sparsepilot.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="layout_seeds"):
+        small.replace("episode", layout_seeds=())

@@ -302,6 +302,9 @@ class EpisodeParams:
     initial_depot_radius_m: NonNegative  # [m] the UAVs start around a depot this far out
     initial_spread_m: NonNegative  # [m] ... within this radius of it
     initial_z_m: tuple[Float, Float]  # [m] [low, high] starting altitude, in uav_z_range_m
+    layout_seeds: tuple[Int, ...] | None
+    # an episode's users and start are those of one of these seeds (the pool, drawn from
+    # by the episode's generator); None: a fresh layout every episode
 
     @model_validator(mode="after")
     def _between_fields(self) -> EpisodeParams:
@@ -317,6 +320,12 @@ class EpisodeParams:
             "initial_z_m",
             self.initial_z_m,
             f"[low, high] with low <= high inside episode.uav_z_range_m = [{lo}, {hi}]",
+        )
+        _require(
+            self.layout_seeds is None or len(self.layout_seeds) > 0,
+            "layout_seeds",
+            self.layout_seeds,
+            "a list of at least one seed, or null (a fresh layout every episode)",
         )
         return self
 

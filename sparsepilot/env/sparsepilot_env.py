@@ -246,12 +246,13 @@ class SparsePilotEnv(gym.Env):
         """
         super().reset(seed=seed)
         rng, p = self.np_random, self.params
-        self._users = sample_users(rng, self.obstacles, self.half, p.episode)
+        layout = self._layout_rng(rng)
+        self._users = sample_users(layout, self.obstacles, self.half, p.episode)
         self._user_map_cells = self._radio.grid.flat_index(self._users)
         self._bs_rss = np.array(
             [m.rss_at_cells(self._user_map_cells) for m in self._radio.bs_maps]
         ).reshape(-1, len(self._users))
-        self._uavs = initial_deployment(rng, self.half, p.episode)
+        self._uavs = initial_deployment(layout, self.half, p.episode)
         true_cells = cell_of(self._users, self.half, p.probing.grid_size)
         # Users are located once per episode, after the hidden state is drawn (so that the
         # imperfections never change it); the error puts some in a neighbouring cell.
@@ -266,6 +267,16 @@ class SparsePilotEnv(gym.Env):
         self._measurements = 0
         probe = self._probe()
         return self._observe(), {"coverage": self._state.coverage, **probe}
+
+    def _layout_rng(self, rng: np.random.Generator) -> np.random.Generator:
+        """The generator an episode's users and start are drawn from: the episode's own,
+        or, with ``episode.layout_seeds``, a fresh one seeded by a pool member that the
+        episode's generator picks (so that every episode shares one of the pool's
+        layouts, and the rest of the episode, its imperfections, stays its own)."""
+        seeds = self.params.episode.layout_seeds
+        if seeds is None:
+            return rng
+        return np.random.default_rng(seeds[int(rng.integers(len(seeds)))])
 
     def step(self, action: np.ndarray):
         """Execute a_t, score it on the hidden state, probe for s_{t+1} unless t + 1 = T.
