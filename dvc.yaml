@@ -110,6 +110,10 @@ stages:
         - sparsepilot/itu.py
         - sparsepilot/studies/belief_configs.py
         - sparsepilot/studies/belief_training.py
+        - sparsepilot/studies/experiment_configs.py
+        - sparsepilot/studies/experiment_training.py
+        - sparsepilot/studies/profile_training.py
+        - sparsepilot/studies/profiles.py
         - sparsepilot/studies/result.py
       params:
         - pipeline/params.yaml:
@@ -157,6 +161,8 @@ stages:
         - sparsepilot/itu.py
         - sparsepilot/studies/belief_configs.py
         - sparsepilot/studies/evaluation.py
+        - sparsepilot/studies/experiment_configs.py
+        - sparsepilot/studies/profiles.py
         - sparsepilot/studies/registry.py
         - sparsepilot/studies/result.py
       params:
@@ -209,6 +215,8 @@ stages:
         - sparsepilot/itu.py
         - sparsepilot/studies/belief_configs.py
         - sparsepilot/studies/evaluation.py
+        - sparsepilot/studies/experiment_configs.py
+        - sparsepilot/studies/profiles.py
         - sparsepilot/studies/registry.py
         - sparsepilot/studies/result.py
       params:
@@ -271,6 +279,8 @@ stages:
       - sparsepilot/scene/preview.py
       - sparsepilot/scene/sites.py
       - sparsepilot/studies/belief_configs.py
+      - sparsepilot/studies/experiment_configs.py
+      - sparsepilot/studies/profiles.py
       - sparsepilot/studies/registry.py
       - sparsepilot/studies/result.py
       - sparsepilot/studies/theory.py
@@ -353,8 +363,10 @@ stages:
       - sparsepilot/scene/preview.py
       - sparsepilot/scene/sites.py
       - sparsepilot/studies/belief_configs.py
+      - sparsepilot/studies/experiment_configs.py
       - sparsepilot/studies/perfect_information.py
       - sparsepilot/studies/placements.py
+      - sparsepilot/studies/profiles.py
       - sparsepilot/studies/registry.py
       - sparsepilot/studies/result.py
       - sparsepilot/artifacts.py
@@ -434,6 +446,10 @@ stages:
         - sparsepilot/scene/sites.py
         - sparsepilot/studies/belief_configs.py
         - sparsepilot/studies/belief_training.py
+        - sparsepilot/studies/experiment_configs.py
+        - sparsepilot/studies/experiment_training.py
+        - sparsepilot/studies/profile_training.py
+        - sparsepilot/studies/profiles.py
         - sparsepilot/studies/result.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
@@ -520,6 +536,8 @@ stages:
         - sparsepilot/studies/belief_configs.py
         - sparsepilot/studies/belief_contrasts.py
         - sparsepilot/studies/belief_value.py
+        - sparsepilot/studies/experiment_configs.py
+        - sparsepilot/studies/profiles.py
         - sparsepilot/studies/registry.py
         - sparsepilot/studies/result.py
         - sparsepilot/artifacts.py
@@ -553,6 +571,178 @@ stages:
       outs:
         - artifacts/eval/belief-value/${item}
 
+  experiment-models:                # the experiments' trainings, per experiment
+    foreach: ${experiments}
+    do:
+      cmd: sparsepilot train --experiment ${item} --profile ${profile}
+      deps:
+        - artifacts/scenes/${sac.train_city}
+        - artifacts/radiomaps/${sac.train_city}
+        - artifacts/models/sparsepilot
+        - pipeline/profiles
+        - sparsepilot/env
+        - sparsepilot/probing
+        - sparsepilot/agents/__init__.py
+        - sparsepilot/agents/sac.py
+        - sparsepilot/agents/train.py
+        - sparsepilot/cli/common.py
+        - sparsepilot/cli/train.py
+        - sparsepilot/propagation/__init__.py
+        - sparsepilot/propagation/antenna.py
+        - sparsepilot/propagation/cache.py
+        - sparsepilot/propagation/converged.py
+        - sparsepilot/propagation/embree_engine.py
+        - sparsepilot/propagation/engines.py
+        - sparsepilot/propagation/factory.py
+        - sparsepilot/propagation/geometry.py
+        - sparsepilot/propagation/grid.py
+        - sparsepilot/propagation/interaction.py
+        - sparsepilot/propagation/kernels.py
+        - sparsepilot/propagation/lookup.py
+        - sparsepilot/propagation/materials.py
+        - sparsepilot/propagation/paper.py
+        - sparsepilot/propagation/radiomap.py
+        - sparsepilot/propagation/sionna_engine.py
+        - sparsepilot/propagation/solver.py
+        - sparsepilot/propagation/transmitter.py
+        - sparsepilot/propagation/uav.py
+        - sparsepilot/scene/__init__.py
+        - sparsepilot/scene/build.py
+        - sparsepilot/scene/export.py
+        - sparsepilot/scene/features.py
+        - sparsepilot/scene/footprints.py
+        - sparsepilot/scene/heights.py
+        - sparsepilot/scene/importer.py
+        - sparsepilot/scene/mesh.py
+        - sparsepilot/scene/osm.py
+        - sparsepilot/scene/preview.py
+        - sparsepilot/scene/sites.py
+        - sparsepilot/studies/belief_configs.py
+        - sparsepilot/studies/belief_training.py
+        - sparsepilot/studies/experiment_configs.py
+        - sparsepilot/studies/experiment_training.py
+        - sparsepilot/studies/profile_training.py
+        - sparsepilot/studies/profiles.py
+        - sparsepilot/studies/result.py
+        - sparsepilot/artifacts.py
+        - sparsepilot/cities.py
+        - sparsepilot/config
+        - sparsepilot/frame.py
+        - sparsepilot/itu.py
+        - sparsepilot/methods.py
+      params:
+        - pipeline/params.yaml:
+            - sac
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+            - experiment
+        - pipeline/profiles/${profile}.yaml:
+            - sac
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+            - experiment
+      outs:
+        - artifacts/experiments/experiment-${item}/models
+
+  experiment:                       # an experiment's evaluation in its cities
+    foreach: ${experiments}
+    do:
+      cmd: sparsepilot eval --study experiment --experiment ${item} --profile ${profile}
+      deps:
+        - artifacts/scenes
+        - artifacts/radiomaps
+        - artifacts/experiments/experiment-${item}/models
+        - pipeline/profiles
+        - sparsepilot/env
+        - sparsepilot/logs
+        - sparsepilot/probing
+        - sparsepilot/agents/__init__.py
+        - sparsepilot/agents/baselines.py
+        - sparsepilot/cli/common.py
+        - sparsepilot/cli/evaluate.py
+        - sparsepilot/evaluation/__init__.py
+        - sparsepilot/evaluation/methods.py
+        - sparsepilot/evaluation/metrics.py
+        - sparsepilot/evaluation/rollout.py
+        - sparsepilot/evaluation/stage.py
+        - sparsepilot/evaluation/stats.py
+        - sparsepilot/evaluation/studies.py
+        - sparsepilot/evaluation/tables.py
+        - sparsepilot/propagation/__init__.py
+        - sparsepilot/propagation/antenna.py
+        - sparsepilot/propagation/cache.py
+        - sparsepilot/propagation/converged.py
+        - sparsepilot/propagation/embree_engine.py
+        - sparsepilot/propagation/engines.py
+        - sparsepilot/propagation/factory.py
+        - sparsepilot/propagation/geometry.py
+        - sparsepilot/propagation/grid.py
+        - sparsepilot/propagation/interaction.py
+        - sparsepilot/propagation/kernels.py
+        - sparsepilot/propagation/lookup.py
+        - sparsepilot/propagation/materials.py
+        - sparsepilot/propagation/paper.py
+        - sparsepilot/propagation/radiomap.py
+        - sparsepilot/propagation/sionna_engine.py
+        - sparsepilot/propagation/solver.py
+        - sparsepilot/propagation/transmitter.py
+        - sparsepilot/propagation/uav.py
+        - sparsepilot/scene/__init__.py
+        - sparsepilot/scene/build.py
+        - sparsepilot/scene/export.py
+        - sparsepilot/scene/features.py
+        - sparsepilot/scene/footprints.py
+        - sparsepilot/scene/heights.py
+        - sparsepilot/scene/importer.py
+        - sparsepilot/scene/mesh.py
+        - sparsepilot/scene/osm.py
+        - sparsepilot/scene/preview.py
+        - sparsepilot/scene/sites.py
+        - sparsepilot/studies/belief_configs.py
+        - sparsepilot/studies/experiment_configs.py
+        - sparsepilot/studies/experiments.py
+        - sparsepilot/studies/profiles.py
+        - sparsepilot/studies/registry.py
+        - sparsepilot/studies/result.py
+        - sparsepilot/artifacts.py
+        - sparsepilot/cities.py
+        - sparsepilot/config
+        - sparsepilot/frame.py
+        - sparsepilot/itu.py
+        - sparsepilot/methods.py
+        - sparsepilot/records.py
+      params:
+        - pipeline/params.yaml:
+            - sac
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+            - eval
+            - experiment
+        - pipeline/profiles/${profile}.yaml:
+            - sac
+            - episode
+            - probing
+            - belief
+            - reward
+            - radio
+            - coverage
+            - eval
+            - experiment
+      outs:
+        - artifacts/eval/experiment/${item}
+
   belief-value-summary:             # the belief's value across the configurations
     cmd: sparsepilot eval --study belief-value-summary
     deps:
@@ -571,6 +761,8 @@ stages:
       - sparsepilot/studies/belief_configs.py
       - sparsepilot/studies/belief_contrasts.py
       - sparsepilot/studies/belief_summary.py
+      - sparsepilot/studies/experiment_configs.py
+      - sparsepilot/studies/profiles.py
       - sparsepilot/studies/registry.py
       - sparsepilot/studies/result.py
       - sparsepilot/artifacts.py
@@ -630,6 +822,8 @@ stages:
       - sparsepilot/scene/preview.py
       - sparsepilot/scene/sites.py
       - sparsepilot/studies/belief_configs.py
+      - sparsepilot/studies/experiment_configs.py
+      - sparsepilot/studies/profiles.py
       - sparsepilot/studies/registry.py
       - sparsepilot/studies/result.py
       - sparsepilot/studies/twin_parity.py

@@ -128,6 +128,12 @@ perfect_information:                # the perfect-information study: best blind 
 belief_value:                       # the belief-value study, per configuration (pipeline/profiles/belief-value-*.yaml)
   train_seeds: 2                    # ours: each configuration trains and evaluates the first 2 of sac.seeds
 
+experiment:                         # an experiment (pipeline/profiles/experiment-<name>.yaml): what it trains and evaluates (ours)
+  seeds: [0, 1, 2, 3, 4]            # ours: the training seeds of each model it trains
+  trained: [sparsepilot]            # ours: the methods it trains in sac.train_city
+  methods: [static, sparsepilot]    # ours: the methods it evaluates (trained or baselines)
+  cities: null                      # ours: where it evaluates; null = eval.cities
+
 twin_parity:                        # the twin-parity study: our UAV maps against Sionna RT on the original scene XML (ours)
   cities: [raleigh, boston]         # ours: the cities whose scenes are imported from the shared Sionna XML
   positions_per_city: 20            # ours: UAV transmitters drawn per city

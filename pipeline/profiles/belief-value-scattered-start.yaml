@@ -19,4 +19,5 @@ studies: {}
 theory: {}
 perfect_information: {}
 belief_value: {}
+experiment: {}
 twin_parity: {}

@@ -18,4 +18,5 @@ studies: {}
 theory: {}
 perfect_information: {}
 belief_value: {}
+experiment: {}
 twin_parity: {}

@@ -15,4 +15,5 @@ studies: {}
 theory: {}
 perfect_information: {}
 belief_value: {}
+experiment: {}
 twin_parity: {}

@@ -32,6 +32,8 @@ studies:
 theory: {}
 perfect_information: {}
 belief_value: {}
+experiment:
+  seeds: [0]
 twin_parity:
   positions_per_city: 2
   paper_samples: [20000]

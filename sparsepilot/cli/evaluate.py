@@ -52,7 +52,10 @@ def evaluate(
     study: Annotated[
         Study,
         choice_option(
-            "--study", enum=Study, help="The study to run (belief-value: of a --belief-config)."
+            "--study",
+            enum=Study,
+            help="The study to run (belief-value: of a --belief-config; experiment: of an "
+            "--experiment).",
         ),
     ] = Study["cross-city"],
     belief_config: Annotated[
@@ -62,6 +65,14 @@ def evaluate(
             help="The belief-value study's configuration: default "
             "(none over the parameters) or <name> of "
             "pipeline/profiles/belief-value-<name>.yaml.",
+        ),
+    ] = None,
+    experiment: Annotated[
+        str | None,
+        typer.Option(
+            "--experiment",
+            help="The experiment study's experiment: default (none over the "
+            "parameters) or <name> of pipeline/profiles/experiment-<name>.yaml.",
         ),
     ] = None,
     all_cities: Annotated[
@@ -122,9 +133,12 @@ def evaluate(
     def body() -> None:
         from ..cities import load_registry
         from ..studies.belief_configs import check_configuration
+        from ..studies.experiment_configs import EXPERIMENTS
 
         if belief_config is not None:
             check_configuration(belief_config)
+        if experiment is not None:
+            EXPERIMENTS.check(experiment)
         if all_cities and city:
             raise ConfigError("give either --all-cities or --city, not both.")
         ctx = make_context(
@@ -148,6 +162,7 @@ def evaluate(
                 seed=first_episode_seed,
                 logs=logs,
                 belief_config=belief_config,
+                experiment=experiment,
                 progress=lambda done, total: bar.update(task, completed=done, total=total),
             )
             result = run_study(ctx.params, ctx.layout, ctx.executor, request)

@@ -56,6 +56,16 @@ def train(
             "artifacts/experiments/belief-value-<name>/models/.",
         ),
     ] = None,
+    experiment: Annotated[
+        str | None,
+        typer.Option(
+            "--experiment",
+            help="Train an experiment's methods (experiment.trained, for "
+            "each seed of experiment.seeds) of "
+            "pipeline/profiles/experiment-<name>.yaml (or default), into "
+            "artifacts/experiments/experiment-<name>/models/.",
+        ),
+    ] = None,
     city: Annotated[
         str | None, typer.Option("--city", help="The training city.", show_default="sac.train_city")
     ] = None,
@@ -87,11 +97,15 @@ def train(
 ) -> None:
     """Train a SAC agent (SparsePilot, w/o UCB, or Raw SAC), one model per training seed,
     into artifacts/models/<method>/seed-<seed>/; or, with --belief-config, a belief-value
-    configuration's models."""
+    configuration's models; or, with --experiment, an experiment's."""
 
     def body() -> None:
+        if belief_config is not None and experiment is not None:
+            raise ConfigError("give either --belief-config or --experiment, not both.")
         if belief_config is not None:
-            _train_configuration(belief_config)
+            _train_configuration(belief_config, "--belief-config")
+        elif experiment is not None:
+            _train_configuration(experiment, "--experiment")
         else:
             _train_method(method.value if method is not None else "sparsepilot")
 
@@ -107,11 +121,16 @@ def train(
             threads=threads,
         )
 
-    def _train_configuration(config: str) -> None:
+    def _train_configuration(config: str, option: str) -> None:
         from ..studies.belief_configs import check_configuration
         from ..studies.belief_training import train_configuration
+        from ..studies.experiment_configs import EXPERIMENTS
+        from ..studies.experiment_training import train_experiment
 
-        check_configuration(config)
+        if option == "--experiment":
+            EXPERIMENTS.check(config)
+        else:
+            check_configuration(config)
         given = [
             option
             for option, value in (
@@ -124,12 +143,13 @@ def train(
         ]
         if given:
             raise ConfigError(
-                f"--belief-config {config} trains its own methods in "
+                f"{option} {config} trains its own methods in "
                 f"sac.train_city for sac.total_steps: leave out "
                 f"{', '.join(given)} (or --set those parameters)."
             )
         ctx = context()
-        result = train_configuration(ctx.params, ctx.layout, ctx.executor, config)
+        train = train_experiment if option == "--experiment" else train_configuration
+        result = train(ctx.params, ctx.layout, ctx.executor, config)
         for caption, frame in result.tables:
             console.print(f"{caption}:", soft_wrap=True)
             for row in frame.itertuples(index=False):

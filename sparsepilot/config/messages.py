@@ -83,6 +83,7 @@ def _type_at(sections: Mapping[str, type], loc: tuple, path: tuple) -> tuple[Any
     field = section_fields(sections[loc[0]])[loc[1]]
     annotation, metadata = field.annotation, list(field.metadata)
     for index in path:
+        annotation = _without_none(annotation)
         args = typing.get_args(annotation)
         item = args[0] if len(args) == 2 and args[1] is Ellipsis else args[index]
         annotation, metadata = (
@@ -93,8 +94,17 @@ def _type_at(sections: Mapping[str, type], loc: tuple, path: tuple) -> tuple[Any
     return annotation, metadata
 
 
-def _list_text(annotation: Any) -> str:
+def _without_none(annotation: Any) -> Any:
+    """``X`` of ``X | None`` (its metadata dropped), else ``annotation``."""
     args = typing.get_args(annotation)
+    if type(None) not in args:
+        return annotation
+    (annotation,) = (a for a in args if a is not type(None))
+    return annotation.__origin__ if typing.get_origin(annotation) is Annotated else annotation
+
+
+def _list_text(annotation: Any) -> str:
+    args = typing.get_args(_without_none(annotation))
     if args and args[-1] is not Ellipsis:
         return f"a list of {len(args)} entries"
     return "a non-empty list"

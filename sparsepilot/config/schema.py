@@ -302,7 +302,7 @@ class EpisodeParams:
     initial_depot_radius_m: NonNegative  # [m] the UAVs start around a depot this far out
     initial_spread_m: NonNegative  # [m] ... within this radius of it
     initial_z_m: tuple[Float, Float]  # [m] [low, high] starting altitude, in uav_z_range_m
-    layout_seeds: tuple[Int, ...] | None
+    layout_seeds: Annotated[tuple[Index, ...], NonEmpty] | None
     # an episode's users and start are those of one of these seeds (the pool, drawn from
     # by the episode's generator); None: a fresh layout every episode
 
@@ -320,12 +320,6 @@ class EpisodeParams:
             "initial_z_m",
             self.initial_z_m,
             f"[low, high] with low <= high inside episode.uav_z_range_m = [{lo}, {hi}]",
-        )
-        _require(
-            self.layout_seeds is None or len(self.layout_seeds) > 0,
-            "layout_seeds",
-            self.layout_seeds,
-            "a list of at least one seed, or null (a fresh layout every episode)",
         )
         return self
 
@@ -450,6 +444,18 @@ class BeliefValueParams:
     train_seeds: Count  # [models] the first this many of sac.seeds: each configuration's models
 
 
+@_section("experiment")
+class ExperimentParams:
+    """An experiment (:mod:`sparsepilot.studies.experiments`): what it trains and evaluates."""
+
+    seeds: Annotated[tuple[Index, ...], NonEmpty, AfterValidator(_distinct)]
+    # training seeds of every model it trains (its sac.seeds)
+    trained: Annotated[tuple[Name, ...], AfterValidator(_distinct)]
+    # the methods it trains (``sparsepilot train --method`` names)
+    methods: Names  # the methods it evaluates, trained or baselines
+    cities: Names | None  # where it evaluates; None: eval.cities
+
+
 @_section("twin_parity")
 class TwinParityParams:
     """The twin-parity study (:mod:`sparsepilot.studies.twin_parity`): our engine's UAV maps
@@ -497,6 +503,7 @@ class Params:
     theory: TheoryParams  # the theory study
     perfect_information: PerfectInformationParams  # the perfect-information study
     belief_value: BeliefValueParams  # the belief-value study
+    experiment: ExperimentParams  # an experiment's trainings and evaluation
     twin_parity: TwinParityParams  # the twin-parity study
     executor: ExecutorParams  # how stages run their tasks (no result depends on it)
 

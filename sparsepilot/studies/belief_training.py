@@ -9,42 +9,16 @@ is a study of its own (:mod:`.belief_value`), so that a change to it retrains no
 
 from __future__ import annotations
 
-import dataclasses
-import json
-import os
-from pathlib import Path
-
 import pandas as pd
 
-from ..agents.train import MODEL_SECTIONS, train_models
-from ..artifacts import MANIFEST, ArtifactLayout
+from ..artifacts import ArtifactLayout
 from ..config import Params
 from ..executor import Executor
 from .belief_configs import TRAINED, configuration_layout, configuration_params
+from .profile_training import train_missing
 from .result import StudyResult
 
 __all__ = ["train_configuration"]
-
-
-def _same_inputs(manifest_path: Path, params: Params, city: str, steps: int) -> bool:
-    """Whether the model of ``manifest_path`` was trained on these parameters, in ``city``,
-    for ``steps`` steps (its seed and checkpoint interval aside)."""
-    try:
-        manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return False
-    # As the manifest holds them: JSON (tuples read back as lists).
-    wanted = json.loads(
-        json.dumps({k: dataclasses.asdict(getattr(params, k)) for k in MODEL_SECTIONS})
-    )
-    for section in (manifest.get("params", {}), wanted):
-        section.get("sac", {}).pop("seeds", None)  # one model is one seed
-        section.get("sac", {}).pop("checkpoint_every", None)  # changes no result
-    return (
-        manifest.get("params") == wanted
-        and manifest.get("inputs", {}).get("city") == city
-        and manifest.get("summary", {}).get("steps") == steps
-    )
 
 
 def train_configuration(
@@ -70,32 +44,10 @@ def train_configuration(
     """
     params = configuration_params(params, config)
     layout = configuration_layout(main, config)
-    city, steps = params.sac.train_city, params.sac.total_steps
-    rows = []
-    for method in TRAINED:
-        todo = []
-        for seed in params.sac.seeds:
-            here, there = layout.model(method, seed), main.model(method, seed)
-            if _same_inputs(here / MANIFEST, params, city, steps):
-                rows.append({"method": method, "seed": seed, "model": "already trained"})
-            elif _same_inputs(there / MANIFEST, params, city, steps):
-                here.parent.mkdir(parents=True, exist_ok=True)
-                if here.is_symlink():
-                    here.unlink()
-                os.symlink(os.path.relpath(there, here.parent), here)
-                rows.append({"method": method, "seed": seed, "model": f"linked to {there}"})
-            else:
-                todo.append(seed)
-        if todo:
-            manifests = train_models(method, city, params, layout.root, todo, steps, executor)
-            rows += [
-                {
-                    "method": method,
-                    "seed": seed,
-                    "model": f"trained in {m['summary']['seconds'] / 60:.1f} min",
-                }
-                for seed, m in zip(todo, manifests)
-            ]
+    rows = train_missing(params, main, layout, TRAINED, executor)
     table = pd.DataFrame(rows, columns=["method", "seed", "model"])
-    caption = f"Belief value ({config}): the models, {steps} steps in {city} ({executor.kind})"
+    caption = (
+        f"Belief value ({config}): the models, {params.sac.total_steps} steps in "
+        f"{params.sac.train_city} ({executor.kind})"
+    )
     return StudyResult(f"belief-value-{config}", layout.root / "models", ((caption, table),))

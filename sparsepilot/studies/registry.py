@@ -60,6 +60,11 @@ STUDIES: dict[str, StudyEntry] = {
             frozenset({"belief_config", "episodes", "seed"}),
         ),
         StudyEntry("belief-value-summary", "sparsepilot.studies.belief_summary", frozenset()),
+        StudyEntry(
+            "experiment",
+            "sparsepilot.studies.experiments",
+            frozenset({"experiment", "episodes", "seed"}),
+        ),
         StudyEntry("twin-parity", "sparsepilot.studies.twin_parity", frozenset({"cities"})),
     )
 }

@@ -44,6 +44,8 @@ class StudyRequest:
         Whether an evaluation writes its MCAP episode logs.
     belief_config
         The belief-value configuration (:func:`~.belief_configs.configurations`).
+    experiment
+        The experiment (:func:`~.experiments.experiments`).
     progress
         Called with (units done, units in all) as tasks finish.
     """
@@ -55,6 +57,7 @@ class StudyRequest:
     seed: int | None = None
     logs: bool = True
     belief_config: str | None = None
+    experiment: str | None = None
     progress: Callable[[int, int], None] = field(default=_no_progress, compare=False)
 
     def given(self) -> set[str]:

@@ -1,0 +1,249 @@
+"""Experiments: named configurations of the parameters, each trained and evaluated apart,
+to find out which choice makes a gap to the paper.
+
+An experiment ``<name>`` is the profile ``pipeline/profiles/experiment-<name>.yaml`` laid
+over the parameters (:mod:`.profiles`); ``default`` has no overrides. Its ``experiment``
+section says what it trains and evaluates: every method of ``experiment.trained`` for each
+seed of ``experiment.seeds`` (its ``sac.seeds``), in ``sac.train_city``, into its own root
+``experiments/experiment-<name>/`` (``sparsepilot train --experiment NAME``); then
+``experiment.methods`` on the same paired episodes in ``experiment.cities`` (default
+``eval.cities``), with its own parameters (``sparsepilot eval --study experiment
+--experiment NAME``), into ``eval/experiment/<name>/`` of the main root:
+
+- ``episodes.parquet``: one row per method, city, training seed and episode;
+- ``summary.csv``: per method and city, each metric's mean with its 95 % crossed interval
+  over training seeds and episodes (``<metric>``, ``<metric>_low``, ``<metric>_high``);
+- ``gap.csv``: per learned method, the training-city gap: its coverage in
+  ``sac.train_city`` minus its mean over the other cities evaluated, per training seed and
+  episode index, with the crossed interval (NaN where the experiment evaluates no other
+  city);
+- ``table.md`` and a manifest.
+"""
+
+from __future__ import annotations
+
+import shutil
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..artifacts import MANIFEST, ArtifactLayout, atomic_directory, read_manifest, write_manifest
+from ..config import Params
+from ..errors import ConfigError
+from ..evaluation.metrics import METRICS, NO_SEED
+from ..evaluation.stage import evaluate_study
+from ..evaluation.stats import Interval, crossed_interval
+from ..evaluation.studies import Study
+from ..evaluation.tables import markdown
+from ..executor import Executor
+from .experiment_configs import EXPERIMENTS, experiment_params, experiments, train_command
+from .result import StudyRequest, StudyResult, params_read
+
+__all__ = ["SECTIONS", "run", "summary_rows", "training_city_gap"]
+
+#: The sections an evaluation reads, recorded in its manifest.
+SECTIONS = (
+    "episode",
+    "probing",
+    "belief",
+    "reward",
+    "radio",
+    "coverage",
+    "sac",
+    "eval",
+    "experiment",
+)
+#: The metrics an experiment's tables show, in order.
+_METRICS = ("coverage", "reward", "mean_rss_dbm", "fairness", "load_variance")
+
+
+def _table(frame: pd.DataFrame) -> np.ndarray:
+    """``[training seeds, episodes]`` of one method's values in one city."""
+    return frame.pivot_table(index="train_seed", columns="seed", values="value").to_numpy()
+
+
+def summary_rows(frame: pd.DataFrame) -> pd.DataFrame:
+    """Per method and city, each metric of :data:`_METRICS` the episodes hold: the mean and
+    its 95 % crossed interval over training seeds and episodes."""
+    rows = []
+    for (method, city), part in frame.groupby(["method", "city"], sort=False):
+        row: dict[str, object] = {"method": method, "city": city}
+        for metric in _METRICS:
+            if metric not in part:
+                continue
+            i = crossed_interval(_table(part.assign(value=part[metric])))
+            row.update({metric: i.mean, f"{metric}_low": i.low, f"{metric}_high": i.high})
+        row["train_seeds"] = int(part["train_seed"].nunique())
+        row["episodes"] = int(part["seed"].nunique())
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def training_city_gap(frame: pd.DataFrame, method: str, train_city: str) -> Interval:
+    """``method``'s coverage [%] in ``train_city`` minus its mean over the other cities of
+    ``frame``, per training seed and episode index, as a crossed interval [pp] (NaN
+    where ``frame`` holds no other city)."""
+    part = frame[frame["method"] == method]
+    home = part[part["city"] == train_city].pivot_table(
+        index="train_seed", columns="seed", values="coverage"
+    )
+    away = part[part["city"] != train_city]
+    if away.empty or home.empty:
+        return Interval(np.nan, np.nan, np.nan, 0, 0, 0)
+    # Episode e of every city shares the index e (its seed eval.seed + e): pair on it.
+    others = away.assign(e=away["seed"]).pivot_table(
+        index="train_seed", columns="e", values="coverage", aggfunc="mean"
+    )
+    return crossed_interval((home - others).dropna(axis=1).to_numpy())
+
+
+@dataclass(frozen=True)
+class _Gap:
+    method: str
+    home: Interval
+    away: Interval
+    gap: Interval
+
+
+def _gaps(frame: pd.DataFrame, train_city: str) -> list[_Gap]:
+    out = []
+    for method in frame.loc[frame["train_seed"] != NO_SEED, "method"].unique():
+        part = frame[frame["method"] == method]
+        home = part[part["city"] == train_city]
+        away = part[part["city"] != train_city]
+        home_i = crossed_interval(_table(home.assign(value=home["coverage"])))
+        away_i = (
+            crossed_interval(
+                away.pivot_table(
+                    index="train_seed", columns="seed", values="coverage", aggfunc="mean"
+                ).to_numpy()
+            )
+            if not away.empty
+            else Interval(np.nan, np.nan, np.nan, 0, 0, 0)
+        )
+        out.append(_Gap(str(method), home_i, away_i, training_city_gap(frame, method, train_city)))
+    return out
+
+
+def run(
+    params: Params, layout: ArtifactLayout, executor: Executor, request: StudyRequest
+) -> StudyResult:
+    """Evaluate the experiment ``request.experiment`` (``request.episodes`` paired episodes
+    from ``request.seed``, default ``eval.*``).
+
+    Raises
+    ------
+    ConfigError
+        If the request names no experiment, or the experiment is ill-formed.
+    ArtifactError
+        If the experiment lacks a model (naming the command that trains it).
+    """
+    name = request.experiment
+    if name is None:
+        raise ConfigError(
+            f"the experiment study evaluates one experiment; name one of "
+            f"{', '.join(experiments())} with --experiment."
+        )
+    params = experiment_params(params, name)
+    x = params.experiment
+    EXPERIMENTS.require_models(layout, name, x.trained, x.seeds, train_command(name))
+    own = EXPERIMENTS.layout(layout, name)
+    cities = tuple(x.cities or params.eval.cities)
+    study = Study(
+        "experiment", f"Experiment {name}", x.methods, cities, metrics=("coverage", *_METRICS[1:])
+    )
+    start = time.perf_counter()
+    result = evaluate_study(
+        study,
+        params,
+        own.root,
+        episodes=request.episodes,
+        seed=request.seed,
+        executor=executor,
+        logs=False,
+        progress=request.progress,
+    )
+    frame = result.episodes
+    summary = summary_rows(frame)
+    train_city = params.sac.train_city
+    gaps = _gaps(frame, train_city)
+    gap_frame = pd.DataFrame(
+        [
+            {
+                "method": g.method,
+                "train_city": train_city,
+                **{
+                    f"{k}_{p}": getattr(getattr(g, k), p)
+                    for k in ("home", "away", "gap")
+                    for p in ("mean", "low", "high")
+                },
+                "train_seeds": g.gap.seeds,
+                "episodes": g.gap.episodes,
+            }
+            for g in gaps
+        ]
+    )
+    out = layout.eval("experiment") / name
+    table = pd.DataFrame(
+        {
+            "method": summary["method"],
+            "city": summary["city"],
+            **{
+                f"{METRICS[m][0]} [{METRICS[m][1]}]".replace(" []", ""): [
+                    f"{r[m]:.2f} [{r[m + '_low']:.2f}, {r[m + '_high']:.2f}]"
+                    for _, r in summary.iterrows()
+                ]
+                for m in _METRICS
+                if m in summary
+            },
+        }
+    )
+    gap_table = pd.DataFrame(
+        {
+            "method": [g.method for g in gaps],
+            f"{train_city} [%]": [
+                f"{g.home.mean:.2f} [{g.home.low:.2f}, {g.home.high:.2f}]" for g in gaps
+            ],
+            "other cities [%]": [
+                f"{g.away.mean:.2f} [{g.away.low:.2f}, {g.away.high:.2f}]" for g in gaps
+            ],
+            "training-city gap [pp]": [str(g.gap) for g in gaps],
+        }
+    )
+    caption = (
+        f"Experiment {name}: {len(frame['seed'].unique())} paired episodes per city, "
+        f"training seeds {', '.join(map(str, x.seeds))}; mean [95 % crossed interval]"
+    )
+    gap_caption = (
+        f"Experiment {name}: coverage in the training city ({train_city}) against the other "
+        f"cities evaluated, paired by training seed and episode"
+    )
+    with atomic_directory(out) as tmp:
+        shutil.copytree(
+            result.directory, tmp, dirs_exist_ok=True, ignore=shutil.ignore_patterns(MANIFEST)
+        )
+        summary.to_csv(tmp / "summary.csv", index=False)
+        gap_frame.to_csv(tmp / "gap.csv", index=False)
+        (tmp / "table.md").write_text(
+            markdown(table, caption) + "\n" + markdown(gap_table, gap_caption), encoding="utf-8"
+        )
+        write_manifest(
+            tmp,
+            stage="experiment",
+            inputs={"experiment": name, **read_manifest(result.directory)["inputs"]},
+            params=params_read(params, SECTIONS),
+            summary={
+                "experiment": name,
+                "episodes": len(frame),
+                "cities": list(cities),
+                "methods": list(x.methods),
+                "train_seeds": list(x.seeds),
+                "executor": executor.describe(),
+                "seconds": round(time.perf_counter() - start, 1),
+            },
+        )
+    return StudyResult(
+        "experiment", out, ((caption, table), (gap_caption, gap_table)), result.warnings
+    )

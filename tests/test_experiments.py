@@ -1,0 +1,122 @@
+"""Experiments (``pipeline/profiles/experiment-*.yaml``): valid overrides of the parameters,
+refused when ill-formed, and the training-city gap computed as it says
+(``sparsepilot.studies.experiments``)."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from sparsepilot.artifacts import ArtifactLayout
+from sparsepilot.config import load_params
+from sparsepilot.errors import ArtifactError, ConfigError
+from sparsepilot.evaluation.stats import crossed_interval
+from sparsepilot.executor import SerialExecutor
+from sparsepilot.studies.experiment_configs import EXPERIMENTS, experiment_params, experiments
+from sparsepilot.studies.experiments import summary_rows, training_city_gap
+from sparsepilot.studies.registry import run_study
+from sparsepilot.studies.result import StudyRequest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("name", experiments())
+def test_an_experiment_overrides_valid_parameters(name):
+    base = load_params(profile="full")
+    params = experiment_params(base, name)
+    assert params.sac.seeds == params.experiment.seeds
+    assert len(params.sac.seeds) >= 5  # a verdict is carried by five training seeds
+    if name != "default":
+        changes = yaml.safe_load(EXPERIMENTS.profile(name).read_text())
+        for section, values in changes.items():
+            for key, value in values.items():
+                got = getattr(getattr(params, section), key)
+                assert (list(got) if isinstance(got, tuple) else got) == value, (section, key)
+
+
+def test_the_pipeline_runs_every_experiment():
+    run = yaml.safe_load((ROOT / "pipeline" / "run.yaml").read_text())
+    assert sorted(run["experiments"]) == sorted(experiments())
+
+
+def test_layout_eval_pools_exactly_the_evaluation_episodes_layouts():
+    params = experiment_params(load_params(profile="full"), "layout-eval")
+    e = params.eval
+    assert params.episode.layout_seeds == tuple(range(e.seed, e.seed + e.episodes))
+
+
+def test_ill_formed_experiments_are_refused(params):
+    with pytest.raises(ConfigError, match=r"no experiment is named 'nosuch'"):
+        experiment_params(params, "nosuch")
+    with pytest.raises(ConfigError, match=r"'static'.*train no model"):
+        experiment_params(params.replace("experiment", trained=("static",)), "default")
+    with pytest.raises(ConfigError, match=r"'sparsepilot-blind', which runs the 'sparsepilot'"):
+        experiment_params(
+            params.replace("experiment", trained=(), methods=("sparsepilot-blind",)), "default"
+        )
+    with pytest.raises(ConfigError, match=r"'nosuch', no method"):
+        experiment_params(params.replace("experiment", methods=("nosuch",)), "default")
+    with pytest.raises(ConfigError, match="seeds"):
+        params.replace("experiment", seeds=())
+
+
+def test_an_evaluation_without_its_models_names_the_command_that_trains_them(tmp_path):
+    with pytest.raises(
+        ArtifactError,
+        match=r"no sparsepilot model for seed 0: run 'sparsepilot train --experiment layout-one'",
+    ):
+        run_study(
+            load_params(profile="quick"),
+            ArtifactLayout(tmp_path),
+            SerialExecutor(),
+            StudyRequest("experiment", experiment="layout-one"),
+        )
+    assert not (tmp_path / "experiments").exists()  # nothing half-made
+
+
+def _episodes(values: dict[str, np.ndarray]) -> pd.DataFrame:
+    """A frame of episodes: per city, coverage ``[seeds, episodes]``, seeds 1000 + e."""
+    rows = []
+    for city, table in values.items():
+        for s, row in enumerate(table):
+            for e, v in enumerate(row):
+                rows.append(
+                    {
+                        "method": "sparsepilot",
+                        "city": city,
+                        "train_seed": s,
+                        "seed": 1000 + e,
+                        "coverage": float(v),
+                        "reward": -float(v),
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def test_training_city_gap_is_home_minus_the_other_cities_mean_paired():
+    rng = np.random.default_rng(0)
+    home, a, b = (rng.uniform(40, 90, (3, 4)) for _ in range(3))
+    frame = _episodes({"raleigh": home, "atlanta": a, "boston": b})
+    gap = training_city_gap(frame, "sparsepilot", "raleigh")
+    expected = crossed_interval(home - (a + b) / 2)
+    assert (gap.mean, gap.low, gap.high) == pytest.approx(
+        (expected.mean, expected.low, expected.high)
+    )
+    assert gap.seeds == 3 and gap.episodes == 4
+    alone = training_city_gap(frame[frame["city"] == "raleigh"], "sparsepilot", "raleigh")
+    assert np.isnan(alone.mean)
+
+
+def test_summary_rows_give_each_metric_with_its_crossed_interval():
+    rng = np.random.default_rng(1)
+    table = rng.uniform(40, 90, (3, 4))
+    summary = summary_rows(_episodes({"raleigh": table}))
+    (row,) = summary.to_dict("records")
+    i = crossed_interval(table)
+    assert (row["coverage"], row["coverage_low"], row["coverage_high"]) == pytest.approx(
+        (i.mean, i.low, i.high)
+    )
+    assert row["reward"] == pytest.approx(-i.mean)
+    assert row["train_seeds"] == 3 and row["episodes"] == 4
