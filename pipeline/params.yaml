@@ -83,6 +83,7 @@ reward:
   w_movement: 0.01                  # paper: w_M
   w_invalid: 30.0                   # paper: w_I
   load_users: all                   # ours: l_j counts every user associated with its max-RSS transmitter (all) or only those it covers (covered); README
+  load_unit: users                  # ours: l_j a count of users (users) or a share of the N_u users (share); the paper gives no unit
 
 sac:
   total_steps: 20000                # paper
@@ -142,8 +143,8 @@ twin_parity:                        # the twin-parity study: our UAV maps agains
   roof_clearance_m: 1.0             # ours: [m] a position over a footprint is at least this above its roof
   paper_samples: [100000, 1000000]  # ours: [rays] paper-mode samples per transmitter, ours and Sionna's at each
   paper_seeds: 10                   # ours: Sionna's maps per paper sample count (their mean and std)
-  reference_samples: 10000000       # ours: [rays] per Sionna map of the converged-mode reference
-  reference_seeds: 10               # ours: the converged-mode reference is the mean of this many Sionna maps
+  reference_samples: 100000000      # ours: [rays] per Sionna map of the converged-mode reference (every seed shoots the same directions: more rays, not more seeds, fill a far cell)
+  reference_seeds: 2                # ours: the converged-mode reference is the mean of this many Sionna maps
   coverage_target_pp: 3.0           # ours: [pp] converged coverage should lie within this of the reference's
 
 executor:                           # ours: how stages run their tasks; changes no result

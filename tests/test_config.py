@@ -216,6 +216,7 @@ BAD_VALUES = [
     ("episode", "layout_seeds", [], "a non-empty list"),
     ("episode", "layout_seeds", [-3], ">= 0"),
     ("scene", "surfaces", "mesh", "original"),
+    ("reward", "load_unit", "percent", "one of 'users', 'share'"),
     ("twin_parity", "cities", [], "a non-empty list"),
     ("twin_parity", "cities", ["boston", "boston"], "distinct"),
     ("twin_parity", "positions_per_city", 0, ">= 1"),

@@ -108,6 +108,17 @@ def test_reward_terms_by_hand(params):
     assert terms["movement"] == pytest.approx(-0.01 * 0.5)
     assert terms["invalid"] == pytest.approx(-30.0)
     assert terms["total"] == pytest.approx(-18.186667, abs=1e-6)
+    # Loads as shares of the 3 users: [2/3, 1/3], variance 0.25 / 9.
+    shares = reward_terms(
+        before,
+        after,
+        movement=0.5,
+        invalid=1,
+        weights=params.replace("reward", load_unit="share").reward,
+        coverage=params.coverage,
+    )
+    assert shares["load"] == pytest.approx(-0.02 * 0.25 / 9)
+    assert shares["total"] == pytest.approx(terms["total"] - terms["load"] + shares["load"])
 
 
 def test_movement_cost_is_normalised(params):

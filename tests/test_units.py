@@ -264,6 +264,7 @@ def test_reward_terms_are_in_db():
         w_movement=0.01,
         w_invalid=30.0,
         load_users="all",
+        load_unit="users",
     )
     coverage = CoverageParams(threshold_dbm=-90.0, target_rss_dbm=-80.0)
     empty = np.zeros(0)

@@ -359,6 +359,8 @@ class RewardParams:
     w_movement: NonNegative  # [1] w_M, on the movement cost
     w_invalid: NonNegative  # [1] w_I, per invalid placement
     load_users: Literal["all", "covered"]  # users a load counts (env.network.LOAD_USERS)
+    load_unit: Literal["users", "share"]
+    # a load l_j as a count of users, or as a share of the N_u users (L_t then in 1, not users^2)
 
 
 @_section("sac")

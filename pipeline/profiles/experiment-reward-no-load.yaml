@@ -1,0 +1,19 @@
+# An experiment: the reward without its load term (w_L = 0). Over pipeline/params.yaml.
+# Every section is listed (empty where the profile keeps the values under it), as in
+# quick.yaml, so that the profile also serves alone as DVC's profile.
+scene: {}
+radio: {}
+coverage: {}
+episode: {}
+probing: {}
+belief: {}
+reward:
+  w_load: 0.0
+sac: {}
+eval: {}
+studies: {}
+theory: {}
+perfect_information: {}
+belief_value: {}
+experiment: {}
+twin_parity: {}
