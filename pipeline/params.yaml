@@ -18,7 +18,8 @@ scene:
   ground_thickness_m: 1.0           # ours: thick enough that the ground acts as a half-space
   bs_mast_height_m: 5.0             # ours: base-station antenna height above the roof it stands on
   bs_ground_mast_height_m: 25.0     # ours: antenna height where a BS site has no building
-  surfaces: original                # ours: an imported scene's radio surfaces are its XML's (Sionna RT's), not our extrusion
+  surfaces: original                # ours: an imported scene's radio surfaces are its XML's (Sionna RT's), not our extrusion ...
+  original_max_ground_m: 1.0        # ours: ... where it stands on flat ground: 90 % of its buildings at most this [m] above z = 0
 
 radio:
   carrier_frequency_hz: 3.5e9       # paper
@@ -146,6 +147,8 @@ twin_parity:                        # the twin-parity study: our UAV maps agains
   reference_samples: 100000000      # ours: [rays] per Sionna map of the converged-mode reference (every seed shoots the same directions: more rays, not more seeds, fill a far cell)
   reference_seeds: 2                # ours: the converged-mode reference is the mean of this many Sionna maps
   coverage_target_pp: 3.0           # ours: [pp] converged coverage should lie within this of the reference's
+  reach_target_pp: 0.2              # ours: [pp] paper-mode reach should lie within this of Sionna's seed mean
+  agreement_margin_pp: 2.0          # ours: [pp] converged decision agreement should be at least Sionna's self-agreement minus this
 
 executor:                           # ours: how stages run their tasks; changes no result
   kind: processes                   # serial, processes (local) or ray (a cluster)

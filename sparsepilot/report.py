@@ -682,8 +682,9 @@ def reproduction_report(
         "",
         "## The paper's headline numbers beside ours",
         "",
-        "Our twin is not the authors' (their meshes, user layouts and BS sites are "
-        "unpublished), so absolute numbers differ; the report judges the paper's shape."
+        "Our twin traces the cities' shared Sionna scenes, but the authors' user layouts, "
+        "start and BS sites are unpublished and ours differ, so absolute numbers differ; the "
+        "report judges the paper's shape."
         + (
             ""
             if previous is None

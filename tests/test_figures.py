@@ -260,6 +260,8 @@ def write_twin_parity(artifacts: Path, cities=("raleigh", "boston"), positions: 
                 "samples": samples,
                 "seeds": 10,
                 "coverage_target_pp": 3.0,
+                "reach_target_pp": 0.2 if mode == "paper" else np.nan,
+                "agreement_margin_pp": np.nan if mode == "paper" else 2.0,
                 **row,
             }
         )
@@ -1415,6 +1417,8 @@ def test_twin_parity_points_are_each_positions_differences(synthetic):
             line.get_ydata()[0] for line in right.lines if line.get_linestyle() == "--"
         )
         assert targets == [-3.0, 3.0]
+        reach = sorted(line.get_ydata()[0] for line in left.lines if line.get_linestyle() == ":")
+        assert reach == [-0.2, 0.2]
     title, texts = legend_texts(fig)
     assert title == "Twin parity: our maps against Sionna RT on the original scene XML"
     assert set(texts) == {
@@ -1424,7 +1428,8 @@ def test_twin_parity_points_are_each_positions_differences(synthetic):
         "ours, paper 1M",
         "Sionna ±1 std, converged",
         "ours, converged",
-        "target ±3 pp",
+        "coverage target ±3 pp",
+        "reach target ±0.2 pp",
     }
     assert "mean of 10 Sionna maps at 10,000,000 samples" in note(fig)
 

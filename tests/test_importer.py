@@ -130,6 +130,31 @@ def test_boxes_on_terrain_get_heights_above_their_base(tmp_path, params):
     assert imported.shift_m == pytest.approx((5.0, -5.0))
     assert parts["footprint"].iloc[0].bounds == pytest.approx((-95, -55, -55, -15))
     assert imported.counts["material_metal"] == 2 and imported.counts["material_concrete"] == 2
+    assert imported.ground_p90_m == pytest.approx(12.0 - 0.1 * (12.0 - 5.0))
+
+
+def test_a_scene_on_terrain_is_traced_extruded(tmp_path, params):
+    """``scene.surfaces: original`` traces the XML's surfaces only where its buildings stand
+    on flat ground at z = 0 (``scene.original_max_ground_m``): on terrain the users' plane
+    would pass beneath them. Elsewhere the extrusion, and the scene says why."""
+    from sparsepilot.cities import Place
+    from sparsepilot.scene.build import scene_from_scene_xml
+
+    place = Place("hill", "hill", "test", (35.0, -80.0), DEFAULT_H, ())
+    terrain = write_scene(
+        tmp_path / "terrain",
+        [
+            ("a", shapely.box(-100, -50, -60, -10), 5.0, 15.0),
+            ("b", shapely.box(60, 20, 90, 60), 12.0, 42.0),
+        ],
+    )
+    scene = scene_from_scene_xml(terrain, place, params.scene)
+    assert scene.surfaces is None and scene.summary["surfaces"] == "extruded"
+    assert scene.source["surfaces"] == "extruded" and scene.source["ground_p90_m"] > 1.0
+    raised = scene_from_scene_xml(
+        terrain, place, params.replace("scene", original_max_ground_m=20.0).scene
+    )
+    assert raised.summary["surfaces"] == "original"
 
 
 def test_twins_vegetation_absurd_and_flat_patches(tmp_path, params):

@@ -155,6 +155,9 @@ def test_import_shared_scene(city, tmp_path, params):
         assert counts["dropped_duplicate_parts"] > 0.9 * scene.footprints.n_buildings
     if city == "atlanta":  # one building about 2,320 m tall
         assert counts["repaired_absurd_geometry"] >= 1
+    # Only Raleigh's buildings stand on flat ground at z = 0, so only Raleigh is traced on
+    # its own surfaces; the other six stand on terrain (Boston's 90 % within 5 m of z = 0).
+    assert manifest["summary"]["surfaces"] == ("original" if city == "raleigh" else "extruded")
     if city == "raleigh":  # a ground plane of its own, and a concrete patch on it
         assert manifest["inputs"]["source"]["had_ground_plane"]
         assert counts["dropped_too_low"] >= 1

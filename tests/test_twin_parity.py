@@ -346,3 +346,31 @@ def test_worker_processes_return_the_maps_the_driver_stores(
     run_study(tiny, layout, SerialExecutor(), request)  # every map read back in this process
     assert json.loads((out / "manifest.json").read_text())["summary"]["maps"]["read"] == 2 * 4
     pd.testing.assert_frame_equal(pd.read_parquet(out / "positions.parquet"), frame)
+
+
+def test_the_summary_counts_positions_within_each_target():
+    """Paper maps are judged on reach (``reach_target_pp``), converged maps on coverage and
+    on agreement against Sionna's self-agreement minus ``agreement_margin_pp``; a target a
+    map does not have is no share (NaN)."""
+    from sparsepilot.studies.twin_parity import summarise
+
+    base = {"city": "raleigh", "coverage_target_pp": 3.0, "ref_reach_std": 0.0004}
+    base |= {"ref_coverage_std": 0.0004, "median_abs_db": 0.1, "p90_abs_db": 1.0}
+    paper = [
+        {**base, "map": "paper 100k", "reach_diff_pp": d, "coverage_diff_pp": d}
+        | {"reach_target_pp": 0.2, "agreement_margin_pp": np.nan}
+        | {"agreement": 0.9, "ref_agreement": 0.99}
+        for d in (0.05, -0.15, 0.3, -0.25)
+    ]
+    converged = [
+        {**base, "map": "converged", "reach_diff_pp": 5.0, "coverage_diff_pp": c}
+        | {"reach_target_pp": np.nan, "agreement_margin_pp": 2.0}
+        | {"agreement": a, "ref_agreement": 0.96}
+        for c, a in ((1.0, 0.95), (4.0, 0.93), (-2.0, 0.941))
+    ]
+    summary = summarise(pd.DataFrame(paper + converged)).set_index("map")
+    assert summary.loc["paper 100k", "within_reach_target"] == pytest.approx(0.5)
+    assert np.isnan(summary.loc["paper 100k", "agreement_within_target"])
+    assert np.isnan(summary.loc["converged", "within_reach_target"])
+    assert summary.loc["converged", "within_target"] == pytest.approx(2 / 3)
+    assert summary.loc["converged", "agreement_within_target"] == pytest.approx(2 / 3)

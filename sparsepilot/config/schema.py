@@ -219,6 +219,8 @@ class SceneParams:
     bs_ground_mast_height_m: Positive  # [m] BS antenna above ground where a site has no building
     surfaces: Literal["original", "extruded"]
     # what an imported scene's radio engines trace: the XML's own surfaces, or the extrusion
+    original_max_ground_m: NonNegative
+    # [m] original surfaces only where 90 % of the XML's buildings stand at most this above z = 0
 
     @model_validator(mode="after")
     def _between_fields(self) -> SceneParams:
@@ -475,6 +477,9 @@ class TwinParityParams:
     reference_samples: Count  # [rays] per Sionna map of the converged-mode reference
     reference_seeds: Annotated[Int, Field(ge=2)]  # [maps] the reference is their mean
     coverage_target_pp: Positive  # [pp] converged coverage within this of the reference's
+    reach_target_pp: Positive  # [pp] paper-mode reach within this of Sionna's seed mean
+    agreement_margin_pp: NonNegative
+    # [pp] converged decision agreement at least Sionna's self-agreement minus this
 
 
 @_section("executor")

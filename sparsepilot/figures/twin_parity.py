@@ -5,7 +5,8 @@ twin-parity``): per city a row of two panels over its UAV positions (x: the posi
 tick the altitude [m]):
 
 - paper mode: our reach minus the mean of one Sionna map's [pp], one series per sample
-  count, with Sionna's own ±1 std across its seeds as a band about zero at each position;
+  count, with Sionna's own ±1 std across its seeds as a band about zero at each position
+  and the ±reach target lines;
 - converged mode: our coverage minus the reference's (the mean Sionna map's) [pp], with
   the reference's ±1 std across its seeds as a band and the ±target lines.
 """
@@ -41,6 +42,7 @@ _COLUMNS = (
     "samples",
     "seeds",
     "coverage_target_pp",
+    "reach_target_pp",
     "reach_diff_pp",
     "ref_reach_std",
     "coverage_diff_pp",
@@ -65,6 +67,22 @@ def paper_maps(frame: pd.DataFrame) -> list[str]:
     """The paper-mode maps of the table, by increasing sample count."""
     paper = frame[frame["mode"] == "paper"].sort_values("samples", kind="stable")
     return list(dict.fromkeys(paper["map"]))
+
+
+def _targets(ax, values: pd.Series, what: str) -> None:
+    """The ±target lines of a panel (the first target its rows give; none if none does)."""
+    given = values.dropna()
+    if given.empty:
+        return
+    target = float(given.iloc[0])
+    for sign in (1, -1):
+        ax.axhline(
+            sign * target,
+            color="#444444",
+            linestyle="--" if what.startswith("coverage") else ":",
+            linewidth=0.9,
+            label=f"{what} ±{target:g} pp" if sign > 0 else "_target",
+        )
 
 
 @styled
@@ -104,20 +122,12 @@ def draw_twin_parity(artifacts: Path) -> Figure:
             markersize=4,
             label="ours, converged",
         )
-        targets = converged["coverage_target_pp"].dropna()
-        target = float(targets.iloc[0]) if len(targets) else float("nan")
-        for sign in (1, -1):
-            right.axhline(
-                sign * target,
-                color="#444444",
-                linestyle="--",
-                linewidth=0.9,
-                label=f"target ±{target:g} pp" if sign > 0 else "_target",
-            )
+        _targets(right, converged["coverage_target_pp"], "coverage target")
+        _targets(left, rows.loc[rows["mode"] == "paper", "reach_target_pp"], "reach target")
         altitudes = rows.drop_duplicates("position").set_index("position")["z_m"]
         for ax in row:
             ax.axhline(0.0, color="#999999", linewidth=0.6, zorder=0, label="_zero")
-            ax.set_xticks(x, [f"{altitudes[p]:.0f}" for p in positions])
+            ax.set_xticks(x, [f"{altitudes[p]:.0f}" for p in positions], rotation=90)
             ax.set_xlim(-0.6, len(positions) - 0.4)
             ax.grid(False, axis="x")
             ax.set_xlabel("UAV position (its altitude [m])")

@@ -249,9 +249,15 @@ def scene_from_scene_xml(xml_path: str | Path, place: Place, params: SceneParams
         "inputs_sha256": imported.inputs,
     }
     footprints = imported.footprints
+    # The XML's own surfaces are a twin only where they stand on flat ground at z = 0, where
+    # users (at radio.rx_height_m) and UAV altitudes are measured: a scene on terrain has
+    # its buildings metres above that plane, with no ground under them.
+    flat = imported.ground_p90_m <= params.original_max_ground_m
+    source["ground_p90_m"] = round(imported.ground_p90_m, 2)
+    source["surfaces"] = "original" if params.surfaces == "original" and flat else "extruded"
     surfaces = (
         surfaces_from_scene_xml(xml_path, imported.shift_m, params)
-        if params.surfaces == "original"
+        if source["surfaces"] == "original"
         else None
     )
     return Scene(

@@ -120,6 +120,10 @@ class ImportedScene:
     inputs
         SHA-256 of the scene XML and of every mesh it references, by path relative to the
         XML's folder.
+    ground_p90_m
+        [m] the 90th percentile over the parts of the local ground they stand on in the
+        XML (the lowest building vertex within 25 m): about 0 for a scene on flat ground
+        at z = 0, metres to tens of metres for one whose buildings stand on terrain.
     """
 
     footprints: Footprints
@@ -127,6 +131,7 @@ class ImportedScene:
     has_ground: bool
     counts: dict[str, int] = field(default_factory=dict)
     inputs: dict[str, str] = field(default_factory=dict)
+    ground_p90_m: float = 0.0
 
 
 _EXPORT_AGAIN = "export the scene again, or pass another --scene-xml"
@@ -410,6 +415,8 @@ def footprints_from_scene_xml(
         rec["building_key"] = f"{k:08d}"
         rec["is_part"] = False
     _set_heights(records, mesh, ~absurd, default_height_m)
+    # Where the scene's buildings stand: above z = 0 where it lies on terrain.
+    ground_p90 = float(np.percentile([r["ground_z"] for r in records], 90)) if records else 0.0
     low = [r for r in records if r["height_m"] < params.min_building_height_m]
     counts["dropped_too_low"] += len(low)
     records = [r for r in records if r["height_m"] >= params.min_building_height_m]
@@ -421,6 +428,7 @@ def footprints_from_scene_xml(
         has_ground,
         dict(sorted(counts.items())),
         inputs,
+        ground_p90,
     )
 
 
@@ -509,6 +517,7 @@ def _set_heights(
     ground = np.where(np.isfinite(found), found, ground)
     for rec, z in zip(records, ground):
         rec["base_m"] = 0.0
+        rec["ground_z"] = float(z)
         rec["height_m"] = default_height_m if rec["top_z"] is None else rec["top_z"] - z
 
 

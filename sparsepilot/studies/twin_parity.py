@@ -106,6 +106,8 @@ ROW_KEYS = (
     "samples",
     "seeds",
     "coverage_target_pp",
+    "reach_target_pp",
+    "agreement_margin_pp",
 )
 # Candidates drawn at a time: fixed, so that the first k of n positions are the k drawn alone.
 _BATCH = 64
@@ -288,6 +290,8 @@ def run_position(task: PositionTask, inputs: ParityInputs) -> PositionResult:
                 "samples": int(samples),
                 "seeds": tp.paper_seeds,
                 "coverage_target_pp": tp.coverage_target_pp,
+                "reach_target_pp": tp.reach_target_pp,
+                "agreement_margin_pp": float("nan"),
                 **dataclasses.asdict(parity),
             }
         )
@@ -309,6 +313,8 @@ def run_position(task: PositionTask, inputs: ParityInputs) -> PositionResult:
             "samples": int(tp.reference_samples),
             "seeds": tp.reference_seeds,
             "coverage_target_pp": tp.coverage_target_pp,
+            "reach_target_pp": float("nan"),
+            "agreement_margin_pp": tp.agreement_margin_pp,
             **dataclasses.asdict(parity),
         }
     )
@@ -330,23 +336,37 @@ def _worst(values: pd.Series, largest_magnitude: bool = True) -> float:
     return float(v[np.argmax(np.abs(v))]) if largest_magnitude else float(v.min())
 
 
+def _share(ok: pd.Series, target: pd.Series) -> float:
+    """The share of ``ok`` over the rows with a ``target``; NaN where none has one."""
+    has = target.notna()
+    return float(ok[has].mean()) if has.any() else float("nan")
+
+
 def summarise(frame: pd.DataFrame) -> pd.DataFrame:
     """Per city and compared map (in the table's order): the median and worst position of
-    each metric, and how many positions lie within the reference's spread.
+    each metric, and how many positions lie within the reference's spread and the targets.
 
     Columns: ``city``, ``map``, ``positions``; ``reach_diff_pp`` and ``coverage_diff_pp``
     [pp], median and worst (largest magnitude, sign kept); ``within_std``: the share of
     positions whose reach and coverage both differ by at most one of Sionna's seed spread
     (std across its seeds); ``within_target``: whose coverage differs by at most
-    ``coverage_target_pp``; ``agreement`` median and worst (lowest), ``ref_agreement``
-    median; ``median_abs_db`` and ``p90_abs_db`` [dB] median and worst (largest);
-    ``ref_reach_std_pp``, ``ref_coverage_std_pp``: Sionna's seed spread [pp], median.
+    ``coverage_target_pp``; ``within_reach_target``: whose reach differs by at most
+    ``reach_target_pp`` (paper maps; NaN for converged ones); ``agreement_within_target``:
+    whose agreement is at least Sionna's self-agreement minus ``agreement_margin_pp``
+    (converged maps; NaN for paper ones); ``agreement`` median and worst (lowest),
+    ``ref_agreement`` median; ``median_abs_db`` and ``p90_abs_db`` [dB] median and worst
+    (largest); ``ref_reach_std_pp``, ``ref_coverage_std_pp``: Sionna's seed spread [pp],
+    median.
     """
     rows = []
     for (city, name), group in frame.groupby(["city", "map"], sort=False):
         reach_ok = group["reach_diff_pp"].abs() <= 100 * group["ref_reach_std"]
         cover_ok = group["coverage_diff_pp"].abs() <= 100 * group["ref_coverage_std"]
         target = group["coverage_diff_pp"].abs() <= group["coverage_target_pp"]
+        # NaN targets (a paper map has no agreement target, a converged one no reach
+        # target) give NaN shares.
+        reach_target = group["reach_diff_pp"].abs() <= group["reach_target_pp"]
+        agreeing = group["agreement"] >= group["ref_agreement"] - group["agreement_margin_pp"] / 100
         rows.append(
             {
                 "city": city,
@@ -358,6 +378,8 @@ def summarise(frame: pd.DataFrame) -> pd.DataFrame:
                 "coverage_diff_pp_worst": _worst(group["coverage_diff_pp"]),
                 "within_std": float((reach_ok & cover_ok).mean()),
                 "within_target": float(target.mean()),
+                "within_reach_target": _share(reach_target, group["reach_target_pp"]),
+                "agreement_within_target": _share(agreeing, group["agreement_margin_pp"]),
                 "agreement_median": float(group["agreement"].median()),
                 "agreement_worst": _worst(group["agreement"], largest_magnitude=False),
                 "ref_agreement_median": float(group["ref_agreement"].median()),
@@ -370,6 +392,10 @@ def summarise(frame: pd.DataFrame) -> pd.DataFrame:
             }
         )
     return pd.DataFrame(rows)
+
+
+def _percent(share: float) -> str:
+    return "-" if not np.isfinite(share) else f"{100 * share:.0f}"
 
 
 def _table(summary: pd.DataFrame) -> pd.DataFrame:
@@ -395,7 +421,9 @@ def _table(summary: pd.DataFrame) -> pd.DataFrame:
                 for a, b in zip(summary.coverage_diff_pp_median, summary.coverage_diff_pp_worst)
             ],
             "within Sionna's ±1 std [%]": [f"{100 * v:.0f}" for v in summary.within_std],
+            "reach within target [%]": [_percent(v) for v in summary.within_reach_target],
             "coverage within target [%]": [f"{100 * v:.0f}" for v in summary.within_target],
+            "agreement within target [%]": [_percent(v) for v in summary.agreement_within_target],
             "agreement [%] median / worst": [
                 plain(100 * a, 100 * b, 1)
                 for a, b in zip(summary.agreement_median, summary.agreement_worst)
@@ -553,9 +581,11 @@ def _caption(params: Params, version: str) -> str:
         f"threshold {params.coverage.threshold_dbm:g} dBm; shares of outdoor cells. Paper "
         f"mode at {paper} samples: one map of ours against {tp.paper_seeds} of Sionna's "
         f"(Δ: ours - the mean of one Sionna map's; within: both Δ within one std of "
-        f"Sionna's across seeds). Converged: ours against the mean of {tp.reference_seeds} "
-        f"Sionna maps at {samples_label(tp.reference_samples)} (Δ: ours - that mean map's; "
-        f"target ±{tp.coverage_target_pp:g} pp). Agreement: cells with the mean map's "
+        f"Sionna's across seeds; reach target ±{tp.reach_target_pp:g} pp). Converged: ours "
+        f"against the mean of {tp.reference_seeds} Sionna maps at "
+        f"{samples_label(tp.reference_samples)} (Δ: ours - that mean map's; coverage target "
+        f"±{tp.coverage_target_pp:g} pp; agreement target: Sionna's self-agreement minus "
+        f"{tp.agreement_margin_pp:g} pp). Agreement: cells with the mean map's "
         f"coverage decision; errors: |dB| over the cells both reach; Sionna's "
         f"self-agreement: one seed's map against the mean of the others'. Worst: the "
         f"position farthest from zero "
