@@ -743,6 +743,91 @@ stages:
       outs:
         - artifacts/eval/experiment/${item}
 
+  experiments-summary:              # every experiment beside the default and the paper's pattern
+    cmd: sparsepilot eval --study experiments-summary
+    deps:
+      - artifacts/eval/experiment
+      - pipeline/paper.yaml
+      - pipeline/profiles
+      - sparsepilot/studies/belief_configs.py
+      - sparsepilot/studies/experiment_configs.py
+      - sparsepilot/studies/experiments.py
+      - sparsepilot/studies/experiments_summary.py
+      - sparsepilot/studies/profiles.py
+      - sparsepilot/studies/registry.py
+      - sparsepilot/studies/result.py
+      - sparsepilot/agents/__init__.py
+      - sparsepilot/agents/baselines.py
+      - sparsepilot/cities.py
+      - sparsepilot/cli/common.py
+      - sparsepilot/cli/evaluate.py
+      - sparsepilot/config/__init__.py
+      - sparsepilot/config/loading.py
+      - sparsepilot/config/messages.py
+      - sparsepilot/config/schema.py
+      - sparsepilot/env/__init__.py
+      - sparsepilot/env/episode.py
+      - sparsepilot/env/imperfections.py
+      - sparsepilot/env/network.py
+      - sparsepilot/env/reward.py
+      - sparsepilot/env/sparsepilot_env.py
+      - sparsepilot/env/view.py
+      - sparsepilot/evaluation/__init__.py
+      - sparsepilot/evaluation/methods.py
+      - sparsepilot/evaluation/metrics.py
+      - sparsepilot/evaluation/rollout.py
+      - sparsepilot/evaluation/stage.py
+      - sparsepilot/evaluation/stats.py
+      - sparsepilot/evaluation/studies.py
+      - sparsepilot/evaluation/tables.py
+      - sparsepilot/frame.py
+      - sparsepilot/itu.py
+      - sparsepilot/logs/__init__.py
+      - sparsepilot/logs/layout.py
+      - sparsepilot/logs/reader.py
+      - sparsepilot/logs/schemas.py
+      - sparsepilot/logs/writer.py
+      - sparsepilot/methods.py
+      - sparsepilot/probing/__init__.py
+      - sparsepilot/probing/belief.py
+      - sparsepilot/probing/cells.py
+      - sparsepilot/probing/measure.py
+      - sparsepilot/probing/strategies.py
+      - sparsepilot/propagation/__init__.py
+      - sparsepilot/propagation/antenna.py
+      - sparsepilot/propagation/cache.py
+      - sparsepilot/propagation/converged.py
+      - sparsepilot/propagation/embree_engine.py
+      - sparsepilot/propagation/engines.py
+      - sparsepilot/propagation/factory.py
+      - sparsepilot/propagation/geometry.py
+      - sparsepilot/propagation/grid.py
+      - sparsepilot/propagation/interaction.py
+      - sparsepilot/propagation/kernels.py
+      - sparsepilot/propagation/lookup.py
+      - sparsepilot/propagation/materials.py
+      - sparsepilot/propagation/paper.py
+      - sparsepilot/propagation/radiomap.py
+      - sparsepilot/propagation/sionna_engine.py
+      - sparsepilot/propagation/solver.py
+      - sparsepilot/propagation/transmitter.py
+      - sparsepilot/propagation/uav.py
+      - sparsepilot/records.py
+      - sparsepilot/scene/__init__.py
+      - sparsepilot/scene/build.py
+      - sparsepilot/scene/export.py
+      - sparsepilot/scene/features.py
+      - sparsepilot/scene/footprints.py
+      - sparsepilot/scene/heights.py
+      - sparsepilot/scene/importer.py
+      - sparsepilot/scene/mesh.py
+      - sparsepilot/scene/osm.py
+      - sparsepilot/scene/preview.py
+      - sparsepilot/scene/sites.py
+      - sparsepilot/artifacts.py
+    outs:
+      - artifacts/eval/experiments-summary
+
   belief-value-summary:             # the belief's value across the configurations
     cmd: sparsepilot eval --study belief-value-summary
     deps:

@@ -120,3 +120,48 @@ def test_summary_rows_give_each_metric_with_its_crossed_interval():
     )
     assert row["reward"] == pytest.approx(-i.mean)
     assert row["train_seeds"] == 3 and row["episodes"] == 4
+
+
+def _evaluated(layout: ArtifactLayout, name: str, frame: pd.DataFrame) -> None:
+    """``frame`` written as the experiment ``name``'s evaluation (episodes and manifest)."""
+    from sparsepilot.artifacts import write_manifest
+
+    folder = layout.eval("experiment") / name
+    folder.mkdir(parents=True)
+    frame.to_parquet(folder / "episodes.parquet", index=False)
+    write_manifest(
+        folder, stage="experiment", inputs={}, params={"sac": {"train_city": "raleigh"}}, summary={}
+    )
+
+
+def test_the_summary_sets_each_experiment_beside_default_and_the_paper(tmp_path, params):
+    from sparsepilot.studies.experiments_summary import paper_pattern
+
+    rng = np.random.default_rng(2)
+    base = {c: rng.uniform(40, 80, (5, 4)) for c in ("raleigh", "atlanta", "boston")}
+    shared = {c: v + (12.0 if c == "raleigh" else 0.0) for c, v in base.items()}
+    layout = ArtifactLayout(tmp_path)
+    _evaluated(layout, "default", _episodes(base))
+    _evaluated(layout, "layout-one", _episodes(shared))
+    result = run_study(params, layout, SerialExecutor(), StudyRequest("experiments-summary"))
+    values = pd.read_csv(result.directory / "values.csv").set_index("experiment")
+    one = values.loc["layout-one"]
+    # Only Raleigh moved, by 12 pp in every episode: its gain and the gap's are exactly 12.
+    assert one["home_vs_default_mean"] == pytest.approx(12.0)
+    assert one["gap_vs_default_mean"] == pytest.approx(12.0)
+    gap = crossed_interval(shared["raleigh"] - (shared["atlanta"] + shared["boston"]) / 2)
+    assert one["gap_mean"] == pytest.approx(gap.mean) and one["gap_low"] == pytest.approx(gap.low)
+    assert np.isnan(values.loc["default", "gap_vs_default_mean"])
+    paper = paper_pattern(ROOT / "pipeline" / "paper.yaml")
+    assert paper["home"] == pytest.approx(89.60)
+    assert paper["away"] == pytest.approx((7 * 63.08 - 89.60) / 6)
+    table = (result.directory / "table.md").read_text()
+    assert f"{paper['gap']:.2f}" in table and "paper (its default setting)" in table
+
+
+def test_the_summary_without_an_evaluated_experiment_names_the_command(tmp_path, params):
+    with pytest.raises(ArtifactError, match="sparsepilot eval --study experiment --experiment"):
+        run_study(
+            params, ArtifactLayout(tmp_path), SerialExecutor(), StudyRequest("experiments-summary")
+        )
+    assert not (tmp_path / "eval" / "experiments-summary").exists()

@@ -41,7 +41,15 @@ from ..executor import Executor
 from .experiment_configs import EXPERIMENTS, experiment_params, experiments, train_command
 from .result import StudyRequest, StudyResult, params_read
 
-__all__ = ["SECTIONS", "run", "summary_rows", "training_city_gap"]
+__all__ = [
+    "SECTIONS",
+    "CityGap",
+    "city_gaps",
+    "home_and_away",
+    "run",
+    "summary_rows",
+    "training_city_gap",
+]
 
 #: The sections an evaluation reads, recorded in its manifest.
 SECTIONS = (
@@ -81,49 +89,57 @@ def summary_rows(frame: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def training_city_gap(frame: pd.DataFrame, method: str, train_city: str) -> Interval:
-    """``method``'s coverage [%] in ``train_city`` minus its mean over the other cities of
-    ``frame``, per training seed and episode index, as a crossed interval [pp] (NaN
-    where ``frame`` holds no other city)."""
-    part = frame[frame["method"] == method]
+def home_and_away(part: pd.DataFrame, train_city: str) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """One method's coverage [%] as ``[training seed, episode seed]`` tables: in
+    ``train_city``, and the mean over the other cities of ``part`` (empty if none). Episode
+    ``e`` has the seed ``eval.seed + e`` in every city, so the two pair on it."""
     home = part[part["city"] == train_city].pivot_table(
         index="train_seed", columns="seed", values="coverage"
     )
     away = part[part["city"] != train_city]
+    others = (
+        away.pivot_table(index="train_seed", columns="seed", values="coverage", aggfunc="mean")
+        if not away.empty
+        else pd.DataFrame()
+    )
+    return home, others
+
+
+def training_city_gap(frame: pd.DataFrame, method: str, train_city: str) -> Interval:
+    """``method``'s coverage [%] in ``train_city`` minus its mean over the other cities of
+    ``frame``, per training seed and episode index, as a crossed interval [pp] (NaN
+    where ``frame`` holds no other city)."""
+    home, away = home_and_away(frame[frame["method"] == method], train_city)
     if away.empty or home.empty:
         return Interval(np.nan, np.nan, np.nan, 0, 0, 0)
-    # Episode e of every city shares the index e (its seed eval.seed + e): pair on it.
-    others = away.assign(e=away["seed"]).pivot_table(
-        index="train_seed", columns="e", values="coverage", aggfunc="mean"
-    )
-    return crossed_interval((home - others).dropna(axis=1).to_numpy())
+    return crossed_interval((home - away).dropna(axis=1).to_numpy())
 
 
 @dataclass(frozen=True)
-class _Gap:
+class CityGap:
+    """One learned method's coverage in the training city (``home``), over the other cities
+    (``away``) and the gap between them, each a crossed interval [%, pp]."""
+
     method: str
     home: Interval
     away: Interval
     gap: Interval
 
 
-def _gaps(frame: pd.DataFrame, train_city: str) -> list[_Gap]:
+def city_gaps(frame: pd.DataFrame, train_city: str) -> list[CityGap]:
+    """:class:`CityGap` of every learned method of ``frame``, in its order."""
     out = []
     for method in frame.loc[frame["train_seed"] != NO_SEED, "method"].unique():
-        part = frame[frame["method"] == method]
-        home = part[part["city"] == train_city]
-        away = part[part["city"] != train_city]
-        home_i = crossed_interval(_table(home.assign(value=home["coverage"])))
-        away_i = (
-            crossed_interval(
-                away.pivot_table(
-                    index="train_seed", columns="seed", values="coverage", aggfunc="mean"
-                ).to_numpy()
+        home, away = home_and_away(frame[frame["method"] == method], train_city)
+        none = Interval(np.nan, np.nan, np.nan, 0, 0, 0)
+        out.append(
+            CityGap(
+                str(method),
+                crossed_interval(home.to_numpy()) if not home.empty else none,
+                crossed_interval(away.to_numpy()) if not away.empty else none,
+                training_city_gap(frame, method, train_city),
             )
-            if not away.empty
-            else Interval(np.nan, np.nan, np.nan, 0, 0, 0)
         )
-        out.append(_Gap(str(method), home_i, away_i, training_city_gap(frame, method, train_city)))
     return out
 
 
@@ -168,7 +184,7 @@ def run(
     frame = result.episodes
     summary = summary_rows(frame)
     train_city = params.sac.train_city
-    gaps = _gaps(frame, train_city)
+    gaps = city_gaps(frame, train_city)
     gap_frame = pd.DataFrame(
         [
             {

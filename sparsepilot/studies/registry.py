@@ -65,6 +65,7 @@ STUDIES: dict[str, StudyEntry] = {
             "sparsepilot.studies.experiments",
             frozenset({"experiment", "episodes", "seed"}),
         ),
+        StudyEntry("experiments-summary", "sparsepilot.studies.experiments_summary", frozenset()),
         StudyEntry("twin-parity", "sparsepilot.studies.twin_parity", frozenset({"cities"})),
     )
 }

@@ -1,0 +1,183 @@
+"""Every evaluated experiment side by side (``sparsepilot eval --study
+experiments-summary``): per experiment and learned method, its coverage in the training
+city, its mean over the other cities and the training-city gap between them, each with its
+95 % crossed interval, and each one's difference to the ``default`` experiment's, paired by
+training seed and episode; beside them the paper's pattern at the default setting, derived
+from its reported numbers (``pipeline/paper.yaml``: the training city's 89.60 % and the
+seven-city mean 63.08 % give the six others' mean).
+
+Writes ``eval/experiments-summary/``: ``values.csv`` (one row per experiment and method:
+``home``, ``away`` and ``gap`` as mean / low / high, and ``home_vs_default`` and
+``gap_vs_default`` likewise), ``table.md`` and a manifest. It reads no parameter (each
+experiment's training city is its evaluation's, from its manifest) and runs no task.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from ..artifacts import (
+    EPISODES_FILE,
+    ArtifactLayout,
+    atomic_directory,
+    read_manifest,
+    run_first,
+    sha256_file,
+    write_manifest,
+)
+from ..config import Params, default_params_path
+from ..evaluation.stats import Interval, crossed_interval
+from ..evaluation.tables import markdown
+from ..executor import Executor
+from .experiment_configs import DEFAULT, experiments
+from .experiments import city_gaps, home_and_away
+from .result import StudyRequest, StudyResult
+
+__all__ = ["run", "paper_pattern", "versus"]
+
+_NAN = Interval(np.nan, np.nan, np.nan, 0, 0, 0)
+
+
+def paper_pattern(paper_yaml: Path) -> dict[str, float]:
+    """The paper's training city, its other six cities' mean and the gap [%, pp], from its
+    training city's coverage at the default setting and its seven-city mean."""
+    paper = yaml.safe_load(paper_yaml.read_text(encoding="utf-8"))
+    home = float(paper["robustness"]["clean_coverage_pct"])
+    mean = float(paper["cross_city_coverage_pct"]["sparsepilot"])
+    cities = 7
+    away = (cities * mean - home) / (cities - 1)
+    return {"home": home, "away": away, "gap": home - away}
+
+
+def versus(
+    frame: pd.DataFrame, default: pd.DataFrame, method: str, train_city: str
+) -> tuple[Interval, Interval]:
+    """``method``'s training-city coverage and gap minus the default experiment's, paired by
+    training seed and episode index [pp]."""
+    pairs = []
+    for part in (frame, default):
+        home, away = home_and_away(part[part["method"] == method], train_city)
+        pairs.append((home, away))
+    (home, away), (home0, away0) = pairs
+    if home.empty or home0.empty:
+        return _NAN, _NAN
+    d_home = (home - home0).dropna(axis=0, how="all").dropna(axis=1)
+    d_gap = ((home - away) - (home0 - away0)).dropna(axis=0, how="all").dropna(axis=1)
+    return (
+        crossed_interval(d_home.to_numpy()) if d_home.size else _NAN,
+        crossed_interval(d_gap.to_numpy()) if d_gap.size and not away.empty else _NAN,
+    )
+
+
+def _cells(prefix: str, interval: Interval) -> dict[str, float]:
+    return {
+        f"{prefix}_mean": interval.mean,
+        f"{prefix}_low": interval.low,
+        f"{prefix}_high": interval.high,
+    }
+
+
+def run(
+    params: Params, layout: ArtifactLayout, executor: Executor, request: StudyRequest
+) -> StudyResult:
+    """Summarise every experiment evaluated (``eval/experiment/<name>/``).
+
+    Raises
+    ------
+    ArtifactError
+        If no experiment has been evaluated (naming the command that evaluates one).
+    """
+    frames: dict[str, pd.DataFrame] = {}
+    inputs: dict[str, str] = {}
+    cities: dict[str, str] = {}  # experiment -> its training city
+    for name in experiments():
+        source = layout.eval("experiment") / name / EPISODES_FILE
+        if source.is_file():
+            frames[name] = pd.read_parquet(source)
+            inputs[name] = sha256_file(source)
+            cities[name] = read_manifest(source.parent)["params"]["sac"]["train_city"]
+    if not frames:
+        raise run_first(
+            f"no experiment is evaluated in {layout.eval('experiment')}",
+            f"sparsepilot eval --study experiment --experiment {DEFAULT}",
+        )
+    rows: list[dict[str, Any]] = []
+    for name, frame in frames.items():
+        train_city = cities[name]
+        for gap in city_gaps(frame, train_city):
+            home_d, gap_d = (
+                versus(frame, frames[DEFAULT], gap.method, train_city)
+                if DEFAULT in frames and name != DEFAULT and cities[DEFAULT] == train_city
+                else (_NAN, _NAN)
+            )
+            rows.append(
+                {
+                    "experiment": name,
+                    "method": gap.method,
+                    **_cells("home", gap.home),
+                    **_cells("away", gap.away),
+                    **_cells("gap", gap.gap),
+                    **_cells("home_vs_default", home_d),
+                    **_cells("gap_vs_default", gap_d),
+                    "train_seeds": gap.home.seeds,
+                    "episodes": gap.home.episodes,
+                }
+            )
+    values = pd.DataFrame(rows)
+    paper = paper_pattern(default_params_path().parent / "paper.yaml")
+
+    def text(r: pd.Series, key: str) -> str:
+        if not np.isfinite(r[f"{key}_mean"]):
+            return "-"
+        return f"{r[f'{key}_mean']:.2f} [{r[f'{key}_low']:.2f}, {r[f'{key}_high']:.2f}]"
+
+    table = pd.DataFrame(
+        {
+            "experiment": [*values["experiment"], "paper (its default setting)"],
+            "method": [*values["method"], "sparsepilot"],
+            "training city": [*(cities[e] for e in values["experiment"]), "raleigh"],
+            "training city [%]": [
+                *(text(r, "home") for _, r in values.iterrows()),
+                f"{paper['home']:.2f}",
+            ],
+            "other cities [%]": [
+                *(text(r, "away") for _, r in values.iterrows()),
+                f"{paper['away']:.2f}",
+            ],
+            "training-city gap [pp]": [
+                *(text(r, "gap") for _, r in values.iterrows()),
+                f"{paper['gap']:.2f}",
+            ],
+            "training city vs default [pp]": [
+                *(text(r, "home_vs_default") for _, r in values.iterrows()),
+                "-",
+            ],
+            "gap vs default [pp]": [
+                *(text(r, "gap_vs_default") for _, r in values.iterrows()),
+                "-",
+            ],
+        }
+    )
+    caption = (
+        "The experiments: coverage in the training city and in the other cities, mean [95 % "
+        "crossed interval over training seeds and episodes], and each minus the default "
+        "experiment's, paired by training seed and episode; the paper's other-city mean is "
+        "derived from its seven-city mean and its Raleigh (its training city)"
+    )
+    out = layout.eval("experiments-summary")
+    with atomic_directory(out) as tmp:
+        values.to_csv(tmp / "values.csv", index=False)
+        (tmp / "table.md").write_text(markdown(table, caption), encoding="utf-8")
+        write_manifest(
+            tmp,
+            stage="experiments-summary",
+            inputs={"episodes": inputs},
+            params={},
+            summary={"experiments": list(frames), "paper": paper},
+        )
+    return StudyResult("experiments-summary", out, ((caption, table),))
