@@ -285,6 +285,7 @@ stages:
       - sparsepilot/studies/result.py
       - sparsepilot/studies/theory.py
       - sparsepilot/studies/theory_tables.py
+      - sparsepilot/agents/actions.py
       - sparsepilot/artifacts.py
       - sparsepilot/cities.py
       - sparsepilot/config
@@ -451,6 +452,7 @@ stages:
         - sparsepilot/studies/profile_training.py
         - sparsepilot/studies/profiles.py
         - sparsepilot/studies/result.py
+        - sparsepilot/agents/actions.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
         - sparsepilot/config
@@ -540,6 +542,7 @@ stages:
         - sparsepilot/studies/profiles.py
         - sparsepilot/studies/registry.py
         - sparsepilot/studies/result.py
+        - sparsepilot/agents/actions.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
         - sparsepilot/config
@@ -624,6 +627,7 @@ stages:
         - sparsepilot/studies/profile_training.py
         - sparsepilot/studies/profiles.py
         - sparsepilot/studies/result.py
+        - sparsepilot/agents/actions.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
         - sparsepilot/config
@@ -712,6 +716,7 @@ stages:
         - sparsepilot/studies/profiles.py
         - sparsepilot/studies/registry.py
         - sparsepilot/studies/result.py
+        - sparsepilot/agents/actions.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
         - sparsepilot/config
@@ -824,6 +829,7 @@ stages:
       - sparsepilot/scene/osm.py
       - sparsepilot/scene/preview.py
       - sparsepilot/scene/sites.py
+      - sparsepilot/agents/actions.py
       - sparsepilot/artifacts.py
     outs:
       - artifacts/eval/experiments-summary

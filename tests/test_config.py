@@ -217,6 +217,8 @@ BAD_VALUES = [
     ("episode", "layout_seeds", [-3], ">= 0"),
     ("scene", "surfaces", "mesh", "original"),
     ("reward", "load_unit", "percent", "one of 'users', 'share'"),
+    ("sac", "action_gain", 0.5, ">= 1"),
+    ("sac", "target_entropy", "high", "'auto' or a number"),
     ("twin_parity", "cities", [], "a non-empty list"),
     ("twin_parity", "cities", ["boston", "boston"], "distinct"),
     ("twin_parity", "positions_per_city", 0, ">= 1"),

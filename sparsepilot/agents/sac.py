@@ -215,6 +215,7 @@ def _new_model(env, sac: SACParams, seed: int, steps: int):
         tau=sac.tau,
         gamma=sac.gamma,
         ent_coef=sac.ent_coef,
+        target_entropy=sac.target_entropy,
         policy_kwargs={"net_arch": list(sac.net_arch)},
         seed=seed,
         device="cpu",

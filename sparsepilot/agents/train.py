@@ -31,6 +31,7 @@ from ..executor import Executor, SerialExecutor
 from ..propagation.lookup import bs_maps_for
 from ..propagation.radiomap import RadioMap
 from ..scene.export import SceneArtifact, read_scene
+from .actions import ActionGain
 from .sac import env_kwargs_for, train_sac
 
 __all__ = [
@@ -87,6 +88,8 @@ def _train(
         bs_maps=inputs.bs_maps,
         **env_kwargs_for(job.method),
     )
+    if inputs.params.sac.action_gain != 1.0:
+        env = ActionGain(env, inputs.params.sac.action_gain)
     core = unwrap(env)
     start = time.perf_counter()
     model, curves = train_sac(

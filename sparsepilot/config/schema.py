@@ -117,6 +117,18 @@ def _overpass_date(value: Any) -> Any:
     raise ValueError("null or an ISO 8601 UTC time such as '2025-05-28T00:00:00Z'")
 
 
+def _target_entropy(value: Any) -> str | float:
+    """Stable-Baselines3's ``target_entropy``: ``auto`` or a number."""
+    if value == "auto":
+        return value
+    if not isinstance(value, bool):
+        try:
+            return float(value)
+        except (TypeError, ValueError):
+            pass
+    raise ValueError("'auto' or a number")
+
+
 def _ent_coef(value: Any) -> str | float:
     """Stable-Baselines3's ``ent_coef``: ``auto``, ``auto_<initial value>`` or a number."""
     if isinstance(value, str) and (value == "auto" or value.startswith("auto_")):
@@ -377,6 +389,10 @@ class SACParams:
     gamma: Rate  # [1] discount factor
     tau: Rate  # [1] target networks' soft-update rate
     ent_coef: Annotated[str | float, BeforeValidator(_ent_coef)]  # 'auto[_x]' or a number
+    target_entropy: Annotated[str | float, BeforeValidator(_target_entropy)]
+    # the entropy ent_coef auto tunes towards: 'auto' (-dim of the action) or a number
+    action_gain: Annotated[Float, Field(ge=1.0)]
+    # [1] a learned policy's action is multiplied by this, then clipped to [-1, 1]
     train_city: Name  # the city the models are trained in
     seeds: Annotated[tuple[Index, ...], NonEmpty, AfterValidator(_distinct)]
     # one trained model per seed, every one evaluated

@@ -12,6 +12,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from ..agents.actions import scaled_action
 from ..agents.baselines import BASELINES, Policy
 from ..artifacts import ArtifactLayout, train_command
 from ..env.view import NetworkView
@@ -35,22 +36,29 @@ class Predictor(Protocol):
 
 @dataclass
 class LearnedPolicy:
-    """A trained SB3 SAC model acting deterministically on the observation alone."""
+    """A trained SB3 SAC model acting deterministically on the observation alone, its action
+    scaled by the ``action_gain`` it was trained with (``sac.action_gain``)."""
 
     name: str
     model: Predictor
+    action_gain: float = 1.0
 
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
         pass
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
         action, _ = self.model.predict(observation, deterministic=True)
-        return action
+        if self.action_gain == 1.0:
+            return action
+        return scaled_action(action, self.action_gain)
 
 
-def policy_for(method: Method, artifacts: Path | None, seed: int) -> Policy:
+def policy_for(
+    method: Method, artifacts: Path | None, seed: int, action_gain: float = 1.0
+) -> Policy:
     """A fresh policy for ``method``; a learned one loads its model for training seed
-    ``seed`` from ``artifacts`` (the root; unused by a baseline)."""
+    ``seed`` from ``artifacts`` (the root; unused by a baseline) and scales its action by
+    ``action_gain`` (``sac.action_gain``)."""
     if method.baseline is not None:
         return BASELINES[method.baseline]()
     if artifacts is None:
@@ -60,13 +68,15 @@ def policy_for(method: Method, artifacts: Path | None, seed: int) -> Policy:
     path = ArtifactLayout(artifacts).require_model(
         method.trained_model, seed, needed_by=f"method {method.name!r}"
     )
-    return policy_from_model(method, path.read_bytes(), seed, str(path))
+    return policy_from_model(method, path.read_bytes(), seed, str(path), action_gain)
 
 
-def policy_from_model(method: Method, model: bytes | None, seed: int, source: str) -> Policy:
+def policy_from_model(
+    method: Method, model: bytes | None, seed: int, source: str, action_gain: float = 1.0
+) -> Policy:
     """A fresh policy for ``method`` from its model's bytes (``model.zip``, as a stage's
     driver sends them to its tasks; None for a baseline); ``source`` names the file in
-    an error."""
+    an error; a learned policy's action is scaled by ``action_gain``."""
     if method.baseline is not None:
         return BASELINES[method.baseline]()
     from stable_baselines3 import SAC
@@ -80,4 +90,4 @@ def policy_from_model(method: Method, model: bytes | None, seed: int, source: st
             f"SAC model ({type(exc).__name__}); train it again: "
             f"{train_command(method.trained_model, seed)}"
         ) from None
-    return LearnedPolicy(method.name, loaded)
+    return LearnedPolicy(method.name, loaded, action_gain)

@@ -287,7 +287,7 @@ def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
     source = ""
     if method.learned:
         model, source = inputs.models.get((method.trained_model, task.train_seed), (None, ""))
-    policy = policy_from_model(method, model, task.train_seed, source)
+    policy = policy_from_model(method, model, task.train_seed, source, p.sac.action_gain)
     with tempfile.TemporaryDirectory(prefix="sparsepilot-log-") as scratch:
         path = Path(scratch) / "episodes.mcap"
         rows = []

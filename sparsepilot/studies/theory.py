@@ -108,7 +108,9 @@ def _record(task: _Run, inputs: _Inputs) -> list[TheoryEpisode]:
         bs_maps=inputs.bs_maps,
     )
     model, source = inputs.models[(method.trained_model, task.train_seed)]
-    policy = policy_from_model(method, model, task.train_seed, source)
+    policy = policy_from_model(
+        method, model, task.train_seed, source, inputs.params.sac.action_gain
+    )
     return [
         record_episode(
             env,

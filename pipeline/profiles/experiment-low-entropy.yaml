@@ -1,0 +1,20 @@
+# An experiment: SAC tuned towards a lower entropy (target -30, twice SB3's -dim(A)), for
+# more decided moves. Over pipeline/params.yaml.
+# Every section is listed (empty where the profile keeps the values under it), as in
+# quick.yaml, so that the profile also serves alone as DVC's profile.
+scene: {}
+radio: {}
+coverage: {}
+episode: {}
+probing: {}
+belief: {}
+reward: {}
+sac:
+  target_entropy: -30.0
+eval: {}
+studies: {}
+theory: {}
+perfect_information: {}
+belief_value: {}
+experiment: {}
+twin_parity: {}

@@ -1,0 +1,20 @@
+# An experiment: SparsePilot trained three times as long (60,000 steps). Over
+# pipeline/params.yaml.
+# Every section is listed (empty where the profile keeps the values under it), as in
+# quick.yaml, so that the profile also serves alone as DVC's profile.
+scene: {}
+radio: {}
+coverage: {}
+episode: {}
+probing: {}
+belief: {}
+reward: {}
+sac:
+  total_steps: 60000
+eval: {}
+studies: {}
+theory: {}
+perfect_information: {}
+belief_value: {}
+experiment: {}
+twin_parity: {}
