@@ -382,6 +382,7 @@ def _print_summary(s: SceneSummary) -> None:
         f"{s.height_mean_m:.1f} / {s.height_p90_m:.1f} / {s.height_max_m:.1f}",
     )
     row("triangles", f"{s.triangles:,}")
+    row("radio surfaces", s.surfaces)
     row(
         "base stations",
         "; ".join(f"{b.name} ({b.x_m:.0f}, {b.y_m:.0f}, {b.z_m:.0f})" for b in s.base_stations),

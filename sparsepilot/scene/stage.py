@@ -217,6 +217,9 @@ class SceneSummary:
         Building heights [m].
     triangles
         Triangles of the mesh.
+    surfaces
+        What the radio engines trace: ``original`` (an imported scene's own surfaces) or
+        ``extruded``, and why (an imported scene on terrain: how high its buildings stand).
     base_stations
         The resolved base stations.
     repairs
@@ -240,6 +243,7 @@ class SceneSummary:
     height_p90_m: float
     height_max_m: float
     triangles: int
+    surfaces: str
     base_stations: tuple[BaseStation, ...]
     repairs: dict[str, int]
     preview: Path
@@ -264,6 +268,13 @@ def scene_summary(directory: Path) -> SceneSummary:
         origin = str(fetch.get("path") or f"Overpass, {fetch.get('downloaded')}")
     lat, lon = scene.manifest["params"]["place"]["center"]
     features = scene.features
+    surfaces = str(summary.get("surfaces", "extruded"))
+    if source["kind"] == "import" and surfaces == "extruded" and "ground_p90_m" in source:
+        limit = scene.manifest["params"]["scene"]["original_max_ground_m"]
+        surfaces += (
+            f" (90 % of its buildings stand within {source['ground_p90_m']:g} m of z = 0; "
+            f"original surfaces need {limit:g} m or less)"
+        )
     return SceneSummary(
         name=scene.name,
         source=source["kind"],
@@ -278,6 +289,7 @@ def scene_summary(directory: Path) -> SceneSummary:
         height_p90_m=float(features["height_p90_m"]),
         height_max_m=float(features["height_max_m"]),
         triangles=int(summary["triangles"]),
+        surfaces=surfaces,
         base_stations=scene.base_stations,
         repairs={k: v for k, v in summary["counts"].items() if v and k.startswith(REPAIR_PREFIXES)},
         preview=directory / "preview.png",
