@@ -251,6 +251,7 @@ def write_twin_parity(artifacts: Path, cities=("raleigh", "boston"), positions: 
         rows.append(
             {
                 "city": city,
+                "surfaces": "original" if city == "raleigh" else "extruded",
                 "position": k,
                 "x_m": rng.uniform(-900, 900),
                 "y_m": rng.uniform(-900, 900),
@@ -1390,8 +1391,13 @@ def test_twin_parity_points_are_each_positions_differences(synthetic):
         x = np.arange(rows["position"].nunique(), dtype=float)
         altitudes = rows.drop_duplicates("position").sort_values("position")["z_m"]
         assert ticklabels(left) == ticklabels(right) == [f"{z:.0f}" for z in altitudes]
-        assert left.get_title(loc="left") == f"{CITY_LABELS[city]}: paper mode"
-        assert right.get_title(loc="left") == f"{CITY_LABELS[city]}: converged"
+        surfaces = "original" if city == "raleigh" else "extruded"
+        assert (
+            left.get_title(loc="left") == f"{CITY_LABELS[city]} ({surfaces} surfaces): paper mode"
+        )
+        assert (
+            right.get_title(loc="left") == f"{CITY_LABELS[city]} ({surfaces} surfaces): converged"
+        )
         points = {line.get_label(): line for line in left.lines}
         bands = {c.get_label(): c for c in left.collections}
         for k, name in enumerate(("paper 100k", "paper 1M")):

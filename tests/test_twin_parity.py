@@ -316,7 +316,7 @@ def test_the_study_writes_its_table_and_reads_its_maps_back(shifted, tiny, sionn
         assert row["agreement_worst"] == pytest.approx(part["agreement"].min())
     [(caption, table)] = result.tables
     assert "Twin parity" in caption and list(table["map"]) == ["paper 20k", "converged"]
-    assert "| town | paper 20k |" in (out / "table.md").read_text()
+    assert "| town | original | paper 20k |" in (out / "table.md").read_text()
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["stage"] == "twin-parity"
     assert manifest["params"]["twin_parity"]["positions_per_city"] == 2
@@ -354,7 +354,8 @@ def test_the_summary_counts_positions_within_each_target():
     map does not have is no share (NaN)."""
     from sparsepilot.studies.twin_parity import summarise
 
-    base = {"city": "raleigh", "coverage_target_pp": 3.0, "ref_reach_std": 0.0004}
+    base = {"city": "raleigh", "surfaces": "original", "coverage_target_pp": 3.0}
+    base |= {"ref_reach_std": 0.0004}
     base |= {"ref_coverage_std": 0.0004, "median_abs_db": 0.1, "p90_abs_db": 1.0}
     paper = [
         {**base, "map": "paper 100k", "reach_diff_pp": d, "coverage_diff_pp": d}

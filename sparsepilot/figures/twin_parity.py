@@ -1,7 +1,8 @@
 """Twin parity: our UAV maps against Sionna RT's on the original scenes, per position.
 
 Reads ``artifacts/eval/twin-parity/positions.parquet`` (``sparsepilot eval --study
-twin-parity``): per city a row of two panels over its UAV positions (x: the position, its
+twin-parity``): per city (titled with the surfaces our engine traced there, its original
+ones or the extrusion) a row of two panels over its UAV positions (x: the position, its
 tick the altitude [m]):
 
 - paper mode: our reach minus the mean of one Sionna map's [pp], one series per sample
@@ -35,6 +36,7 @@ DODGE = 0.3
 _BAND = {"linewidth": 5.0, "alpha": 0.3, "zorder": 1}
 _COLUMNS = (
     "city",
+    "surfaces",
     "position",
     "z_m",
     "map",
@@ -133,8 +135,9 @@ def draw_twin_parity(artifacts: Path) -> Figure:
             ax.set_xlabel("UAV position (its altitude [m])")
         left.set_ylabel("reach, ours - Sionna [pp]")
         right.set_ylabel("coverage, ours - Sionna [pp]")
-        left.set_title(f"{city_label(city)}: paper mode", loc="left")
-        right.set_title(f"{city_label(city)}: converged", loc="left")
+        surfaces = str(rows["surfaces"].iloc[0])
+        left.set_title(f"{city_label(city)} ({surfaces} surfaces): paper mode", loc="left")
+        right.set_title(f"{city_label(city)} ({surfaces} surfaces): converged", loc="left")
     handles = [
         h
         for ax in axes[0]

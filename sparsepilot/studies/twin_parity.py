@@ -97,6 +97,7 @@ SECTIONS = ("radio", "coverage", "twin_parity")
 #: The per-position table's leading columns, before the metrics.
 ROW_KEYS = (
     "city",
+    "surfaces",
     "position",
     "x_m",
     "y_m",
@@ -266,7 +267,9 @@ def run_position(task: PositionTask, inputs: ParityInputs) -> PositionResult:
     maps = _Maps(inputs.memo[task.city], grid, tx)
     threshold = params.coverage.threshold_dbm
     x, y, z = task.position
-    head = {"city": task.city, "position": task.index, "x_m": x, "y_m": y, "z_m": z}
+    surfaces = inputs.scenes[task.city].manifest["summary"].get("surfaces", "extruded")
+    head = {"city": task.city, "surfaces": surfaces, "position": task.index}
+    head |= {"x_m": x, "y_m": y, "z_m": z}
     rows = []
     for samples in tp.paper_samples:
         label = samples_label(samples)
@@ -346,17 +349,17 @@ def summarise(frame: pd.DataFrame) -> pd.DataFrame:
     """Per city and compared map (in the table's order): the median and worst position of
     each metric, and how many positions lie within the reference's spread and the targets.
 
-    Columns: ``city``, ``map``, ``positions``; ``reach_diff_pp`` and ``coverage_diff_pp``
-    [pp], median and worst (largest magnitude, sign kept); ``within_std``: the share of
-    positions whose reach and coverage both differ by at most one of Sionna's seed spread
-    (std across its seeds); ``within_target``: whose coverage differs by at most
-    ``coverage_target_pp``; ``within_reach_target``: whose reach differs by at most
-    ``reach_target_pp`` (paper maps; NaN for converged ones); ``agreement_within_target``:
-    whose agreement is at least Sionna's self-agreement minus ``agreement_margin_pp``
-    (converged maps; NaN for paper ones); ``agreement`` median and worst (lowest),
-    ``ref_agreement`` median; ``median_abs_db`` and ``p90_abs_db`` [dB] median and worst
-    (largest); ``ref_reach_std_pp``, ``ref_coverage_std_pp``: Sionna's seed spread [pp],
-    median.
+    Columns: ``city``, ``surfaces`` (what our engine traced), ``map``, ``positions``;
+    ``reach_diff_pp`` and ``coverage_diff_pp`` [pp], median and worst (largest magnitude,
+    sign kept); ``within_std``: the share of positions whose reach and coverage both
+    differ by at most one of Sionna's seed spread (std across its seeds);
+    ``within_target``: whose coverage differs by at most ``coverage_target_pp``;
+    ``within_reach_target``: whose reach differs by at most ``reach_target_pp`` (paper
+    maps; NaN for converged ones); ``agreement_within_target``: whose agreement is at
+    least Sionna's self-agreement minus ``agreement_margin_pp`` (converged maps; NaN for
+    paper ones); ``agreement`` median and worst (lowest), ``ref_agreement`` median;
+    ``median_abs_db`` and ``p90_abs_db`` [dB] median and worst (largest);
+    ``ref_reach_std_pp``, ``ref_coverage_std_pp``: Sionna's seed spread [pp], median.
     """
     rows = []
     for (city, name), group in frame.groupby(["city", "map"], sort=False):
@@ -370,6 +373,7 @@ def summarise(frame: pd.DataFrame) -> pd.DataFrame:
         rows.append(
             {
                 "city": city,
+                "surfaces": str(group["surfaces"].iloc[0]),
                 "map": name,
                 "positions": len(group),
                 "reach_diff_pp_median": float(group["reach_diff_pp"].median()),
@@ -410,6 +414,7 @@ def _table(summary: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(
         {
             "city": summary["city"],
+            "our surfaces": summary["surfaces"],
             "map": summary["map"],
             "positions": summary["positions"],
             "reach Δ [pp] median / worst": [
