@@ -29,6 +29,9 @@ __all__ = ["QuickstartProject", "quickstart_project", "run_quickstart"]
 QUICK_PROFILE = "quick"
 #: The belief-value configurations the quickstart trains (the full run trains six).
 QUICK_BELIEF_VALUE = ("default",)
+#: The experiments the quickstart trains and evaluates (the full run: every one of
+#: ``pipeline/run.yaml``).
+QUICK_EXPERIMENTS = ("default",)
 #: The file marking a folder as a quickstart project (so a second call resumes it).
 _MARKER = ".sparsepilot-quickstart"
 #: What the full run wrote, which the quickstart writes anew.
@@ -73,7 +76,11 @@ def _tracked_files(repo: Path) -> list[str]:
 def _point_at_quick_profile(root: Path, repo: Path, scene_dir: Path | None) -> None:
     run_file = root / "pipeline" / "run.yaml"
     run = yaml.safe_load(run_file.read_text())
-    run.update(profile=QUICK_PROFILE, belief_value=list(QUICK_BELIEF_VALUE))
+    run.update(
+        profile=QUICK_PROFILE,
+        belief_value=list(QUICK_BELIEF_VALUE),
+        experiments=list(QUICK_EXPERIMENTS),
+    )
     if scene_dir is not None:
         run["scenes"] = {"source": "scene", "args": f"--scene-dir {scene_dir.resolve()}"}
     else:

@@ -40,6 +40,7 @@ def test_the_project_runs_the_quick_profile_on_its_cities(project):
     run = yaml.safe_load((root / "pipeline" / "run.yaml").read_text())
     assert run["profile"] == "quick"
     assert run["belief_value"] == ["default"]
+    assert run["experiments"] == ["default"]
     assert run["scenes"] == {"source": "scene", "args": f"--scene-dir {(REPO / 'tests').resolve()}"}
     quick = yaml.safe_load((REPO / "pipeline" / "profiles" / "quick.yaml").read_text())
     params = yaml.safe_load((root / "pipeline" / "params.yaml").read_text())
