@@ -464,9 +464,16 @@ def logged(tmp_path_factory, town, small):
         "half_size_m": town.half_size_m,
         "grid_size": small.probing.grid_size,
     }
-    for name in ("static", "greedy"):
+    # A learned method's logs are named per training seed; Random stands in for
+    # SparsePilot's policy here (the figure reads logs by name).
+    names = {
+        "static": "town__static__default",
+        "greedy": "town__greedy__default",
+        "random": "town__sparsepilot__default__seed-1",
+    }
+    for name, stem in names.items():
         method = METHODS[name]
-        path = artifacts / "logs" / "cross-city" / f"town__{name}__default.mcap"
+        path = artifacts / "logs" / "cross-city" / f"{stem}.mcap"
         with EpisodeLogWriter(path, scene=town, run={**run, "method": name}) as log:
             for seed in (5, 6):
                 record = run_episode(env, method, policy_for(method, None, -1), seed)
@@ -481,6 +488,18 @@ def logged(tmp_path_factory, town, small):
                     ),
                 )
     return artifacts
+
+
+def test_rss_maps_draw_the_initial_then_greedy_and_sparsepilot(logged, small):
+    """Static's final deployment is its initial one, drawn once; SparsePilot's panel comes
+    from its training seed's log (``__seed-<s>``)."""
+    fig = draw_rss_maps(logged, small)
+    titles = [ax.get_title().split("\n")[0] for ax in fig.axes if ax.get_title()]
+    assert titles == [
+        "initial deployment (Static's throughout)",
+        "Greedy after T = 5",
+        "SparsePilot after T = 5",
+    ]
 
 
 def test_rss_maps_from_logs(logged, small, tmp_path):
@@ -1230,16 +1249,17 @@ def test_belief_value_rows_are_the_differences_and_their_intervals(tmp_path):
 
 def test_rss_maps_show_the_logged_deployments_on_the_maps_the_users_heard(logged, small):
     fig = draw_rss_maps(logged, params=small, seed=6)
+    folder = logged / "logs" / "cross-city"
     logs = {
-        m: read_log(logged / "logs" / "cross-city" / f"town__{m}__default.mcap")
-        for m in ("static", "greedy")
+        "greedy": read_log(folder / "town__greedy__default.mcap"),
+        "sparsepilot": read_log(folder / "town__sparsepilot__default__seed-1.mcap"),
     }
-    threshold = float(logs["static"].run["threshold_dbm"])
+    threshold = float(logs["greedy"].run["threshold_dbm"])
     records = {m: {int(r.seed): r for r, _ in log.episodes}[6] for m, log in logs.items()}
-    first = records["static"]
+    first = records["greedy"]
     panels = [
         (
-            "initial deployment",
+            "initial deployment (Static's throughout)",
             first.initial_uavs,
             first.initial_best_rss_dbm,
             first.initial_coverage,

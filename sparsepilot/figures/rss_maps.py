@@ -27,8 +27,9 @@ from .style import add_note, city_label, method_label, new_figure, savefig, styl
 
 __all__ = ["make_rss_maps", "draw_rss_maps", "Deployment", "SHOWN_METHODS", "PREFERRED_CITY"]
 
-#: The methods whose final deployment is drawn, where their log exists.
-SHOWN_METHODS = ("static", "greedy", "sparsepilot")
+#: The methods whose final deployment is drawn, where their log exists. Static's final
+#: deployment is the initial one (it never moves), drawn once as the first panel.
+SHOWN_METHODS = ("greedy", "sparsepilot")
 PREFERRED_CITY = "raleigh"
 #: Shared colour scale of every panel [dBm].
 SCALE_DBM = (-140.0, -40.0)
@@ -46,14 +47,20 @@ class Deployment:
 
 
 def _logs(layout: ArtifactLayout) -> tuple[str, dict[str, Path]]:
-    """The city drawn and its cross-city log per shown method (a baseline's log, named
-    ``<city>__<method>__default.mcap``)."""
-    found: dict[str, dict[str, Path]] = {}
-    for path in layout.require_logs("cross-city", [f"*__{m}__default.mcap" for m in SHOWN_METHODS]):
-        city, method, _ = path.stem.split("__")
-        found.setdefault(city, {})[method] = path
+    """The city drawn and its cross-city log per shown method: a baseline's
+    ``<city>__<method>__default.mcap``, a learned method's of its lowest training seed,
+    ``<city>__<method>__default__seed-<s>.mcap``; any cross-city log gives the initial
+    deployment where no shown method has one."""
+    found: dict[str, dict[str, tuple[int, Path]]] = {}
+    patterns = ["*__default.mcap", "*__default__seed-*.mcap"]
+    for path in layout.require_logs("cross-city", patterns):
+        city, method, _, *seed = path.stem.split("__")
+        rank = int(seed[0].removeprefix("seed-")) if seed else -1
+        if method not in found.setdefault(city, {}) or rank < found[city][method][0]:
+            found[city][method] = (rank, path)
     city = PREFERRED_CITY if PREFERRED_CITY in found else next(iter(found))
-    return city, {m: found[city][m] for m in SHOWN_METHODS if m in found[city]}  # panel order
+    shown = {m: found[city][m][1] for m in SHOWN_METHODS if m in found[city]}  # panel order
+    return city, shown or {m: p for m, (_, p) in list(found[city].items())[:1]}
 
 
 def _deployments(
@@ -80,13 +87,15 @@ def _deployments(
     first = records[next(iter(records))][seed]
     panels = [
         Deployment(
-            "initial deployment",
+            "initial deployment (Static's throughout)",
             first.initial_uavs,
             first.initial_best_rss_dbm,
             first.initial_coverage,
         )
     ]
     for method, by_seed in records.items():
+        if method not in SHOWN_METHODS:  # a log read for the initial deployment alone
+            continue
         record = by_seed[seed]
         final = record.steps[-1]
         panels.append(
@@ -111,8 +120,9 @@ def _best_rss(provider, bs_maps, uavs: np.ndarray) -> np.ndarray:
 @styled
 def draw_rss_maps(artifacts: Path, params: Params | None = None, seed: int | None = None) -> Figure:
     """Dense best-RSS maps [dBm] of one city (Raleigh, else the first with a cross-city log)
-    under the initial deployment and the final deployments of Static, Greedy and
-    SparsePilot (:data:`SHOWN_METHODS`, those with a log), for one episode: the episode
+    under the initial deployment (Static's, which never moves) and the final deployments of
+    Greedy and SparsePilot (:data:`SHOWN_METHODS`, those with a log; SparsePilot's of its
+    lowest training seed), for one episode: the episode
     logs of ``logs/cross-city/`` give the UAVs, the users, each user's best RSS (covered
     users as dots, the others as crosses) and the coverage in each panel's title; the maps
     are the radio-map cache's (``radiomaps/<city>/``), the best over the UAVs' and the
