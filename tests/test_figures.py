@@ -696,14 +696,18 @@ def rgba(color) -> tuple[float, ...]:
     return tuple(round(float(v), 6) for v in to_rgba(color))
 
 
-def assert_series(item: dict, x, mean, std) -> None:
-    """A line of means at ``x`` with error bars of ``std`` either side."""
+def assert_series(item: dict, x, mean, std, metric: str | None = None) -> None:
+    """A line of means at ``x`` with error bars of ``std`` either side, cut at ``metric``'s
+    range (a coverage's [0, 100])."""
+    from sparsepilot.figures.style import METRIC_RANGES
+
     mean, std = np.asarray(mean, float), np.asarray(std, float)
+    lo, hi = METRIC_RANGES.get(metric or "", (-np.inf, np.inf))
     np.testing.assert_allclose(item["x"], x)
     np.testing.assert_allclose(item["y"], mean)
     np.testing.assert_allclose(item["yerr_x"], x)
-    np.testing.assert_allclose(item["ylow"], mean - std)
-    np.testing.assert_allclose(item["yhigh"], mean + std)
+    np.testing.assert_allclose(item["ylow"], np.maximum(mean - std, np.minimum(lo, mean)))
+    np.testing.assert_allclose(item["yhigh"], np.minimum(mean + std, np.maximum(hi, mean)))
 
 
 # --- grouped bars: motivation, cross-city, fairness ---------------------------------------
@@ -838,11 +842,11 @@ def test_horizon_curves_are_the_average_and_two_cities(synthetic):
         drawn = series(ax)
         assert [s["label"] for s in drawn] == ["average of 2 cities", "Raleigh", "Boston"]
         avg = average(frame, ["horizon"], metric)
-        assert_series(drawn[0], np.array(horizons) - 0.07, avg["mean"], avg["std"])
+        assert_series(drawn[0], np.array(horizons) - 0.07, avg["mean"], avg["std"], metric)
         assert rgba(drawn[0]["color"]) == rgba("black")
         for item, city, shift in ((drawn[1], "raleigh", 0.0), (drawn[2], "boston", 0.07)):
             table = per_city(frame[frame["city"] == city], ["horizon"], metric)
-            assert_series(item, np.array(horizons) + shift, table["mean"], table["std"])
+            assert_series(item, np.array(horizons) + shift, table["mean"], table["std"], metric)
             assert item["linestyle"] == "--"
     assert legend_texts(fig) == (
         "Horizon: SparsePilot with T steps per episode",
@@ -865,7 +869,7 @@ def test_budget_points_are_coverage_against_measurements(synthetic, tmp_path):
     order = cost["mean"].sort_values(kind="stable").index  # joined in order of cost
     [item] = series(ax)
     x, y = cost.loc[order, "mean"].to_numpy(), coverage.loc[order, "mean"].to_numpy()
-    assert_series(item, x, y, coverage.loc[order, "std"])
+    assert_series(item, x, y, coverage.loc[order, "std"], "coverage")
     np.testing.assert_allclose(item["xerr_y"], y)
     np.testing.assert_allclose(item["xlow"], x - cost.loc[order, "std"])
     np.testing.assert_allclose(item["xhigh"], x + cost.loc[order, "std"])
@@ -915,7 +919,7 @@ def test_robustness_curves_per_impairment_and_level(synthetic):
             [item] = series(ax)
             assert item["label"] == "SparsePilot"
             levels = table.index.to_numpy(float) * scale
-            assert_series(item, levels, table["mean"], table["std"])
+            assert_series(item, levels, table["mean"], table["std"], metric)
             np.testing.assert_allclose(ax.get_xticks(), levels)
             assert ax.get_ylabel() == (LABELS[metric] if column == 0 else "")
     assert fig.get_suptitle() == ("Robustness of SparsePilot to feedback imperfections, Raleigh")
@@ -953,7 +957,9 @@ def test_fidelity_curves_per_method_against_the_map_fidelity(synthetic):
         for k, (method, item) in enumerate(zip(methods, drawn)):
             expected = table.loc[[(method, f, n) for f, n in points]]
             shift = (k - (len(methods) - 1) / 2) * 0.05
-            assert_series(item, np.arange(len(points)) + shift, expected["mean"], expected["std"])
+            assert_series(
+                item, np.arange(len(points)) + shift, expected["mean"], expected["std"], metric
+            )
             assert rgba(item["color"]) == rgba(METHOD_COLORS[method])
     title, texts = legend_texts(fig)
     assert title == "Twin fidelity: the methods under paper-mode and converged maps, Raleigh"
@@ -1486,3 +1492,49 @@ READ_BACK = {
 
 def test_every_figure_is_read_back():
     assert list(READ_BACK) == list(FIGURES)
+
+
+def test_error_bars_stay_inside_a_metrics_range():
+    """Issue of the fairness figure: a load variance's std bar below zero. Bars are cut at
+    the metric's range; a metric without one keeps its symmetric bar."""
+    from sparsepilot.figures.style import bounded_yerr
+
+    yerr = bounded_yerr([1.0, 50.0], [5.0, 5.0], "load_variance")
+    np.testing.assert_allclose(yerr, [[1.0, 5.0], [5.0, 5.0]])
+    yerr = bounded_yerr([98.0, 2.0], [5.0, 5.0], "coverage")
+    np.testing.assert_allclose(yerr, [[5.0, 2.0], [2.0, 5.0]])
+    np.testing.assert_allclose(bounded_yerr([-3.0], [5.0], "coverage_gain"), [[5.0], [5.0]])
+
+
+def test_the_fairness_figure_draws_no_variance_below_zero(tmp_path):
+    """Every error bar of the load-variance panel ends at or above zero."""
+    import pandas as pd
+
+    from sparsepilot.figures.fairness import draw_fairness
+
+    rng = np.random.default_rng(0)
+    rows = [
+        {
+            "city": city,
+            "method": method,
+            "seed": 1000 + e,
+            "train_seed": -1,
+            "fairness": rng.uniform(0.9, 1.0),
+            "load_variance": rng.exponential(2.0),
+        }
+        for city in ("raleigh", "boston")
+        for method in ("static", "greedy")
+        for e in range(6)
+    ]
+    folder = tmp_path / "eval" / "fairness"
+    folder.mkdir(parents=True)
+    pd.DataFrame(rows).to_parquet(folder / "episodes.parquet", index=False)
+    fig = draw_fairness(tmp_path)
+    low = [
+        seg[:, 1].min()
+        for ax in fig.axes
+        if "variance" in ax.get_ylabel()
+        for c in ax.collections
+        for seg in c.get_segments()
+    ]
+    assert low and min(low) >= 0.0

@@ -10,6 +10,7 @@ from matplotlib.figure import Figure
 from .style import (
     add_note,
     axis_label,
+    bounded_yerr,
     city_label,
     episodes_note,
     method_color,
@@ -47,8 +48,8 @@ def draw_budget(artifacts: Path) -> Figure:
     ax.errorbar(
         points["mean_x"],
         points["mean"],
-        xerr=points["std_x"],
-        yerr=points["std"],
+        xerr=bounded_yerr(points["mean_x"], points["std_x"], "measurements"),
+        yerr=bounded_yerr(points["mean"], points["std"], "coverage"),
         fmt="o",
         color=color,
         markersize=4.5,

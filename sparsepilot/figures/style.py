@@ -47,6 +47,8 @@ __all__ = [
     "ordered",
     "styled",
     "new_figure",
+    "METRIC_RANGES",
+    "bounded_yerr",
     "grouped_bars",
     "error_lines",
     "title_legend",
@@ -243,6 +245,28 @@ def new_figure(
     return fig, fig.subplots(nrows, ncols, squeeze=False, **kwargs)
 
 
+#: The range a metric cannot leave; its error bars are cut there.
+METRIC_RANGES = {
+    "coverage": (0.0, 100.0),
+    "fairness": (0.0, 1.0),
+    "load_variance": (0.0, np.inf),
+    "measurements": (0.0, np.inf),
+    "distinct_cells": (0.0, np.inf),
+}
+
+
+def bounded_yerr(mean, std, metric: str) -> np.ndarray:  # [2, n]
+    """Asymmetric error bars of ±``std`` about ``mean``, cut at ``metric``'s range
+    (:data:`METRIC_RANGES`; none for a metric without one), so that a coverage bar stays in
+    [0, 100] and a variance's above 0."""
+    mean = np.asarray(mean, float)
+    std = np.asarray(std, float)
+    lo, hi = METRIC_RANGES.get(metric, (-np.inf, np.inf))
+    below = np.minimum(std, np.maximum(mean - lo, 0.0))
+    above = np.minimum(std, np.maximum(hi - mean, 0.0))
+    return np.vstack([below, above])
+
+
 def grouped_bars(
     ax: Axes,
     table: pd.DataFrame,
@@ -254,7 +278,8 @@ def grouped_bars(
     separate_last: bool = False,
 ) -> None:
     """Bars of ``table`` (columns ``group``, ``method``, ``mean``, ``std``): one cluster per
-    group, one bar per method, std error bars.
+    group, one bar per method, std error bars cut at the metric's range
+    (:func:`bounded_yerr`).
 
     Parameters
     ----------
@@ -272,7 +297,7 @@ def grouped_bars(
             rows["mean"] - base,
             width * 0.92,
             bottom=base,
-            yerr=rows["std"],
+            yerr=bounded_yerr(rows["mean"], rows["std"], metric),
             color=method_color(method),
             label=method_label(method),
             error_kw={"elinewidth": 0.8, "capsize": 2, "ecolor": "#222222"},
@@ -295,16 +320,16 @@ def error_lines(
     metric: str,
     dodge: float = 0.0,
 ) -> None:
-    """One line with std error bars per ``(label, table, style)``; ``table`` has columns
-    ``x``, ``mean`` and ``std``. ``dodge`` shifts the series apart along x (in x units) so
-    that their error bars stay readable."""
+    """One line with std error bars (cut at the metric's range, :func:`bounded_yerr`) per
+    ``(label, table, style)``; ``table`` has columns ``x``, ``mean`` and ``std``. ``dodge``
+    shifts the series apart along x (in x units) so that their error bars stay readable."""
     for k, (label, table, style) in enumerate(series):
         table = table.sort_values(x)
         shift = (k - (len(series) - 1) / 2) * dodge
         ax.errorbar(
             table[x].to_numpy(float) + shift,
             table["mean"],
-            yerr=table["std"],
+            yerr=bounded_yerr(table["mean"], table["std"], metric),
             label=label,
             **{"marker": "o", "markersize": 4, "linewidth": 1.4, **style},
         )
