@@ -96,6 +96,7 @@ sac:
   tau: 0.005                        # paper
   ent_coef: auto                    # paper
   target_entropy: auto              # ours (the paper gives none): SB3's default, -dim(A) = -15
+  action: displacement              # ours: displacement = a step within the limits (the paper's); target = a position in the region, flown towards at up to the limits
   action_gain: 1.0                  # ours: 1 = the policy's action as it is (the paper's); > 1 lets a squashed Gaussian reach the limits
   train_city: raleigh               # paper
   seeds: [0, 1, 2]                  # ours: one model per seed; tables give the 95 % interval across them

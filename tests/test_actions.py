@@ -1,12 +1,24 @@
-"""The learned policies' action gain (``sac.action_gain``): training's wrapper and
-evaluation's scaling give the environment the same displacement."""
+"""What a learned policy's action means (``sac.action``, ``sac.action_gain``): training's
+wrapper and evaluation's map give the environment the same displacement."""
+
+import json
 
 import numpy as np
 import pytest
 
-from sparsepilot.agents.actions import ActionGain, scaled_action
+from sparsepilot.agents.actions import ActionMap, PolicyAction, scaled_action
+from sparsepilot.errors import ConfigError
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
+from sparsepilot.env.view import NetworkView
 from sparsepilot.evaluation.methods import LearnedPolicy
+from sparsepilot.studies.profile_training import _same_inputs
+
+LIMITS = np.array([100.0, 100.0, 20.0])
+
+
+def _view(uavs):
+    uavs = np.asarray(uavs, float)
+    return NetworkView(uavs, np.zeros((0, 2)), np.zeros(0, bool), LIMITS, 1000.0, (50.0, 250.0))
 
 
 def test_scaled_action_multiplies_then_clips():
@@ -15,25 +27,83 @@ def test_scaled_action_multiplies_then_clips():
     assert got.dtype == np.float32
 
 
-def test_the_wrapper_moves_the_uavs_as_the_scaled_action(town, small):
+def test_a_target_is_the_output_scaled_to_the_region_and_flown_towards_within_limits():
+    view = _view([[0.0, 0.0, 100.0], [950.0, -20.0, 245.0]])
+    # UAV 0: target (500, -50, 150) -> a full step in x, half a step in y, +1 limit in z;
+    # UAV 1: target (1000, -20, 250) -> 50 m in x, none in y, 5 m up.
+    got = ActionMap("target").apply(np.array([0.5, -0.05, 0.0, 1.0, -0.02, 1.0]), view)
+    np.testing.assert_allclose(got, [1.0, -0.5, 1.0, 0.5, 0.0, 0.25], atol=1e-6)
+    assert got.dtype == np.float32
+
+
+def test_a_constant_target_is_reached_and_held():
+    view = _view([[-700.0, 300.0, 60.0]])
+    output = np.array([0.2, -0.1, 0.5])  # (200, -100, 200)
+    uav = view.uavs[0].copy()
+    for _ in range(12):
+        uav = uav + ActionMap("target").apply(output, _view([uav])) * LIMITS
+    np.testing.assert_allclose(uav, [200.0, -100.0, 200.0], atol=1e-3)
+
+
+def test_an_unknown_action_is_refused_by_name():
+    with pytest.raises(ValueError, match="'waypoint'.*displacement, target"):
+        ActionMap("waypoint")  # type: ignore[arg-type]
+
+
+def test_the_params_refuse_an_unknown_action(small):
+    with pytest.raises(ConfigError, match="action"):
+        small.replace("sac", action="waypoint")
+
+
+@pytest.mark.parametrize("action_map", [ActionMap("displacement", 2.5), ActionMap("target")])
+def test_the_wrapper_moves_the_uavs_as_the_map_says(town, small, action_map):
     raw = SparsePilotEnv(town, small)
-    wrapped = ActionGain(SparsePilotEnv(town, small), 2.5)
+    wrapped = PolicyAction(SparsePilotEnv(town, small), action_map)
     raw.reset(seed=3)
     wrapped.reset(seed=3)
-    action = np.random.default_rng(0).uniform(-0.5, 0.5, 3 * small.episode.n_uavs)
-    _, r_raw, *_ = raw.step(np.clip(2.5 * action, -1, 1))
-    _, r_wrapped, *_ = wrapped.step(action)
-    np.testing.assert_allclose(wrapped.unwrapped._uavs, raw._uavs)
-    assert r_wrapped == pytest.approx(r_raw)
+    rng = np.random.default_rng(0)
+    for _ in range(small.episode.horizon):
+        output = rng.uniform(-0.5, 0.5, 3 * small.episode.n_uavs)
+        _, r_raw, *_ = raw.step(action_map.apply(output, raw.network_view()))
+        _, r_wrapped, *_ = wrapped.step(output)
+        np.testing.assert_allclose(wrapped.unwrapped._uavs, raw._uavs)
+        assert r_wrapped == pytest.approx(r_raw)
 
 
 class _Fixed:
     def predict(self, observation, state=None, episode_start=None, deterministic=False):
-        return np.array([0.3, -0.8], np.float32), None
+        return np.array([0.3, -0.8, 0.0], np.float32), None
 
 
-def test_a_learned_policy_scales_its_action_by_its_gain():
-    np.testing.assert_allclose(LearnedPolicy("x", _Fixed()).act(np.zeros(1), None), [0.3, -0.8])
+def test_a_learned_policy_maps_its_output_as_in_training():
+    view = _view([[0.0, 0.0, 100.0]])
+    np.testing.assert_allclose(LearnedPolicy("x", _Fixed()).act(np.zeros(1), view), [0.3, -0.8, 0])
     np.testing.assert_allclose(
-        LearnedPolicy("x", _Fixed(), 2.0).act(np.zeros(1), None), [0.6, -1.0], rtol=1e-6
+        LearnedPolicy("x", _Fixed(), ActionMap("displacement", 2.0)).act(np.zeros(1), view),
+        [0.6, -1.0, 0.0],
+        rtol=1e-6,
     )
+    # Target (300, -800, 150): a full step in x and y, +50 m in z = 2.5 limits, clipped.
+    np.testing.assert_allclose(
+        LearnedPolicy("x", _Fixed(), ActionMap("target")).act(np.zeros(1), view), [1, -1, 1]
+    )
+
+
+def test_a_model_trained_before_the_action_param_counts_as_a_displacement_model(
+    tmp_path, small
+):
+    import dataclasses
+
+    from sparsepilot.agents.train import MODEL_SECTIONS
+
+    params = json.loads(
+        json.dumps({k: dataclasses.asdict(getattr(small, k)) for k in MODEL_SECTIONS})
+    )
+    del params["sac"]["action"]
+    manifest = tmp_path / "manifest.json"
+    city = small.sac.train_city
+    manifest.write_text(
+        json.dumps({"params": params, "inputs": {"city": city}, "summary": {"steps": 10}})
+    )
+    assert _same_inputs(manifest, small, city, 10)
+    assert not _same_inputs(manifest, small.replace("sac", action="target"), city, 10)

@@ -16,5 +16,6 @@ studies: {}
 theory: {}
 perfect_information: {}
 belief_value: {}
-experiment: {}
+experiment:
+  seeds: [0, 1, 2]                # a screen: three seeds; five confirm the ones that carry a verdict
 twin_parity: {}

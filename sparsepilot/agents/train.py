@@ -31,7 +31,7 @@ from ..executor import Executor, SerialExecutor
 from ..propagation.lookup import bs_maps_for
 from ..propagation.radiomap import RadioMap
 from ..scene.export import SceneArtifact, read_scene
-from .actions import ActionGain
+from .actions import ActionMap, PolicyAction
 from .sac import env_kwargs_for, train_sac
 
 __all__ = [
@@ -88,8 +88,9 @@ def _train(
         bs_maps=inputs.bs_maps,
         **env_kwargs_for(job.method),
     )
-    if inputs.params.sac.action_gain != 1.0:
-        env = ActionGain(env, inputs.params.sac.action_gain)
+    action_map = ActionMap.from_params(inputs.params.sac)
+    if not action_map.identity:
+        env = PolicyAction(env, action_map)
     core = unwrap(env)
     start = time.perf_counter()
     model, curves = train_sac(

@@ -391,6 +391,9 @@ class SACParams:
     ent_coef: Annotated[str | float, BeforeValidator(_ent_coef)]  # 'auto[_x]' or a number
     target_entropy: Annotated[str | float, BeforeValidator(_target_entropy)]
     # the entropy ent_coef auto tunes towards: 'auto' (-dim of the action) or a number
+    action: Literal["displacement", "target"]
+    # what a learned policy's action is: a displacement (the paper's) or a target position
+    # flown towards at up to the limits (agents/actions.py)
     action_gain: Annotated[Float, Field(ge=1.0)]
     # [1] a learned policy's action is multiplied by this, then clipped to [-1, 1]
     train_city: Name  # the city the models are trained in

@@ -352,6 +352,11 @@ class SparsePilotEnv(gym.Env):
             self._users.copy(),
             self._state.best_rss_dbm >= self.params.coverage.threshold_dbm,
             self._limits.copy(),
+            float(self.half),
+            (
+                float(self.params.episode.uav_z_range_m[0]),
+                float(self.params.episode.uav_z_range_m[1]),
+            ),
         )
 
     def _no_probe(self) -> dict[str, Any]:

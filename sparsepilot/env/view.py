@@ -18,3 +18,5 @@ class NetworkView:
     users: np.ndarray  # [N_u, 2]
     covered: np.ndarray  # [N_u] bool
     limits: np.ndarray  # [3] max |dx|, |dy|, |dz| per step [m]
+    half_m: float  # the region is [-half_m, half_m]^2 horizontally [m]
+    z_range_m: tuple[float, float]  # the UAVs' altitude range [m]

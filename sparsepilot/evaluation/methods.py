@@ -12,7 +12,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..agents.actions import scaled_action
+from ..agents.actions import PAPER_ACTION, ActionMap
 from ..agents.baselines import BASELINES, Policy
 from ..artifacts import ArtifactLayout, train_command
 from ..env.view import NetworkView
@@ -36,29 +36,30 @@ class Predictor(Protocol):
 
 @dataclass
 class LearnedPolicy:
-    """A trained SB3 SAC model acting deterministically on the observation alone, its action
-    scaled by the ``action_gain`` it was trained with (``sac.action_gain``)."""
+    """A trained SB3 SAC model acting deterministically on the observation alone, its output
+    mapped to the environment's action as in its training (``sac.action``,
+    ``sac.action_gain``)."""
 
     name: str
     model: Predictor
-    action_gain: float = 1.0
+    action_map: ActionMap = PAPER_ACTION
 
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
         pass
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
         action, _ = self.model.predict(observation, deterministic=True)
-        if self.action_gain == 1.0:
+        if self.action_map.identity:
             return action
-        return scaled_action(action, self.action_gain)
+        return self.action_map.apply(action, view)
 
 
 def policy_for(
-    method: Method, artifacts: Path | None, seed: int, action_gain: float = 1.0
+    method: Method, artifacts: Path | None, seed: int, action_map: ActionMap = PAPER_ACTION
 ) -> Policy:
     """A fresh policy for ``method``; a learned one loads its model for training seed
-    ``seed`` from ``artifacts`` (the root; unused by a baseline) and scales its action by
-    ``action_gain`` (``sac.action_gain``)."""
+    ``seed`` from ``artifacts`` (the root; unused by a baseline) and maps its output by
+    ``action_map`` (its training's)."""
     if method.baseline is not None:
         return BASELINES[method.baseline]()
     if artifacts is None:
@@ -68,15 +69,19 @@ def policy_for(
     path = ArtifactLayout(artifacts).require_model(
         method.trained_model, seed, needed_by=f"method {method.name!r}"
     )
-    return policy_from_model(method, path.read_bytes(), seed, str(path), action_gain)
+    return policy_from_model(method, path.read_bytes(), seed, str(path), action_map)
 
 
 def policy_from_model(
-    method: Method, model: bytes | None, seed: int, source: str, action_gain: float = 1.0
+    method: Method,
+    model: bytes | None,
+    seed: int,
+    source: str,
+    action_map: ActionMap = PAPER_ACTION,
 ) -> Policy:
     """A fresh policy for ``method`` from its model's bytes (``model.zip``, as a stage's
     driver sends them to its tasks; None for a baseline); ``source`` names the file in
-    an error; a learned policy's action is scaled by ``action_gain``."""
+    an error; a learned policy's output is mapped by ``action_map`` (its training's)."""
     if method.baseline is not None:
         return BASELINES[method.baseline]()
     from stable_baselines3 import SAC
@@ -90,4 +95,4 @@ def policy_from_model(
             f"SAC model ({type(exc).__name__}); train it again: "
             f"{train_command(method.trained_model, seed)}"
         ) from None
-    return LearnedPolicy(method.name, loaded, action_gain)
+    return LearnedPolicy(method.name, loaded, action_map)

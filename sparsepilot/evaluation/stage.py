@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import gymnasium as gym
 import pandas as pd
 
+from ..agents.actions import ActionMap
 from ..artifacts import (
     EPISODES_FILE,
     MANIFEST,
@@ -287,7 +288,7 @@ def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
     source = ""
     if method.learned:
         model, source = inputs.models.get((method.trained_model, task.train_seed), (None, ""))
-    policy = policy_from_model(method, model, task.train_seed, source, p.sac.action_gain)
+    policy = policy_from_model(method, model, task.train_seed, source, ActionMap.from_params(p.sac))
     with tempfile.TemporaryDirectory(prefix="sparsepilot-log-") as scratch:
         path = Path(scratch) / "episodes.mcap"
         rows = []

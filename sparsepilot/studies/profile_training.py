@@ -19,9 +19,15 @@ from ..executor import Executor
 __all__ = ["train_missing"]
 
 
+#: Parameters added after models were trained, each with the value that behaves as the
+#: models trained before it did: a manifest without the key was trained at that value.
+ADDED_PARAMS = {("sac", "action"): "displacement"}
+
+
 def _same_inputs(manifest_path: Path, params: Params, city: str, steps: int) -> bool:
     """Whether the model of ``manifest_path`` was trained on these parameters, in ``city``,
-    for ``steps`` steps (its seed and checkpoint interval aside)."""
+    for ``steps`` steps (its seed and checkpoint interval aside; a key of
+    :data:`ADDED_PARAMS` it lacks counts at its value there)."""
     try:
         manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
@@ -30,6 +36,8 @@ def _same_inputs(manifest_path: Path, params: Params, city: str, steps: int) -> 
     wanted = json.loads(
         json.dumps({k: dataclasses.asdict(getattr(params, k)) for k in MODEL_SECTIONS})
     )
+    for (section_name, key), value in ADDED_PARAMS.items():
+        manifest.get("params", {}).get(section_name, {}).setdefault(key, value)
     for section in (manifest.get("params", {}), wanted):
         section.get("sac", {}).pop("seeds", None)  # one model is one seed
         section.get("sac", {}).pop("checkpoint_every", None)  # changes no result

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import pandas as pd
 
+from ..agents.actions import ActionMap
 from ..artifacts import (
     ArtifactLayout,
     atomic_directory,
@@ -109,7 +110,7 @@ def _record(task: _Run, inputs: _Inputs) -> list[TheoryEpisode]:
     )
     model, source = inputs.models[(method.trained_model, task.train_seed)]
     policy = policy_from_model(
-        method, model, task.train_seed, source, inputs.params.sac.action_gain
+        method, model, task.train_seed, source, ActionMap.from_params(inputs.params.sac)
     )
     return [
         record_episode(

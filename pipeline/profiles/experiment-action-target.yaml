@@ -1,0 +1,21 @@
+# An experiment: the policy's action is each UAV's target position in the region, flown
+# towards at up to the limits (sac.action target), not a displacement. Over params.yaml.
+# Every section is listed (empty where the profile keeps the values under it), as in
+# quick.yaml, so that the profile also serves alone as DVC's profile.
+scene: {}
+radio: {}
+coverage: {}
+episode: {}
+probing: {}
+belief: {}
+reward: {}
+sac:
+  action: target
+eval: {}
+studies: {}
+theory: {}
+perfect_information: {}
+belief_value: {}
+experiment:
+  seeds: [0, 1, 2]                # a screen: three seeds; five confirm the ones that carry a verdict
+twin_parity: {}
