@@ -130,6 +130,13 @@ perfect_information:                # the perfect-information study: best blind 
   exact: false                      # ours: also solve both oracles exactly (integer programs, HiGHS)
   time_limit_s: 120.0               # ours: per episode and exact oracle [s]
 
+planning:                           # the non-learned planners (sparsepilot/planning; ours)
+  ring_radii_m: [300.0, 400.0, 500.0, 600.0, 700.0, 800.0]  # ours: the blind ring's radii tried on training episodes
+  ring_z_m: [100.0, 140.0, 180.0, 220.0]  # ours: ... and its altitudes (inside episode.uav_z_range_m)
+  ring_fit_episodes: 20             # ours: the first this many of perfect_information's training episodes fit the ring
+  support_m: 50.0                   # ours: [m] the belief planner counts expected users at outdoor points this far apart
+  particles: 4000                   # ours: particles of the planner's posterior over the hotspot centres
+
 belief_value:                       # the belief-value study, per configuration (pipeline/profiles/belief-value-*.yaml)
   train_seeds: 2                    # ours: each configuration trains and evaluates the first 2 of sac.seeds
 

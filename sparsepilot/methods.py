@@ -27,6 +27,7 @@ __all__ = [
     "PAPER_METHODS",
     "MAIN_METHODS",
     "MOTIVATION_METHODS",
+    "PLANNED",
     "FEEDBACK",
     "check_methods",
     "trained_method",
@@ -46,7 +47,9 @@ class Method:
     observation, probing
         The environment it runs in.
     baseline
-        Key of :data:`~sparsepilot.agents.baselines.BASELINES`, or None for a learned one.
+        Key of :data:`~sparsepilot.agents.baselines.BASELINES` or of
+        :data:`~sparsepilot.planning.registry.PLANNERS` (fitted to the city it is evaluated
+        in), or None for a learned one.
     model
         The trained method whose ``artifacts/models/<model>/seed-<s>/model.zip`` it runs,
         one evaluation per training seed.
@@ -113,6 +116,18 @@ _ALL = (
         model="sparsepilot-noinfo",
         feedback="none",
     ),
+    # Ours, blind deployments fitted on training episodes (sparsepilot.planning.fitted): a
+    # learned controller that cannot beat them has not learned the task.
+    Method("fixed", "Best fixed deployment", baseline="fixed", feedback="none"),
+    Method("ring", "Ring", baseline="ring", feedback="none"),
+    # Ours, the belief-guided planner (sparsepilot.planning.planner) and its blind twin.
+    Method("belief-planner", "Belief planner", baseline="belief-planner"),
+    Method(
+        "belief-planner-blind",
+        "Belief planner, prior only",
+        baseline="belief-planner-blind",
+        feedback="none",
+    ),
     Method("open-loop", "Open-loop", baseline="open-loop", feedback="initial"),
     Method("closed-loop", "Closed-loop", baseline="closed-loop", feedback="full"),
 )
@@ -131,6 +146,9 @@ PAPER_METHODS = (
 #: The cross-city table's methods: the paper's, and what the belief is worth (no reports).
 MAIN_METHODS = PAPER_METHODS + ("sparsepilot-blind",)
 MOTIVATION_METHODS = ("static", "open-loop", "closed-loop")
+#: The methods fitted to the city they are evaluated in (a planner of
+#: :mod:`sparsepilot.planning`), which need the environment to build their policy.
+PLANNED = ("fixed", "ring", "belief-planner", "belief-planner-blind")
 
 
 def check_methods(names: Sequence[str]) -> tuple[Method, ...]:

@@ -15,6 +15,7 @@ eval: {}
 studies: {}
 theory: {}
 perfect_information: {}
+planning: {}
 belief_value: {}
 experiment:
   seeds: [0, 1, 2]                # a screen: three seeds; five confirm the ones that carry a verdict

@@ -16,6 +16,7 @@ eval: {}
 studies: {}
 theory: {}
 perfect_information: {}
+planning: {}
 belief_value: {}
 experiment: {}
 twin_parity: {}

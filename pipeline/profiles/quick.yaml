@@ -31,6 +31,7 @@ studies:
   fidelity_samples: [30000, 100000]
 theory: {}
 perfect_information: {}
+planning: {}
 belief_value: {}
 experiment:
   seeds: [0]

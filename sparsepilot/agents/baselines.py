@@ -10,7 +10,7 @@ current step, Open-loop only where users are at the start.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol, TypeVar
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -18,6 +18,7 @@ from ..env.view import NetworkView
 
 __all__ = [
     "Policy",
+    "ReportReader",
     "StaticPolicy",
     "RandomPolicy",
     "GreedyPolicy",
@@ -37,6 +38,14 @@ class Policy(Protocol):
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None: ...
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray: ...
+
+
+@runtime_checkable
+class ReportReader(Protocol):
+    """A policy that reads the probes' reports (the ``info`` of ``reset`` and ``step``:
+    ``probed_cells``, ``cell_reports``, ``reported_rss_dbm``) before each decision."""
+
+    def observe(self, info: dict[str, Any]) -> None: ...
 
 
 def _after_reset(value: _T | None) -> _T:

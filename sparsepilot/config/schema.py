@@ -460,6 +460,18 @@ class PerfectInformationParams:
     time_limit_s: Positive  # [s] per episode and exact oracle
 
 
+@_section("planning")
+class PlanningParams:
+    """The non-learned planners (:mod:`sparsepilot.planning`): the fitted blind deployments
+    and the belief-guided planner."""
+
+    ring_radii_m: Annotated[tuple[Positive, ...], NonEmpty]  # [m] the ring's radii tried
+    ring_z_m: Annotated[tuple[Positive, ...], NonEmpty]  # [m] the ring's altitudes tried
+    ring_fit_episodes: Count  # [episodes] the first this many training episodes fit the ring
+    support_m: Positive  # [m] spacing of the outdoor points the planner's coverage is counted at
+    particles: Count  # [1] particles of the planner's posterior over the hotspot centres
+
+
 @_section("belief_value")
 class BeliefValueParams:
     """The belief-value study (:mod:`sparsepilot.studies.belief_value`), per configuration."""
@@ -528,6 +540,7 @@ class Params:
     studies: StudiesParams  # the evaluation studies' points
     theory: TheoryParams  # the theory study
     perfect_information: PerfectInformationParams  # the perfect-information study
+    planning: PlanningParams  # the non-learned planners
     belief_value: BeliefValueParams  # the belief-value study
     experiment: ExperimentParams  # an experiment's trainings and evaluation
     twin_parity: TwinParityParams  # the twin-parity study

@@ -241,8 +241,9 @@ class SparsePilotEnv(gym.Env):
         -------
         observation, info
             ``info``: ``coverage`` of the initial deployment and the probe's keys
-            (``probed_cells``, ``probed_users``, ``reported_rss_dbm``, ``measurements``:
-            reports so far, ``distinct_cells``: cells probed at least once so far).
+            (``probed_cells``, ``cell_reports``: how many users reported in each of them,
+            ``probed_users``, ``reported_rss_dbm``, ``measurements``: reports so far,
+            ``distinct_cells``: cells probed at least once so far).
         """
         super().reset(seed=seed)
         rng, p = self.np_random, self.params
@@ -362,6 +363,7 @@ class SparsePilotEnv(gym.Env):
     def _no_probe(self) -> dict[str, Any]:
         return {
             "probed_cells": [],
+            "cell_reports": [],
             "probed_users": [],
             "reported_rss_dbm": [],
             "measurements": self._measurements,
@@ -391,6 +393,7 @@ class SparsePilotEnv(gym.Env):
         return {
             **self._no_probe(),
             "probed_cells": [int(c) for c in cells],
+            "cell_reports": [int(r) for r in report.reports],
             "probed_users": [int(u) for u in np.concatenate([[], *users])],
             "reported_rss_dbm": [float(r) for r in np.concatenate([[], *reported])],
         }

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
+import gymnasium as gym
 import numpy as np
 
 from ..agents.actions import PAPER_ACTION, ActionMap
@@ -17,7 +18,7 @@ from ..agents.baselines import BASELINES, Policy
 from ..artifacts import ArtifactLayout, train_command
 from ..env.view import NetworkView
 from ..errors import ArtifactError
-from ..methods import Method
+from ..methods import PLANNED, Method
 
 __all__ = ["Predictor", "LearnedPolicy", "policy_for", "policy_from_model"]
 
@@ -60,6 +61,8 @@ def policy_for(
     """A fresh policy for ``method``; a learned one loads its model for training seed
     ``seed`` from ``artifacts`` (the root; unused by a baseline) and maps its output by
     ``action_map`` (its training's)."""
+    if method.name in PLANNED:
+        raise TypeError(f"method {method.name!r} is fitted to a city: use policy_from_model")
     if method.baseline is not None:
         return BASELINES[method.baseline]()
     if artifacts is None:
@@ -78,10 +81,18 @@ def policy_from_model(
     seed: int,
     source: str,
     action_map: ActionMap = PAPER_ACTION,
+    env: gym.Env | None = None,
 ) -> Policy:
     """A fresh policy for ``method`` from its model's bytes (``model.zip``, as a stage's
     driver sends them to its tasks; None for a baseline); ``source`` names the file in
-    an error; a learned policy's output is mapped by ``action_map`` (its training's)."""
+    an error; a learned policy's output is mapped by ``action_map`` (its training's). A
+    planner (:data:`~sparsepilot.methods.PLANNED`) is fitted to the city of ``env``."""
+    if method.name in PLANNED:
+        if env is None:
+            raise TypeError(f"method {method.name!r} is fitted to a city: pass its env")
+        from ..planning.registry import planner_for
+
+        return planner_for(method.baseline or method.name, env)
     if method.baseline is not None:
         return BASELINES[method.baseline]()
     from stable_baselines3 import SAC

@@ -35,6 +35,7 @@ __all__ = [
     "coverage_matrix",
     "base_coverage",
     "coverage_of",
+    "as_float_covers",
     "greedy_cover",
     "greedy_placement",
     "reachable",
@@ -142,8 +143,12 @@ def _gains(
 ) -> np.ndarray:
     """``[n_c]`` weighted count of the uncovered items each candidate covers, by blocks of
     rows (a large stacked matrix is never copied whole). Unit weights count exactly (an
-    integer, then divided by N), so ties between equal counts are exact."""
+    integer, then divided by N), so ties between equal counts are exact. ``covers`` as a
+    0/1 float matrix (:func:`as_float_covers`) takes one matrix-vector product instead."""
     n_c, n = covers.shape
+    if covers.dtype.kind == "f":
+        w_all = np.full(n, 1.0 / max(n, 1)) if weights is None else np.asarray(weights, float)
+        return np.asarray(covers @ np.where(uncovered, w_all, 0.0).astype(covers.dtype), float)
     out = np.empty(n_c)
     w = None if weights is None else np.asarray(weights, float)[uncovered]
     for lo in range(0, n_c, rows):
@@ -154,6 +159,12 @@ def _gains(
             else block.astype(np.float64) @ w
         )
     return out
+
+
+def as_float_covers(covers: np.ndarray) -> np.ndarray:
+    """``covers`` as a 0/1 float32 matrix: the weighted gains of :func:`greedy_assignment`
+    and :func:`improve_by_swaps` then take one product per round (4 bytes an entry)."""
+    return np.asarray(covers, bool).astype(np.float32)
 
 
 def greedy_cover(
@@ -306,7 +317,7 @@ def reachable_from_all(
 
 
 def greedy_assignment(
-    covers: np.ndarray, base: np.ndarray, reach: np.ndarray
+    covers: np.ndarray, base: np.ndarray, reach: np.ndarray, weights: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Greedy positions for UAVs that each have their own reachable candidates.
 
@@ -325,14 +336,17 @@ def greedy_assignment(
         ``[N_u]`` bool, :func:`base_coverage`.
     reach
         ``[M, n_c]`` bool: the candidates UAV i can reach (:func:`reachable`).
+    weights
+        ``[N_u]`` each item's weight (e.g. expected users at a point); default: each user
+        counts ``1 / N_u``.
 
     Returns
     -------
     indices, gains
         ``[M]`` UAV i's candidate (-1 where it reaches none), and ``[M]`` the covered
-        share each assignment added, in the order of assignment.
+        (weighted) share each assignment added, in the order of assignment.
     """
-    covers = np.asarray(covers, bool)
+    covers = covers if covers.dtype.kind == "f" else np.asarray(covers, bool)
     reach = np.asarray(reach, bool).copy()
     m = reach.shape[0]
     covered = np.asarray(base, bool).copy()
@@ -343,7 +357,7 @@ def greedy_assignment(
         usable = reach & free[:, None]
         if not usable.any():
             break
-        gain = _gains(covers, ~covered, None)  # [n_c]
+        gain = _gains(covers, ~covered, weights)  # [n_c]
         # The best candidate some free UAV can reach; then the lowest such UAV.
         gain[~usable.any(axis=0)] = -np.inf
         best = _first_best(gain)
@@ -351,7 +365,7 @@ def greedy_assignment(
         indices[uav] = best
         gains.append(float(gain[best]))
         reach[:, best] = False
-        covered |= covers[best]
+        covered |= covers[best] > 0
     return indices, np.array(gains)
 
 
@@ -488,7 +502,7 @@ def improve_by_swaps(
     -------
     ``[m]`` the improved set, never worse than ``indices``, slot by slot in its order.
     """
-    covers = np.asarray(covers, bool)
+    covers = covers if covers.dtype.kind == "f" else np.asarray(covers, bool)
     chosen = [int(i) for i in indices]
     open_ = (
         np.ones((len(chosen), len(covers)), bool)
@@ -499,7 +513,7 @@ def improve_by_swaps(
 
     def value(subset):
         subset = [i for i in subset if i >= 0]
-        covered = base | (np.any(covers[subset], axis=0) if subset else False)
+        covered = base | (np.any(covers[subset] > 0, axis=0) if subset else False)
         return covered, _weighted(covered, weights)
 
     current = value(chosen)[1]

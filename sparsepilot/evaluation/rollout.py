@@ -5,7 +5,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from ..agents.baselines import Policy
+from ..agents.baselines import Policy, ReportReader
 from ..env.sparsepilot_env import unwrap
 from ..methods import Method
 from ..records import EpisodeRecord, StepRecord
@@ -27,7 +27,9 @@ def run_episode(env: gym.Env, method: Method, policy: Policy, seed: int) -> Epis
     method
         The method that ``policy`` runs (its name goes into the record).
     policy
-        ``reset(rng, view)`` and ``act(observation, view)`` (:mod:`sparsepilot.agents`).
+        ``reset(rng, view)`` and ``act(observation, view)`` (:mod:`sparsepilot.agents`);
+        one that reads reports (:class:`~sparsepilot.agents.baselines.ReportReader`) is
+        given each probe's ``info`` before the decision it belongs to.
     seed
         The episode's seed.
 
@@ -52,6 +54,8 @@ def run_episode(env: gym.Env, method: Method, policy: Policy, seed: int) -> Epis
     done, probe = False, info
     while not done:
         belief = core.belief_map
+        if isinstance(policy, ReportReader):
+            policy.observe(probe)
         action = np.asarray(policy.act(observation, core.network_view()), np.float32)
         observation, reward, terminated, truncated, info = env.step(action)
         done = terminated or truncated

@@ -288,7 +288,9 @@ def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
     source = ""
     if method.learned:
         model, source = inputs.models.get((method.trained_model, task.train_seed), (None, ""))
-    policy = policy_from_model(method, model, task.train_seed, source, ActionMap.from_params(p.sac))
+    policy = policy_from_model(
+        method, model, task.train_seed, source, ActionMap.from_params(p.sac), env
+    )
     with tempfile.TemporaryDirectory(prefix="sparsepilot-log-") as scratch:
         path = Path(scratch) / "episodes.mcap"
         rows = []
