@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from sparsepilot.agents.actions import ActionMap, PolicyAction, scaled_action
-from sparsepilot.errors import ConfigError
 from sparsepilot.env.sparsepilot_env import SparsePilotEnv
 from sparsepilot.env.view import NetworkView
+from sparsepilot.errors import ConfigError
 from sparsepilot.evaluation.methods import LearnedPolicy
 from sparsepilot.studies.profile_training import _same_inputs
 
@@ -89,9 +89,7 @@ def test_a_learned_policy_maps_its_output_as_in_training():
     )
 
 
-def test_a_model_trained_before_the_action_param_counts_as_a_displacement_model(
-    tmp_path, small
-):
+def test_a_model_trained_before_the_action_param_counts_as_a_displacement_model(tmp_path, small):
     import dataclasses
 
     from sparsepilot.agents.train import MODEL_SECTIONS

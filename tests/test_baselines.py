@@ -18,7 +18,12 @@ LIMITS = np.array([250.0, 250.0, 40.0])
 
 def _view(uavs, users, covered):
     return NetworkView(
-        np.asarray(uavs, float), np.asarray(users, float), np.asarray(covered, bool), LIMITS, 1250.0, (50.0, 220.0)
+        np.asarray(uavs, float),
+        np.asarray(users, float),
+        np.asarray(covered, bool),
+        LIMITS,
+        1250.0,
+        (50.0, 220.0),
     )
 
 
