@@ -143,7 +143,7 @@ belief_value:                       # the belief-value study, per configuration 
 experiment:                         # an experiment (pipeline/profiles/experiment-<name>.yaml): what it trains and evaluates (ours)
   seeds: [0, 1, 2, 3, 4]            # ours: the training seeds of each model it trains
   trained: [sparsepilot]            # ours: the methods it trains in sac.train_city
-  methods: [static, sparsepilot]    # ours: the methods it evaluates (trained or baselines)
+  methods: [static, fixed, ring, sparsepilot]  # ours: the methods it evaluates (trained, baselines or planners)
   cities: null                      # ours: where it evaluates; null = eval.cities
 
 twin_parity:                        # the twin-parity study: our UAV maps against Sionna RT on the original scene XML (ours)

@@ -12,10 +12,16 @@ import yaml
 from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.config import load_params
 from sparsepilot.errors import ArtifactError, ConfigError
+from sparsepilot.evaluation.metrics import NO_SEED
 from sparsepilot.evaluation.stats import crossed_interval
 from sparsepilot.executor import SerialExecutor
 from sparsepilot.studies.experiment_configs import EXPERIMENTS, experiment_params, experiments
-from sparsepilot.studies.experiments import summary_rows, training_city_gap
+from sparsepilot.studies.experiments import (
+    contrast_pairs,
+    contrasts,
+    summary_rows,
+    training_city_gap,
+)
 from sparsepilot.studies.registry import run_study
 from sparsepilot.studies.result import StudyRequest
 
@@ -27,7 +33,8 @@ def test_an_experiment_overrides_valid_parameters(name):
     base = load_params(profile="full")
     params = experiment_params(base, name)
     assert params.sac.seeds == params.experiment.seeds
-    assert len(params.sac.seeds) >= 5  # a verdict is carried by five training seeds
+    # A screen trains three seeds; the experiments that carry a verdict, five.
+    assert len(params.sac.seeds) >= (5 if name in ("default", "layout-one") else 3)
     if name != "default":
         changes = yaml.safe_load(EXPERIMENTS.profile(name).read_text())
         for section, values in changes.items():
@@ -165,3 +172,32 @@ def test_the_summary_without_an_evaluated_experiment_names_the_command(tmp_path,
             params, ArtifactLayout(tmp_path), SerialExecutor(), StudyRequest("experiments-summary")
         )
     assert not (tmp_path / "eval" / "experiments-summary").exists()
+
+
+def test_contrasts_pair_a_learned_method_with_a_blind_deployment_by_episode():
+    rng = np.random.default_rng(1)
+    learned = {c: rng.uniform(40, 90, (3, 4)) for c in ("raleigh", "boston")}
+    fixed = {c: rng.uniform(40, 90, (1, 4)) for c in ("raleigh", "boston")}
+    frame = pd.concat(
+        [
+            _episodes(learned),
+            _episodes(fixed).assign(method="fixed", train_seed=NO_SEED),
+            _episodes(fixed).assign(method="planner-unknown", train_seed=NO_SEED),
+        ]
+    )
+    assert contrast_pairs(frame) == [("sparsepilot", "fixed")]
+    got = contrasts(frame).set_index("city")
+    for city in ("raleigh", "boston"):
+        want = crossed_interval(learned[city] - fixed[city])  # the fixed row for every seed
+        assert got.loc[city, ["mean", "low", "high"]].tolist() == pytest.approx(
+            [want.mean, want.low, want.high]
+        )
+        assert got.loc[city, "cities_at_or_above"] == int(want.mean >= 0)
+    mean = crossed_interval(
+        (learned["raleigh"] + learned["boston"]) / 2 - (fixed["raleigh"] + fixed["boston"]) / 2
+    )
+    assert got.loc["all", "mean"] == pytest.approx(mean.mean)
+    assert got.loc["all", "cities"] == 2
+    assert got.loc["all", "cities_at_or_above"] == sum(
+        np.mean(learned[c] - fixed[c]) >= 0 for c in ("raleigh", "boston")
+    )

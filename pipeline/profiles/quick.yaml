@@ -31,7 +31,10 @@ studies:
   fidelity_samples: [30000, 100000]
 theory: {}
 perfect_information: {}
-planning: {}
+planning:
+  ring_radii_m: [400.0, 600.0]
+  ring_z_m: [140.0, 220.0]
+  ring_fit_episodes: 3
 belief_value: {}
 experiment:
   seeds: [0]

@@ -17,6 +17,12 @@ seed of ``experiment.seeds`` (its ``sac.seeds``), in ``sac.train_city``, into it
   ``sac.train_city`` minus its mean over the other cities evaluated, per training seed and
   episode index, with the crossed interval (NaN where the experiment evaluates no other
   city);
+- ``contrasts.csv``: each paired contrast of :func:`contrast_pairs` whose two methods it
+  evaluates (a learned method against the blind deployments fitted on training episodes;
+  the belief planner against its prior-only twin and the best fixed deployment): per city
+  and over all cities, coverage a - b per training seed and episode (a blind method's
+  episodes stand for every seed), with the crossed interval, and in how many cities a's
+  mean is at least b's;
 - ``table.md`` and a manifest.
 """
 
@@ -45,6 +51,8 @@ __all__ = [
     "SECTIONS",
     "CityGap",
     "city_gaps",
+    "contrast_pairs",
+    "contrasts",
     "home_and_away",
     "run",
     "summary_rows",
@@ -62,6 +70,8 @@ SECTIONS = (
     "sac",
     "eval",
     "experiment",
+    "perfect_information",
+    "planning",
 )
 #: The metrics an experiment's tables show, in order.
 _METRICS = ("coverage", "reward", "mean_rss_dbm", "fairness", "load_variance")
@@ -143,6 +153,89 @@ def city_gaps(frame: pd.DataFrame, train_city: str) -> list[CityGap]:
     return out
 
 
+#: The blind deployments a learned method is held against (sparsepilot.planning.fitted).
+BLIND = ("fixed", "ring")
+#: The belief planner's contrasts: the value of its reports, and it against the best fixed
+#: deployment.
+PLANNER_PAIRS = (
+    ("belief-planner", "belief-planner-blind"),
+    ("belief-planner", "fixed"),
+    ("belief-planner-blind", "fixed"),
+)
+
+
+def contrast_pairs(frame: pd.DataFrame) -> list[tuple[str, str]]:
+    """The contrasts ``(a, b)`` whose two methods ``frame`` holds: every learned method
+    against each of :data:`BLIND`, then :data:`PLANNER_PAIRS`."""
+    methods = list(frame["method"].unique())
+    learned = list(frame.loc[frame["train_seed"] != NO_SEED, "method"].unique())
+    pairs = [(a, b) for a in learned for b in BLIND] + list(PLANNER_PAIRS)
+    return [(a, b) for a, b in pairs if a in methods and b in methods]
+
+
+def _seed_table(frame: pd.DataFrame, method: str, city: str | None) -> pd.DataFrame:
+    """``method``'s coverage [%] as a ``[training seed, episode seed]`` table in ``city``
+    (None: the mean over the cities of ``frame``)."""
+    part = frame[frame["method"] == method]
+    if city is not None:
+        part = part[part["city"] == city]
+    return part.pivot_table(index="train_seed", columns="seed", values="coverage", aggfunc="mean")
+
+
+def _difference(a: pd.DataFrame, b: pd.DataFrame) -> np.ndarray:
+    """``a - b`` per training seed and episode; a one-row table (a blind method's) stands
+    for every training seed of the other."""
+    episodes = a.columns.intersection(b.columns)
+    a, b = a[episodes], b[episodes]
+    if len(a) == 1 or len(b) == 1:
+        return a.to_numpy() - b.to_numpy()
+    seeds = a.index.intersection(b.index)
+    return a.loc[seeds].to_numpy() - b.loc[seeds].to_numpy()
+
+
+def contrasts(frame: pd.DataFrame) -> pd.DataFrame:
+    """Every pair of :func:`contrast_pairs`: per city of ``frame`` and over all of them
+    (``city`` "all"), coverage a - b [pp] with its crossed interval, and the cities where
+    a's mean is at least b's."""
+    rows = []
+    cities = list(frame["city"].unique())
+    for a, b in contrast_pairs(frame):
+        won = 0
+        for city in [*cities, None]:
+            d = _difference(_seed_table(frame, a, city), _seed_table(frame, b, city))
+            i = crossed_interval(d)
+            won += city is not None and i.mean >= 0
+            rows.append(
+                {
+                    "a": a,
+                    "b": b,
+                    "city": city or "all",
+                    "mean": i.mean,
+                    "low": i.low,
+                    "high": i.high,
+                    "train_seeds": i.seeds,
+                    "episodes": i.episodes,
+                    "cities_at_or_above": won if city is None else int(i.mean >= 0),
+                    "cities": len(cities) if city is None else 1,
+                }
+            )
+    return pd.DataFrame(
+        rows,
+        columns=[
+            "a",
+            "b",
+            "city",
+            "mean",
+            "low",
+            "high",
+            "train_seeds",
+            "episodes",
+            "cities_at_or_above",
+            "cities",
+        ],
+    )
+
+
 def run(
     params: Params, layout: ArtifactLayout, executor: Executor, request: StudyRequest
 ) -> StudyResult:
@@ -201,6 +294,7 @@ def run(
             for g in gaps
         ]
     )
+    paired = contrasts(frame)
     out = layout.eval("experiment") / name
     table = pd.DataFrame(
         {
@@ -228,6 +322,20 @@ def run(
             "training-city gap [pp]": [str(g.gap) for g in gaps],
         }
     )
+    contrast_table = pd.DataFrame(
+        {
+            "a - b": [f"{r.a} - {r.b}" for r in paired.itertuples()],
+            "city": paired["city"],
+            "coverage [pp]": [
+                f"{r.mean:+.2f} [{r.low:+.2f}, {r.high:+.2f}]" for r in paired.itertuples()
+            ],
+            "cities a >= b": [f"{r.cities_at_or_above} / {r.cities}" for r in paired.itertuples()],
+        }
+    )
+    contrast_caption = (
+        f"Experiment {name}: paired contrasts, coverage a - b per training seed and episode "
+        f"(a blind method's episodes stand for every seed); mean [95 % crossed interval]"
+    )
     caption = (
         f"Experiment {name}: {len(frame['seed'].unique())} paired episodes per city, "
         f"training seeds {', '.join(map(str, x.seeds))}; mean [95 % crossed interval]"
@@ -242,8 +350,14 @@ def run(
         )
         summary.to_csv(tmp / "summary.csv", index=False)
         gap_frame.to_csv(tmp / "gap.csv", index=False)
+        paired.to_csv(tmp / "contrasts.csv", index=False)
         (tmp / "table.md").write_text(
-            markdown(table, caption) + "\n" + markdown(gap_table, gap_caption), encoding="utf-8"
+            markdown(table, caption)
+            + "\n"
+            + markdown(gap_table, gap_caption)
+            + "\n"
+            + markdown(contrast_table, contrast_caption),
+            encoding="utf-8",
         )
         write_manifest(
             tmp,
@@ -261,5 +375,8 @@ def run(
             },
         )
     return StudyResult(
-        "experiment", out, ((caption, table), (gap_caption, gap_table)), result.warnings
+        "experiment",
+        out,
+        ((caption, table), (gap_caption, gap_table), (contrast_caption, contrast_table)),
+        result.warnings,
     )
