@@ -128,6 +128,9 @@ _ALL = (
         baseline="belief-planner-blind",
         feedback="none",
     ),
+    # Ours, perfect information within the limits (sparsepilot.planning.perfect): every
+    # user's position at the start and the twin's maps.
+    Method("oracle-reach", "Oracle, reachable", baseline="oracle-reach", feedback="initial"),
     Method("open-loop", "Open-loop", baseline="open-loop", feedback="initial"),
     Method("closed-loop", "Closed-loop", baseline="closed-loop", feedback="full"),
 )
@@ -148,7 +151,7 @@ MAIN_METHODS = PAPER_METHODS + ("sparsepilot-blind",)
 MOTIVATION_METHODS = ("static", "open-loop", "closed-loop")
 #: The methods fitted to the city they are evaluated in (a planner of
 #: :mod:`sparsepilot.planning`), which need the environment to build their policy.
-PLANNED = ("fixed", "ring", "belief-planner", "belief-planner-blind")
+PLANNED = ("fixed", "ring", "belief-planner", "belief-planner-blind", "oracle-reach")
 
 
 def check_methods(names: Sequence[str]) -> tuple[Method, ...]:

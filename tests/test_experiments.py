@@ -17,6 +17,7 @@ from sparsepilot.evaluation.stats import crossed_interval
 from sparsepilot.executor import SerialExecutor
 from sparsepilot.studies.experiment_configs import EXPERIMENTS, experiment_params, experiments
 from sparsepilot.studies.experiments import (
+    belief_shares,
     contrast_pairs,
     contrasts,
     summary_rows,
@@ -200,4 +201,30 @@ def test_contrasts_pair_a_learned_method_with_a_blind_deployment_by_episode():
     assert got.loc["all", "cities"] == 2
     assert got.loc["all", "cities_at_or_above"] == sum(
         np.mean(learned[c] - fixed[c]) >= 0 for c in ("raleigh", "boston")
+    )
+
+
+def test_the_belief_share_is_the_reports_value_over_perfect_information_s():
+    rng = np.random.default_rng(2)
+    blind = {c: rng.uniform(60, 80, (1, 20)) for c in ("raleigh", "boston")}
+    planner = {c: blind[c] + rng.uniform(0, 4, (1, 20)) for c in blind}
+    perfect = {c: blind[c] + rng.uniform(8, 12, (1, 20)) for c in blind}
+    frame = pd.concat(
+        _episodes(v).assign(method=m, train_seed=NO_SEED)
+        for m, v in (
+            ("belief-planner-blind", blind),
+            ("belief-planner", planner),
+            ("oracle-reach", perfect),
+        )
+    )
+    got = belief_shares(frame).set_index("city")
+    assert list(got["blind"].unique()) == ["belief-planner-blind"]  # no fixed: one row set
+    for city in ("raleigh", "boston"):
+        value, full = np.mean(planner[city] - blind[city]), np.mean(perfect[city] - blind[city])
+        assert got.loc[city, "value"] == pytest.approx(value)
+        assert got.loc[city, "perfect"] == pytest.approx(full)
+        assert got.loc[city, "share"] == pytest.approx(value / full)
+        assert got.loc[city, "share_low"] < value / full < got.loc[city, "share_high"]
+    assert (
+        0 < got.loc["all", "share_low"] < got.loc["all", "share"] < got.loc["all", "share_high"] < 1
     )

@@ -233,3 +233,28 @@ def test_the_belief_planner_runs_an_episode_in_the_environment(town, coarse, tmp
         record = run_episode(env, METHODS[name], policy, 5)
         assert record.steps[-1].coverage >= 0.0
         assert not any(s.invalid for s in record.steps)
+
+
+def test_the_reachable_oracle_is_the_perfect_information_study_s(town, coarse, tmp_path):
+    from sparsepilot.studies.placements import candidate_positions, covers_per_episode, read_episode
+
+    env = SparsePilotEnv(town, coarse, uav_cache_dir=str(tmp_path))
+    policy = policy_from_model(METHODS["oracle-reach"], None, -1, "", env=env)
+    e = coarse.episode
+    for seed in (1000, 1001):
+        ep = read_episode(env, seed)
+        candidates = candidate_positions(
+            env, coarse.radio.uav_lattice_xy_m, coarse.radio.uav_lattice_z_m
+        )
+        np.testing.assert_array_equal(policy.city.candidates, candidates)
+        (cov,), _ = covers_per_episode(env, candidates, [ep])
+        np.testing.assert_array_equal(policy.city.at_cells(ep.cells), cov)
+        reach = oracle.reachable(
+            candidates, ep.starts, e.horizon, e.max_dxy_m, e.max_dz_m, e.uav_z_range_m
+        )
+        best = oracle.improve_by_swaps(
+            cov, ep.base, oracle.greedy_assignment(cov, ep.base, reach)[0], allowed=reach
+        )
+        record = run_episode(env, METHODS["oracle-reach"], policy, seed)
+        want = oracle.coverage_of(best, cov, ep.base)
+        assert record.steps[-1].coverage == pytest.approx(want)

@@ -12,6 +12,7 @@ from ..agents.baselines import Policy
 from ..env.sparsepilot_env import unwrap
 from .city import city_maps_from_env
 from .fitted import fixed_deployment_from_episodes, ring_from_episodes
+from .perfect import reachable_oracle_from_env
 from .planner import BeliefPlanner
 
 __all__ = ["PLANNERS", "planner_for"]
@@ -33,6 +34,7 @@ PLANNERS: dict[str, Callable[[gym.Env], Policy]] = {
     "ring": ring_from_episodes,
     "belief-planner": _planner(True),
     "belief-planner-blind": _planner(False),
+    "oracle-reach": reachable_oracle_from_env,
 }
 
 

@@ -23,6 +23,8 @@ seed of ``experiment.seeds`` (its ``sac.seeds``), in ``sac.train_city``, into it
   and over all cities, coverage a - b per training seed and episode (a blind method's
   episodes stand for every seed), with the crossed interval, and in how many cities a's
   mean is at least b's;
+- ``belief_share.csv`` where it evaluates the belief planner, its blind twin and the
+  reachable oracle: :func:`belief_shares`;
 - ``table.md`` and a manifest.
 """
 
@@ -51,6 +53,7 @@ __all__ = [
     "SECTIONS",
     "CityGap",
     "city_gaps",
+    "belief_shares",
     "contrast_pairs",
     "contrasts",
     "home_and_away",
@@ -155,13 +158,72 @@ def city_gaps(frame: pd.DataFrame, train_city: str) -> list[CityGap]:
 
 #: The blind deployments a learned method is held against (sparsepilot.planning.fitted).
 BLIND = ("fixed", "ring")
-#: The belief planner's contrasts: the value of its reports, and it against the best fixed
-#: deployment.
+#: The planners' contrasts: the value of the reports to the belief planner, of perfect
+#: information (the reachable oracle), each against the planner's prior-only twin and the
+#: best fixed deployment.
 PLANNER_PAIRS = (
     ("belief-planner", "belief-planner-blind"),
+    ("oracle-reach", "belief-planner-blind"),
     ("belief-planner", "fixed"),
+    ("oracle-reach", "fixed"),
     ("belief-planner-blind", "fixed"),
 )
+#: The share of the value of perfect information the reports recover:
+#: (planner - blind) / (oracle - blind), with each blind reference.
+SHARES = (
+    ("belief-planner", "oracle-reach", "belief-planner-blind"),
+    ("belief-planner", "oracle-reach", "fixed"),
+)
+
+
+def _episode_table(frame: pd.DataFrame, method: str) -> pd.DataFrame:
+    """A blind method's coverage [%] as a ``[city, episode seed]`` table."""
+    part = frame[frame["method"] == method]
+    return part.pivot_table(index="city", columns="seed", values="coverage", aggfunc="mean")
+
+
+def belief_shares(frame: pd.DataFrame, resamples: int = 4000, seed: int = 0) -> pd.DataFrame:
+    """For each ``(planner, oracle, blind)`` of :data:`SHARES` that ``frame`` holds: per city
+    and over all cities, the value of the reports (planner - blind), of perfect information
+    (oracle - blind), both [pp] with their paired t intervals, and their ratio with a 95 %
+    percentile interval from resampling the episodes (within each city; the same episodes
+    for both values, so the ratio keeps their pairing)."""
+    methods = set(frame["method"])
+    rng = np.random.default_rng(seed)
+    rows = []
+    for planner, perfect, blind in SHARES:
+        if not {planner, perfect, blind} <= methods:
+            continue
+        base = _episode_table(frame, blind)
+        value = (_episode_table(frame, planner) - base).to_numpy()  # [cities, episodes]
+        full = (_episode_table(frame, perfect) - base).to_numpy()
+        cities = list(base.index)
+        for k, city in enumerate([*cities, "all"]):
+            v = value if city == "all" else value[k : k + 1]
+            f = full if city == "all" else full[k : k + 1]
+            pick = rng.integers(0, v.shape[1], size=(resamples, v.shape[0], v.shape[1]))
+            rows_ = np.arange(v.shape[0])[None, :, None]
+            ratio = v[rows_, pick].mean(axis=(1, 2)) / f[rows_, pick].mean(axis=(1, 2))
+            vi, fi = crossed_interval(v.mean(axis=0)[None]), crossed_interval(f.mean(axis=0)[None])
+            rows.append(
+                {
+                    "planner": planner,
+                    "oracle": perfect,
+                    "blind": blind,
+                    "city": city,
+                    "value": vi.mean,
+                    "value_low": vi.low,
+                    "value_high": vi.high,
+                    "perfect": fi.mean,
+                    "perfect_low": fi.low,
+                    "perfect_high": fi.high,
+                    "share": float(v.mean() / f.mean()),
+                    "share_low": float(np.quantile(ratio, 0.025)),
+                    "share_high": float(np.quantile(ratio, 0.975)),
+                    "episodes": v.shape[1],
+                }
+            )
+    return pd.DataFrame(rows)
 
 
 def contrast_pairs(frame: pd.DataFrame) -> list[tuple[str, str]]:
@@ -236,6 +298,35 @@ def contrasts(frame: pd.DataFrame) -> pd.DataFrame:
     )
 
 
+_SHARE_CAPTION = (
+    "The value of the reports to the belief planner (planner - blind) and of perfect "
+    "information (reachable oracle - blind), coverage [pp] with paired t intervals over "
+    "episodes, and their ratio, the share of that value sparse probing recovers (95 % "
+    "interval from resampled episodes)"
+)
+
+
+def _share_table(shares: pd.DataFrame) -> pd.DataFrame:
+    return pd.DataFrame(
+        {
+            "blind": shares["blind"],
+            "city": shares["city"],
+            "reports' value [pp]": [
+                f"{r.value:+.2f} [{r.value_low:+.2f}, {r.value_high:+.2f}]"
+                for r in shares.itertuples()
+            ],
+            "perfect information's [pp]": [
+                f"{r.perfect:+.2f} [{r.perfect_low:+.2f}, {r.perfect_high:+.2f}]"
+                for r in shares.itertuples()
+            ],
+            "share": [
+                f"{r.share:.3f} [{r.share_low:.3f}, {r.share_high:.3f}]"
+                for r in shares.itertuples()
+            ],
+        }
+    )
+
+
 def run(
     params: Params, layout: ArtifactLayout, executor: Executor, request: StudyRequest
 ) -> StudyResult:
@@ -295,6 +386,7 @@ def run(
         ]
     )
     paired = contrasts(frame)
+    shares = belief_shares(frame)
     out = layout.eval("experiment") / name
     table = pd.DataFrame(
         {
@@ -351,12 +443,15 @@ def run(
         summary.to_csv(tmp / "summary.csv", index=False)
         gap_frame.to_csv(tmp / "gap.csv", index=False)
         paired.to_csv(tmp / "contrasts.csv", index=False)
+        if not shares.empty:
+            shares.to_csv(tmp / "belief_share.csv", index=False)
         (tmp / "table.md").write_text(
             markdown(table, caption)
             + "\n"
             + markdown(gap_table, gap_caption)
             + "\n"
-            + markdown(contrast_table, contrast_caption),
+            + markdown(contrast_table, contrast_caption)
+            + ("" if shares.empty else "\n" + markdown(_share_table(shares), _SHARE_CAPTION)),
             encoding="utf-8",
         )
         write_manifest(
