@@ -258,3 +258,32 @@ def test_the_reachable_oracle_is_the_perfect_information_study_s(town, coarse, t
         record = run_episode(env, METHODS["oracle-reach"], policy, seed)
         want = oracle.coverage_of(best, cov, ep.base)
         assert record.steps[-1].coverage == pytest.approx(want)
+
+
+def test_a_fitted_deployment_is_fitted_once_per_scene_and_parameters(town, coarse, tmp_path):
+    from sparsepilot.planning import registry
+
+    calls = []
+    real = registry.fixed_deployment_from_episodes
+
+    def counting(env, name):
+        calls.append(name)
+        return real(env, name)
+
+    build = registry._memoised("fixed", counting)
+    env = SparsePilotEnv(town, coarse, uav_cache_dir=str(tmp_path))
+    first = build(env)
+    again = build(
+        SparsePilotEnv(town, coarse.replace("reward", w_load=0.0), uav_cache_dir=str(tmp_path))
+    )
+    np.testing.assert_array_equal(first.targets, again.targets)
+    assert first.fitted == again.fitted
+    assert calls == ["fixed"]  # the reward is not read by the fit
+    build(
+        SparsePilotEnv(
+            town,
+            coarse.replace("perfect_information", train_episodes=2),
+            uav_cache_dir=str(tmp_path),
+        )
+    )
+    assert calls == ["fixed", "fixed"]
