@@ -6,10 +6,19 @@ training seed and episode; beside them the paper's pattern at the default settin
 from its reported numbers (``pipeline/paper.yaml``: the training city's 89.60 % and the
 seven-city mean 63.08 % give the six others' mean).
 
+Beside the gap, each experiment's controller against the blind deployments and its
+metrics over all cities, and the planner experiment's value of the reports.
+
 Writes ``eval/experiments-summary/``: ``values.csv`` (one row per experiment and method:
 ``home``, ``away`` and ``gap`` as mean / low / high, and ``home_vs_default`` and
-``gap_vs_default`` likewise), ``table.md`` and a manifest. It reads no parameter (each
-experiment's training city is its evaluation's, from its manifest) and runs no task.
+``gap_vs_default`` likewise), ``controller.csv`` (every experiment's paired contrasts of a
+learned method against a blind deployment, from its ``contrasts.csv``), ``metrics.csv``
+(per experiment and method, each metric over all cities: coverage, episode return under
+the experiment's own reward, mean RSS, Jain's index and load variance, mean and crossed
+interval), ``belief_share.csv`` (the experiments' shares of perfect information's value the
+reports recover, where one evaluates the planners), ``table.md`` and a manifest. It reads
+no parameter (each experiment's training city is its evaluation's, from its manifest) and
+runs no task.
 """
 
 from __future__ import annotations
@@ -35,7 +44,7 @@ from ..evaluation.stats import Interval, crossed_interval
 from ..evaluation.tables import markdown
 from ..executor import Executor
 from .experiment_configs import DEFAULT, experiments
-from .experiments import city_gaps, home_and_away
+from .experiments import BLIND, city_gaps, home_and_away
 from .result import StudyRequest, StudyResult
 
 __all__ = ["run", "paper_pattern", "versus"]
@@ -74,12 +83,68 @@ def versus(
     )
 
 
+#: The metrics ``metrics.csv`` gives over all cities.
+_METRICS = ("coverage", "reward", "mean_rss_dbm", "fairness", "load_variance")
+
+
+def metrics_over_cities(frame: pd.DataFrame) -> pd.DataFrame:
+    """Per method of ``frame``, each metric of :data:`_METRICS` it holds averaged over its
+    cities per training seed and episode, with its crossed interval."""
+    rows = []
+    for method, part in frame.groupby("method", sort=False):
+        row: dict[str, Any] = {"method": method}
+        for metric in _METRICS:
+            if metric in part:
+                table = part.pivot_table(
+                    index="train_seed", columns="seed", values=metric, aggfunc="mean"
+                )
+                row.update(_cells(metric, crossed_interval(table.to_numpy())))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
 def _cells(prefix: str, interval: Interval) -> dict[str, float]:
     return {
         f"{prefix}_mean": interval.mean,
         f"{prefix}_low": interval.low,
         f"{prefix}_high": interval.high,
     }
+
+
+_CONTROLLER_CAPTION = (
+    "The controllers against the blind deployments fitted on training episodes: coverage "
+    "a - b [pp] in the training city and over all cities, mean [95 % crossed interval], and "
+    "the cities where a's mean is at least b's"
+)
+
+
+def _controller_table(controller: pd.DataFrame) -> pd.DataFrame:
+    if controller.empty:
+        return controller
+    rows = []
+    for (experiment, a, b), part in controller.groupby(["experiment", "a", "b"], sort=False):
+        everywhere = part[part["city"] == "all"].iloc[0]
+        home = part[part["city"] == part["train_city"]]
+        rows.append(
+            {
+                "experiment": experiment,
+                "a - b": f"{a} - {b}",
+                "training city [pp]": (
+                    f"{home.iloc[0]['mean']:+.2f} [{home.iloc[0]['low']:+.2f}, "
+                    f"{home.iloc[0]['high']:+.2f}]"
+                    if len(home)
+                    else "-"
+                ),
+                "all cities [pp]": (
+                    f"{everywhere['mean']:+.2f} [{everywhere['low']:+.2f}, "
+                    f"{everywhere['high']:+.2f}]"
+                ),
+                "cities a >= b": (
+                    f"{int(everywhere['cities_at_or_above'])} / {int(everywhere['cities'])}"
+                ),
+            }
+        )
+    return pd.DataFrame(rows)
 
 
 def run(
@@ -129,6 +194,22 @@ def run(
                 }
             )
     values = pd.DataFrame(rows)
+    side: dict[str, list[pd.DataFrame]] = {"controller": [], "metrics": [], "belief_share": []}
+    for name, frame in frames.items():
+        folder = layout.eval("experiment") / name
+        side["metrics"].append(metrics_over_cities(frame).assign(experiment=name))
+        contrasts = folder / "contrasts.csv"
+        if contrasts.is_file():
+            c = pd.read_csv(contrasts)
+            side["controller"].append(
+                c[c["b"].isin(BLIND)].assign(experiment=name, train_city=cities[name])
+            )
+        shares = folder / "belief_share.csv"
+        if shares.is_file():
+            side["belief_share"].append(pd.read_csv(shares).assign(experiment=name))
+    tables = {
+        k: (pd.concat(v, ignore_index=True) if v else pd.DataFrame()) for k, v in side.items()
+    }
     paper = paper_pattern(default_params_path().parent / "paper.yaml")
 
     def text(r: pd.Series, key: str) -> str:
@@ -172,7 +253,15 @@ def run(
     out = layout.eval("experiments-summary")
     with atomic_directory(out) as tmp:
         values.to_csv(tmp / "values.csv", index=False)
-        (tmp / "table.md").write_text(markdown(table, caption), encoding="utf-8")
+        for key, frame in tables.items():
+            if not frame.empty:
+                frame.to_csv(tmp / f"{key}.csv", index=False)
+        controller = _controller_table(tables["controller"])
+        (tmp / "table.md").write_text(
+            markdown(table, caption)
+            + ("" if controller.empty else "\n" + markdown(controller, _CONTROLLER_CAPTION)),
+            encoding="utf-8",
+        )
         write_manifest(
             tmp,
             stage="experiments-summary",
