@@ -165,6 +165,8 @@ stages:
         - sparsepilot/studies/profiles.py
         - sparsepilot/studies/registry.py
         - sparsepilot/studies/result.py
+        - sparsepilot/studies/placements.py
+        - sparsepilot/planning
       params:
         - pipeline/params.yaml:
             - episode
@@ -219,6 +221,8 @@ stages:
         - sparsepilot/studies/profiles.py
         - sparsepilot/studies/registry.py
         - sparsepilot/studies/result.py
+        - sparsepilot/studies/placements.py
+        - sparsepilot/planning
       params:
         - pipeline/params.yaml:
             - eval
@@ -293,6 +297,9 @@ stages:
       - sparsepilot/itu.py
       - sparsepilot/methods.py
       - sparsepilot/records.py
+      - sparsepilot/evaluation/oracle.py
+      - sparsepilot/studies/placements.py
+      - sparsepilot/planning
     params:
       - pipeline/params.yaml:
           - episode
@@ -550,6 +557,9 @@ stages:
         - sparsepilot/itu.py
         - sparsepilot/methods.py
         - sparsepilot/records.py
+        - sparsepilot/evaluation/oracle.py
+        - sparsepilot/studies/placements.py
+        - sparsepilot/planning
       params:
         - pipeline/params.yaml:
             - sac
@@ -724,6 +734,9 @@ stages:
         - sparsepilot/itu.py
         - sparsepilot/methods.py
         - sparsepilot/records.py
+        - sparsepilot/evaluation/oracle.py
+        - sparsepilot/studies/placements.py
+        - sparsepilot/planning
       params:
         - pipeline/params.yaml:
             - sac
@@ -831,6 +844,9 @@ stages:
       - sparsepilot/scene/sites.py
       - sparsepilot/agents/actions.py
       - sparsepilot/artifacts.py
+      - sparsepilot/evaluation/oracle.py
+      - sparsepilot/studies/placements.py
+      - sparsepilot/planning
     outs:
       - artifacts/eval/experiments-summary
 

@@ -54,6 +54,7 @@ _FIGURES = [  # file stem, caption
     ("theory", "The paper's theory (Lemma 1, Lemma 2, Theorem 1) measured on rollouts"),
     ("belief_value", "The value of the belief per configuration"),
     ("twin_parity", "Twin parity: our maps against Sionna RT per UAV position"),
+    ("experiments", "The experiments: training-city gap, reward, controller, the belief's worth"),
 ]
 NOT_RUN = "not run"
 # Weakest last: a reversed part sinks a claim, a part that could not be tested leaves it

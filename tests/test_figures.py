@@ -232,7 +232,91 @@ def write_synthetic(
             }
         ).to_csv(folder / "updates.csv", index=False)
     write_twin_parity(artifacts)
+    write_experiments_summary(artifacts)
     return artifacts
+
+
+def write_experiments_summary(artifacts: Path, cities=("raleigh", "boston")) -> Path:
+    """A synthetic experiments summary: two experiments, their controllers and the
+    planner experiment's belief share."""
+    from sparsepilot.artifacts import write_manifest
+
+    folder = artifacts / "eval" / "experiments-summary"
+    folder.mkdir(parents=True, exist_ok=True)
+    experiments = ("default", "action-target")
+    cells = lambda key, mean: {f"{key}_mean": mean, f"{key}_low": mean - 3, f"{key}_high": mean + 3}  # noqa: E731
+    pd.DataFrame(
+        [
+            {
+                "experiment": e,
+                "method": "sparsepilot",
+                **cells("home", 60 + 10 * k),
+                **cells("away", 55 + 5 * k),
+                **cells("gap", 5 + 5 * k),
+            }
+            for k, e in enumerate(experiments)
+        ]
+    ).to_csv(folder / "values.csv", index=False)
+    pd.DataFrame(
+        [
+            {"experiment": e, "method": m, **cells("reward", r + k), **cells("coverage", 70.0)}
+            for k, e in enumerate(experiments)
+            for m, r in (("sparsepilot", -4.0), ("fixed", -1.0), ("ring", -2.0))
+        ]
+    ).to_csv(folder / "metrics.csv", index=False)
+    pd.DataFrame(
+        [
+            {
+                "experiment": e,
+                "a": "sparsepilot",
+                "b": b,
+                "city": c,
+                "mean": -20.0 + 10 * k,
+                "low": -25.0 + 10 * k,
+                "high": -15.0 + 10 * k,
+                "train_city": "raleigh",
+                "cities_at_or_above": 0,
+                "cities": 2,
+            }
+            for k, e in enumerate(experiments)
+            for b in ("fixed", "ring")
+            for c in (*cities, "all")
+        ]
+    ).to_csv(folder / "controller.csv", index=False)
+    pd.DataFrame(
+        [
+            {
+                "experiment": "planner",
+                "planner": "belief-planner",
+                "oracle": "oracle-reach",
+                "blind": blind,
+                "city": c,
+                "value": 1.0 + k,
+                "value_low": -1.0 + k,
+                "value_high": 3.0 + k,
+                "perfect": 12.0,
+                "perfect_low": 10.0,
+                "perfect_high": 14.0,
+                "share": (1.0 + k) / 12,
+                "share_low": 0.0,
+                "share_high": 0.3,
+                "episodes": 3,
+            }
+            for blind in ("belief-planner-blind", "fixed")
+            for k, c in enumerate((*cities, "all"))
+        ]
+    ).to_csv(folder / "belief_share.csv", index=False)
+    write_manifest(
+        folder,
+        stage="experiments-summary",
+        inputs={},
+        params={},
+        summary={
+            "experiments": list(experiments),
+            "paper": {"home": 89.6, "away": 58.66, "gap": 30.94},
+        },
+    )
+    return folder
 
 
 def write_twin_parity(artifacts: Path, cities=("raleigh", "boston"), positions: int = 3) -> Path:
@@ -1471,6 +1555,31 @@ def test_twin_parity_without_the_study_names_it(tmp_path):
         FIGURES["twin_parity"](tmp_path / "artifacts", tmp_path / "out")
 
 
+def test_experiments_panels_are_the_summary_s_values(synthetic):
+    from sparsepilot.figures.experiments import draw_experiments
+
+    fig = draw_experiments(synthetic)
+    gap, reward, controller, planner = fig.axes[:4]
+    values = pd.read_csv(synthetic / "eval" / "experiments-summary" / "values.csv")
+    home = [c for c in gap.containers if c.get_label() == "training city"][0]
+    np.testing.assert_allclose(np.asarray(home.lines[0].get_xdata(), float), values["home_mean"])
+    paper = [line for line in gap.lines if line.get_label() == "the paper"][0]
+    assert paper.get_xdata()[0] == pytest.approx(89.6)
+    assert [t.get_text() for t in gap.get_yticklabels()] == ["paper", "default", "action-target"]
+    labels = {c.get_label() for c in reward.containers}
+    assert labels == {"SparsePilot", "Best fixed deployment", "Ring"}
+    allc = [c for c in controller.containers if c.get_label() == "all cities"][0]
+    np.testing.assert_allclose(np.asarray(allc.lines[0].get_xdata(), float), [-20.0, -10.0])
+    bars = [c for c in planner.containers if c.get_label().startswith("reports")][0]
+    np.testing.assert_allclose([b.get_height() for b in bars], [1.0, 2.0, 3.0])
+    assert "\nshare recovered, all cities: 0.25 [0.00, 0.30]" in planner.get_title(loc="left")
+
+
+def test_experiments_without_the_summary_names_it(tmp_path):
+    with pytest.raises(ArtifactError, match="run 'sparsepilot eval --study experiments-summary"):
+        FIGURES["experiments"](tmp_path / "artifacts", tmp_path / "out")
+
+
 # --- every figure is read back ------------------------------------------------------------
 
 READ_BACK = {
@@ -1487,6 +1596,7 @@ READ_BACK = {
     "belief_value": test_belief_value_rows_are_the_differences_and_their_intervals,
     "probing_table": test_probing_table_cells_are_the_episodes_cross_city_averages,
     "twin_parity": test_twin_parity_points_are_each_positions_differences,
+    "experiments": test_experiments_panels_are_the_summary_s_values,
 }
 
 

@@ -5,7 +5,7 @@ it reads ``artifacts/`` (eval episodes, training curves, episode logs, the radio
 never trains or evaluates, writes ``<out_dir>/<name>.pdf`` and ``.png`` and returns their
 paths; a missing input raises :class:`~sparsepilot.errors.ArtifactError` naming the command
 that makes it. :data:`FIGURES` lists them in the paper's order, then ours (the twin's
-parity with Sionna RT).
+parity with Sionna RT, the experiments).
 
 Each plotted figure is drawn by its module's ``draw_<name>(artifacts, ...) -> Figure`` (the
 same inputs, no file written), which ``make_<name>`` saves: what a figure shows can be read
@@ -20,6 +20,7 @@ from pathlib import Path
 from .belief_value import make_belief_value
 from .budget import make_budget
 from .cross_city import make_cross_city
+from .experiments import make_experiments
 from .fairness import make_fairness
 from .fidelity import make_fidelity
 from .horizon import make_horizon
@@ -46,6 +47,7 @@ __all__ = [
     "make_belief_value",
     "make_probing_table",
     "make_twin_parity",
+    "make_experiments",
 ]
 
 #: figure name -> function, in the paper's order.
@@ -63,4 +65,5 @@ FIGURES: dict[str, Callable[..., list[Path]]] = {
     "belief_value": make_belief_value,
     "probing_table": make_probing_table,
     "twin_parity": make_twin_parity,
+    "experiments": make_experiments,
 }

@@ -72,6 +72,11 @@ METHOD_COLORS = {
     "sparsepilot-blind": "#8FB8D8",
     "open-loop": "#A6761D",
     "closed-loop": "#6A3D9A",
+    "fixed": "#333333",
+    "ring": "#C9B200",
+    "belief-planner": "#882255",
+    "belief-planner-blind": "#D7A1C3",
+    "oracle-reach": "#117733",
 }
 _CITY_PALETTE = ("#d62728", "#2ca02c", "#9467bd", "#8c564b", "#1f77b4", "#ff7f0e", "#17becf")
 #: Bars of RSS start at the maps' clip floor [dBm], so their length is the RSS above it.
