@@ -242,6 +242,13 @@ def test_episode_metrics_from_a_record(town, small):
     final = record.steps[-1]
     covered = final.best_rss_dbm >= small.coverage.threshold_dbm
     assert m["coverage"] == pytest.approx(100 * covered.mean())
+    # The return term by term: every term of the reward, summing to the return.
+    from sparsepilot.evaluation.metrics import REWARD_TERMS
+
+    assert set(final.reward_terms) - {"total"} == set(REWARD_TERMS)
+    assert sum(m[f"return_{t}"] for t in REWARD_TERMS) == pytest.approx(m["reward"])
+    assert m["final_z_m"] == pytest.approx(final.uavs[:, 2].mean())
+    assert m["final_radius_m"] == pytest.approx(np.hypot(*final.uavs[:, :2].T).mean())
     assert m["coverage_gain"] == pytest.approx(100 * (covered.mean() - record.initial_coverage))
     assert m["p10_rss_dbm"] == pytest.approx(np.percentile(final.best_rss_dbm, 10))
     assert m["reward"] == pytest.approx(sum(s.reward for s in record.steps))

@@ -22,7 +22,21 @@ __all__ = [
     "cross_city_table",
     "paired_differences",
     "paired_table",
+    "REWARD_TERMS",
 ]
+
+#: The reward's weighted terms (:func:`sparsepilot.env.reward.reward_terms`), each summed
+#: over an episode as ``return_<term>``.
+REWARD_TERMS = (
+    "coverage_gain",
+    "percentile_gain",
+    "mean_gain",
+    "coverage",
+    "percentile",
+    "load",
+    "movement",
+    "invalid",
+)
 
 #: metric column -> (label, unit, format)
 METRICS = {
@@ -53,6 +67,9 @@ def episode_metrics(
     at the end, with loads counted as ``load_users`` says (``reward.load_users``), and
     under both definitions as ``fairness_<def>`` and ``load_variance_<def>``.
     ``distinct_cells``: probing cells probed at least once in the episode.
+    ``return_<term>``: each weighted reward term summed over the steps
+    (:data:`REWARD_TERMS`); ``final_z_m`` and ``final_radius_m``: the UAVs' mean altitude
+    and mean horizontal distance from the region's centre at the end [m].
     """
     final = record.steps[-1]
     states = {
@@ -89,6 +106,14 @@ def episode_metrics(
         "distinct_cells": float(record.steps[-1].distinct_cells),
         "measurement_share": measurements / (n_users * steps),
         "invalid": float(sum(s.invalid for s in record.steps)),
+        # The return term by term (each weighted, summed over the steps), and where the UAVs
+        # end: what a return is made of, and how high and how far out a policy flies.
+        **{
+            f"return_{term}": float(sum(s.reward_terms.get(term, 0.0) for s in record.steps))
+            for term in REWARD_TERMS
+        },
+        "final_z_m": float(final.uavs[:, 2].mean()),
+        "final_radius_m": float(np.linalg.norm(final.uavs[:, :2], axis=1).mean()),
     }
 
 
