@@ -98,6 +98,9 @@ sac:
   target_entropy: auto              # ours (the paper gives none): SB3's default, -dim(A) = -15
   action: displacement              # ours: displacement = a step within the limits (the paper's); target = a position in the region, flown towards at up to the limits
   action_gain: 1.0                  # ours: 1 = the policy's action as it is (the paper's); > 1 lets a squashed Gaussian reach the limits
+  warm_start: none                  # ours: none (the paper's) or fixed = behaviour cloning from the best fixed deployment, then SAC
+  warm_start_episodes: 200          # ours: [episodes] the fixed deployment is flown for the cloning's demonstrations
+  warm_start_steps: 2000            # ours: [gradient steps] of the actor's cloning
   train_city: raleigh               # paper
   seeds: [0, 1, 2]                  # ours: one model per seed; tables give the 95 % interval across them
   checkpoint_every: 2000            # ours: steps between training checkpoints (taken at an episode's end); a rerun resumes from the last

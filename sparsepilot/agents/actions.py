@@ -80,6 +80,24 @@ class ActionMap:
         step = np.clip((target - view.uavs) / view.limits, -1.0, 1.0)
         return step.ravel().astype(np.float32)
 
+    def output_for(self, step: np.ndarray, targets: np.ndarray, view: NetworkView) -> np.ndarray:
+        """``[3M]`` float32: an output that this map turns into the environment's action
+        ``step`` ``[3M]`` of a policy flying towards ``targets`` ``[M, 3]`` [m] (a
+        displacement divided by the gain; a target scaled to the region), clipped to
+        [-1, 1]."""
+        if self.kind == "displacement":
+            output = np.asarray(step, float) / self.gain
+        else:
+            low, high = view.z_range_m
+            t = np.asarray(targets, float)
+            output = (
+                np.column_stack(
+                    [t[:, :2] / view.half_m, 2.0 * (t[:, 2] - low) / (high - low) - 1.0]
+                ).ravel()
+                / self.gain
+            )
+        return np.clip(output, -1.0, 1.0).astype(np.float32)
+
 
 #: The paper's: the policy's output is the displacement.
 PAPER_ACTION = ActionMap()

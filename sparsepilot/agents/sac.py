@@ -279,6 +279,10 @@ def train_sac(
         model, recorder, done = _resumable(
             wrapped, sac, seed, steps, progress, Path(checkpoint_dir)
         )
+    if done == 0 and sac.warm_start != "none":
+        from .warm_start import warm_start
+
+        warm_start(model, wrapped.env, sac, seed)
     if done < steps:
         model.learn(total_timesteps=steps - done, callback=recorder, reset_num_timesteps=done == 0)
     updates = (

@@ -396,6 +396,10 @@ class SACParams:
     # flown towards at up to the limits (agents/actions.py)
     action_gain: Annotated[Float, Field(ge=1.0)]
     # [1] a learned policy's action is multiplied by this, then clipped to [-1, 1]
+    warm_start: Literal["none", "fixed"]
+    # behaviour cloning from the best fixed deployment before SAC (agents/warm_start.py)
+    warm_start_episodes: Count  # [episodes] the fixed deployment is flown for its demonstrations
+    warm_start_steps: Count  # [gradient steps] of the actor's cloning
     train_city: Name  # the city the models are trained in
     seeds: Annotated[tuple[Index, ...], NonEmpty, AfterValidator(_distinct)]
     # one trained model per seed, every one evaluated

@@ -66,10 +66,15 @@ class FlownDeployment:
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
         self._assigned = assign_targets(view.uavs, self.targets, view.limits)
 
-    def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
+    @property
+    def assigned(self) -> np.ndarray:  # [M, 3] [m]
+        """UAV i's position, as matched at reset."""
         if self._assigned is None:
-            raise RuntimeError("the policy acts before its reset()")
-        step = np.clip((self._assigned - view.uavs) / view.limits, -1.0, 1.0)
+            raise RuntimeError("the policy is used before its reset()")
+        return self._assigned
+
+    def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
+        step = np.clip((self.assigned - view.uavs) / view.limits, -1.0, 1.0)
         return step.ravel().astype(np.float32)
 
 

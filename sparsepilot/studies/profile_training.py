@@ -21,7 +21,12 @@ __all__ = ["train_missing"]
 
 #: Parameters added after models were trained, each with the value that behaves as the
 #: models trained before it did: a manifest without the key was trained at that value.
-ADDED_PARAMS = {("sac", "action"): "displacement"}
+ADDED_PARAMS = {
+    ("sac", "action"): "displacement",
+    ("sac", "warm_start"): "none",
+    ("sac", "warm_start_episodes"): 200,
+    ("sac", "warm_start_steps"): 2000,
+}
 
 
 def _same_inputs(manifest_path: Path, params: Params, city: str, steps: int) -> bool:
