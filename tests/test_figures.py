@@ -1297,6 +1297,9 @@ def test_belief_value_rows_are_the_differences_and_their_intervals(tmp_path):
     assert ax.get_xlim() == pytest.approx((-limit, limit))
     assert ticklabels(ax, "y") == ["default", "one hotspot", "1M-sample maps"]
     assert ax.get_xlabel() == "SparsePilot's coverage minus the twin's [pp]"
+    assert fig.get_suptitle() == (
+        "What the belief is worth: SparsePilot minus its no-information twins"
+    )
     drawn = series(ax)
     assert [s["label"] for s in drawn] == [
         "against the policy trained without reports",

@@ -70,6 +70,7 @@ def draw_belief_value(artifacts: Path) -> Figure:
     )
     ax.invert_yaxis()
     ax.set_xlabel("SparsePilot's coverage minus the twin's [pp]")
+    fig.suptitle("What the belief is worth: SparsePilot minus its no-information twins")
     ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, fontsize=7.5, frameon=False)
     per = values.iloc[0]
     add_note(
