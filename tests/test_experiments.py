@@ -194,6 +194,8 @@ def test_contrasts_pair_a_learned_method_with_a_blind_deployment_by_episode():
             [want.mean, want.low, want.high]
         )
         assert got.loc[city, "cities_at_or_above"] == int(want.mean >= 0)
+        reward = crossed_interval(-learned[city] + fixed[city])  # the frame's reward: -coverage
+        assert got.loc[city, "reward_mean"] == pytest.approx(reward.mean)
     mean = crossed_interval(
         (learned["raleigh"] + learned["boston"]) / 2 - (fixed["raleigh"] + fixed["boston"]) / 2
     )

@@ -235,13 +235,15 @@ def contrast_pairs(frame: pd.DataFrame) -> list[tuple[str, str]]:
     return [(a, b) for a, b in pairs if a in methods and b in methods]
 
 
-def _seed_table(frame: pd.DataFrame, method: str, city: str | None) -> pd.DataFrame:
-    """``method``'s coverage [%] as a ``[training seed, episode seed]`` table in ``city``
+def _seed_table(
+    frame: pd.DataFrame, method: str, city: str | None, metric: str = "coverage"
+) -> pd.DataFrame:
+    """``method``'s ``metric`` as a ``[training seed, episode seed]`` table in ``city``
     (None: the mean over the cities of ``frame``)."""
     part = frame[frame["method"] == method]
     if city is not None:
         part = part[part["city"] == city]
-    return part.pivot_table(index="train_seed", columns="seed", values="coverage", aggfunc="mean")
+    return part.pivot_table(index="train_seed", columns="seed", values=metric, aggfunc="mean")
 
 
 def _difference(a: pd.DataFrame, b: pd.DataFrame) -> np.ndarray:
@@ -257,8 +259,9 @@ def _difference(a: pd.DataFrame, b: pd.DataFrame) -> np.ndarray:
 
 def contrasts(frame: pd.DataFrame) -> pd.DataFrame:
     """Every pair of :func:`contrast_pairs`: per city of ``frame`` and over all of them
-    (``city`` "all"), coverage a - b [pp] with its crossed interval, and the cities where
-    a's mean is at least b's."""
+    (``city`` "all"), coverage a - b [pp] and the episode return's a - b (``reward_*``,
+    under the experiment's own reward), each with its crossed interval, and the cities
+    where a's mean coverage is at least b's."""
     rows = []
     cities = list(frame["city"].unique())
     for a, b in contrast_pairs(frame):
@@ -266,6 +269,11 @@ def contrasts(frame: pd.DataFrame) -> pd.DataFrame:
         for city in [*cities, None]:
             d = _difference(_seed_table(frame, a, city), _seed_table(frame, b, city))
             i = crossed_interval(d)
+            r = crossed_interval(
+                _difference(
+                    _seed_table(frame, a, city, "reward"), _seed_table(frame, b, city, "reward")
+                )
+            )
             won += city is not None and i.mean >= 0
             rows.append(
                 {
@@ -275,6 +283,9 @@ def contrasts(frame: pd.DataFrame) -> pd.DataFrame:
                     "mean": i.mean,
                     "low": i.low,
                     "high": i.high,
+                    "reward_mean": r.mean,
+                    "reward_low": r.low,
+                    "reward_high": r.high,
                     "train_seeds": i.seeds,
                     "episodes": i.episodes,
                     "cities_at_or_above": won if city is None else int(i.mean >= 0),
@@ -290,6 +301,9 @@ def contrasts(frame: pd.DataFrame) -> pd.DataFrame:
             "mean",
             "low",
             "high",
+            "reward_mean",
+            "reward_low",
+            "reward_high",
             "train_seeds",
             "episodes",
             "cities_at_or_above",
