@@ -748,6 +748,8 @@ stages:
             - coverage
             - eval
             - experiment
+            - perfect_information
+            - planning
         - pipeline/profiles/${profile}.yaml:
             - sac
             - episode
@@ -758,6 +760,8 @@ stages:
             - coverage
             - eval
             - experiment
+            - perfect_information
+            - planning
       outs:
         - artifacts/eval/experiment/${item}
 
