@@ -576,14 +576,60 @@ def logged(tmp_path_factory, town, small):
 
 def test_rss_maps_draw_the_initial_then_greedy_and_sparsepilot(logged, small):
     """Static's final deployment is its initial one, drawn once; SparsePilot's panel comes
-    from its training seed's log (``__seed-<s>``)."""
+    from its training seed's log (``__seed-<s>``), the seed in its title."""
     fig = draw_rss_maps(logged, small)
     titles = [ax.get_title().split("\n")[0] for ax in fig.axes if ax.get_title()]
     assert titles == [
         "initial deployment (Static's throughout)",
         "Greedy after T = 5",
-        "SparsePilot after T = 5",
+        "SparsePilot (training seed 1) after T = 5",
     ]
+
+
+def _logs_copy(logged: Path, artifacts: Path) -> Path:
+    """``artifacts`` with ``logged``'s scene and radio caches (linked) and a copy of its
+    cross-city logs, whose folder it returns."""
+    artifacts.mkdir()
+    for folder in ("scenes", "radiomaps", "uav-maps"):
+        (artifacts / folder).symlink_to(logged / folder)
+    shutil.copytree(logged / "logs", artifacts / "logs")
+    return artifacts / "logs" / "cross-city"
+
+
+def test_rss_maps_take_sparsepilots_lowest_training_seed(logged, small, tmp_path):
+    """Of several training seeds' logs the lowest by number is drawn (seed 2, not seed 10,
+    which sorts first as text), and its panel says so."""
+    folder = _logs_copy(logged, tmp_path / "artifacts")
+    (folder / "town__sparsepilot__default__seed-1.mcap").rename(
+        folder / "town__sparsepilot__default__seed-10.mcap"
+    )
+    # Seed 2's log holds other episodes than seed 10's: Greedy's, whose deployments differ.
+    shutil.copy(
+        folder / "town__greedy__default.mcap", folder / "town__sparsepilot__default__seed-2.mcap"
+    )
+    fig = draw_rss_maps(folder.parents[1], small)
+    ax = fig.axes[2]
+    assert ax.get_title().startswith("SparsePilot (training seed 2) after T = 5\n")
+    greedy = {int(r.seed): r for r, _ in read_log(folder / "town__greedy__default.mcap").episodes}
+    drones = [c for c in ax.collections if isinstance(c, PathCollection)][-1]
+    np.testing.assert_allclose(drones.get_offsets(), greedy[5].steps[-1].uavs[:, :2])
+
+
+@pytest.mark.parametrize(
+    "removed, named",
+    [
+        ("town__sparsepilot__default__seed-1.mcap", "town__sparsepilot__default__seed-<s>.mcap"),
+        ("town__greedy__default.mcap", "town__greedy__default.mcap"),
+    ],
+)
+def test_rss_maps_without_a_shown_methods_log_name_it(logged, small, tmp_path, removed, named):
+    """A missing panel is an error naming its log and the command that writes it, not a
+    figure with a panel fewer."""
+    folder = _logs_copy(logged, tmp_path / "artifacts")
+    (folder / removed).unlink()
+    with pytest.raises(ArtifactError, match=re.escape(named)) as raised:
+        draw_rss_maps(folder.parents[1], small)
+    assert "run 'sparsepilot eval --study cross-city' first" in str(raised.value)
 
 
 def test_rss_maps_from_logs(logged, small, tmp_path):
@@ -1358,9 +1404,10 @@ def test_rss_maps_show_the_logged_deployments_on_the_maps_the_users_heard(logged
             first.initial_coverage,
         )
     ]
+    trained = {"greedy": "", "sparsepilot": " (training seed 1)"}
     panels += [
         (
-            f"{METHODS[m].label} after T = {r.steps[-1].t}",
+            f"{METHODS[m].label}{trained[m]} after T = {r.steps[-1].t}",
             r.steps[-1].uavs,
             r.steps[-1].best_rss_dbm,
             r.steps[-1].coverage,

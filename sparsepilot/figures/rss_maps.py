@@ -15,10 +15,12 @@ from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from ..artifacts import ArtifactLayout
+from ..artifacts import ArtifactLayout, eval_command, run_first
 from ..config import Params, load_params
 from ..errors import ArtifactError
+from ..evaluation.metrics import NO_SEED
 from ..logs import read_log
+from ..methods import METHODS
 from ..propagation.cache import RadioMapCache
 from ..propagation.factory import bs_transmitters, grid_for, solver_for, uav_provider
 from ..propagation.geometry import geometry_from_scene
@@ -27,7 +29,7 @@ from .style import add_note, city_label, method_label, new_figure, savefig, styl
 
 __all__ = ["make_rss_maps", "draw_rss_maps", "Deployment", "SHOWN_METHODS", "PREFERRED_CITY"]
 
-#: The methods whose final deployment is drawn, where their log exists. Static's final
+#: The methods whose final deployment is drawn; the figure needs their logs. Static's final
 #: deployment is the initial one (it never moves), drawn once as the first panel.
 SHOWN_METHODS = ("greedy", "sparsepilot")
 PREFERRED_CITY = "raleigh"
@@ -46,31 +48,47 @@ class Deployment:
     coverage: float
 
 
-def _logs(layout: ArtifactLayout) -> tuple[str, dict[str, Path]]:
-    """The city drawn and its cross-city log per shown method: a baseline's
+def _logs(layout: ArtifactLayout) -> tuple[str, dict[str, tuple[int, Path]]]:
+    """The city drawn (Raleigh, else the first with a cross-city log) and, per shown method,
+    its training seed (``NO_SEED`` for a baseline) and its cross-city log: a baseline's
     ``<city>__<method>__default.mcap``, a learned method's of its lowest training seed,
-    ``<city>__<method>__default__seed-<s>.mcap``; any cross-city log gives the initial
-    deployment where no shown method has one."""
+    ``<city>__<method>__default__seed-<s>.mcap``.
+
+    Raises
+    ------
+    ArtifactError
+        If the city lacks the log of a shown method, naming the log and the command.
+    """
     found: dict[str, dict[str, tuple[int, Path]]] = {}
     patterns = ["*__default.mcap", "*__default__seed-*.mcap"]
     for path in layout.require_logs("cross-city", patterns):
         city, method, _, *seed = path.stem.split("__")
-        rank = int(seed[0].removeprefix("seed-")) if seed else -1
+        rank = int(seed[0].removeprefix("seed-")) if seed else NO_SEED
         if method not in found.setdefault(city, {}) or rank < found[city][method][0]:
             found[city][method] = (rank, path)
     city = PREFERRED_CITY if PREFERRED_CITY in found else next(iter(found))
-    shown = {m: found[city][m][1] for m in SHOWN_METHODS if m in found[city]}  # panel order
-    return city, shown or {m: p for m, (_, p) in list(found[city].items())[:1]}
+    missing = [m for m in SHOWN_METHODS if m not in found[city]]
+    if missing:
+        names = [
+            f"{city}__{m}__default{'__seed-<s>' if METHODS[m].learned else ''}.mcap"
+            for m in missing
+        ]
+        raise run_first(
+            f"no cross-city log {' or '.join(names)} in {layout.logs('cross-city')} (the "
+            f"RSS maps draw {', '.join(method_label(m) for m in SHOWN_METHODS)})",
+            eval_command("cross-city"),
+        )
+    return city, {m: found[city][m] for m in SHOWN_METHODS}  # panel order
 
 
 def _deployments(
-    logs: dict[str, Path], seed: int | None
+    logs: dict[str, tuple[int, Path]], seed: int | None
 ) -> tuple[int, float, np.ndarray, list[Deployment]]:
-    """The episode seed, threshold [dBm], users [N_u, 2] and the panels: the initial
-    deployment, then each method's final one, all from the same seed (same users, same
-    start)."""
+    """The episode seed, threshold [dBm], users [N_u, 2] [m] and the panels: the initial
+    deployment, then each method's final one (a learned method's titled with its training
+    seed), all from the same episode seed (same users, same start)."""
     records, threshold = {}, None
-    for method, path in logs.items():
+    for method, (_, path) in logs.items():
         log = read_log(path)
         threshold = float(log.run["threshold_dbm"])
         records[method] = {int(r.seed): r for r, _ in log.episodes}
@@ -80,7 +98,7 @@ def _deployments(
     if seed not in common:
         raise ArtifactError(
             f"no episode of seed {seed} in every log of "
-            f"{', '.join(str(p) for p in logs.values())}; seeds in all: "
+            f"{', '.join(str(p) for _, p in logs.values())}; seeds in all: "
             f"{common or 'none'}."
         )
     assert threshold is not None  # require_logs found a log; each records its threshold
@@ -94,13 +112,12 @@ def _deployments(
         )
     ]
     for method, by_seed in records.items():
-        if method not in SHOWN_METHODS:  # a log read for the initial deployment alone
-            continue
-        record = by_seed[seed]
-        final = record.steps[-1]
+        train_seed = logs[method][0]
+        trained = "" if train_seed == NO_SEED else f" (training seed {train_seed})"
+        final = by_seed[seed].steps[-1]
         panels.append(
             Deployment(
-                f"{method_label(method)} after T = {final.t}",
+                f"{method_label(method)}{trained} after T = {final.t}",
                 final.uavs,
                 final.best_rss_dbm,
                 final.coverage,
@@ -121,8 +138,8 @@ def _best_rss(provider, bs_maps, uavs: np.ndarray) -> np.ndarray:
 def draw_rss_maps(artifacts: Path, params: Params | None = None, seed: int | None = None) -> Figure:
     """Dense best-RSS maps [dBm] of one city (Raleigh, else the first with a cross-city log)
     under the initial deployment (Static's, which never moves) and the final deployments of
-    Greedy and SparsePilot (:data:`SHOWN_METHODS`, those with a log; SparsePilot's of its
-    lowest training seed), for one episode: the episode
+    Greedy and SparsePilot (:data:`SHOWN_METHODS`; SparsePilot's from the log of its lowest
+    training seed, named in its title), for one episode: the episode
     logs of ``logs/cross-city/`` give the UAVs, the users, each user's best RSS (covered
     users as dots, the others as crosses) and the coverage in each panel's title; the maps
     are the radio-map cache's (``radiomaps/<city>/``), the best over the UAVs' and the
@@ -134,6 +151,12 @@ def draw_rss_maps(artifacts: Path, params: Params | None = None, seed: int | Non
         The radio parameters the logs were made with (default: ``load_params()``).
     seed
         The episode (default: the first seed every log holds).
+
+    Raises
+    ------
+    ArtifactError
+        If a shown method's log, the scene or its radio-map cache is missing (naming the
+        command that makes it), or the episode ``seed`` is not in every log.
     """
     layout = ArtifactLayout(artifacts)
     params = params or load_params()
