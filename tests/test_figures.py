@@ -1655,8 +1655,8 @@ def test_every_figure_is_read_back():
 
 
 def test_error_bars_stay_inside_a_metrics_range():
-    """Issue of the fairness figure: a load variance's std bar below zero. Bars are cut at
-    the metric's range; a metric without one keeps its symmetric bar."""
+    """A load variance's std bar would reach below zero: bars are cut at the metric's
+    range; a metric without one keeps its symmetric bar."""
     from sparsepilot.figures.style import bounded_yerr
 
     yerr = bounded_yerr([1.0, 50.0], [5.0, 5.0], "load_variance")
@@ -1666,12 +1666,10 @@ def test_error_bars_stay_inside_a_metrics_range():
     np.testing.assert_allclose(bounded_yerr([-3.0], [5.0], "coverage_gain"), [[5.0], [5.0]])
 
 
-def test_the_fairness_figure_draws_no_variance_below_zero(tmp_path):
-    """Every error bar of the load-variance panel ends at or above zero."""
-    import pandas as pd
-
-    from sparsepilot.figures.fairness import draw_fairness
-
+def test_the_fairness_figure_cuts_its_bars_at_the_metrics_ranges(synthetic, tmp_path):
+    """Episodes whose ± std leaves the range, a load variance [users²] below 0 and Jain's
+    index above 1: each such bar ends at the bound, every other spans its std, and the
+    note says so."""
     rng = np.random.default_rng(0)
     rows = [
         {
@@ -1679,8 +1677,8 @@ def test_the_fairness_figure_draws_no_variance_below_zero(tmp_path):
             "method": method,
             "seed": 1000 + e,
             "train_seed": -1,
-            "fairness": rng.uniform(0.9, 1.0),
-            "load_variance": rng.exponential(2.0),
+            "fairness": rng.choice([1.0, 0.6], p=[0.8, 0.2]) if e else 0.6,
+            "load_variance": rng.exponential(2.0) if e else 12.0,
         }
         for city in ("raleigh", "boston")
         for method in ("static", "greedy")
@@ -1688,13 +1686,24 @@ def test_the_fairness_figure_draws_no_variance_below_zero(tmp_path):
     ]
     folder = tmp_path / "eval" / "fairness"
     folder.mkdir(parents=True)
-    pd.DataFrame(rows).to_parquet(folder / "episodes.parquet", index=False)
+    frame = pd.DataFrame(rows)
+    frame.to_parquet(folder / "episodes.parquet", index=False)
     fig = draw_fairness(tmp_path)
-    low = [
-        seg[:, 1].min()
-        for ax in fig.axes
-        if "variance" in ax.get_ylabel()
-        for c in ax.collections
-        for seg in c.get_segments()
-    ]
-    assert low and min(low) >= 0.0
+    for ax, metric, (lo, hi) in zip(
+        fig.axes, ("fairness", "load_variance"), ((0.0, 1.0), (0.0, np.inf))
+    ):
+        assert ax.get_ylabel() == LABELS[metric]
+        stats_ = per_city(frame, ["method", "city"], metric)
+        avg = average(frame, ["method"], metric)
+        for method, drawn in zip(("static", "greedy"), bars(ax).values()):
+            expected = [stats_.loc[(method, c)] for c in ("raleigh", "boston")] + [avg.loc[method]]
+            mean = np.array([e["mean"] for e in expected])
+            std = np.array([e["std"] for e in expected])
+            # The data reach past the bound: the test sees the cut, not a bar inside anyway.
+            assert ((mean - std < lo) | (mean + std > hi)).any()
+            np.testing.assert_allclose(drawn["low"], np.maximum(mean - std, lo))
+            np.testing.assert_allclose(drawn["high"], np.minimum(mean + std, hi))
+            assert (drawn["low"] >= lo).all() and (drawn["high"] <= hi).all()
+    assert "a bar that would leave its metric's range ends at the bound" in note(fig)
+    # Where no bar is cut, the note does not say one is.
+    assert "range" not in note(draw_fairness(synthetic))

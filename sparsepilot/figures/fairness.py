@@ -16,9 +16,12 @@ __all__ = ["make_fairness", "draw_fairness"]
 def draw_fairness(artifacts: Path) -> Figure:
     """Jain's index [0-1] (top) and the load variance [users²] (bottom) of the final
     deployment per city and method, and their cross-city average (mean over the episodes,
-    std error bars; the average's std is across the city means); from
-    ``eval/fairness/episodes.parquet`` (study ``fairness``)."""
+    std error bars cut at the metric's range; the average's std is across the city means);
+    from ``eval/fairness/episodes.parquet`` (study ``fairness``)."""
     frame = read_episodes(artifacts, "fairness", ["fairness", "load_variance"])
+    # The error bars are cut at the metrics' ranges (style.METRIC_RANGES): Jain's index in
+    # [0, 1], a variance >= 0; a bar that ± std would take past a bound ends at it, and
+    # the note under the panels says so where one does.
     return city_bar_panels(
         frame,
         ["fairness", "load_variance"],

@@ -281,7 +281,7 @@ def grouped_bars(
     metric: str,
     group_labels: Sequence[str] | None = None,
     separate_last: bool = False,
-) -> None:
+) -> bool:
     """Bars of ``table`` (columns ``group``, ``method``, ``mean``, ``std``): one cluster per
     group, one bar per method, std error bars cut at the metric's range
     (:func:`bounded_yerr`).
@@ -290,19 +290,27 @@ def grouped_bars(
     ----------
     separate_last
         Set the last group (a cross-city average) apart with a rule and a tint.
+
+    Returns
+    -------
+    bool
+        Whether an error bar was cut (its ± std would have left the metric's range).
     """
     width = 0.8 / max(len(methods), 1)
     index = table.set_index([group, "method"])
     base = RSS_FLOOR_DBM if metric.endswith("_dbm") else 0.0
+    cut = False
     for k, method in enumerate(methods):
         rows = index.reindex([(g, method) for g in groups])
         x = np.arange(len(groups)) + (k - (len(methods) - 1) / 2) * width
+        yerr = bounded_yerr(rows["mean"], rows["std"], metric)
+        cut |= bool(np.any(yerr < rows["std"].to_numpy(float)))
         ax.bar(
             x,
             rows["mean"] - base,
             width * 0.92,
             bottom=base,
-            yerr=bounded_yerr(rows["mean"], rows["std"], metric),
+            yerr=yerr,
             color=method_color(method),
             label=method_label(method),
             error_kw={"elinewidth": 0.8, "capsize": 2, "ecolor": "#222222"},
@@ -316,6 +324,7 @@ def grouped_bars(
     if separate_last and len(groups) > 1:
         ax.axvline(len(groups) - 1.5, color="#555555", linewidth=0.8, linestyle=":")
         ax.axvspan(len(groups) - 1.5, len(groups) - 0.5, color="#f0f0f0", zorder=0)
+    return cut
 
 
 def error_lines(
@@ -431,16 +440,21 @@ def city_bar_panels(
         if stacked
         else new_figure(1, len(metrics), (max(width, 3.4 * len(metrics)), 3.3))
     )
+    cut = False
     for ax, metric in zip(axes.flat, metrics):
         table = mean_std(frame, ["city", "method"], metric)
         if average:
             table = pd.concat(
                 [table, cross_city_mean_std(frame, ["method"], metric).assign(city="average")]
             )
-        grouped_bars(ax, table, "city", groups, methods, metric, labels, separate_last=average)
+        cut |= grouped_bars(
+            ax, table, "city", groups, methods, metric, labels, separate_last=average
+        )
     method_legend(fig, methods, title, ncol=min(len(methods), 4 if stacked else len(methods)))
     note = f"Error bars: std across episodes ({episodes_note(frame, ['city', 'method'])})"
     if average:
         note += f"; average: mean and std across the {len(cities)} city means"
+    if cut:
+        note += "; a bar that would leave its metric's range ends at the bound"
     add_note(fig, note + ".")
     return fig
