@@ -943,6 +943,34 @@ def test_cross_city_bars_and_the_best_fixed_deployment(synthetic, tmp_path):
     assert all(_errorbar_owned(fig.axes[1], c) for c in fig.axes[1].collections)
 
 
+def _lab(color) -> np.ndarray:
+    """CIELAB (D65) of an sRGB colour."""
+    rgb = np.asarray(to_rgba(color)[:3])
+    linear = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    xyz = (
+        np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]])
+        @ linear
+        / np.array([0.95047, 1.0, 1.08883])
+    )
+    f = np.where(xyz > (6 / 29) ** 3, np.cbrt(xyz), xyz / (3 * (6 / 29) ** 2) + 4 / 29)
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+
+
+def test_every_method_has_a_colour_of_its_own_and_the_cross_city_ones_differ():
+    """No method falls back to the default grey or shares a colour; the cross-city bars'
+    colours lie at least 20 CIELAB units apart (SparsePilot without reports once had a
+    light blue 16 units from eps-greedy's)."""
+    assert set(METHOD_COLORS) == set(METHODS)
+    assert len({rgba(c) for c in METHOD_COLORS.values()}) == len(METHOD_COLORS)
+    for a, b in itertools.combinations(MAIN_METHODS, 2):
+        distance = np.linalg.norm(_lab(METHOD_COLORS[a]) - _lab(METHOD_COLORS[b]))
+        assert distance >= 20, (a, b, distance)
+    assert np.linalg.norm(_lab("#8FB8D8") - _lab(METHOD_COLORS["sparsepilot-epsilon"])) < 20
+    # The belief-value figure's twins, drawn side by side.
+    twins = [METHOD_COLORS[m] for m in ("sparsepilot-noinfo", "sparsepilot-blind")]
+    assert np.linalg.norm(_lab(twins[0]) - _lab(twins[1])) >= 20
+
+
 def _errorbar_owned(ax, collection) -> bool:
     return any(collection in c.lines[2] for c in ax.containers if isinstance(c, ErrorbarContainer))
 

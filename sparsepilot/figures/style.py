@@ -60,7 +60,8 @@ __all__ = [
 
 #: Every figure lists methods in this order: baselines first, SparsePilot last.
 METHOD_ORDER = tuple(dict.fromkeys(MAIN_METHODS + MOTIVATION_METHODS + tuple(METHODS)))
-#: Okabe-Ito colours (colour-blind safe), one per method, the same in every figure.
+#: Colour-blind safe colours (Okabe-Ito's, then Tol's), one per method, the same in every
+#: figure.
 METHOD_COLORS = {
     "static": "#999999",
     "random": "#CC79A7",
@@ -70,6 +71,7 @@ METHOD_COLORS = {
     "sparsepilot-epsilon": "#56B4E9",
     "sparsepilot": "#0072B2",
     "sparsepilot-blind": "#F0E442",
+    "sparsepilot-noinfo": "#332288",
     "open-loop": "#A6761D",
     "closed-loop": "#6A3D9A",
     "fixed": "#333333",
