@@ -1382,7 +1382,7 @@ def test_belief_value_rows_are_the_differences_and_their_intervals(tmp_path):
     for item, (reference, offset, color) in zip(
         drawn,
         (
-            ("sparsepilot-noinfo", -0.15, "sparsepilot"),
+            ("sparsepilot-noinfo", -0.15, "sparsepilot-noinfo"),
             ("sparsepilot-blind", 0.15, "sparsepilot-blind"),
         ),
     ):
@@ -1403,12 +1403,20 @@ def test_belief_value_rows_are_the_differences_and_their_intervals(tmp_path):
         [(-limit, -0.15), (-limit, 0.15)],
     )
     assert [rgba(line.get_color()) for line in arrows] == [
-        rgba(METHOD_COLORS["sparsepilot"]),
+        rgba(METHOD_COLORS["sparsepilot-noinfo"]),
         rgba(METHOD_COLORS["sparsepilot-blind"]),
     ]
     assert [t.get_text() for t in ax.texts] == ["-228", "-150"]
     np.testing.assert_allclose([t.xy for t in ax.texts], [(-limit, -0.15), (-limit, 0.15)])
     assert "(2 seeds x 20 episodes per configuration)" in note(fig)
+    assert "an arrowhead at the edge: the interval goes on past the axis" in note(fig)
+    # Every interval inside the axis: no arrowhead, and the note promises none.
+    values.loc[values["config"] == "default", "low_pp"] = -5.0
+    values.to_csv(source / "values.csv", index=False)
+    fig = draw_belief_value(tmp_path)
+    ax = fig.axes[0]
+    assert [line.get_marker() for line in plain_lines(ax)] == ["None"] and not ax.texts
+    assert "arrow" not in note(fig)
 
 
 # --- the RSS maps, from real episode logs -------------------------------------------------

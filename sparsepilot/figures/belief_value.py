@@ -21,9 +21,9 @@ __all__ = ["make_belief_value", "draw_belief_value", "axis_limit_pp"]
 #: configurations whose name does not read as a label
 _CONFIG_LABELS = {"paper-1m": "1M-sample maps"}
 
-#: contrast reference -> (legend label, colour of the method)
+#: contrast reference -> (legend label, the method whose colour it takes: the twin's)
 _REFERENCES = {
-    "sparsepilot-noinfo": ("against the policy trained without reports", "sparsepilot"),
+    "sparsepilot-noinfo": ("against the policy trained without reports", "sparsepilot-noinfo"),
     "sparsepilot-blind": ("against its own policy given no reports", "sparsepilot-blind"),
 }
 
@@ -35,7 +35,8 @@ def draw_belief_value(artifacts: Path) -> Figure:
     and training seed, with its 95 % crossed interval (``low_pp``, ``high_pp``), from
     ``eval/belief-value-summary/values.csv`` (``sparsepilot eval --study
     belief-value-summary``). The axis spans :func:`axis_limit_pp` either side of zero; an
-    interval end past it ends in an arrow at the edge, its value printed."""
+    interval end past it ends in an arrowhead at the edge, its value printed, and only then
+    does the note under the axis explain the arrowheads."""
     path = ArtifactLayout(artifacts).eval("belief-value-summary") / "values.csv"
     if not path.is_file():
         raise run_first(f"no belief-value table at {path}", eval_command("belief-value-summary"))
@@ -45,6 +46,7 @@ def draw_belief_value(artifacts: Path) -> Figure:
     fig, axes = new_figure(1, 1, (6.4, 1.2 + 0.55 * len(configs)))
     ax = axes[0, 0]
     offsets = np.linspace(-0.15, 0.15, len(_REFERENCES))
+    clipped = False
     for offset, (reference, (label, colour)) in zip(offsets, _REFERENCES.items()):
         rows = values[values["reference"] == reference].set_index("config").reindex(configs)
         y = np.arange(len(configs)) + offset
@@ -63,6 +65,7 @@ def draw_belief_value(artifacts: Path) -> Figure:
             for yi, end in zip(y, ends):
                 if abs(end) > limit:
                     _mark_clipped(ax, edge, yi, end, method_color(colour))
+                    clipped = True
     ax.set_xlim(-limit, limit)
     ax.axvline(0.0, color="#444444", linewidth=0.8)
     ax.set_yticks(
@@ -73,12 +76,13 @@ def draw_belief_value(artifacts: Path) -> Figure:
     fig.suptitle("What the belief is worth: SparsePilot minus its no-information twins")
     ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, fontsize=7.5, frameon=False)
     per = values.iloc[0]
+    arrows = " (an arrowhead at the edge: the interval goes on past the axis, its end printed)"
     add_note(
         fig,
         f"Paired by episode and training seed ({int(per['seeds'])} seeds x "
         f"{int(per['episodes'])} episodes per configuration); bars: 95 % intervals "
-        f"of the crossed seeds x episodes design (an arrow: past the axis, its end "
-        f"printed). Right of zero, the belief pays.",
+        f"of the crossed seeds x episodes design{arrows if clipped else ''}. Right of "
+        f"zero, the belief pays.",
     )
     return fig
 
