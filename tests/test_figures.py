@@ -1216,7 +1216,8 @@ def theory_tables(folder: Path) -> dict[str, pd.DataFrame]:
                             "t": t,
                             "cumulative": t * rng.uniform(0.5, 2),
                             "bound_auer": 10 * np.log(t + 1) + rng.uniform(0, 1),
-                            "bound_log": 3 * np.log(t + 1) + rng.uniform(0, 1),
+                            # ln t times sum 1 / Delta_m: 0 at t = 1, as the study's.
+                            "bound_log": np.log(t) * rng.uniform(2, 4),
                             "oracle_cumulative": 2.0 * t + rng.uniform(0, 1),
                         }
                         for t in (1, 2, 3, 4, 5)
@@ -1306,12 +1307,19 @@ def test_theory_panels_are_the_studys_tables(tmp_path):
             t_band(lemma2[lemma2["probing"] == probing], "cumulative", "t"),
         )
         assert rgba(item["color"]) == rgba(METHOD_COLORS[method])
-    ucb = lemma2[lemma2["probing"] == "ucb"]
-    bounds = plain_lines(c)
-    assert [line.get_linestyle() for line in bounds] == [":", "-.", "-"]
-    for line, column in zip(bounds, ("bound_auer", "bound_log", "oracle_cumulative")):
+    ucb = lemma2[lemma2["probing"] == "ucb"].groupby("t").mean(numeric_only=True)
+    auer, rate, ceiling = plain_lines(c)
+    assert [line.get_linestyle() for line in (auer, rate, ceiling)] == [":", "-.", "-"]
+    for line, column in ((auer, "bound_auer"), (ceiling, "oracle_cumulative")):
         np.testing.assert_allclose(line.get_xdata(), t)
-        np.testing.assert_allclose(line.get_ydata(), ucb.groupby("t")[column].mean())
+        np.testing.assert_allclose(line.get_ydata(), ucb[column])
+    # Lemma 2's rate has no constant and is 0 at t = 1 (ln 1 = 0): it is no bound there,
+    # nor drawn as one. From t = 2, times the least-squares constant of the UCB regret.
+    constant = float(np.linalg.lstsq(ucb[["bound_log"]][1:], ucb["cumulative"][1:])[0][0])
+    np.testing.assert_allclose(rate.get_xdata(), t[1:])
+    np.testing.assert_allclose(rate.get_ydata(), constant * ucb["bound_log"][1:])
+    # What is drawn as a bound lies above the measured regret from the first decision on.
+    assert (auer.get_ydata() >= ucb["cumulative"].to_numpy()).all()
     assert c.get_ylabel() == "cumulative regret R_t [badness]"
     theorem1 = frames["theorem1"]
     scatters = [p for p in d.collections if isinstance(p, PathCollection)]
@@ -1333,6 +1341,8 @@ def test_theory_panels_are_the_studys_tables(tmp_path):
     _, texts = legend_texts(fig)
     assert texts[:3] == ["UCB probing", "ε-greedy probing", "random probing"]
     assert texts[3] == f"Lemma 1 bound (union over cells, δ = {delta:g})"
+    assert texts[6] == f"Lemma 2's rate {constant:.2g} Σ ln t / Δ_m (fitted, not a bound)"
+    assert texts[5] == "Lemma 2: UCB1 bound (Auer et al.)"
 
 
 # --- the belief-value figure ----------------------------------------------------------------

@@ -104,7 +104,17 @@ def _lemma1_panel(ax, rows: pd.DataFrame, delta: float, cells: int, columns, tit
     _style_legend(ax, {what: style for what, style in columns.values()})
 
 
-def _lemma2_panel(ax, rows: pd.DataFrame) -> None:
+def _lemma2_panel(ax, rows: pd.DataFrame) -> float | None:
+    """Cumulative regret per probing strategy, UCB1's explicit bound, Lemma 2's rate scaled
+    by a fitted constant and the oracle's ceiling (means over the UCB episodes).
+
+    Returns
+    -------
+    float or None
+        The rate's constant, fitted by least squares to the UCB episodes' mean regret over
+        the decisions where the rate is positive; ``None`` where it is nowhere positive
+        (fewer than K_c + 1 occupied cells) and the rate is not drawn.
+    """
     strategies = _strategies(rows)
     for k, probing in enumerate(strategies):
         table = interval_by(rows[rows["probing"] == probing], "cumulative", by="t")
@@ -116,21 +126,33 @@ def _lemma2_panel(ax, rows: pd.DataFrame) -> None:
             dodge=(k - (len(strategies) - 1) / 2) * 0.06,
         )
     ucb = rows[rows["probing"] == "ucb"] if "ucb" in set(rows["probing"]) else rows
-    for column, style in (("bound_auer", ":"), ("bound_log", "-."), ("oracle_cumulative", "-")):
-        mean = ucb.groupby("t")[column].mean()
+    means = ucb.groupby("t")[["bound_auer", "bound_log", "oracle_cumulative", "cumulative"]].mean()
+    ax.plot(means.index, means["bound_auer"], color="#222222", linestyle=":", linewidth=1.1)
+    # Lemma 2's O(sum ln t / Delta_m) is a rate, not a bound: its constant is unknown, and
+    # at t = 1 (ln 1 = 0) it is 0 whatever the regret. Scaled by the constant that fits the
+    # UCB regret best, it shows the growth the lemma predicts; drawn where it is > 0.
+    rate = means["bound_log"]
+    positive = rate > 0
+    constant = None
+    if positive.any():
+        constant = float(
+            (rate[positive] * means["cumulative"][positive]).sum() / (rate[positive] ** 2).sum()
+        )
         ax.plot(
-            mean.index,
-            mean.to_numpy(),
-            color="#222222" if column != "oracle_cumulative" else "#999999",
-            linestyle=style,
+            rate.index[positive],
+            constant * rate[positive],
+            color="#222222",
+            linestyle="-.",
             linewidth=1.1,
         )
+    ax.plot(means.index, means["oracle_cumulative"], color="#999999", linewidth=1.1)
     ax.set_yscale("symlog", linthresh=1.0, linscale=0.5)
     ax.set_ylim(bottom=0)
     ax.set_xticks(sorted(rows["t"].unique()))
     ax.set_xlabel("decision t [-]")
     ax.set_ylabel("cumulative regret R_t [badness]")
     ax.set_title("(c) Lemma 2: probing regret vs the top-K_c oracle", loc="left")
+    return constant
 
 
 def _theorem1_panel(ax, rows: pd.DataFrame) -> None:
@@ -160,7 +182,7 @@ def _theorem1_panel(ax, rows: pd.DataFrame) -> None:
     ax.legend(fontsize=7, frameon=False, loc="best", markerscale=1.5)
 
 
-def _legend(fig, strategies: list[str], delta: float) -> None:
+def _legend(fig, strategies: list[str], delta: float, constant: float | None) -> None:
     from matplotlib.lines import Line2D
 
     from .style import title_legend
@@ -180,10 +202,19 @@ def _legend(fig, strategies: list[str], delta: float) -> None:
         Line2D([], [], color="#222222", label=f"Lemma 1 bound (union over cells, δ = {delta:g})"),
         Line2D([], [], color="#777777", linestyle="--", label="one cell's Hoeffding radius"),
         Line2D([], [], color="#222222", linestyle=":", label="Lemma 2: UCB1 bound (Auer et al.)"),
-        Line2D([], [], color="#222222", linestyle="-.", label="Lemma 2: Σ ln t / Δ_m (constant 1)"),
-        Line2D([], [], color="#999999", label="oracle's own Σ μ (regret ceiling)"),
     ]
-    title_legend(fig, handles, "The paper's theory measured on rollouts", ncol=4)
+    if constant is not None:
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color="#222222",
+                linestyle="-.",
+                label=f"Lemma 2's rate {constant:.2g} Σ ln t / Δ_m (fitted, not a bound)",
+            )
+        )
+    handles.append(Line2D([], [], color="#999999", label="oracle's own Σ μ (regret ceiling)"))
+    title_legend(fig, handles, "The paper's theory measured on rollouts", ncol=3)
 
 
 @styled
@@ -198,8 +229,10 @@ def draw_theory(
     episodes with its 95 % t interval, ``lemma1.parquet``, the estimated belief), beside
     the lemma's bound and one cell's Hoeffding radius; (b) the belief channels' outage
     (solid) and deficiency (dotted) errors likewise; (c) the cumulative probing regret
-    against the top-K_c oracle (``lemma2.parquet``) beside Lemma 2's bounds and the oracle's
-    own ceiling (their means over the UCB episodes); (d) Theorem 1's coverage gap per
+    against the top-K_c oracle (``lemma2.parquet``) beside UCB1's explicit bound (Auer et
+    al.), Lemma 2's rate ``sum ln t / Delta_m`` times the constant fitted to the UCB regret
+    (labelled a fit: the rate has no constant and is 0 at t = 1) and the oracle's own
+    ceiling (their means over the UCB episodes); (d) Theorem 1's coverage gap per
     episode (ideal minus estimated belief, ``theorem1.parquet``) against the estimated
     belief's weighted error, one colour per ideal-belief reading of :data:`READINGS`.
 
@@ -220,7 +253,6 @@ def draw_theory(
     lemma1 = frames["lemma1"]
     lemma1 = lemma1[lemma1["belief"] == "estimated"]
     fig, axes = new_figure(2, 2, (9.0, 7.6))
-    _legend(fig, _strategies(lemma1), delta)
     _lemma1_panel(
         axes[0, 0],
         lemma1,
@@ -238,8 +270,9 @@ def draw_theory(
         "(b) Lemma 1 on the belief channels",
     )
     lemma2 = frames["lemma2"]
-    _lemma2_panel(axes[1, 0], lemma2[lemma2["belief"] == "estimated"])
+    constant = _lemma2_panel(axes[1, 0], lemma2[lemma2["belief"] == "estimated"])
     _theorem1_panel(axes[1, 1], frames["theorem1"])
+    _legend(fig, _strategies(lemma1), delta, constant)
     seeds = sorted(lemma1["train_seed"].unique())
     episodes = lemma1.groupby("train_seed")["seed"].nunique().max()
     add_note(
@@ -247,8 +280,11 @@ def draw_theory(
         f"(a-c) Mean over episodes with 95 % t intervals ({episodes} episodes per "
         f"training seed, seeds {', '.join(map(str, seeds))}); errors are against "
         f"the cell's true values over all its users at that decision; axes "
-        f"logarithmic above 0.01 (a, b) and 1 (c), linear below. (c) Bounds and "
-        f"ceiling at the episode's mean μ_m, UCB episodes. (d) One point per "
+        f"logarithmic above 0.01 (a, b) and 1 (c), linear below. (c) Bound, rate and "
+        f"ceiling at the episode's mean μ_m, UCB episodes; Auer et al.'s bound is UCB1's "
+        f"for one cell per decision and fixed μ_m; the lemma's rate is O(·) without its "
+        f"constant, 0 at t = 1 (ln 1 = 0): drawn where positive, times the constant "
+        f"that fits the UCB regret in least squares. (d) One point per "
         f"episode and training seed, the distance measured in the estimated run; "
         f"intervals crossed over seeds and episodes.",
     )
