@@ -1047,6 +1047,45 @@ def test_budget_points_are_coverage_against_measurements(synthetic, tmp_path):
     np.testing.assert_allclose(top.get_xlim(), np.array(ax.get_xlim()) * 100 / (N_USERS * HORIZON))
 
 
+def test_budget_labels_touch_no_point_bar_line_or_other_label(synthetic, tmp_path):
+    """Each budget's label, drawn, lies inside the axes clear of every other label, every
+    point (its marker's radius around it), every error bar and the joining line: at the
+    cheap end the budgets cost nearly alike, where labels once crowded."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.path import Path as MplPath
+
+    frame = episode_table(synthetic, "budget")
+    frame["measurements"] += np.random.default_rng(5).integers(0, 4, len(frame))
+    (tmp_path / "eval" / "budget").mkdir(parents=True)
+    frame.to_parquet(tmp_path / "eval" / "budget" / "episodes.parquet")
+    fig = draw_budget(tmp_path)
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    ax = fig.axes[0]
+    boxes = [t.get_window_extent(renderer) for t in ax.texts]
+    assert len(boxes) == frame.groupby(["cells_per_step", "users_per_cell"]).ngroups
+    for a, b in itertools.combinations(boxes, 2):
+        assert not a.overlaps(b)
+    inside = ax.get_window_extent(renderer)
+    assert all(inside.contains(*box.min) and inside.contains(*box.max) for box in boxes)
+    [item] = series(ax)
+    radius = 4.5 / 2 * fig.dpi / 72  # the markers' [px]
+    points = ax.transData.transform(np.column_stack([item["x"], item["y"]]))
+    [container] = ax.containers
+    segments = [s for column in container.lines[2] for s in column.get_segments()]
+    segments.append(np.column_stack([item["x"], item["y"]]))  # the joining line
+    for box in boxes:
+        assert not (
+            (points[:, 0] > box.x0 - radius)
+            & (points[:, 0] < box.x1 + radius)
+            & (points[:, 1] > box.y0 - radius)
+            & (points[:, 1] < box.y1 + radius)
+        ).any()
+        for segment in segments:
+            path = MplPath(ax.transData.transform(np.asarray(segment)))
+            assert not path.intersects_bbox(box, filled=False), box
+
+
 def test_budget_draws_no_share_axis_where_the_share_is_not_a_fixed_multiple(synthetic, tmp_path):
     frame = episode_table(synthetic, "budget")
     frame["measurement_share"] *= np.linspace(1.0, 2.0, len(frame))

@@ -31,10 +31,11 @@ _KEYS = ["cells_per_step", "users_per_cell"]
 @styled
 def draw_budget(artifacts: Path) -> Figure:
     """Coverage [%] against measurements per episode, one point per budget K_c x K_u
-    (labelled ``K_c×K_u``, joined in order of cost), from ``eval/budget/episodes.parquet``
-    (study ``budget``, its one method): mean with std error bars on both axes (across
-    episodes in one city, across the city means in several); a top axis in percent of all
-    user reports where the table's ``measurement_share`` is a fixed multiple of the count."""
+    (labelled ``K_c×K_u`` below right of it, joined in order of cost), from
+    ``eval/budget/episodes.parquet`` (study ``budget``, its one method): mean with std error
+    bars on both axes (across episodes in one city, across the city means in several); a top
+    axis in percent of all user reports where the table's ``measurement_share`` is a fixed
+    multiple of the count."""
     frame, method = single_method(
         read_episodes(artifacts, "budget", [*_KEYS, "coverage", "measurements"])
     )
@@ -55,15 +56,22 @@ def draw_budget(artifacts: Path) -> Figure:
         markersize=4.5,
         elinewidth=0.8,
     )
-    for k, row in enumerate(points.itertuples()):
-        # Alternate above and below the curve: neighbouring budgets cost alike.
+    for row in points.itertuples():
+        # Below right of its point, every label alike: coverage rises with the cost, so the
+        # curve and the next points lie above right, the previous ones below left, and the
+        # point's own error bars run straight through it, clear of the label.
         ax.annotate(
             f"{row.cells_per_step}×{row.users_per_cell}",
             (row.mean_x, row.mean),
-            xytext=(5, 6 if k % 2 == 0 else -11),
+            xytext=(5, -5),
             textcoords="offset points",
+            ha="left",
+            va="top",
             fontsize=7.5,
+            bbox={"boxstyle": "square,pad=0.1", "facecolor": "white", "edgecolor": "none"},
         )
+    # Room right of the costliest point for its label.
+    ax.margins(x=0.08)
     ax.set_xlabel(axis_label("measurements"))
     ax.set_ylabel(axis_label("coverage"))
     _share_axis(ax, frame)
