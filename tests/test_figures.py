@@ -32,7 +32,7 @@ from sparsepilot.figures.belief_value import draw_belief_value
 from sparsepilot.figures.budget import draw_budget
 from sparsepilot.figures.cross_city import draw_cross_city
 from sparsepilot.figures.fairness import draw_fairness
-from sparsepilot.figures.fidelity import draw_fidelity, fidelity_label
+from sparsepilot.figures.fidelity import draw_fidelity, samples_label
 from sparsepilot.figures.horizon import draw_horizon
 from sparsepilot.figures.motivation import draw_motivation
 from sparsepilot.figures.robustness import draw_robustness
@@ -470,13 +470,12 @@ def test_summaries():
     # mean over cities (here seed 0: (10 + 30) / 2, seed 1: (20 + 50) / 2).
     seeded = frame.assign(train_seed=[0, 1, 0, 1])
     assert cross_city_mean_std(seeded, ["method"], "coverage").loc[0, "mean"] == 27.5
-    assert [fidelity_label("paper", n) for n in (100_000, 1_000_000, 10_000_000, 2_500_000)] == [
+    assert [samples_label(n) for n in (100_000, 1_000_000, 10_000_000, 2_500_000)] == [
         "100k",
         "1M",
         "10M",
         "2.5M",
     ]
-    assert fidelity_label("converged", 0) == "converged"
 
 
 def test_cli_only(synthetic, tmp_path):
@@ -1137,30 +1136,59 @@ def test_robustness_marks_an_impairment_the_study_lacks(synthetic, tmp_path):
     assert all(len(series(ax)) == 1 for ax in axes[:, [0, 2]].flat)
 
 
-def test_fidelity_curves_per_method_against_the_map_fidelity(synthetic):
+def test_fidelity_curves_per_method_against_the_map_fidelity(synthetic, tmp_path):
+    """Per metric, paper mode on a log axis of its samples per transmitter (no tick but
+    sample counts), the converged maps beside it on a categorical axis of their own,
+    sharing the y axis, joined to no paper-mode point."""
     frame = episode_table(synthetic, "fidelity")
     fig = draw_fidelity(synthetic)
-    samples = load_params().studies.fidelity_samples
-    points = [("paper", n) for n in sorted(samples)] + [("converged", 0)]
+    samples = sorted(load_params().studies.fidelity_samples)
     labels = {100_000: "100k", 1_000_000: "1M", 10_000_000: "10M"}
     methods = list(MAIN_METHODS)
-    for ax, metric in zip(fig.axes, ("coverage", "mean_rss_dbm")):
-        assert ax.get_ylabel() == LABELS[metric]
-        assert ax.get_xlabel() == "radio-map fidelity [samples per transmitter]"
-        assert ticklabels(ax) == [labels[n] for _, n in points[:-1]] + ["converged"]
-        drawn = series(ax)
-        assert [s["label"] for s in drawn] == [METHODS[m].label for m in methods]
+    assert len(fig.axes) == 4
+    for (paper, converged), metric in zip(
+        (fig.axes[:2], fig.axes[2:]), ("coverage", "mean_rss_dbm")
+    ):
+        assert paper.get_ylabel() == LABELS[metric]
+        assert paper.get_xscale() == "log"
+        assert paper.get_xlabel() == "samples per transmitter [-]"
+        np.testing.assert_allclose(paper.get_xticks(), samples)
+        assert ticklabels(paper) == [labels[n] for n in samples]
+        assert ticklabels(converged) == ["converged"] and converged.get_xscale() == "linear"
+        assert converged.get_shared_y_axes().joined(paper, converged)
         table = per_city(frame, ["method", "fidelity", "samples_per_tx"], metric)
+        drawn = series(paper)
+        assert [s["label"] for s in drawn] == [METHODS[m].label for m in methods]
         for k, (method, item) in enumerate(zip(methods, drawn)):
-            expected = table.loc[[(method, f, n) for f, n in points]]
-            shift = (k - (len(methods) - 1) / 2) * 0.05
+            expected = table.loc[[(method, "paper", n) for n in samples]]
+            shift = 10 ** (0.015 * (k - (len(methods) - 1) / 2))
             assert_series(
-                item, np.arange(len(points)) + shift, expected["mean"], expected["std"], metric
+                item, np.array(samples) * shift, expected["mean"], expected["std"], metric
             )
             assert rgba(item["color"]) == rgba(METHOD_COLORS[method])
+        drawn = series(converged)
+        assert [s["label"] for s in drawn] == [METHODS[m].label for m in methods]
+        for k, (method, item) in enumerate(zip(methods, drawn)):
+            expected = table.loc[[(method, "converged", 0)]]
+            assert_series(
+                item,
+                [0.06 * (k - (len(methods) - 1) / 2)],
+                expected["mean"],
+                expected["std"],
+                metric,
+            )
+            assert item["linestyle"] in ("", "None")
     title, texts = legend_texts(fig)
     assert title == "Twin fidelity: the methods under paper-mode and converged maps, Raleigh"
     assert texts == [METHODS[m].label for m in methods]
+    assert "Converged maps have no sample count" in note(fig)
+    # A table without the converged maps' episodes is an error, not a figure with a gap.
+    (tmp_path / "eval" / "fidelity").mkdir(parents=True)
+    frame[frame["fidelity"] == "paper"].to_parquet(
+        tmp_path / "eval" / "fidelity" / "episodes.parquet"
+    )
+    with pytest.raises(ArtifactError, match="no episode on converged maps: run 'sparsepilot eval"):
+        draw_fidelity(tmp_path)
 
 
 # --- training curves ----------------------------------------------------------------------

@@ -5,7 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullLocator
 
+from ..artifacts import ArtifactLayout, eval_command, run_first
 from .style import (
     add_note,
     city_label,
@@ -14,7 +16,6 @@ from .style import (
     method_color,
     method_label,
     method_legend,
-    new_figure,
     ordered,
     read_episodes,
     savefig,
@@ -22,13 +23,11 @@ from .style import (
     styled,
 )
 
-__all__ = ["make_fidelity", "draw_fidelity", "fidelity_label"]
+__all__ = ["make_fidelity", "draw_fidelity", "samples_label"]
 
 
-def fidelity_label(fidelity: str, samples_per_tx: int) -> str:
-    """``"100k"``, ``"1M"``, ``"10M"``: the sample count of a paper-mode map; or the mode."""
-    if fidelity != "paper":
-        return fidelity
+def samples_label(samples_per_tx: int) -> str:
+    """``"100k"``, ``"1M"``, ``"10M"``: a paper-mode map's samples per transmitter."""
     for scale, suffix in ((1_000_000_000, "G"), (1_000_000, "M"), (1_000, "k")):
         if samples_per_tx >= scale and samples_per_tx % (scale // 10) == 0:
             return f"{samples_per_tx / scale:g}{suffix}"
@@ -37,43 +36,64 @@ def fidelity_label(fidelity: str, samples_per_tx: int) -> str:
 
 @styled
 def draw_fidelity(artifacts: Path) -> Figure:
-    """Coverage [%] (left) and mean RSS [dBm] (right) per method against the radio-map
-    fidelity, from ``eval/fidelity/episodes.parquet`` (study ``fidelity``): paper mode at
-    each sample count (ascending), then converged, one tick each (:func:`fidelity_label`);
-    mean and std error bars, the methods dodged apart along x."""
+    """Coverage [%] (left) and mean RSS [dBm] (right) per method under radio maps of each
+    fidelity, from ``eval/fidelity/episodes.parquet`` (study ``fidelity``). Per metric two
+    panels sharing the y axis: paper mode against its samples per transmitter (a log axis,
+    ticks :func:`samples_label`, the methods joined in order of samples and dodged apart),
+    and beside it the converged maps, which have no sample count: one categorical slot, a
+    point per method, joined to nothing. Mean and std error bars.
+
+    Raises
+    ------
+    ArtifactError
+        If the table lacks the paper-mode or the converged maps' episodes.
+    """
     frame = read_episodes(
         artifacts, "fidelity", ["fidelity", "samples_per_tx", "coverage", "mean_rss_dbm"]
     )
-    # Paper mode by increasing samples, converged last: the x axis runs towards exactness.
-    points = (
-        frame[["fidelity", "samples_per_tx"]]
-        .drop_duplicates()
-        .assign(converged=lambda f: f["fidelity"] != "paper")
-        .sort_values(["converged", "samples_per_tx"])
-        .reset_index(drop=True)
-    )
-    points["x"] = points.index.astype(float)
-    frame = frame.merge(
-        points[["fidelity", "samples_per_tx", "x"]], on=["fidelity", "samples_per_tx"]
-    )
+    paper = frame[frame["fidelity"] == "paper"]
+    converged = frame[frame["fidelity"] == "converged"]
+    for part, name in ((paper, "paper-mode"), (converged, "converged")):
+        if part.empty:
+            path = ArtifactLayout(artifacts).eval("fidelity") / "episodes.parquet"
+            raise run_first(f"{path} holds no episode on {name} maps", eval_command("fidelity"))
+    samples = sorted(paper["samples_per_tx"].unique())
     methods = ordered(frame["method"])
-    fig, axes = new_figure(1, 2, (8.4, 3.6))
+    fig = Figure(figsize=(9.6, 3.8), layout="constrained")
     spread = "std across episodes"
-    for ax, metric in zip(axes.flat, ("coverage", "mean_rss_dbm")):
-        series = []
-        for method in methods:
-            table, spread = spread_summary(frame[frame["method"] == method], ["x"], metric)
-            series.append((method_label(method), table, {"color": method_color(method)}))
-        error_lines(ax, series, "x", metric, dodge=0.05)
-        ax.set_xticks(
-            points["x"],
-            [
-                fidelity_label(f, int(n))
-                for f, n in zip(points["fidelity"], points["samples_per_tx"])
-            ],
-        )
-        ax.set_xlabel("radio-map fidelity [samples per transmitter]")
-        ax.set_xlim(-0.4, len(points) - 0.6)
+    grid = fig.add_gridspec(1, 2, wspace=0.04)
+    for column, metric in enumerate(("coverage", "mean_rss_dbm")):
+        sub = fig.add_subfigure(grid[0, column])
+        left, right = sub.subplots(1, 2, sharey=True, width_ratios=(3.2, 1.0))
+        paper_series, converged_series = [], []
+        for k, method in enumerate(methods):
+            style = {"color": method_color(method)}
+            shift = k - (len(methods) - 1) / 2
+            table, spread = spread_summary(
+                paper[paper["method"] == method], ["samples_per_tx"], metric
+            )
+            # Dodged by a factor on the log axis: 1.5 % of a decade per method.
+            table["x"] = table["samples_per_tx"] * 10 ** (0.015 * shift)
+            paper_series.append((method_label(method), table, style))
+            table, _ = spread_summary(
+                converged[converged["method"] == method], ["fidelity"], metric
+            )
+            converged_series.append(
+                (method_label(method), table.assign(x=0.06 * shift), {**style, "linestyle": ""})
+            )
+        error_lines(left, paper_series, "x", metric)
+        left.set_xscale("log")
+        left.set_xticks(samples, [samples_label(int(n)) for n in samples])
+        left.xaxis.set_minor_locator(NullLocator())
+        left.set_xlim(samples[0] / 10**0.25, samples[-1] * 10**0.25)
+        left.set_xlabel("samples per transmitter [-]")
+        left.set_title("paper mode", loc="left")
+        error_lines(right, converged_series, "x", metric)
+        right.set_xticks([0.0], ["converged"])
+        right.set_xlim(-0.5, 0.5)
+        right.set_ylabel("")
+        right.tick_params(axis="y", labelleft=False)
+        right.grid(False, axis="x")
     cities = ", ".join(city_label(c) for c in dict.fromkeys(frame["city"]))
     method_legend(
         fig,
@@ -81,10 +101,11 @@ def draw_fidelity(artifacts: Path) -> Figure:
         f"Twin fidelity: the methods under paper-mode and converged maps, {cities}",
         lines=True,
     )
+    keys = ["city", "method", "fidelity", "samples_per_tx"]
     add_note(
         fig,
-        f"Error bars: {spread} "
-        f"({episodes_note(frame, ['city', 'method', 'x'], 'method and fidelity')}).",
+        f"Error bars: {spread} ({episodes_note(frame, keys, 'method and map')}). Converged "
+        f"maps have no sample count: they stand beside the paper-mode axis, not on it.",
     )
     return fig
 
