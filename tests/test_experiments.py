@@ -12,6 +12,7 @@ import yaml
 from sparsepilot.artifacts import ArtifactLayout
 from sparsepilot.config import load_params
 from sparsepilot.errors import ArtifactError, ConfigError
+from sparsepilot.evaluation.gaps import training_city_gap
 from sparsepilot.evaluation.metrics import NO_SEED
 from sparsepilot.evaluation.stats import crossed_interval
 from sparsepilot.executor import SerialExecutor
@@ -21,7 +22,6 @@ from sparsepilot.studies.experiments import (
     contrast_pairs,
     contrasts,
     summary_rows,
-    training_city_gap,
 )
 from sparsepilot.studies.registry import run_study
 from sparsepilot.studies.result import StudyRequest

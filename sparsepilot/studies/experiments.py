@@ -40,6 +40,7 @@ import pandas as pd
 from ..artifacts import MANIFEST, ArtifactLayout, atomic_directory, read_manifest, write_manifest
 from ..config import Params
 from ..errors import ConfigError
+from ..evaluation.gaps import home_and_away, training_city_gap
 from ..evaluation.metrics import METRICS, NO_SEED
 from ..evaluation.stage import evaluate_study
 from ..evaluation.stats import Interval, crossed_interval
@@ -56,10 +57,8 @@ __all__ = [
     "belief_shares",
     "contrast_pairs",
     "contrasts",
-    "home_and_away",
     "run",
     "summary_rows",
-    "training_city_gap",
 ]
 
 #: The sections an evaluation reads, recorded in its manifest.
@@ -100,32 +99,6 @@ def summary_rows(frame: pd.DataFrame) -> pd.DataFrame:
         row["episodes"] = int(part["seed"].nunique())
         rows.append(row)
     return pd.DataFrame(rows)
-
-
-def home_and_away(part: pd.DataFrame, train_city: str) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """One method's coverage [%] as ``[training seed, episode seed]`` tables: in
-    ``train_city``, and the mean over the other cities of ``part`` (empty if none). Episode
-    ``e`` has the seed ``eval.seed + e`` in every city, so the two pair on it."""
-    home = part[part["city"] == train_city].pivot_table(
-        index="train_seed", columns="seed", values="coverage"
-    )
-    away = part[part["city"] != train_city]
-    others = (
-        away.pivot_table(index="train_seed", columns="seed", values="coverage", aggfunc="mean")
-        if not away.empty
-        else pd.DataFrame()
-    )
-    return home, others
-
-
-def training_city_gap(frame: pd.DataFrame, method: str, train_city: str) -> Interval:
-    """``method``'s coverage [%] in ``train_city`` minus its mean over the other cities of
-    ``frame``, per training seed and episode index, as a crossed interval [pp] (NaN
-    where ``frame`` holds no other city)."""
-    home, away = home_and_away(frame[frame["method"] == method], train_city)
-    if away.empty or home.empty:
-        return Interval(np.nan, np.nan, np.nan, 0, 0, 0)
-    return crossed_interval((home - away).dropna(axis=1).to_numpy())
 
 
 @dataclass(frozen=True)

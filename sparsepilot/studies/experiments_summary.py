@@ -40,11 +40,12 @@ from ..artifacts import (
     write_manifest,
 )
 from ..config import Params, default_params_path
+from ..evaluation.gaps import home_and_away
 from ..evaluation.stats import Interval, crossed_interval
 from ..evaluation.tables import markdown
 from ..executor import Executor
 from .experiment_configs import DEFAULT, experiments
-from .experiments import BLIND, city_gaps, home_and_away
+from .experiments import BLIND, city_gaps
 from .result import StudyRequest, StudyResult
 
 __all__ = ["run", "paper_pattern", "versus"]
