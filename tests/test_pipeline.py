@@ -140,7 +140,7 @@ def test_a_code_change_reruns_exactly_the_stages_that_depend_on_it(project):
     stages = touched("sparsepilot/env/reward.py")
     assert {"train", "eval", "theory", "belief-value"} <= stages, stages
     assert not stages & {"fetch", "scene", "radiomap"}, stages
-    assert touched("sparsepilot/report.py") == {"report"}
+    assert touched("sparsepilot/report/claims.py") == {"report"}
     # An interval is the evaluation's: no model is trained again for it.
     stages = touched("sparsepilot/evaluation/stats.py")
     assert {"eval", "belief-value"} <= stages, stages

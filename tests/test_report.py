@@ -118,7 +118,7 @@ def report(artifacts: Path) -> str:
 
 def shape(markdown: str) -> dict[str, tuple[str, str]]:
     """The shape table: claim -> (verdict, evidence)."""
-    section = markdown.split("## The shape")[1].split("## Twin fidelity")[0]
+    section = markdown.split("## The claims")[1].split("## The paper's numbers")[0]
     out = {}
     for line in section.splitlines():
         cells = [c.strip() for c in line.strip("|").split(" | ")]
@@ -158,16 +158,19 @@ def test_clear_ordering_reproduces_with_its_numbers(artifacts):
         assert f"{name}: {difference(cross, a, b):+.2f} [" in evidence
     assert evidence.count(f"pp (3 seeds × {len(CITIES) * N} episodes)") == 3
     assert check(md, "the policy uses its belief map")[0] == "reproduces"
-    result, evidence = check(md, "about 3 %")
+    result, evidence = check(md, "about 3.1 %")
     assert result == "reproduces" and "2.88 %" in evidence  # 23 of 800 reports
     # Studies that have not run say so.
     for claim in (
-        "coverage rises",
-        "diminishing",
+        "coverage rises with the horizon",
+        "coverage rises with the probing budget",
         "RSS noise",
-        "UCB >",
-        "closed-loop",
+        "report delay",
+        "UCB > epsilon-greedy > random probing (Table II, coverage)",
+        "UCB > epsilon-greedy > random probing (Table II, mean RSS)",
+        "closed-loop > open-loop > static (motivation, coverage)",
         "SparsePilot best on Jain",
+        "UCB reaches a higher final training return",
     ):
         assert check(md, claim)[0] == "not run"
 
@@ -196,7 +199,7 @@ def test_share_outside_the_range_does_not_reproduce(artifacts):
     frame = methods(CLEAR)
     frame["measurement_share"] = 0.2
     write(artifacts, "cross-city", frame)
-    result, evidence = check(report(artifacts), "about 3 %")
+    result, evidence = check(report(artifacts), "about 3.1 %")
     assert result == "does not reproduce" and "20.00 %" in evidence
 
 
@@ -205,7 +208,7 @@ def test_headline_table_intervals_across_seeds(artifacts):
     write(artifacts, "cross-city", cross)
     md = report(artifacts)
     line = next(x for x in md.splitlines() if x.startswith("| cross-city coverage, SparsePilot ["))
-    ours = line.split(" | ")[2]
+    ours = line.split(" | ")[3]
     per_seed = (
         cross[cross.method == "sparsepilot"]
         .groupby(["train_seed", "city"])["coverage"]
@@ -215,7 +218,7 @@ def test_headline_table_intervals_across_seeds(artifacts):
     )
     assert ours.startswith(f"{per_seed.mean():.2f} ± ") and "[" in ours
     greedy = next(x for x in md.splitlines() if x.startswith("| cross-city coverage, Greedy"))
-    ours = greedy.split(" | ")[2]
+    ours = greedy.split(" | ")[3]
     assert "±" in ours and "[" not in ours  # a baseline has no seeds to vary
 
 
@@ -225,7 +228,7 @@ def test_previous_values_stand_beside_todays(artifacts):
     label, values = previous_values(earlier)
     assert values["cross-city coverage, SparsePilot [%]"] == next(
         x for x in earlier.splitlines() if x.startswith("| cross-city coverage, SparsePilot [")
-    ).split(" | ")[2].rstrip(" |")
+    ).split(" | ")[3].rstrip(" |")
     old = {k: "12.34 ± 5.67" for k in values} | {"cross-city coverage, Greedy [%]": "9.99"}
     md = reproduction_report(
         artifacts, artifacts / "figures", PAPER, artifacts, previous=("2026-12-12", old)
@@ -239,7 +242,7 @@ def test_previous_values_stand_beside_todays(artifacts):
 
 def test_the_best_fixed_deployment_stands_in_the_cross_city_table(artifacts):
     write(artifacts, "cross-city", methods(CLEAR))
-    assert "best fixed deployment" not in report(artifacts)  # the stage has not run
+    assert "coverage, best fixed deployment" not in report(artifacts)  # the stage has not run
     folder = artifacts / "eval" / "perfect-information"
     folder.mkdir(parents=True)
     pd.DataFrame(
@@ -262,7 +265,7 @@ def test_the_best_fixed_deployment_stands_in_the_cross_city_table(artifacts):
     section = "\n".join(lines[lines.index("## What a belief can be worth") :])
     assert "| x | 1 |" in section and "The belief-value study has not run" in section
     fixed = next(x for x in lines if "best fixed deployment, flown within the limits" in x)
-    assert [c.strip(" |") for c in fixed.split(" | ")[1:3]] == ["–", "86.25 ± 1.50"]
+    assert [c.strip(" |") for c in fixed.split(" | ")[2:4]] == ["–", "86.25 ± 1.50"]
     assert any("per-episode oracle, reachable" in x and "97.50 ± 0.50" in x for x in lines)
 
 
@@ -286,7 +289,7 @@ def test_one_training_seed(artifacts):
     result, evidence = check(md, "SparsePilot > w/o UCB")
     assert result == "reproduces" and f"(1 seed × {len(CITIES) * N} episodes)" in evidence
     line = next(x for x in md.splitlines() if x.startswith("| cross-city coverage, SparsePilot ["))
-    assert "[" not in line.split(" | ")[2]
+    assert "[" not in line.split(" | ")[3]
     assert "200,000 SAC steps, 1 training seed (0)" in md
 
 
@@ -315,13 +318,13 @@ def test_probing_and_motivation(artifacts, sign, expected):
     motivation = methods({"closed-loop": 5.0 * sign, "open-loop": 0.0, "static": -5.0 * sign})
     write(artifacts, "motivation", motivation)
     md = report(artifacts)
-    result, evidence = check(md, "UCB > epsilon-greedy")
+    result, evidence = check(md, "UCB > epsilon-greedy > random probing (Table II, coverage)")
     assert result == expected
     assert (
         f"SparsePilot − SparsePilot w/ eps-greedy: "
         f"{difference(probing, 'sparsepilot', 'sparsepilot-epsilon'):+.2f} ["
     ) in evidence
-    result, evidence = check(md, "closed-loop > open-loop")
+    result, evidence = check(md, "closed-loop > open-loop > static (motivation, coverage)")
     assert result == expected
     # Two baselines pair per episode only: no training seeds to count.
     assert f"pp ({len(CITIES) * N} episodes)" in evidence and "seed" not in evidence
@@ -368,9 +371,14 @@ def test_horizon(artifacts, gain, expected):
 
 
 @pytest.mark.parametrize(
-    "curve, expected", [(np.sqrt, "reproduces"), (np.square, "does not reproduce")]
+    "curve, expected",
+    [
+        (np.sqrt, "reproduces"),  # rises, then flattens: the paper's shape
+        (np.square, "does not reproduce"),  # rises ever faster
+        (lambda u: -np.sqrt(u), "does not reproduce"),  # falls with the budget
+    ],
 )
-def test_budget_diminishing_returns(artifacts, curve, expected):
+def test_budget_is_judged_on_its_shape_and_sign(artifacts, curve, expected):
     write(artifacts, "cross-city", methods(CLEAR))
     reports = [2.0, 6.0, 10.0, 16.0, 24.0]  # written out of order on purpose
     points = [
@@ -381,47 +389,114 @@ def test_budget_diminishing_returns(artifacts, curve, expected):
         for i, m in enumerate(reports[::-1])
     ]
     write(artifacts, "budget", rows(points, cities=("raleigh",)))
-    result, evidence = check(report(artifacts), "diminishing returns")
+    result, evidence = check(report(artifacts), "coverage rises with the probing budget")
     assert result == expected
     low = 30 * (curve(10 / 24) - curve(2 / 24)) / 8
     high = 30 * (curve(1.0) - curve(10 / 24)) / 14
     # The per-slope means carry the episodes' noise; the true slopes are within a little.
-    printed = evidence.split("report: ")[1]
-    assert float(printed.split(" pp")[0]) == pytest.approx(low, abs=0.5)
-    assert float(printed.split(", ")[1].split(" pp")[0]) == pytest.approx(high, abs=0.5)
+    printed = evidence.split("10.0 reports: ")[1]
+    assert float(printed.split(" [")[0]) == pytest.approx(low, abs=0.5)
+    assert float(evidence.split("24.0 reports: ")[1].split(" pp")[0]) == pytest.approx(
+        high, abs=0.5
+    )
     assert "from 2.0 to 10.0 reports" in evidence and f"(3 seeds × {N} episodes)" in evidence
+    # The summary gives the deciding part: a falling curve says so.
+    assert ("coverage falls with the budget" in report(artifacts)) == (low < 0)
 
 
-@pytest.mark.parametrize(
-    "delay_cost, expected", [(3.0, "reproduces"), (-3.0, "does not reproduce")]
-)
-def test_robustness(artifacts, delay_cost, expected):
+def test_budget_pairs_the_papers_default_point(artifacts):
+    """The paper's 89.60 % is at its default budget: it stands beside ours at K_c = 3,
+    K_u = 2, not beside the sweep's best point."""
     write(artifacts, "cross-city", methods(CLEAR))
+    manifest = artifacts / "eval" / "cross-city" / "manifest.json"
+    data = json.loads(manifest.read_text())
+    data["params"]["probing"] = {"cells_per_step": 3, "users_per_cell": 2}
+    manifest.write_text(json.dumps(data))
+    points = [
+        ({"method": "sparsepilot", "variant": name, "measurements": m}, {"coverage": c})
+        for name, m, c in (("Kc=1,Ku=2", 7.0, 20.0), ("Kc=3,Ku=2", 22.0, 5.0), ("Kc=6,Ku=4", 50, 1))
+    ]
+    frame = rows(points, cities=("raleigh",))
+    write(artifacts, "budget", frame)
+    line = next(
+        x for x in report(artifacts).splitlines() if x.startswith("| budget study, the default")
+    )
+    ours = frame[frame["variant"] == "Kc=3,Ku=2"]["coverage"].mean()
+    assert "Raleigh, the default budget (Kc=3,Ku=2)" in line
+    assert f"| 89.60 | {ours:.2f}" in line
+
+
+def _robustness_frame(noise_cost: float, delay_cost: float, noise: float = 1.0) -> pd.DataFrame:
     points = [
         (
             {"method": "sparsepilot", "impairment": "rss_noise_db", "level": x},
-            {"coverage": -0.1 * x},
+            {"coverage": -noise_cost * x / 6},
         )
         for x in (0.0, 2.0, 6.0)
     ] + [
         (
             {"method": "sparsepilot", "impairment": "delay_steps", "level": float(x)},
-            {"coverage": -0.6 - delay_cost * x / 2},
+            {"coverage": -noise_cost - delay_cost * x / 2},
         )
         for x in (0, 1, 2)
     ]
-    frame = rows(points, cities=("raleigh",))
+    return rows(points, cities=("raleigh",), noise=noise)
+
+
+@pytest.mark.parametrize(
+    "delay_cost, expected", [(3.0, "reproduces"), (-3.0, "does not reproduce")]
+)
+def test_robustness_delay_costs_more(artifacts, delay_cost, expected):
+    write(artifacts, "cross-city", methods(CLEAR))
+    frame = _robustness_frame(0.6, delay_cost)
     write(artifacts, "robustness", frame)
     md = report(artifacts)
-    result, evidence = check(md, "RSS noise barely matters")
+    result, evidence = check(md, "report delay costs more than RSS noise")
     assert result == expected
     by = frame.groupby(["impairment", "level"])["coverage"].mean()
     clean, noisy, late = by["rss_noise_db", 0.0], by["rss_noise_db", 6.0], by["delay_steps", 2.0]
-    assert f"clean − 6 dB noise: {clean - noisy:+.2f} [" in evidence
     assert f"clean − 2-step delay: {clean - late:+.2f} [" in evidence
     assert f"(clean − 2-step delay) − (clean − 6 dB noise): {noisy - late:+.2f} [" in evidence
+    assert "the paper +3.27 pp" in evidence  # (89.60 - 86.23) - (89.60 - 89.50)
     line = next(x for x in md.splitlines() if x.startswith("| robustness: 2-step delay"))
     assert f"{late:.2f}" in line
+
+
+@pytest.mark.parametrize(
+    "noise_cost, noise, expected",
+    [
+        (0.6, 1.0, "reproduces"),  # a small cost, tightly measured: equivalent within 2 pp
+        (6.0, 1.0, "does not reproduce"),  # a cost far outside the margin
+        (0.6, 40.0, "underpowered"),  # too noisy to tell either way
+    ],
+)
+def test_rss_noise_is_tested_for_equivalence(artifacts, noise_cost, noise, expected):
+    """ "Noise barely matters" is a claim of no effect: two one-sided tests within the
+    stated margin, not a test of a difference."""
+    write(artifacts, "cross-city", methods(CLEAR))
+    frame = _robustness_frame(noise_cost, 3.0, noise)
+    write(artifacts, "robustness", frame)
+    result, evidence = check(report(artifacts), "RSS noise barely matters")
+    assert result == expected
+    by = frame.groupby(["impairment", "level"])["coverage"].mean()
+    assert f"clean − 6 dB noise: {by['rss_noise_db', 0.0] - by['rss_noise_db', 6.0]:+.2f} [" in (
+        evidence
+    )
+    assert "90 % interval, two one-sided tests" in evidence
+
+
+def test_an_interval_holding_the_papers_effect_is_underpowered(artifacts):
+    """An ordering whose interval holds both zero and the paper's difference cannot tell
+    them apart: underpowered, with the seeds that would resolve it."""
+    write(
+        artifacts,
+        "cross-city",
+        methods(CLEAR | {"sparsepilot": 6.5, "sparsepilot-random": 6.0}, noise=40.0),
+    )
+    result, evidence = check(report(artifacts), "SparsePilot > w/o UCB")
+    assert result == "underpowered"
+    assert "the paper +4.78 pp" in evidence
+    assert "training seeds would resolve it" in evidence or "more episodes" in evidence
 
 
 def test_no_cross_city_run_is_an_error(artifacts):
@@ -432,7 +507,7 @@ def test_no_cross_city_run_is_an_error(artifacts):
 
 
 def test_the_fidelity_section_pairs_the_methods_at_each_fidelity(tmp_path):
-    from sparsepilot.report import _fidelity
+    from sparsepilot.report.sections import fidelity_section as _fidelity
 
     # At the sparse maps SparsePilot leads Greedy by 10 pp; at the converged ones by 1.
     sparse = methods({"sparsepilot": 10.0, "raw-sac": 3.0, "greedy": 0.0, "static": -20.0})

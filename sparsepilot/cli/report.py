@@ -48,10 +48,6 @@ def report(
     paper: Annotated[
         Path, typer.Option("--paper", dir_okay=False, help="The paper's reported numbers.")
     ] = Path("pipeline/paper.yaml"),
-    notes: Annotated[
-        Path | None,
-        typer.Option("--notes", dir_okay=False, help="Prose on what differs from the paper."),
-    ] = Path("pipeline/differences.md"),
     previous: Annotated[
         Path | None,
         typer.Option(
@@ -63,8 +59,8 @@ def report(
     ] = Path("pipeline/previous/REPRODUCTION.md"),
     artifacts: ArtifactsOption = ARTIFACTS,
 ) -> None:
-    """Write the reproduction report: the paper's numbers beside ours, the shape checks,
-    the figures and the run times."""
+    """Write the reproduction report: a one-screen summary, the paper's claims judged, its
+    numbers beside ours at the same setting, the details, the figures and the run times."""
 
     def body() -> None:
         from ..report import write_report
@@ -75,9 +71,8 @@ def report(
                 f"--out {str(out)!r}: the folder {str(out.parent)!r} does not "
                 f"exist; create it or write the report elsewhere."
             )
-        text = notes.read_text(encoding="utf-8") if notes and notes.is_file() else ""
         earlier = previous.read_text(encoding="utf-8") if previous and previous.is_file() else None
-        write_report(out, artifacts, figures, numbers, text, earlier)
+        write_report(out, artifacts, figures, numbers, earlier)
         console.print(f"wrote {out}", soft_wrap=True, markup=False)
 
     guarded(body)
