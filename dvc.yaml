@@ -96,7 +96,11 @@ stages:
         - artifacts/scenes/${sac.train_city}
         - artifacts/radiomaps/${sac.train_city}
         - sparsepilot/agents
+        - sparsepilot/evaluation/__init__.py
+        - sparsepilot/evaluation/oracle.py
         - sparsepilot/env
+        - sparsepilot/planning/__init__.py
+        - sparsepilot/planning/fitted.py
         - sparsepilot/probing
         - sparsepilot/propagation
         - sparsepilot/scene
@@ -113,6 +117,7 @@ stages:
         - sparsepilot/studies/experiment_configs.py
         - sparsepilot/studies/experiment_training.py
         - sparsepilot/studies/profile_training.py
+        - sparsepilot/studies/placements.py
         - sparsepilot/studies/profiles.py
         - sparsepilot/studies/result.py
       params:
@@ -415,7 +420,11 @@ stages:
         - artifacts/radiomaps/${sac.train_city}
         - artifacts/models/sparsepilot
         - pipeline/profiles
+        - sparsepilot/evaluation/__init__.py
+        - sparsepilot/evaluation/oracle.py
         - sparsepilot/env
+        - sparsepilot/planning/__init__.py
+        - sparsepilot/planning/fitted.py
         - sparsepilot/probing
         - sparsepilot/agents/__init__.py
         - sparsepilot/agents/sac.py
@@ -457,9 +466,11 @@ stages:
         - sparsepilot/studies/experiment_configs.py
         - sparsepilot/studies/experiment_training.py
         - sparsepilot/studies/profile_training.py
+        - sparsepilot/studies/placements.py
         - sparsepilot/studies/profiles.py
         - sparsepilot/studies/result.py
         - sparsepilot/agents/actions.py
+        - sparsepilot/agents/warm_start.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
         - sparsepilot/config
@@ -593,7 +604,11 @@ stages:
         - artifacts/radiomaps/${sac.train_city}
         - artifacts/models/sparsepilot
         - pipeline/profiles
+        - sparsepilot/evaluation/__init__.py
+        - sparsepilot/evaluation/oracle.py
         - sparsepilot/env
+        - sparsepilot/planning/__init__.py
+        - sparsepilot/planning/fitted.py
         - sparsepilot/probing
         - sparsepilot/agents/__init__.py
         - sparsepilot/agents/sac.py
@@ -635,9 +650,11 @@ stages:
         - sparsepilot/studies/experiment_configs.py
         - sparsepilot/studies/experiment_training.py
         - sparsepilot/studies/profile_training.py
+        - sparsepilot/studies/placements.py
         - sparsepilot/studies/profiles.py
         - sparsepilot/studies/result.py
         - sparsepilot/agents/actions.py
+        - sparsepilot/agents/warm_start.py
         - sparsepilot/artifacts.py
         - sparsepilot/cities.py
         - sparsepilot/config
@@ -735,6 +752,7 @@ stages:
         - sparsepilot/methods.py
         - sparsepilot/records.py
         - sparsepilot/evaluation/oracle.py
+        - sparsepilot/evaluation/gaps.py
         - sparsepilot/studies/placements.py
         - sparsepilot/planning
       params:
@@ -849,6 +867,7 @@ stages:
       - sparsepilot/agents/actions.py
       - sparsepilot/artifacts.py
       - sparsepilot/evaluation/oracle.py
+      - sparsepilot/evaluation/gaps.py
       - sparsepilot/studies/placements.py
       - sparsepilot/planning
     outs:
@@ -995,9 +1014,8 @@ stages:
       - artifacts/models
       - paper_figures
       - pipeline/paper.yaml
-      - pipeline/differences.md
       - pipeline/previous/REPRODUCTION.md
-      - sparsepilot/report.py
+      - sparsepilot/report
       - sparsepilot/env
       - sparsepilot/evaluation
       - sparsepilot/methods.py
