@@ -21,6 +21,15 @@ robustness:                         # Raleigh
   noise_6db_coverage_pct: 89.50
   delay_2_coverage_pct: 86.23
   delay_2_rss_drop_db: 3.90
+  noise_largest_drop_pp: 0.23       # at 4 dB noise
+  localisation_30_range_pct: [89.50, 89.93]  # coverage with up to 30 % localisation errors
+probing_table_std:                  # Table II's std across the city averages: coverage pp, mean RSS dB
+  sparsepilot-random: [12.61, 11.79]
+  sparsepilot-epsilon: [13.51, 12.89]
+  sparsepilot: [12.49, 12.03]
+ucb_gain_pp:                        # Sec. V-E: UCB's coverage gain over the other probing rules
+  over_random: 4.77
+  over_epsilon: 1.59
 probing_table:                      # coverage %, mean RSS dBm
   sparsepilot-random: [58.30, -88.33]
   sparsepilot-epsilon: [61.49, -85.29]
