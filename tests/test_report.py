@@ -529,3 +529,40 @@ def test_the_fidelity_section_pairs_the_methods_at_each_fidelity(tmp_path):
     assert set(intervals) == {"paper-100000", "converged"}
     assert intervals["paper-100000"].startswith("+10.")
     assert intervals["converged"].startswith("+1.")
+
+
+def test_the_summary_comes_first_and_pastes_no_prose(artifacts):
+    """The first screen: the scope, the verdicts' tally, one line per claim with its
+    deciding numbers, the largest differences at the paper's setting; nothing hand-written
+    is pasted into the generated report."""
+    cross = methods(CLEAR)
+    write(artifacts, "cross-city", cross)
+    md = report(artifacts)
+    assert md.index("## Summary") < md.index("## The claims") < md.index("## The paper's numbers")
+    summary = md.split("## Summary")[1].split("## The claims")[0]
+    claims = shape(md)
+    assert f"on {len(claims)} claims" in summary
+    for claim, (verdict, _) in claims.items():
+        assert f"| {claim} | {verdict} |" in summary
+    home = cross[(cross.method == "sparsepilot") & (cross.city == "raleigh")]["coverage"].mean()
+    assert (
+        f"SparsePilot in Raleigh (the training city), the paper's default setting (cross-city study): {home:.2f} ["
+        in summary
+    )
+    assert "the paper 89.60 %" in summary
+    assert "not run (DVC stages `experiment@default`, `experiments-summary`)" in summary
+    assert "## What differs" not in md
+
+
+def test_the_generalisation_claim_pairs_the_training_city_with_the_others(artifacts):
+    from sparsepilot.evaluation.gaps import training_city_gap
+
+    cross = methods(CLEAR)
+    cross.loc[cross.city == "raleigh", "coverage"] += 31.0  # the paper's training-city advantage
+    write(artifacts, "cross-city", cross)
+    result, evidence = check(report(artifacts), "strong cross-scene generalisation")
+    gap = training_city_gap(cross, "sparsepilot", "raleigh")
+    assert f"{gap.mean:+.2f} [" in evidence and "the paper +30.94 pp" in evidence
+    assert result == "reproduces"
+    write(artifacts, "cross-city", methods(CLEAR))
+    assert check(report(artifacts), "strong cross-scene generalisation")[0] == "does not reproduce"

@@ -399,7 +399,8 @@ def _generalisation(cross: pd.DataFrame, paper: dict[str, Any], params: dict[str
     away = (7 * mean7 - home) / 6
     gap = training_city_gap(cross, "sparsepilot", train_city)
     key = (
-        f"{train_city.replace('_', ' ').title()} − the {n - 1} other cities: "
+        f"{train_city.replace('_', ' ').title()} − the mean of the {n - 1} other "
+        f"{'city' if n == 2 else 'cities'}: "
         f"{_signed(gap, 2)} pp, the paper {home - away:+.2f} pp ({home:.2f} − {away:.2f})"
     )
     # The paper's pattern is a large advantage of the training city: it reproduces where

@@ -145,7 +145,7 @@ def _compute(artifacts: Path) -> str:
     ):
         n, seconds = _seconds(paths)
         if n:
-            parts.append(f"{n} {what}, {seconds / 3600:.1f} h")
+            parts.append(f"{what}: {n}, {seconds / 3600:.1f} h")
     if not parts:
         return "**Compute.** No timed artifact."
     return (
@@ -165,7 +165,7 @@ def summary_section(
     cross = _episodes(artifacts, "cross-city")
     city = str(params.get("sac", {}).get("train_city", "raleigh"))
     counts = Counter(c.verdict for c in checks)
-    tally = ", ".join(f"{counts[v]} {v}" for v in (*VERDICTS, NOT_RUN) if counts[v])
+    tally = "; ".join(f"*{v}* {counts[v]}" for v in (*VERDICTS, NOT_RUN) if counts[v])
     lines = [
         "## Summary",
         "",
