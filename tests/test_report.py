@@ -546,8 +546,8 @@ def test_the_summary_comes_first_and_pastes_no_prose(artifacts):
         assert f"| {claim} | {verdict} |" in summary
     home = cross[(cross.method == "sparsepilot") & (cross.city == "raleigh")]["coverage"].mean()
     assert (
-        f"SparsePilot in Raleigh (the training city), the paper's default setting (cross-city study): {home:.2f} ["
-        in summary
+        "SparsePilot in Raleigh (the training city), the paper's default setting "
+        f"(cross-city study): {home:.2f} [" in summary
     )
     assert "the paper 89.60 %" in summary
     assert "not run (DVC stages `experiment@default`, `experiments-summary`)" in summary
