@@ -1011,86 +1011,198 @@ def test_horizon_curves_are_the_average_and_two_cities(synthetic):
     )
 
 
-def test_budget_points_are_coverage_against_measurements(synthetic, tmp_path):
+def write_budget(artifacts: Path, budget: pd.DataFrame, cross: pd.DataFrame | None) -> Path:
+    """The budget study's episodes and, unless ``None``, the cross-city study's (the
+    zero-probe point's) under ``artifacts``."""
+    for study, frame in (("budget", budget), ("cross-city", cross)):
+        if frame is not None:
+            (artifacts / "eval" / study).mkdir(parents=True)
+            frame.to_parquet(artifacts / "eval" / study / "episodes.parquet")
+    return artifacts
+
+
+def varied_budget(synthetic: Path) -> pd.DataFrame:
+    """The synthetic budget episodes with reports that vary between episodes, so that the x
+    error bars have a length."""
     frame = episode_table(synthetic, "budget")
-    # Reports that vary between episodes, so that the x error bars have a length.
     frame["measurements"] += np.random.default_rng(5).integers(0, 4, len(frame))
     frame["measurement_share"] = frame["measurements"] / (N_USERS * HORIZON)
-    (tmp_path / "eval" / "budget").mkdir(parents=True)
-    frame.to_parquet(tmp_path / "eval" / "budget" / "episodes.parquet")
-    fig = draw_budget(tmp_path)
-    ax = fig.axes[0]
+    return frame
+
+
+#: The budget figure's panels, left to right.
+BUDGET_METRICS = ("coverage", "mean_rss_dbm")
+NO_REPORTS_LABEL = "no reports (belief held at the prior)"
+
+
+def budget_series(ax) -> tuple[dict, dict]:
+    """The budget points' error-bar line and the zero-probe point's."""
+    drawn = {s["label"]: s for s in series(ax)}
+    assert list(drawn) == ["SparsePilot, K_c×K_u probed per step", NO_REPORTS_LABEL]
+    return drawn["SparsePilot, K_c×K_u probed per step"], drawn[NO_REPORTS_LABEL]
+
+
+def test_budget_points_are_coverage_and_rss_against_measurements(synthetic, tmp_path):
+    frame = varied_budget(synthetic)
+    cross = episode_table(synthetic, "cross-city")
+    fig = draw_budget(write_budget(tmp_path, frame, cross))
+    assert len(fig.axes) == len(BUDGET_METRICS)
     keys = ["cells_per_step", "users_per_cell"]
-    coverage = per_city(frame, keys, "coverage")
     cost = per_city(frame, keys, "measurements")
     order = cost["mean"].sort_values(kind="stable").index  # joined in order of cost
-    [item] = series(ax)
-    x, y = cost.loc[order, "mean"].to_numpy(), coverage.loc[order, "mean"].to_numpy()
-    assert_series(item, x, y, coverage.loc[order, "std"], "coverage")
-    np.testing.assert_allclose(item["xerr_y"], y)
-    np.testing.assert_allclose(item["xlow"], x - cost.loc[order, "std"])
-    np.testing.assert_allclose(item["xhigh"], x + cost.loc[order, "std"])
-    assert rgba(item["color"]) == rgba(METHOD_COLORS["sparsepilot"])
-    [joined] = plain_lines(ax)
-    np.testing.assert_allclose(joined.get_xdata(), x)
-    np.testing.assert_allclose(joined.get_ydata(), y)
-    # Each point is labelled with its budget K_c x K_u, at the point.
-    assert [t.get_text() for t in ax.texts] == [f"{kc}×{ku}" for kc, ku in order]
-    np.testing.assert_allclose([t.xy for t in ax.texts], np.column_stack([x, y]))
-    assert (ax.get_xlabel(), ax.get_ylabel()) == (LABELS["measurements"], LABELS["coverage"])
-    assert ax.get_title() == "Probing budget: SparsePilot in Raleigh"
-    # The top axis: the count in percent of every user's every-step report.
-    [top] = ax.child_axes
-    assert top.get_xlabel() == "share of all user reports [%]"
-    fig.draw_without_rendering()
-    np.testing.assert_allclose(top.get_xlim(), np.array(ax.get_xlim()) * 100 / (N_USERS * HORIZON))
+    x = cost.loc[order, "mean"].to_numpy()
+    # The zero-probe point: SparsePilot with no report, in the budget city, at its seeds
+    # (here the synthetic studies' seeds are the same).
+    blind = cross[(cross["method"] == "sparsepilot-blind") & (cross["city"] == "raleigh")]
+    assert len(blind) == len(frame) / frame.groupby(keys).ngroups
+    for ax, metric in zip(fig.axes, BUDGET_METRICS):
+        values = per_city(frame, keys, metric)
+        y = values.loc[order, "mean"].to_numpy()
+        item, zero = budget_series(ax)
+        # One point per budget variant, at its mean measurements and its mean metric.
+        assert len(item["x"]) == frame["variant"].nunique()
+        assert_series(item, x, y, values.loc[order, "std"], metric)
+        np.testing.assert_allclose(item["xerr_y"], y)
+        np.testing.assert_allclose(item["xlow"], x - cost.loc[order, "std"])
+        np.testing.assert_allclose(item["xhigh"], x + cost.loc[order, "std"])
+        assert rgba(item["color"]) == rgba(METHOD_COLORS["sparsepilot"])
+        [joined] = plain_lines(ax)
+        np.testing.assert_allclose(joined.get_xdata(), x)
+        np.testing.assert_allclose(joined.get_ydata(), y)
+        assert_series(zero, [0.0], [blind[metric].mean()], [blind[metric].std()], metric)
+        assert "xlow" not in zero  # no report, none to vary
+        [marker] = [c.lines[0] for c in ax.containers if c.get_label() == NO_REPORTS_LABEL]
+        assert marker.get_marker() == "D"
+        assert rgba(marker.get_markerfacecolor()) == rgba(METHOD_COLORS["sparsepilot-blind"])
+        # Each point is labelled with its budget K_c x K_u, at the point.
+        assert [t.get_text() for t in ax.texts] == [f"{kc}×{ku}" for kc, ku in order]
+        np.testing.assert_allclose([t.xy for t in ax.texts], np.column_stack([x, y]))
+        assert (ax.get_xlabel(), ax.get_ylabel()) == (LABELS["measurements"], LABELS[metric])
+        # The top axis: the count in percent of every user's every-step report.
+        [top] = ax.child_axes
+        assert top.get_xlabel() == "share of all user reports [%]"
+        fig.draw_without_rendering()
+        scale = 100 / (N_USERS * HORIZON)
+        np.testing.assert_allclose(top.get_xlim(), np.array(ax.get_xlim()) * scale)
+    assert legend_texts(fig) == (
+        "Probing budget: SparsePilot in Raleigh",
+        ["SparsePilot, K_c×K_u probed per step", NO_REPORTS_LABEL],
+    )
+    assert "No reports: the same SparsePilot policy with its belief held at the prior" in note(fig)
+
+
+def test_budget_zero_probe_point_is_the_blind_policy_at_the_budget_studys_seeds(
+    synthetic, tmp_path
+):
+    """Of the cross-city study's episodes, only SparsePilot without reports in the budget
+    city at the budget study's (training seed, episode seed) pairs make the zero-probe
+    point: another city, another method, an episode seed or a training seed the budget
+    study lacks are left out, however far off they lie."""
+    frame = episode_table(synthetic, "budget")
+    cross = episode_table(synthetic, "cross-city")
+    blind = cross[(cross["method"] == "sparsepilot-blind") & (cross["city"] == "raleigh")]
+    others = [
+        blind.assign(seed=blind["seed"] + 100),
+        blind.assign(train_seed=7),
+        blind.assign(city="atlanta"),
+        cross[cross["method"] == "sparsepilot"].assign(city="raleigh"),
+    ]
+    far = pd.concat(others).assign(coverage=0.0, mean_rss_dbm=-140.0)
+    # The budget study ran one episode fewer: the last seed's blind episodes drop out too.
+    kept = frame[frame["seed"] < frame["seed"].max()]
+    fig = draw_budget(write_budget(tmp_path, kept, pd.concat([cross, far])))
+    paired = blind[blind["seed"] < frame["seed"].max()]
+    for ax, metric in zip(fig.axes, BUDGET_METRICS):
+        _, zero = budget_series(ax)
+        assert_series(zero, [0.0], [paired[metric].mean()], [paired[metric].std()], metric)
+    assert f"({len(paired)} episodes per city)." in note(fig)
+
+
+def test_budget_needs_the_blind_policys_cross_city_episodes(synthetic, tmp_path):
+    frame = episode_table(synthetic, "budget")
+    with pytest.raises(ArtifactError, match="run 'sparsepilot eval --study cross-city' first"):
+        draw_budget(write_budget(tmp_path / "none", frame, None))
+    cross = episode_table(synthetic, "cross-city")
+    without = cross[~((cross["method"] == "sparsepilot-blind") & (cross["city"] == "raleigh"))]
+    with pytest.raises(ArtifactError, match="no sparsepilot-blind episode .* in Raleigh: run"):
+        draw_budget(write_budget(tmp_path / "other-city", frame, without))
+    elsewhere = cross.assign(seed=cross["seed"] + 100)
+    with pytest.raises(ArtifactError, match="sparsepilot eval --study cross-city"):
+        draw_budget(write_budget(tmp_path / "other-seeds", frame, elsewhere))
+
+
+def test_budget_coverage_bars_stay_inside_0_and_100(synthetic, tmp_path):
+    """Coverage near 100 % and near 0 % whose ± std would leave [0, 100]: the error bars of
+    the budget points and of the zero-probe point end at the bound."""
+    keys = ["cells_per_step", "users_per_cell"]
+    frame = episode_table(synthetic, "budget")
+    last = frame["seed"] == frame["seed"].max()
+    high = frame["cells_per_step"] * frame["users_per_cell"] > 12
+    frame["coverage"] = np.where(high, np.where(last, 80.0, 100.0), np.where(last, 20.0, 0.0))
+    cross = episode_table(synthetic, "cross-city")
+    cross["coverage"] = np.where(cross["seed"] == cross["seed"].max(), 20.0, 0.0)
+    fig = draw_budget(write_budget(tmp_path, frame, cross))
+    item, zero = budget_series(fig.axes[0])
+    cost = per_city(frame, keys, "measurements")["mean"].sort_values(kind="stable")
+    coverage = per_city(frame, keys, "coverage").loc[cost.index]
+    blind = cross[(cross["method"] == "sparsepilot-blind") & (cross["city"] == "raleigh")]
+    blind = blind["coverage"].agg(["mean", "std"]).to_frame().T
+    for drawn, x, table in ((item, cost, coverage), (zero, [0.0], blind)):
+        mean, std = table["mean"].to_numpy(), table["std"].to_numpy()
+        assert ((mean - std < 0) | (mean + std > 100)).all()  # the data reach past a bound
+        assert_series(drawn, x, mean, std, "coverage")
+        assert (drawn["ylow"] >= 0).all() and (drawn["yhigh"] <= 100).all()
 
 
 def test_budget_labels_touch_no_point_bar_line_or_other_label(synthetic, tmp_path):
-    """Each budget's label, drawn, lies inside the axes clear of every other label, every
-    point (its marker's radius around it), every error bar and the joining line: at the
-    cheap end the budgets cost nearly alike, where labels once crowded."""
+    """Each budget's label, drawn, lies inside its panel's axes clear of every other label,
+    every point (its marker's radius around it; the zero-probe point's too), every error bar
+    and the joining line: at the cheap end the budgets cost nearly alike, where labels once
+    crowded."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.path import Path as MplPath
 
     frame = episode_table(synthetic, "budget")
     frame["measurements"] += np.random.default_rng(5).integers(0, 4, len(frame))
-    (tmp_path / "eval" / "budget").mkdir(parents=True)
-    frame.to_parquet(tmp_path / "eval" / "budget" / "episodes.parquet")
-    fig = draw_budget(tmp_path)
+    fig = draw_budget(write_budget(tmp_path, frame, episode_table(synthetic, "cross-city")))
     renderer = FigureCanvasAgg(fig).get_renderer()
     fig.draw(renderer)
-    ax = fig.axes[0]
-    boxes = [t.get_window_extent(renderer) for t in ax.texts]
-    assert len(boxes) == frame.groupby(["cells_per_step", "users_per_cell"]).ngroups
-    for a, b in itertools.combinations(boxes, 2):
-        assert not a.overlaps(b)
-    inside = ax.get_window_extent(renderer)
-    assert all(inside.contains(*box.min) and inside.contains(*box.max) for box in boxes)
-    [item] = series(ax)
-    radius = 4.5 / 2 * fig.dpi / 72  # the markers' [px]
-    points = ax.transData.transform(np.column_stack([item["x"], item["y"]]))
-    [container] = ax.containers
-    segments = [s for column in container.lines[2] for s in column.get_segments()]
-    segments.append(np.column_stack([item["x"], item["y"]]))  # the joining line
-    for box in boxes:
-        assert not (
-            (points[:, 0] > box.x0 - radius)
-            & (points[:, 0] < box.x1 + radius)
-            & (points[:, 1] > box.y0 - radius)
-            & (points[:, 1] < box.y1 + radius)
-        ).any()
-        for segment in segments:
-            path = MplPath(ax.transData.transform(np.asarray(segment)))
-            assert not path.intersects_bbox(box, filled=False), box
+    for ax in fig.axes:
+        boxes = [t.get_window_extent(renderer) for t in ax.texts]
+        assert len(boxes) == frame.groupby(["cells_per_step", "users_per_cell"]).ngroups
+        for a, b in itertools.combinations(boxes, 2):
+            assert not a.overlaps(b)
+        inside = ax.get_window_extent(renderer)
+        assert all(inside.contains(*box.min) and inside.contains(*box.max) for box in boxes)
+        item, zero = budget_series(ax)
+        radius = 5.5 / 2 * fig.dpi / 72  # the larger markers' [px]
+        points = ax.transData.transform(
+            np.column_stack([np.r_[item["x"], zero["x"]], np.r_[item["y"], zero["y"]]])
+        )
+        segments = [
+            s
+            for container in ax.containers
+            for column in container.lines[2]
+            for s in column.get_segments()
+        ]
+        segments.append(np.column_stack([item["x"], item["y"]]))  # the joining line
+        for box in boxes:
+            assert not (
+                (points[:, 0] > box.x0 - radius)
+                & (points[:, 0] < box.x1 + radius)
+                & (points[:, 1] > box.y0 - radius)
+                & (points[:, 1] < box.y1 + radius)
+            ).any()
+            for segment in segments:
+                path = MplPath(ax.transData.transform(np.asarray(segment)))
+                assert not path.intersects_bbox(box, filled=False), box
 
 
 def test_budget_draws_no_share_axis_where_the_share_is_not_a_fixed_multiple(synthetic, tmp_path):
     frame = episode_table(synthetic, "budget")
     frame["measurement_share"] *= np.linspace(1.0, 2.0, len(frame))
-    (tmp_path / "eval" / "budget").mkdir(parents=True)
-    frame.to_parquet(tmp_path / "eval" / "budget" / "episodes.parquet")
-    assert draw_budget(tmp_path).axes[0].child_axes == []
+    fig = draw_budget(write_budget(tmp_path, frame, episode_table(synthetic, "cross-city")))
+    assert [ax.child_axes for ax in fig.axes] == [[], []]
 
 
 #: impairment -> (panel title, x label, axis units per study level)
@@ -1751,7 +1863,7 @@ READ_BACK = {
     "training": test_training_curves_are_each_seeds_moving_average_and_their_mean,
     "cross_city": test_cross_city_bars_and_the_best_fixed_deployment,
     "horizon": test_horizon_curves_are_the_average_and_two_cities,
-    "budget": test_budget_points_are_coverage_against_measurements,
+    "budget": test_budget_points_are_coverage_and_rss_against_measurements,
     "robustness": test_robustness_curves_per_impairment_and_level,
     "fairness": test_fairness_bars_are_jains_index_and_the_load_variance,
     "fidelity": test_fidelity_curves_per_method_against_the_map_fidelity,
