@@ -1,0 +1,24 @@
+# An experiment: warm-target with SAC's entropy coefficient starting at 0.01 (SB3's auto default
+# starts it at 1 and tunes it down over about 20,000 steps). Over pipeline/params.yaml.
+# Every section is listed (empty where the profile keeps the values under it), as in
+# quick.yaml, so that the profile also serves alone as DVC's profile.
+scene: {}
+radio: {}
+coverage: {}
+episode: {}
+probing: {}
+belief: {}
+reward: {}
+sac:
+  action: target
+  warm_start: fixed
+  ent_coef: auto_0.01
+eval: {}
+studies: {}
+theory: {}
+perfect_information: {}
+planning: {}
+belief_value: {}
+experiment:
+  seeds: [0, 1, 2]                # a screen: three seeds; five confirm the ones that carry a verdict
+twin_parity: {}
