@@ -59,8 +59,8 @@ def _gap_panel(ax: Axes, values: pd.DataFrame, paper: dict[str, float]) -> None:
             color=method_color("sparsepilot") if key == "home" else "#8FB8D8",
             label=label,
         )
-    ax.plot([paper["home"]], [-1], "o", color="#D55E00", label="the paper")
-    ax.plot([paper["away"]], [-1], "s", color="#D55E00")
+    ax.plot([paper["home"]], [-1], "o", color="#D55E00", label="the paper, training city")
+    ax.plot([paper["away"]], [-1], "s", color="#D55E00", label="the paper, other cities")
     ax.set_yticks([-1, *y], ["paper", *rows["experiment"]])
     ax.invert_yaxis()
     ax.set_xlim(0, 100)
@@ -69,13 +69,26 @@ def _gap_panel(ax: Axes, values: pd.DataFrame, paper: dict[str, float]) -> None:
     ax.legend(fontsize=7, loc="lower left")
 
 
+#: The methods whose episode return panel (b) draws, where an experiment evaluates them.
+_RETURNED = (
+    "sparsepilot",
+    "fixed",
+    "ring",
+    "belief-planner-blind",
+    "belief-planner",
+    "oracle-reach",
+)
+
+
 def _reward_panel(ax: Axes, metrics: pd.DataFrame) -> None:
     if metrics.empty or "reward_mean" not in metrics:
         _empty(ax, "no experiment evaluated")
         return
     experiments = list(dict.fromkeys(metrics["experiment"]))
     y = np.arange(len(experiments))
-    for offset, method in zip((-0.2, 0.0, 0.2), ("sparsepilot", "fixed", "ring")):
+    methods = [m for m in _RETURNED if m in set(metrics["method"])]
+    offsets = np.linspace(-0.3, 0.3, len(methods)) if len(methods) > 1 else [0.0]
+    for offset, method in zip(offsets, methods):
         rows = metrics[metrics["method"] == method].set_index("experiment").reindex(experiments)
         if rows["reward_mean"].isna().all():
             continue
