@@ -1838,8 +1838,9 @@ def test_experiments_panels_are_the_summary_s_values(synthetic):
     values = pd.read_csv(synthetic / "eval" / "experiments-summary" / "values.csv")
     home = [c for c in gap.containers if c.get_label() == "training city"][0]
     np.testing.assert_allclose(np.asarray(home.lines[0].get_xdata(), float), values["home_mean"])
-    paper = [line for line in gap.lines if line.get_label() == "the paper"][0]
-    assert paper.get_xdata()[0] == pytest.approx(89.6)
+    paper = {line.get_label(): line.get_xdata()[0] for line in gap.lines}
+    assert paper["the paper, training city"] == pytest.approx(89.6)
+    assert paper["the paper, other cities"] == pytest.approx((7 * 63.08 - 89.6) / 6, abs=0.01)
     assert [t.get_text() for t in gap.get_yticklabels()] == ["paper", "default", "action-target"]
     labels = {c.get_label() for c in reward.containers}
     assert labels == {"SparsePilot", "Best fixed deployment", "Ring"}
