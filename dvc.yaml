@@ -7,7 +7,7 @@ vars:
   - pipeline/run.yaml
   # The city list and the training city have one source, the parameters: the cities
   # built are eval.cities of params.yaml (a profile may evaluate fewer of them).
-  - pipeline/params.yaml:sac,eval
+  - pipeline/params.yaml:sac,eval,radio
 
 stages:
   fetch:
@@ -88,6 +88,33 @@ stages:
       outs:
         - artifacts/radiomaps/${item}
 
+  uav-lattice:                      # every UAV map of the city's lattice, ahead of the trainings
+    foreach: ${eval.cities}
+    do:
+      cmd: sparsepilot radiomap lattice --city ${item} --profile ${profile}
+      deps:
+        - artifacts/scenes/${item}
+        - sparsepilot/propagation
+        - sparsepilot/scene
+        - sparsepilot/cli/radiomap.py
+        - sparsepilot/cli/common.py
+        - sparsepilot/artifacts.py
+        - sparsepilot/cities.py
+        - sparsepilot/config
+        - sparsepilot/frame.py
+        - sparsepilot/itu.py
+      params:
+        - pipeline/params.yaml:
+            - radio
+            - episode
+        - pipeline/profiles/${profile}.yaml:
+            - radio
+            - episode
+      outs:
+        # the record of the full lattice (radio.fidelity of params.yaml, as the city list
+        # is eval.cities of params.yaml); the maps themselves are the UAV-map memo
+        - artifacts/uav-maps/${item}/lattice-${radio.fidelity}.json
+
   train:                            # every seed of sac.seeds (the profile's), one model each
     foreach: ${methods}
     do:
@@ -95,6 +122,7 @@ stages:
       deps:
         - artifacts/scenes/${sac.train_city}
         - artifacts/radiomaps/${sac.train_city}
+        - artifacts/uav-maps/${sac.train_city}/lattice-${radio.fidelity}.json
         - sparsepilot/agents
         - sparsepilot/evaluation/__init__.py
         - sparsepilot/evaluation/oracle.py
@@ -418,6 +446,7 @@ stages:
       deps:
         - artifacts/scenes/${sac.train_city}
         - artifacts/radiomaps/${sac.train_city}
+        - artifacts/uav-maps/${sac.train_city}/lattice-${radio.fidelity}.json
         - artifacts/models/sparsepilot
         - pipeline/profiles
         - sparsepilot/evaluation/__init__.py
@@ -602,6 +631,7 @@ stages:
       deps:
         - artifacts/scenes/${sac.train_city}
         - artifacts/radiomaps/${sac.train_city}
+        - artifacts/uav-maps/${sac.train_city}/lattice-${radio.fidelity}.json
         - artifacts/models/sparsepilot
         - pipeline/profiles
         - sparsepilot/evaluation/__init__.py

@@ -390,7 +390,7 @@ def test_trainings_on_processes_and_a_killed_one_resumed_match_serial(
 
 
 def test_a_uav_lattice_gives_the_same_cache_on_every_engine(town, small, tmp_path, ray_cluster):
-    from sparsepilot.propagation.lattice import build_uav_lattice
+    from sparsepilot.propagation.lattice import build_uav_lattice, lattice_record
 
     coarse = small.replace(
         "radio", uav_lattice_xy_m=250.0, uav_lattice_z_m=60.0, samples_per_tx=5_000
@@ -422,3 +422,45 @@ def test_a_uav_lattice_gives_the_same_cache_on_every_engine(town, small, tmp_pat
         executor=SerialExecutor(),
     )
     assert again["computed"] == 0  # a rerun computes only what is missing
+    record = lattice_record(tmp_path / "serial", "paper")
+    assert json.loads(record.read_text())["points"] == summary["points"]
+    assert record.read_bytes() == lattice_record(tmp_path / "ray", "paper").read_bytes()
+
+
+def test_the_lattice_command_fills_the_memo_and_records_it(town_artifacts, tmp_path):
+    """``radiomap lattice`` (the DVC stage ``uav-lattice``) computes the whole lattice into
+    the UAV-map memo, leaves the BS maps alone and records the lattice; a rerun computes
+    nothing and writes the same record."""
+    import shutil
+
+    from typer.testing import CliRunner
+
+    from sparsepilot.cli import app
+
+    root = tmp_path / "artifacts"
+    shutil.copytree(town_artifacts / "scenes", root / "scenes")
+    shutil.copytree(town_artifacts / "radiomaps", root / "radiomaps")
+    bs_maps = {p: p.read_bytes() for p in (root / "radiomaps").rglob("*") if p.is_file()}
+    argv = [
+        "radiomap",
+        "lattice",
+        "--city",
+        "town",
+        "--set",
+        "radio.uav_lattice_xy_m=250",
+        "--set",
+        "radio.uav_lattice_z_m=60",
+        "--set",
+        "radio.samples_per_tx=4000",
+        "--artifacts",
+        str(root),
+    ]
+    first = CliRunner().invoke(app, argv)
+    assert first.exit_code == 0, first.output
+    record = root / "uav-maps" / "town" / "lattice-paper.json"
+    points = json.loads(record.read_text())["points"]
+    assert len(list((root / "uav-maps" / "town").glob("*.bin"))) == points > 1
+    written = record.read_bytes()
+    again = CliRunner().invoke(app, argv)
+    assert again.exit_code == 0 and record.read_bytes() == written
+    assert {p: p.read_bytes() for p in (root / "radiomaps").rglob("*") if p.is_file()} == bs_maps

@@ -12,6 +12,7 @@ from rich.markup import escape
 from rich.progress import Progress, TaskID
 from rich.table import Table
 
+from ..executor import Executor
 from ..propagation.engines import engine_names
 from ..propagation.lattice import build_uav_lattice
 from ..propagation.lookup import FIDELITIES, TRANSMITTER_KINDS
@@ -20,6 +21,7 @@ from .common import (
     ARTIFACTS,
     App,
     ArtifactsOption,
+    Context,
     JobsOption,
     ParamsOption,
     ProfileOption,
@@ -135,36 +137,83 @@ def build(
                 )
         console.print(table)
         if executor is not None:
-            for mode in fidelities:
-                with progress_bar() as bar:
-                    task = bar.add_task(f"UAV lattice, {mode}", total=None, unit="maps")
-
-                    def advance(
-                        done: int, total: int, task: TaskID = task, bar: Progress = bar
-                    ) -> None:
-                        bar.update(task, completed=done, total=total)
-
-                    lattice = build_uav_lattice(
-                        scene_dir,
-                        ctx.layout.uav_maps(city),
-                        ctx.params.radio,
-                        ctx.params.episode.uav_z_range_m,
-                        mode,
-                        estimator_seed,
-                        progress=advance,
-                        engine=engine.value,
-                        executor=executor,
-                    )
-                console.print(
-                    f"UAV lattice ({mode}): {lattice['points']} maps at "
-                    f"{lattice['quantum_m'][0]:g} m x {lattice['quantum_m'][1]:g} m "
-                    f"in {lattice['seconds']:.0f} s"
-                )
+            _lattice(ctx, city, scene_dir, fidelities, estimator_seed, engine.value, executor)
         if summary["recomputed_corrupt_entries"]:
             console.print(
                 f"[yellow]recomputed {summary['recomputed_corrupt_entries']} "
                 f"corrupted cache entries[/]"
             )
+
+    guarded(body)
+
+
+def _lattice(
+    ctx: Context,
+    city: str,
+    scene_dir: Path,
+    fidelities: list[str],
+    estimator_seed: int,
+    engine: str,
+    executor: Executor,
+) -> None:
+    """Every UAV lattice map of ``city`` at each of ``fidelities`` into its UAV-map cache,
+    with a progress bar per fidelity and a line of what it did."""
+    for mode in fidelities:
+        with progress_bar() as bar:
+            task = bar.add_task(f"UAV lattice, {mode}", total=None, unit="maps")
+
+            def advance(done: int, total: int, task: TaskID = task, bar: Progress = bar) -> None:
+                bar.update(task, completed=done, total=total)
+
+            lattice = build_uav_lattice(
+                scene_dir,
+                ctx.layout.uav_maps(city),
+                ctx.params.radio,
+                ctx.params.episode.uav_z_range_m,
+                mode,
+                estimator_seed,
+                progress=advance,
+                engine=engine,
+                executor=executor,
+            )
+        console.print(
+            f"UAV lattice ({mode}): {lattice['points']} maps at "
+            f"{lattice['quantum_m'][0]:g} m x {lattice['quantum_m'][1]:g} m "
+            f"in {lattice['seconds']:.0f} s"
+        )
+
+
+@app.command("lattice")
+def lattice(
+    city: CityOption,
+    engine: EngineOption = Engine["embree"],
+    estimator_seed: EstimatorSeedOption = 0,
+    params: ParamsOption = None,
+    profile: ProfileOption = None,
+    set_: SetOption = None,
+    jobs: JobsOption = None,
+    ray: RayOption = False,
+    ray_address: RayAddressOption = None,
+    artifacts: ArtifactsOption = ARTIFACTS,
+) -> None:
+    """Precompute every UAV lattice map of the city at radio.fidelity into
+    artifacts/uav-maps/<city>/ (its BS maps untouched), so that no training or evaluation
+    waits on maps; records the full lattice in lattice-<fidelity>.json."""
+
+    def body() -> None:
+        ctx = make_context(
+            params, profile, set_, artifacts, jobs=jobs, ray=ray, ray_address=ray_address
+        )
+        scene_dir = ctx.layout.require_scene(city)
+        _lattice(
+            ctx,
+            city,
+            scene_dir,
+            [ctx.params.radio.fidelity],
+            estimator_seed,
+            engine.value,
+            ctx.executor,
+        )
 
     guarded(body)
 

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ..artifacts import atomic_write_bytes, json_bytes
 from ..config import RadioParams
 from ..executor import Executor, SerialExecutor
 from ..scene.export import SceneArtifact, read_scene
@@ -24,7 +25,14 @@ from .factory import scene_grid, uav_provider
 from .geometry import SceneGeometry, geometry_from_scene
 from .uav import UAVMapProvider
 
-__all__ = ["lattice_points", "build_uav_lattice"]
+__all__ = ["build_uav_lattice", "lattice_points", "lattice_record"]
+
+
+def lattice_record(cache_dir: Path, fidelity: str) -> Path:
+    """``<cache_dir>/lattice-<fidelity>.json``: written once every map of the lattice is
+    cached, with what it holds (no time of day, so that a full cache rewrites it byte for
+    byte); the DVC stage ``uav-lattice`` has it as its output."""
+    return Path(cache_dir) / f"lattice-{fidelity}.json"
 
 
 def lattice_points(provider: UAVMapProvider, z_range_m: tuple[float, float]) -> list[tuple]:
@@ -106,7 +114,8 @@ def build_uav_lattice(
 
     The maps not yet cached are computed ``points_per_task`` to a task on ``executor``
     (default: serial); each comes back to the driver, which stores it as it arrives.
-    ``only``: these lattice points instead of every one.
+    ``only``: these lattice points instead of every one; without it, the whole lattice
+    cached is recorded in :func:`lattice_record`.
     """
     executor = executor or SerialExecutor()
     scene = read_scene(scene_dir)
@@ -142,6 +151,16 @@ def build_uav_lattice(
         shared=_LatticeInputs(scene, radio, fidelity, seed, engine),
         on_result=store,
     )
+    if only is None:
+        record = {
+            "fidelity": fidelity,
+            "engine": engine,
+            "estimator_seed": seed,
+            "points": len(points),
+            "quantum_m": [provider.quantum_xy_m, provider.quantum_z_m],
+            "z_range_m": list(z_range_m),
+        }
+        atomic_write_bytes(lattice_record(cache_dir, fidelity), json_bytes(record))
     return {
         "fidelity": fidelity,
         "points": len(points),
