@@ -20,5 +20,5 @@ perfect_information: {}
 planning: {}
 belief_value: {}
 experiment:
-  seeds: [0, 1, 2]                # a screen: three seeds; five confirm the ones that carry a verdict
+  seeds: [0, 1, 2, 3, 4]          # the best learned variant: five seeds confirm its screen
 twin_parity: {}
