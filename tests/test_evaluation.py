@@ -454,3 +454,49 @@ def test_cli_eval_and_its_errors(artifacts, small, tmp_path):
         app, ["eval", "--city", "nowhere", "--method", "static", "--artifacts", str(artifacts)]
     )
     assert missing.exit_code == 1 and "scenes build --city nowhere" in missing.output
+
+
+def test_variance_components_of_a_purely_additive_table_are_its_effects_variances():
+    from sparsepilot.evaluation.stats import variance_components
+
+    seeds = np.array([0.0, 1.0, 3.0])
+    episodes = np.array([2.0, -1.0, 0.5, 4.0, -2.0])
+    var_s, var_e, var_r = variance_components(seeds[:, None] + episodes[None, :])
+    assert var_s == pytest.approx(seeds.var(ddof=1))
+    assert var_e == pytest.approx(episodes.var(ddof=1))
+    assert var_r == pytest.approx(0.0, abs=1e-12)
+
+
+def test_seeds_to_resolve_grows_as_the_effect_shrinks_and_stops_at_the_episodes():
+    from sparsepilot.evaluation.stats import seeds_to_resolve
+
+    g = np.random.default_rng(0)
+    table = g.normal(0.0, 1.0, (3, 1))[:, [0] * 20] * 4.0 + g.normal(0.0, 1.0, (3, 20))
+    big, small = seeds_to_resolve(table, 20.0), seeds_to_resolve(table, 4.0)
+    assert big is not None and small is not None and big <= small
+    # An episode effect no number of seeds averages away: more episodes, not seeds.
+    shared = g.normal(0.0, 30.0, (1, 20))[[0] * 3]
+    assert seeds_to_resolve(shared + g.normal(0.0, 0.1, (3, 20)), 1.0) is None
+
+
+def test_equivalence_holds_inside_the_margin_only():
+    from sparsepilot.evaluation.stats import equivalence
+
+    g = np.random.default_rng(1)
+    near = 0.3 + g.normal(0.0, 1.0, (3, 40))
+    same, interval = equivalence(near, 2.0)
+    assert same and -2.0 < interval.low < interval.high < 2.0
+    assert not equivalence(near + 5.0, 2.0)[0]
+    # The 90 % interval of the two one-sided tests is inside the 95 % one.
+    wide = crossed_interval(near)
+    assert wide.low < interval.low and interval.high < wide.high
+
+
+def test_an_interval_holding_zero_and_the_papers_effect_is_underpowered():
+    from sparsepilot.evaluation.stats import Interval
+
+    holding = Interval(1.0, -3.0, 5.0, 10, 3, 20)
+    assert verdict(holding) == "within noise"
+    assert verdict(holding, effect=4.0) == "underpowered"
+    assert verdict(holding, effect=6.0) == "within noise"  # the paper's effect excluded
+    assert verdict(Interval(3.0, 1.0, 5.0, 10, 3, 20), effect=4.0) == "reproduces"
