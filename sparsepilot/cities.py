@@ -14,9 +14,11 @@ scenes build`` / ``scenes fetch`` snap with the cell size of their parameters.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from collections.abc import Mapping
+from contextlib import suppress
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -24,7 +26,7 @@ from typing import Any
 import yaml
 
 from .config import pipeline_file as _pipeline_file
-from .errors import CityError
+from .errors import CityError, SparsePilotError
 from .frame import LocalFrame
 
 __all__ = [
@@ -38,6 +40,8 @@ __all__ = [
     "check_name",
     "snap_half_size",
     "snap_region",
+    "display_names",
+    "city_label",
 ]
 
 _SAFE_NAME = re.compile(r"^[a-z0-9][a-z0-9_-]{0,63}$")
@@ -236,3 +240,17 @@ def custom_place(
         region_half_size_m=half,
     )
     return place if cell_size_m is None else snap_region(place, cell_size_m)
+
+
+@functools.cache
+def display_names() -> dict[str, str]:
+    """The registry's display name of each city, in registry order (empty where the
+    registry cannot be read: labels then fall back to the keys)."""
+    with suppress(SparsePilotError, OSError, KeyError, TypeError, yaml.YAMLError):
+        return {name: place.display_name for name, place in load_registry().items()}
+    return {}
+
+
+def city_label(city: str) -> str:
+    """The registry's display name of a city (its key, title-cased, for other places)."""
+    return display_names().get(city, city.replace("_", " ").title())

@@ -1,14 +1,32 @@
 """The training-city gap: a learned method's coverage in the city it was trained in minus
-its mean over the cities it was not, paired per training seed and episode index."""
+its mean over the cities it was not, paired per training seed and episode index; and the
+paper's, derived from its reported numbers."""
 
 from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from .stats import Interval, crossed_interval
 
-__all__ = ["home_and_away", "training_city_gap"]
+__all__ = ["PAPER_ROW", "home_and_away", "paper_gap", "training_city_gap"]
+
+#: The row of a table that holds the paper's pattern beside our experiments.
+PAPER_ROW = "paper (its default setting)"
+
+
+def paper_gap(paper: Mapping[str, Any]) -> dict[str, float]:
+    """The paper's training city, its other six cities' mean and the gap [%, pp], from the
+    paper's numbers (``pipeline/paper.yaml``): its training city at the default setting
+    (its robustness study's clean point, Raleigh) and its seven-city mean."""
+    home = float(paper["robustness"]["clean_coverage_pct"])
+    mean = float(paper["cross_city_coverage_pct"]["sparsepilot"])
+    cities = 7
+    away = (cities * mean - home) / (cities - 1)
+    return {"home": home, "away": away, "gap": home - away}
 
 
 def home_and_away(part: pd.DataFrame, train_city: str) -> tuple[pd.DataFrame, pd.DataFrame]:

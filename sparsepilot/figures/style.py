@@ -11,7 +11,6 @@ from __future__ import annotations
 import functools
 import textwrap
 from collections.abc import Callable, Iterable, Sequence
-from contextlib import suppress
 from pathlib import Path
 from typing import Any, ParamSpec, TypeVar
 
@@ -23,7 +22,8 @@ from matplotlib.figure import Figure
 from matplotlib.typing import RcKeyType
 
 from ..artifacts import ArtifactLayout, atomic_file, eval_command, read_table
-from ..errors import ArtifactError, SparsePilotError
+from ..cities import city_label, display_names
+from ..errors import ArtifactError
 from ..evaluation.metrics import METRICS, NO_SEED, city_average, city_spread
 from ..methods import MAIN_METHODS, METHODS, MOTIVATION_METHODS
 
@@ -114,26 +114,9 @@ def method_color(method: str) -> str:
     return METHOD_COLORS.get(method, "#333333")
 
 
-@functools.cache
-def _display_names() -> dict[str, str]:
-    import yaml
-
-    from ..cities import load_registry
-
-    # An unreadable registry costs only the display names: figures still draw, under keys.
-    with suppress(SparsePilotError, OSError, KeyError, TypeError, yaml.YAMLError):
-        return {name: place.display_name for name, place in load_registry().items()}
-    return {}
-
-
-def city_label(city: str) -> str:
-    """The registry's display name of a city (its key, title-cased, for other places)."""
-    return _display_names().get(city, city.replace("_", " ").title())
-
-
 def city_color(city: str) -> str:
     """A colour per city, fixed by its place in the registry."""
-    names = list(_display_names())
+    names = list(display_names())
     index = names.index(city) if city in names else len(names) + sum(map(ord, city))
     return _CITY_PALETTE[index % len(_CITY_PALETTE)]
 

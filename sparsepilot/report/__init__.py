@@ -24,6 +24,7 @@ from ..artifacts import (
     train_command,
     verify_artifact,
 )
+from ..cities import city_label
 from ..errors import ArtifactError
 from ..evaluation.stats import VERDICTS
 from .claims import NOT_RUN, Check, Row, _episodes, claims_and_rows
@@ -94,23 +95,17 @@ _LEGEND = (
 )
 
 
+def _git(root: Path, *args: str) -> str:
+    return subprocess.run(
+        ["git", *args], cwd=root, capture_output=True, text=True, check=True
+    ).stdout.strip()
+
+
 def _commit(root: Path) -> str:
     """The git commit of ``root``'s checkout, marked where the tree has changes."""
     try:
-        sha = subprocess.run(
-            ["git", "rev-parse", "--short=12", "HEAD"],
-            cwd=root,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=root,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
+        sha = _git(root, "rev-parse", "--short=12", "HEAD")
+        dirty = _git(root, "status", "--porcelain", "--untracked-files=no")
     except (OSError, subprocess.CalledProcessError):
         return "an unknown commit (no git checkout)"
     return f"commit `{sha}`" + (" with uncommitted changes" if dirty else "")
@@ -121,7 +116,7 @@ def _trained(artifacts: Path) -> str:
     if not found:
         return "no trained SparsePilot model"
     first = found[0][1]
-    city = str(first.get("inputs", {}).get("city", "raleigh")).replace("_", " ").title()
+    city = city_label(str(first.get("inputs", {}).get("city", "raleigh")))
     seeds = ", ".join(str(seed) for seed, _ in found)
     return (
         f"policies trained in {city} for {first['summary']['steps']:,} SAC steps, "

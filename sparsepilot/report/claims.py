@@ -10,7 +10,6 @@ data (``pipeline/paper.yaml``); every number of ours is read from the artifacts.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -18,8 +17,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..artifacts import MANIFEST, ArtifactLayout
-from ..evaluation.gaps import training_city_gap
+from ..artifacts import ArtifactLayout
+from ..cities import city_label
+from ..evaluation.gaps import paper_gap, training_city_gap
 from ..evaluation.metrics import NO_SEED, city_average, city_spread, paired_differences
 from ..evaluation.stats import (
     VERDICTS,
@@ -266,7 +266,7 @@ def _setting(frame: pd.DataFrame, what: str) -> str:
     """Where a study's numbers are measured: its cities, ``what``, its episodes."""
     per_city = int(frame.groupby(["city", "method", "train_seed"]).size().max())
     cities = sorted(frame["city"].unique())
-    where = cities[0].replace("_", " ").title() if len(cities) == 1 else f"{len(cities)} cities"
+    where = city_label(cities[0]) if len(cities) == 1 else f"{len(cities)} cities"
     return f"{where}, {what}, {per_city} episodes per city"
 
 
@@ -296,7 +296,7 @@ def _cross_city(
         ),
     ]
     if cross is None:
-        out.checks.append(_not_run("strong cross-scene generalisation", "cross-city"))
+        out.checks.append(_not_run(GENERALISATION, "cross-city"))
         return
     setting = _setting(cross, "the paper's default setting")
     cov = _average(cross, "method", "coverage")
@@ -381,37 +381,37 @@ def _not_run(claim: str, study: str) -> Check:
     return Check(claim, NOT_RUN, f"{study} study not run", f"{study} study not run")
 
 
+#: The generalisation claim, in words.
+GENERALISATION = (
+    "strong cross-scene generalisation (training city − unseen cities; the paper's derived "
+    "from its Raleigh and its seven-city mean)"
+)
+
+
 def _generalisation(cross: pd.DataFrame, paper: dict[str, Any], params: dict[str, Any]) -> Check:
     """The training city against the unseen cities: SparsePilot's coverage in the training
-    city minus its mean over the others, paired per training seed and episode index; the
-    paper's from its Raleigh (its budget study, the default setting) and its seven-city
-    mean."""
-    claim = (
-        "strong cross-scene generalisation (training city − unseen cities; the paper's "
-        "derived from its Raleigh and its seven-city mean)"
-    )
+    city minus its mean over the others, paired per training seed and episode index,
+    against the paper's (:func:`~sparsepilot.evaluation.gaps.paper_gap`)."""
     train_city = str(params.get("sac", {}).get("train_city", "raleigh"))
     if "sparsepilot" not in set(cross["method"]) or cross["city"].nunique() < 2:
-        return Check(claim, NOT_RUN, "needs SparsePilot in the training city and another")
+        return Check(GENERALISATION, NOT_RUN, "needs SparsePilot in the training city and another")
     n = cross["city"].nunique()
-    home = float(paper["budget"]["best_coverage_pct"])
-    mean7 = float(paper["cross_city_coverage_pct"]["sparsepilot"])
-    away = (7 * mean7 - home) / 6
+    theirs = paper_gap(paper)
     gap = training_city_gap(cross, "sparsepilot", train_city)
     key = (
-        f"{train_city.replace('_', ' ').title()} − the mean of the {n - 1} other "
-        f"{'city' if n == 2 else 'cities'}: "
-        f"{_signed(gap, 2)} pp, the paper {home - away:+.2f} pp ({home:.2f} − {away:.2f})"
+        f"{city_label(train_city)} − the mean of the {n - 1} other "
+        f"{'city' if n == 2 else 'cities'}: {_signed(gap, 2)} pp, the paper "
+        f"{theirs['gap']:+.2f} pp ({theirs['home']:.2f} − {theirs['away']:.2f})"
     )
     # The paper's pattern is a large advantage of the training city: it reproduces where
     # ours holds the paper's gap, and does not where ours lies below it.
     if not np.isfinite(gap.low):
         result = "underpowered"
-    elif gap.low <= home - away <= gap.high:
+    elif gap.low <= theirs["gap"] <= gap.high:
         result = VERDICTS[0]
     else:
         result = VERDICTS[-1]
-    return Check(claim, result, key, key)
+    return Check(GENERALISATION, result, key, key)
 
 
 def _horizon(artifacts: Path, paper: dict[str, Any], out: _Found) -> None:
@@ -740,11 +740,10 @@ def _training_return(artifacts: Path, out: _Found) -> None:
         text = f"needs two training seeds of each ({len(a)} and {len(b)})"
         out.checks.append(Check(claim, NOT_RUN, text, text))
         return
+    welch = stats.ttest_ind(a, b, equal_var=False)
+    ci = welch.confidence_interval(0.95)
     diff = float(np.mean(a) - np.mean(b))
-    va, vb = np.var(a, ddof=1) / len(a), np.var(b, ddof=1) / len(b)
-    dof = (va + vb) ** 2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1)) if va + vb > 0 else np.inf
-    half = stats.t.ppf(0.975, dof) * np.sqrt(va + vb)
-    interval = Interval(diff, diff - half, diff + half, float(dof), len(a) + len(b), 1)
+    interval = Interval(diff, float(ci.low), float(ci.high), float(welch.df), len(a) + len(b), 1)
     text = (
         f"SparsePilot − w/o UCB, mean return of each seed's last {FINAL_WINDOW:.0%} of "
         f"training episodes: {_signed(interval, 2)} ({len(a)} and {len(b)} seeds, Welch)"
@@ -776,9 +775,3 @@ def claims_and_rows(
     _fairness(artifacts, found)
     _training_return(artifacts, found)
     return found.checks, found.rows
-
-
-def read_manifest_params(artifacts: Path, study: str) -> dict[str, Any]:
-    """The parameters a study ran with (its manifest's ``params``; empty if absent)."""
-    path = ArtifactLayout(artifacts).eval(study) / MANIFEST
-    return json.loads(path.read_text()).get("params", {}) if path.is_file() else {}

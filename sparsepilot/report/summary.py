@@ -16,14 +16,12 @@ import numpy as np
 import pandas as pd
 
 from ..artifacts import MANIFEST, ArtifactLayout
+from ..cities import city_label
+from ..evaluation.gaps import PAPER_ROW, home_and_away, paper_gap
 from ..evaluation.stats import VERDICTS, Interval, crossed_interval
 from .claims import NOT_RUN, Check, _episodes
 
 __all__ = ["summary_section"]
-
-
-def _city(name: str) -> str:
-    return name.replace("_", " ").title()
 
 
 def _interval(i: Interval, unit: str = "%") -> str:
@@ -31,11 +29,8 @@ def _interval(i: Interval, unit: str = "%") -> str:
 
 
 def _home(cross: pd.DataFrame, method: str, city: str) -> Interval | None:
-    part = cross[(cross["method"] == method) & (cross["city"] == city)]
-    if part.empty:
-        return None
-    table = part.pivot_table(index="train_seed", columns="seed", values="coverage")
-    return crossed_interval(table.dropna(axis=1).to_numpy())
+    home, _ = home_and_away(cross[cross["method"] == method], city)
+    return None if home.empty else crossed_interval(home.dropna(axis=1).to_numpy())
 
 
 def _csv(artifacts: Path, study: str, name: str) -> pd.DataFrame | None:
@@ -75,9 +70,7 @@ def _closest(artifacts: Path, paper_home: float) -> str:
     values = _csv(artifacts, "experiments-summary", "values.csv")
     if values is None:
         return "The experiments have not run (DVC stage `experiments-summary`)."
-    ours = values[values["experiment"] != "paper (its default setting)"].dropna(
-        subset=["home_mean"]
-    )
+    ours = values[values["experiment"] != PAPER_ROW].dropna(subset=["home_mean"])
     if ours.empty:
         return "The experiments hold no trained method."
     best = ours.loc[(ours["home_mean"] - paper_home).abs().idxmin()]
@@ -117,7 +110,7 @@ def _fidelity(artifacts: Path, city: str) -> str:
     by = part.groupby("variant", sort=False)["coverage"].mean()
     points = ", ".join(f"{v} {c:.2f} %" for v, c in by.items())
     return (
-        f"SparsePilot in {_city(city)} by the radio maps it is trained and evaluated on "
+        f"SparsePilot in {city_label(city)} by the radio maps it is trained and evaluated on "
         f"(`eval@fidelity`): {points}."
     )
 
@@ -187,16 +180,16 @@ def summary_section(
         "",
     ]
     home = _home(cross, "sparsepilot", city) if cross is not None else None
-    paper_home = float(paper["budget"]["best_coverage_pct"])
+    paper_home = paper_gap(paper)["home"]
     if home is not None and np.isfinite(home.mean):
         short = home.mean - paper_home
         lines.append(
-            f"- SparsePilot in {_city(city)} (the training city), the paper's default "
+            f"- SparsePilot in {city_label(city)} (the training city), the paper's default "
             f"setting (cross-city study): {_interval(home)}; the paper {paper_home:.2f} %, "
             f"{short:+.2f} [{home.low - paper_home:+.2f}, {home.high - paper_home:+.2f}] pp."
         )
     else:
-        lines.append(f"- SparsePilot in {_city(city)}: not run (DVC stage `eval@cross-city`).")
+        lines.append(f"- SparsePilot in {city_label(city)}: not run (DVC stage `eval@cross-city`).")
     lines += [
         f"- {_controller(artifacts)}",
         f"- {_closest(artifacts, paper_home)}",

@@ -40,7 +40,7 @@ from ..artifacts import (
     write_manifest,
 )
 from ..config import Params, default_params_path
-from ..evaluation.gaps import home_and_away
+from ..evaluation.gaps import PAPER_ROW, home_and_away, paper_gap
 from ..evaluation.stats import Interval, crossed_interval
 from ..evaluation.tables import markdown
 from ..executor import Executor
@@ -54,14 +54,9 @@ _NAN = Interval(np.nan, np.nan, np.nan, 0, 0, 0)
 
 
 def paper_pattern(paper_yaml: Path) -> dict[str, float]:
-    """The paper's training city, its other six cities' mean and the gap [%, pp], from its
-    training city's coverage at the default setting and its seven-city mean."""
-    paper = yaml.safe_load(paper_yaml.read_text(encoding="utf-8"))
-    home = float(paper["robustness"]["clean_coverage_pct"])
-    mean = float(paper["cross_city_coverage_pct"]["sparsepilot"])
-    cities = 7
-    away = (cities * mean - home) / (cities - 1)
-    return {"home": home, "away": away, "gap": home - away}
+    """:func:`~sparsepilot.evaluation.gaps.paper_gap` of the paper's numbers in
+    ``paper_yaml``."""
+    return paper_gap(yaml.safe_load(paper_yaml.read_text(encoding="utf-8")))
 
 
 def versus(
@@ -220,7 +215,7 @@ def run(
 
     table = pd.DataFrame(
         {
-            "experiment": [*values["experiment"], "paper (its default setting)"],
+            "experiment": [*values["experiment"], PAPER_ROW],
             "method": [*values["method"], "sparsepilot"],
             "training city": [*(cities[e] for e in values["experiment"]), "raleigh"],
             "training city [%]": [
