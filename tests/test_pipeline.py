@@ -17,8 +17,10 @@ import pytest
 import yaml
 from required import skip_or_fail
 
+from sparsepilot.evaluation.stats import VERDICTS
 from sparsepilot.figures import FIGURES
 from sparsepilot.quickstart import quickstart_project
+from sparsepilot.report.sections import NUMBERS_HEADING
 
 pytestmark = pytest.mark.slow
 
@@ -59,12 +61,14 @@ def test_every_figure_and_table_appears(project):
     ):
         assert (project / "artifacts" / "eval" / study / "tables.md").is_file(), study
     report = (project / "REPRODUCTION.md").read_text()
-    assert "The paper's headline numbers beside ours" in report
+    # The summary comes first, then the claims, then the numbers at the same setting.
+    headings = [line for line in report.splitlines() if line.startswith("## ")]
+    assert headings[:3] == ["## Summary", "## The claims", NUMBERS_HEADING], headings
     assert "paper_figures/cross_city.png" in report
-    # Every shape claim carries a verdict from its interval (one seed in the quick profile).
-    shape = report.split("## The shape", 1)[1].split("##", 1)[0]
-    assert any(v in shape for v in ("reproduces", "within noise", "does not reproduce"))
-    assert "episodes)" in shape  # each check prints the pairs it used
+    # Every claim carries a verdict from its interval (one seed in the quick profile).
+    claims = report.split("## The claims", 1)[1].split("\n## ", 1)[0]
+    assert any(f"| {v} |" in claims or f"**{v}**" in claims for v in VERDICTS), claims
+    assert "episodes)" in claims  # each check prints the pairs it used
 
 
 def test_every_learned_method_is_trained_and_evaluated_per_seed(project):
