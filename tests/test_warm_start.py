@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 
-@pytest.mark.parametrize("action", ["displacement", "target"])
+@pytest.mark.parametrize("action", ["displacement", "target", "residual"])
 def test_the_warm_start_clones_the_fixed_deployment_into_the_actor(town, small, tmp_path, action):
     """Behaviour cloning: after the warm start, the actor's deterministic output is the
     demonstrations' (far closer than before it), and every demonstration is in the

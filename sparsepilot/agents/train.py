@@ -37,6 +37,7 @@ from .sac import env_kwargs_for, train_sac
 __all__ = [
     "train_method",
     "train_models",
+    "train_runs",
     "train_seeds",
     "TrainedModel",
     "TrainingProgress",
@@ -159,12 +160,19 @@ def _write(
 
 
 def _prepare(
-    method: str, city: str, params: Params, artifacts: Path, seeds: Sequence[int], steps: int | None
+    runs: Sequence[tuple[str, int]],
+    city: str,
+    params: Params,
+    artifacts: Path,
+    steps: int | None,
 ) -> tuple[ArtifactLayout, SceneArtifact, list[_Job], _Inputs]:
     layout = ArtifactLayout(artifacts)
     scene = read_scene(layout.require_scene(city))
     steps = steps or params.sac.total_steps
-    jobs = [_Job(method, int(s), steps, str(layout.checkpoint(method, s).resolve())) for s in seeds]
+    jobs = [
+        _Job(method, int(s), steps, str(layout.checkpoint(method, s).resolve()))
+        for method, s in runs
+    ]
     inputs = _Inputs(
         params,
         scene,
@@ -188,8 +196,25 @@ def train_models(
     each on ``executor`` (default: serial); write each model, its curves and a manifest
     to ``<artifacts>/models/<method>/seed-<seed>/`` and return the manifests in seed
     order. ``progress`` is called with the number of seeds done."""
+    return train_runs(
+        [(method, s) for s in seeds], city, params, artifacts, steps, executor, progress
+    )
+
+
+def train_runs(
+    runs: Sequence[tuple[str, int]],
+    city: str,
+    params: Params,
+    artifacts: Path,
+    steps: int | None = None,
+    executor: Executor | None = None,
+    progress: Callable[[int], None] = lambda done: None,
+) -> list[dict[str, Any]]:
+    """Train each ``(method, seed)`` of ``runs`` in ``city``, all of them as tasks of one
+    map on ``executor`` (default: serial), so that the workers stay busy across methods;
+    otherwise as :func:`train_models`. Returns the manifests in the order of ``runs``."""
     executor = executor or SerialExecutor()
-    layout, scene, jobs, inputs = _prepare(method, city, params, artifacts, seeds, steps)
+    layout, scene, jobs, inputs = _prepare(runs, city, params, artifacts, steps)
     trained = executor.map(
         _train, jobs, names=[j.name for j in jobs], shared=inputs, progress=progress
     )
@@ -210,7 +235,7 @@ def train_method(
 ) -> dict[str, Any]:
     """Train one seed here, reporting ``progress`` per SAC step (what a single training
     from the command line shows); otherwise as :func:`train_models`."""
-    layout, scene, jobs, inputs = _prepare(method, city, params, artifacts, [seed], steps)
+    layout, scene, jobs, inputs = _prepare([(method, seed)], city, params, artifacts, steps)
     return _write(
         layout,
         jobs[0],

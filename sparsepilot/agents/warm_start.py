@@ -2,7 +2,7 @@
 fixed``), then SAC as usual.
 
 Before the first step of training, the training city's best fixed deployment
-(:func:`sparsepilot.planning.fitted.fixed_deployment_from_episodes`, fitted on the
+(:func:`sparsepilot.planning.registry.fixed_deployment_for`, fitted on the
 perfect-information study's training episodes) is flown for ``sac.warm_start_episodes``
 episodes of the training environment. Each step gives a demonstration: the observation the
 policy would see and the output that makes the environment do what the deployment does
@@ -34,10 +34,10 @@ def _demonstrations(
 ) -> dict[str, np.ndarray]:
     """The fixed deployment flown on ``episodes`` episodes of ``env`` (the training
     environment, its action the policy's output), from seeds drawn from ``seed``."""
-    from ..planning.fitted import fixed_deployment_from_episodes
+    from ..planning.registry import fixed_deployment_for
 
     core = env.unwrapped
-    deployment = fixed_deployment_from_episodes(env)
+    deployment = fixed_deployment_for(env)
     rng = np.random.default_rng([seed, 2])
     seeds = rng.integers(0, 2**31 - 1, size=episodes)
     out: dict[str, list[Any]] = {k: [] for k in ("obs", "next_obs", "action", "reward", "done")}
@@ -48,7 +48,10 @@ def _demonstrations(
         while not done:
             view = core.network_view()  # type: ignore[attr-defined]
             step = deployment.act(obs, view)
-            output = action_map.output_for(step, deployment.assigned, view)
+            # A residual map's anchor is this deployment: its demonstrations are zeros.
+            output = action_map.output_for(
+                step, deployment.assigned, view, anchor=deployment.assigned
+            )
             next_obs, reward, terminated, truncated, _ = env.step(output)
             done = terminated or truncated
             for key, value in (

@@ -391,11 +391,14 @@ class SACParams:
     ent_coef: Annotated[str | float, BeforeValidator(_ent_coef)]  # 'auto[_x]' or a number
     target_entropy: Annotated[str | float, BeforeValidator(_target_entropy)]
     # the entropy ent_coef auto tunes towards: 'auto' (-dim of the action) or a number
-    action: Literal["displacement", "target"]
-    # what a learned policy's action is: a displacement (the paper's) or a target position
-    # flown towards at up to the limits (agents/actions.py)
+    action: Literal["displacement", "target", "residual"]
+    # what a learned policy's action is: a displacement (the paper's), a target position, or
+    # a target's offset from the fixed deployment, flown towards at up to the limits
+    # (agents/actions.py)
     action_gain: Annotated[Float, Field(ge=1.0)]
     # [1] a learned policy's action is multiplied by this, then clipped to [-1, 1]
+    residual_reach_m: tuple[Positive, Positive, Positive]
+    # [m] (x, y, z) a residual action of 1 moves the target this far from the fixed deployment
     warm_start: Literal["none", "fixed"]
     # behaviour cloning from the best fixed deployment before SAC (agents/warm_start.py)
     warm_start_episodes: Count  # [episodes] the fixed deployment is flown for its demonstrations

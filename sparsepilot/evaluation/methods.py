@@ -13,7 +13,7 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-from ..agents.actions import PAPER_ACTION, ActionMap
+from ..agents.actions import PAPER_ACTION, ActionMap, anchor_for
 from ..agents.baselines import BASELINES, Policy
 from ..artifacts import ArtifactLayout, train_command
 from ..env.view import NetworkView
@@ -39,20 +39,28 @@ class Predictor(Protocol):
 class LearnedPolicy:
     """A trained SB3 SAC model acting deterministically on the observation alone, its output
     mapped to the environment's action as in its training (``sac.action``,
-    ``sac.action_gain``)."""
+    ``sac.action_gain``); a residual one's ``anchor`` is the fixed deployment of the city it
+    flies in, matched to the UAVs at reset."""
 
     name: str
     model: Predictor
     action_map: ActionMap = PAPER_ACTION
+    anchor: Policy | None = None
+
+    def __post_init__(self) -> None:
+        if self.action_map.anchored and self.anchor is None:
+            raise TypeError(f"{self.name!r} has a residual action: pass its city's anchor")
 
     def reset(self, rng: np.random.Generator, view: NetworkView) -> None:
-        pass
+        if self.anchor is not None:
+            self.anchor.reset(rng, view)
 
     def act(self, observation: np.ndarray, view: NetworkView) -> np.ndarray:
         action, _ = self.model.predict(observation, deterministic=True)
         if self.action_map.identity:
             return action
-        return self.action_map.apply(action, view)
+        anchor = getattr(self.anchor, "assigned", None) if self.action_map.anchored else None
+        return self.action_map.apply(action, view, anchor)
 
 
 def policy_for(
@@ -86,7 +94,8 @@ def policy_from_model(
     """A fresh policy for ``method`` from its model's bytes (``model.zip``, as a stage's
     driver sends them to its tasks; None for a baseline); ``source`` names the file in
     an error; a learned policy's output is mapped by ``action_map`` (its training's). A
-    planner (:data:`~sparsepilot.methods.PLANNED`) is fitted to the city of ``env``."""
+    planner (:data:`~sparsepilot.methods.PLANNED`), and a residual policy's anchor, are
+    fitted to the city of ``env``."""
     if method.name in PLANNED:
         if env is None:
             raise TypeError(f"method {method.name!r} is fitted to a city: pass its env")
@@ -106,4 +115,9 @@ def policy_from_model(
             f"SAC model ({type(exc).__name__}); train it again: "
             f"{train_command(method.trained_model, seed)}"
         ) from None
-    return LearnedPolicy(method.name, loaded, action_map)
+    anchor = None
+    if action_map.anchored:
+        if env is None:
+            raise TypeError(f"method {method.name!r} has a residual action: pass its city's env")
+        anchor = anchor_for(env)
+    return LearnedPolicy(method.name, loaded, action_map, anchor)

@@ -28,7 +28,7 @@ from .fitted import FlownDeployment, fixed_deployment_from_episodes, ring_from_e
 from .perfect import reachable_oracle_from_env
 from .planner import BeliefPlanner
 
-__all__ = ["PLANNERS", "planner_for"]
+__all__ = ["PLANNERS", "fixed_deployment_for", "planner_for"]
 
 
 def _planner(informed: bool) -> Callable[[gym.Env], Policy]:
@@ -47,11 +47,11 @@ _FIT_SECTIONS = ("episode", "radio", "coverage", "perfect_information", "plannin
 
 def _memoised(
     name: str, fit: Callable[[gym.Env, str], FlownDeployment]
-) -> Callable[[gym.Env], Policy]:
+) -> Callable[[gym.Env], FlownDeployment]:
     """``fit`` for ``name``, read from the city's fit memo where it was fitted before on the
     same scene and parameters (module docstring)."""
 
-    def build(env: gym.Env) -> Policy:
+    def build(env: gym.Env) -> FlownDeployment:
         core = unwrap(env)
         cache = core._radio.provider.cache
         if cache is None:
@@ -82,9 +82,13 @@ def _memoised(
     return build
 
 
+#: The best fixed deployment of an environment's city, read from its fit memo where it was
+#: fitted before (:func:`~sparsepilot.planning.fitted.fixed_deployment_from_episodes`).
+fixed_deployment_for = _memoised("fixed", fixed_deployment_from_episodes)
+
 #: Builders by the key of :attr:`sparsepilot.methods.Method.baseline`.
 PLANNERS: dict[str, Callable[[gym.Env], Policy]] = {
-    "fixed": _memoised("fixed", fixed_deployment_from_episodes),
+    "fixed": fixed_deployment_for,
     "ring": _memoised("ring", ring_from_episodes),
     "belief-planner": _planner(True),
     "belief-planner-blind": _planner(False),

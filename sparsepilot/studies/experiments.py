@@ -19,7 +19,8 @@ seed of ``experiment.seeds`` (its ``sac.seeds``), in ``sac.train_city``, into it
   city);
 - ``contrasts.csv``: each paired contrast of :func:`contrast_pairs` whose two methods it
   evaluates (a learned method against the blind deployments fitted on training episodes;
-  the belief planner against its prior-only twin and the best fixed deployment): per city
+  SparsePilot against its no-report twin, paired by training seed; the belief planner
+  against its prior-only twin and the best fixed deployment): per city
   and over all cities, coverage a - b per training seed and episode (a blind method's
   episodes stand for every seed), with the crossed interval, and in how many cities a's
   mean is at least b's;
@@ -141,6 +142,9 @@ PLANNER_PAIRS = (
     ("oracle-reach", "fixed"),
     ("belief-planner-blind", "fixed"),
 )
+#: The learned contrasts: the value of the belief's reports to the controller (the same
+#: training without reports, its belief held at the prior).
+LEARNED_PAIRS = (("sparsepilot", "sparsepilot-noinfo"),)
 #: The share of the value of perfect information the reports recover:
 #: (planner - blind) / (oracle - blind), with each blind reference.
 SHARES = (

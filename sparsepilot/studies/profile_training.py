@@ -11,7 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from ..agents.train import MODEL_SECTIONS, train_models
+from ..agents.train import MODEL_SECTIONS, train_runs
 from ..artifacts import MANIFEST, ArtifactLayout
 from ..config import Params
 from ..executor import Executor
@@ -26,6 +26,7 @@ ADDED_PARAMS = {
     ("sac", "warm_start"): "none",
     ("sac", "warm_start_episodes"): 200,
     ("sac", "warm_start_steps"): 2000,
+    ("sac", "residual_reach_m"): [250.0, 250.0, 80.0],
 }
 
 
@@ -71,8 +72,8 @@ def train_missing(
     """
     city, steps = params.sac.train_city, params.sac.total_steps
     rows: list[dict[str, Any]] = []
+    todo: list[tuple[str, int]] = []
     for method in methods:
-        todo = []
         for seed in params.sac.seeds:
             here, there = layout.model(method, seed), main.model(method, seed)
             if _same_inputs(here / MANIFEST, params, city, steps):
@@ -84,15 +85,16 @@ def train_missing(
                 os.symlink(os.path.relpath(there, here.parent), here)
                 rows.append({"method": method, "seed": seed, "model": f"linked to {there}"})
             else:
-                todo.append(seed)
-        if todo:
-            manifests = train_models(method, city, params, layout.root, todo, steps, executor)
-            rows += [
-                {
-                    "method": method,
-                    "seed": seed,
-                    "model": f"trained in {m['summary']['seconds'] / 60:.1f} min",
-                }
-                for seed, m in zip(todo, manifests)
-            ]
+                todo.append((method, seed))
+    if todo:
+        # One map over every method's missing seeds: no worker idles between methods.
+        manifests = train_runs(todo, city, params, layout.root, steps, executor)
+        rows += [
+            {
+                "method": method,
+                "seed": seed,
+                "model": f"trained in {m['summary']['seconds'] / 60:.1f} min",
+            }
+            for (method, seed), m in zip(todo, manifests)
+        ]
     return rows

@@ -110,7 +110,7 @@ def _record(task: _Run, inputs: _Inputs) -> list[TheoryEpisode]:
     )
     model, source = inputs.models[(method.trained_model, task.train_seed)]
     policy = policy_from_model(
-        method, model, task.train_seed, source, ActionMap.from_params(inputs.params.sac)
+        method, model, task.train_seed, source, ActionMap.from_params(inputs.params.sac), env
     )
     return [
         record_episode(
