@@ -386,3 +386,34 @@ def test_the_study_runs_in_one_city(small, tmp_path):
     with pytest.raises(ConfigError, match="runs in one city, not 2"):
         _theory(small, tmp_path, cities=("town", "raleigh"))
     assert not any(tmp_path.iterdir())
+
+
+def test_lemma2_table_fits_the_rate_constant_instead_of_counting_it_as_a_bound():
+    """Lemma 2 gives its rate up to an unstated constant: the table fits the constant
+    (least squares over t > 1) and counts no episode as exceeding the rate."""
+    import pandas as pd
+
+    from sparsepilot.studies.theory_tables import lemma2_tables
+
+    rows = []
+    for seed in range(3):
+        for t in range(1, 6):
+            rate = (seed + 1.0) * math.log(t)
+            rows.append(
+                {
+                    "probing": "ucb",
+                    "train_seed": 0,
+                    "seed": seed,
+                    "t": t,
+                    "bound_log": rate,
+                    "cumulative": 0.25 * rate,  # the regret grows at the rate, constant 0.25
+                    "cumulative_fixed": 0.25 * rate,
+                    "regret": 0.1,
+                    "overlap": 0.5,
+                    "oracle_cumulative": 2.0,
+                    "bound_auer": 100.0,
+                }
+            )
+    table = lemma2_tables(pd.DataFrame(rows), C)[0][1]
+    assert table.loc[0, "rate's constant, fitted"] == "0.250"
+    assert not any("R_T >" in column for column in table.columns)

@@ -1,6 +1,6 @@
 """The theory study's tables, from its rows (:mod:`sparsepilot.evaluation.theory`): Lemma 1's
-errors against the radii, Lemma 2's regret against its bounds, Theorem 1's gaps against
-the belief's error. Every interval and its text is :mod:`sparsepilot.evaluation.stats`'s."""
+errors against the radii, Lemma 2's regret against its rate (its constant fitted) and
+UCB1's bound, Theorem 1's gaps against the belief's error. Every interval and its text is :mod:`sparsepilot.evaluation.stats`'s."""
 
 from __future__ import annotations
 
@@ -129,6 +129,17 @@ def _paired(frame: pd.DataFrame, column: str, a: str, b: str) -> Interval | None
     return crossed_interval((x.loc[seeds, episodes] - y.loc[seeds, episodes]).to_numpy())
 
 
+def _rate_constant(part: pd.DataFrame) -> float:
+    """The constant ``k`` of Lemma 2's rate that fits the regret: the least-squares
+    ``R_t ≈ k Σ ln t/Δ_m`` over every step after the first (the rate is 0 at t = 1) of
+    ``part``'s episodes. The lemma gives the rate up to an unstated constant, so the rate
+    is a shape to fit, not a bound to exceed; NaN where the rate is 0 throughout."""
+    later = part[part["t"] > 1]
+    x, y = later["bound_log"].to_numpy(float), later["cumulative"].to_numpy(float)
+    denominator = float(x @ x)
+    return float(x @ y) / denominator if denominator > 0 else float("nan")
+
+
 def lemma2_tables(rows: pd.DataFrame, c: Constants) -> list[Table]:
     """Lemma 2's cumulative regret against its bounds, and its paired differences between
     probing strategies. ``rows``: :func:`~sparsepilot.evaluation.theory.lemma2_rows`."""
@@ -146,8 +157,8 @@ def lemma2_tables(rows: pd.DataFrame, c: Constants) -> list[Table]:
                 f"{part['overlap'].mean():.2f}",
                 f"{final['oracle_cumulative'].mean():.2f}",
                 f"{final['bound_log'].mean():.1f} [{final['bound_log'].min():.1f}]",
+                f"{_rate_constant(part):.3f}",
                 f"{final['bound_auer'].mean():.0f}",
-                f"{int((final['cumulative'] > final['bound_log']).sum())} / {len(final)}",
             ]
         )
     final = rows[rows["t"] == horizon]
@@ -171,9 +182,9 @@ def lemma2_tables(rows: pd.DataFrame, c: Constants) -> list[Table]:
                     "regret at t = T",
                     "oracle cells hit per decision (of K_c)",
                     "oracle's Σ μ (ceiling of R_T)",
-                    "Σ ln T/Δ_m (constant 1), mean [min]",
+                    "the lemma's rate Σ ln T/Δ_m, mean [min]",
+                    "rate's constant, fitted",
                     "UCB1 bound (Auer), mean",
-                    "episodes with R_T > Σ ln T/Δ_m",
                 ],
             ),
         ),
