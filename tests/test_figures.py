@@ -942,10 +942,31 @@ def test_cross_city_bars_and_the_best_fixed_deployment(synthetic, tmp_path):
     assert all(_errorbar_owned(fig.axes[1], c) for c in fig.axes[1].collections)
 
 
-def _lab(color) -> np.ndarray:
-    """CIELAB (D65) of an sRGB colour."""
+#: Machado, Oliveira and Fernandes (2009): full deuteranopia and protanopia, on linear RGB.
+_DICHROMACY = {
+    "deuteranopia": np.array(
+        [
+            [0.367322, 0.860646, -0.227968],
+            [0.280085, 0.672501, 0.047413],
+            [-0.01182, 0.04294, 0.968881],
+        ]
+    ),
+    "protanopia": np.array(
+        [
+            [0.152286, 1.052583, -0.204868],
+            [0.114503, 0.786281, 0.099216],
+            [-0.003882, -0.048116, 1.051998],
+        ]
+    ),
+}
+
+
+def _lab(color, seen_by: str | None = None) -> np.ndarray:
+    """CIELAB (D65) of an sRGB colour, as a dichromat sees it where ``seen_by`` names one."""
     rgb = np.asarray(to_rgba(color)[:3])
     linear = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    if seen_by is not None:
+        linear = np.clip(_DICHROMACY[seen_by] @ linear, 0.0, 1.0)
     xyz = (
         np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]])
         @ linear
@@ -968,6 +989,16 @@ def test_every_method_has_a_colour_of_its_own_and_the_cross_city_ones_differ():
     # The belief-value figure's twins, drawn side by side.
     twins = [METHOD_COLORS[m] for m in ("sparsepilot-noinfo", "sparsepilot-blind")]
     assert np.linalg.norm(_lab(twins[0]) - _lab(twins[1])) >= 20
+
+
+@pytest.mark.parametrize("seen_by", sorted(_DICHROMACY))
+def test_the_cross_city_colours_differ_for_a_red_green_colour_blind_reader(seen_by):
+    """At least 10 CIELAB units apart under simulated deuteranopia and protanopia (Static's
+    grey was once 7 units from Random's pink under both)."""
+    for a, b in itertools.combinations(MAIN_METHODS, 2):
+        ca, cb = METHOD_COLORS[a], METHOD_COLORS[b]
+        distance = np.linalg.norm(_lab(ca, seen_by) - _lab(cb, seen_by))
+        assert distance >= 10, (a, b, distance)
 
 
 def _errorbar_owned(ax, collection) -> bool:

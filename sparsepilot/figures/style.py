@@ -63,7 +63,7 @@ METHOD_ORDER = tuple(dict.fromkeys(MAIN_METHODS + MOTIVATION_METHODS + tuple(MET
 #: Colour-blind safe colours (Okabe-Ito's, then Tol's), one per method, the same in every
 #: figure.
 METHOD_COLORS = {
-    "static": "#999999",
+    "static": "#777777",
     "random": "#CC79A7",
     "greedy": "#E69F00",
     "raw-sac": "#D55E00",
