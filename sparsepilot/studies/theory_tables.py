@@ -1,6 +1,7 @@
 """The theory study's tables, from its rows (:mod:`sparsepilot.evaluation.theory`): Lemma 1's
 errors against the radii, Lemma 2's regret against its rate (its constant fitted) and
-UCB1's bound, Theorem 1's gaps against the belief's error. Every interval and its text is :mod:`sparsepilot.evaluation.stats`'s."""
+UCB1's bound, Theorem 1's gaps against the belief's error. Every interval and its text is
+:mod:`sparsepilot.evaluation.stats`'s."""
 
 from __future__ import annotations
 
