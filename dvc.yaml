@@ -127,8 +127,7 @@ stages:
         - sparsepilot/evaluation/__init__.py
         - sparsepilot/evaluation/oracle.py
         - sparsepilot/env
-        - sparsepilot/planning/__init__.py
-        - sparsepilot/planning/fitted.py
+        - sparsepilot/planning
         - sparsepilot/probing
         - sparsepilot/propagation
         - sparsepilot/scene
@@ -157,6 +156,8 @@ stages:
             - reward
             - radio
             - coverage
+            - perfect_information
+            - tuned
         - pipeline/profiles/${profile}.yaml:
             - sac
             - episode
@@ -165,6 +166,8 @@ stages:
             - reward
             - radio
             - coverage
+            - perfect_information
+            - tuned
       outs:
         - artifacts/models/${item}
 
@@ -333,6 +336,8 @@ stages:
       - sparsepilot/evaluation/oracle.py
       - sparsepilot/studies/placements.py
       - sparsepilot/planning
+      - sparsepilot/agents/sac.py
+      - sparsepilot/agents/warm_start.py
     params:
       - pipeline/params.yaml:
           - episode
@@ -452,8 +457,7 @@ stages:
         - sparsepilot/evaluation/__init__.py
         - sparsepilot/evaluation/oracle.py
         - sparsepilot/env
-        - sparsepilot/planning/__init__.py
-        - sparsepilot/planning/fitted.py
+        - sparsepilot/planning
         - sparsepilot/probing
         - sparsepilot/agents/__init__.py
         - sparsepilot/agents/sac.py
@@ -506,6 +510,7 @@ stages:
         - sparsepilot/frame.py
         - sparsepilot/itu.py
         - sparsepilot/methods.py
+        - sparsepilot/agents/baselines.py
       params:
         - pipeline/params.yaml:
             - sac
@@ -515,6 +520,8 @@ stages:
             - reward
             - radio
             - coverage
+            - perfect_information
+            - tuned
             - belief_value
         - pipeline/profiles/${profile}.yaml:
             - sac
@@ -524,6 +531,8 @@ stages:
             - reward
             - radio
             - coverage
+            - perfect_information
+            - tuned
             - belief_value
       outs:
         - artifacts/experiments/belief-value-${item}/models
@@ -600,6 +609,8 @@ stages:
         - sparsepilot/evaluation/oracle.py
         - sparsepilot/studies/placements.py
         - sparsepilot/planning
+        - sparsepilot/agents/sac.py
+        - sparsepilot/agents/warm_start.py
       params:
         - pipeline/params.yaml:
             - sac
@@ -637,8 +648,7 @@ stages:
         - sparsepilot/evaluation/__init__.py
         - sparsepilot/evaluation/oracle.py
         - sparsepilot/env
-        - sparsepilot/planning/__init__.py
-        - sparsepilot/planning/fitted.py
+        - sparsepilot/planning
         - sparsepilot/probing
         - sparsepilot/agents/__init__.py
         - sparsepilot/agents/sac.py
@@ -691,6 +701,7 @@ stages:
         - sparsepilot/frame.py
         - sparsepilot/itu.py
         - sparsepilot/methods.py
+        - sparsepilot/agents/baselines.py
       params:
         - pipeline/params.yaml:
             - sac
@@ -700,6 +711,8 @@ stages:
             - reward
             - radio
             - coverage
+            - perfect_information
+            - tuned
             - experiment
         - pipeline/profiles/${profile}.yaml:
             - sac
@@ -709,6 +722,8 @@ stages:
             - reward
             - radio
             - coverage
+            - perfect_information
+            - tuned
             - experiment
       outs:
         - artifacts/experiments/experiment-${item}/models
@@ -785,6 +800,8 @@ stages:
         - sparsepilot/evaluation/gaps.py
         - sparsepilot/studies/placements.py
         - sparsepilot/planning
+        - sparsepilot/agents/sac.py
+        - sparsepilot/agents/warm_start.py
       params:
         - pipeline/params.yaml:
             - sac
@@ -900,6 +917,8 @@ stages:
       - sparsepilot/evaluation/gaps.py
       - sparsepilot/studies/placements.py
       - sparsepilot/planning
+      - sparsepilot/agents/sac.py
+      - sparsepilot/agents/warm_start.py
     outs:
       - artifacts/eval/experiments-summary
 

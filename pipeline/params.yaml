@@ -106,6 +106,11 @@ sac:
   seeds: [0, 1, 2]                  # ours: one model per seed; tables give the 95 % interval across them
   checkpoint_every: 2000            # ours: steps between training checkpoints (taken at an episode's end); a rerun resumes from the last
 
+tuned:                              # the sparsepilot-tuned method: SparsePilot with these SAC settings in place of sac's (ours; docs/experiments.md, experiment residual)
+  action: residual                  # ours: an offset from the city's best fixed deployment (sac.residual_reach_m)
+  warm_start: fixed                 # ours: behaviour cloning from the best fixed deployment first
+  ent_coef: auto_0.01               # ours: SB3's auto-tuned coefficient, starting at 0.01 instead of 1
+
 eval:
   episodes: 20                      # paper
   seed: 1000                        # ours: episode e uses seed + e

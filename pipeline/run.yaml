@@ -3,7 +3,7 @@
 profile: full
 # The cities built and the training city are eval.cities and sac.train_city of
 # pipeline/params.yaml (dvc.yaml reads them there; the quick profile evaluates two of them).
-methods: [sparsepilot, sparsepilot-random, raw-sac]
+methods: [sparsepilot, sparsepilot-random, raw-sac, sparsepilot-tuned]
 studies: [cross-city, motivation, horizon, budget, robustness, fidelity]
 tables: [probing, fairness]         # studies read from the cross-city episodes
 # The belief-value study's configurations (pipeline/profiles/belief-value-<name>.yaml;

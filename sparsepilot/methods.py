@@ -55,6 +55,9 @@ class Method:
         one evaluation per training seed.
     feedback
         What its measurement count charges (module docstring).
+    tuned
+        Whether it trains and flies with the ``tuned`` section's SAC settings in place of
+        ``sac``'s (:func:`sparsepilot.agents.sac.method_params`).
     """
 
     name: str
@@ -64,6 +67,7 @@ class Method:
     baseline: str | None = None
     model: str | None = None
     feedback: str = "probing"
+    tuned: bool = False
 
     @property
     def learned(self) -> bool:
@@ -98,6 +102,9 @@ _ALL = (
         model="sparsepilot",
     ),
     Method("sparsepilot", "SparsePilot", model="sparsepilot"),
+    # Ours: SparsePilot with the SAC settings of the strongest learned controller found
+    # (params.yaml: tuned), so that a verdict about the belief is not one about SAC.
+    Method("sparsepilot-tuned", "SparsePilot, tuned", model="sparsepilot-tuned", tuned=True),
     # Ours, a diagnostic: the SparsePilot policy with its belief held at the prior, i.e.
     # what it achieves from positions, scene features and time alone.
     Method(
@@ -146,8 +153,9 @@ PAPER_METHODS = (
     "sparsepilot-epsilon",
     "sparsepilot",
 )
-#: The cross-city table's methods: the paper's, and what the belief is worth (no reports).
-MAIN_METHODS = PAPER_METHODS + ("sparsepilot-blind",)
+#: The cross-city table's methods: the paper's, what the belief is worth (no reports), and
+#: SparsePilot with the strongest controller found.
+MAIN_METHODS = PAPER_METHODS + ("sparsepilot-blind", "sparsepilot-tuned")
 MOTIVATION_METHODS = ("static", "open-loop", "closed-loop")
 #: The methods fitted to the city they are evaluated in (a planner of
 #: :mod:`sparsepilot.planning`), which need the environment to build their policy.

@@ -76,7 +76,7 @@ def test_every_learned_method_is_trained_and_evaluated_per_seed(project):
 
     params = yaml.safe_load((project / "pipeline" / "profiles" / "quick.yaml").read_text())
     seeds = params["sac"]["seeds"]
-    for method in ("sparsepilot", "sparsepilot-random", "raw-sac"):
+    for method in ("sparsepilot", "sparsepilot-random", "raw-sac", "sparsepilot-tuned"):
         for seed in seeds:
             assert (
                 project / "artifacts" / "models" / method / f"seed-{seed}" / "model.zip"

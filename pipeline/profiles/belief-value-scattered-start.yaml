@@ -14,6 +14,7 @@ probing: {}
 belief: {}
 reward: {}
 sac: {}
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

@@ -13,6 +13,7 @@ probing: {}
 belief: {}
 reward: {}
 sac: {}
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

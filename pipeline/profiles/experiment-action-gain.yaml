@@ -11,6 +11,7 @@ belief: {}
 reward: {}
 sac:
   action_gain: 2.0
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

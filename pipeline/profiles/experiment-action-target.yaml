@@ -11,6 +11,7 @@ belief: {}
 reward: {}
 sac:
   action: target
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

@@ -12,6 +12,7 @@ probing: {}
 belief: {}
 reward: {}
 sac: {}
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

@@ -11,6 +11,7 @@ probing: {}
 belief: {}
 reward: {}
 sac: {}
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

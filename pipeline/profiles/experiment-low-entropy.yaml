@@ -11,6 +11,7 @@ belief: {}
 reward: {}
 sac:
   target_entropy: -30.0
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

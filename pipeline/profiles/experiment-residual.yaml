@@ -15,6 +15,7 @@ sac:
   action: residual
   warm_start: fixed
   ent_coef: auto_0.01
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

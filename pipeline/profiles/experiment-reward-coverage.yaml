@@ -16,6 +16,7 @@ reward:
   w_load: 0.0
   w_movement: 0.0
 sac: {}
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

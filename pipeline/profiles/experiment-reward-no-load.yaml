@@ -10,6 +10,7 @@ belief: {}
 reward:
   w_load: 0.0
 sac: {}
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

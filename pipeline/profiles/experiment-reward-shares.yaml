@@ -11,6 +11,7 @@ belief: {}
 reward:
   load_unit: share
 sac: {}
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

@@ -11,6 +11,7 @@ belief: {}
 reward: {}
 sac:
   total_steps: 60000
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

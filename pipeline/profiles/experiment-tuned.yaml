@@ -12,6 +12,7 @@ reward:
   w_load: 0.0
 sac:
   action: target
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

@@ -11,6 +11,7 @@ belief: {}
 reward: {}
 sac:
   warm_start: fixed
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

@@ -13,6 +13,7 @@ sac:
   action: target
   warm_start: fixed
   ent_coef: auto_0.01
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

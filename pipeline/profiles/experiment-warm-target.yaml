@@ -12,6 +12,7 @@ reward: {}
 sac:
   action: target
   warm_start: fixed
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

@@ -10,6 +10,7 @@ probing: {}
 belief: {}
 reward: {}
 sac: {}
+tuned: {}
 eval: {}
 studies: {}
 theory: {}

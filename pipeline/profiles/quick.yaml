@@ -18,6 +18,9 @@ radio:
 sac:
   total_steps: 1000
   seeds: [0]
+  warm_start_episodes: 20       # sparsepilot-tuned's warm start: a short one
+  warm_start_steps: 200
+tuned: {}
 eval:
   episodes: 3
   cities: [raleigh, boston]     # Raleigh (trained in) and one unseen city

@@ -66,10 +66,10 @@ import numpy as np
 import pandas as pd
 
 from ..artifacts import atomic_directory, sha256_file
-from ..config import SACParams
-from ..methods import trained_method
+from ..config import Params, SACParams
+from ..methods import METHODS, trained_method
 
-__all__ = ["env_kwargs_for", "TrainingCurves", "train_sac", "CheckpointIgnored"]
+__all__ = ["env_kwargs_for", "method_params", "TrainingCurves", "train_sac", "CheckpointIgnored"]
 
 _FORMAT = 1
 _FILES = ("model.pt", "buffer.npz", "state.pkl")
@@ -88,6 +88,16 @@ class EnvKwargs(TypedDict):
 
     observation: str
     probing: str
+
+
+def method_params(params: Params, method: str) -> Params:
+    """The parameters ``method`` trains and flies with: ``params`` itself, or for a tuned
+    method (:attr:`sparsepilot.methods.Method.tuned`) with the ``tuned`` section's SAC
+    settings in place of ``sac``'s."""
+    if method not in METHODS or not METHODS[method].tuned:
+        return params
+    t = params.tuned
+    return params.replace("sac", action=t.action, warm_start=t.warm_start, ent_coef=t.ent_coef)
 
 
 def env_kwargs_for(method: str) -> EnvKwargs:

@@ -32,7 +32,7 @@ from ..propagation.lookup import bs_maps_for
 from ..propagation.radiomap import RadioMap
 from ..scene.export import SceneArtifact, read_scene
 from .actions import ActionMap, PolicyAction
-from .sac import env_kwargs_for, train_sac
+from .sac import env_kwargs_for, method_params, train_sac
 
 __all__ = [
     "train_method",
@@ -45,7 +45,16 @@ __all__ = [
 ]
 
 # The sections a trained model depends on, recorded in its manifest.
-MODEL_SECTIONS = ("sac", "episode", "probing", "belief", "reward", "radio", "coverage")
+MODEL_SECTIONS = (
+    "sac",
+    "episode",
+    "probing",
+    "belief",
+    "reward",
+    "radio",
+    "coverage",
+    "perfect_information",  # the fixed deployment a warm start clones and a residual flies
+)
 
 
 @dataclass(frozen=True)
@@ -81,22 +90,23 @@ class _Trained:
 def _train(
     job: _Job, inputs: _Inputs, progress: Callable[[int], None] = lambda step: None
 ) -> _Trained:
+    params = method_params(inputs.params, job.method)
     env = gym.make(
         ENV_ID,
         scene=inputs.scene,
-        params=inputs.params,
+        params=params,
         uav_cache_dir=inputs.memo,
         bs_maps=inputs.bs_maps,
         **env_kwargs_for(job.method),
     )
-    action_map = ActionMap.from_params(inputs.params.sac)
+    action_map = ActionMap.from_params(params.sac)
     if not action_map.identity:
         env = PolicyAction(env, action_map)
     core = unwrap(env)
     start = time.perf_counter()
     model, curves = train_sac(
         env,
-        inputs.params.sac,
+        params.sac,
         job.seed,
         job.steps,
         progress,
@@ -152,7 +162,10 @@ def _write(
                 "method": job.method,
                 "seed": job.seed,
             },
-            params={k: dataclasses.asdict(getattr(params, k)) for k in MODEL_SECTIONS},
+            params={
+                k: dataclasses.asdict(getattr(method_params(params, job.method), k))
+                for k in MODEL_SECTIONS
+            },
             summary=summary,
         )
     shutil.rmtree(job.checkpoint_dir, ignore_errors=True)  # the model supersedes it

@@ -419,6 +419,17 @@ class SACParams:
         return self
 
 
+@_section("tuned")
+class TunedParams:
+    """The ``sparsepilot-tuned`` method: SparsePilot trained and flown with these SAC settings
+    in place of ``sac``'s, the rest of ``sac`` unchanged (docs/experiments.md: the
+    experiment that chose them)."""
+
+    action: Literal["displacement", "target", "residual"]  # its sac.action
+    warm_start: Literal["none", "fixed"]  # its sac.warm_start
+    ent_coef: Annotated[str | float, BeforeValidator(_ent_coef)]  # its sac.ent_coef
+
+
 @_section("eval")
 class EvalParams:
     """Evaluation: its episodes and cities."""
@@ -543,6 +554,7 @@ class Params:
     belief: BeliefParams  # the belief map
     reward: RewardParams  # the reward's terms
     sac: SACParams  # SAC training
+    tuned: TunedParams  # the SAC settings of sparsepilot-tuned
     eval: EvalParams  # evaluation episodes and cities
     studies: StudiesParams  # the evaluation studies' points
     theory: TheoryParams  # the theory study

@@ -31,6 +31,7 @@ import gymnasium as gym
 import pandas as pd
 
 from ..agents.actions import ActionMap
+from ..agents.sac import method_params
 from ..artifacts import (
     EPISODES_FILE,
     MANIFEST,
@@ -272,7 +273,7 @@ def region_warnings(
 def _run_shard(task: _Shard, inputs: _Inputs) -> _ShardResult:
     """A shard's episodes (and its log), from its inputs alone."""
     method = METHODS[task.method]
-    p = apply_overrides(inputs.params, list(task.variant.overrides))
+    p = method_params(apply_overrides(inputs.params, list(task.variant.overrides)), task.method)
     scene = inputs.scenes[task.city]
     env = gym.make(
         ENV_ID,

@@ -72,6 +72,7 @@ METHOD_COLORS = {
     "sparsepilot": "#0072B2",
     "sparsepilot-blind": "#F0E442",
     "sparsepilot-noinfo": "#332288",
+    "sparsepilot-tuned": "#DDCC77",
     "open-loop": "#A6761D",
     "closed-loop": "#6A3D9A",
     "fixed": "#333333",

@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from ..agents.sac import method_params
 from ..agents.train import MODEL_SECTIONS, train_runs
 from ..artifacts import MANIFEST, ArtifactLayout
 from ..config import Params
@@ -44,6 +45,11 @@ def _same_inputs(manifest_path: Path, params: Params, city: str, steps: int) -> 
     )
     for (section_name, key), value in ADDED_PARAMS.items():
         manifest.get("params", {}).get(section_name, {}).setdefault(key, value)
+    # A manifest from before the section was recorded counts as trained on the wanted one:
+    # the models trained then either did not read it (no warm start, no residual action)
+    # or read params.yaml's, which no profile changes.
+    if "params" in manifest:
+        manifest["params"].setdefault("perfect_information", wanted["perfect_information"])
     for section in (manifest.get("params", {}), wanted):
         section.get("sac", {}).pop("seeds", None)  # one model is one seed
         section.get("sac", {}).pop("checkpoint_every", None)  # changes no result
@@ -74,11 +80,12 @@ def train_missing(
     rows: list[dict[str, Any]] = []
     todo: list[tuple[str, int]] = []
     for method in methods:
+        wanted = method_params(params, method)
         for seed in params.sac.seeds:
             here, there = layout.model(method, seed), main.model(method, seed)
-            if _same_inputs(here / MANIFEST, params, city, steps):
+            if _same_inputs(here / MANIFEST, wanted, city, steps):
                 rows.append({"method": method, "seed": seed, "model": "already trained"})
-            elif here != there and _same_inputs(there / MANIFEST, params, city, steps):
+            elif here != there and _same_inputs(there / MANIFEST, wanted, city, steps):
                 here.parent.mkdir(parents=True, exist_ok=True)
                 if here.is_symlink():
                     here.unlink()

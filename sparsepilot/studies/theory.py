@@ -25,6 +25,7 @@ import gymnasium as gym
 import pandas as pd
 
 from ..agents.actions import ActionMap
+from ..agents.sac import method_params
 from ..artifacts import (
     ArtifactLayout,
     atomic_directory,
@@ -110,7 +111,12 @@ def _record(task: _Run, inputs: _Inputs) -> list[TheoryEpisode]:
     )
     model, source = inputs.models[(method.trained_model, task.train_seed)]
     policy = policy_from_model(
-        method, model, task.train_seed, source, ActionMap.from_params(inputs.params.sac), env
+        method,
+        model,
+        task.train_seed,
+        source,
+        ActionMap.from_params(method_params(inputs.params, task.method).sac),
+        env,
     )
     return [
         record_episode(
