@@ -230,3 +230,32 @@ def test_the_belief_share_is_the_reports_value_over_perfect_information_s():
     assert (
         0 < got.loc["all", "share_low"] < got.loc["all", "share"] < got.loc["all", "share_high"] < 1
     )
+
+
+def test_the_reports_value_to_a_learned_controller_is_paired_by_training_seed(tmp_path, params):
+    """SparsePilot against its no-report twin: a contrast of :func:`contrast_pairs`, paired
+    by training seed and episode, which the summary sets apart in ``belief.csv``."""
+    rng = np.random.default_rng(3)
+    informed = {c: rng.uniform(40, 90, (3, 4)) for c in ("raleigh", "boston")}
+    blind = {c: rng.uniform(40, 90, (3, 4)) for c in ("raleigh", "boston")}
+    frame = pd.concat(
+        [_episodes(informed), _episodes(blind).assign(method="sparsepilot-noinfo")],
+        ignore_index=True,
+    )
+    assert ("sparsepilot", "sparsepilot-noinfo") in contrast_pairs(frame)
+    paired = contrasts(frame)
+    layout = ArtifactLayout(tmp_path)
+    _evaluated(layout, "residual", frame)
+    paired.to_csv(layout.eval("experiment") / "residual" / "contrasts.csv", index=False)
+    result = run_study(params, layout, SerialExecutor(), StudyRequest("experiments-summary"))
+    belief = pd.read_csv(result.directory / "belief.csv").set_index("city")
+    want = crossed_interval(informed["raleigh"] - blind["raleigh"])  # seed by seed
+    assert belief.loc["raleigh", ["mean", "low", "high"]].tolist() == pytest.approx(
+        [want.mean, want.low, want.high]
+    )
+    assert set(belief["b"]) == {"sparsepilot-noinfo"}
+    controller = result.directory / "controller.csv"
+    assert not controller.exists() or "sparsepilot-noinfo" not in set(pd.read_csv(controller)["b"])
+    assert (
+        "The reports' value to a learned controller" in (result.directory / "table.md").read_text()
+    )

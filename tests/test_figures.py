@@ -61,6 +61,7 @@ LEVEL = {
     "sparsepilot-epsilon": 61.5,
     "sparsepilot": 63.1,
     "sparsepilot-blind": 60.0,
+    "sparsepilot-tuned": 66.0,
     "open-loop": 41.0,
     "closed-loop": 56.0,
 }
@@ -306,6 +307,23 @@ def write_experiments_summary(artifacts: Path, cities=("raleigh", "boston")) -> 
             for k, c in enumerate((*cities, "all"))
         ]
     ).to_csv(folder / "belief_share.csv", index=False)
+    pd.DataFrame(
+        [
+            {
+                "experiment": "residual",
+                "a": "sparsepilot",
+                "b": "sparsepilot-noinfo",
+                "city": c,
+                "mean": 0.5 * (k + 1),
+                "low": 0.5 * (k + 1) - 2,
+                "high": 0.5 * (k + 1) + 2,
+                "train_city": "raleigh",
+                "cities_at_or_above": 1,
+                "cities": 2,
+            }
+            for k, c in enumerate(reversed((*cities, "all")))  # another order than the planner's
+        ]
+    ).to_csv(folder / "belief.csv", index=False)
     write_manifest(
         folder,
         stage="experiments-summary",
@@ -1877,9 +1895,14 @@ def test_experiments_panels_are_the_summary_s_values(synthetic):
     assert labels == {"SparsePilot", "Best fixed deployment", "Ring"}
     allc = [c for c in controller.containers if c.get_label() == "all cities"][0]
     np.testing.assert_allclose(np.asarray(allc.lines[0].get_xdata(), float), [-20.0, -10.0])
-    bars = [c for c in planner.containers if c.get_label().startswith("reports")][0]
+    bars = [c for c in planner.containers if c.get_label().startswith("reports (belief")][0]
     np.testing.assert_allclose([b.get_height() for b in bars], [1.0, 2.0, 3.0])
-    assert "\nshare recovered, all cities: 0.25 [0.00, 0.30]" in planner.get_title(loc="left")
+    # The learned controller's value of the reports, matched to the planner's cities.
+    [learned] = [c for c in planner.containers if c.get_label().startswith("reports to")]
+    assert "residual" in learned.get_label()
+    np.testing.assert_allclose([b.get_height() for b in learned], [1.5, 1.0, 0.5])
+    title = planner.get_title(loc="left")
+    assert "\nthe planner's share of it recovered, all cities: 0.25 [0.00, 0.30]" in title
 
 
 def test_experiments_without_the_summary_names_it(tmp_path):

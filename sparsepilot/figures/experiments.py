@@ -9,8 +9,9 @@ experiments-summary``), never runs an episode. One panel per question:
     beside the best fixed deployment;
 (c) the controller: the learned policy minus the best fixed deployment, in the training
     city and over all cities;
-(d) the belief with a perfect controller: the reports' value to the belief planner and the
-    value of perfect information within the limits, per city.
+(d) what the reports are worth: to the belief planner, and the value of perfect information
+    within the limits, per city; beside them, where an experiment trains SparsePilot's twin
+    without reports, the reports' value to that learned controller.
 """
 
 from __future__ import annotations
@@ -139,26 +140,50 @@ def _controller_panel(ax: Axes, controller: pd.DataFrame) -> None:
     ax.legend(fontsize=7, loc="lower left")
 
 
-def _planner_panel(ax: Axes, shares: pd.DataFrame) -> None:
+def _planner_panel(ax: Axes, shares: pd.DataFrame, learned: pd.DataFrame) -> None:
+    """The planner's value of the reports and of perfect information per city and, where an
+    experiment trained SparsePilot's no-report twin, the reports' value to that learned
+    controller (the first such experiment's) in the same cities."""
     if shares.empty:
         _empty(ax, "the planner experiment is not evaluated")
         return
     rows = shares[shares["blind"] == "belief-planner-blind"].reset_index(drop=True)
     x = np.arange(len(rows))
-    for offset, key, label, colour in (
+    bars: list[tuple[str, str, str, pd.DataFrame]] = [
         (
-            -0.2,
             "value",
             "reports (belief planner - its blind twin)",
             method_color("belief-planner"),
+            rows,
         ),
-        (0.2, "perfect", "perfect information (oracle - blind twin)", method_color("oracle-reach")),
-    ):
-        ax.bar(x + offset, rows[key], width=0.4, color=colour, label=label)
+        (
+            "perfect",
+            "perfect information (oracle - blind twin)",
+            method_color("oracle-reach"),
+            rows,
+        ),
+    ]
+    if not learned.empty:
+        first = learned[learned["experiment"] == learned["experiment"].iloc[0]]
+        by_city = first.set_index("city").reindex(rows["city"]).reset_index()
+        by_city = by_city.rename(columns={"mean": "learned", "low": "learned_low"})
+        by_city = by_city.rename(columns={"high": "learned_high"})
+        bars.append(
+            (
+                "learned",
+                f"reports to SparsePilot ({first['experiment'].iloc[0]}: - its no-report twin)",
+                method_color("sparsepilot"),
+                by_city,
+            )
+        )
+    width = 0.8 / len(bars)
+    for k, (key, label, colour, frame) in enumerate(bars):
+        offset = (k - (len(bars) - 1) / 2) * width
+        ax.bar(x + offset, frame[key], width=width, color=colour, label=label)
         ax.errorbar(
             x + offset,
-            rows[key],
-            yerr=_errors(rows[key], rows[f"{key}_low"], rows[f"{key}_high"]),
+            frame[key],
+            yerr=_errors(frame[key], frame[f"{key}_low"], frame[f"{key}_high"]),
             fmt="none",
             color="#222222",
         )
@@ -169,14 +194,12 @@ def _planner_panel(ax: Axes, shares: pd.DataFrame) -> None:
     ax.set_ylabel("coverage gained [pp]")
     everywhere = rows[rows["city"] == "all"]
     share = (
-        f"; share recovered, all cities: {everywhere.iloc[0]['share']:.2f} "
+        f"; the planner's share of it recovered, all cities: {everywhere.iloc[0]['share']:.2f} "
         f"[{everywhere.iloc[0]['share_low']:.2f}, {everywhere.iloc[0]['share_high']:.2f}]"
         if len(everywhere)
         else ""
     )
-    ax.set_title(
-        "(d) what the reports are worth to a planner" + share.replace("; ", "\n"), loc="left"
-    )
+    ax.set_title("(d) what the reports are worth" + share.replace("; ", "\n"), loc="left")
     ax.legend(fontsize=7, loc="upper left")
 
 
@@ -194,7 +217,7 @@ def draw_experiments(artifacts: Path) -> Figure:
     _gap_panel(axes[0, 0], values, paper)
     _reward_panel(axes[0, 1], _read(folder, "metrics"))
     _controller_panel(axes[1, 0], _read(folder, "controller"))
-    _planner_panel(axes[1, 1], _read(folder, "belief_share"))
+    _planner_panel(axes[1, 1], _read(folder, "belief_share"), _read(folder, "belief"))
     add_note(
         fig,
         "Means with 95 % intervals: crossed over training seeds and paired episodes for a "

@@ -205,10 +205,10 @@ def belief_shares(frame: pd.DataFrame, resamples: int = 4000, seed: int = 0) -> 
 
 def contrast_pairs(frame: pd.DataFrame) -> list[tuple[str, str]]:
     """The contrasts ``(a, b)`` whose two methods ``frame`` holds: every learned method
-    against each of :data:`BLIND`, then :data:`PLANNER_PAIRS`."""
+    against each of :data:`BLIND`, then :data:`LEARNED_PAIRS` and :data:`PLANNER_PAIRS`."""
     methods = list(frame["method"].unique())
     learned = list(frame.loc[frame["train_seed"] != NO_SEED, "method"].unique())
-    pairs = [(a, b) for a in learned for b in BLIND] + list(PLANNER_PAIRS)
+    pairs = [(a, b) for a in learned for b in BLIND] + list(LEARNED_PAIRS) + list(PLANNER_PAIRS)
     return [(a, b) for a, b in pairs if a in methods and b in methods]
 
 

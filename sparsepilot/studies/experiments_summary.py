@@ -7,12 +7,15 @@ from its reported numbers (``pipeline/paper.yaml``: the training city's 89.60 % 
 seven-city mean 63.08 % give the six others' mean).
 
 Beside the gap, each experiment's controller against the blind deployments and its
-metrics over all cities, and the planner experiment's value of the reports.
+metrics over all cities, and the value of the reports: to a learned controller where an
+experiment trains its no-report twin, to the belief planner in the planner experiment.
 
 Writes ``eval/experiments-summary/``: ``values.csv`` (one row per experiment and method:
 ``home``, ``away`` and ``gap`` as mean / low / high, and ``home_vs_default`` and
 ``gap_vs_default`` likewise), ``controller.csv`` (every experiment's paired contrasts of a
-learned method against a blind deployment, from its ``contrasts.csv``), ``metrics.csv``
+learned method against a blind deployment, from its ``contrasts.csv``), ``belief.csv``
+(likewise, SparsePilot against its no-report twin where an experiment trains both),
+``metrics.csv``
 (per experiment and method, each metric over all cities: coverage, episode return under
 the experiment's own reward, mean RSS, Jain's index and load variance, mean and crossed
 interval), ``belief_share.csv`` (the experiments' shares of perfect information's value the
@@ -45,7 +48,7 @@ from ..evaluation.stats import Interval, crossed_interval
 from ..evaluation.tables import markdown
 from ..executor import Executor
 from .experiment_configs import DEFAULT, experiments
-from .experiments import BLIND, city_gaps
+from .experiments import BLIND, LEARNED_PAIRS, city_gaps
 from .result import StudyRequest, StudyResult
 
 __all__ = ["run", "paper_pattern", "versus"]
@@ -111,6 +114,14 @@ _CONTROLLER_CAPTION = (
     "The controllers against the blind deployments fitted on training episodes: coverage "
     "a - b [pp] in the training city and over all cities, mean [95 % crossed interval], and "
     "the cities where a's mean is at least b's"
+)
+
+
+_BELIEF_CAPTION = (
+    "The reports' value to a learned controller: SparsePilot minus its twin trained and "
+    "flown without reports (the belief held at the prior), paired by training seed and "
+    "episode: coverage a - b [pp] in the training city and over all cities, mean [95 % "
+    "crossed interval], and the cities where a's mean is at least b's"
 )
 
 
@@ -190,7 +201,12 @@ def run(
                 }
             )
     values = pd.DataFrame(rows)
-    side: dict[str, list[pd.DataFrame]] = {"controller": [], "metrics": [], "belief_share": []}
+    side: dict[str, list[pd.DataFrame]] = {
+        "controller": [],
+        "belief": [],
+        "metrics": [],
+        "belief_share": [],
+    }
     for name, frame in frames.items():
         folder = layout.eval("experiment") / name
         side["metrics"].append(metrics_over_cities(frame).assign(experiment=name))
@@ -200,6 +216,8 @@ def run(
             side["controller"].append(
                 c[c["b"].isin(BLIND)].assign(experiment=name, train_city=cities[name])
             )
+            learned = pd.Series(list(zip(c["a"], c["b"])), index=c.index).isin(LEARNED_PAIRS)
+            side["belief"].append(c[learned].assign(experiment=name, train_city=cities[name]))
         shares = folder / "belief_share.csv"
         if shares.is_file():
             side["belief_share"].append(pd.read_csv(shares).assign(experiment=name))
@@ -252,12 +270,15 @@ def run(
         for key, frame in tables.items():
             if not frame.empty:
                 frame.to_csv(tmp / f"{key}.csv", index=False)
-        controller = _controller_table(tables["controller"])
-        (tmp / "table.md").write_text(
-            markdown(table, caption)
-            + ("" if controller.empty else "\n" + markdown(controller, _CONTROLLER_CAPTION)),
-            encoding="utf-8",
-        )
+        text_out = markdown(table, caption)
+        for key, side_caption in (
+            ("controller", _CONTROLLER_CAPTION),
+            ("belief", _BELIEF_CAPTION),
+        ):
+            side_table = _controller_table(tables[key])
+            if not side_table.empty:
+                text_out += "\n" + markdown(side_table, side_caption)
+        (tmp / "table.md").write_text(text_out, encoding="utf-8")
         write_manifest(
             tmp,
             stage="experiments-summary",
