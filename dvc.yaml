@@ -337,6 +337,7 @@ stages:
       - sparsepilot/studies/placements.py
       - sparsepilot/planning
       - sparsepilot/agents/sac.py
+      - sparsepilot/agents/features.py
       - sparsepilot/agents/warm_start.py
     params:
       - pipeline/params.yaml:
@@ -461,6 +462,7 @@ stages:
         - sparsepilot/probing
         - sparsepilot/agents/__init__.py
         - sparsepilot/agents/sac.py
+        - sparsepilot/agents/features.py
         - sparsepilot/agents/train.py
         - sparsepilot/cli/common.py
         - sparsepilot/cli/train.py
@@ -610,6 +612,7 @@ stages:
         - sparsepilot/studies/placements.py
         - sparsepilot/planning
         - sparsepilot/agents/sac.py
+        - sparsepilot/agents/features.py
         - sparsepilot/agents/warm_start.py
       params:
         - pipeline/params.yaml:
@@ -652,6 +655,7 @@ stages:
         - sparsepilot/probing
         - sparsepilot/agents/__init__.py
         - sparsepilot/agents/sac.py
+        - sparsepilot/agents/features.py
         - sparsepilot/agents/train.py
         - sparsepilot/cli/common.py
         - sparsepilot/cli/train.py
@@ -801,6 +805,7 @@ stages:
         - sparsepilot/studies/placements.py
         - sparsepilot/planning
         - sparsepilot/agents/sac.py
+        - sparsepilot/agents/features.py
         - sparsepilot/agents/warm_start.py
       params:
         - pipeline/params.yaml:
@@ -918,6 +923,7 @@ stages:
       - sparsepilot/studies/placements.py
       - sparsepilot/planning
       - sparsepilot/agents/sac.py
+      - sparsepilot/agents/features.py
       - sparsepilot/agents/warm_start.py
     outs:
       - artifacts/eval/experiments-summary

@@ -98,6 +98,7 @@ sac:
   target_entropy: auto              # ours (the paper gives none): SB3's default, -dim(A) = -15
   action: displacement              # ours: displacement = a step within the limits (the paper's); target = a position in the region; residual = an offset from the fixed deployment; both flown towards at up to the limits
   action_gain: 1.0                  # ours: 1 = the policy's action as it is (the paper's); > 1 lets a squashed Gaussian reach the limits
+  features: flat                    # ours: flat = an MLP on the whole observation (the paper's); cnn = the belief map through a small CNN first
   residual_reach_m: [250.0, 250.0, 80.0]  # ours: [m] (x, y, z) a residual action of 1 moves the target this far from the fixed deployment (one step across, two up)
   warm_start: none                  # ours: none (the paper's) or fixed = behaviour cloning from the best fixed deployment, then SAC
   warm_start_episodes: 200          # ours: [episodes] the fixed deployment is flown for the cloning's demonstrations

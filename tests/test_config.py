@@ -181,6 +181,7 @@ BAD_VALUES = [
     ("sac", "seeds", [-1], "entry [0] = -1 must be >= 0"),
     ("sac", "seeds", [], "a non-empty list"),
     ("sac", "residual_reach_m", [250.0, 0.0, 80.0], "> 0"),
+    ("sac", "features", "rnn", "one of 'flat', 'cnn'"),
     ("tuned", "action", "waypoint", "one of 'displacement', 'target', 'residual'"),
     ("tuned", "ent_coef", "auto_-1", "a positive number"),
     ("eval", "episodes", 0, ">= 1"),

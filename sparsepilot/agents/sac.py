@@ -216,6 +216,8 @@ def _new_model(env, sac: SACParams, seed: int, steps: int):
     from stable_baselines3 import SAC
     from stable_baselines3.common.logger import Logger
 
+    from .features import policy_kwargs
+
     model = SAC(
         "MlpPolicy",
         env,
@@ -226,7 +228,9 @@ def _new_model(env, sac: SACParams, seed: int, steps: int):
         gamma=sac.gamma,
         ent_coef=sac.ent_coef,
         target_entropy=sac.target_entropy,
-        policy_kwargs={"net_arch": list(sac.net_arch)},
+        policy_kwargs=policy_kwargs(
+            sac.features, list(sac.net_arch), env.unwrapped.params.probing.grid_size
+        ),
         seed=seed,
         device="cpu",
         verbose=0,

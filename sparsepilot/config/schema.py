@@ -397,6 +397,9 @@ class SACParams:
     # (agents/actions.py)
     action_gain: Annotated[Float, Field(ge=1.0)]
     # [1] a learned policy's action is multiplied by this, then clipped to [-1, 1]
+    features: Literal["flat", "cnn"]
+    # how the policy reads its observation: an MLP on the whole vector (the paper's) or the
+    # belief map through a small CNN first (agents/features.py)
     residual_reach_m: tuple[Positive, Positive, Positive]
     # [m] (x, y, z) a residual action of 1 moves the target this far from the fixed deployment
     warm_start: Literal["none", "fixed"]

@@ -28,6 +28,7 @@ ADDED_PARAMS = {
     ("sac", "warm_start_episodes"): 200,
     ("sac", "warm_start_steps"): 2000,
     ("sac", "residual_reach_m"): [250.0, 250.0, 80.0],
+    ("sac", "features"): "flat",
 }
 
 
