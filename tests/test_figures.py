@@ -1902,7 +1902,8 @@ def test_experiments_panels_are_the_summary_s_values(synthetic):
     assert "residual" in learned.get_label()
     np.testing.assert_allclose([b.get_height() for b in learned], [1.5, 1.0, 0.5])
     title = planner.get_title(loc="left")
-    assert "\nthe planner's share of it recovered, all cities: 0.25 [0.00, 0.30]" in title
+    assert "\nthe planner's share of perfect information, all: 0.25 [0.00, 0.30]" in title
+    assert planner.get_ylim()[1] >= 1.5 * 14.0  # the legend's headroom over the tallest bar
 
 
 def test_experiments_without_the_summary_names_it(tmp_path):

@@ -192,9 +192,14 @@ def _planner_panel(ax: Axes, shares: pd.DataFrame, learned: pd.DataFrame) -> Non
         x, [city_label(c) if c != "all" else "all" for c in rows["city"]], rotation=30, ha="right"
     )
     ax.set_ylabel("coverage gained [pp]")
+    # Headroom above the tallest interval, so that the legend sits clear of the bars.
+    tallest = max(float(np.nanmax(frame[f"{key}_high"])) for key, _, _, frame in bars)
+    bottom, _ = ax.get_ylim()
+    ax.set_ylim(bottom, max(tallest, 0.0) * 1.6 + 1.0)
     everywhere = rows[rows["city"] == "all"]
     share = (
-        f"; the planner's share of it recovered, all cities: {everywhere.iloc[0]['share']:.2f} "
+        f"; the planner's share of perfect information, all: "
+        f"{everywhere.iloc[0]['share']:.2f} "
         f"[{everywhere.iloc[0]['share_low']:.2f}, {everywhere.iloc[0]['share_high']:.2f}]"
         if len(everywhere)
         else ""
