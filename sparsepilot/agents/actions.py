@@ -25,7 +25,7 @@ evaluation city's own fixed deployment.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, Protocol
 
 import gymnasium as gym
 import numpy as np
@@ -36,6 +36,7 @@ from ..env.view import NetworkView
 __all__ = [
     "ACTIONS",
     "ActionMap",
+    "Anchor",
     "PAPER_ACTION",
     "PolicyAction",
     "anchor_for",
@@ -149,7 +150,19 @@ class ActionMap:
         return np.clip(output, -1.0, 1.0).astype(np.float32)
 
 
-def anchor_for(env: gym.Env) -> Any:
+class Anchor(Protocol):
+    """Where a residual action is anchored: a deployment matched to the UAVs at reset (a
+    :class:`~sparsepilot.planning.fitted.FlownDeployment`)."""
+
+    def reset(self, rng: np.random.Generator, view: NetworkView) -> None: ...
+
+    @property
+    def assigned(self) -> np.ndarray:  # [M, 3] [m], local ENU
+        """Each UAV's position in the deployment, as matched at the last reset."""
+        ...
+
+
+def anchor_for(env: gym.Env) -> Anchor:
     """The anchor of a residual action in ``env``'s city: its best fixed deployment
     (a :class:`~sparsepilot.planning.fitted.FlownDeployment`; fitted once per city and
     parameters, then read from the city's fit memo)."""
@@ -171,7 +184,7 @@ class PolicyAction(gym.ActionWrapper):
     def __init__(self, env: gym.Env, action_map: ActionMap) -> None:
         super().__init__(env)
         self.action_map = action_map
-        self.anchor = anchor_for(env) if action_map.anchored else None
+        self.anchor: Anchor | None = anchor_for(env) if action_map.anchored else None
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         observation, info = self.env.reset(**kwargs)

@@ -13,7 +13,7 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-from ..agents.actions import PAPER_ACTION, ActionMap, anchor_for
+from ..agents.actions import PAPER_ACTION, ActionMap, Anchor, anchor_for
 from ..agents.baselines import BASELINES, Policy
 from ..artifacts import ArtifactLayout, train_command
 from ..env.view import NetworkView
@@ -45,7 +45,7 @@ class LearnedPolicy:
     name: str
     model: Predictor
     action_map: ActionMap = PAPER_ACTION
-    anchor: Policy | None = None
+    anchor: Anchor | None = None
 
     def __post_init__(self) -> None:
         if self.action_map.anchored and self.anchor is None:
@@ -59,7 +59,7 @@ class LearnedPolicy:
         action, _ = self.model.predict(observation, deterministic=True)
         if self.action_map.identity:
             return action
-        anchor = getattr(self.anchor, "assigned", None) if self.action_map.anchored else None
+        anchor = self.anchor.assigned if self.anchor is not None else None
         return self.action_map.apply(action, view, anchor)
 
 
@@ -115,7 +115,7 @@ def policy_from_model(
             f"SAC model ({type(exc).__name__}); train it again: "
             f"{train_command(method.trained_model, seed)}"
         ) from None
-    anchor = None
+    anchor: Anchor | None = None
     if action_map.anchored:
         if env is None:
             raise TypeError(f"method {method.name!r} has a residual action: pass its city's env")
