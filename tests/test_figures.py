@@ -1893,6 +1893,15 @@ def test_experiments_panels_are_the_summary_s_values(synthetic):
     assert [t.get_text() for t in gap.get_yticklabels()] == ["paper", "default", "action-target"]
     labels = {c.get_label() for c in reward.containers}
     assert labels == {"SparsePilot", "Best fixed deployment", "Ring"}
+    # The legend covers no point or interval end.
+    legend = reward.get_legend().get_window_extent(fig._get_renderer())
+    for container in reward.containers:
+        x, y = container.lines[0].get_data()
+        for v in container.lines[2][0].get_segments() if container.lines[2] else []:
+            for point in reward.transData.transform(v):
+                assert not legend.contains(*point), container.get_label()
+        for point in reward.transData.transform(np.column_stack([x, y])):
+            assert not legend.contains(*point), container.get_label()
     allc = [c for c in controller.containers if c.get_label() == "all cities"][0]
     np.testing.assert_allclose(np.asarray(allc.lines[0].get_xdata(), float), [-20.0, -10.0])
     bars = [c for c in planner.containers if c.get_label().startswith("reports (belief")][0]

@@ -106,7 +106,12 @@ def _reward_panel(ax: Axes, metrics: pd.DataFrame) -> None:
     ax.axvline(0.0, color="#444444", linewidth=0.8)
     ax.set_xlabel("episode return under the experiment's own reward [-]")
     ax.set_title("(b) what each reward pays, all cities", loc="left")
-    ax.legend(fontsize=7, loc="best")
+    # An empty band right of every interval, about 40 % of the axis, holds the legend.
+    drawn = metrics[metrics["method"].isin(methods)]
+    low, high = float(np.nanmin(drawn["reward_low"])), float(np.nanmax(drawn["reward_high"]))
+    span = max(high - low, 1e-9)
+    ax.set_xlim(low - 0.05 * span, high + 0.7 * span)
+    ax.legend(fontsize=7, loc="upper right")
 
 
 def _controller_panel(ax: Axes, controller: pd.DataFrame) -> None:
