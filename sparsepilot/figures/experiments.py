@@ -108,9 +108,12 @@ def _reward_panel(ax: Axes, metrics: pd.DataFrame) -> None:
     ax.set_title("(b) what each reward pays, all cities", loc="left")
     # An empty band right of every interval, about 40 % of the axis, holds the legend.
     drawn = metrics[metrics["method"].isin(methods)]
-    low, high = float(np.nanmin(drawn["reward_low"])), float(np.nanmax(drawn["reward_high"]))
-    span = max(high - low, 1e-9)
-    ax.set_xlim(low - 0.05 * span, high + 0.7 * span)
+    ends = drawn[["reward_low", "reward_high"]].to_numpy(float)
+    ends = ends[np.isfinite(ends)]
+    if ends.size:
+        low, high = float(ends.min()), float(ends.max())
+        span = max(high - low, 1e-9)
+        ax.set_xlim(low - 0.05 * span, high + 0.7 * span)
     ax.legend(fontsize=7, loc="upper right")
 
 
