@@ -174,8 +174,9 @@ def _planner_panel(ax: Axes, shares: pd.DataFrame, learned: pd.DataFrame) -> Non
     if not learned.empty:
         first = learned[learned["experiment"] == learned["experiment"].iloc[0]]
         by_city = first.set_index("city").reindex(rows["city"]).reset_index()
-        by_city = by_city.rename(columns={"mean": "learned", "low": "learned_low"})
-        by_city = by_city.rename(columns={"high": "learned_high"})
+        by_city = by_city.rename(
+            columns={"mean": "learned", "low": "learned_low", "high": "learned_high"}
+        )
         bars.append(
             (
                 "learned",
