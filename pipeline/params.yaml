@@ -155,6 +155,7 @@ experiment:                         # an experiment (pipeline/profiles/experimen
   trained: [sparsepilot]            # ours: the methods it trains in sac.train_city
   methods: [static, fixed, ring, sparsepilot]  # ours: the methods it evaluates (trained, baselines or planners)
   cities: null                      # ours: where it evaluates; null = eval.cities
+  versus: null                      # ours: the experiment it changes one thing of, paired with it in experiments-summary; null = default only
 
 twin_parity:                        # the twin-parity study: our UAV maps against Sionna RT on the original scene XML (ours)
   cities: [raleigh, boston]         # ours: the cities whose scenes are imported from the shared Sionna XML

@@ -68,6 +68,17 @@ def test_ill_formed_experiments_are_refused(params):
         experiment_params(params.replace("experiment", methods=("nosuch",)), "default")
     with pytest.raises(ConfigError, match="seeds"):
         params.replace("experiment", seeds=())
+    with pytest.raises(ConfigError, match=r"experiment.versus is 'nosuch', which names no"):
+        experiment_params(params.replace("experiment", versus="nosuch"), "default")
+    with pytest.raises(ConfigError, match=r"experiment.versus is 'default', which is the exp"):
+        experiment_params(params.replace("experiment", versus="default"), "default")
+
+
+def test_every_experiment_is_paired_with_one_that_exists(params):
+    for name in experiments():
+        other = experiment_params(params, name).experiment.versus
+        assert other is None or (other in experiments() and other != name)
+    assert experiment_params(params, "residual-coverage").experiment.versus == "residual"
 
 
 def test_an_evaluation_without_its_models_names_the_command_that_trains_them(tmp_path):
@@ -259,3 +270,41 @@ def test_the_reports_value_to_a_learned_controller_is_paired_by_training_seed(tm
     assert (
         "The reports' value to a learned controller" in (result.directory / "table.md").read_text()
     )
+
+
+def test_an_experiment_is_paired_with_the_one_it_changes_by_seed_and_episode(tmp_path, params):
+    """``experiment.versus``: residual-cnn against residual, on the seeds both trained."""
+    from sparsepilot.studies.experiments_summary import paired_experiments
+
+    rng = np.random.default_rng(4)
+    cities = ("raleigh", "boston", "atlanta")
+    five = {c: rng.uniform(60, 90, (5, 4)) for c in cities}
+    three = {c: rng.uniform(60, 90, (3, 4)) for c in cities[:2]}  # seeds 0-2, two cities
+    fixed = {c: rng.uniform(60, 90, (1, 4)) for c in cities}
+    residual = pd.concat(
+        [_episodes(five), _episodes(fixed).assign(method="fixed", train_seed=NO_SEED)]
+    )
+    cnn = pd.concat([_episodes(three), _episodes(fixed).assign(method="fixed", train_seed=NO_SEED)])
+    rows = pd.DataFrame(paired_experiments(cnn, residual, "raleigh")).set_index("city")
+    assert set(rows["method"]) == {"sparsepilot"}  # the blind deployment is not paired
+    home = crossed_interval(three["raleigh"] - five["raleigh"][:3])
+    assert rows.loc["raleigh", ["coverage_mean", "coverage_low", "coverage_high"]].tolist() == (
+        pytest.approx([home.mean, home.low, home.high])
+    )
+    assert rows.loc["raleigh", "reward_mean"] == pytest.approx(-home.mean)
+    both = crossed_interval(
+        (three["raleigh"] + three["boston"]) / 2 - (five["raleigh"][:3] + five["boston"][:3]) / 2
+    )
+    assert rows.loc["all", "coverage_mean"] == pytest.approx(both.mean)  # Atlanta left out
+    assert rows.loc["all", "coverage_low"] == pytest.approx(both.low)
+    assert rows.loc["all", "cities"] == 2 and rows.loc["all", "train_seeds"] == 3
+
+    layout = ArtifactLayout(tmp_path)
+    _evaluated(layout, "residual", residual)
+    _evaluated(layout, "residual-cnn", cnn)
+    result = run_study(params, layout, SerialExecutor(), StudyRequest("experiments-summary"))
+    versus = pd.read_csv(result.directory / "versus.csv").set_index("city")
+    assert set(versus["experiment"]) == {"residual-cnn"} and set(versus["versus"]) == {"residual"}
+    assert versus.loc["raleigh", "coverage_mean"] == pytest.approx(home.mean)
+    table = (result.directory / "table.md").read_text()
+    assert "residual-cnn - residual" in table and f"{home.mean:+.2f}" in table

@@ -26,4 +26,5 @@ experiment:
   seeds: [0, 1, 2, 3, 4]          # carries two verdicts (against fixed; the belief's value): five seeds
   trained: [sparsepilot, sparsepilot-noinfo]
   methods: [static, fixed, ring, sparsepilot, sparsepilot-noinfo]
+  versus: warm-target-alpha       # paired with it in experiments-summary: the experiment this one changes
 twin_parity: {}

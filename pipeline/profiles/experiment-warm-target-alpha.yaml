@@ -22,4 +22,5 @@ planning: {}
 belief_value: {}
 experiment:
   seeds: [0, 1, 2, 3, 4]          # the best learned variant: five seeds confirm its screen
+  versus: warm-target             # paired with it in experiments-summary: the experiment this one changes
 twin_parity: {}

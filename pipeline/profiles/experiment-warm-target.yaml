@@ -21,4 +21,5 @@ planning: {}
 belief_value: {}
 experiment:
   seeds: [0, 1, 2]                # a screen: three seeds; five confirm the ones that carry a verdict
+  versus: action-target           # paired with it in experiments-summary: the experiment this one changes
 twin_parity: {}

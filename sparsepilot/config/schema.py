@@ -510,6 +510,8 @@ class ExperimentParams:
     # the methods it trains (``sparsepilot train --method`` names)
     methods: Names  # the methods it evaluates, trained or baselines
     cities: Names | None  # where it evaluates; None: eval.cities
+    versus: Name | None
+    # the experiment this one changes, paired with it in experiments-summary; None: default only
 
 
 @_section("twin_parity")

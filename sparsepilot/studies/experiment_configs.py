@@ -34,7 +34,8 @@ def experiment_params(params: Params, name: str) -> Params:
     ------
     ConfigError
         If no experiment has that name, or it trains a method that trains no model of its
-        own, or evaluates an unknown method or a learned one whose model it does not train.
+        own, or evaluates an unknown method or a learned one whose model it does not train,
+        or is paired (``experiment.versus``) with itself or with no experiment.
     """
     params = EXPERIMENTS.params(params, name)
     x = params.experiment
@@ -57,4 +58,10 @@ def experiment_params(params: Params, name: str) -> Params:
                 f"the {known.trained_model!r} model; add {known.trained_model!r} to "
                 f"experiment.trained or leave {method!r} out."
             )
+    if x.versus is not None and (x.versus == name or x.versus not in experiments()):
+        raise ConfigError(
+            f"experiment {name!r}: experiment.versus is {x.versus!r}, which "
+            + ("is the experiment itself" if x.versus == name else "names no experiment")
+            + f"; name another of {', '.join(e for e in experiments() if e != name)}, or null."
+        )
     return params.replace("sac", seeds=x.seeds)

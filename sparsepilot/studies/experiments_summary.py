@@ -19,9 +19,12 @@ learned method against a blind deployment, from its ``contrasts.csv``), ``belief
 (per experiment and method, each metric over all cities: coverage, episode return under
 the experiment's own reward, mean RSS, Jain's index and load variance, mean and crossed
 interval), ``belief_share.csv`` (the experiments' shares of perfect information's value the
-reports recover, where one evaluates the planners), ``table.md`` and a manifest. It reads
-no parameter (each experiment's training city is its evaluation's, from its manifest) and
-runs no task.
+reports recover, where one evaluates the planners), ``versus.csv`` (each experiment
+against the one its ``experiment.versus`` names: every learned method both evaluate, its
+coverage and episode return a - b in the training city and over the cities both evaluate,
+paired by training seed and episode), ``table.md`` and a manifest. Of the parameters it
+reads only each experiment's profile, for ``experiment.versus`` (each experiment's training
+city is its evaluation's, from its manifest); it runs no task.
 """
 
 from __future__ import annotations
@@ -47,11 +50,12 @@ from ..evaluation.gaps import PAPER_ROW, home_and_away, paper_gap
 from ..evaluation.stats import Interval, crossed_interval
 from ..evaluation.tables import markdown
 from ..executor import Executor
-from .experiment_configs import DEFAULT, experiments
+from ..methods import METHODS
+from .experiment_configs import DEFAULT, experiment_params, experiments
 from .experiments import BLIND, LEARNED_PAIRS, city_gaps
 from .result import StudyRequest, StudyResult
 
-__all__ = ["run", "paper_pattern", "versus"]
+__all__ = ["run", "paper_pattern", "paired_experiments", "versus"]
 
 _NAN = Interval(np.nan, np.nan, np.nan, 0, 0, 0)
 
@@ -79,6 +83,73 @@ def versus(
     return (
         crossed_interval(d_home.to_numpy()) if d_home.size else _NAN,
         crossed_interval(d_gap.to_numpy()) if d_gap.size and not away.empty else _NAN,
+    )
+
+
+#: The metrics ``versus.csv`` pairs between two experiments.
+_VERSUS_METRICS = ("coverage", "reward")
+
+
+def paired_experiments(
+    frame: pd.DataFrame, other: pd.DataFrame, train_city: str
+) -> list[dict[str, Any]]:
+    """Every learned method that both experiments' episodes hold: its
+    :data:`_VERSUS_METRICS` in ``frame`` minus in ``other``, paired by training seed and
+    episode seed, in ``train_city`` and averaged over the cities both evaluate (``city``
+    ``"all"``), each a crossed interval over the seeds both trained. Coverage in [pp], the
+    return in the experiments' own rewards' units."""
+    rows: list[dict[str, Any]] = []
+    shared = [
+        m
+        for m in frame["method"].unique()
+        if m in METHODS and METHODS[m].learned and m in set(other["method"])
+    ]
+    for method in shared:
+        a, b = frame[frame["method"] == method], other[other["method"] == method]
+        both = sorted(set(a["city"]) & set(b["city"]))
+        for city, keep in ((train_city, [train_city]), ("all", both)):
+            if not set(keep) <= set(both):
+                continue
+            row: dict[str, Any] = {"method": method, "city": city, "cities": len(keep)}
+            for metric in _VERSUS_METRICS:
+                ta, tb = (
+                    part[part["city"].isin(keep)].pivot_table(
+                        index="train_seed", columns="seed", values=metric, aggfunc="mean"
+                    )
+                    for part in (a, b)
+                )
+                d = (ta - tb).dropna(axis=0, how="all").dropna(axis=1)
+                interval = crossed_interval(d.to_numpy()) if d.size else _NAN
+                row.update(_cells(metric, interval))
+                row.update(train_seeds=interval.seeds, episodes=interval.episodes)
+            rows.append(row)
+    return rows
+
+
+_VERSUS_CAPTION = (
+    "Each experiment against the one it changes (its experiment.versus): a learned method's "
+    "coverage a - b [pp] and episode return a - b (each under its experiment's own reward) "
+    "in the training city and over the cities both evaluate, paired by training seed and "
+    "episode, mean [95 % crossed interval]"
+)
+
+
+def _versus_table(pairs: pd.DataFrame) -> pd.DataFrame:
+    if pairs.empty:
+        return pairs
+
+    def cell(r: pd.Series, metric: str) -> str:
+        return f"{r[f'{metric}_mean']:+.2f} [{r[f'{metric}_low']:+.2f}, {r[f'{metric}_high']:+.2f}]"
+
+    return pd.DataFrame(
+        {
+            "a - b": [f"{r.experiment} - {r.versus}" for r in pairs.itertuples()],
+            "method": pairs["method"],
+            "city": pairs["city"],
+            "seeds": pairs["train_seeds"],
+            "coverage [pp]": [cell(r, "coverage") for _, r in pairs.iterrows()],
+            "return": [cell(r, "reward") for _, r in pairs.iterrows()],
+        }
     )
 
 
@@ -206,7 +277,13 @@ def run(
         "belief": [],
         "metrics": [],
         "belief_share": [],
+        "versus": [],
     }
+    for name, frame in frames.items():
+        other = experiment_params(params, name).experiment.versus
+        if other is not None and other in frames and cities[other] == cities[name]:
+            pairs = paired_experiments(frame, frames[other], cities[name])
+            side["versus"].append(pd.DataFrame(pairs).assign(experiment=name, versus=other))
     for name, frame in frames.items():
         folder = layout.eval("experiment") / name
         side["metrics"].append(metrics_over_cities(frame).assign(experiment=name))
@@ -278,6 +355,9 @@ def run(
             side_table = _controller_table(tables[key])
             if not side_table.empty:
                 text_out += "\n" + markdown(side_table, side_caption)
+        versus_table = _versus_table(tables["versus"])
+        if not versus_table.empty:
+            text_out += "\n" + markdown(versus_table, _VERSUS_CAPTION)
         (tmp / "table.md").write_text(text_out, encoding="utf-8")
         write_manifest(
             tmp,
