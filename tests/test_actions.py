@@ -58,6 +58,20 @@ def test_a_residual_is_an_offset_from_the_anchor_clipped_to_the_region():
     np.testing.assert_allclose(got, [1.0, -1.0, 1.0, 1.0, 0.0, 0.5], atol=1e-6)
 
 
+def test_a_residual_without_vertical_reach_holds_the_anchors_altitude():
+    view = _view([[0.0, 0.0, 100.0]])
+    anchor = np.array([[50.0, -50.0, 110.0]])
+    flat = ActionMap("residual", reach_m=(100.0, 100.0, 0.0))
+    # target (50 + 50, -50, 110) whatever the vertical output: 10 m up = half a step.
+    for z in (-1.0, 0.0, 1.0):
+        got = flat.apply(np.array([0.5, 0.0, z]), view, anchor)
+        np.testing.assert_allclose(got, [1.0, -0.5, 0.5], atol=1e-6)
+    # The cloning target of a point off the anchor's altitude asks for no vertical output.
+    out = flat.output_for(np.zeros(3), np.array([[100.0, -50.0, 200.0]]), view, anchor)
+    np.testing.assert_allclose(out, [0.5, 0.0, 0.0], atol=1e-6)
+    assert np.isfinite(out).all()
+
+
 def test_a_zero_residual_flies_the_anchor_and_output_for_inverts_it():
     view = _view([[-700.0, 300.0, 60.0], [10.0, 10.0, 200.0]])
     anchor = np.array([[200.0, -100.0, 200.0], [0.0, 0.0, 210.0]])

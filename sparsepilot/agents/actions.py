@@ -65,7 +65,8 @@ class ActionMap:
         (``sac.action_gain``).
     reach_m
         [m] (x, y, z) a ``residual`` output of 1 moves the target this far from the anchor
-        (``sac.residual_reach_m``); unused by the other kinds.
+        (``sac.residual_reach_m``); an axis of reach 0 holds the anchor's coordinate, and the
+        output along it is ignored. Unused by the other kinds.
     """
 
     kind: Literal["displacement", "target", "residual"] = "displacement"
@@ -146,7 +147,11 @@ class ActionMap:
                 / self.gain
             )
         else:
-            output = ((t - self._anchor(anchor)) / np.asarray(self.reach_m)).ravel() / self.gain
+            reach = np.broadcast_to(np.asarray(self.reach_m), t.shape)
+            offset = t - self._anchor(anchor)
+            # An axis of no reach holds the anchor: no output reaches an offset along it.
+            output = np.divide(offset, reach, out=np.zeros_like(offset), where=reach > 0)
+            output = output.ravel() / self.gain
         return np.clip(output, -1.0, 1.0).astype(np.float32)
 
 

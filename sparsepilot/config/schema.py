@@ -400,8 +400,9 @@ class SACParams:
     features: Literal["flat", "cnn"]
     # how the policy reads its observation: an MLP on the whole vector (the paper's) or the
     # belief map through a small CNN first (agents/features.py)
-    residual_reach_m: tuple[Positive, Positive, Positive]
-    # [m] (x, y, z) a residual action of 1 moves the target this far from the fixed deployment
+    residual_reach_m: tuple[Positive, Positive, NonNegative]
+    # [m] (x, y, z) a residual action of 1 moves the target this far from the fixed
+    # deployment; a vertical reach of 0 holds each UAV at the deployment's altitude
     warm_start: Literal["none", "fixed"]
     # behaviour cloning from the best fixed deployment before SAC (agents/warm_start.py)
     warm_start_episodes: Count  # [episodes] the fixed deployment is flown for its demonstrations
