@@ -298,6 +298,9 @@ def test_an_experiment_is_paired_with_the_one_it_changes_by_seed_and_episode(tmp
     assert rows.loc["all", "coverage_mean"] == pytest.approx(both.mean)  # Atlanta left out
     assert rows.loc["all", "coverage_low"] == pytest.approx(both.low)
     assert rows.loc["all", "cities"] == 2 and rows.loc["all", "train_seeds"] == 3
+    other_reward = pd.DataFrame(paired_experiments(cnn, residual, "raleigh", same_reward=False))
+    assert other_reward["reward_mean"].isna().all()  # two rewards' returns: no difference
+    assert other_reward["coverage_mean"].tolist() == pytest.approx(rows["coverage_mean"].tolist())
 
     layout = ArtifactLayout(tmp_path)
     _evaluated(layout, "residual", residual)
@@ -308,3 +311,10 @@ def test_an_experiment_is_paired_with_the_one_it_changes_by_seed_and_episode(tmp
     assert versus.loc["raleigh", "coverage_mean"] == pytest.approx(home.mean)
     table = (result.directory / "table.md").read_text()
     assert "residual-cnn - residual" in table and f"{home.mean:+.2f}" in table
+    assert versus["reward_mean"].notna().all()  # residual-cnn keeps residual's reward
+
+    _evaluated(layout, "residual-coverage", cnn)  # a reward of coverage alone
+    result = run_study(params, layout, SerialExecutor(), StudyRequest("experiments-summary"))
+    versus = pd.read_csv(result.directory / "versus.csv")
+    coverage_only = versus[versus["experiment"] == "residual-coverage"]
+    assert len(coverage_only) == 2 and coverage_only["reward_mean"].isna().all()

@@ -21,10 +21,11 @@ the experiment's own reward, mean RSS, Jain's index and load variance, mean and 
 interval), ``belief_share.csv`` (the experiments' shares of perfect information's value the
 reports recover, where one evaluates the planners), ``versus.csv`` (each experiment
 against the one its ``experiment.versus`` names: every learned method both evaluate, its
-coverage and episode return a - b in the training city and over the cities both evaluate,
-paired by training seed and episode), ``table.md`` and a manifest. Of the parameters it
-reads only each experiment's profile, for ``experiment.versus`` (each experiment's training
-city is its evaluation's, from its manifest); it runs no task.
+coverage, and its episode return where both have the same reward, a - b in the training
+city and over the cities both evaluate, paired by training seed and episode), ``table.md``
+and a manifest. Of the parameters it reads only each experiment's profile, for
+``experiment.versus`` and its reward (each experiment's training city is its evaluation's,
+from its manifest); it runs no task.
 """
 
 from __future__ import annotations
@@ -91,13 +92,15 @@ _VERSUS_METRICS = ("coverage", "reward")
 
 
 def paired_experiments(
-    frame: pd.DataFrame, other: pd.DataFrame, train_city: str
+    frame: pd.DataFrame, other: pd.DataFrame, train_city: str, same_reward: bool = True
 ) -> list[dict[str, Any]]:
     """Every learned method that both experiments' episodes hold: its
     :data:`_VERSUS_METRICS` in ``frame`` minus in ``other``, paired by training seed and
     episode seed, in ``train_city`` and averaged over the cities both evaluate (``city``
-    ``"all"``), each a crossed interval over the seeds both trained. Coverage in [pp], the
-    return in the experiments' own rewards' units."""
+    ``"all"``), each a crossed interval over the seeds both trained. Coverage in [pp]; the
+    episode return in the rewards' units, NaN unless ``same_reward`` (two rewards' returns
+    are not on one scale)."""
+    metrics = _VERSUS_METRICS if same_reward else ("coverage",)
     rows: list[dict[str, Any]] = []
     shared = [
         m
@@ -111,7 +114,8 @@ def paired_experiments(
             if not set(keep) <= set(both):
                 continue
             row: dict[str, Any] = {"method": method, "city": city, "cities": len(keep)}
-            for metric in _VERSUS_METRICS:
+            row.update({f"reward_{p}": np.nan for p in ("mean", "low", "high")})
+            for metric in metrics:
                 ta, tb = (
                     part[part["city"].isin(keep)].pivot_table(
                         index="train_seed", columns="seed", values=metric, aggfunc="mean"
@@ -128,9 +132,9 @@ def paired_experiments(
 
 _VERSUS_CAPTION = (
     "Each experiment against the one it changes (its experiment.versus): a learned method's "
-    "coverage a - b [pp] and episode return a - b (each under its experiment's own reward) "
-    "in the training city and over the cities both evaluate, paired by training seed and "
-    "episode, mean [95 % crossed interval]"
+    "coverage a - b [pp] and episode return a - b (where both have the same reward) in the "
+    "training city and over the cities both evaluate, paired by training seed and episode, "
+    "mean [95 % crossed interval]"
 )
 
 
@@ -139,6 +143,8 @@ def _versus_table(pairs: pd.DataFrame) -> pd.DataFrame:
         return pairs
 
     def cell(r: pd.Series, metric: str) -> str:
+        if not np.isfinite(r[f"{metric}_mean"]):
+            return "-"
         return f"{r[f'{metric}_mean']:+.2f} [{r[f'{metric}_low']:+.2f}, {r[f'{metric}_high']:+.2f}]"
 
     return pd.DataFrame(
@@ -280,9 +286,11 @@ def run(
         "versus": [],
     }
     for name, frame in frames.items():
-        other = experiment_params(params, name).experiment.versus
+        mine = experiment_params(params, name)
+        other = mine.experiment.versus
         if other is not None and other in frames and cities[other] == cities[name]:
-            pairs = paired_experiments(frame, frames[other], cities[name])
+            same_reward = mine.reward == experiment_params(params, other).reward
+            pairs = paired_experiments(frame, frames[other], cities[name], same_reward)
             side["versus"].append(pd.DataFrame(pairs).assign(experiment=name, versus=other))
     for name, frame in frames.items():
         folder = layout.eval("experiment") / name
