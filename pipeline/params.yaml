@@ -111,6 +111,7 @@ tuned:                              # the sparsepilot-tuned method: SparsePilot 
   action: residual                  # ours: an offset from the city's best fixed deployment (sac.residual_reach_m)
   warm_start: fixed                 # ours: behaviour cloning from the best fixed deployment first
   ent_coef: auto_0.01               # ours: SB3's auto-tuned coefficient, starting at 0.01 instead of 1
+  residual_reach_m: [250.0, 250.0, 80.0]  # ours: [m] (x, y, z) how far the residual moves a target from the fixed deployment
 
 eval:
   episodes: 20                      # paper

@@ -56,10 +56,12 @@ def test_the_tuned_method_trains_and_flies_with_the_tuned_sac_settings(town, sma
     p = p.replace("perfect_information", train_episodes=2)
     p = p.replace("sac", warm_start_episodes=2, warm_start_steps=20)
     tuned = method_params(p, "sparsepilot-tuned")
-    assert (tuned.sac.action, tuned.sac.warm_start, tuned.sac.ent_coef) == (
+    got = (tuned.sac.action, tuned.sac.warm_start, tuned.sac.ent_coef, tuned.sac.residual_reach_m)
+    assert got == (
         p.tuned.action,
         p.tuned.warm_start,
         p.tuned.ent_coef,
+        p.tuned.residual_reach_m,
     )
     assert tuned.sac.total_steps == p.sac.total_steps
     assert method_params(p, "sparsepilot") is p

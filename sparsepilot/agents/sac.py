@@ -97,7 +97,13 @@ def method_params(params: Params, method: str) -> Params:
     if method not in METHODS or not METHODS[method].tuned:
         return params
     t = params.tuned
-    return params.replace("sac", action=t.action, warm_start=t.warm_start, ent_coef=t.ent_coef)
+    return params.replace(
+        "sac",
+        action=t.action,
+        warm_start=t.warm_start,
+        ent_coef=t.ent_coef,
+        residual_reach_m=t.residual_reach_m,
+    )
 
 
 def env_kwargs_for(method: str) -> EnvKwargs:

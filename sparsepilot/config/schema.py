@@ -432,6 +432,7 @@ class TunedParams:
     action: Literal["displacement", "target", "residual"]  # its sac.action
     warm_start: Literal["none", "fixed"]  # its sac.warm_start
     ent_coef: Annotated[str | float, BeforeValidator(_ent_coef)]  # its sac.ent_coef
+    residual_reach_m: tuple[Positive, Positive, NonNegative]  # [m] its sac.residual_reach_m
 
 
 @_section("eval")
