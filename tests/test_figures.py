@@ -1911,8 +1911,25 @@ def test_experiments_panels_are_the_summary_s_values(synthetic):
     assert "residual" in learned.get_label()
     np.testing.assert_allclose([b.get_height() for b in learned], [1.5, 1.0, 0.5])
     title = planner.get_title(loc="left")
-    assert "\nthe planner's share of perfect information, all: 0.25 [0.00, 0.30]" in title
+    assert "\nthe planner's share of perfect information, all: planner 0.25 [0.00, 0.30]" in title
     assert planner.get_ylim()[1] >= 1.5 * 14.0  # the legend's headroom over the tallest bar
+
+    # A second experiment of the planners: its bars beside the first's, hatched, same cities.
+    path = synthetic / "eval" / "experiments-summary" / "belief_share.csv"
+    shares = pd.read_csv(path)
+    other = shares.assign(
+        experiment="planner-one-hotspot",
+        **{k: shares[k] + 10.0 for k in ("value", "value_low", "value_high")},
+        share=(shares["value"] + 10.0) / 12,
+    )
+    pd.concat([shares, other]).to_csv(path, index=False)
+    planner = draw_experiments(synthetic).axes[3]
+    reports = [c for c in planner.containers if c.get_label().startswith("reports (belief")]
+    assert [c.get_label().rsplit(", ", 1)[1] for c in reports] == ["planner", "planner-one-hotspot"]
+    np.testing.assert_allclose([b.get_height() for b in reports[1]], [11.0, 12.0, 13.0])
+    assert reports[0][0].get_hatch() is None and reports[1][0].get_hatch()
+    assert len(planner.get_xticklabels()) == 3  # each city once
+    assert "; planner-one-hotspot 1.08 [0.00, 0.30]" in planner.get_title(loc="left")
 
 
 def test_experiments_without_the_summary_names_it(tmp_path):

@@ -149,31 +149,41 @@ def _controller_panel(ax: Axes, controller: pd.DataFrame) -> None:
 
 
 def _planner_panel(ax: Axes, shares: pd.DataFrame, learned: pd.DataFrame) -> None:
-    """The planner's value of the reports and of perfect information per city and, where an
-    experiment trained SparsePilot's no-report twin, the reports' value to that learned
-    controller (the first such experiment's) in the same cities."""
+    """Per city, the planner's value of the reports and of perfect information in each
+    experiment that evaluates the planners (the first drawn solid, the others hatched) and,
+    where an experiment trained SparsePilot's no-report twin, the reports' value to that
+    learned controller (the first such experiment's) in the same cities."""
     if shares.empty:
         _empty(ax, "the planner experiment is not evaluated")
         return
     rows = shares[shares["blind"] == "belief-planner-blind"].reset_index(drop=True)
-    x = np.arange(len(rows))
-    bars: list[tuple[str, str, str, pd.DataFrame]] = [
-        (
-            "value",
-            "reports (belief planner - its blind twin)",
-            method_color("belief-planner"),
-            rows,
-        ),
-        (
-            "perfect",
-            "perfect information (oracle - blind twin)",
-            method_color("oracle-reach"),
-            rows,
-        ),
-    ]
+    cities = list(dict.fromkeys(rows["city"]))
+    planned = list(dict.fromkeys(rows["experiment"]))
+    x = np.arange(len(cities))
+    bars: list[tuple[str, str, str, pd.DataFrame, str | None]] = []
+    for j, experiment in enumerate(planned):
+        part = rows[rows["experiment"] == experiment].set_index("city").reindex(cities)
+        part = part.reset_index()
+        hatch = None if j == 0 else "///"
+        bars += [
+            (
+                "value",
+                f"reports (belief planner - its blind twin), {experiment}",
+                method_color("belief-planner"),
+                part,
+                hatch,
+            ),
+            (
+                "perfect",
+                f"perfect information (oracle - blind twin), {experiment}",
+                method_color("oracle-reach"),
+                part,
+                hatch,
+            ),
+        ]
     if not learned.empty:
         first = learned[learned["experiment"] == learned["experiment"].iloc[0]]
-        by_city = first.set_index("city").reindex(rows["city"]).reset_index()
+        by_city = first.set_index("city").reindex(cities).reset_index()
         by_city = by_city.rename(
             columns={"mean": "learned", "low": "learned_low", "high": "learned_high"}
         )
@@ -183,37 +193,48 @@ def _planner_panel(ax: Axes, shares: pd.DataFrame, learned: pd.DataFrame) -> Non
                 f"reports to SparsePilot ({first['experiment'].iloc[0]}: - its no-report twin)",
                 method_color("sparsepilot"),
                 by_city,
+                None,
             )
         )
-    width = 0.8 / len(bars)
-    for k, (key, label, colour, frame) in enumerate(bars):
+    width = 0.84 / len(bars)
+    for k, (key, label, colour, frame, hatch) in enumerate(bars):
         offset = (k - (len(bars) - 1) / 2) * width
-        ax.bar(x + offset, frame[key], width=width, color=colour, label=label)
+        ax.bar(
+            x + offset,
+            frame[key],
+            width=width,
+            color=colour,
+            label=label,
+            hatch=hatch,
+            edgecolor="white" if hatch else colour,
+            linewidth=0.0,
+        )
         ax.errorbar(
             x + offset,
             frame[key],
             yerr=_errors(frame[key], frame[f"{key}_low"], frame[f"{key}_high"]),
             fmt="none",
             color="#222222",
+            elinewidth=0.8,
         )
     ax.axhline(0.0, color="#444444", linewidth=0.8)
     ax.set_xticks(
-        x, [city_label(c) if c != "all" else "all" for c in rows["city"]], rotation=30, ha="right"
+        x, [city_label(c) if c != "all" else "all" for c in cities], rotation=30, ha="right"
     )
     ax.set_ylabel("coverage gained [pp]")
     # Headroom above the tallest interval, so that the legend sits clear of the bars.
-    tallest = max(float(np.nanmax(frame[f"{key}_high"])) for key, _, _, frame in bars)
+    tallest = max(float(np.nanmax(frame[f"{key}_high"])) for key, _, _, frame, _ in bars)
     bottom, _ = ax.get_ylim()
-    ax.set_ylim(bottom, max(tallest, 0.0) * 1.6 + 1.0)
+    ax.set_ylim(bottom, max(tallest, 0.0) * (1.6 + 0.25 * (len(bars) - 3)) + 1.0)
     everywhere = rows[rows["city"] == "all"]
-    share = (
-        f"; the planner's share of perfect information, all: "
-        f"{everywhere.iloc[0]['share']:.2f} "
-        f"[{everywhere.iloc[0]['share_low']:.2f}, {everywhere.iloc[0]['share_high']:.2f}]"
-        if len(everywhere)
-        else ""
-    )
-    ax.set_title("(d) what the reports are worth" + share.replace("; ", "\n"), loc="left")
+    shares_text = [
+        f"{r['experiment']} {r['share']:.2f} [{r['share_low']:.2f}, {r['share_high']:.2f}]"
+        for _, r in everywhere.iterrows()
+    ]
+    title = "(d) what the reports are worth"
+    if shares_text:
+        title += "\nthe planner's share of perfect information, all: " + "; ".join(shares_text)
+    ax.set_title(title, loc="left")
     ax.legend(fontsize=7, loc="upper left")
 
 
