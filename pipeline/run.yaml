@@ -11,7 +11,7 @@ tables: [probing, fairness]         # studies read from the cross-city episodes
 belief_value: [default, one-hotspot, uniform, two-hotspots, paper-1m, scattered-start]
 # The experiments (pipeline/profiles/experiment-<name>.yaml; default: none over the
 # profile), each trained for every seed of its experiment.seeds and evaluated in its cities.
-experiments: [default, layout-one, layout-pool, layout-eval, reward-shares, reward-no-load, reward-coverage, steps-60k, action-gain, action-target, low-entropy, warm-start, target-no-load, warm-target, warm-target-alpha, residual, residual-cnn, residual-coverage, residual-horizontal, planner, planner-one-hotspot]
+experiments: [default, layout-one, layout-pool, layout-eval, reward-shares, reward-no-load, reward-coverage, steps-60k, action-gain, action-target, low-entropy, warm-start, target-no-load, warm-target, warm-target-alpha, residual, residual-cnn, residual-coverage, residual-horizontal, residual-one-hotspot, planner, planner-one-hotspot]
 # Where scenes come from: osm (download with osmnx, online), local (OSM files: add
 # "--osm-dir DIR" to args) or scene (existing Sionna scenes: "--scene-dir DIR"). The
 # committed dvc.lock came from the shared Sionna scenes, offline; a user without them sets
