@@ -1911,7 +1911,10 @@ def test_experiments_panels_are_the_summary_s_values(synthetic):
     assert "residual" in learned.get_label()
     np.testing.assert_allclose([b.get_height() for b in learned], [1.5, 1.0, 0.5])
     title = planner.get_title(loc="left")
-    assert "\nthe planner's share of perfect information, all: planner 0.25 [0.00, 0.30]" in title
+    assert (
+        "\nthe planner's share of perfect information, all cities:\nplanner 0.25 [0.00, 0.30]"
+        in (title)
+    )
     assert planner.get_ylim()[1] >= 1.5 * 14.0  # the legend's headroom over the tallest bar
 
     # A second experiment of the planners: its bars beside the first's, hatched, same cities.
@@ -1929,7 +1932,7 @@ def test_experiments_panels_are_the_summary_s_values(synthetic):
     np.testing.assert_allclose([b.get_height() for b in reports[1]], [11.0, 12.0, 13.0])
     assert reports[0][0].get_hatch() is None and reports[1][0].get_hatch()
     assert len(planner.get_xticklabels()) == 3  # each city once
-    assert "; planner-one-hotspot 1.08 [0.00, 0.30]" in planner.get_title(loc="left")
+    assert "\nplanner-one-hotspot 1.08 [0.00, 0.30]" in planner.get_title(loc="left")
 
 
 def test_experiments_without_the_summary_names_it(tmp_path):

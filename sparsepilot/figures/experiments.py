@@ -233,7 +233,10 @@ def _planner_panel(ax: Axes, shares: pd.DataFrame, learned: pd.DataFrame) -> Non
     ]
     title = "(d) what the reports are worth"
     if shares_text:
-        title += "\nthe planner's share of perfect information, all: " + "; ".join(shares_text)
+        # One line per experiment, so that the title stays within the panel's width.
+        title += "\nthe planner's share of perfect information, all cities:\n" + "\n".join(
+            shares_text
+        )
     ax.set_title(title, loc="left")
     ax.legend(fontsize=7, loc="upper left")
 
