@@ -111,7 +111,7 @@ def paired_experiments(
         a, b = frame[frame["method"] == method], other[other["method"] == method]
         both = sorted(set(a["city"]) & set(b["city"]))
         for city, keep in ((train_city, [train_city]), ("all", both)):
-            if not set(keep) <= set(both):
+            if city == train_city and train_city not in both:
                 continue
             row: dict[str, Any] = {"method": method, "city": city, "cities": len(keep)}
             row.update({f"reward_{p}": np.nan for p in ("mean", "low", "high")})
@@ -125,7 +125,8 @@ def paired_experiments(
                 d = (ta - tb).dropna(axis=0, how="all").dropna(axis=1)
                 interval = crossed_interval(d.to_numpy()) if d.size else _NAN
                 row.update(_cells(metric, interval))
-                row.update(train_seeds=interval.seeds, episodes=interval.episodes)
+                if metric == "coverage":
+                    row.update(train_seeds=interval.seeds, episodes=interval.episodes)
             rows.append(row)
     return rows
 
@@ -138,23 +139,24 @@ _VERSUS_CAPTION = (
 )
 
 
+def _signed(r: pd.Series, prefix: str = "") -> str:
+    """``r``'s ``<prefix>mean`` [``low``, ``high``] as signed differences; "-" where the mean
+    is not finite."""
+    mean, low, high = (float(r[f"{prefix}{k}"]) for k in ("mean", "low", "high"))
+    return f"{mean:+.2f} [{low:+.2f}, {high:+.2f}]" if np.isfinite(mean) else "-"
+
+
 def _versus_table(pairs: pd.DataFrame) -> pd.DataFrame:
     if pairs.empty:
         return pairs
-
-    def cell(r: pd.Series, metric: str) -> str:
-        if not np.isfinite(r[f"{metric}_mean"]):
-            return "-"
-        return f"{r[f'{metric}_mean']:+.2f} [{r[f'{metric}_low']:+.2f}, {r[f'{metric}_high']:+.2f}]"
-
     return pd.DataFrame(
         {
             "a - b": [f"{r.experiment} - {r.versus}" for r in pairs.itertuples()],
             "method": pairs["method"],
             "city": pairs["city"],
             "seeds": pairs["train_seeds"],
-            "coverage [pp]": [cell(r, "coverage") for _, r in pairs.iterrows()],
-            "return": [cell(r, "reward") for _, r in pairs.iterrows()],
+            "coverage [pp]": [_signed(r, "coverage_") for _, r in pairs.iterrows()],
+            "return": [_signed(r, "reward_") for _, r in pairs.iterrows()],
         }
     )
 
@@ -213,16 +215,8 @@ def _controller_table(controller: pd.DataFrame) -> pd.DataFrame:
             {
                 "experiment": experiment,
                 "a - b": f"{a} - {b}",
-                "training city [pp]": (
-                    f"{home.iloc[0]['mean']:+.2f} [{home.iloc[0]['low']:+.2f}, "
-                    f"{home.iloc[0]['high']:+.2f}]"
-                    if len(home)
-                    else "-"
-                ),
-                "all cities [pp]": (
-                    f"{everywhere['mean']:+.2f} [{everywhere['low']:+.2f}, "
-                    f"{everywhere['high']:+.2f}]"
-                ),
+                "training city [pp]": _signed(home.iloc[0]) if len(home) else "-",
+                "all cities [pp]": _signed(everywhere),
                 "cities a >= b": (
                     f"{int(everywhere['cities_at_or_above'])} / {int(everywhere['cities'])}"
                 ),
